@@ -1,0 +1,107 @@
+// `aerom robot` and `aerom base-twist`.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "aerom/kinematics.hpp"
+#include "commands.hpp"
+#include "io.hpp"
+
+namespace aerom::app {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+void printRobot(const std::string& file, bool strict, const std::string& ee) {
+  RobotLoadOptions opt;
+  opt.strict = strict;
+  opt.end_effector = ee;
+  const LoadedRobot loaded = loadRobotUrdfFile(file, opt);
+  const RobotModel& m = loaded.model;
+  std::ostringstream o;
+  o << std::setprecision(6);
+  o << "robot " << m.name << " (" << file << ")\n";
+  o << "  bodies: " << m.nq() + 1 << " (base + " << m.nq() << " links), joints: " << m.nq() << " revolute\n";
+  o << "  total mass: " << m.totalMass() << " kg\n";
+  o << "  body 0 (base '" << m.base_link << "'): mass " << m.base.mass << " kg, inertia diag ("
+    << m.base.inertia(0, 0) << ", " << m.base.inertia(1, 1) << ", " << m.base.inertia(2, 2)
+    << ") kg m^2 about its CoM (base frame origin)\n";
+  for (int i = 0; i < m.nq(); ++i) {
+    const auto& j = m.joints[i];
+    const auto& b = m.links[i];
+    o << "  body " << i + 1 << " ('" << j.child_link << "'): mass " << b.mass << " kg, CoM (" << b.com.x() << ", "
+      << b.com.y() << ", " << b.com.z() << ") m in link frame\n";
+    o << "    joint '" << j.name << "': axis (" << j.axis.x() << ", " << j.axis.y() << ", " << j.axis.z()
+      << "), limits [" << j.lower * kRadToDeg << ", " << j.upper * kRadToDeg << "] deg";
+    if (j.velocity_limit > 0) o << ", velocity " << j.velocity_limit << " rad/s";
+    o << "\n";
+  }
+  const auto& T = m.link_to_end_effector;
+  o << "  end effector: '" << m.end_effector_frame << "' at (" << T.t.x() << ", " << T.t.y() << ", " << T.t.z()
+    << ") m in the last link frame\n";
+  KinematicsData data(m);
+  forwardKinematics(m, data, VecX<double>::Zero(m.nq()));
+  o << "  at q = 0: system CoM (" << data.system_com.x() << ", " << data.system_com.y() << ", "
+    << data.system_com.z() << ") m, end effector (" << data.end_effector.t.x() << ", " << data.end_effector.t.y()
+    << ", " << data.end_effector.t.z() << ") m, in the base frame\n";
+  o << "validation: " << (loaded.warnings.empty() ? "no findings" : std::to_string(loaded.warnings.size()) + " warning(s)")
+    << "\n";
+  for (const auto& w : loaded.warnings) o << "  warning: " << w << "\n";
+  std::cout << o.str();
+}
+
+void baseTwistBatch(const std::string& robot_file, const std::string& states_file, const std::string& out_file,
+                    bool fixed) {
+  const RobotModel m = loadRobotUrdfFile(robot_file).model;
+  const int n = m.nq();
+  const CsvTable in = readCsv(states_file);
+  std::vector<std::string> expected;
+  for (int i = 1; i <= n; ++i) expected.push_back("q" + std::to_string(i));
+  for (int i = 1; i <= n; ++i) expected.push_back("qd" + std::to_string(i));
+  if (in.header != expected) {
+    std::string want;
+    for (const auto& h : expected) want += (want.empty() ? "" : ",") + h;
+    throw InputError(states_file + ": header: expected '" + want + "' for a " + std::to_string(n) +
+                     "-joint robot (q in rad, qd in rad/s)");
+  }
+  KinematicsData data(m);
+  std::ostringstream o;
+  o << "wx,wy,wz,vx,vy,vz\n";
+  for (const auto& row : in.rows) {
+    const Eigen::Map<const VecX<double>> q(row.data(), n), qd(row.data() + n, n);
+    const BaseTwist<double> tw = baseTwist(m, data, q, qd, fixed ? BaseMode::Fixed : BaseMode::Free);
+    o << formatDouble(tw.angular.x()) << ',' << formatDouble(tw.angular.y()) << ',' << formatDouble(tw.angular.z())
+      << ',' << formatDouble(tw.linear.x()) << ',' << formatDouble(tw.linear.y()) << ','
+      << formatDouble(tw.linear.z()) << '\n';
+  }
+  if (out_file.empty())
+    std::cout << o.str();
+  else
+    writeFileAtomic(out_file, o.str());
+}
+
+}  // namespace
+
+void registerRobotCommands(CLI::App& app) {
+  auto* robot = app.add_subcommand("robot", "Load a URDF, print its summary and validation findings");
+  static std::string file, ee;
+  static bool strict = false;
+  robot->add_option("file", file, "robot URDF")->required();
+  robot->add_flag("--strict", strict, "treat physical-plausibility warnings (triangle inequality) as errors");
+  robot->add_option("--end-effector", ee, "end-effector link or frame (default: tip frame of the last link)");
+  robot->callback([] { printRobot(file, strict, ee); });
+
+  auto* bt = app.add_subcommand("base-twist",
+                                "Base body twist from momentum conservation for a batch of joint states");
+  static std::string robot_file, states, out;
+  static std::string mode = "free";
+  bt->add_option("--robot", robot_file, "robot URDF")->required();
+  bt->add_option("--states", states, "CSV with header q1..qn,qd1..qdn (rad, rad/s)")->required();
+  bt->add_option("--out", out, "output CSV (default: standard output)");
+  bt->add_option("--mode", mode, "free (momentum conserved) or fixed (base held, zero twist)")
+      ->check(CLI::IsMember({"free", "fixed"}));
+  bt->callback([] { baseTwistBatch(robot_file, states, out, mode == "fixed"); });
+}
+
+}  // namespace aerom::app

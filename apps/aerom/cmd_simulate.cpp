@@ -1,0 +1,2 @@
+#include "commands.hpp"
+namespace aerom::app { void registerSimulateCommand(CLI::App&) {} }

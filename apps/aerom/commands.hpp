@@ -1,0 +1,9 @@
+// Subcommands of the aerom program. Each register function adds one or more subcommands whose
+// callbacks throw on bad input (main prints the message and exits non-zero).
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace aerom::app {
+void registerRobotCommands(CLI::App& app);     // robot, base-twist
+void registerSimulateCommand(CLI::App& app);   // simulate
+}  // namespace aerom::app

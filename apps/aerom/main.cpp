@@ -1,0 +1,21 @@
+// aerom: trajectory planning of an aerial robotic manipulator (see README.md).
+#include <iostream>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"aerom: free-floating kinematics, base-pose integration and HPSO trajectory planning "
+               "for an aerial robotic manipulator"};
+  app.require_subcommand(1);
+  aerom::app::registerRobotCommands(app);
+  aerom::app::registerSimulateCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "aerom: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

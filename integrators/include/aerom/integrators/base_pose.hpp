@@ -1,0 +1,232 @@
+// aerom/integrators/base_pose.hpp: base-pose reconstruction along a joint trajectory (Eq. 15).
+//
+// The ODE, on SE(3) (model-notes section 2; Eq. 15 integrates an angular velocity as if it were
+// the derivative of an attitude 3-vector, which it is not):
+//     Rdot = R [w_0(t)]x,    pdot = R v_0(t),
+// with (w_0, v_0) the base body twist of kinematics.hpp driven by q(t), qdot(t) of a Bezier
+// trajectory; R (base frame -> inertial frame) is carried as a unit quaternion, p is the inertial
+// position of the base CoM (m). The twist depends on time only (not on the base pose), so the ODE
+// is a reconstruction driven by a known signal.
+//
+// Methods (IntegratorKind):
+//  - CvodeAdams / CvodeBdf: SUNDIALS CVODE (variable order, variable step, Newton iteration with a
+//    dense linear solver and a Jacobian by automatic differentiation), state (qw,qx,qy,qz,px,py,pz)
+//    in R^7; the quaternion norm drifts within the tolerance and is reported, the attitude is
+//    reported normalized. Output at the sample times by CVODE's dense output (CVodeGetDky).
+//  - Rk4: classical RK4 on the same R^7 state, fixed steps.
+//  - LieRkmk4: Runge-Kutta-Munthe-Kaas of order 4 on SO(3) x R^3 (classical RK4 tableau in the Lie
+//    algebra, dexp^{-1} truncated after the [Omega,[Omega,w]] term): the attitude stays on SO(3)
+//    to rounding.
+//  Fixed-step methods report their step nodes t_k = k T / steps.
+// Cost unit: one "twist evaluation" = one call of the base twist map (the only expensive part of the
+// right-hand side). Fixed-step methods share the midpoint twist between RK stages 2 and 3, so a
+// step costs 3 twist evaluations.
+//
+// Error measures, exact for the true solution: the system CoM r_g = p + R rho_g(q) stays fixed
+// (zero linear momentum), and the quaternion norm stays 1.
+//
+// BaseMode::Fixed (paper case 1) integrates nothing: the pose stays at its initial value.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "aerom/integrators/bezier.hpp"
+#include "aerom/kinematics/kinematics.hpp"
+
+namespace aerom {
+
+/// Base pose: attitude R (base frame -> inertial), position of the base CoM in the inertial frame.
+template <typename S>
+struct BasePose {
+  Eigen::Quaternion<S> attitude = Eigen::Quaternion<S>::Identity();
+  Vec3<S> position = Vec3<S>::Zero();
+};
+
+enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4 };
+IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie
+std::string integratorName(IntegratorKind k);
+
+struct IntegratorSettings {
+  IntegratorKind kind = IntegratorKind::CvodeAdams;
+  double rtol = 1e-10;     // CVODE relative tolerance
+  double atol = 1e-12;     // CVODE absolute tolerance (on every state component)
+  long max_steps = 20000;  // CVODE: maximum internal steps over the whole trajectory
+  int steps = 200;         // fixed-step methods: number of steps over [0, T]
+};
+
+/// Any failure of an integrator (CVODE's message and flag name included).
+class IntegrationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct IntegrationStats {
+  long steps = 0;
+  long twist_evaluations = 0;  // cost unit, see above
+  long rhs_evaluations = 0;    // CVODE's own count of right-hand-side calls (fixed-step: 4 per step)
+  long jacobian_evaluations = 0;
+  long error_test_failures = 0;
+  long nonlinear_failures = 0;
+};
+
+struct BasePoseSolution {
+  std::vector<double> time;
+  std::vector<BasePose<double>> pose;  // attitude as integrated (norm may drift for R^7 methods)
+  IntegrationStats stats;
+};
+
+/// Base twist along a trajectory: the right-hand side signal of the pose ODE. Owns its workspace.
+template <typename S>
+class BaseTwistSignal {
+ public:
+  BaseTwistSignal(const RobotModelTpl<S>& model, const BezierTrajectory<S>& trajectory, BaseMode mode)
+      : model_(model), traj_(trajectory), mode_(mode), data_(model), q_(model.nq()), qd_(model.nq()) {
+    if (trajectory.joints() != model.nq())
+      throw std::invalid_argument("BaseTwistSignal: trajectory has " + std::to_string(trajectory.joints()) +
+                                  " joints, robot has " + std::to_string(model.nq()));
+  }
+  BaseTwist<S> operator()(double t) {
+    ++evaluations_;
+    traj_.evaluate(t, &q_, &qd_);
+    return baseTwist(model_, data_, q_, qd_, mode_);
+  }
+  long evaluations() const { return evaluations_; }
+  const RobotModelTpl<S>& model() const { return model_; }
+  const BezierTrajectory<S>& trajectory() const { return traj_; }
+  BaseMode mode() const { return mode_; }
+  KinematicsDataTpl<S>& data() { return data_; }
+
+ private:
+  const RobotModelTpl<S>& model_;
+  const BezierTrajectory<S>& traj_;
+  BaseMode mode_;
+  KinematicsDataTpl<S> data_;
+  VecX<S> q_, qd_;
+  long evaluations_ = 0;
+};
+
+namespace detail {
+
+/// d/dt of (quaternion, position) for a given body twist; the rotation uses the normalized
+/// quaternion so that R stays orthonormal while the R^7 methods let the norm drift.
+template <typename S>
+void poseDerivative(const Eigen::Quaternion<S>& q, const BaseTwist<S>& tw, Eigen::Quaternion<S>& qdot,
+                    Vec3<S>& pdot) {
+  const Eigen::Quaternion<S> w(S(0), tw.angular.x(), tw.angular.y(), tw.angular.z());
+  const Eigen::Quaternion<S> d = q * w;
+  qdot.coeffs() = S(0.5) * d.coeffs();
+  pdot = q.normalized().toRotationMatrix() * tw.linear;
+}
+
+template <typename S>
+Eigen::Quaternion<S> quaternionExp(const Vec3<S>& phi) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const S theta2 = phi.squaredNorm();
+  S c, k;  // q = (cos(theta/2), k * phi), k = sin(theta/2)/theta
+  if (theta2 < S(1e-10)) {
+    c = S(1) - theta2 / S(8);
+    k = S(0.5) - theta2 / S(48);
+  } else {
+    const S theta = sqrt(theta2);
+    c = cos(theta / S(2));
+    k = sin(theta / S(2)) / theta;
+  }
+  return Eigen::Quaternion<S>(c, k * phi.x(), k * phi.y(), k * phi.z());
+}
+
+}  // namespace detail
+
+/// One classical RK4 step of size h from t on the R^7 state.
+template <typename S>
+void rk4Step(BaseTwistSignal<S>& twist, double t, double h, BasePose<S>& x) {
+  using Q = Eigen::Quaternion<S>;
+  const BaseTwist<S> w0 = twist(t), wm = twist(t + 0.5 * h), w1 = twist(t + h);
+  Q k1q, k2q, k3q, k4q, tmp;
+  Vec3<S> k1p, k2p, k3p, k4p;
+  detail::poseDerivative(x.attitude, w0, k1q, k1p);
+  tmp.coeffs() = x.attitude.coeffs() + S(0.5 * h) * k1q.coeffs();
+  detail::poseDerivative(tmp, wm, k2q, k2p);
+  tmp.coeffs() = x.attitude.coeffs() + S(0.5 * h) * k2q.coeffs();
+  detail::poseDerivative(tmp, wm, k3q, k3p);
+  tmp.coeffs() = x.attitude.coeffs() + S(h) * k3q.coeffs();
+  detail::poseDerivative(tmp, w1, k4q, k4p);
+  const S h6 = S(h / 6.0);
+  x.attitude.coeffs() += h6 * (k1q.coeffs() + S(2) * k2q.coeffs() + S(2) * k3q.coeffs() + k4q.coeffs());
+  x.position += h6 * (k1p + S(2) * k2p + S(2) * k3p + k4p);
+}
+
+/// One RKMK4 step on SO(3) x R^3: R(t+s) = R exp([Omega(s)]x) with, for body-frame angular
+/// velocity, Omega' = dexp^{-1}_{-Omega}(w) = w + 1/2 Omega x w + 1/12 Omega x (Omega x w) + O(|Omega|^4).
+template <typename S>
+void rkmk4Step(BaseTwistSignal<S>& twist, double t, double h, BasePose<S>& x) {
+  const BaseTwist<S> w0 = twist(t), wm = twist(t + 0.5 * h), w1 = twist(t + h);
+  auto dexpinv = [](const Vec3<S>& u, const Vec3<S>& w) -> Vec3<S> {
+    const Vec3<S> uw = u.cross(w);
+    return w + S(0.5) * uw + S(1.0 / 12.0) * u.cross(uw);
+  };
+  auto rotate = [&](const Vec3<S>& u, const Vec3<S>& v) -> Vec3<S> {
+    return (x.attitude * detail::quaternionExp(u)).toRotationMatrix() * v;
+  };
+  const Vec3<S> k1w = w0.angular;
+  const Vec3<S> k1p = x.attitude.toRotationMatrix() * w0.linear;
+  const Vec3<S> u2 = S(0.5 * h) * k1w;
+  const Vec3<S> k2w = dexpinv(u2, wm.angular);
+  const Vec3<S> k2p = rotate(u2, wm.linear);
+  const Vec3<S> u3 = S(0.5 * h) * k2w;
+  const Vec3<S> k3w = dexpinv(u3, wm.angular);
+  const Vec3<S> k3p = rotate(u3, wm.linear);
+  const Vec3<S> u4 = S(h) * k3w;
+  const Vec3<S> k4w = dexpinv(u4, w1.angular);
+  const Vec3<S> k4p = rotate(u4, w1.linear);
+  const S h6 = S(h / 6.0);
+  const Vec3<S> omega = h6 * (k1w + S(2) * k2w + S(2) * k3w + k4w);
+  x.position += h6 * (k1p + S(2) * k2p + S(2) * k3p + k4p);
+  x.attitude = x.attitude * detail::quaternionExp(omega);
+}
+
+/// Fixed-step integration over [0, T]; returns the pose at every step node (steps + 1 of them).
+/// Templated so that ceres::Jet control points (or model parameters) pass through.
+template <typename S>
+std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
+                                            IntegratorKind kind, int steps) {
+  if (steps < 1) throw IntegrationError("fixed-step integration: steps must be >= 1");
+  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4)
+    throw IntegrationError("integrateFixedStep: not a fixed-step method");
+  const double T = twist.trajectory().duration();
+  const double h = T / steps;
+  std::vector<BasePose<S>> out;
+  out.reserve(steps + 1);
+  BasePose<S> x = initial;
+  out.push_back(x);
+  for (int k = 0; k < steps; ++k) {
+    if (twist.mode() != BaseMode::Fixed) {
+      if (kind == IntegratorKind::Rk4)
+        rk4Step(twist, k * h, h, x);
+      else
+        rkmk4Step(twist, k * h, h, x);
+    }
+    out.push_back(x);
+  }
+  return out;
+}
+
+/// Integrates the base pose over [0, T] with any method (double). sample_times (sorted, in [0, T])
+/// are honoured by CVODE; fixed-step methods ignore them and report their step nodes.
+BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                   BaseMode mode, const BasePose<double>& initial,
+                                   const IntegratorSettings& settings, const std::vector<double>& sample_times);
+
+/// Drift of the exact invariants along a solution.
+struct DriftMeasures {
+  double com_drift = 0;             // max_k |r_g(t_k) - r_g(0)|, m
+  double quaternion_norm_drift = 0; // max_k | |q(t_k)| - 1 |
+};
+DriftMeasures driftMeasures(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                            const BasePoseSolution& solution);
+
+}  // namespace aerom

@@ -1,0 +1,237 @@
+#include "aerom/integrators/base_pose.hpp"
+
+#include <ceres/jet.h>
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <memory>
+
+namespace aerom {
+
+IntegratorKind integratorFromName(const std::string& name) {
+  if (name == "cvode-adams") return IntegratorKind::CvodeAdams;
+  if (name == "cvode-bdf") return IntegratorKind::CvodeBdf;
+  if (name == "rk4") return IntegratorKind::Rk4;
+  if (name == "lie") return IntegratorKind::LieRkmk4;
+  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie)");
+}
+
+std::string integratorName(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::CvodeAdams: return "cvode-adams";
+    case IntegratorKind::CvodeBdf: return "cvode-bdf";
+    case IntegratorKind::Rk4: return "rk4";
+    case IntegratorKind::LieRkmk4: return "lie";
+  }
+  return "?";
+}
+
+namespace {
+
+// State layout: y = (qw, qx, qy, qz, px, py, pz).
+template <typename S>
+void poseRhs(const S* y, const BaseTwist<double>& tw, S* ydot) {
+  const Eigen::Quaternion<S> q(y[0], y[1], y[2], y[3]);
+  BaseTwist<S> t;
+  t.angular = tw.angular.cast<S>();
+  t.linear = tw.linear.cast<S>();
+  Eigen::Quaternion<S> qd;
+  Vec3<S> pd;
+  detail::poseDerivative(q, t, qd, pd);
+  ydot[0] = qd.w();
+  ydot[1] = qd.x();
+  ydot[2] = qd.y();
+  ydot[3] = qd.z();
+  for (int i = 0; i < 3; ++i) ydot[4 + i] = pd[i];
+}
+
+struct CvodeProblem {
+  BaseTwistSignal<double>* signal = nullptr;
+  // CVODE calls the Jacobian at the (t, y) of its last right-hand side: reuse that twist.
+  double cached_t = std::nan("");
+  BaseTwist<double> cached;
+  std::string error;
+
+  const BaseTwist<double>& twistAt(double t) {
+    if (!(t == cached_t)) {
+      cached = (*signal)(t);
+      cached_t = t;
+    }
+    return cached;
+  }
+};
+
+int cvRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  auto* p = static_cast<CvodeProblem*>(user);
+  const BaseTwist<double> tw = p->twistAt(t);
+  poseRhs(N_VGetArrayPointer(y), tw, N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+int cvJac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  auto* p = static_cast<CvodeProblem*>(user);
+  using Jet = ceres::Jet<double, 7>;
+  const double* yv = N_VGetArrayPointer(y);
+  Jet yj[7], fj[7];
+  for (int i = 0; i < 7; ++i) yj[i] = Jet(yv[i], i);
+  poseRhs(yj, p->twistAt(t), fj);
+  for (int r = 0; r < 7; ++r)
+    for (int c = 0; c < 7; ++c) SM_ELEMENT_D(J, r, c) = fj[r].v[c];
+  return 0;
+}
+
+void cvErr(int code, const char* module, const char* function, char* msg, void* user) {
+  auto* p = static_cast<CvodeProblem*>(user);
+  p->error = std::string(module) + "::" + function + " (flag " + std::to_string(code) + " " +
+             CVodeGetReturnFlagName(code) + "): " + msg;
+}
+
+struct CvodeHandles {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, dky = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  ~CvodeHandles() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (y) N_VDestroy(y);
+    if (dky) N_VDestroy(dky);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+BasePose<double> poseFrom(const double* y) {
+  BasePose<double> x;
+  x.attitude = Eigen::Quaterniond(y[0], y[1], y[2], y[3]);
+  x.position = Vec3<double>(y[4], y[5], y[6]);
+  return x;
+}
+
+BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<double>& initial,
+                                const IntegratorSettings& s, const std::vector<double>& samples) {
+  const double T = signal.trajectory().duration();
+  for (size_t k = 0; k < samples.size(); ++k) {
+    if (!(samples[k] >= 0 && samples[k] <= T) || (k > 0 && !(samples[k] > samples[k - 1])))
+      throw IntegrationError("CVODE: sample times must increase strictly within [0, T]");
+  }
+  if (!(s.rtol > 0) || !(s.atol > 0)) throw IntegrationError("CVODE: rtol and atol must be > 0");
+  if (s.max_steps < 1) throw IntegrationError("CVODE: max_steps must be >= 1");
+
+  CvodeProblem problem;
+  problem.signal = &signal;
+  CvodeHandles h;
+  auto check = [&](int flag, const char* what) {
+    if (flag < 0) {
+      throw IntegrationError(std::string("CVODE ") + what + " failed: " +
+                             (problem.error.empty() ? CVodeGetReturnFlagName(flag) : problem.error));
+    }
+  };
+  if (SUNContext_Create(nullptr, &h.ctx) != 0) throw IntegrationError("SUNContext_Create failed");
+  h.y = N_VNew_Serial(7, h.ctx);
+  h.dky = N_VNew_Serial(7, h.ctx);
+  double* y = N_VGetArrayPointer(h.y);
+  y[0] = initial.attitude.w();
+  y[1] = initial.attitude.x();
+  y[2] = initial.attitude.y();
+  y[3] = initial.attitude.z();
+  for (int i = 0; i < 3; ++i) y[4 + i] = initial.position[i];
+
+  h.mem = CVodeCreate(s.kind == IntegratorKind::CvodeBdf ? CV_BDF : CV_ADAMS, h.ctx);
+  if (!h.mem) throw IntegrationError("CVodeCreate failed");
+  check(CVodeSetErrHandlerFn(h.mem, cvErr, &problem), "SetErrHandlerFn");
+  check(CVodeInit(h.mem, cvRhs, 0.0, h.y), "Init");
+  check(CVodeSetUserData(h.mem, &problem), "SetUserData");
+  check(CVodeSStolerances(h.mem, s.rtol, s.atol), "SStolerances");
+  check(CVodeSetMaxNumSteps(h.mem, s.max_steps), "SetMaxNumSteps");
+  check(CVodeSetStopTime(h.mem, T), "SetStopTime");
+  h.A = SUNDenseMatrix(7, 7, h.ctx);
+  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+  check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
+  check(CVodeSetJacFn(h.mem, cvJac), "SetJacFn");
+
+  BasePoseSolution sol;
+  size_t next = 0;
+  while (next < samples.size() && samples[next] <= 0.0) {
+    sol.time.push_back(samples[next]);
+    sol.pose.push_back(initial);
+    ++next;
+  }
+  double t = 0.0;
+  // max_steps bounds the whole trajectory (CVODE's own limit is per call of CVode).
+  long total_steps = 0;
+  while (next < samples.size()) {
+    check(CVode(h.mem, T, h.y, &t, CV_ONE_STEP), "step");
+    if (++total_steps > s.max_steps)
+      throw IntegrationError("CVODE: more than max_steps = " + std::to_string(s.max_steps) +
+                             " steps before t = T (CV_TOO_MUCH_WORK)");
+    while (next < samples.size() && samples[next] <= t) {
+      check(CVodeGetDky(h.mem, samples[next], 0, h.dky), "GetDky");
+      sol.time.push_back(samples[next]);
+      sol.pose.push_back(poseFrom(N_VGetArrayPointer(h.dky)));
+      ++next;
+    }
+    if (t >= T) break;
+  }
+  long v = 0;
+  CVodeGetNumSteps(h.mem, &v);
+  sol.stats.steps = v;
+  CVodeGetNumRhsEvals(h.mem, &v);
+  sol.stats.rhs_evaluations = v;
+  CVodeGetNumJacEvals(h.mem, &v);
+  sol.stats.jacobian_evaluations = v;
+  CVodeGetNumErrTestFails(h.mem, &v);
+  sol.stats.error_test_failures = v;
+  CVodeGetNumNonlinSolvConvFails(h.mem, &v);
+  sol.stats.nonlinear_failures = v;
+  return sol;
+}
+
+}  // namespace
+
+BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                   BaseMode mode, const BasePose<double>& initial,
+                                   const IntegratorSettings& settings, const std::vector<double>& sample_times) {
+  BaseTwistSignal<double> signal(model, trajectory, mode);
+  BasePoseSolution sol;
+  if (settings.kind == IntegratorKind::Rk4 || settings.kind == IntegratorKind::LieRkmk4) {
+    sol.pose = integrateFixedStep(signal, initial, settings.kind, settings.steps);
+    const double h = trajectory.duration() / settings.steps;
+    for (int k = 0; k <= settings.steps; ++k) sol.time.push_back(k * h);
+    sol.stats.steps = mode == BaseMode::Fixed ? 0 : settings.steps;
+    sol.stats.rhs_evaluations = 4 * sol.stats.steps;
+  } else if (mode == BaseMode::Fixed) {
+    for (double t : sample_times) {
+      sol.time.push_back(t);
+      sol.pose.push_back(initial);
+    }
+  } else {
+    sol = integrateCvode(signal, initial, settings, sample_times);
+  }
+  sol.stats.twist_evaluations = signal.evaluations();
+  return sol;
+}
+
+DriftMeasures driftMeasures(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                            const BasePoseSolution& solution) {
+  DriftMeasures d;
+  KinematicsData data(model);
+  VecX<double> q(model.nq());
+  Vec3<double> rg0 = Vec3<double>::Zero();
+  for (size_t k = 0; k < solution.time.size(); ++k) {
+    trajectory.evaluate(solution.time[k], &q);
+    forwardKinematics(model, data, q);
+    const auto& x = solution.pose[k];
+    const Vec3<double> rg = x.position + x.attitude.normalized().toRotationMatrix() * data.system_com;
+    if (k == 0) rg0 = rg;
+    d.com_drift = std::max(d.com_drift, (rg - rg0).norm());
+    d.quaternion_norm_drift = std::max(d.quaternion_norm_drift, std::abs(x.attitude.norm() - 1.0));
+  }
+  return d;
+}
+
+}  // namespace aerom

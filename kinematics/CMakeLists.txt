@@ -1,0 +1,5 @@
+add_library(aerom_kinematics src/urdf.cpp)
+add_library(aerom::kinematics ALIAS aerom_kinematics)
+target_include_directories(aerom_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(aerom_kinematics PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} aerom_warnings)
+target_include_directories(aerom_kinematics PRIVATE ${urdfdom_INCLUDE_DIRS})

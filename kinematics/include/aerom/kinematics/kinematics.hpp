@@ -1,0 +1,213 @@
+// aerom/kinematics/kinematics.hpp: free-floating kinematics of an AEROM (paper Section 2).
+//
+// What it computes, all in the base frame B (origin at the base CoM; see robot_model.hpp):
+//  - forwardKinematics: every link placement T_B,i, joint axes k_i, joint origins p_i, body CoMs
+//    rho_i, body inertias I_i (about their CoM, in B axes), the system CoM rho_g, the end-effector
+//    placement T_B,e.
+//  - computeMomentumMatrices: with M the total mass and J_Ti, J_Ri the linear/angular Jacobians of
+//    body i's CoM with the base fixed, the total momentum about the base CoM, in B, is
+//        [P; L] = H_b [v_0; w_0] + H_bm qdot,
+//        H_b  = [[M E3, -M [rho_g]x], [M [rho_g]x, H_w]],   H_w = sum_i (I_i - m_i [rho_i]x^2),
+//        H_bm = [[sum_i m_i J_Ti], [sum_i (I_i J_Ri + m_i [rho_i]x J_Ti)]]    (sums over 0..n)
+//    (Umetani & Yoshida 1989). v_0 is the inertial velocity of the base CoM and w_0 the inertial
+//    angular velocity of the base, both expressed in B (body twist).
+//  - baseTwist: zero momentum (paper Eq. 9 with C = 0) gives [v_0; w_0] = -H_b^{-1} H_bm qdot
+//    (paper Eq. 10; the text after Eq. 9 and Eq. 15 drop the minus sign). It is evaluated in O(n)
+//    without forming H_b: with P_q, L_q the momentum of the joint motion alone,
+//        (sum_i I_i - m_i [rho_i - rho_g]x^2) w_0 = [rho_g]x P_q - L_q,   v_0 = [rho_g]x w_0 - P_q/M,
+//    which is the same solution (block elimination of H_b; the 3x3 matrix is the system inertia
+//    about its CoM, positive definite for any physical robot). BaseMode::Fixed (paper case 1) gives
+//    the zero twist.
+//  - computeEndEffectorJacobians: chi_e_dot = [v_e; w_e] = J_b [v_0; w_0] + J_m qdot (Eq. 7), in B.
+//  - computeGeneralizedJacobian: J_g = J_m - J_b H_b^{-1} H_bm (Eq. 10).
+//
+// Usage: one constant RobotModelTpl<S> shared by all threads, one KinematicsDataTpl<S> per thread,
+// built once from the model; the algorithms then allocate nothing. All functions are templated on
+// the scalar so the same code runs with double and ceres::Jet. Call forwardKinematics before the
+// matrix functions (baseTwist calls it itself).
+#pragma once
+
+#include <Eigen/LU>
+#include <vector>
+
+#include "aerom/kinematics/robot_model.hpp"
+
+namespace aerom {
+
+/// Whether the base is free (momentum conserved, paper case 2/3) or held fixed (case 1).
+enum class BaseMode { Free, Fixed };
+
+/// Body twist of the base, both parts in the base frame B.
+template <typename S>
+struct BaseTwist {
+  Vec3<S> angular = Vec3<S>::Zero();  // w_0, rad/s
+  Vec3<S> linear = Vec3<S>::Zero();   // v_0, velocity of the base CoM, m/s
+};
+
+template <typename S>
+struct KinematicsDataTpl {
+  explicit KinematicsDataTpl(int nq)
+      : link(nq + 1),
+        axis(3, nq),
+        joint_origin(3, nq),
+        com(3, nq + 1),
+        inertia(nq + 1),
+        Hbm(6, nq),
+        Jm(6, nq),
+        Jg(6, nq),
+        body_velocity_(3, nq + 1),
+        body_angular_velocity_(3, nq + 1) {}
+  template <typename M>
+  explicit KinematicsDataTpl(const M& model) : KinematicsDataTpl(model.nq()) {}
+
+  // forwardKinematics
+  std::vector<Placement<S>> link;  // [0] = base (identity), [i] = T_B,i
+  Mat3X<S> axis;                   // k_i, unit joint axes in B
+  Mat3X<S> joint_origin;           // p_i, joint origins in B (m)
+  Mat3X<S> com;                    // rho_i, body CoMs in B (m); column 0 = base = 0
+  std::vector<Mat3<S>> inertia;    // I_i about the body CoM, B axes (kg m^2)
+  Vec3<S> system_com = Vec3<S>::Zero();  // rho_g (m)
+  S total_mass = S(0);
+  Placement<S> end_effector;       // T_B,e
+  // computeMomentumMatrices
+  Mat6<S> Hb = Mat6<S>::Zero();
+  Mat6X<S> Hbm;
+  // computeEndEffectorJacobians
+  Mat6<S> Jb = Mat6<S>::Zero();
+  Mat6X<S> Jm;
+  // computeGeneralizedJacobian
+  Mat6X<S> Jg;
+
+  // Scratch for baseTwist: CoM velocity and angular velocity of each body from qdot alone.
+  Mat3X<S> body_velocity_;
+  Mat3X<S> body_angular_velocity_;
+};
+
+using KinematicsData = KinematicsDataTpl<double>;
+
+/// Placements, axes, CoMs and inertias of every body for joint angles q (rad).
+template <typename S, typename Q>
+void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
+                       const Eigen::MatrixBase<Q>& q) {
+  const int n = model.nq();
+  data.link[0] = Placement<S>::Identity();
+  data.com.col(0).setZero();
+  data.inertia[0] = model.base.inertia;
+  S mass = model.base.mass;
+  Vec3<S> first_moment = Vec3<S>::Zero();
+  for (int i = 0; i < n; ++i) {
+    const auto& joint = model.joints[i];
+    const Placement<S> joint_frame = data.link[i] * joint.parent_to_joint;
+    data.link[i + 1] = joint_frame * Placement<S>{rotationAboutAxis<S, double>(joint.axis, S(q[i])),
+                                                  Vec3<S>::Zero()};
+    data.axis.col(i) = joint_frame.R * joint.axis.template cast<S>();
+    data.joint_origin.col(i) = joint_frame.t;
+    const auto& body = model.links[i];
+    const Placement<S>& T = data.link[i + 1];
+    data.com.col(i + 1) = T.act(body.com);
+    data.inertia[i + 1] = T.R * body.inertia * T.R.transpose();
+    mass += body.mass;
+    first_moment += body.mass * data.com.col(i + 1);
+  }
+  data.total_mass = mass;
+  data.system_com = first_moment / mass;
+  data.end_effector = data.link[n] * model.link_to_end_effector;
+}
+
+/// J_Ti (3 x n) and J_Ri (3 x n) of body i (0 = base, whose Jacobians are zero), base fixed.
+/// Requires forwardKinematics.
+template <typename S, typename JT, typename JR>
+void bodyJacobians(const KinematicsDataTpl<S>& data, int body, Eigen::MatrixBase<JT>& J_T,
+                   Eigen::MatrixBase<JR>& J_R) {
+  J_T.setZero();
+  J_R.setZero();
+  for (int k = 0; k < body; ++k) {
+    J_R.col(k) = data.axis.col(k);
+    J_T.col(k) = data.axis.col(k).cross(Vec3<S>(data.com.col(body) - data.joint_origin.col(k)));
+  }
+}
+
+/// H_b and H_bm (see the header comment). Requires forwardKinematics.
+template <typename S>
+void computeMomentumMatrices(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data) {
+  const int n = model.nq();
+  const S M = data.total_mass;
+  Mat3<S> Hw = data.inertia[0];
+  data.Hbm.setZero();
+  for (int i = 1; i <= n; ++i) {
+    const S m = model.links[i - 1].mass;
+    const Vec3<S> rho = data.com.col(i);
+    const Mat3<S> rx = skew<S>(rho);
+    Hw += data.inertia[i] - m * rx * rx;
+    for (int k = 0; k < i; ++k) {
+      const Vec3<S> jt = data.axis.col(k).cross(Vec3<S>(rho - data.joint_origin.col(k)));
+      data.Hbm.template block<3, 1>(0, k) += m * jt;
+      data.Hbm.template block<3, 1>(3, k) += data.inertia[i] * data.axis.col(k) + m * rho.cross(jt);
+    }
+  }
+  const Mat3<S> gx = skew<S>(data.system_com);
+  data.Hb.template block<3, 3>(0, 0) = M * Mat3<S>::Identity();
+  data.Hb.template block<3, 3>(0, 3) = -M * gx;
+  data.Hb.template block<3, 3>(3, 0) = M * gx;
+  data.Hb.template block<3, 3>(3, 3) = Hw;
+}
+
+/// Base body twist from momentum conservation (zero momentum), or zero for BaseMode::Fixed.
+/// Runs forwardKinematics(q) itself. O(n), no allocation.
+template <typename S, typename Q, typename QD>
+BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
+                       const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<QD>& qdot,
+                       BaseMode mode = BaseMode::Free) {
+  forwardKinematics(model, data, q);
+  BaseTwist<S> twist;
+  if (mode == BaseMode::Fixed) return twist;
+  const int n = model.nq();
+  // Velocities of each body from the joint motion alone (base held still), recursively.
+  Vec3<S> w = Vec3<S>::Zero();         // angular velocity of the current link
+  Vec3<S> v_origin = Vec3<S>::Zero();  // velocity of the current link's frame origin
+  Vec3<S> p_prev = Vec3<S>::Zero();
+  Vec3<S> P = Vec3<S>::Zero(), L = Vec3<S>::Zero();
+  Mat3<S> I_sys = data.inertia[0];
+  const Vec3<S> rho_g = data.system_com;
+  I_sys -= model.base.mass * skew<S>(Vec3<S>(-rho_g)) * skew<S>(Vec3<S>(-rho_g));
+  for (int i = 0; i < n; ++i) {
+    const Vec3<S> p = data.joint_origin.col(i);
+    v_origin += w.cross(Vec3<S>(p - p_prev));
+    w += data.axis.col(i) * S(qdot[i]);
+    p_prev = p;
+    const Vec3<S> rho = data.com.col(i + 1);
+    const Vec3<S> v_com = v_origin + w.cross(Vec3<S>(rho - p));
+    const S m = model.links[i].mass;
+    P += m * v_com;
+    L += data.inertia[i + 1] * w + m * rho.cross(v_com);
+    const Mat3<S> dx = skew<S>(Vec3<S>(rho - rho_g));
+    I_sys += data.inertia[i + 1] - m * dx * dx;
+  }
+  const Vec3<S> rhs = rho_g.cross(P) - L;
+  twist.angular = I_sys.inverse() * rhs;
+  twist.linear = rho_g.cross(twist.angular) - P / data.total_mass;
+  return twist;
+}
+
+/// J_b (6x6) and J_m (6xn) of the end effector, rows [v_e; w_e], in B. Requires forwardKinematics.
+template <typename S>
+void computeEndEffectorJacobians(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data) {
+  const Vec3<S> pe = data.end_effector.t;
+  data.Jb.setIdentity();
+  data.Jb.template block<3, 3>(0, 3) = -skew<S>(pe);
+  for (int k = 0; k < model.nq(); ++k) {
+    data.Jm.template block<3, 1>(0, k) =
+        data.axis.col(k).cross(Vec3<S>(pe - data.joint_origin.col(k)));
+    data.Jm.template block<3, 1>(3, k) = data.axis.col(k);
+  }
+}
+
+/// J_g = J_m - J_b H_b^{-1} H_bm (Eq. 10). Requires forwardKinematics; computes H_b, H_bm, J_b, J_m.
+template <typename S>
+void computeGeneralizedJacobian(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data) {
+  computeMomentumMatrices(model, data);
+  computeEndEffectorJacobians(model, data);
+  data.Jg = data.Jm - data.Jb * data.Hb.partialPivLu().solve(data.Hbm);
+}
+
+}  // namespace aerom

@@ -1,0 +1,55 @@
+// aerom/kinematics/urdf.hpp: build a RobotModel from a URDF file (urdfdom).
+//
+// What a valid AEROM URDF is:
+//  - The root link is the UAV base (body 0). Its <inertial> origin may be offset and rotated: the
+//    base frame B is the root link frame translated to the base CoM (axes unchanged); every
+//    placement is re-expressed accordingly.
+//  - From the root, one serial chain of revolute (or continuous) joints. Fixed joints are merged
+//    into their parent (mass, CoM and inertia combined by the parallel-axis theorem; their frames
+//    kept as named frames). Any other joint type, or a link with two children that both lead to
+//    moving joints (a branching tree), is an error.
+//  - End effector: LoadOptions::end_effector names a moving link or a merged fixed frame on the
+//    last moving link. Default: the leaf of the fixed-joint chain hanging from the last moving
+//    link (its "tip" frame, e.g. `tool0`), or the last link's own frame if it has no fixed child.
+//
+// Validation (every message names the file, the link and the values):
+//  - errors: unreadable file, malformed XML, no revolute joint, branching, unsupported joint type,
+//    a moving link or the base with mass <= 0, a non-finite number, an inertia tensor that is not
+//    positive definite, a zero joint axis;
+//  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
+//    inequality (I1 + I2 >= I3), which no rigid body has. The paper's links 2, 4 and 5 do.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "aerom/kinematics/robot_model.hpp"
+
+namespace aerom {
+
+struct RobotLoadOptions {
+  bool strict = false;           // triangle-inequality violations become errors
+  std::string end_effector;      // link or frame name; empty = default (see above)
+};
+
+/// A URDF that cannot be turned into a valid model. what() names the file, field and reason.
+class RobotLoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LoadedRobot {
+  RobotModel model;
+  std::vector<std::string> warnings;  // physical-plausibility findings, each naming link and values
+  std::vector<std::string> frames;    // every link or merged frame name, in chain order
+};
+
+LoadedRobot loadRobotUrdfFile(const std::string& path, const RobotLoadOptions& options = {});
+LoadedRobot loadRobotUrdfString(const std::string& xml, const std::string& source_name,
+                                const RobotLoadOptions& options = {});
+
+/// Principal moments (ascending) of a symmetric 3x3 tensor.
+Vec3<double> principalMoments(const Mat3<double>& inertia);
+
+}  // namespace aerom

@@ -1,0 +1,285 @@
+#include "aerom/kinematics/urdf.hpp"
+
+#include <console_bridge/console.h>
+
+#include <Eigen/Eigenvalues>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+namespace aerom {
+namespace {
+
+// urdfdom reports parse errors through console_bridge; collect them so that the error we raise
+// carries the parser's own reason instead of a line on stderr.
+class CollectingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!messages.empty()) messages += "; ";
+      messages += text;
+    }
+  }
+  std::string messages;
+};
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+Placement<double> toPlacement(const urdf::Pose& pose) {
+  double x, y, z, w;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Placement<double> T;
+  T.R = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  T.t = Vec3<double>(pose.position.x, pose.position.y, pose.position.z);
+  return T;
+}
+
+bool finitePose(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  for (double v : {p.position.x, p.position.y, p.position.z, x, y, z, w})
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+// Mass properties being merged into one rigid body, in that body's frame.
+struct Aggregate {
+  double mass = 0;
+  Vec3<double> first_moment = Vec3<double>::Zero();
+  // Inertia about the body-frame origin.
+  Mat3<double> inertia_origin = Mat3<double>::Zero();
+
+  void add(double m, const Vec3<double>& c, const Mat3<double>& I_com) {
+    mass += m;
+    first_moment += m * c;
+    inertia_origin += I_com + m * (c.squaredNorm() * Mat3<double>::Identity() - c * c.transpose());
+  }
+  BodyInertia<double> body() const {
+    BodyInertia<double> b;
+    b.mass = mass;
+    if (mass > 0) b.com = first_moment / mass;
+    const Vec3<double>& c = b.com;
+    b.inertia = inertia_origin - mass * (c.squaredNorm() * Mat3<double>::Identity() - c * c.transpose());
+    return b;
+  }
+};
+
+struct MovingJoint {
+  urdf::JointConstSharedPtr joint;
+  Placement<double> body_to_joint;  // in the frame of the body the joint hangs from
+};
+
+class Builder {
+ public:
+  Builder(std::string source, const RobotLoadOptions& opt) : src_(std::move(source)), opt_(opt) {}
+
+  LoadedRobot build(const urdf::ModelInterface& urdf) {
+    urdf_ = &urdf;
+    LoadedRobot out;
+    out.model.name = urdf.getName();
+    urdf::LinkConstSharedPtr root = urdf.getRoot();
+    if (!root) fail("robot", "has no root link");
+    out.model.base_link = root->name;
+
+    // Body 0: the root link and everything fixed to it.
+    Aggregate base;
+    std::vector<std::pair<std::string, Placement<double>>> frames;
+    MovingJoint next = collect(root, Placement<double>::Identity(), base, frames, out);
+    BodyInertia<double> base_body = base.body();
+    if (!(base_body.mass > 0))
+      fail("link '" + root->name + "'", "mass: the base must have mass > 0 (got " + fmt(base_body.mass) + ")");
+    // Frame B: the root frame moved to the base CoM.
+    const Vec3<double> c0 = base_body.com;
+    base_body.com.setZero();
+    out.model.base = base_body;
+    for (auto& f : frames) out.frames.push_back(f.first);
+    next.body_to_joint.t -= c0;
+
+    std::vector<std::pair<std::string, Placement<double>>> last_frames;
+    std::string last_link;
+    while (next.joint) {
+      const urdf::Joint& j = *next.joint;
+      RevoluteJoint<double> rj;
+      rj.name = j.name;
+      rj.child_link = j.child_link_name;
+      rj.parent_to_joint = next.body_to_joint;
+      Vec3<double> axis(j.axis.x, j.axis.y, j.axis.z);
+      if (!axis.allFinite()) fail("joint '" + j.name + "'", "axis: not a finite vector");
+      if (axis.norm() < 1e-12) fail("joint '" + j.name + "'", "axis: zero vector");
+      rj.axis = axis.normalized();
+      if (j.type == urdf::Joint::REVOLUTE) {
+        if (!j.limits) fail("joint '" + j.name + "'", "limit: a revolute joint needs <limit>");
+        rj.lower = j.limits->lower;
+        rj.upper = j.limits->upper;
+        rj.velocity_limit = j.limits->velocity;
+        if (!std::isfinite(rj.lower) || !std::isfinite(rj.upper) || !std::isfinite(rj.velocity_limit))
+          fail("joint '" + j.name + "'", "limit: non-finite value");
+        if (!(rj.lower < rj.upper))
+          fail("joint '" + j.name + "'", "limit: lower (" + fmt(rj.lower) + ") must be below upper (" +
+                                              fmt(rj.upper) + ")");
+        if (rj.velocity_limit < 0) fail("joint '" + j.name + "'", "limit velocity: must be >= 0");
+      } else {  // continuous
+        rj.lower = -std::numeric_limits<double>::infinity();
+        rj.upper = std::numeric_limits<double>::infinity();
+        rj.velocity_limit = j.limits ? j.limits->velocity : 0.0;
+      }
+      urdf::LinkConstSharedPtr child = urdf_->getLink(j.child_link_name);
+      Aggregate agg;
+      last_frames.clear();
+      next = collect(child, Placement<double>::Identity(), agg, last_frames, out);
+      BodyInertia<double> body = agg.body();
+      if (!(body.mass > 0))
+        fail("link '" + child->name + "'", "mass: a moving link must have mass > 0 (got " + fmt(body.mass) + ")");
+      out.model.joints.push_back(rj);
+      out.model.links.push_back(body);
+      for (auto& f : last_frames) out.frames.push_back(f.first);
+      last_link = child->name;
+    }
+    if (out.model.joints.empty()) fail("robot", "no revolute joint: an AEROM needs at least one arm joint");
+
+    chooseEndEffector(out, last_link, last_frames);
+    return out;
+  }
+
+ private:
+  const urdf::ModelInterface* urdf_ = nullptr;
+
+  [[noreturn]] void fail(const std::string& where, const std::string& why) const {
+    throw RobotLoadError(src_ + ": " + where + ": " + why);
+  }
+
+  void checkInertial(const urdf::Link& link, LoadedRobot& out) const {
+    const auto& in = *link.inertial;
+    const std::string where = "link '" + link.name + "'";
+    for (double v : {in.mass, in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz})
+      if (!std::isfinite(v)) fail(where, "inertial: non-finite value (NaN or inf)");
+    if (!finitePose(in.origin)) fail(where, "inertial origin: non-finite value");
+    if (in.mass < 0) fail(where, "mass: must be > 0 (got " + fmt(in.mass) + ")");
+    if (in.mass == 0) return;  // a massless frame; a moving link is checked on its merged mass
+    Mat3<double> I;
+    I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    const Vec3<double> pm = principalMoments(I);
+    if (!(pm(0) > 0))
+      fail(where, "inertia: not positive definite (principal moments " + fmt(pm(0)) + ", " + fmt(pm(1)) +
+                      ", " + fmt(pm(2)) + " kg m^2)");
+    // Triangle inequality I1 + I2 >= I3, with a floating-point allowance on the sum.
+    if (pm(0) + pm(1) < pm(2) * (1 - 1e-12)) {
+      std::string msg = where + ": inertia breaks the triangle inequality: principal moments " + fmt(pm(0)) +
+                        ", " + fmt(pm(1)) + ", " + fmt(pm(2)) + " kg m^2, " + fmt(pm(0)) + " + " + fmt(pm(1)) +
+                        " < " + fmt(pm(2)) + " (Ixx=" + fmt(in.ixx) + " Iyy=" + fmt(in.iyy) + " Izz=" + fmt(in.izz) +
+                        "); no rigid body has these";
+      if (opt_.strict) throw RobotLoadError(src_ + ": " + msg + " (--strict)");
+      out.warnings.push_back(src_ + ": " + msg);
+    }
+  }
+
+  // Merge `link` (placed at T in the body frame) and its fixed descendants into `agg`; return the
+  // one moving joint that continues the chain (null joint if none).
+  MovingJoint collect(const urdf::LinkConstSharedPtr& link, const Placement<double>& T, Aggregate& agg,
+                      std::vector<std::pair<std::string, Placement<double>>>& frames, LoadedRobot& out) {
+    frames.emplace_back(link->name, T);
+    if (link->inertial) {
+      checkInertial(*link, out);
+      const auto& in = *link->inertial;
+      Mat3<double> I;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      const Placement<double> Tin = T * toPlacement(in.origin);
+      agg.add(in.mass, Tin.t, Tin.R * I * Tin.R.transpose());
+    }
+    MovingJoint next;
+    for (const auto& j : link->child_joints) {
+      if (!finitePose(j->parent_to_joint_origin_transform))
+        fail("joint '" + j->name + "'", "origin: non-finite value");
+      const Placement<double> Tj = T * toPlacement(j->parent_to_joint_origin_transform);
+      if (j->type == urdf::Joint::FIXED) {
+        MovingJoint sub = collect(urdf_->getLink(j->child_link_name), Tj, agg, frames, out);
+        if (sub.joint) {
+          if (next.joint) branching(link->name, next.joint->name, sub.joint->name);
+          next = sub;
+        }
+      } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
+        if (next.joint) branching(link->name, next.joint->name, j->name);
+        next = MovingJoint{j, Tj};
+      } else {
+        fail("joint '" + j->name + "'", "type: only revolute, continuous and fixed joints are supported");
+      }
+    }
+    return next;
+  }
+
+  [[noreturn]] void branching(const std::string& link, const std::string& a, const std::string& b) const {
+    fail("link '" + link + "'", "branching tree: moving joints '" + a + "' and '" + b +
+                                    "' both continue the chain; aerom needs one serial arm");
+  }
+
+  void chooseEndEffector(LoadedRobot& out, const std::string& last_link,
+                         const std::vector<std::pair<std::string, Placement<double>>>& last_frames) {
+    RobotModel& m = out.model;
+    if (!opt_.end_effector.empty()) {
+      for (const auto& f : last_frames) {
+        if (f.first == opt_.end_effector) {
+          m.link_to_end_effector = f.second;
+          m.end_effector_frame = f.first;
+          return;
+        }
+      }
+      std::string names;
+      for (const auto& f : last_frames) names += (names.empty() ? "" : ", ") + f.first;
+      fail("end effector '" + opt_.end_effector + "'",
+           "not a frame fixed to the last moving link (choices: " + names + ")");
+    }
+    // Default: the leaf of the fixed chain on the last link, i.e. the last frame recorded (collect
+    // is depth-first, so the last entry is a leaf); the link itself when it has no fixed child.
+    m.link_to_end_effector = last_frames.back().second;
+    m.end_effector_frame = last_frames.back().first;
+    (void)last_link;
+  }
+
+  std::string src_;
+  RobotLoadOptions opt_;
+};
+
+}  // namespace
+
+Vec3<double> principalMoments(const Mat3<double>& inertia) {
+  Eigen::SelfAdjointEigenSolver<Mat3<double>> es(inertia, Eigen::EigenvaluesOnly);
+  return es.eigenvalues();
+}
+
+LoadedRobot loadRobotUrdfString(const std::string& xml, const std::string& source_name,
+                                const RobotLoadOptions& options) {
+  CollectingHandler handler;
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    console_bridge::restorePreviousOutputHandler();
+    throw RobotLoadError(source_name + ": not a valid URDF: " + e.what());
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    throw RobotLoadError(source_name + ": not a valid URDF: " +
+                         (handler.messages.empty() ? std::string("parser rejected it") : handler.messages));
+  }
+  return Builder(source_name, options).build(*model);
+}
+
+LoadedRobot loadRobotUrdfFile(const std::string& path, const RobotLoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RobotLoadError(path + ": cannot open robot file: " + std::strerror(errno));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return loadRobotUrdfString(ss.str(), path, options);
+}
+
+}  // namespace aerom
