@@ -1,1 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# One test executable per module, named after it.
+function(aerom_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main aerom_warnings)
+  target_compile_definitions(${name} PRIVATE
+    AEROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AEROM_EXECUTABLE="$<TARGET_FILE:aerom>")
+  add_dependencies(${name} aerom)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+aerom_test(test_kinematics aerom::kinematics Ceres::ceres)
+aerom_test(test_integrators aerom::integrators Ceres::ceres)
+aerom_test(test_cli nlohmann_json::nlohmann_json)

@@ -1,0 +1,398 @@
+// Tests of aerom::kinematics: URDF loading and validation, Jacobians, momentum matrices, base twist.
+#include <ceres/jet.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <fstream>
+
+#include "aerom/kinematics.hpp"
+#include "test_support.hpp"
+
+namespace aerom {
+namespace {
+
+using test::paperRobot;
+using test::randomVector;
+
+// Central differences with h = 1e-6 on O(1) quantities: truncation ~h^2 = 1e-12, rounding
+// ~eps/h = 2e-10; 1e-8 leaves a margin over both.
+constexpr double kFdTol = 1e-8;
+constexpr double kFdStep = 1e-6;
+
+using Jet1 = ceres::Jet<double, 1>;
+
+// Per-body velocities by exact differentiation of forward kinematics along q(t) = q + t qd
+// (automatic differentiation in t), plus the rigid motion of the base twist. This uses neither
+// H_b, H_bm nor the Jacobian formulas, so it checks them independently.
+struct BodyVelocities {
+  std::vector<Vec3<double>> v, w;  // CoM velocity, angular velocity of bodies 0..n, in B
+  Vec3<double> com_velocity;       // velocity of the system CoM
+};
+
+BodyVelocities bodyVelocities(const RobotModel& model, const VecX<double>& q, const VecX<double>& qd,
+                              const BaseTwist<double>& base) {
+  const RobotModelTpl<Jet1> mj = model.cast<Jet1>();
+  KinematicsDataTpl<Jet1> dj(mj);
+  VecX<Jet1> qj(model.nq());
+  for (int i = 0; i < model.nq(); ++i) {
+    qj[i] = Jet1(q[i]);
+    qj[i].v[0] = qd[i];
+  }
+  forwardKinematics(mj, dj, qj);
+  BodyVelocities out;
+  double M = 0;
+  Vec3<double> p_sum = Vec3<double>::Zero();
+  for (int i = 0; i <= model.nq(); ++i) {
+    Vec3<double> rho, vrel;
+    Mat3<double> R, Rdot;
+    for (int r = 0; r < 3; ++r) {
+      rho[r] = dj.com(r, i).a;
+      vrel[r] = dj.com(r, i).v[0];
+      for (int c = 0; c < 3; ++c) {
+        R(r, c) = dj.link[i].R(r, c).a;
+        Rdot(r, c) = dj.link[i].R(r, c).v[0];
+      }
+    }
+    const Mat3<double> W = Rdot * R.transpose();  // [w_rel]x
+    const Vec3<double> wrel(W(2, 1), W(0, 2), W(1, 0));
+    out.v.push_back(base.linear + base.angular.cross(rho) + vrel);
+    out.w.push_back(base.angular + wrel);
+    const double m = i == 0 ? model.base.mass : model.links[i - 1].mass;
+    M += m;
+    p_sum += m * out.v.back();
+  }
+  out.com_velocity = p_sum / M;
+  return out;
+}
+
+// Total linear and angular momentum about the base CoM, from per-body velocities.
+std::pair<Vec3<double>, Vec3<double>> bruteForceMomentum(const RobotModel& model, const KinematicsData& data,
+                                                         const BodyVelocities& bv) {
+  Vec3<double> P = Vec3<double>::Zero(), L = Vec3<double>::Zero();
+  for (int i = 0; i <= model.nq(); ++i) {
+    const double m = i == 0 ? model.base.mass : model.links[i - 1].mass;
+    P += m * bv.v[i];
+    L += data.inertia[i] * bv.w[i] + m * Vec3<double>(data.com.col(i)).cross(bv.v[i]);
+  }
+  return {P, L};
+}
+
+TEST(UrdfLoader, PaperRobotLoadsWithTriangleInequalityWarnings) {
+  const LoadedRobot r = loadRobotUrdfFile(test::paperRobotPath());
+  EXPECT_EQ(r.model.nq(), 6);
+  EXPECT_DOUBLE_EQ(r.model.totalMass(), 80 + 1.5 + 1.1 + 1.5 + 1.0 + 1.5 + 4.0);
+  EXPECT_EQ(r.model.end_effector_frame, "tool0");
+  ASSERT_EQ(r.warnings.size(), 3u);  // links 2, 4, 5 of Table 2
+  EXPECT_NE(r.warnings[0].find("link2"), std::string::npos);
+  EXPECT_NE(r.warnings[1].find("link4"), std::string::npos);
+  EXPECT_NE(r.warnings[2].find("link5"), std::string::npos);
+  RobotLoadOptions strict;
+  strict.strict = true;
+  EXPECT_THROW(loadRobotUrdfFile(test::paperRobotPath(), strict), RobotLoadError);
+}
+
+TEST(UrdfLoader, PaperRobotTableTwoInertiaPreserved) {
+  // Table 2 values, link 6 (its inertial frame is not rotated): exact entries.
+  const RobotModel m = paperRobot();
+  const Mat3<double>& I = m.links[5].inertia;
+  EXPECT_DOUBLE_EQ(I(0, 0), 2.0e-2);
+  EXPECT_DOUBLE_EQ(I(0, 1), 2.0e-3);
+  EXPECT_DOUBLE_EQ(I(1, 2), 3.2e-3);
+  EXPECT_DOUBLE_EQ(I(2, 2), 1.0e-2);
+  EXPECT_DOUBLE_EQ(m.base.inertia(0, 2), 0.4);
+  // Link 2's CoM at mid-length of its 0.38 m.
+  EXPECT_DOUBLE_EQ(m.links[1].com.x(), 0.19);
+}
+
+TEST(UrdfLoader, TipFrameAtZeroConfiguration) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  forwardKinematics(m, d, VecX<double>::Zero(6));
+  // Staircase of docs/robot.md: x = 0.38 + 0.25 + 0.25, z = -(0.30 + 0.20 + 0.32 + 0.40).
+  EXPECT_NEAR(d.end_effector.t.x(), 0.88, 1e-15);
+  EXPECT_NEAR(d.end_effector.t.y(), 0.0, 1e-15);
+  EXPECT_NEAR(d.end_effector.t.z(), -1.22, 1e-15);
+}
+
+std::string twoLinkUrdf(const std::string& base_inertial_origin, const std::string& joint1_origin,
+                        const std::string& extra = "") {
+  return R"(<robot name="t">
+  <link name="base"><inertial><origin )" +
+         base_inertial_origin + R"(/><mass value="10"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="2.5"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin )" +
+         joint1_origin + R"(/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.1 0 0.2" rpy="0.3 0.2 0.1"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.025"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.4" rpy="0 0.5 0"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="l2"><inertial><origin xyz="0 0.1 0.1"/><mass value="0.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.015"/></inertial></link>)" +
+         extra + "</robot>";
+}
+
+TEST(UrdfLoader, BaseInertialOffsetIsAbsorbedIntoTheBaseFrame) {
+  // Same physical robot written twice: base CoM offset by (0.1, -0.2, 0.3) from the base link
+  // frame and the joint placed accordingly, versus CoM at the link origin.
+  const RobotModel a =
+      loadRobotUrdfString(twoLinkUrdf(R"(xyz="0.1 -0.2 0.3")", R"(xyz="0.1 -0.2 -0.2")"), "a.urdf").model;
+  const RobotModel b = loadRobotUrdfString(twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")"), "b.urdf").model;
+  KinematicsData da(a), db(b);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 5; ++k) {
+    const VecX<double> q = randomVector(rng, 2, -1, 1), qd = randomVector(rng, 2, -1, 1);
+    const auto ta = baseTwist(a, da, q, qd), tb = baseTwist(b, db, q, qd);
+    EXPECT_LT((ta.angular - tb.angular).norm(), 1e-15);
+    EXPECT_LT((ta.linear - tb.linear).norm(), 1e-15);
+  }
+}
+
+TEST(UrdfLoader, FixedJointsAreMerged) {
+  // l2 split into l2 + a fixed child carrying extra mass: equals l2 with the merged inertia.
+  const std::string extra = R"(
+  <joint name="f" type="fixed"><parent link="l2"/><child link="lump"/><origin xyz="0 0 0.3"/></joint>
+  <link name="lump"><inertial><origin xyz="0 0 0"/><mass value="0.2"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>)";
+  const LoadedRobot r = loadRobotUrdfString(twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")", extra), "m.urdf");
+  EXPECT_EQ(r.model.nq(), 2);
+  EXPECT_DOUBLE_EQ(r.model.links[1].mass, 0.7);
+  // Merged CoM: (0.5*(0,0.1,0.1) + 0.2*(0,0,0.3)) / 0.7.
+  EXPECT_NEAR(r.model.links[1].com.y(), 0.05 / 0.7, 1e-15);
+  EXPECT_NEAR(r.model.links[1].com.z(), 0.11 / 0.7, 1e-15);
+  // Default end effector: the leaf of the fixed chain on the last link.
+  EXPECT_EQ(r.model.end_effector_frame, "lump");
+  EXPECT_NEAR(r.model.link_to_end_effector.t.z(), 0.3, 1e-15);
+}
+
+void expectLoadError(const std::string& xml, const std::string& fragment) {
+  try {
+    loadRobotUrdfString(xml, "bad.urdf");
+    ADD_FAILURE() << "expected RobotLoadError mentioning '" << fragment << "'";
+  } catch (const RobotLoadError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.urdf"), std::string::npos) << what;
+    EXPECT_NE(what.find(fragment), std::string::npos) << what;
+  }
+}
+
+TEST(UrdfLoader, BadInputsGiveClearErrors) {
+  EXPECT_THROW(loadRobotUrdfFile("/nonexistent/robot.urdf"), RobotLoadError);
+  expectLoadError("<robot name='x'><link name='a'>", "not a valid URDF");
+  expectLoadError(R"(<robot name="x"><link name="b"><inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>)",
+                  "no revolute joint");
+  std::string zero_mass = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  zero_mass.replace(zero_mass.find(R"(<mass value="0.5"/>)"), 19, R"(<mass value="0"/>  )");
+  expectLoadError(zero_mass, "mass");
+  std::string negative = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  negative.replace(negative.find(R"(<mass value="1"/>)"), 17, R"(<mass value="-1"/>)");
+  expectLoadError(negative, "link 'l1': mass");
+  std::string nan = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  nan.replace(nan.find(R"(ixx="0.01" ixy="0.001")"), 10, R"(ixx="nan" )");
+  expectLoadError(nan, "l1");
+  std::string notpd = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  notpd.replace(notpd.find(R"(ixx="0.01" ixy="0.001")"), 10, R"(ixx="-0.1")");
+  expectLoadError(notpd, "not positive definite");
+  const std::string branch = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")", R"(
+  <joint name="j3" type="revolute"><parent link="l1"/><child link="l3"/><origin xyz="0 0 0.4"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="l3"><inertial><mass value="0.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.015"/></inertial></link>)");
+  expectLoadError(branch, "branching");
+  std::string prismatic = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  prismatic.replace(prismatic.find(R"(name="j2" type="revolute")"), 25, R"(name="j2" type="prismatic")");
+  expectLoadError(prismatic, "type");
+  std::string limits = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  limits.replace(limits.find(R"(lower="-3" upper="3")"), 20, R"(lower="3" upper="-3")");
+  expectLoadError(limits, "limit");
+}
+
+TEST(Kinematics, BodyJacobiansMatchFiniteDifferences) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m), dp(m), dm(m);
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -2, 2);
+    forwardKinematics(m, d, q);
+    for (int body = 0; body <= 6; ++body) {
+      Mat3X<double> JT(3, 6), JR(3, 6);
+      bodyJacobians(d, body, JT, JR);
+      for (int k = 0; k < 6; ++k) {
+        VecX<double> qp = q, qm = q;
+        qp[k] += kFdStep;
+        qm[k] -= kFdStep;
+        forwardKinematics(m, dp, qp);
+        forwardKinematics(m, dm, qm);
+        const Vec3<double> fd_v = (dp.com.col(body) - dm.com.col(body)) / (2 * kFdStep);
+        const Vec3<double> fd_w = logSO3<double>(dm.link[body].R.transpose() * dp.link[body].R);
+        // fd_w is the rotation in body axes over 2h; bring it to B.
+        const Vec3<double> fd_w_B = d.link[body].R * fd_w / (2 * kFdStep);
+        EXPECT_LT((JT.col(k) - fd_v).norm(), kFdTol) << "body " << body << " joint " << k;
+        EXPECT_LT((JR.col(k) - fd_w_B).norm(), kFdTol) << "body " << body << " joint " << k;
+      }
+    }
+  }
+}
+
+TEST(Kinematics, EndEffectorJacobianMatchesFiniteDifferences) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m), dp(m), dm(m);
+  std::mt19937 rng(2);
+  const VecX<double> q = randomVector(rng, 6, -2, 2);
+  forwardKinematics(m, d, q);
+  computeEndEffectorJacobians(m, d);
+  for (int k = 0; k < 6; ++k) {
+    VecX<double> qp = q, qm = q;
+    qp[k] += kFdStep;
+    qm[k] -= kFdStep;
+    forwardKinematics(m, dp, qp);
+    forwardKinematics(m, dm, qm);
+    const Vec3<double> fd_v = (dp.end_effector.t - dm.end_effector.t) / (2 * kFdStep);
+    const Vec3<double> fd_w =
+        d.end_effector.R * logSO3<double>(dm.end_effector.R.transpose() * dp.end_effector.R) / (2 * kFdStep);
+    EXPECT_LT((d.Jm.block<3, 1>(0, k) - fd_v).norm(), kFdTol);
+    EXPECT_LT((d.Jm.block<3, 1>(3, k) - fd_w).norm(), kFdTol);
+  }
+}
+
+TEST(Kinematics, MomentumMatricesMatchBruteForceMomentum) {
+  // [P; L] = H_b xi + H_bm qd for arbitrary (not momentum-conserving) base twists xi.
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
+    BaseTwist<double> xi;
+    xi.linear = randomVector(rng, 3, -1, 1);
+    xi.angular = randomVector(rng, 3, -1, 1);
+    forwardKinematics(m, d, q);
+    computeMomentumMatrices(m, d);
+    Eigen::Matrix<double, 6, 1> x;
+    x << xi.linear, xi.angular;
+    const Eigen::Matrix<double, 6, 1> h = d.Hb * x + d.Hbm * qd;
+    const auto [P, L] = bruteForceMomentum(m, d, bodyVelocities(m, q, qd, xi));
+    // Terms up to ~100 kg m/s: rounding ~1e-13.
+    EXPECT_LT((h.head<3>() - P).norm(), 1e-12);
+    EXPECT_LT((h.tail<3>() - L).norm(), 1e-12);
+  }
+}
+
+TEST(Kinematics, BaseTwistConservesMomentumAndFixesTheSystemCom) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -M_PI, M_PI), qd = randomVector(rng, 6, -1, 1);
+    const BaseTwist<double> tw = baseTwist(m, d, q, qd);
+    const BodyVelocities bv = bodyVelocities(m, q, qd, tw);
+    const auto [P, L] = bruteForceMomentum(m, d, bv);
+    EXPECT_LT(P.norm(), 1e-12);
+    EXPECT_LT(L.norm(), 1e-12);
+    EXPECT_LT(bv.com_velocity.norm(), 1e-13);
+  }
+}
+
+TEST(Kinematics, BaseTwistEqualsMinusHbInverseHbm) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
+    const BaseTwist<double> tw = baseTwist(m, d, q, qd);
+    computeMomentumMatrices(m, d);
+    const Eigen::Matrix<double, 6, 1> xi = -d.Hb.ldlt().solve(d.Hbm * qd);
+    EXPECT_LT((xi.head<3>() - tw.linear).norm(), 1e-14);
+    EXPECT_LT((xi.tail<3>() - tw.angular).norm(), 1e-14);
+    EXPECT_LT((d.Hb - d.Hb.transpose()).norm(), 1e-14 * d.Hb.norm());
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6<double>>(d.Hb).eigenvalues().minCoeff(), 0.0);
+  }
+}
+
+TEST(Kinematics, FixedBaseTwistIsZero) {
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  const BaseTwist<double> tw = baseTwist(m, d, VecX<double>::Ones(6), VecX<double>::Ones(6), BaseMode::Fixed);
+  EXPECT_EQ(tw.angular.norm(), 0.0);
+  EXPECT_EQ(tw.linear.norm(), 0.0);
+}
+
+TEST(Kinematics, GeneralizedJacobianGivesEndEffectorVelocityOfTheFreeSystem) {
+  // J_g qd must equal the end-effector twist computed from the base twist and J_b, J_m, and its
+  // linear part must match differentiating the inertial end-effector position.
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
+  std::mt19937 rng(7);
+  const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
+  const BaseTwist<double> tw = baseTwist(m, d, q, qd);
+  computeGeneralizedJacobian(m, d);
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << tw.linear, tw.angular;
+  const Eigen::Matrix<double, 6, 1> ve = d.Jb * xi + d.Jm * qd;
+  EXPECT_LT((d.Jg * qd - ve).norm(), 1e-13);
+  // ... and (all in B at this instant) the EE velocity from the base rigid motion plus the arm.
+  const Vec3<double> pe = d.end_effector.t;
+  const Vec3<double> v_direct = tw.linear + tw.angular.cross(pe) + d.Jm.topRows<3>() * qd;
+  EXPECT_LT((ve.head<3>() - v_direct).norm(), 1e-14);
+}
+
+TEST(Kinematics, JetAndDoubleAgreeAndJetDerivativeIsTheTwistMap) {
+  // baseTwist is linear in qd: d(twist)/d(qd) computed by Jets equals -H_b^{-1} H_bm.
+  using Jet = ceres::Jet<double, 6>;
+  const RobotModel m = paperRobot();
+  const RobotModelTpl<Jet> mj = m.cast<Jet>();
+  KinematicsData d(m);
+  KinematicsDataTpl<Jet> dj(mj);
+  std::mt19937 rng(8);
+  const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
+  VecX<Jet> qj(6), qdj(6);
+  for (int i = 0; i < 6; ++i) {
+    qj[i] = Jet(q[i]);
+    qdj[i] = Jet(qd[i], i);
+  }
+  const BaseTwist<double> tw = baseTwist(m, d, q, qd);
+  const BaseTwist<Jet> twj = baseTwist(mj, dj, qj, qdj);
+  computeMomentumMatrices(m, d);
+  const Mat6X<double> map = -d.Hb.ldlt().solve(d.Hbm);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(twj.linear[r].a, tw.linear[r], 1e-15);
+    EXPECT_NEAR(twj.angular[r].a, tw.angular[r], 1e-15);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(twj.linear[r].v[k], map(r, k), 1e-14);
+      EXPECT_NEAR(twj.angular[r].v[k], map(3 + r, k), 1e-14);
+    }
+  }
+}
+
+TEST(Kinematics, TwoBodyPlanarClosedForm) {
+  // Base (m0, Izz0) and one link about the z axis through the base CoM, link CoM at distance l:
+  // zero angular momentum gives w0 = -(I1 + mu l^2) / (I0 + I1 + mu l^2) qd, mu = m0 m1 / (m0 + m1).
+  const double m0 = 5, I0 = 0.8, m1 = 2, I1 = 0.05, l = 0.7;
+  const std::string xml = R"(<robot name="planar">
+    <link name="b"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial></link>
+    <joint name="j" type="continuous"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/></joint>
+    <link name="l"><inertial><origin xyz="0.7 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link></robot>)";
+  const RobotModel m = loadRobotUrdfString(xml, "planar.urdf").model;
+  KinematicsData d(m);
+  const double mu = m0 * m1 / (m0 + m1);
+  for (double q : {0.0, 0.4, 2.0}) {
+    VecX<double> qv(1), qd(1);
+    qv << q;
+    qd << 0.3;
+    const BaseTwist<double> tw = baseTwist(m, d, qv, qd);
+    const double expected = -(I1 + mu * l * l) / (I0 + I1 + mu * l * l) * 0.3;
+    EXPECT_NEAR(tw.angular.z(), expected, 1e-15);
+    EXPECT_NEAR(tw.angular.x(), 0.0, 1e-15);
+    EXPECT_NEAR(tw.angular.y(), 0.0, 1e-15);
+    // Base CoM velocity in B: the base CoM circles the (fixed) system CoM.
+    const double theta1_dot = expected + 0.3;
+    const Vec3<double> e_perp(-std::sin(q), std::cos(q), 0);
+    // r0 = r_g - (m1/M) l e(theta1) with r_g fixed, so in B: v0 = -(m1/M) l theta1_dot e_perp(q).
+    const Vec3<double> v_expected = -(m1 / (m0 + m1)) * l * theta1_dot * e_perp;
+    EXPECT_LT((tw.linear - v_expected).norm(), 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace aerom
