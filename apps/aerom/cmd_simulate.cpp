@@ -1,2 +1,97 @@
+// `aerom simulate`: integrate the base pose along a given Bezier trajectory.
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "aerom/kinematics.hpp"
 #include "commands.hpp"
-namespace aerom::app { void registerSimulateCommand(CLI::App&) {} }
+#include "io.hpp"
+#include "reports.hpp"
+#include "trajectory_file.hpp"
+
+namespace aerom::app {
+namespace {
+
+struct SimulateArgs {
+  std::string robot, trajectory, integrator = "cvode-adams", mode = "free", out;
+  double rtol = 1e-10, atol = 1e-12;
+  int steps = 200;
+  long max_steps = 20000;
+  int samples = 201;
+};
+
+void simulate(const SimulateArgs& a) {
+  const RobotModel model = loadRobotUrdfFile(a.robot).model;
+  const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
+  IntegratorSettings s;
+  s.kind = integratorFromName(a.integrator);
+  s.rtol = a.rtol;
+  s.atol = a.atol;
+  s.steps = a.steps;
+  s.max_steps = a.max_steps;
+  const BaseMode mode = a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free;
+  const double T = tf.trajectory.duration();
+  std::vector<double> samples(a.samples);
+  for (int k = 0; k < a.samples; ++k) samples[k] = T * k / (a.samples - 1);
+  samples.back() = T;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const BasePoseSolution sol = integrateBasePose(model, tf.trajectory, mode, tf.base_initial, s, samples);
+  const double wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  const DriftMeasures drift = driftMeasures(model, tf.trajectory, sol);
+
+  nlohmann::json summary = {
+      {"robot", a.robot},
+      {"trajectory", a.trajectory},
+      {"mode", a.mode},
+      {"integrator", integratorName(s.kind)},
+      {"settings", s.kind == IntegratorKind::Rk4 || s.kind == IntegratorKind::LieRkmk4
+                       ? nlohmann::json{{"steps", s.steps}}
+                       : nlohmann::json{{"rtol", s.rtol}, {"atol", s.atol}, {"max_steps", s.max_steps}}},
+      {"T_s", T},
+      {"degree", tf.trajectory.degree()},
+      {"base_initial", poseJson(tf.base_initial)},
+      {"base_final", poseJson(sol.pose.back())},
+      {"counters",
+       {{"steps", sol.stats.steps},
+        {"twist_evaluations", sol.stats.twist_evaluations},
+        {"rhs_evaluations", sol.stats.rhs_evaluations},
+        {"jacobian_evaluations", sol.stats.jacobian_evaluations},
+        {"error_test_failures", sol.stats.error_test_failures},
+        {"nonlinear_failures", sol.stats.nonlinear_failures}}},
+      {"drift",
+       {{"system_com_m", mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
+        {"quaternion_norm", drift.quaternion_norm_drift}}},
+      {"wall_time_us", wall_us},
+      {"samples", sol.time.size()}};
+  OutputDir out(a.out);
+  out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol));
+  out.add("summary.json", summary.dump(2) + "\n");
+  out.commit();
+  const auto& f = summary["base_final"];
+  std::cout << "simulate: " << integratorName(s.kind) << ", " << sol.stats.twist_evaluations
+            << " twist evaluations, final base rpy (deg) " << f["rpy_deg"].dump() << ", position (m) "
+            << f["position_m"].dump() << ", CoM drift " << drift.com_drift << " m -> " << a.out << "\n";
+}
+
+}  // namespace
+
+void registerSimulateCommand(CLI::App& app) {
+  static SimulateArgs a;
+  auto* c = app.add_subcommand("simulate", "Integrate the base pose along a Bezier joint trajectory");
+  c->add_option("--robot", a.robot, "robot URDF")->required();
+  c->add_option("--trajectory", a.trajectory, "TRAJ.json (docs/file-formats.md)")->required();
+  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf | rk4 | lie")
+      ->check(CLI::IsMember({"cvode-adams", "cvode-bdf", "rk4", "lie"}));
+  c->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(CLI::PositiveNumber);
+  c->add_option("--atol", a.atol, "CVODE absolute tolerance")->check(CLI::PositiveNumber);
+  c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps")->check(CLI::PositiveNumber);
+  c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T]")->check(CLI::PositiveNumber);
+  c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
+      ->check(CLI::Range(2, 1000000));
+  c->add_option("--mode", a.mode, "free | fixed")->check(CLI::IsMember({"free", "fixed"}));
+  c->add_option("--out", a.out, "output folder (trajectory.csv, summary.json)")->required();
+  c->callback([] { simulate(a); });
+}
+
+}  // namespace aerom::app

@@ -1,0 +1,58 @@
+#include "reports.hpp"
+
+#include <sstream>
+
+#include "io.hpp"
+
+namespace aerom::app {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                          const BasePoseSolution& solution) {
+  const int n = model.nq();
+  std::ostringstream o;
+  o << "t";
+  for (const char* prefix : {"q", "qd", "qdd"})
+    for (int i = 1; i <= n; ++i) o << ',' << prefix << i;
+  o << ",px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz\n";
+  KinematicsData data(model);
+  VecX<double> q(n), qd(n), qdd(n);
+  auto put = [&o](double v) { o << ',' << formatDouble(v); };
+  for (size_t k = 0; k < solution.time.size(); ++k) {
+    const double t = solution.time[k];
+    trajectory.evaluate(t, &q, &qd, &qdd);
+    forwardKinematics(model, data, q);
+    const Eigen::Quaterniond a = solution.pose[k].attitude.normalized();
+    const Mat3<double> R = a.toRotationMatrix();
+    const Vec3<double>& p = solution.pose[k].position;
+    const Vec3<double> rpy = rpyFromRotation<double>(R) * kRadToDeg;
+    const Vec3<double> ee = p + R * data.end_effector.t;
+    o << formatDouble(t);
+    for (int i = 0; i < n; ++i) put(q[i]);
+    for (int i = 0; i < n; ++i) put(qd[i]);
+    for (int i = 0; i < n; ++i) put(qdd[i]);
+    for (int i = 0; i < 3; ++i) put(p[i]);
+    put(a.w());
+    put(a.x());
+    put(a.y());
+    put(a.z());
+    for (int i = 0; i < 3; ++i) put(rpy[i]);
+    for (int i = 0; i < 3; ++i) put(ee[i]);
+    o << '\n';
+  }
+  return o.str();
+}
+
+nlohmann::json poseJson(const BasePose<double>& pose) {
+  const Eigen::Quaterniond a = pose.attitude.normalized();
+  const Mat3<double> R = a.toRotationMatrix();
+  const Vec3<double> rpy = rpyFromRotation<double>(R) * kRadToDeg;
+  const Vec3<double> rv = logSO3<double>(R);
+  return {{"position_m", {pose.position.x(), pose.position.y(), pose.position.z()}},
+          {"quaternion_wxyz", {a.w(), a.x(), a.y(), a.z()}},
+          {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}},
+          {"rotation_vector_rad", {rv.x(), rv.y(), rv.z()}}};
+}
+
+}  // namespace aerom::app

@@ -1,0 +1,77 @@
+#include "trajectory_file.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "io.hpp"
+
+namespace aerom::app {
+namespace {
+
+using nlohmann::json;
+
+double number(const json& v, const std::string& path, const std::string& field) {
+  if (!v.is_number()) throw InputError(path + ": " + field + ": expected a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw InputError(path + ": " + field + ": not finite");
+  return x;
+}
+
+Vec3<double> vec3(const json& v, const std::string& path, const std::string& field) {
+  if (!v.is_array() || v.size() != 3) throw InputError(path + ": " + field + ": expected an array of 3 numbers");
+  return Vec3<double>(number(v[0], path, field + "[0]"), number(v[1], path, field + "[1]"),
+                      number(v[2], path, field + "[2]"));
+}
+
+}  // namespace
+
+TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
+  json j;
+  try {
+    // nlohmann accepts NaN only as a literal it rejects; "NaN" strings fail as non-numbers below.
+    j = json::parse(readTextFile(path));
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw InputError(path + ": expected a JSON object");
+  for (const auto& [key, _] : j.items())
+    if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial")
+      throw InputError(path + ": " + key + ": unknown field (expected T, degree, control_points, base_initial)");
+  if (!j.contains("T")) throw InputError(path + ": T: missing (maneuver time, s)");
+  const double T = number(j["T"], path, "T");
+  if (!(T > 0)) throw InputError(path + ": T: must be > 0 (got " + std::to_string(T) + ")");
+  if (!j.contains("degree") || !j["degree"].is_number_integer())
+    throw InputError(path + ": degree: missing or not an integer");
+  const int m = j["degree"].get<int>();
+  if (m < 1 || m > kMaxBezierDegree)
+    throw InputError(path + ": degree: must be in 1.." + std::to_string(kMaxBezierDegree));
+  if (!j.contains("control_points") || !j["control_points"].is_array())
+    throw InputError(path + ": control_points: missing or not an array of rows");
+  const json& cp = j["control_points"];
+  if (static_cast<int>(cp.size()) != joints)
+    throw InputError(path + ": control_points: " + std::to_string(cp.size()) + " rows, the robot has " +
+                     std::to_string(joints) + " joints (one row per joint)");
+  Eigen::MatrixXd P(joints, m + 1);
+  for (int i = 0; i < joints; ++i) {
+    const std::string f = "control_points[" + std::to_string(i) + "]";
+    if (!cp[i].is_array() || static_cast<int>(cp[i].size()) != m + 1)
+      throw InputError(path + ": " + f + ": expected " + std::to_string(m + 1) + " numbers (degree + 1)");
+    for (int k = 0; k <= m; ++k) P(i, k) = number(cp[i][k], path, f + "[" + std::to_string(k) + "]");
+  }
+  BasePose<double> base;
+  if (j.contains("base_initial")) {
+    const json& b = j["base_initial"];
+    if (!b.is_object()) throw InputError(path + ": base_initial: expected an object");
+    for (const auto& [key, _] : b.items())
+      if (key != "position" && key != "rpy_deg")
+        throw InputError(path + ": base_initial." + key + ": unknown field (expected position, rpy_deg)");
+    if (b.contains("position")) base.position = vec3(b["position"], path, "base_initial.position");
+    if (b.contains("rpy_deg")) {
+      const Vec3<double> rpy = vec3(b["rpy_deg"], path, "base_initial.rpy_deg") * (M_PI / 180.0);
+      base.attitude = Eigen::Quaterniond(rotationFromRpy<double>(rpy));
+    }
+  }
+  return TrajectoryFile{BezierTrajectory<double>(P, T), base};
+}
+
+}  // namespace aerom::app
