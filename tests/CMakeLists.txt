@@ -14,4 +14,4 @@ endfunction()
 
 aerom_test(test_kinematics aerom::kinematics Ceres::ceres)
 aerom_test(test_integrators aerom::integrators Ceres::ceres)
-aerom_test(test_cli nlohmann_json::nlohmann_json)
+aerom_test(test_cli aerom::kinematics nlohmann_json::nlohmann_json)

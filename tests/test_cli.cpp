@@ -1,2 +1,169 @@
+// Tests of the aerom program: exit codes, error messages, file contracts, atomic outputs.
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) { SUCCEED(); }
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "aerom/kinematics.hpp"
+#include "test_support.hpp"
+
+namespace aerom {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runAerom;
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("aerom_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& content) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << content;
+    return p.string();
+  }
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  fs::path dir_;
+};
+
+const std::string kRobot = test::paperRobotPath();
+
+TEST_F(CliTest, RobotSummaryAndStrictMode) {
+  const auto ok = runAerom("robot " + kRobot);
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("total mass: 90.6 kg"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("end effector: 'tool0'"), std::string::npos);
+  EXPECT_NE(ok.output.find("3 warning(s)"), std::string::npos);
+  const auto strict = runAerom("robot --strict " + kRobot);
+  EXPECT_NE(strict.exit_code, 0);
+  EXPECT_NE(strict.output.find("triangle inequality"), std::string::npos) << strict.output;
+}
+
+TEST_F(CliTest, BadRobotFilesExitNonZeroNamingTheFile) {
+  const auto missing = runAerom("robot " + (dir_ / "none.urdf").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("none.urdf"), std::string::npos);
+  const std::string bad = write("bad.urdf", "<robot name='x'><link name='a'>");
+  const auto malformed = runAerom("robot " + bad);
+  EXPECT_NE(malformed.exit_code, 0);
+  EXPECT_NE(malformed.output.find("bad.urdf: not a valid URDF"), std::string::npos) << malformed.output;
+}
+
+TEST_F(CliTest, BaseTwistCsvContract) {
+  const std::string states = write("states.csv",
+                                   "q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n"
+                                   "0.1,0.2,0.3,0.4,0.5,0.6,0.01,-0.02,0.03,-0.04,0.05,-0.06\n"
+                                   "0,0,0,0,0,0,1,0,0,0,0,0\n");
+  const std::string out = (dir_ / "twist.csv").string();
+  const auto r = runAerom("base-twist --robot " + kRobot + " --states " + states + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream lines(read(out));
+  std::string header, row1;
+  std::getline(lines, header);
+  std::getline(lines, row1);
+  EXPECT_EQ(header, "wx,wy,wz,vx,vy,vz");
+  // Values equal to the library's to the last bit (17 significant digits round-trip doubles).
+  const RobotModel m = test::paperRobot();
+  KinematicsData d(m);
+  VecX<double> q(6), qd(6);
+  q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  qd << 0.01, -0.02, 0.03, -0.04, 0.05, -0.06;
+  const BaseTwist<double> tw = baseTwist(m, d, q, qd);
+  std::vector<double> vals;
+  std::stringstream ss(row1);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) vals.push_back(std::stod(cell));
+  ASSERT_EQ(vals.size(), 6u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(vals[k], tw.angular[k]);
+    EXPECT_EQ(vals[3 + k], tw.linear[k]);
+  }
+  // Wrong header, NaN cell: clear errors, nothing written.
+  const std::string badh = write("badh.csv", "q1,q2\n0,0\n");
+  const auto e1 = runAerom("base-twist --robot " + kRobot + " --states " + badh + " --out " + (dir_ / "x.csv").string());
+  EXPECT_NE(e1.exit_code, 0);
+  EXPECT_NE(e1.output.find("header"), std::string::npos);
+  const std::string nan = write("nan.csv", "q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n0,0,nan,0,0,0,0,0,0,0,0,0\n");
+  const auto e2 = runAerom("base-twist --robot " + kRobot + " --states " + nan + " --out " + (dir_ / "x.csv").string());
+  EXPECT_NE(e2.exit_code, 0);
+  EXPECT_NE(e2.output.find("column 'q3'"), std::string::npos) << e2.output;
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+}
+
+const std::string kTraj = R"({"T": 20, "degree": 5,
+  "control_points": [[0,0,0,0.1,0.1,0.1],[0,0,0,0.2,0.2,0.2],[0,0,0,0.1,0.1,0.1],
+                     [0,0,0,0.1,0.1,0.1],[0,0,0,0.1,0.1,0.1],[0,0,0,0.1,0.1,0.1]],
+  "base_initial": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}})";
+
+TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
+  const std::string traj = write("traj.json", kTraj);
+  for (const char* integ : {"cvode-adams", "cvode-bdf", "rk4", "lie"}) {
+    const fs::path out = dir_ / integ;
+    const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --integrator " + integ +
+                            " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto summary = nlohmann::json::parse(read(out / "summary.json"));
+    EXPECT_EQ(summary["integrator"], integ);
+    EXPECT_LT(summary["drift"]["system_com_m"].get<double>(), 1e-7);
+    std::istringstream csv(read(out / "trajectory.csv"));
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_EQ(header,
+              "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6,px,py,pz,qw,qx,qy,qz,"
+              "roll,pitch,yaw,ee_px,ee_py,ee_pz");
+  }
+}
+
+TEST_F(CliTest, MalformedTrajectoryFilesNameTheField) {
+  struct Case {
+    std::string json, field;
+  };
+  const std::vector<Case> cases = {
+      {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,0]]})", "control_points: 1 rows"},
+      {R"({"T": 0, "degree": 5, "control_points": []})", "T: must be > 0"},
+      {R"({"T": -3, "degree": 5, "control_points": []})", "T: must be > 0"},
+      {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,NaN]]})", "not valid JSON"},
+      {R"({"T": 1e999, "degree": 5, "control_points": []})", "number overflow"},
+      {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,"nan"],[0,0,0,0,0,0],[0,0,0,0,0,0],
+          [0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]})", "control_points[0][5]: expected a number"},
+      {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],
+          [0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]})", "control_points[0]: expected 6 numbers"},
+      {R"({"T": 20, "degree": 5, "control_point": []})", "control_point: unknown field"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const std::string traj = write("t" + std::to_string(k++) + ".json", c.json);
+    const fs::path out = dir_ / "out";
+    const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --out " + out.string());
+    EXPECT_NE(r.exit_code, 0) << c.json;
+    EXPECT_NE(r.output.find(traj), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.field), std::string::npos) << "want '" << c.field << "' in: " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "a failed run must leave no output";
+  }
+}
+
+TEST_F(CliTest, IntegratorFailureLeavesNoOutput) {
+  const std::string traj = write("traj.json", kTraj);
+  const fs::path out = dir_ / "out";
+  const auto r =
+      runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --rtol 1e-30 --atol 1e-30 --out " + out.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("CV_TOO_MUCH_ACC"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace aerom

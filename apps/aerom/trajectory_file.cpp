@@ -30,7 +30,7 @@ TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
   try {
     // nlohmann accepts NaN only as a literal it rejects; "NaN" strings fail as non-numbers below.
     j = json::parse(readTextFile(path));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) throw InputError(path + ": expected a JSON object");
