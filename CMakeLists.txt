@@ -20,9 +20,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-# Warnings apply to aerom's own targets only.
+# Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom
+# reads errno after a math call, and it lets the compiler fuse sin/cos into sincos and inline sqrt.
 add_library(aerom_warnings INTERFACE)
-target_compile_options(aerom_warnings INTERFACE -Wall -Wextra)
+target_compile_options(aerom_warnings INTERFACE -Wall -Wextra -fno-math-errno)
 
 # Data flows one way: kinematics -> integrators -> cost -> search -> refine.
 add_subdirectory(kinematics)

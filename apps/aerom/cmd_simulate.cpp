@@ -18,6 +18,7 @@ struct SimulateArgs {
   int steps = 200;
   long max_steps = 20000;
   int samples = 201;
+  bool fixed_point = false;
 };
 
 void simulate(const SimulateArgs& a) {
@@ -29,6 +30,7 @@ void simulate(const SimulateArgs& a) {
   s.atol = a.atol;
   s.steps = a.steps;
   s.max_steps = a.max_steps;
+  s.cvode_fixed_point = a.fixed_point;
   const BaseMode mode = a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free;
   const double T = tf.trajectory.duration();
   std::vector<double> samples(a.samples);
@@ -47,7 +49,10 @@ void simulate(const SimulateArgs& a) {
       {"integrator", integratorName(s.kind)},
       {"settings", s.kind == IntegratorKind::Rk4 || s.kind == IntegratorKind::LieRkmk4
                        ? nlohmann::json{{"steps", s.steps}}
-                       : nlohmann::json{{"rtol", s.rtol}, {"atol", s.atol}, {"max_steps", s.max_steps}}},
+                       : nlohmann::json{{"rtol", s.rtol},
+                                        {"atol", s.atol},
+                                        {"max_steps", s.max_steps},
+                                        {"nonlinear_solver", s.cvode_fixed_point ? "fixed-point" : "newton-dense-ad"}}},
       {"T_s", T},
       {"degree", tf.trajectory.degree()},
       {"base_initial", poseJson(tf.base_initial)},
@@ -86,6 +91,8 @@ void registerSimulateCommand(CLI::App& app) {
   c->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "CVODE absolute tolerance")->check(CLI::PositiveNumber);
   c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps")->check(CLI::PositiveNumber);
+  c->add_flag("--cvode-fixed-point", a.fixed_point,
+              "CVODE: fixed-point iteration instead of Newton with the dense AD Jacobian");
   c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T]")->check(CLI::PositiveNumber);
   c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
       ->check(CLI::Range(2, 1000000));

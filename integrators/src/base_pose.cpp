@@ -5,6 +5,7 @@
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
 #include <memory>
@@ -94,9 +95,11 @@ struct CvodeHandles {
   N_Vector y = nullptr, dky = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
+  SUNNonlinearSolver NLS = nullptr;
   void* mem = nullptr;
   ~CvodeHandles() {
     if (mem) CVodeFree(&mem);
+    if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
@@ -149,10 +152,15 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
   check(CVodeSStolerances(h.mem, s.rtol, s.atol), "SStolerances");
   check(CVodeSetMaxNumSteps(h.mem, s.max_steps), "SetMaxNumSteps");
   check(CVodeSetStopTime(h.mem, T), "SetStopTime");
-  h.A = SUNDenseMatrix(7, 7, h.ctx);
-  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
-  check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
-  check(CVodeSetJacFn(h.mem, cvJac), "SetJacFn");
+  if (s.cvode_fixed_point) {
+    h.NLS = SUNNonlinSol_FixedPoint(h.y, 0, h.ctx);
+    check(CVodeSetNonlinearSolver(h.mem, h.NLS), "SetNonlinearSolver");
+  } else {
+    h.A = SUNDenseMatrix(7, 7, h.ctx);
+    h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+    check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
+    check(CVodeSetJacFn(h.mem, cvJac), "SetJacFn");
+  }
 
   BasePoseSolution sol;
   size_t next = 0;

@@ -10,7 +10,8 @@
 //
 // Methods (IntegratorKind):
 //  - CvodeAdams / CvodeBdf: SUNDIALS CVODE (variable order, variable step, Newton iteration with a
-//    dense linear solver and a Jacobian by automatic differentiation), state (qw,qx,qy,qz,px,py,pz)
+//    dense linear solver and a Jacobian by automatic differentiation, or optionally fixed-point
+//    iteration), state (qw,qx,qy,qz,px,py,pz)
 //    in R^7; the quaternion norm drifts within the tolerance and is reported, the attitude is
 //    reported normalized. Output at the sample times by CVODE's dense output (CVodeGetDky).
 //  - Rk4: classical RK4 on the same R^7 state, fixed steps.
@@ -54,6 +55,9 @@ struct IntegratorSettings {
   double rtol = 1e-10;     // CVODE relative tolerance
   double atol = 1e-12;     // CVODE absolute tolerance (on every state component)
   long max_steps = 20000;  // CVODE: maximum internal steps over the whole trajectory
+  // CVODE nonlinear solver: Newton with the dense linear solver and the AD Jacobian (default), or
+  // fixed-point (functional) iteration, the classic choice for non-stiff Adams and cheaper here.
+  bool cvode_fixed_point = false;
   int steps = 200;         // fixed-step methods: number of steps over [0, T]
 };
 

@@ -47,9 +47,14 @@ template <typename S, typename A>
 Mat3<S> rotationAboutAxis(const Eigen::Matrix<A, 3, 1>& axis, const S& angle) {
   using std::cos;
   using std::sin;
-  const Vec3<S> k = axis.template cast<S>();
-  const Mat3<S> K = skew<S>(k);
-  return Mat3<S>::Identity() + sin(angle) * K + (S(1) - cos(angle)) * (K * K);
+  // R = c E + s [k]x + (1 - c) k k^T for a unit axis k (no matrix product needed).
+  const S c = cos(angle), s = sin(angle), v = S(1) - c;
+  const S x = S(axis.x()), y = S(axis.y()), z = S(axis.z());
+  Mat3<S> R;
+  R << c + v * x * x, v * x * y - s * z, v * x * z + s * y,  //
+      v * x * y + s * z, c + v * y * y, v * y * z - s * x,   //
+      v * x * z - s * y, v * y * z + s * x, c + v * z * z;
+  return R;
 }
 
 /// exp: so(3) -> SO(3) for a rotation vector phi (axis * angle, rad). Jet-safe: uses the Taylor
