@@ -28,6 +28,7 @@ target_compile_options(aerom_warnings INTERFACE -Wall -Wextra -fno-math-errno)
 # Data flows one way: kinematics -> integrators -> cost -> search -> refine.
 add_subdirectory(kinematics)
 add_subdirectory(integrators)
+add_subdirectory(cost)
 add_subdirectory(apps)
 
 if(AEROM_BUILD_TESTS)

@@ -51,6 +51,7 @@ void poseRhs(const S* y, const BaseTwist<double>& tw, S* ydot) {
 
 struct CvodeProblem {
   BaseTwistSignal<double>* signal = nullptr;
+  const RunningIntegral* running = nullptr;
   // CVODE calls the Jacobian at the (t, y) of its last right-hand side: reuse that twist.
   double cached_t = std::nan("");
   BaseTwist<double> cached;
@@ -69,6 +70,16 @@ int cvRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* p = static_cast<CvodeProblem*>(user);
   const BaseTwist<double> tw = p->twistAt(t);
   poseRhs(N_VGetArrayPointer(y), tw, N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+int cvQuad(sunrealtype t, N_Vector y, N_Vector yQdot, void* user) {
+  auto* p = static_cast<CvodeProblem*>(user);
+  const double* v = N_VGetArrayPointer(y);
+  BasePose<double> x;
+  x.attitude = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
+  x.position = Vec3<double>(v[4], v[5], v[6]);
+  p->running->integrand(t, x, N_VGetArrayPointer(yQdot));
   return 0;
 }
 
@@ -92,7 +103,7 @@ void cvErr(int code, const char* module, const char* function, char* msg, void* 
 
 struct CvodeHandles {
   SUNContext ctx = nullptr;
-  N_Vector y = nullptr, dky = nullptr;
+  N_Vector y = nullptr, dky = nullptr, yQ = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr;
@@ -104,6 +115,7 @@ struct CvodeHandles {
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (dky) N_VDestroy(dky);
+    if (yQ) N_VDestroy(yQ);
     if (ctx) SUNContext_Free(&ctx);
   }
 };
@@ -116,7 +128,8 @@ BasePose<double> poseFrom(const double* y) {
 }
 
 BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<double>& initial,
-                                const IntegratorSettings& s, const std::vector<double>& samples) {
+                                const IntegratorSettings& s, const std::vector<double>& samples,
+                                const RunningIntegral* running) {
   const double T = signal.trajectory().duration();
   for (size_t k = 0; k < samples.size(); ++k) {
     if (!(samples[k] >= 0 && samples[k] <= T) || (k > 0 && !(samples[k] > samples[k - 1])))
@@ -127,6 +140,7 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
 
   CvodeProblem problem;
   problem.signal = &signal;
+  problem.running = running && running->size > 0 ? running : nullptr;
   CvodeHandles h;
   auto check = [&](int flag, const char* what) {
     if (flag < 0) {
@@ -162,6 +176,14 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
     check(CVodeSetJacFn(h.mem, cvJac), "SetJacFn");
   }
 
+  if (problem.running) {
+    h.yQ = N_VNew_Serial(problem.running->size, h.ctx);
+    N_VConst(0.0, h.yQ);
+    check(CVodeQuadInit(h.mem, cvQuad, h.yQ), "QuadInit");
+    check(CVodeQuadSStolerances(h.mem, s.rtol, s.atol), "QuadSStolerances");
+    check(CVodeSetQuadErrCon(h.mem, SUNTRUE), "SetQuadErrCon");
+  }
+
   BasePoseSolution sol;
   size_t next = 0;
   while (next < samples.size() && samples[next] <= 0.0) {
@@ -185,6 +207,19 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
     }
     if (t >= T) break;
   }
+  if (problem.running) {
+    // Continue to T if the last sample was earlier, then read the quadratures at T.
+    while (t < T) {
+      check(CVode(h.mem, T, h.y, &t, CV_ONE_STEP), "step");
+      if (++total_steps > s.max_steps)
+        throw IntegrationError("CVODE: more than max_steps = " + std::to_string(s.max_steps) +
+                               " steps before t = T (CV_TOO_MUCH_WORK)");
+    }
+    double tq = 0;
+    check(CVodeGetQuad(h.mem, &tq, h.yQ), "GetQuad");
+    const double* q = N_VGetArrayPointer(h.yQ);
+    sol.integrals.assign(q, q + problem.running->size);
+  }
   long v = 0;
   CVodeGetNumSteps(h.mem, &v);
   sol.stats.steps = v;
@@ -203,8 +238,12 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
 
 BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                    BaseMode mode, const BasePose<double>& initial,
-                                   const IntegratorSettings& settings, const std::vector<double>& sample_times) {
+                                   const IntegratorSettings& settings, const std::vector<double>& sample_times,
+                                   const RunningIntegral* running) {
   BaseTwistSignal<double> signal(model, trajectory, mode);
+  const bool cvode = settings.kind == IntegratorKind::CvodeAdams || settings.kind == IntegratorKind::CvodeBdf;
+  if (running && running->size > 0 && !cvode)
+    throw IntegrationError("a RunningIntegral needs a CVODE integrator (fixed-step paths use Gauss-Legendre)");
   BasePoseSolution sol;
   if (settings.kind == IntegratorKind::Rk4 || settings.kind == IntegratorKind::LieRkmk4) {
     sol.pose = integrateFixedStep(signal, initial, settings.kind, settings.steps);
@@ -212,13 +251,14 @@ BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajecto
     for (int k = 0; k <= settings.steps; ++k) sol.time.push_back(k * h);
     sol.stats.steps = mode == BaseMode::Fixed ? 0 : settings.steps;
     sol.stats.rhs_evaluations = 4 * sol.stats.steps;
-  } else if (mode == BaseMode::Fixed) {
+  } else if (mode == BaseMode::Fixed && !(running && running->size > 0)) {
     for (double t : sample_times) {
       sol.time.push_back(t);
       sol.pose.push_back(initial);
     }
   } else {
-    sol = integrateCvode(signal, initial, settings, sample_times);
+    // In fixed mode the twist is zero and CVODE only carries the quadratures.
+    sol = integrateCvode(signal, initial, settings, sample_times, running);
   }
   sol.stats.twist_evaluations = signal.evaluations();
   return sol;

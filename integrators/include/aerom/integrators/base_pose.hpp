@@ -30,6 +30,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <functional>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -80,6 +83,14 @@ struct BasePoseSolution {
   std::vector<double> time;
   std::vector<BasePose<double>> pose;  // attitude as integrated (norm may drift for R^7 methods)
   IntegrationStats stats;
+  std::vector<double> integrals;       // final values of the RunningIntegral, if one was given
+};
+
+/// Integrals int_0^T g(t, pose(t)) dt carried along by CVODE as quadrature variables
+/// (CVodeQuadInit, included in the error control). The integrand gets the pose as integrated.
+struct RunningIntegral {
+  int size = 0;
+  std::function<void(double t, const BasePose<double>& pose, double* g)> integrand;
 };
 
 /// Base twist along a trajectory: the right-hand side signal of the pose ODE. Owns its workspace.
@@ -219,11 +230,46 @@ std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const Bas
   return out;
 }
 
+/// Fixed-step integration through the given increasing times in [0, T] (the first may be 0): each
+/// interval between consecutive times is split into ceil(dt / max_step) equal steps. Returns the
+/// pose at every given time. Used by the costs to land exactly on quadrature nodes.
+template <typename S>
+std::vector<BasePose<S>> integrateFixedStepThrough(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
+                                                   IntegratorKind kind, const std::vector<double>& times,
+                                                   double max_step) {
+  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4)
+    throw IntegrationError("integrateFixedStepThrough: not a fixed-step method");
+  if (!(max_step > 0)) throw IntegrationError("integrateFixedStepThrough: max_step must be > 0");
+  std::vector<BasePose<S>> out;
+  out.reserve(times.size());
+  BasePose<S> x = initial;
+  double t = 0.0;
+  for (double target : times) {
+    if (target < t) throw IntegrationError("integrateFixedStepThrough: times must increase from 0");
+    const double span = target - t;
+    if (span > 0 && twist.mode() != BaseMode::Fixed) {
+      const int n = std::max(1, static_cast<int>(std::ceil(span / max_step - 1e-9)));
+      const double h = span / n;
+      for (int k = 0; k < n; ++k) {
+        if (kind == IntegratorKind::Rk4)
+          rk4Step(twist, t + k * h, h, x);
+        else
+          rkmk4Step(twist, t + k * h, h, x);
+      }
+    }
+    t = target;
+    out.push_back(x);
+  }
+  return out;
+}
+
 /// Integrates the base pose over [0, T] with any method (double). sample_times (sorted, in [0, T])
-/// are honoured by CVODE; fixed-step methods ignore them and report their step nodes.
+/// are honoured by CVODE; fixed-step methods ignore them and report their step nodes. A
+/// RunningIntegral is supported on the CVODE path only (the costs use Gauss-Legendre elsewhere).
 BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                    BaseMode mode, const BasePose<double>& initial,
-                                   const IntegratorSettings& settings, const std::vector<double>& sample_times);
+                                   const IntegratorSettings& settings, const std::vector<double>& sample_times,
+                                   const RunningIntegral* running = nullptr);
 
 /// Drift of the exact invariants along a solution.
 struct DriftMeasures {

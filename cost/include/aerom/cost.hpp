@@ -1,0 +1,240 @@
+// aerom/cost.hpp: the planner's objective and constraints (paper Eq. 16-23) as functions of the
+// decision vector x of a Bezier formulation (integrators/bezier.hpp).
+//
+// Terms, for the trajectory q(t) = Bezier(P(x)), t in [0, T], and the base pose (R(t), p(t)) it
+// produces (base_pose.hpp):
+//   Gamma_1 = int_0^T || e_b(t) ||_{M1} dt,   e_b = [p - p_ref; log(R_ref^T R)]   (m; rad)   Eq. (21)
+//   Gamma_2 = int_0^T || q(t) - q0 ||_{M2} dt                                   (rad)      Eq. (22)
+//   dq      = q(T) - qf                                                          (rad)      Eq. (18)
+//   dchi_b  = [p(T) - p_des; log(R_des^T R(T))]                                  (m; rad)   Eq. (17)
+//   dchi_e  = [p_e(T) - p_e,des; log(R_e,des^T R_e(T))], end effector by FK      (m; rad)   Eq. (16)
+//   limits  = hull violations of Eq. (19): sum over control points of
+//             max(0, P - q_max) + max(0, q_min - P),  max(0, |q'(u) points|/T - qdot_max),
+//             max(0, |q''(u) points|/T^2 - qddot_max)   (conservative: the convex hull contains the curve).
+// Weighted norm, with M = diag(w) (one definition, used everywhere):
+//   paper:   ||x||_M = || M x ||_2           (a linear weight: with w = 1/sin(pi/360), a 0.5 deg error -> ~1.0)
+//   smooth:  sqrt(|| M x ||_2^2 + eps^2)     (differentiable at x = 0; the refine step uses it)
+//   squared: || M x ||_2^2
+// The paper norm is evaluated Jet-safely: at M x = 0 its derivative is taken as 0 (a subgradient),
+// never NaN. M1 is ordered [position (3); attitude (3)], as the paper's [E3 O3; O3 E3/sin(pi/360)].
+//
+// Integrals: composite Gauss-Legendre quadrature (panels x points nodes over [0, T]) on the
+// fixed-step paths (RK4, RKMK4: the integrator lands exactly on every node; templated, Jets pass
+// through), and CVODE quadrature (CVodeQuadInit, error-controlled) on the CVODE path (double).
+//
+// Ownership: a PlanningProblem is a constant description shared by all threads; it borrows the
+// RobotModel (which must outlive it).
+#pragma once
+
+#include <ceres/dynamic_autodiff_cost_function.h>
+#include <ceres/jet.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aerom/integrators.hpp"
+
+namespace aerom {
+
+enum class NormKind { Paper, Smooth, Squared };
+NormKind normFromName(const std::string& name);  // "paper" | "smooth" | "squared"
+std::string normName(NormKind k);
+
+/// 1 / sin(pi/360): the paper's weight, ~114.59, close to 1 / (0.5 deg in rad).
+inline double paperAngleWeight() { return 1.0 / std::sin(M_PI / 360.0); }
+
+/// ||x||_M for M = diag(w), see the header comment.
+template <typename S>
+S weightedNorm(const S* x, const double* w, int n, NormKind kind, double eps) {
+  using std::sqrt;
+  S sq = S(0);
+  for (int i = 0; i < n; ++i) sq += (w[i] * x[i]) * (w[i] * x[i]);
+  switch (kind) {
+    case NormKind::Squared: return sq;
+    case NormKind::Smooth: return sqrt(sq + S(eps * eps));
+    case NormKind::Paper:
+    default:
+      if (sq == S(0)) return S(0) * sq;  // value 0, derivative 0 (a subgradient): no 0/0
+      return sqrt(sq);
+  }
+}
+
+struct QuadratureSettings {
+  int panels = 20;  // composite Gauss-Legendre panels over [0, T]
+  int points = 3;   // Gauss points per panel (1..5); 3 points: exact for degree 5 per panel
+};
+
+/// Composite Gauss-Legendre nodes and weights over [0, T].
+void gaussLegendreNodes(double T, const QuadratureSettings& q, std::vector<double>& nodes,
+                        std::vector<double>& weights);
+
+struct JointLimits {
+  Eigen::VectorXd q_min, q_max;  // rad
+  Eigen::VectorXd qdot_max;      // rad/s (> 0)
+  Eigen::VectorXd qddot_max;     // rad/s^2 (> 0)
+};
+
+struct PlanningProblem {
+  PlanningProblem(const RobotModel& model, BezierFormulation formulation, double T);
+
+  const RobotModel& model;
+  BezierFormulation formulation;
+  double T;                                   // s
+  BaseMode mode = BaseMode::Free;
+  BasePose<double> base_initial;              // pose at t = 0
+  BasePose<double> base_reference;            // Gamma_1 reference
+  std::optional<BasePose<double>> base_desired;   // dchi_b target (null: no base end condition)
+  std::optional<Placement<double>> ee_desired;    // dchi_e target, inertial (null: none)
+  Eigen::Matrix<double, 6, 1> M1;             // Gamma_1 weights [position; attitude]
+  Eigen::VectorXd M2;                         // Gamma_2 weights (one per joint)
+  std::optional<Eigen::VectorXd> q_reference; // Gamma_2 reference (default: q0, as Eq. 22)
+  double gamma1_weight = 1.0, gamma2_weight = 1.0;  // Gamma = g1 Gamma_1 + g2 Gamma_2 (0 = off)
+  NormKind norm = NormKind::Paper;
+  double smooth_eps = 1e-6;
+  JointLimits limits;
+  IntegratorSettings integrator;              // kind, CVODE tolerances; fixed-step: max step T / steps
+  QuadratureSettings quadrature;
+
+  int decisionSize() const { return formulation.decisionSize(); }
+  /// Checks sizes and values; throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+template <typename S>
+struct CostTerms {
+  S gamma1 = S(0), gamma2 = S(0);
+  VecX<S> dq;                                     // rad
+  Eigen::Matrix<S, 6, 1> base_error;              // dchi_b (zero when no target)
+  Eigen::Matrix<S, 6, 1> ee_error;                // dchi_e (zero when no target)
+  Eigen::Matrix<S, 3, 1> limit_violation;         // q, qdot, qddot hull violations (rad, rad/s, rad/s^2)
+  BasePose<S> final_pose;
+  S objective() const { return gamma1 + gamma2; }  // weights already applied
+};
+
+/// All terms on the fixed-step path (problem.integrator.kind must be Rk4 or LieRkmk4). Templated:
+/// S = double or ceres::Jet; `model` is problem.model cast to S.
+template <typename S>
+CostTerms<S> evaluateCostTerms(const PlanningProblem& problem, const RobotModelTpl<S>& model, const S* x);
+
+/// All terms in double on the path problem.integrator.kind selects (CVODE: quadratures by
+/// CVodeQuadInit, pose by CVODE; fixed-step: as above).
+CostTerms<double> evaluateCostTerms(const PlanningProblem& problem, const double* x);
+
+extern template CostTerms<double> evaluateCostTerms<double>(const PlanningProblem&, const RobotModelTpl<double>&,
+                                                            const double*);
+using CostJet = ceres::Jet<double, 4>;  // the stride of ceres::DynamicAutoDiffCostFunction used here
+extern template CostTerms<CostJet> evaluateCostTerms<CostJet>(const PlanningProblem&, const RobotModelTpl<CostJet>&,
+                                                              const CostJet*);
+
+// ---- Ceres functors: one parameter block, the decision vector (size problem.decisionSize()). ----
+// Use with ceres::DynamicAutoDiffCostFunction<F, 4>; makeCostFunction below does the wiring.
+
+/// Shared plumbing: the problem and the model cast to each scalar the functors run with.
+class CostFunctorBase {
+ public:
+  explicit CostFunctorBase(const PlanningProblem& p)
+      : problem_(p), model_jet_(p.model.template cast<CostJet>()) {}
+
+ protected:
+  template <typename T>
+  CostTerms<T> terms(T const* const* x) const {
+    if constexpr (std::is_same_v<T, double>)
+      return evaluateCostTerms<double>(problem_, problem_.model, x[0]);
+    else
+      return evaluateCostTerms<T>(problem_, model_jet_, x[0]);
+  }
+  const PlanningProblem& problem_;
+  RobotModelTpl<CostJet> model_jet_;
+};
+
+struct Gamma1Functor : CostFunctorBase {
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem&) { return 1; }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    r[0] = terms(x).gamma1;
+    return true;
+  }
+};
+struct Gamma2Functor : CostFunctorBase {
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem&) { return 1; }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    r[0] = terms(x).gamma2;
+    return true;
+  }
+};
+struct JointEndResidualFunctor : CostFunctorBase {  // dq, rad
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem& p) { return p.model.nq(); }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const auto t = terms(x);
+    for (int i = 0; i < t.dq.size(); ++i) r[i] = t.dq[i];
+    return true;
+  }
+};
+struct BaseEndResidualFunctor : CostFunctorBase {  // dchi_b, [m; rad]
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem&) { return 6; }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const auto t = terms(x);
+    for (int i = 0; i < 6; ++i) r[i] = t.base_error[i];
+    return true;
+  }
+};
+struct EndEffectorResidualFunctor : CostFunctorBase {  // dchi_e, [m; rad]
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem&) { return 6; }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const auto t = terms(x);
+    for (int i = 0; i < 6; ++i) r[i] = t.ee_error[i];
+    return true;
+  }
+};
+struct LimitViolationFunctor : CostFunctorBase {  // hull violations of q, qdot, qddot
+  using CostFunctorBase::CostFunctorBase;
+  static int residuals(const PlanningProblem&) { return 3; }
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const auto t = terms(x);
+    for (int i = 0; i < 3; ++i) r[i] = t.limit_violation[i];
+    return true;
+  }
+};
+
+/// A ceres::CostFunction for functor F (one of the above), autodiff with the CostJet stride.
+/// The problem must outlive it.
+template <typename F>
+ceres::CostFunction* makeCostFunction(const PlanningProblem& problem) {
+  auto* cf = new ceres::DynamicAutoDiffCostFunction<F, 4>(new F(problem));
+  cf->AddParameterBlock(problem.decisionSize());
+  cf->SetNumResiduals(F::residuals(problem));
+  return cf;
+}
+
+// ---- The fitness of the global search (double). ----
+
+struct FitnessSettings {
+  enum class Scheme { Penalty, FeasibilityRules };
+  Scheme scheme = Scheme::Penalty;
+  // Violation v = w_dq ||dq||_deg + w_base_angle ||dchi_b attitude||_deg + w_base_position ||dchi_b position||_m
+  //             + w_ee_angle ||dchi_e attitude||_deg + w_ee_position ||dchi_e position||_m + w_limits (sum of hull violations)
+  double w_dq = 100.0, w_base_angle = 100.0, w_base_position = 100.0;
+  double w_ee_angle = 0.0, w_ee_position = 0.0, w_limits = 1000.0;
+  double feasibility_tolerance = 1e-9;  // v below this counts as feasible (FeasibilityRules)
+};
+
+struct Fitness {
+  double objective = 0;  // Gamma
+  double violation = 0;  // v >= 0
+  double value = 0;      // Penalty: objective + violation; FeasibilityRules: objective
+};
+
+Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& settings, const double* x);
+
+}  // namespace aerom

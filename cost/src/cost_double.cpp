@@ -1,0 +1,165 @@
+#include <cmath>
+#include <stdexcept>
+
+#include "cost_terms_impl.hpp"
+
+namespace aerom {
+
+template CostTerms<double> evaluateCostTerms<double>(const PlanningProblem&, const RobotModelTpl<double>&,
+                                                     const double*);
+
+NormKind normFromName(const std::string& name) {
+  if (name == "paper") return NormKind::Paper;
+  if (name == "smooth") return NormKind::Smooth;
+  if (name == "squared") return NormKind::Squared;
+  throw std::invalid_argument("unknown norm '" + name + "' (paper, smooth, squared)");
+}
+
+std::string normName(NormKind k) {
+  switch (k) {
+    case NormKind::Paper: return "paper";
+    case NormKind::Smooth: return "smooth";
+    case NormKind::Squared: return "squared";
+  }
+  return "?";
+}
+
+void gaussLegendreNodes(double T, const QuadratureSettings& q, std::vector<double>& nodes,
+                        std::vector<double>& weights) {
+  // Nodes and weights on [-1, 1] (Abramowitz & Stegun 25.4.29).
+  static const double x1[] = {0.0}, w1[] = {2.0};
+  static const double x2[] = {-0.5773502691896257645, 0.5773502691896257645}, w2[] = {1.0, 1.0};
+  static const double x3[] = {-0.7745966692414833770, 0.0, 0.7745966692414833770},
+                      w3[] = {0.5555555555555555556, 0.8888888888888888889, 0.5555555555555555556};
+  static const double x4[] = {-0.8611363115940525752, -0.3399810435848562648, 0.3399810435848562648,
+                              0.8611363115940525752},
+                      w4[] = {0.3478548451374538574, 0.6521451548625461426, 0.6521451548625461426,
+                              0.3478548451374538574};
+  static const double x5[] = {-0.9061798459386639928, -0.5384693101056830910, 0.0, 0.5384693101056830910,
+                              0.9061798459386639928},
+                      w5[] = {0.2369268850561890875, 0.4786286704993664680, 0.5688888888888888889,
+                              0.4786286704993664680, 0.2369268850561890875};
+  const double* xs[] = {nullptr, x1, x2, x3, x4, x5};
+  const double* ws[] = {nullptr, w1, w2, w3, w4, w5};
+  if (q.points < 1 || q.points > 5) throw std::invalid_argument("quadrature.points: must be 1..5");
+  if (q.panels < 1) throw std::invalid_argument("quadrature.panels: must be >= 1");
+  nodes.clear();
+  weights.clear();
+  const double h = T / q.panels;
+  for (int k = 0; k < q.panels; ++k) {
+    const double a = k * h;
+    for (int j = 0; j < q.points; ++j) {
+      nodes.push_back(a + 0.5 * h * (xs[q.points][j] + 1.0));
+      weights.push_back(0.5 * h * ws[q.points][j]);
+    }
+  }
+}
+
+PlanningProblem::PlanningProblem(const RobotModel& m, BezierFormulation f, double duration)
+    : model(m), formulation(std::move(f)), T(duration) {
+  const int n = m.nq();
+  const double k = paperAngleWeight();
+  M1 << 1, 1, 1, k, k, k;
+  M2 = Eigen::VectorXd::Constant(n, k);
+  limits.q_min.resize(n);
+  limits.q_max.resize(n);
+  for (int i = 0; i < n; ++i) {
+    limits.q_min[i] = m.joints[i].lower;
+    limits.q_max[i] = m.joints[i].upper;
+  }
+  limits.qdot_max = Eigen::VectorXd::Constant(n, 0.5);
+  limits.qddot_max = Eigen::VectorXd::Constant(n, 0.5);
+  integrator.kind = IntegratorKind::Rk4;
+  integrator.steps = 100;
+}
+
+void PlanningProblem::validate() const {
+  const int n = model.nq();
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  need(formulation.joints() == n, "formulation: q0/qf size differs from the robot's joint count");
+  need(T > 0 && std::isfinite(T), "T: must be > 0");
+  need(M2.size() == n, "M2: one weight per joint");
+  need(M1.allFinite() && (M1.array() >= 0).all(), "M1: weights must be finite and >= 0");
+  need(M2.allFinite() && (M2.array() >= 0).all(), "M2: weights must be finite and >= 0");
+  need(limits.q_min.size() == n && limits.q_max.size() == n, "limits.q: one per joint");
+  need(limits.qdot_max.size() == n && limits.qddot_max.size() == n, "limits.qdot/qddot: one per joint");
+  for (int i = 0; i < n; ++i) {
+    need(limits.q_min[i] < limits.q_max[i], "limits.q: min must be below max for joint " + std::to_string(i + 1));
+    need(limits.qdot_max[i] > 0, "limits.qdot_max: must be > 0");
+    need(limits.qddot_max[i] > 0, "limits.qddot_max: must be > 0");
+  }
+  need(integrator.steps >= 1, "integrator.steps: must be >= 1");
+}
+
+namespace {
+
+CostTerms<double> evaluateCvode(const PlanningProblem& pr, const double* x) {
+  const int n = pr.model.nq();
+  const BezierTrajectory<double> traj(pr.formulation.controlPoints(x), pr.T);
+  const Mat3<double> R_ref = pr.base_reference.attitude.normalized().toRotationMatrix();
+  VecX<double> q(n);
+  RunningIntegral running;
+  running.size = 2;
+  running.integrand = [&](double t, const BasePose<double>& pose, double* g) {
+    const Eigen::Matrix<double, 6, 1> e = detail::poseError(pose, pr.base_reference.position, R_ref);
+    g[0] = pr.gamma1_weight > 0 ? weightedNorm(e.data(), pr.M1.data(), 6, pr.norm, pr.smooth_eps) : 0.0;
+    traj.evaluate(t, &q);
+    const VecX<double> d = q - (pr.q_reference ? *pr.q_reference : pr.formulation.q0());
+    g[1] = pr.gamma2_weight > 0 ? weightedNorm(d.data(), pr.M2.data(), n, pr.norm, pr.smooth_eps) : 0.0;
+  };
+  const BasePoseSolution sol =
+      integrateBasePose(pr.model, traj, pr.mode, pr.base_initial, pr.integrator, {pr.T}, &running);
+  CostTerms<double> out;
+  out.gamma1 = pr.gamma1_weight * sol.integrals[0];
+  out.gamma2 = pr.gamma2_weight * sol.integrals[1];
+  traj.evaluate(pr.T, &q);
+  out.dq = q - pr.formulation.qf();
+  out.final_pose = sol.pose.back();
+  out.base_error.setZero();
+  if (pr.base_desired)
+    out.base_error = detail::poseError(out.final_pose, pr.base_desired->position,
+                                       pr.base_desired->attitude.normalized().toRotationMatrix());
+  out.ee_error.setZero();
+  if (pr.ee_desired) {
+    KinematicsData data(pr.model);
+    forwardKinematics(pr.model, data, q);
+    const Mat3<double> Rb = out.final_pose.attitude.normalized().toRotationMatrix();
+    out.ee_error.head<3>() = out.final_pose.position + Rb * data.end_effector.t - pr.ee_desired->t;
+    out.ee_error.tail<3>() = logSO3<double>(Mat3<double>(pr.ee_desired->R.transpose() * Rb * data.end_effector.R));
+  }
+  const auto& L = pr.limits;
+  out.limit_violation[0] = detail::hullViolation<double>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
+  out.limit_violation[1] = detail::hullViolation<double>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true);
+  out.limit_violation[2] = traj.degree() >= 2 ? detail::hullViolation<double>(traj.secondDifferences(),
+                                                                              1.0 / (pr.T * pr.T), nullptr,
+                                                                              L.qddot_max, true)
+                                              : 0.0;
+  return out;
+}
+
+}  // namespace
+
+CostTerms<double> evaluateCostTerms(const PlanningProblem& problem, const double* x) {
+  if (problem.integrator.kind == IntegratorKind::CvodeAdams || problem.integrator.kind == IntegratorKind::CvodeBdf)
+    return evaluateCvode(problem, x);
+  return evaluateCostTerms<double>(problem, problem.model, x);
+}
+
+Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& s, const double* x) {
+  const CostTerms<double> t = evaluateCostTerms(problem, x);
+  constexpr double kDeg = 180.0 / M_PI;
+  Fitness f;
+  f.objective = t.objective();
+  f.violation = s.w_dq * t.dq.norm() * kDeg + s.w_limits * t.limit_violation.sum();
+  if (problem.base_desired)
+    f.violation += s.w_base_angle * t.base_error.tail<3>().norm() * kDeg +
+                   s.w_base_position * t.base_error.head<3>().norm();
+  if (problem.ee_desired)
+    f.violation += s.w_ee_angle * t.ee_error.tail<3>().norm() * kDeg + s.w_ee_position * t.ee_error.head<3>().norm();
+  f.value = s.scheme == FitnessSettings::Scheme::Penalty ? f.objective + f.violation : f.objective;
+  return f;
+}
+
+}  // namespace aerom

@@ -1,0 +1,102 @@
+// Definition of evaluateCostTerms<S> (fixed-step path). Included by exactly two translation units,
+// one per scalar (cost_double.cpp, cost_jet.cpp), so the Jet instantiation is compiled once.
+#pragma once
+
+#include "aerom/cost.hpp"
+
+namespace aerom {
+namespace detail {
+
+template <typename S>
+Eigen::Matrix<S, 6, 1> poseError(const BasePose<S>& x, const Vec3<double>& p_ref, const Mat3<double>& R_ref) {
+  Eigen::Matrix<S, 6, 1> e;
+  e.template head<3>() = x.position - p_ref.template cast<S>();
+  const Mat3<S> R = x.attitude.normalized().toRotationMatrix();
+  e.template tail<3>() = logSO3<S>(Mat3<S>(R_ref.transpose().template cast<S>() * R));
+  return e;
+}
+
+template <typename S>
+S hullViolation(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& C, double scale, const Eigen::VectorXd* lo,
+                const Eigen::VectorXd& hi, bool symmetric) {
+  S v = S(0);
+  for (int i = 0; i < C.rows(); ++i) {
+    for (int j = 0; j < C.cols(); ++j) {
+      const S c = C(i, j) * scale;
+      if (symmetric) {
+        if (c > S(hi[i])) v += c - S(hi[i]);
+        if (c < S(-hi[i])) v += S(-hi[i]) - c;
+      } else {
+        if (c > S(hi[i])) v += c - S(hi[i]);
+        if (c < S((*lo)[i])) v += S((*lo)[i]) - c;
+      }
+    }
+  }
+  return v;
+}
+
+}  // namespace detail
+
+template <typename S>
+CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, const S* x) {
+  const int n = model.nq();
+  if (pr.integrator.kind != IntegratorKind::Rk4 && pr.integrator.kind != IntegratorKind::LieRkmk4)
+    throw std::invalid_argument("evaluateCostTerms<S>: needs a fixed-step integrator (rk4 or lie)");
+  const BezierTrajectory<S> traj(pr.formulation.controlPoints(x), pr.T);
+  std::vector<double> nodes, weights;
+  gaussLegendreNodes(pr.T, pr.quadrature, nodes, weights);
+  std::vector<double> times = nodes;
+  times.push_back(pr.T);
+
+  BasePose<S> init;
+  init.attitude = pr.base_initial.attitude.template cast<S>();
+  init.position = pr.base_initial.position.template cast<S>();
+  BaseTwistSignal<S> signal(model, traj, pr.mode);
+  const std::vector<BasePose<S>> poses =
+      integrateFixedStepThrough(signal, init, pr.integrator.kind, times, pr.T / pr.integrator.steps);
+
+  CostTerms<S> out;
+  const Mat3<double> R_ref = pr.base_reference.attitude.normalized().toRotationMatrix();
+  VecX<S> q(n);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    if (pr.gamma1_weight > 0) {
+      const Eigen::Matrix<S, 6, 1> e = detail::poseError(poses[k], pr.base_reference.position, R_ref);
+      out.gamma1 += weights[k] * weightedNorm(e.data(), pr.M1.data(), 6, pr.norm, pr.smooth_eps);
+    }
+    if (pr.gamma2_weight > 0) {
+      traj.evaluate(nodes[k], &q);
+      const VecX<S> d = q - (pr.q_reference ? *pr.q_reference : pr.formulation.q0()).template cast<S>();
+      out.gamma2 += weights[k] * weightedNorm(d.data(), pr.M2.data(), n, pr.norm, pr.smooth_eps);
+    }
+  }
+  out.gamma1 *= pr.gamma1_weight;
+  out.gamma2 *= pr.gamma2_weight;
+
+  traj.evaluate(pr.T, &q);
+  out.dq = q - pr.formulation.qf().template cast<S>();
+  out.final_pose = poses.back();
+  out.base_error.setZero();
+  if (pr.base_desired)
+    out.base_error = detail::poseError(poses.back(), pr.base_desired->position,
+                                       pr.base_desired->attitude.normalized().toRotationMatrix());
+  out.ee_error.setZero();
+  if (pr.ee_desired) {
+    KinematicsDataTpl<S>& data = signal.data();
+    forwardKinematics(model, data, q);
+    const Mat3<S> Rb = poses.back().attitude.normalized().toRotationMatrix();
+    const Vec3<S> pe = poses.back().position + Rb * data.end_effector.t;
+    const Mat3<S> Re = Rb * data.end_effector.R;
+    out.ee_error.template head<3>() = pe - pr.ee_desired->t.template cast<S>();
+    out.ee_error.template tail<3>() = logSO3<S>(Mat3<S>(pr.ee_desired->R.transpose().template cast<S>() * Re));
+  }
+  const auto& L = pr.limits;
+  out.limit_violation[0] = detail::hullViolation<S>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
+  out.limit_violation[1] = detail::hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true);
+  out.limit_violation[2] =
+      traj.degree() >= 2
+          ? detail::hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T), nullptr, L.qddot_max, true)
+          : S(0);
+  return out;
+}
+
+}  // namespace aerom

@@ -1,0 +1,192 @@
+// Tests of aerom::cost: gradient checks of every functor, the non-smooth norm at zero, weights
+// and units, CVODE quadrature against Gauss-Legendre.
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "aerom/cost.hpp"
+#include "test_support.hpp"
+
+namespace aerom {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::VectorXd deg(std::initializer_list<double> v) {
+  Eigen::VectorXd x(v.size());
+  int i = 0;
+  for (double d : v) x[i++] = d * kDeg;
+  return x;
+}
+
+const RobotModel& robot() {
+  static const RobotModel m = test::paperRobot();
+  return m;
+}
+
+// Case 3 like: free base, initial attitude off the target, both Gamma terms, base and EE targets.
+PlanningProblem case3Problem(BezierFormulation f, NormKind norm) {
+  PlanningProblem p(robot(), std::move(f), 20.0);
+  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kDeg));
+  p.base_reference = BasePose<double>{};
+  p.base_desired = BasePose<double>{};
+  Placement<double> ee;
+  ee.t = Vec3<double>(0.8, 0.1, -1.1);
+  p.ee_desired = ee;
+  p.norm = norm;
+  p.integrator.steps = 40;  // enough for derivatives; accuracy is not what is checked here
+  p.quadrature.panels = 8;
+  // Tight velocity limits so that the limit functor is active at the test points.
+  p.limits.qdot_max = Eigen::VectorXd::Constant(6, 0.01);
+  p.limits.qddot_max = Eigen::VectorXd::Constant(6, 0.001);
+  return p;
+}
+
+template <typename F>
+void expectGradientOk(const PlanningProblem& p, const Eigen::VectorXd& x) {
+  SCOPED_TRACE(typeid(F).name());
+  std::unique_ptr<ceres::CostFunction> cf(makeCostFunction<F>(p));
+  // GradientChecker differentiates by Ridders' extrapolation; its default first step (1e-2
+  // relative) straddles the kinks of the hull-violation terms, so start it at 1e-4.
+  ceres::NumericDiffOptions nd;
+  nd.ridders_relative_initial_step_size = 1e-4;
+  ceres::GradientChecker checker(cf.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+  ceres::GradientChecker::ProbeResults results;
+  const double* params[] = {x.data()};
+  // Ridders' extrapolation of smooth O(1)-scaled maps reaches ~1e-10 relative; 1e-6 leaves a wide
+  // margin while any wrong derivative term shows as an O(1) relative error.
+  EXPECT_TRUE(checker.Probe(params, 1e-6, &results)) << results.error_log;
+  EXPECT_TRUE(results.jacobians[0].allFinite());
+  EXPECT_GT(results.jacobians[0].norm(), 0.0) << "a gradient check on an identically zero Jacobian proves nothing";
+}
+
+class CostGradients : public ::testing::TestWithParam<int> {};
+
+TEST_P(CostGradients, EveryFunctorPassesTheGradientChecker) {
+  // Both formulations, every norm, random non-degenerate points.
+  const int degree = GetParam();
+  const Eigen::VectorXd q0 = deg({-10, 30, 40, 60, 30, 75}), qf = deg({10, 20, 50, 75, 45, 90});
+  BezierFormulation f = degree == 5 ? BezierFormulation::paper(q0, qf) : BezierFormulation::general(q0, qf, degree);
+  std::mt19937 rng(21 + degree);
+  for (NormKind norm : {NormKind::Paper, NormKind::Smooth, NormKind::Squared}) {
+    const PlanningProblem p = case3Problem(f, norm);
+    Eigen::VectorXd x = f.straightLineDecision() + test::randomVector(rng, f.decisionSize(), -0.2, 0.2);
+    expectGradientOk<Gamma1Functor>(p, x);
+    expectGradientOk<Gamma2Functor>(p, x);
+    expectGradientOk<BaseEndResidualFunctor>(p, x);
+    expectGradientOk<EndEffectorResidualFunctor>(p, x);
+    expectGradientOk<LimitViolationFunctor>(p, x);
+    if (degree == 5) expectGradientOk<JointEndResidualFunctor>(p, x);  // identically zero in the general one
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Formulations, CostGradients, ::testing::Values(5, 7));
+
+TEST(Cost, GeneralFormulationPinsTheEndExactly) {
+  const auto f = BezierFormulation::general(deg({1, 2, 3, 4, 5, 6}), deg({6, 5, 4, 3, 2, 1}), 8);
+  const PlanningProblem p = case3Problem(f, NormKind::Smooth);
+  std::mt19937 rng(3);
+  const Eigen::VectorXd x = test::randomVector(rng, f.decisionSize(), -1, 1);
+  EXPECT_EQ(evaluateCostTerms(p, x.data()).dq, Eigen::VectorXd::Zero(6));
+}
+
+TEST(Cost, PaperNormAtZeroDeviationHasNoNanJacobian) {
+  // q0 = qf and x = q0: the arm does not move, the base stays at its reference (case 2 starts here
+  // at t = 0): every integrand is exactly zero, where ||.|| has no derivative.
+  const Eigen::VectorXd q0 = deg({5, -10, 10, 20, -10, -20});
+  const auto f = BezierFormulation::paper(q0, q0);
+  PlanningProblem p(robot(), f, 20.0);
+  p.norm = NormKind::Paper;
+  const Eigen::VectorXd x = q0;
+  for (auto make : {&makeCostFunction<Gamma1Functor>, &makeCostFunction<Gamma2Functor>}) {
+    std::unique_ptr<ceres::CostFunction> cf(make(p));
+    double r = -1;
+    Eigen::VectorXd J(6);
+    double* jac[] = {J.data()};
+    const double* params[] = {x.data()};
+    ASSERT_TRUE(cf->Evaluate(params, &r, jac));
+    // q(t) - q0 is zero up to the rounding of sum_j b_j(u) = 1 (~1e-17 rad), weighted by 114.6 and
+    // integrated over 20 s.
+    EXPECT_LT(r, 1e-12);
+    EXPECT_TRUE(J.allFinite()) << J.transpose();
+  }
+}
+
+TEST(Cost, PaperNormOfAJetAtExactZeroHasZeroDerivative) {
+  using Jet = ceres::Jet<double, 3>;
+  const Jet x[3] = {Jet(0.0, 0), Jet(0.0, 1), Jet(0.0, 2)};
+  const double w[3] = {1, 2, 3};
+  const Jet n = weightedNorm(x, w, 3, NormKind::Paper, 0.0);
+  EXPECT_EQ(n.a, 0.0);
+  EXPECT_TRUE(n.v.allFinite());
+  EXPECT_EQ(n.v.norm(), 0.0);
+  const Jet s = weightedNorm(x, w, 3, NormKind::Smooth, 1e-6);
+  EXPECT_NEAR(s.a, 1e-6, 1e-22);
+  EXPECT_TRUE(s.v.allFinite());
+}
+
+TEST(Cost, WeightsAndUnits) {
+  // A constant 0.5 deg deviation of one joint held for T = 1 s, M2 = diag(1/sin(pi/360)).
+  // Documented norm ||x||_M = ||M x||: Gamma_2 = (pi/360) / sin(pi/360) = 1.0000126926... ("1").
+  // (The other reading, sqrt(x^T M x), would give sqrt(114.59) * pi/360 = 0.0934.)
+  const Eigen::VectorXd c = deg({10, 20, 30, 40, 50, 60});
+  const auto f = BezierFormulation::paper(c, c);
+  PlanningProblem p(robot(), f, 1.0);
+  p.mode = BaseMode::Fixed;
+  Eigen::VectorXd ref = c;
+  ref[2] -= 0.5 * kDeg;
+  p.q_reference = ref;
+  p.gamma1_weight = 0;
+  const Eigen::VectorXd x = c;
+  const double expected = (M_PI / 360) / std::sin(M_PI / 360);
+  // Constant integrand: Gauss-Legendre is exact up to the rounding of its weights' sum (~1e-16).
+  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected, 1e-14);
+  EXPECT_NEAR(expected, 1.0, 2e-5);
+  p.norm = NormKind::Squared;
+  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected * expected, 1e-14);
+  // M1: weight 1 on position (m), 1/sin(pi/360) on attitude (rad), as the paper's [E3 O3; O3 E3/sin].
+  EXPECT_EQ(p.M1.head<3>(), Eigen::Vector3d::Ones());
+  EXPECT_NEAR(p.M1[3], 114.59301348013, 1e-9);
+}
+
+TEST(Cost, CvodeQuadratureAgreesWithGaussLegendre) {
+  const auto f = BezierFormulation::general(deg({5, -10, 10, 20, -10, -20}), deg({-10, -20, 0, 0, 0, -40}), 8);
+  PlanningProblem p(robot(), f, 20.0);
+  std::mt19937 rng(9);
+  const Eigen::VectorXd x = f.straightLineDecision() + test::randomVector(rng, f.decisionSize(), -0.2, 0.2);
+  p.integrator.kind = IntegratorKind::Rk4;
+  p.integrator.steps = 200;
+  p.quadrature.panels = 40;
+  const CostTerms<double> gl = evaluateCostTerms(p, x.data());
+  p.integrator.kind = IntegratorKind::CvodeAdams;
+  p.integrator.rtol = 1e-11;
+  p.integrator.atol = 1e-13;
+  const CostTerms<double> cv = evaluateCostTerms(p, x.data());
+  // Both paths integrate the same smooth integrands to ~1e-10 relative (CVODE rtol 1e-11 with
+  // quadrature error control; RK4 at 200 steps ~1e-11; 3-point Gauss-Legendre on 40 panels
+  // ~h^6 |g^(6)|); the paper norm has a kink only at t = 0, where it is zero.
+  EXPECT_NEAR(cv.gamma1, gl.gamma1, 1e-8 * gl.gamma1);
+  EXPECT_NEAR(cv.gamma2, gl.gamma2, 1e-8 * gl.gamma2);
+  EXPECT_LT((cv.final_pose.position - gl.final_pose.position).norm(), 1e-9);
+}
+
+TEST(Cost, FitnessSchemes) {
+  const auto f = BezierFormulation::paper(deg({0, 30, 30, 20, 50, 30}), deg({10, 0, 60, 10, 30, 20}));
+  PlanningProblem p(robot(), f, 20.0);
+  p.mode = BaseMode::Fixed;
+  p.gamma1_weight = 0;
+  FitnessSettings s;
+  const Eigen::VectorXd exact = f.straightLineDecision();
+  const Fitness at_goal = evaluateFitness(p, s, exact.data());
+  EXPECT_NEAR(at_goal.violation, 0.0, 1e-12);
+  Eigen::VectorXd off = exact;
+  off[0] += 1.0 * kDeg;
+  const Fitness missed = evaluateFitness(p, s, off.data());
+  EXPECT_NEAR(missed.violation, s.w_dq * 1.0, 1e-9);  // 1 deg of dq, weight per degree
+  EXPECT_DOUBLE_EQ(missed.value, missed.objective + missed.violation);
+  s.scheme = FitnessSettings::Scheme::FeasibilityRules;
+  EXPECT_DOUBLE_EQ(evaluateFitness(p, s, off.data()).value, missed.objective);
+}
+
+}  // namespace
+}  // namespace aerom
