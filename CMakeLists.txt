@@ -29,6 +29,7 @@ target_compile_options(aerom_warnings INTERFACE -Wall -Wextra -fno-math-errno)
 add_subdirectory(kinematics)
 add_subdirectory(integrators)
 add_subdirectory(cost)
+add_subdirectory(search)
 add_subdirectory(apps)
 
 if(AEROM_BUILD_TESTS)

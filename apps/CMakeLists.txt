@@ -3,7 +3,8 @@ add_executable(aerom
   aerom/io.cpp
   aerom/cmd_robot.cpp
   aerom/cmd_simulate.cpp
+  aerom/cmd_search_bench.cpp
   aerom/trajectory_file.cpp
   aerom/reports.cpp)
-target_link_libraries(aerom PRIVATE aerom::kinematics aerom::integrators CLI11::CLI11
+target_link_libraries(aerom PRIVATE aerom::kinematics aerom::integrators aerom::cost aerom::search CLI11::CLI11
   nlohmann_json::nlohmann_json aerom_warnings)

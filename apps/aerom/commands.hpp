@@ -6,4 +6,5 @@
 namespace aerom::app {
 void registerRobotCommands(CLI::App& app);     // robot, base-twist
 void registerSimulateCommand(CLI::App& app);   // simulate
+void registerSearchBenchCommand(CLI::App& app);  // search-bench
 }  // namespace aerom::app

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   aerom::app::registerRobotCommands(app);
   aerom::app::registerSimulateCommand(app);
+  aerom::app::registerSearchBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

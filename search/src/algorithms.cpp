@@ -1,0 +1,312 @@
+// HPSO (paper Section 4) and the PSO / GA baselines.
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine.hpp"
+
+namespace aerom {
+
+using search_detail::makeStream;
+using search_detail::Tracker;
+using search_detail::uniform01;
+
+double hpsoCoefficient(double x0, double xf, double g, int k, int N, int i, bool paper_literal) {
+  if (paper_literal) {
+    // As printed: exp(-(x0 - xf)/g * i/N), with i the particle index.
+    if (g <= 0) {  // exp(-inf) = 0 for x0 > xf; exp(+inf) diverges for x0 < xf
+      if (x0 == xf) return xf;
+      return x0 > xf ? xf : -std::numeric_limits<double>::infinity();
+    }
+    return (x0 - xf) * std::exp(-(x0 - xf) / g * static_cast<double>(i) / N) + xf;
+  }
+  // Corrected: iteration k, |x0 - xf| so the coefficient moves monotonically from x0 to xf; g = 0
+  // (the particle holding the global best) takes the final, exploiting value.
+  if (g <= 0) return xf;
+  return (x0 - xf) * std::exp(-std::abs(x0 - xf) / g * static_cast<double>(k) / N) + xf;
+}
+
+bool insideStabilityRegion(double w, double c1, double c2) {
+  const double phi = c1 + c2;  // r1 = r2 = 1
+  return w < 1 && phi > 0 && 4 * w - 4 * phi + 4 > 0;
+}
+
+namespace {
+
+void checkCommon(const SearchCommon& c) {
+  if (c.threads < 1) throw std::invalid_argument("threads: must be >= 1");
+  if (c.k_max < 0) throw std::invalid_argument("k_max: must be >= 0");
+  if (c.top_k < 1) throw std::invalid_argument("top_k: must be >= 1");
+}
+
+std::vector<Eigen::VectorXd> initialSwarm(const SearchBounds& b, int n, const std::vector<Eigen::VectorXd>& seeds,
+                                          std::uint64_t seed) {
+  std::vector<Eigen::VectorXd> x(n);
+  for (int i = 0; i < n; ++i) {
+    auto g = makeStream(seed, 1000003ULL + i);
+    if (i < static_cast<int>(seeds.size())) {
+      if (seeds[i].size() != b.dimension()) throw std::invalid_argument("initial point of the wrong dimension");
+      x[i] = seeds[i];
+      search_detail::clampToBox(b, x[i], nullptr);
+    } else {
+      x[i] = search_detail::uniformPoint(b, g);
+    }
+  }
+  return x;
+}
+
+}  // namespace
+
+SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOptions& o) {
+  checkCommon(o.common);
+  if (o.particles < 2 || o.iterations < 1) throw std::invalid_argument("HPSO: needs >= 2 particles and >= 1 iteration");
+  if (o.pc < 0 || o.pc > 1 || o.pm < 0 || o.pm > 1) throw std::invalid_argument("HPSO: pc and pm must be in [0, 1]");
+  Tracker tr(f, b, o.common);
+  const int n = o.particles, D = b.dimension(), N = o.iterations;
+  const Eigen::VectorXd range = b.upper - b.lower;
+  const Eigen::VectorXd vmax = o.velocity_clamp * range;
+
+  std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);
+  std::vector<Eigen::VectorXd> v(n);
+  std::vector<std::mt19937_64> stream;
+  for (int i = 0; i < n; ++i) {
+    stream.push_back(makeStream(o.common.seed, i));
+    v[i].resize(D);
+    for (int d = 0; d < D; ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
+  }
+  auto master = makeStream(o.common.seed, 0xFFFFFFFFULL);
+  tr.swarmForDiversity = &x;
+
+  if (!tr.budgetLeft(n)) throw std::invalid_argument("HPSO: the evaluation budget is smaller than one swarm");
+  std::vector<Score> score = tr.evaluate(x);
+  std::vector<Eigen::VectorXd> pbest = x;
+  std::vector<Score> pscore = score;
+  bool warned = false;
+  tr.endIteration(0, score, N);
+
+  int k = 1;
+  for (; k <= N; ++k) {
+    if (!tr.budgetLeft(n)) break;
+    const Eigen::VectorXd xg = tr.best().x;
+    // PSO update with self-adaptive coefficients.
+    for (int i = 0; i < n; ++i) {
+      const double g = (xg - pbest[i]).norm();
+      const double w = hpsoCoefficient(o.w0, o.wf, g, k, N, i, o.paper_literal);
+      const double c1 = hpsoCoefficient(o.c10, o.c1f, g, k, N, i, o.paper_literal);
+      const double c2 = hpsoCoefficient(o.c20, o.c2f, g, k, N, i, o.paper_literal);
+      if (!warned && !insideStabilityRegion(w, c1, c2)) {
+        std::ostringstream s;
+        s << "HPSO: coefficients (w, c1, c2) = (" << w << ", " << c1 << ", " << c2 << ") of particle " << i
+          << " at iteration " << k << " are outside the stability region of Eq. (33) (w < 1, "
+          << "c1 + c2 > 0, 4w - 4(c1 + c2) + 4 > 0, with r1 = r2 = 1)";
+        tr.warnings.push_back(s.str());
+        warned = true;
+      }
+      auto& gi = stream[i];
+      for (int d = 0; d < D; ++d) {
+        const double r1 = uniform01(gi), r2 = uniform01(gi);
+        double vd = w * v[i][d] + c1 * r1 * (pbest[i][d] - x[i][d]) + c2 * r2 * (xg[d] - x[i][d]);
+        if (!std::isfinite(vd)) vd = 0;  // paper_literal can overflow
+        v[i][d] = std::clamp(vd, -vmax[d], vmax[d]);
+        x[i][d] += v[i][d];
+      }
+      if (o.bounds == HpsoOptions::BoundHandling::Clamp)
+        search_detail::clampToBox(b, x[i], &v[i]);
+      else
+        search_detail::reflectIntoBox(b, x[i], &v[i]);
+    }
+    // GA step: crossover among the particles drawn with probability pc, paired at random.
+    std::vector<int> chosen;
+    for (int i = 0; i < n; ++i)
+      if (uniform01(master) < o.pc) chosen.push_back(i);
+    for (size_t j = chosen.size(); j > 1; --j) std::swap(chosen[j - 1], chosen[static_cast<size_t>(uniform01(master) * j) % j]);
+    for (size_t j = 0; j + 1 < chosen.size(); j += 2) {
+      Eigen::VectorXd& a = x[chosen[j]];
+      Eigen::VectorXd& c = x[chosen[j + 1]];
+      if (o.crossover == HpsoOptions::Crossover::Sbx) {
+        search_detail::sbxCrossover(b, o.sbx_eta, a, c, master);
+      } else {
+        const double alpha = uniform01(master);
+        const Eigen::VectorXd a0 = a;
+        a = alpha * a0 + (1 - alpha) * c;
+        c = (1 - alpha) * a0 + alpha * c;
+      }
+    }
+    // Mutation with probability pm.
+    for (int i = 0; i < n; ++i) {
+      if (uniform01(master) >= o.pm) continue;
+      if (o.mutation == HpsoOptions::Mutation::Polynomial) {
+        search_detail::polynomialMutation(b, o.polynomial_eta, x[i], master);
+      } else {
+        const int forced = std::min(D - 1, static_cast<int>(uniform01(master) * D));
+        for (int d = 0; d < D; ++d)
+          if (d == forced || uniform01(master) < 1.0 / D)
+            x[i][d] += o.mutation_scale * range[d] * search_detail::standardNormal(master);
+        search_detail::clampToBox(b, x[i], &v[i]);
+      }
+    }
+    score = tr.evaluate(x);
+    for (int i = 0; i < n; ++i) {
+      if (tr.order().better(score[i], pscore[i])) {
+        pbest[i] = x[i];
+        pscore[i] = score[i];
+      }
+    }
+    if (tr.endIteration(k, score, N)) break;
+  }
+  SearchResult r = tr.finish();
+  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
+  return r;
+}
+
+SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions& o) {
+  checkCommon(o.common);
+  if (o.particles < 2 || o.iterations < 1) throw std::invalid_argument("PSO: needs >= 2 particles and >= 1 iteration");
+  Tracker tr(f, b, o.common);
+  const int n = o.particles, D = b.dimension(), N = o.iterations;
+  const Eigen::VectorXd range = b.upper - b.lower;
+  const Eigen::VectorXd vmax = o.velocity_clamp * range;
+  std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);
+  std::vector<Eigen::VectorXd> v(n);
+  std::vector<std::mt19937_64> stream;
+  for (int i = 0; i < n; ++i) {
+    stream.push_back(makeStream(o.common.seed, i));
+    v[i].resize(D);
+    for (int d = 0; d < D; ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
+  }
+  tr.swarmForDiversity = &x;
+  if (!tr.budgetLeft(n)) throw std::invalid_argument("PSO: the evaluation budget is smaller than one swarm");
+  std::vector<Score> score = tr.evaluate(x);
+  std::vector<Eigen::VectorXd> pbest = x;
+  std::vector<Score> pscore = score;
+  tr.endIteration(0, score, N);
+  int k = 1;
+  for (; k <= N; ++k) {
+    if (!tr.budgetLeft(n)) break;
+    double w = o.w;
+    if (o.inertia == PsoOptions::Inertia::LinearDecreasing) w = o.w_start + (o.w_end - o.w_start) * (k - 1.0) / N;
+    const Eigen::VectorXd xg = tr.best().x;
+    for (int i = 0; i < n; ++i) {
+      for (int d = 0; d < D; ++d) {
+        const double r1 = uniform01(stream[i]), r2 = uniform01(stream[i]);
+        const double vd = w * v[i][d] + o.c1 * r1 * (pbest[i][d] - x[i][d]) + o.c2 * r2 * (xg[d] - x[i][d]);
+        v[i][d] = std::clamp(vd, -vmax[d], vmax[d]);
+        x[i][d] += v[i][d];
+      }
+      search_detail::clampToBox(b, x[i], &v[i]);
+    }
+    score = tr.evaluate(x);
+    for (int i = 0; i < n; ++i)
+      if (tr.order().better(score[i], pscore[i])) {
+        pbest[i] = x[i];
+        pscore[i] = score[i];
+      }
+    if (tr.endIteration(k, score, N)) break;
+  }
+  SearchResult r = tr.finish();
+  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
+  return r;
+}
+
+SearchResult runGa(const Objective& f, const SearchBounds& b, const GaOptions& o) {
+  checkCommon(o.common);
+  if (o.population < 4 || o.generations < 1) throw std::invalid_argument("GA: needs a population >= 4");
+  Tracker tr(f, b, o.common);
+  const int n = o.population, N = o.generations;
+  std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);
+  auto g = makeStream(o.common.seed, 0xFFFFFFFFULL);
+  tr.swarmForDiversity = &x;
+  if (!tr.budgetLeft(n)) throw std::invalid_argument("GA: the evaluation budget is smaller than one population");
+  std::vector<Score> score = tr.evaluate(x);
+  tr.endIteration(0, score, N);
+  auto tournament = [&]() {
+    int best = static_cast<int>(uniform01(g) * n) % n;
+    for (int t = 1; t < o.tournament; ++t) {
+      const int c = static_cast<int>(uniform01(g) * n) % n;
+      if (tr.order().better(score[c], score[best])) best = c;
+    }
+    return best;
+  };
+  int k = 1;
+  for (; k <= N; ++k) {
+    const int children = n - o.elites;
+    if (!tr.budgetLeft(children)) break;
+    std::vector<int> idx(n);
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](int a, int c) { return tr.order().better(score[a], score[c]); });
+    std::vector<Eigen::VectorXd> next;
+    for (int e = 0; e < o.elites; ++e) next.push_back(x[idx[e]]);
+    std::vector<Eigen::VectorXd> offspring;
+    while (static_cast<int>(offspring.size()) < children) {
+      Eigen::VectorXd a = x[tournament()], c = x[tournament()];
+      if (uniform01(g) < o.crossover_probability) search_detail::sbxCrossover(b, o.sbx_eta, a, c, g);
+      search_detail::polynomialMutation(b, o.mutation_eta, a, g);
+      search_detail::polynomialMutation(b, o.mutation_eta, c, g);
+      offspring.push_back(a);
+      if (static_cast<int>(offspring.size()) < children) offspring.push_back(c);
+    }
+    const std::vector<Score> os = tr.evaluate(offspring);
+    std::vector<Score> ns;
+    for (int e = 0; e < o.elites; ++e) ns.push_back(score[idx[e]]);
+    for (size_t j = 0; j < offspring.size(); ++j) {
+      next.push_back(offspring[j]);
+      ns.push_back(os[j]);
+    }
+    x = std::move(next);
+    score = std::move(ns);
+    if (tr.endIteration(k, score, N)) break;
+  }
+  SearchResult r = tr.finish();
+  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
+  return r;
+}
+
+TestFunction testFunction(const std::string& name) {
+  if (name == "sphere")
+    return {name, -5.12, 5.12, [](const double* x, int D) {
+              double s = 0;
+              for (int i = 0; i < D; ++i) s += x[i] * x[i];
+              return s;
+            }};
+  if (name == "rosenbrock")
+    return {name, -5.0, 10.0, [](const double* x, int D) {
+              double s = 0;
+              for (int i = 0; i + 1 < D; ++i) s += 100 * std::pow(x[i + 1] - x[i] * x[i], 2) + std::pow(1 - x[i], 2);
+              return s;
+            }};
+  if (name == "rastrigin")
+    return {name, -5.12, 5.12, [](const double* x, int D) {
+              double s = 10.0 * D;
+              for (int i = 0; i < D; ++i) s += x[i] * x[i] - 10 * std::cos(2 * M_PI * x[i]);
+              return s;
+            }};
+  if (name == "ackley")
+    return {name, -32.768, 32.768, [](const double* x, int D) {
+              double a = 0, c = 0;
+              for (int i = 0; i < D; ++i) {
+                a += x[i] * x[i];
+                c += std::cos(2 * M_PI * x[i]);
+              }
+              return -20 * std::exp(-0.2 * std::sqrt(a / D)) - std::exp(c / D) + 20 + M_E;
+            }};
+  if (name == "griewank")
+    return {name, -600.0, 600.0, [](const double* x, int D) {
+              double s = 0, p = 1;
+              for (int i = 0; i < D; ++i) {
+                s += x[i] * x[i] / 4000;
+                p *= std::cos(x[i] / std::sqrt(i + 1.0));
+              }
+              return s - p + 1;
+            }};
+  if (name == "schwefel")
+    return {name, -500.0, 500.0, [](const double* x, int D) {
+              double s = 418.9828872724338 * D;
+              for (int i = 0; i < D; ++i) s -= x[i] * std::sin(std::sqrt(std::abs(x[i])));
+              return s;
+            }};
+  throw std::invalid_argument("unknown test function '" + name +
+                              "' (sphere, rosenbrock, rastrigin, ackley, griewank, schwefel)");
+}
+
+}  // namespace aerom

@@ -1,0 +1,84 @@
+// pagmo2 baselines behind the aerom search interface (compiled when pagmo is found).
+#include <stdexcept>
+
+#include "aerom/search.hpp"
+
+#ifdef AEROM_HAVE_PAGMO
+#include <pagmo/algorithm.hpp>
+#include <pagmo/algorithms/cmaes.hpp>
+#include <pagmo/algorithms/de.hpp>
+#include <pagmo/algorithms/pso.hpp>
+#include <pagmo/algorithms/sade.hpp>
+#include <pagmo/algorithms/sga.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#endif
+
+namespace aerom {
+
+#ifdef AEROM_HAVE_PAGMO
+namespace {
+
+// pagmo copies the problem; the objective is shared by pointer and evaluated on thread 0.
+struct PagmoProblem {
+  const Objective* f = nullptr;
+  const SearchBounds* bounds = nullptr;
+  ScoreOrder order;
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const { return {order.key((*f)(x.data(), 0))}; }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    return {pagmo::vector_double(bounds->lower.data(), bounds->lower.data() + bounds->lower.size()),
+            pagmo::vector_double(bounds->upper.data(), bounds->upper.data() + bounds->upper.size())};
+  }
+};
+
+}  // namespace
+
+bool pagmoAvailable() { return true; }
+
+SearchResult runPagmo(const std::string& name, const Objective& f, const SearchBounds& bounds,
+                      const SearchCommon& common, int population, long evaluations) {
+  bounds.validate();
+  if (population < 7) throw std::invalid_argument("pagmo: population must be >= 7 (sade and de need it)");
+  const unsigned gens = static_cast<unsigned>(std::max<long>(1, (evaluations - population) / population));
+  const unsigned seed = static_cast<unsigned>(common.seed);
+  pagmo::algorithm algo;
+  if (name == "pso")
+    algo = pagmo::algorithm(pagmo::pso(gens, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed));
+  else if (name == "sga")
+    algo = pagmo::algorithm(pagmo::sga(gens, 0.9, 15.0, 0.02, 20.0, 2u, "sbx", "polynomial", "tournament", seed));
+  else if (name == "de")
+    algo = pagmo::algorithm(pagmo::de(gens, 0.8, 0.9, 2u, 1e-30, 1e-30, seed));
+  else if (name == "sade")
+    algo = pagmo::algorithm(pagmo::sade(gens, 2u, 1u, 1e-30, 1e-30, false, seed));
+  else if (name == "cmaes")
+    algo = pagmo::algorithm(pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-30, 1e-30, false, true, seed));
+  else
+    throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, sga, de, sade, cmaes)");
+  PagmoProblem udp{&f, &bounds, common.order};
+  pagmo::problem prob(udp);
+  pagmo::population pop(prob, static_cast<pagmo::population::size_type>(population), seed);
+  pop = algo.evolve(pop);
+  SearchResult r;
+  const auto& xb = pop.champion_x();
+  r.best.x = Eigen::Map<const Eigen::VectorXd>(xb.data(), static_cast<Eigen::Index>(xb.size()));
+  r.best.score = f(xb.data(), 0);
+  r.evaluations = static_cast<long>(pop.get_problem().get_fevals());
+  r.iterations = static_cast<int>(gens);
+  r.reason = StopReason::MaxIterations;
+  IterationRecord rec;
+  rec.iteration = r.iterations;
+  rec.best = common.order.key(r.best.score);
+  rec.mean = rec.best;
+  rec.evaluations = r.evaluations;
+  r.history.push_back(rec);
+  r.top.push_back(r.best);
+  return r;
+}
+#else
+bool pagmoAvailable() { return false; }
+SearchResult runPagmo(const std::string&, const Objective&, const SearchBounds&, const SearchCommon&, int, long) {
+  throw std::runtime_error("aerom was built without pagmo2 (Debian libpagmo-dev); rerun scripts/setup.sh");
+}
+#endif
+
+}  // namespace aerom

@@ -1,0 +1,189 @@
+// Tests of aerom::search: HPSO schedules, the paper-literal defect, stopping, determinism, bounds.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+
+#include "aerom/search.hpp"
+
+namespace aerom {
+namespace {
+
+SearchBounds box(int D, double lo, double hi) {
+  return SearchBounds{Eigen::VectorXd::Constant(D, lo), Eigen::VectorXd::Constant(D, hi)};
+}
+
+Objective sphere(int D) {
+  return [D](const double* x, int) {
+    double s = 0;
+    for (int i = 0; i < D; ++i) s += x[i] * x[i];
+    return Score{s, 0};
+  };
+}
+
+TEST(HpsoSchedule, CorrectedCoefficientsMoveMonotonicallyBetweenTheirEndValues) {
+  const HpsoOptions o;
+  const std::vector<std::pair<double, double>> params = {{o.w0, o.wf}, {o.c10, o.c1f}, {o.c20, o.c2f}};
+  for (auto [x0, xf] : params) {
+    for (double g : {1e-6, 0.01, 0.3, 1.0, 10.0, 1e3}) {
+      double prev = x0;
+      for (int k = 0; k <= o.iterations; ++k) {
+        const double c = hpsoCoefficient(x0, xf, g, k, o.iterations, 7, false);
+        // (x0 - xf) e + xf rounds within one ulp of the end values.
+        EXPECT_GE(c, std::min(x0, xf) - 1e-15);
+        EXPECT_LE(c, std::max(x0, xf) + 1e-15);
+        if (x0 > xf) EXPECT_LE(c, prev); else EXPECT_GE(c, prev);
+        prev = c;
+      }
+      EXPECT_NEAR(hpsoCoefficient(x0, xf, g, 0, o.iterations, 0, false), x0, 1e-15);
+    }
+    // g = 0 (the particle that holds the global best): the final value, no division by zero.
+    EXPECT_EQ(hpsoCoefficient(x0, xf, 0.0, 5, o.iterations, 0, false), xf);
+  }
+  // Smaller g moves faster (the paper's Fig. 3 intent).
+  EXPECT_LT(hpsoCoefficient(0.9, 0.1, 0.1, 30, 300, 0, false), hpsoCoefficient(0.9, 0.1, 1.0, 30, 300, 0, false));
+}
+
+TEST(HpsoSchedule, PaperLiteralC2LeavesItsRange) {
+  // As printed, c20 = 0.1 < c2f = 2.0 makes the exponent positive: c2 = -1.9 e^{1.9 i/(g N)} + 2
+  // goes below c20 for any i > 0 and diverges to -infinity as g -> 0.
+  const HpsoOptions o;
+  const double c2 = hpsoCoefficient(o.c20, o.c2f, 0.01, 0, o.iterations, 29, true);
+  EXPECT_LT(c2, std::min(o.c20, o.c2f));
+  EXPECT_LT(hpsoCoefficient(o.c20, o.c2f, 1e-3, 0, o.iterations, 29, true), -1e30);
+  // w and c1 (x0 > xf) stay in range even as printed.
+  const double w = hpsoCoefficient(o.w0, o.wf, 0.01, 0, o.iterations, 29, true);
+  EXPECT_GE(w, o.wf);
+  EXPECT_LE(w, o.w0);
+}
+
+TEST(HpsoSchedule, StabilityRegionOfEquation33) {
+  EXPECT_TRUE(insideStabilityRegion(0.5, 0.5, 0.5));
+  EXPECT_FALSE(insideStabilityRegion(1.0, 0.5, 0.5));      // w < 1
+  EXPECT_FALSE(insideStabilityRegion(0.9, 2.0, 0.1));      // the paper's initial values: 4w - 4 phi + 4 < 0
+  EXPECT_FALSE(insideStabilityRegion(0.5, -0.5, 0.2));     // phi > 0
+}
+
+TEST(Hpso, WarnsWhenCoefficientsLeaveTheStabilityRegion) {
+  HpsoOptions o;
+  o.iterations = 3;
+  const SearchResult r = runHpso(sphere(4), box(4, -1, 1), o);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("Eq. (33)"), std::string::npos);
+  o.w0 = o.wf = 0.5;
+  o.c10 = o.c1f = o.c20 = o.c2f = 0.5;
+  EXPECT_TRUE(runHpso(sphere(4), box(4, -1, 1), o).warnings.empty());
+}
+
+TEST(Hpso, SolvesSphere10dWithinThePaperBudget) {
+  const HpsoOptions o;  // 30 particles, N = 300, paper coefficients
+  const SearchResult r = runHpso(sphere(10), box(10, -5.12, 5.12), o);
+  EXPECT_LT(r.best.score.value, 1e-6);
+  EXPECT_LE(r.evaluations, 30L * 301);
+}
+
+TEST(Hpso, StopsAfterKmaxOnAFlatFunction) {
+  HpsoOptions o;
+  o.common.k_max = 100;
+  const Objective flat = [](const double*, int) { return Score{1.0, 0}; };
+  const SearchResult r = runHpso(flat, box(3, -1, 1), o);
+  EXPECT_EQ(r.reason, StopReason::Stalled);
+  EXPECT_EQ(r.iterations, 101);  // k_eq = 101 > 100 = k_max, as in the paper's case studies
+}
+
+TEST(Hpso, StopsAtEpsilon) {
+  HpsoOptions o;
+  o.common.epsilon = 1e-2;
+  const SearchResult r = runHpso(sphere(2), box(2, -1, 1), o);
+  EXPECT_EQ(r.reason, StopReason::Epsilon);
+  EXPECT_LE(r.best.score.value, 1e-2);
+  EXPECT_LT(r.iterations, 300);
+}
+
+TEST(Hpso, BitIdenticalForAnyThreadCount) {
+  auto run = [](int threads) {
+    HpsoOptions o;
+    o.iterations = 60;
+    o.common.threads = threads;
+    o.common.seed = 42;
+    const Objective rastrigin = [](const double* x, int) {
+      double s = 50;
+      for (int i = 0; i < 5; ++i) s += x[i] * x[i] - 10 * std::cos(2 * M_PI * x[i]);
+      return Score{s, 0};
+    };
+    return runHpso(rastrigin, box(5, -5.12, 5.12), o);
+  };
+  const SearchResult a = run(1), b = run(2);
+  ASSERT_EQ(a.best.x.size(), b.best.x.size());
+  EXPECT_EQ(std::memcmp(a.best.x.data(), b.best.x.data(), sizeof(double) * a.best.x.size()), 0);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (size_t k = 0; k < a.history.size(); ++k) {
+    EXPECT_EQ(a.history[k].best, b.history[k].best);
+    EXPECT_EQ(a.history[k].mean, b.history[k].mean);
+    EXPECT_EQ(a.history[k].diversity, b.history[k].diversity);
+  }
+}
+
+TEST(Search, BoundsAreNeverViolated) {
+  const SearchBounds b{(Eigen::VectorXd(3) << -1, 0, 2).finished(), (Eigen::VectorXd(3) << 1, 0.5, 2.1).finished()};
+  std::atomic<int> outside{0};
+  // Minimum far outside the box pulls every particle onto the bounds.
+  const Objective f = [&](const double* x, int) {
+    for (int d = 0; d < 3; ++d)
+      if (x[d] < b.lower[d] || x[d] > b.upper[d]) ++outside;
+    return Score{std::pow(x[0] - 10, 2) + std::pow(x[1] + 10, 2) + std::pow(x[2] - 10, 2), 0};
+  };
+  HpsoOptions h;
+  h.iterations = 50;
+  h.common.threads = 2;
+  runHpso(f, b, h);
+  h.bounds = HpsoOptions::BoundHandling::Reflect;
+  h.mutation = HpsoOptions::Mutation::Polynomial;
+  h.crossover = HpsoOptions::Crossover::Arithmetic;
+  runHpso(f, b, h);
+  PsoOptions p;
+  p.iterations = 50;
+  runPso(f, b, p);
+  GaOptions g;
+  g.generations = 50;
+  runGa(f, b, g);
+  EXPECT_EQ(outside.load(), 0);
+}
+
+TEST(Search, FeasibilityRulesPreferFeasiblePoints) {
+  ScoreOrder o;
+  o.handling = ConstraintHandling::FeasibilityRules;
+  EXPECT_TRUE(o.better(Score{100, 0}, Score{1, 1e-3}));    // feasible beats infeasible
+  EXPECT_TRUE(o.better(Score{1, 0}, Score{2, 0}));          // feasible: by value
+  EXPECT_TRUE(o.better(Score{100, 1e-4}, Score{1, 1e-3}));  // infeasible: by violation
+  ScoreOrder pen;
+  EXPECT_TRUE(pen.better(Score{1, 0.5}, Score{2, 0}));      // penalty: value + violation
+}
+
+TEST(Search, TopCandidatesAreDistinctAndSorted) {
+  HpsoOptions o;
+  o.iterations = 50;
+  o.common.top_k = 4;
+  const SearchResult r = runHpso(sphere(3), box(3, -1, 1), o);
+  ASSERT_GE(r.top.size(), 2u);
+  EXPECT_EQ(r.top.front().score.value, r.best.score.value);
+  for (size_t i = 1; i < r.top.size(); ++i) {
+    EXPECT_LE(r.top[i - 1].score.value, r.top[i].score.value);
+    for (size_t j = 0; j < i; ++j) EXPECT_GT((r.top[i].x - r.top[j].x).norm(), 0.0);
+  }
+}
+
+TEST(Search, BaselinesSolveSphere) {
+  PsoOptions p;
+  EXPECT_LT(runPso(sphere(5), box(5, -5, 5), p).best.score.value, 1e-6);
+  GaOptions g;
+  EXPECT_LT(runGa(sphere(5), box(5, -5, 5), g).best.score.value, 1e-2);
+  if (pagmoAvailable()) {
+    SearchCommon c;
+    EXPECT_LT(runPagmo("cmaes", sphere(5), box(5, -5, 5), c, 30, 6000).best.score.value, 1e-6);
+    EXPECT_THROW(runPagmo("nope", sphere(5), box(5, -5, 5), c, 30, 6000), std::invalid_argument);
+  }
+}
+
+}  // namespace
+}  // namespace aerom
