@@ -30,6 +30,7 @@ add_subdirectory(kinematics)
 add_subdirectory(integrators)
 add_subdirectory(cost)
 add_subdirectory(search)
+add_subdirectory(refine)
 add_subdirectory(apps)
 
 if(AEROM_BUILD_TESTS)

@@ -4,7 +4,9 @@ add_executable(aerom
   aerom/cmd_robot.cpp
   aerom/cmd_simulate.cpp
   aerom/cmd_search_bench.cpp
+  aerom/cmd_plan.cpp
+  aerom/case_file.cpp
   aerom/trajectory_file.cpp
   aerom/reports.cpp)
-target_link_libraries(aerom PRIVATE aerom::kinematics aerom::integrators aerom::cost aerom::search CLI11::CLI11
+target_link_libraries(aerom PRIVATE aerom::kinematics aerom::integrators aerom::cost aerom::search aerom::refine yaml-cpp CLI11::CLI11
   nlohmann_json::nlohmann_json aerom_warnings)

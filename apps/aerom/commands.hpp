@@ -7,4 +7,5 @@ namespace aerom::app {
 void registerRobotCommands(CLI::App& app);     // robot, base-twist
 void registerSimulateCommand(CLI::App& app);   // simulate
 void registerSearchBenchCommand(CLI::App& app);  // search-bench
+void registerPlanCommands(CLI::App& app);        // plan, cost
 }  // namespace aerom::app

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   aerom::app::registerRobotCommands(app);
   aerom::app::registerSimulateCommand(app);
   aerom::app::registerSearchBenchCommand(app);
+  aerom::app::registerPlanCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

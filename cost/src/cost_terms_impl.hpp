@@ -58,19 +58,28 @@ CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>
   CostTerms<S> out;
   const Mat3<double> R_ref = pr.base_reference.attitude.normalized().toRotationMatrix();
   VecX<S> q(n);
-  for (size_t k = 0; k < nodes.size(); ++k) {
-    if (pr.gamma1_weight > 0) {
+  if (pr.gamma1_weight > 0) {
+    for (size_t k = 0; k < nodes.size(); ++k) {
       const Eigen::Matrix<S, 6, 1> e = detail::poseError(poses[k], pr.base_reference.position, R_ref);
-      out.gamma1 += weights[k] * weightedNorm(e.data(), pr.M1.data(), 6, pr.norm, pr.smooth_eps);
-    }
-    if (pr.gamma2_weight > 0) {
-      traj.evaluate(nodes[k], &q);
-      const VecX<S> d = q - (pr.q_reference ? *pr.q_reference : pr.formulation.q0()).template cast<S>();
-      out.gamma2 += weights[k] * weightedNorm(d.data(), pr.M2.data(), n, pr.norm, pr.smooth_eps);
+      out.node_terms.push_back(pr.gamma1_weight * weights[k] *
+                               weightedNorm(e.data(), pr.M1.data(), 6, pr.norm, pr.smooth_eps));
+      const double s = std::sqrt(pr.gamma1_weight * weights[k]);
+      for (int j = 0; j < 6; ++j) out.node_residuals.push_back(s * pr.M1[j] * e[j]);
+      out.gamma1 += out.node_terms.back();
     }
   }
-  out.gamma1 *= pr.gamma1_weight;
-  out.gamma2 *= pr.gamma2_weight;
+  if (pr.gamma2_weight > 0) {
+    const Eigen::VectorXd& qref = pr.q_reference ? *pr.q_reference : pr.formulation.q0();
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      traj.evaluate(nodes[k], &q);
+      const VecX<S> d = q - qref.template cast<S>();
+      out.node_terms.push_back(pr.gamma2_weight * weights[k] *
+                               weightedNorm(d.data(), pr.M2.data(), n, pr.norm, pr.smooth_eps));
+      const double s = std::sqrt(pr.gamma2_weight * weights[k]);
+      for (int j = 0; j < n; ++j) out.node_residuals.push_back(s * pr.M2[j] * d[j]);
+      out.gamma2 += out.node_terms.back();
+    }
+  }
 
   traj.evaluate(pr.T, &q);
   out.dq = q - pr.formulation.qf().template cast<S>();

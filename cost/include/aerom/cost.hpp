@@ -109,6 +109,12 @@ struct CostTerms {
   Eigen::Matrix<S, 6, 1> ee_error;                // dchi_e (zero when no target)
   Eigen::Matrix<S, 3, 1> limit_violation;         // q, qdot, qddot hull violations (rad, rad/s, rad/s^2)
   BasePose<S> final_pose;
+  // Per-node contributions (fixed-step path): weight * w_k * ||e(t_k)||, the Gamma_1 nodes, then the
+  // Gamma_2 nodes (empty for a term whose weight is 0). They sum to gamma1 + gamma2.
+  std::vector<S> node_terms;
+  // The weighted error vectors behind them, sqrt(weight * w_k) * M e(t_k) (6 per Gamma_1 node, n per
+  // Gamma_2 node): their sum of squares is Gamma in the squared norm, a true least-squares form.
+  std::vector<S> node_residuals;
   S objective() const { return gamma1 + gamma2; }  // weights already applied
 };
 

@@ -1,0 +1,410 @@
+#include "case_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "aerom/kinematics.hpp"
+#include "io.hpp"
+
+namespace aerom::app {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// A YAML mapping read field by field; remembers which keys were used so unknown ones are errors.
+class Fields {
+ public:
+  Fields(const YAML::Node& node, std::string file, std::string prefix) : n_(node), file_(std::move(file)), prefix_(std::move(prefix)) {
+    if (!n_.IsMap()) fail("", "expected a mapping");
+  }
+  ~Fields() noexcept(false) {
+    if (std::uncaught_exceptions() > 0) return;
+    for (const auto& kv : n_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!used_.count(k)) fail(k, "unknown key");
+    }
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw InputError(file_ + ": " + name(key) + (key.empty() && prefix_.empty() ? "" : ": ") + why);
+  }
+  std::string name(const std::string& key) const {
+    if (prefix_.empty()) return key;
+    return key.empty() ? prefix_ : prefix_ + "." + key;
+  }
+  bool has(const std::string& key) {
+    used_.insert(key);
+    return n_[key] && !n_[key].IsNull();
+  }
+  YAML::Node node(const std::string& key) {
+    if (!has(key)) fail(key, "missing");
+    return n_[key];
+  }
+  double number(const std::string& key) {
+    const YAML::Node v = node(key);
+    double x;
+    if (!v.IsScalar() || !YAML::convert<double>::decode(v, x)) fail(key, "expected a number");
+    if (!std::isfinite(x)) fail(key, "not finite");
+    return x;
+  }
+  double number(const std::string& key, double def) { return has(key) ? number(key) : def; }
+  long integer(const std::string& key, long def) {
+    if (!has(key)) return def;
+    const YAML::Node v = n_[key];
+    long x;
+    double d;
+    if (!v.IsScalar() || !YAML::convert<double>::decode(v, d) || d != std::floor(d) ||
+        !YAML::convert<long>::decode(v, x))
+      fail(key, "expected an integer");
+    return x;
+  }
+  bool boolean(const std::string& key, bool def) {
+    if (!has(key)) return def;
+    bool b;
+    if (!n_[key].IsScalar() || !YAML::convert<bool>::decode(n_[key], b)) fail(key, "expected true or false");
+    return b;
+  }
+  std::string text(const std::string& key) {
+    const YAML::Node v = node(key);
+    if (!v.IsScalar()) fail(key, "expected a string");
+    return v.as<std::string>();
+  }
+  std::string text(const std::string& key, const std::string& def) { return has(key) ? text(key) : def; }
+  /// One of `allowed`; an empty default makes the field required.
+  std::string choice(const std::string& key, const std::string& def, const std::set<std::string>& allowed) {
+    const std::string s = def.empty() ? text(key) : text(key, def);
+    if (!allowed.count(s)) {
+      std::string all;
+      for (const auto& a : allowed) all += (all.empty() ? "" : ", ") + a;
+      fail(key, "'" + s + "' is not one of " + all);
+    }
+    return s;
+  }
+  Eigen::VectorXd vector(const std::string& key, int size) {
+    const YAML::Node v = node(key);
+    if (!v.IsSequence() || static_cast<int>(v.size()) != size)
+      fail(key, "expected a list of " + std::to_string(size) + " numbers");
+    Eigen::VectorXd x(size);
+    for (int i = 0; i < size; ++i) {
+      if (!v[i].IsScalar() || !YAML::convert<double>::decode(v[i], x[i]))
+        fail(key, "item " + std::to_string(i) + ": expected a number");
+      if (!std::isfinite(x[i])) fail(key, "item " + std::to_string(i) + ": not finite");
+    }
+    return x;
+  }
+  /// A number (the same for every joint) or a list of `size` numbers.
+  Eigen::VectorXd numberOrVector(const std::string& key, int size) {
+    const YAML::Node v = node(key);
+    if (v.IsScalar()) return Eigen::VectorXd::Constant(size, number(key));
+    return vector(key, size);
+  }
+  Fields sub(const std::string& key) { return Fields(node(key), file_, name(key)); }
+  /// A section that may be left out (then every field takes its default).
+  Fields optionalSub(const std::string& key) {
+    if (!has(key)) return Fields(YAML::Node(YAML::NodeType::Map), file_, name(key));
+    return sub(key);
+  }
+  bool isText(const std::string& key) { return has(key) && n_[key].IsScalar() && !isNumber(n_[key]); }
+  const std::string& file() const { return file_; }
+
+ private:
+  static bool isNumber(const YAML::Node& v) {
+    double d;
+    return YAML::convert<double>::decode(v, d);
+  }
+  YAML::Node n_;
+  std::string file_, prefix_;
+  std::set<std::string> used_;
+};
+
+BasePose<double> readPose(Fields f, nlohmann::json& echo) {
+  BasePose<double> p;
+  const Eigen::VectorXd pos = f.has("position_m") ? f.vector("position_m", 3) : Eigen::VectorXd::Zero(3);
+  const Eigen::VectorXd rpy = f.has("rpy_deg") ? f.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
+  p.position = pos;
+  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy * kDeg)));
+  echo = {{"position_m", {pos[0], pos[1], pos[2]}}, {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}};
+  return p;
+}
+
+std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+}  // namespace
+
+CaseFile readCaseFile(const std::string& path, const std::string& robot_override) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot open case file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
+  CaseFile c;
+  c.path = path;
+  nlohmann::json& echo = c.echo;
+  Fields top(root, path, "");
+  c.name = top.text("name", std::filesystem::path(path).stem().string());
+  echo["name"] = c.name;
+
+  // Robot, relative to the case file.
+  const std::string robot_rel = top.text("robot");
+  std::filesystem::path rp(robot_rel);
+  if (rp.is_relative()) rp = std::filesystem::path(path).parent_path() / rp;
+  c.robot_path = robot_override.empty() ? rp.lexically_normal().string() : robot_override;
+  try {
+    LoadedRobot lr = loadRobotUrdfFile(c.robot_path);
+    c.robot = std::make_unique<RobotModel>(std::move(lr.model));
+    c.robot_warnings = lr.warnings;
+  } catch (const RobotLoadError& e) {
+    throw InputError(path + ": robot: " + e.what());
+  }
+  echo["robot"] = robot_rel;
+  const int n = c.robot->nq();
+
+  const std::string mode = top.choice("mode", "", {"fixed", "free"});
+  echo["mode"] = mode;
+  const Eigen::VectorXd q0 = top.vector("q0_deg", n) * kDeg;
+  const Eigen::VectorXd qf = top.vector("qf_deg", n) * kDeg;
+  echo["q0_deg"] = toStd(q0 / kDeg);
+  echo["qf_deg"] = toStd(qf / kDeg);
+
+  // Trajectory formulation.
+  Fields tr = top.optionalSub("trajectory");
+  const std::string form = tr.choice("formulation", "paper", {"paper", "general"});
+  int degree = 5;
+  if (form == "general") {
+    degree = static_cast<int>(tr.integer("degree", 8));
+    if (degree <= 5 || degree > kMaxBezierDegree)
+      tr.fail("degree", "the general formulation needs 5 < degree <= " + std::to_string(kMaxBezierDegree));
+  } else if (tr.has("degree") && tr.integer("degree", 5) != 5) {
+    tr.fail("degree", "the paper formulation is degree 5");
+  }
+  const double half_width_deg = tr.number("search_half_width_deg", 30.0);
+  if (!(half_width_deg > 0)) tr.fail("search_half_width_deg", "must be > 0");
+  echo["trajectory"] = {{"formulation", form}, {"degree", degree}, {"search_half_width_deg", half_width_deg}};
+  BezierFormulation formulation =
+      form == "paper" ? BezierFormulation::paper(q0, qf) : BezierFormulation::general(q0, qf, degree);
+
+  // Limits.
+  JointLimits limits;
+  limits.q_min.resize(n);
+  limits.q_max.resize(n);
+  for (int i = 0; i < n; ++i) {
+    limits.q_min[i] = c.robot->joints[i].lower;
+    limits.q_max[i] = c.robot->joints[i].upper;
+  }
+  {
+    Fields lim = top.sub("limits");
+    if (lim.has("q_deg") && !lim.isText("q_deg")) {
+      Fields q = lim.sub("q_deg");
+      limits.q_min = q.vector("min", n) * kDeg;
+      limits.q_max = q.vector("max", n) * kDeg;
+    } else if (lim.has("q_deg") && lim.text("q_deg") != "robot") {
+      lim.fail("q_deg", "expected 'robot' or {min: [...], max: [...]}");
+    }
+    limits.qdot_max = lim.numberOrVector("qdot_max_deg_s", n) * kDeg;
+    limits.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n) * kDeg;
+    for (int i = 0; i < n; ++i) {
+      const std::string j = " (joint " + std::to_string(i + 1) + ")";
+      if (!(limits.q_min[i] < limits.q_max[i])) lim.fail("q_deg", "min must be below max" + j);
+      if (!(limits.qdot_max[i] > 0)) lim.fail("qdot_max_deg_s", "must be > 0" + j);
+      if (!(limits.qddot_max[i] > 0)) lim.fail("qddot_max_deg_s2", "must be > 0" + j);
+      if (q0[i] < limits.q_min[i] || q0[i] > limits.q_max[i]) top.fail("q0_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+      if (qf[i] < limits.q_min[i] || qf[i] > limits.q_max[i]) top.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+    }
+    echo["limits"] = {{"q_min_deg", toStd(limits.q_min / kDeg)}, {"q_max_deg", toStd(limits.q_max / kDeg)},
+                      {"qdot_max_deg_s", toStd(limits.qdot_max / kDeg)},
+                      {"qddot_max_deg_s2", toStd(limits.qddot_max / kDeg)}};
+  }
+
+  // Maneuver time: a number, or eq20 (the shortest admissible time of the straight line, Eq. 20).
+  double T;
+  if (top.isText("T_s")) {
+    if (top.text("T_s") != "eq20") top.fail("T_s", "expected a number of seconds or 'eq20'");
+    const Eigen::VectorXd x = formulation.straightLineDecision();
+    T = minimumDuration(BezierTrajectory<double>(formulation.controlPoints(x.data()), 1.0), limits.qdot_max,
+                        limits.qddot_max);
+    if (!(T > 0)) top.fail("T_s", "eq20 gives T = 0 (q0 = qf); give T_s explicitly");
+  } else {
+    T = top.number("T_s");
+    if (!(T > 0)) top.fail("T_s", "must be > 0");
+  }
+  echo["T_s"] = T;
+
+  auto problem = std::make_unique<PlanningProblem>(*c.robot, formulation, T);
+  problem->mode = mode == "free" ? BaseMode::Free : BaseMode::Fixed;
+  problem->limits = limits;
+
+  // Base poses.
+  bool constrain_att = false, constrain_pos = false;
+  if (top.has("base")) {
+    Fields b = top.sub("base");
+    nlohmann::json be;
+    if (b.has("initial")) problem->base_initial = readPose(b.sub("initial"), be["initial"]);
+    if (b.has("desired")) problem->base_desired = readPose(b.sub("desired"), be["desired"]);
+    problem->base_reference = problem->base_initial;
+    be["reference"] = "initial";
+    if (b.has("reference")) {
+      if (b.isText("reference")) {
+        const std::string r = b.choice("reference", "initial", {"initial", "desired"});
+        if (r == "desired") {
+          if (!problem->base_desired) b.fail("reference", "'desired' needs base.desired");
+          problem->base_reference = *problem->base_desired;
+        }
+        be["reference"] = r;
+      } else {
+        problem->base_reference = readPose(b.sub("reference"), be["reference"]);
+      }
+    }
+    constrain_att = b.boolean("constrain_attitude", false);
+    constrain_pos = b.boolean("constrain_position", false);
+    if ((constrain_att || constrain_pos) && !problem->base_desired)
+      b.fail("constrain_attitude", "constraints on the final base pose need base.desired");
+    be["constrain_attitude"] = constrain_att;
+    be["constrain_position"] = constrain_pos;
+    echo["base"] = be;
+  }
+
+  // Cost.
+  {
+    Fields co = top.optionalSub("cost");
+    problem->gamma1_weight = co.number("gamma1", 1.0);
+    problem->gamma2_weight = co.number("gamma2", 1.0);
+    if (problem->gamma1_weight < 0) co.fail("gamma1", "must be >= 0");
+    if (problem->gamma2_weight < 0) co.fail("gamma2", "must be >= 0");
+    if (co.has("M1") && !(co.isText("M1") && co.text("M1") == "paper")) problem->M1 = co.vector("M1", 6);
+    if (co.has("M2") && !(co.isText("M2") && co.text("M2") == "paper")) problem->M2 = co.vector("M2", n);
+    if ((problem->M1.array() < 0).any()) co.fail("M1", "weights must be >= 0");
+    if ((problem->M2.array() < 0).any()) co.fail("M2", "weights must be >= 0");
+    problem->norm = normFromName(co.choice("norm", "paper", {"paper", "smooth", "squared"}));
+    echo["cost"] = {{"gamma1", problem->gamma1_weight}, {"gamma2", problem->gamma2_weight},
+                    {"M1", toStd(problem->M1)}, {"M2", toStd(problem->M2)}, {"norm", normName(problem->norm)}};
+  }
+
+  // Constraints in the search fitness.
+  FitnessSettings& fs = c.options.fitness;
+  if (top.has("constraints")) {
+    Fields k = top.sub("constraints");
+    fs.scheme = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
+                    ? FitnessSettings::Scheme::Penalty
+                    : FitnessSettings::Scheme::FeasibilityRules;
+    fs.w_dq = k.number("w_dq", fs.w_dq);
+    fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
+    fs.w_base_position = k.number("w_base_position", fs.w_base_position);
+    fs.w_limits = k.number("w_limits", fs.w_limits);
+    for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits})
+      if (w < 0) k.fail("", "weights must be >= 0");
+  }
+  echo["constraints"] = {{"scheme", fs.scheme == FitnessSettings::Scheme::Penalty ? "penalty" : "feasibility"},
+                         {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
+                         {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits}};
+
+  // Integrator and quadrature of the search problem.
+  {
+    Fields in = top.optionalSub("integrator");
+    problem->integrator.kind = integratorFromName(in.choice("method", "rk4", {"rk4", "lie", "cvode-adams", "cvode-bdf"}));
+    problem->integrator.steps = static_cast<int>(in.integer("steps", 40));
+    problem->integrator.rtol = in.number("rtol", 1e-8);
+    problem->integrator.atol = in.number("atol", 1e-10);
+    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", 10));
+    problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", 3));
+    if (problem->integrator.steps < 1) in.fail("steps", "must be >= 1");
+    if (!(problem->integrator.rtol > 0) || !(problem->integrator.atol > 0)) in.fail("rtol", "tolerances must be > 0");
+    if (problem->quadrature.panels < 1) in.fail("quadrature_panels", "must be >= 1");
+    if (problem->quadrature.points < 1 || problem->quadrature.points > 5) in.fail("quadrature_points", "must be 1..5");
+    echo["integrator"] = {{"method", integratorName(problem->integrator.kind)}, {"steps", problem->integrator.steps},
+                          {"rtol", problem->integrator.rtol}, {"atol", problem->integrator.atol},
+                          {"quadrature_panels", problem->quadrature.panels},
+                          {"quadrature_points", problem->quadrature.points}};
+  }
+
+  // Search.
+  {
+    Fields s = top.optionalSub("search");
+    const std::string algo = s.choice("algorithm", "hpso", {"hpso", "pso", "ga"});
+    c.options.algorithm = algo == "hpso" ? PlanOptions::Algorithm::Hpso
+                          : algo == "pso" ? PlanOptions::Algorithm::Pso
+                                          : PlanOptions::Algorithm::Ga;
+    HpsoOptions& h = c.options.hpso;
+    h.particles = static_cast<int>(s.integer("particles", 30));
+    h.iterations = static_cast<int>(s.integer("iterations", 300));
+    h.w0 = s.number("w0", h.w0);
+    h.wf = s.number("wf", h.wf);
+    h.c10 = s.number("c10", h.c10);
+    h.c1f = s.number("c1f", h.c1f);
+    h.c20 = s.number("c20", h.c20);
+    h.c2f = s.number("c2f", h.c2f);
+    h.pc = s.number("pc", h.pc);
+    h.pm = s.number("pm", h.pm);
+    h.paper_literal = s.boolean("paper_literal", false);
+    SearchCommon& cm = h.common;
+    cm.k_max = static_cast<int>(s.integer("k_max", 100));
+    cm.epsilon = s.number("epsilon", 0.0);
+    cm.stall_tolerance = s.number("stall_tolerance", 1e-12);
+    cm.seed = static_cast<std::uint64_t>(s.integer("seed", 1));
+    cm.threads = static_cast<int>(s.integer("threads", 2));
+    cm.top_k = static_cast<int>(s.integer("top_k", 5));
+    cm.order.handling = fs.scheme == FitnessSettings::Scheme::Penalty ? ConstraintHandling::Penalty
+                                                                       : ConstraintHandling::FeasibilityRules;
+    cm.order.feasibility_tolerance = fs.feasibility_tolerance;
+    if (h.particles < 2) s.fail("particles", "must be >= 2");
+    if (h.iterations < 1) s.fail("iterations", "must be >= 1");
+    if (h.pc < 0 || h.pc > 1) s.fail("pc", "must be in [0, 1]");
+    if (h.pm < 0 || h.pm > 1) s.fail("pm", "must be in [0, 1]");
+    if (cm.k_max < 0) s.fail("k_max", "must be >= 0");
+    if (cm.threads < 1) s.fail("threads", "must be >= 1");
+    if (cm.top_k < 1) s.fail("top_k", "must be >= 1");
+    c.options.pso.common = cm;
+    c.options.pso.particles = h.particles;
+    c.options.pso.iterations = h.iterations;
+    c.options.ga.common = cm;
+    c.options.ga.population = h.particles;
+    c.options.ga.generations = h.iterations;
+    c.options.search_half_width = half_width_deg * kDeg;
+    echo["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
+                      {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
+                      {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", cm.epsilon},
+                      {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads},
+                      {"paper_literal", h.paper_literal}};
+  }
+
+  // Refine.
+  auto refine_problem = std::make_unique<PlanningProblem>(*problem);
+  refine_problem->integrator.kind = problem->integrator.kind == IntegratorKind::LieRkmk4 ? IntegratorKind::LieRkmk4
+                                                                                         : IntegratorKind::Rk4;
+  {
+    RefineOptions& r = c.options.refine;
+    Fields f = top.optionalSub("refine");
+    r.enabled = f.boolean("enabled", true);
+    r.candidates = static_cast<int>(f.integer("candidates", 3));
+    r.max_iterations = static_cast<int>(f.integer("max_iterations", 100));
+    r.outer_iterations = static_cast<int>(f.integer("outer_iterations", 12));
+    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 60));
+    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
+    if (r.candidates < 0) f.fail("candidates", "must be >= 0");
+    if (r.max_iterations < 1) f.fail("max_iterations", "must be >= 1");
+    if (refine_problem->integrator.steps < 1) f.fail("steps", "must be >= 1");
+    if (refine_problem->quadrature.panels < 1) f.fail("quadrature_panels", "must be >= 1");
+    r.constrain_base_attitude = constrain_att;
+    r.constrain_base_position = constrain_pos;
+    echo["refine"] = {{"enabled", r.enabled}, {"candidates", r.candidates}, {"max_iterations", r.max_iterations},
+                      {"outer_iterations", r.outer_iterations},  {"steps", refine_problem->integrator.steps},
+                      {"quadrature_panels", refine_problem->quadrature.panels}};
+  }
+  try {
+    problem->validate();
+    refine_problem->validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  c.problem = std::move(problem);
+  c.refine_problem = std::move(refine_problem);
+  c.options.refine_problem = c.refine_problem.get();
+  return c;
+}
+
+}  // namespace aerom::app

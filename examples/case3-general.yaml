@@ -1,0 +1,41 @@
+# Case 3 in the general formulation (degree 8): the joints end exactly at q_f (pinned), and the
+# refine step constrains the final base attitude to the desired zero attitude (augmented
+# Lagrangian). The final base position is decided by momentum conservation (the system CoM is
+# fixed), so it is reported, not constrained.
+name: case3-general
+robot: robots/zhao2022_aerom.urdf
+mode: free
+q0_deg: [-10, 30, 40, 60, 30, 75]
+qf_deg: [10, 20, 50, 75, 45, 90]
+T_s: 20
+base:
+  initial: {position_m: [0, 0, 0], rpy_deg: [-5, 5, -5]}
+  desired: {position_m: [0, 0, 0], rpy_deg: [0, 0, 0]}
+  reference: desired
+  constrain_attitude: true
+limits:
+  q_deg: robot
+  qdot_max_deg_s: 10
+  qddot_max_deg_s2: 5
+trajectory:
+  formulation: general
+  degree: 8
+  search_half_width_deg: 90
+cost:
+  gamma1: 1
+  gamma2: 1
+  M1: paper
+  M2: paper
+  norm: paper
+constraints:
+  scheme: penalty
+  w_dq: 100
+  w_base_angle: 100             # per degree of final attitude error
+  w_base_position: 0            # not reachable: reported
+search:
+  algorithm: hpso
+  particles: 30
+  iterations: 300
+  k_max: 100
+  seed: 1
+  threads: 2
