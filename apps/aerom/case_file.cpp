@@ -381,8 +381,8 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     Fields f = top.optionalSub("refine");
     r.enabled = f.boolean("enabled", true);
     r.candidates = static_cast<int>(f.integer("candidates", 3));
-    r.max_iterations = static_cast<int>(f.integer("max_iterations", 100));
-    r.outer_iterations = static_cast<int>(f.integer("outer_iterations", 12));
+    r.max_iterations = static_cast<int>(f.integer("max_iterations", 50));
+    r.outer_iterations = static_cast<int>(f.integer("outer_iterations", 10));
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 60));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
     if (r.candidates < 0) f.fail("candidates", "must be >= 0");

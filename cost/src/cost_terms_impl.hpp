@@ -18,18 +18,17 @@ Eigen::Matrix<S, 6, 1> poseError(const BasePose<S>& x, const Vec3<double>& p_ref
 
 template <typename S>
 S hullViolation(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& C, double scale, const Eigen::VectorXd* lo,
-                const Eigen::VectorXd& hi, bool symmetric) {
+                const Eigen::VectorXd& hi, bool symmetric, std::vector<S>* terms = nullptr) {
   S v = S(0);
   for (int i = 0; i < C.rows(); ++i) {
     for (int j = 0; j < C.cols(); ++j) {
       const S c = C(i, j) * scale;
-      if (symmetric) {
-        if (c > S(hi[i])) v += c - S(hi[i]);
-        if (c < S(-hi[i])) v += S(-hi[i]) - c;
-      } else {
-        if (c > S(hi[i])) v += c - S(hi[i]);
-        if (c < S((*lo)[i])) v += S((*lo)[i]) - c;
-      }
+      const S low = symmetric ? S(-hi[i]) : S((*lo)[i]);
+      S term = S(0);
+      if (c > S(hi[i])) term = c - S(hi[i]);
+      if (c < low) term = low - c;
+      v += term;
+      if (terms) terms->push_back(term);
     }
   }
   return v;
@@ -100,11 +99,11 @@ CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>
   }
   const auto& L = pr.limits;
   out.limit_violation[0] = detail::hullViolation<S>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
-  out.limit_violation[1] = detail::hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true);
-  out.limit_violation[2] =
-      traj.degree() >= 2
-          ? detail::hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T), nullptr, L.qddot_max, true)
-          : S(0);
+  out.limit_violation[1] =
+      detail::hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true, &out.limit_terms);
+  out.limit_violation[2] = traj.degree() >= 2 ? detail::hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T),
+                                                                        nullptr, L.qddot_max, true, &out.limit_terms)
+                                              : S(0);
   return out;
 }
 

@@ -32,10 +32,11 @@ void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTer
 // All residuals of the refine problem for fixed multipliers (see the header).
 struct RefineResidual {
   RefineResidual(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& lambda, double rho,
-                 int node_terms)
-      : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), lambda_(lambda), rho_(rho), nodes_(node_terms) {}
+                 int node_terms, int limit_terms)
+      : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), lambda_(lambda), rho_(rho), nodes_(node_terms),
+        limits_(limit_terms) {}
 
-  int residuals() const { return nodes_ + static_cast<int>(lambda_.size()) + 2; }
+  int residuals() const { return nodes_ + static_cast<int>(lambda_.size()) + limits_; }
 
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
@@ -51,9 +52,9 @@ struct RefineResidual {
     constraints(p_, o_, t, h.data());
     const double sr = std::sqrt(rho_);
     for (size_t i = 0; i < h.size(); ++i) r[k++] = sr * (h[i] + T(lambda_[i] / rho_));
+    // Velocity and acceleration limits: a squared penalty on each hull term max(0, |c| - limit).
     const double sw = std::sqrt(o_.limit_weight);
-    r[k++] = sw * t.limit_violation[1];
-    r[k++] = sw * t.limit_violation[2];
+    for (const T& v : t.limit_terms) r[k++] = sw * v;
     return true;
   }
 
@@ -62,7 +63,7 @@ struct RefineResidual {
   RobotModelTpl<CostJet> model_jet_;
   Eigen::VectorXd lambda_;
   double rho_;
-  int nodes_;
+  int nodes_, limits_;
 };
 
 // h(x) alone, for the final projection.
@@ -131,13 +132,15 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
   const int m = constraintSize(smooth, o);
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
   double rho = o.rho0;
-  const int nodes = static_cast<int>(evaluateCostTerms(smooth, c.x.data()).node_residuals.size());
+  const CostTerms<double> t0 = evaluateCostTerms(smooth, c.x.data());
+  const int nodes = static_cast<int>(t0.node_residuals.size());
+  const int limit_terms = static_cast<int>(t0.limit_terms.size());
   double last_h = std::numeric_limits<double>::infinity();
   // When the equalities fix every variable (the paper formulation: h = dq = x - qf), the feasible
   // set is a point and only the projection below is needed.
   const bool determined = m >= static_cast<int>(c.x.size());
   for (int outer = 0; outer < (determined ? 0 : o.outer_iterations); ++outer) {
-    auto* functor = new RefineResidual(smooth, o, lambda, rho, nodes);
+    auto* functor = new RefineResidual(smooth, o, lambda, rho, nodes, limit_terms);
     auto* cost = new ceres::DynamicAutoDiffCostFunction<RefineResidual, 4>(functor);
     cost->AddParameterBlock(static_cast<int>(c.x.size()));
     cost->SetNumResiduals(functor->residuals());
@@ -167,10 +170,10 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
     Eigen::VectorXd h(m);
     constraints(smooth, o, t, h.data());
     c.constraint_norm = h.norm();
-    if (c.constraint_norm <= o.constraint_tolerance) break;
+    if (h.norm() <= o.constraint_tolerance) break;
     lambda += rho * h;
-    if (c.constraint_norm > 0.25 * last_h) rho *= o.rho_growth;
-    last_h = c.constraint_norm;
+    if (h.norm() > 0.25 * last_h) rho *= o.rho_growth;
+    last_h = h.norm();
   }
   projectOntoConstraints(smooth, o, box, c.x);
   const Fitness f = evaluateFitness(original, fitness, c.x.data());

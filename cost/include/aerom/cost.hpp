@@ -115,6 +115,9 @@ struct CostTerms {
   // The weighted error vectors behind them, sqrt(weight * w_k) * M e(t_k) (6 per Gamma_1 node, n per
   // Gamma_2 node): their sum of squares is Gamma in the squared norm, a true least-squares form.
   std::vector<S> node_residuals;
+  // Each hull term of the velocity and acceleration limits, max(0, |c| - limit) per control point
+  // of q' and q'' (their sums are limit_violation[1], [2]): residuals for a smooth squared penalty.
+  std::vector<S> limit_terms;
   S objective() const { return gamma1 + gamma2; }  // weights already applied
 };
 

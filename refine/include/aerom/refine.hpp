@@ -2,17 +2,18 @@
 //
 // Refinement solves, for each start x0 (the search's best distinct candidates, plus the straight
 // line), the bound-constrained least-squares problem (ceres::Problem, Levenberg-Marquardt, dense QR)
-//     min_x  sum_k || sqrt(g w_k) M e(t_k) ||^2 + rho/2 || h(x) + lambda/rho ||^2 + w_lim/2 || viol(x) ||^2
+//     min_x  sum_k || sqrt(g w_k) M e(t_k) ||^2 + rho/2 || h(x) + lambda/rho ||^2 + w_lim/2 sum_j viol_j(x)^2
 //     s.t.   q_min <= P(x) <= q_max (control points: the convex hull keeps q(t) inside),
 // i.e. Gamma_1 and Gamma_2 in the *squared* norm (Gauss-Legendre nodes t_k, weights w_k, term
 // weight g), the smooth form the refine step uses: the paper norm is not differentiable at zero
 // deviation, and the squared form gives Gauss-Newton its natural residual vectors e(t_k);
 // h(x) are the equality constraints (dq of Eq. 18 in the paper formulation; the
-// final base attitude, and optionally position, when the case constrains them); viol are the hull
-// violations of the velocity and acceleration limits, shrunk by limit_margin so a converged
-// penalty solution respects the true limits. The multipliers lambda follow the augmented
-// Lagrangian update lambda <- lambda + rho h(x) between Ceres solves, rho grows when ||h|| does not
-// fall by 4x, until ||h|| <= constraint_tolerance. Jacobians: automatic differentiation through the
+// final base attitude, and optionally position, when the case constrains them); viol_j are the
+// hull terms max(0, |c_j| - limit) of the velocity and acceleration limits over the control points
+// of q' and q'' (a smooth squared exterior penalty), with the limits shrunk by limit_margin so a
+// converged penalty solution respects the true ones. The multipliers lambda follow the augmented
+// Lagrangian update lambda <- lambda + rho h(x) between Ceres solves, rho grows when ||h|| does
+// not fall by 4x, until ||h|| <= constraint_tolerance or outer_iterations run out. Jacobians: automatic differentiation through the
 // fixed-step integrator (ceres::DynamicAutoDiffCostFunction).
 // After the last solve a minimum-norm Gauss-Newton projection puts h(x) at rounding level. The best
 // candidate (feasible first, within limits next, then lowest objective in the problem's own norm,
@@ -31,12 +32,12 @@ namespace aerom {
 struct RefineOptions {
   bool enabled = true;
   int candidates = 3;              // how many search candidates to polish (plus the straight line)
-  int max_iterations = 100;        // Ceres iterations per solve
-  int outer_iterations = 12;       // augmented Lagrangian updates
+  int max_iterations = 50;         // Ceres iterations per solve
+  int outer_iterations = 10;       // augmented Lagrangian updates
   double rho0 = 1e4;               // initial penalty on h (h in rad or m)
   double rho_growth = 10.0;
   double constraint_tolerance = 1e-14;  // ||h|| (rad, m) accepted as satisfied
-  double limit_weight = 1e8;
+  double limit_weight = 1e8;       // w_lim, on violations in rad/s and rad/s^2
   double limit_margin = 1e-3;      // refine against limits * (1 - margin)
   double function_tolerance = 1e-14, gradient_tolerance = 1e-14, parameter_tolerance = 1e-14;
   bool constrain_base_attitude = false;   // h includes log(R_des^T R(T))
