@@ -5,6 +5,7 @@ add_executable(aerom
   aerom/cmd_simulate.cpp
   aerom/cmd_search_bench.cpp
   aerom/cmd_plan.cpp
+  aerom/cmd_sensitivity.cpp
   aerom/case_file.cpp
   aerom/trajectory_file.cpp
   aerom/reports.cpp)

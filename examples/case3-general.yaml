@@ -39,3 +39,5 @@ search:
   k_max: 100
   seed: 1
   threads: 2
+refine:
+  candidates: 1                 # each refine of 18 variables costs seconds; the search best and the line

@@ -1,30 +1,26 @@
 #!/usr/bin/env bash
-# The main job: set-up, build, then run what aerom can do today on the paper's robot.
-# Writes into out/ (override with AEROM_OUT).
+# The main job: set-up, build, plan the paper's three case studies (and the two general-formulation
+# variants), draw their figures, and print the reproduction table. Also runs the base-pose
+# integrator study. Outputs in out/ (override with AEROM_OUT).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
 aerom="${AEROM_BUILD_DIR:-$root/build}/apps/aerom"
 out="${AEROM_OUT:-$root/out}"
-robot="$root/examples/robots/zhao2022_aerom.urdf"
 mkdir -p "$out"
 
 echo "== robot =="
-"$aerom" robot "$robot"
+"$aerom" robot "$root/examples/robots/zhao2022_aerom.urdf"
 
-echo "== base-pose integration along the paper's case 2 motion (quintic, T = 20 s) =="
-for integ in cvode-adams cvode-bdf rk4 lie; do
-  "$aerom" simulate --robot "$robot" --trajectory "$root/examples/trajectories/case2_quintic.json" \
-    --integrator "$integ" --out "$out/simulate-case2-$integ"
+echo "== case studies =="
+for c in case1 case2 case3 case2-general case3-general; do
+  "$aerom" plan "$root/examples/$c.yaml" --out "$out/$c" --quiet
+  /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null
 done
 
-echo "== work-precision study =="
-/usr/bin/python3 "$root/scripts/integrator_study.py" --aerom "$aerom" --out "$out/integrator_study"
+echo "== base-pose integrator study (paper robot, case 2 motion) =="
+/usr/bin/python3 "$root/scripts/integrator_study.py" --aerom "$aerom" --out "$out/integrator_study" | tail -n 2
 
-if [ -x "${AEROM_BUILD_DIR:-$root/build}/apps/aerom" ] && "$aerom" plan --help >/dev/null 2>&1; then
-  : # the planner runs here once it exists (issue 6)
-else
-  echo "== case studies =="
-  echo "not there yet: the planner (aerom plan, cases 1-3) is issue 6; costs (issue 4) and HPSO (issue 5) come first."
-fi
+echo "== reproduction table (paper vs aerom) =="
+/usr/bin/python3 "$root/scripts/reproduction_table.py" "$out"

@@ -190,3 +190,87 @@ TEST(Cost, FitnessSchemes) {
 
 }  // namespace
 }  // namespace aerom
+
+// ---- CVODES forward sensitivities ----
+#include "aerom/cost/sensitivity.hpp"
+
+namespace aerom {
+namespace {
+
+BezierTrajectory<double> curvedTrajectory() {
+  const auto f = BezierFormulation::general(deg({5, -10, 10, 20, -10, -20}), deg({-10, -20, 0, 0, 0, -40}), 7);
+  std::mt19937 rng(17);
+  const Eigen::VectorXd x = f.straightLineDecision() + test::randomVector(rng, f.decisionSize(), -0.2, 0.2);
+  return BezierTrajectory<double>(f.controlPoints(x.data()), 20.0);
+}
+
+SensitivityRequest tightRequest(SensitivityRequest::Wrt wrt) {
+  SensitivityRequest r;
+  r.wrt = wrt;
+  r.cvode.rtol = 1e-12;
+  r.cvode.atol = 1e-14;
+  r.cvode.max_steps = 1000000;
+  return r;
+}
+
+// Final position and rotation vector through RK4 (fixed steps, a smooth map of its inputs).
+template <typename S>
+Eigen::Matrix<S, 6, 1> finalPoseRk4(const RobotModelTpl<S>& m, const BezierTrajectory<S>& c, int steps) {
+  BaseTwistSignal<S> sig(m, c, BaseMode::Free);
+  const BasePose<S> x = integrateFixedStep<S>(sig, BasePose<S>{}, IntegratorKind::Rk4, steps).back();
+  Eigen::Matrix<S, 6, 1> out;
+  out.template head<3>() = x.position;
+  out.template tail<3>() = logSO3<S>(Mat3<S>(x.attitude.normalized().toRotationMatrix()));
+  return out;
+}
+
+TEST(Sensitivity, ControlPointsMatchAutodiffThroughRk4) {
+  const BezierTrajectory<double> c = curvedTrajectory();
+  const SensitivityResult s = cvodesSensitivities(robot(), c, tightRequest(SensitivityRequest::Wrt::ControlPoints));
+  ASSERT_EQ(s.jacobian.rows(), 7);
+  ASSERT_EQ(s.jacobian.cols(), 6 * 8);
+  // Jets through RK4 with 2000 steps (discretization error ~1e-14 relative) for four control
+  // points of different joints and positions along the curve.
+  using Jet = ceres::Jet<double, 4>;
+  const int picks[4][2] = {{0, 3}, {2, 4}, {4, 5}, {5, 2}};
+  Eigen::Matrix<Jet, Eigen::Dynamic, Eigen::Dynamic> P = c.controlPoints().cast<Jet>();
+  for (int k = 0; k < 4; ++k) P(picks[k][0], picks[k][1]).v[k] = 1.0;
+  const RobotModelTpl<Jet> mj = robot().cast<Jet>();
+  const auto out = finalPoseRk4<Jet>(mj, BezierTrajectory<Jet>(P, 20.0), 2000);
+  for (int r = 0; r < 6; ++r) {
+    const double row = s.jacobian.row(r).cwiseAbs().maxCoeff();
+    for (int k = 0; k < 4; ++k) {
+      const int col = picks[k][0] * 8 + picks[k][1];
+      // CVODES at rtol 1e-12 with sensitivity error control: ~1e-9 of the row scale.
+      EXPECT_NEAR(s.jacobian(r, col), out[r].v[k], 1e-8 * row) << s.outputs[r] << " / " << s.parameters[col];
+    }
+  }
+  // Values agree with the plain solve.
+  EXPECT_LT((sensitivityOutputs(robot(), c, tightRequest(SensitivityRequest::Wrt::ControlPoints)) - s.values)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-10);
+}
+
+TEST(Sensitivity, InertiaMatchesDifferencesOfAFixedStepMap) {
+  // Richardson-extrapolated central differences of the RK4 map (no adaptive-step noise) against
+  // CVODES: agreement ~1e-8 of each row's scale.
+  const BezierTrajectory<double> c = curvedTrajectory();
+  const SensitivityResult s = cvodesSensitivities(robot(), c, tightRequest(SensitivityRequest::Wrt::Inertia));
+  ASSERT_EQ(s.jacobian.cols(), 4 * 7);
+  for (int p : {0, 5, 9, 14, 19, 27}) {
+    const int body = p / 4, k = p % 4;
+    const BodyInertia<double>& b = body == 0 ? robot().base : robot().links[body - 1];
+    const double h = 1e-3 * (k == 0 ? b.mass : principalMoments(b.inertia)[k - 1]);
+    auto at = [&](double d) { return finalPoseRk4<double>(perturbedModel(robot(), p, d), c, 1000); };
+    const Eigen::Matrix<double, 6, 1> d1 = (at(h) - at(-h)) / (2 * h), d2 = (at(h / 2) - at(-h / 2)) / h;
+    const Eigen::Matrix<double, 6, 1> fd = (4 * d2 - d1) / 3;
+    for (int r = 0; r < 6; ++r) {
+      const double row = s.jacobian.row(r).cwiseAbs().maxCoeff();
+      EXPECT_NEAR(s.jacobian(r, p), fd[r], 1e-7 * row) << s.outputs[r] << " / " << s.parameters[p];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aerom

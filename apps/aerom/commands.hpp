@@ -8,4 +8,5 @@ void registerRobotCommands(CLI::App& app);     // robot, base-twist
 void registerSimulateCommand(CLI::App& app);   // simulate
 void registerSearchBenchCommand(CLI::App& app);  // search-bench
 void registerPlanCommands(CLI::App& app);        // plan, cost
+void registerSensitivityCommand(CLI::App& app);  // sensitivity
 }  // namespace aerom::app

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   aerom::app::registerSimulateCommand(app);
   aerom::app::registerSearchBenchCommand(app);
   aerom::app::registerPlanCommands(app);
+  aerom::app::registerSensitivityCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

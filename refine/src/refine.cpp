@@ -179,8 +179,9 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
   const Fitness f = evaluateFitness(original, fitness, c.x.data());
   c.objective = f.objective;
   c.violation = f.violation;
+  const CostTerms<double> t = evaluateCostTerms(original, c.x.data());
+  c.limit_violation = t.limit_violation.sum();
   if (m > 0) {
-    const CostTerms<double> t = evaluateCostTerms(original, c.x.data());
     Eigen::VectorXd h(m);
     constraints(original, o, t, h.data());
     c.constraint_norm = h.norm();
@@ -223,23 +224,28 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     if (!seen) distinct.push_back(s);
   }
   for (const auto& s : distinct) res.all.push_back(refineOne(problem, smooth, fitness, s, o, box));
-  // Without equality constraints a start is itself admissible: keep it if refinement (of the
-  // squared form) did not improve the problem's own objective.
-  if (constraintSize(smooth, o) == 0) {
-    for (const auto& s : distinct) {
-      RefinedCandidate c;
-      c.start = c.x = s;
-      c.termination = "UNREFINED (search candidate)";
-      const Fitness f = evaluateFitness(problem, fitness, s.data());
-      c.objective = f.objective;
-      c.violation = f.violation;
-      res.all.push_back(c);
+  // The unrefined starts compete too (see the header).
+  const int m = constraintSize(smooth, o);
+  for (const auto& s : distinct) {
+    RefinedCandidate c;
+    c.start = c.x = s;
+    c.termination = "UNREFINED (search candidate)";
+    const Fitness f = evaluateFitness(problem, fitness, s.data());
+    c.objective = f.objective;
+    c.violation = f.violation;
+    const CostTerms<double> t = evaluateCostTerms(problem, s.data());
+    c.limit_violation = t.limit_violation.sum();
+    if (m > 0) {
+      Eigen::VectorXd h(m);
+      constraints(problem, o, t, h.data());
+      c.constraint_norm = h.norm();
     }
+    res.all.push_back(c);
   }
   const double tol = std::max(o.constraint_tolerance, 1e-12);
   auto key = [&](const RefinedCandidate& c) {
     const bool feasible = c.constraint_norm <= 1e3 * tol;
-    return std::make_tuple(!feasible, c.violation > 1e-9, feasible ? c.objective : c.constraint_norm, c.violation);
+    return std::make_tuple(!feasible, c.limit_violation > 0, feasible ? c.objective : c.constraint_norm, c.violation);
   };
   res.best = *std::min_element(res.all.begin(), res.all.end(),
                                [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });

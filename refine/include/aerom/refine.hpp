@@ -15,10 +15,11 @@
 // Lagrangian update lambda <- lambda + rho h(x) between Ceres solves, rho grows when ||h|| does
 // not fall by 4x, until ||h|| <= constraint_tolerance or outer_iterations run out. Jacobians: automatic differentiation through the
 // fixed-step integrator (ceres::DynamicAutoDiffCostFunction).
-// After the last solve a minimum-norm Gauss-Newton projection puts h(x) at rounding level. The best
-// candidate (feasible first, within limits next, then lowest objective in the problem's own norm,
-// e.g. the paper norm) is kept; without equality constraints the unrefined starts compete too, so
-// refinement never returns worse than the search found.
+// After the last solve a minimum-norm Gauss-Newton projection puts h(x) at rounding level. The
+// unrefined starts compete with the refined ones, and the best is kept in this order: h satisfied
+// first, then within the limits, then the lowest objective in the problem's own norm (e.g. the
+// paper norm) if feasible, else the smallest ||h||. So refinement never returns worse than the
+// search found, and an unreachable target is reported as the best reached within the limits.
 #pragma once
 
 #include <string>
@@ -53,6 +54,7 @@ struct RefinedCandidate {
   double constraint_norm = 0;               // ||h(x)||
   double objective = 0;                     // Gamma in the problem's norm
   double violation = 0;                     // as the search's fitness measures it
+  double limit_violation = 0;               // hull violations of the (true) limits, summed
 };
 
 struct RefineResult {

@@ -1,0 +1,142 @@
+// `aerom sensitivity`: CVODES forward sensitivities of the final base pose and of Gamma_1, checked
+// against central finite differences.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "aerom/cost.hpp"
+#include "aerom/cost/sensitivity.hpp"
+#include "aerom/kinematics.hpp"
+#include "commands.hpp"
+#include "io.hpp"
+#include "trajectory_file.hpp"
+
+namespace aerom::app {
+namespace {
+
+struct SensArgs {
+  std::string robot, trajectory, wrt = "control-points", integrator = "cvode-adams", out, norm = "squared";
+  double rtol = 1e-12, atol = 1e-14, fd_step = 1e-3;
+};
+
+void sensitivity(const SensArgs& a) {
+  const RobotModel model = loadRobotUrdfFile(a.robot).model;
+  const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
+  SensitivityRequest r;
+  r.wrt = a.wrt == "inertia" ? SensitivityRequest::Wrt::Inertia : SensitivityRequest::Wrt::ControlPoints;
+  r.initial = r.reference = tf.base_initial;
+  r.norm = normFromName(a.norm);
+  const double k = paperAngleWeight();
+  r.M1 << 1, 1, 1, k, k, k;
+  r.cvode.kind = integratorFromName(a.integrator);
+  r.cvode.rtol = a.rtol;
+  r.cvode.atol = a.atol;
+  r.cvode.max_steps = 1000000;
+
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const SensitivityResult s = cvodesSensitivities(model, tf.trajectory, r);
+  const double sens_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  const auto t1 = clock::now();
+  const Eigen::VectorXd plain = sensitivityOutputs(model, tf.trajectory, r);
+  const double plain_ms = std::chrono::duration<double, std::milli>(clock::now() - t1).count();
+
+  // Central differences, Richardson-extrapolated: D = (4 D(h/2) - D(h)) / 3, truncation O(h^4).
+  // Relative steps: --fd-step for control points (default 1e-3), 2e-2 of each value for the
+  // physical parameters (small moments of inertia: a larger step keeps CVODE's noise / h small).
+  const int P = static_cast<int>(s.parameters.size());
+  Eigen::MatrixXd fd(7, P);
+  const Eigen::MatrixXd& C = tf.trajectory.controlPoints();
+  // Pose rows: differences of RK4 at 2000 steps (a smooth map of the parameters, discretization
+  // error ~1e-14, no adaptive-step noise). Gamma_1 row: differences of the CVODE quadrature.
+  auto outputsAt = [&](int p, double delta) -> Eigen::VectorXd {
+    RobotModel m = model;
+    Eigen::MatrixXd Cp = C;
+    if (r.wrt == SensitivityRequest::Wrt::ControlPoints)
+      Cp(p / C.cols(), p % C.cols()) += delta;
+    else
+      m = perturbedModel(model, p, delta);
+    const BezierTrajectory<double> c(Cp, tf.trajectory.duration());
+    Eigen::VectorXd o = sensitivityOutputs(m, c, r);
+    BaseTwistSignal<double> sig(m, c, r.mode);
+    const BasePose<double> x = integrateFixedStep<double>(sig, r.initial, IntegratorKind::Rk4, 2000).back();
+    o.head<3>() = x.position;
+    o.segment<3>(3) = logSO3<double>(Mat3<double>(x.attitude.normalized().toRotationMatrix()));
+    return o;
+  };
+  for (int p = 0; p < P; ++p) {
+    double h;
+    if (r.wrt == SensitivityRequest::Wrt::ControlPoints) {
+      h = a.fd_step * std::max(1.0, std::abs(C(p / C.cols(), p % C.cols())));
+    } else {
+      const int body = p / 4, kk = p % 4;
+      const BodyInertia<double>& b = body == 0 ? model.base : model.links[body - 1];
+      h = 2e-2 * std::abs(kk == 0 ? b.mass : principalMoments(b.inertia)[kk - 1]);
+    }
+    const Eigen::VectorXd d1 = (outputsAt(p, h) - outputsAt(p, -h)) / (2 * h);
+    const Eigen::VectorXd d2 = (outputsAt(p, h / 2) - outputsAt(p, -h / 2)) / h;
+    fd.col(p) = (4 * d2 - d1) / 3;
+  }
+  std::ostringstream mat, cmp;
+  mat << "output";
+  for (const auto& n : s.parameters) mat << ',' << n;
+  mat << '\n';
+  cmp << "output,parameter,cvodes,finite_difference,abs_diff,rel_diff\n";
+  const double scale = s.jacobian.cwiseAbs().maxCoeff();
+  double worst_digits = 17;
+  for (int o = 0; o < 7; ++o) {
+    mat << s.outputs[o];
+    const double row_scale = s.jacobian.row(o).cwiseAbs().maxCoeff();
+    for (int p = 0; p < P; ++p) {
+      const double x = s.jacobian(o, p), y = fd(o, p);
+      mat << ',' << formatDouble(x);
+      const double d = std::abs(x - y), m = std::max(std::abs(x), std::abs(y));
+      const double rel = m > 0 ? d / m : 0.0;
+      cmp << s.outputs[o] << ',' << s.parameters[p] << ',' << formatDouble(x) << ',' << formatDouble(y) << ','
+          << formatDouble(d) << ',' << formatDouble(rel) << '\n';
+      // Significant digits of each entry, relative to the entry, floored at 1e-2 of its row's
+      // largest entry (an entry far below its row is limited by the row's absolute accuracy).
+      const double ref = std::max(m, 1e-2 * row_scale);
+      if (ref > 1e-14 * scale && d > 0) worst_digits = std::min(worst_digits, -std::log10(d / ref));
+    }
+    mat << '\n';
+  }
+  nlohmann::json summary = {{"robot", a.robot}, {"trajectory", a.trajectory}, {"wrt", a.wrt},
+                            {"integrator", a.integrator}, {"gamma1_norm", a.norm}, {"rtol", a.rtol}, {"atol", a.atol},
+                            {"fd_relative_step", a.fd_step}, {"outputs", s.outputs}, {"parameters", s.parameters},
+                            {"values", std::vector<double>(s.values.data(), s.values.data() + 7)},
+                            {"plain_values_match", (s.values - plain).cwiseAbs().maxCoeff()},
+                            {"sensitivity_solve_ms", sens_ms}, {"plain_solve_ms", plain_ms},
+                            {"min_significant_digits_vs_fd", worst_digits}, {"steps", s.stats.steps}};
+  OutputDir out(a.out);
+  out.add("sensitivity.csv", mat.str());
+  out.add("fd_check.csv", cmp.str());
+  out.add("summary.json", summary.dump(2) + "\n");
+  out.commit();
+  std::printf("sensitivity: %d outputs x %d parameters (%s); CVODES solve %.2f ms, plain solve %.2f ms; "
+              "agreement with central differences: >= %.1f significant digits -> %s\n",
+              7, P, a.wrt.c_str(), sens_ms, plain_ms, worst_digits, a.out.c_str());
+}
+
+}  // namespace
+
+void registerSensitivityCommand(CLI::App& app) {
+  static SensArgs a;
+  auto* c = app.add_subcommand("sensitivity",
+                               "CVODES forward sensitivities of the final base pose and Gamma_1, vs finite differences");
+  c->add_option("--robot", a.robot, "robot URDF")->required();
+  c->add_option("--trajectory", a.trajectory, "TRAJ.json")->required();
+  c->add_option("--wrt", a.wrt, "control-points | inertia (each body's mass and principal moments)")
+      ->check(CLI::IsMember({"control-points", "inertia"}));
+  c->add_option("--norm", a.norm, "Gamma_1 norm: squared (default) | smooth")->check(CLI::IsMember({"squared", "smooth"}));
+  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf")->check(CLI::IsMember({"cvode-adams", "cvode-bdf"}));
+  c->add_option("--rtol", a.rtol, "relative tolerance (state, quadrature, sensitivities)")->check(CLI::PositiveNumber);
+  c->add_option("--atol", a.atol, "absolute tolerance")->check(CLI::PositiveNumber);
+  c->add_option("--fd-step", a.fd_step, "relative step of the finite-difference check (control points)")->check(CLI::PositiveNumber);
+  c->add_option("--out", a.out, "output folder (sensitivity.csv, fd_check.csv, summary.json)")->required();
+  c->callback([] { sensitivity(a); });
+}
+
+}  // namespace aerom::app

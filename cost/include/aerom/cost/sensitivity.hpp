@@ -1,0 +1,58 @@
+// aerom/cost/sensitivity.hpp: CVODES forward sensitivities of the base-pose ODE and of Gamma_1.
+//
+// For parameters p (the Bezier control points P_ij, or each body's mass and principal moments of
+// inertia), CVODES integrates with the state y = (quaternion, position) of base_pose.hpp
+//     s_k' = (df/dy) s_k + df/dp_k,        s_k(0) = 0            (CVodeSensInit1, staggered)
+//     d/dt dGamma_1/dp_k = (dg/dy) s_k                             (CVodeQuadSensInit)
+// with g the Gamma_1 integrand in a differentiable norm (the paper norm has no derivative at zero
+// deviation): squared ||M1 e||^2 (default; polynomial in e, the refine step's form) or smooth
+// sqrt(||M1 e||^2 + eps^2) (whose derivative turns over within |M1 e| ~ eps, near t = 0). df/dy and dg/dy come from automatic differentiation of the
+// right-hand side (ceres::Jet); df/dp = (df/dtwist)(dtwist/dp), with dtwist/dp from Jets through
+// the base twist map: over (q, qdot) for control points (q, qdot are linear in P), over the model's
+// mass and principal moments for physical parameters. No finite differences inside.
+//
+// Outputs (rows): final base position p(T) (m, 3), the rotation vector log(R(T)) of the final
+// attitude (rad, 3), Gamma_1 (1). Principal moments: I = Q diag(l1, l2, l3) Q^T with the axes Q of
+// the loaded tensor held fixed; sensitivities per kg and per kg m^2.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "aerom/cost.hpp"
+
+namespace aerom {
+
+struct SensitivityRequest {
+  enum class Wrt { ControlPoints, Inertia };
+  Wrt wrt = Wrt::ControlPoints;
+  BaseMode mode = BaseMode::Free;
+  BasePose<double> initial;
+  BasePose<double> reference;                  // Gamma_1 reference
+  Eigen::Matrix<double, 6, 1> M1 = (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 1).finished();
+  NormKind norm = NormKind::Squared;           // Squared or Smooth
+  double smooth_eps = 1e-6;
+  IntegratorSettings cvode;                    // CvodeAdams or CvodeBdf; rtol/atol also for sensitivities
+};
+
+struct SensitivityResult {
+  std::vector<std::string> outputs;     // px, py, pz, rx, ry, rz, gamma1
+  std::vector<std::string> parameters;  // P<i>_<j> (joint i, point j), or <link>.mass / <link>.I1..I3
+  Eigen::VectorXd values;               // outputs at the nominal parameters
+  Eigen::MatrixXd jacobian;             // d output / d parameter
+  IntegrationStats stats;
+};
+
+/// One CVODES solve with forward sensitivities (double). Throws IntegrationError on failure.
+SensitivityResult cvodesSensitivities(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                      const SensitivityRequest& request);
+
+/// The same outputs without sensitivities (a plain CVODE solve with the Gamma_1 quadrature), for
+/// finite differences and timing.
+Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                   const SensitivityRequest& request);
+
+/// The model with one parameter (in cvodesSensitivities' column order) moved by delta.
+RobotModel perturbedModel(const RobotModel& model, int parameter, double delta);
+
+}  // namespace aerom

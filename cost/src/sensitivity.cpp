@@ -1,0 +1,379 @@
+#include "aerom/cost/sensitivity.hpp"
+
+#include <ceres/jet.h>
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "aerom/cost.hpp"
+
+namespace aerom {
+namespace {
+
+constexpr int kMaxJointsForSensitivity = 8;
+using TwistJet = ceres::Jet<double, 2 * kMaxJointsForSensitivity>;  // over (q, qdot)
+using BodyJet = ceres::Jet<double, 4>;                              // over (mass, I1, I2, I3)
+using StateJet = ceres::Jet<double, 7>;                             // over the ODE state
+using TwistInJet = ceres::Jet<double, 6>;                           // over the twist
+
+// d/dt (quaternion, position) for state y and body twist (w, v); any scalars.
+template <typename S, typename T>
+void rhs(const S* y, const Vec3<T>& w, const Vec3<T>& v, decltype(S() * T())* out) {
+  using R = decltype(S() * T());
+  const Eigen::Quaternion<R> q{R(y[0]), R(y[1]), R(y[2]), R(y[3])};
+  BaseTwist<R> tw;
+  tw.angular = w.template cast<R>();
+  tw.linear = v.template cast<R>();
+  Eigen::Quaternion<R> qd;
+  Vec3<R> pd;
+  detail::poseDerivative(q, tw, qd, pd);
+  out[0] = qd.w();
+  out[1] = qd.x();
+  out[2] = qd.y();
+  out[3] = qd.z();
+  for (int i = 0; i < 3; ++i) out[4 + i] = pd[i];
+}
+
+// Gamma_1 integrand, smooth norm, for state y.
+template <typename S>
+S gamma1Integrand(const S* y, const SensitivityRequest& r) {
+  const Eigen::Quaternion<S> q(y[0], y[1], y[2], y[3]);
+  Eigen::Matrix<S, 6, 1> e;
+  e.template head<3>() = Vec3<S>(y[4], y[5], y[6]) - r.reference.position.template cast<S>();
+  const Mat3<S> R = q.normalized().toRotationMatrix();
+  const Mat3<S> R_ref = r.reference.attitude.normalized().toRotationMatrix().template cast<S>();
+  e.template tail<3>() = logSO3<S>(Mat3<S>(R_ref.transpose() * R));
+  return weightedNorm(e.data(), r.M1.data(), 6, r.norm == NormKind::Paper ? NormKind::Smooth : r.norm, r.smooth_eps);
+}
+
+struct Principal {
+  Mat3<double> axes;
+  Vec3<double> moments;
+};
+
+Principal principal(const Mat3<double>& I) {
+  Eigen::SelfAdjointEigenSolver<Mat3<double>> es(I);
+  return Principal{es.eigenvectors(), es.eigenvalues()};
+}
+
+BodyInertia<BodyJet> seededBody(const BodyInertia<double>& b) {
+  BodyInertia<BodyJet> out = b.cast<BodyJet>();
+  out.mass = BodyJet(b.mass, 0);
+  const Principal p = principal(b.inertia);
+  Mat3<BodyJet> D = Mat3<BodyJet>::Zero();
+  for (int k = 0; k < 3; ++k) D(k, k) = BodyJet(p.moments[k], 1 + k);
+  out.inertia = p.axes.cast<BodyJet>() * D * p.axes.transpose().cast<BodyJet>();
+  return out;
+}
+
+class SensitivityProblem {
+ public:
+  SensitivityProblem(const RobotModel& m, const BezierTrajectory<double>& c, const SensitivityRequest& r,
+                     bool sensitivities)
+      : model_(m), traj_(c), req_(r), data_(m), q_(m.nq()), qd_(m.nq()), sensitivities_(sensitivities) {
+    const int n = m.nq();
+    if (r.wrt == SensitivityRequest::Wrt::ControlPoints) {
+      if (n > kMaxJointsForSensitivity) throw std::invalid_argument("sensitivities: at most 8 joints");
+      model_twist_ = std::make_unique<RobotModelTpl<TwistJet>>(m.cast<TwistJet>());
+      data_twist_ = std::make_unique<KinematicsDataTpl<TwistJet>>(*model_twist_);
+      params_ = n * (c.degree() + 1);
+    } else {
+      for (int b = 0; b <= n; ++b) {
+        RobotModelTpl<BodyJet> mj = m.cast<BodyJet>();
+        if (b == 0)
+          mj.base = seededBody(m.base);
+        else
+          mj.links[b - 1] = seededBody(m.links[b - 1]);
+        body_models_.push_back(std::move(mj));
+      }
+      data_body_ = std::make_unique<KinematicsDataTpl<BodyJet>>(m.nq());
+      params_ = 4 * (n + 1);
+    }
+    dtwist_.resize(6, params_);
+  }
+  int parameters() const { return params_; }
+
+  // Twist at t and its derivative with respect to the parameters (cached per t).
+  void twistAt(double t) {
+    if (t == cached_t_) return;
+    cached_t_ = t;
+    traj_.evaluate(t, &q_, &qd_);
+    twist_ = baseTwist(model_, data_, q_, qd_, req_.mode);
+    dtwist_.setZero();
+    if (req_.mode == BaseMode::Fixed || !sensitivities_) return;
+    const int n = model_.nq();
+    if (req_.wrt == SensitivityRequest::Wrt::ControlPoints) {
+      VecX<TwistJet> qj(n), qdj(n);
+      for (int i = 0; i < n; ++i) {
+        qj[i] = TwistJet(q_[i], i);
+        qdj[i] = TwistJet(qd_[i], kMaxJointsForSensitivity + i);
+      }
+      const BaseTwist<TwistJet> tj = baseTwist(*model_twist_, *data_twist_, qj, qdj);
+      // q_i = sum_j b_{j,m}(u) P_ij, qdot_i = (m/T) sum_j (b_{j-1,m-1}(u) - b_{j,m-1}(u)) P_ij.
+      const int m = traj_.degree();
+      const double T = traj_.duration(), u = std::clamp(t / T, 0.0, 1.0);
+      double b[kMaxBezierDegree + 1], bd[kMaxBezierDegree + 1];
+      detail::bernsteinBasis(m, u, b);
+      detail::bernsteinBasis(m - 1, u, bd);
+      for (int r = 0; r < 6; ++r) {
+        const TwistJet& c = r < 3 ? tj.angular[r] : tj.linear[r - 3];
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j <= m; ++j) {
+            const double dqd = (m / T) * ((j >= 1 ? bd[j - 1] : 0.0) - (j <= m - 1 ? bd[j] : 0.0));
+            dtwist_(r, i * (m + 1) + j) = c.v[i] * b[j] + c.v[kMaxJointsForSensitivity + i] * dqd;
+          }
+      }
+    } else {
+      for (int body = 0; body <= n; ++body) {
+        const BaseTwist<BodyJet> tj = baseTwist(body_models_[body], *data_body_, q_, qd_);
+        for (int r = 0; r < 6; ++r) {
+          const BodyJet& c = r < 3 ? tj.angular[r] : tj.linear[r - 3];
+          for (int k = 0; k < 4; ++k) dtwist_(r, 4 * body + k) = c.v[k];
+        }
+      }
+    }
+  }
+
+  void f(double t, const double* y, double* ydot) {
+    twistAt(t);
+    rhs<double, double>(y, twist_.angular, twist_.linear, ydot);
+  }
+  // Jacobians at (t, y): J_y (7x7) and J_twist (7x6).
+  void jacobians(double t, const double* y, Eigen::Matrix<double, 7, 7>& Jy, Eigen::Matrix<double, 7, 6>& Jw) {
+    twistAt(t);
+    StateJet yj[7], fj[7];
+    for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
+    rhs<StateJet, double>(yj, twist_.angular, twist_.linear, fj);
+    for (int r = 0; r < 7; ++r) Jy.row(r) = fj[r].v.transpose();
+    Vec3<TwistInJet> wj, vj;
+    for (int i = 0; i < 3; ++i) {
+      wj[i] = TwistInJet(twist_.angular[i], i);
+      vj[i] = TwistInJet(twist_.linear[i], 3 + i);
+    }
+    TwistInJet gj[7];
+    rhs<double, TwistInJet>(y, wj, vj, gj);
+    for (int r = 0; r < 7; ++r) Jw.row(r) = gj[r].v.transpose();
+  }
+  const Eigen::MatrixXd& dtwist() const { return dtwist_; }
+  const SensitivityRequest& request() const { return req_; }
+  std::string error;
+
+ private:
+  const RobotModel& model_;
+  const BezierTrajectory<double>& traj_;
+  const SensitivityRequest& req_;
+  KinematicsData data_;
+  VecX<double> q_, qd_;
+  std::unique_ptr<RobotModelTpl<TwistJet>> model_twist_;
+  std::unique_ptr<KinematicsDataTpl<TwistJet>> data_twist_;
+  std::vector<RobotModelTpl<BodyJet>> body_models_;
+  std::unique_ptr<KinematicsDataTpl<BodyJet>> data_body_;
+  int params_ = 0;
+  bool sensitivities_;
+  double cached_t_ = std::nan("");
+  BaseTwist<double> twist_;
+  Eigen::MatrixXd dtwist_;
+};
+
+int cvF(sunrealtype t, N_Vector y, N_Vector ydot, void* u) {
+  static_cast<SensitivityProblem*>(u)->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  return 0;
+}
+
+int cvJ(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* u, N_Vector, N_Vector, N_Vector) {
+  Eigen::Matrix<double, 7, 7> Jy;
+  Eigen::Matrix<double, 7, 6> Jw;
+  static_cast<SensitivityProblem*>(u)->jacobians(t, N_VGetArrayPointer(y), Jy, Jw);
+  for (int r = 0; r < 7; ++r)
+    for (int c = 0; c < 7; ++c) SM_ELEMENT_D(J, r, c) = Jy(r, c);
+  return 0;
+}
+
+int cvFS(int, sunrealtype t, N_Vector y, N_Vector, int is, N_Vector yS, N_Vector ySdot, void* u, N_Vector, N_Vector) {
+  auto* p = static_cast<SensitivityProblem*>(u);
+  Eigen::Matrix<double, 7, 7> Jy;
+  Eigen::Matrix<double, 7, 6> Jw;
+  p->jacobians(t, N_VGetArrayPointer(y), Jy, Jw);
+  const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(yS));
+  Eigen::Map<Eigen::Matrix<double, 7, 1>> sd(N_VGetArrayPointer(ySdot));
+  sd = Jy * s + Jw * p->dtwist().col(is);
+  return 0;
+}
+
+int cvQ(sunrealtype, N_Vector y, N_Vector q, void* u) {
+  N_VGetArrayPointer(q)[0] = gamma1Integrand(N_VGetArrayPointer(y), static_cast<SensitivityProblem*>(u)->request());
+  return 0;
+}
+
+int cvQS(int Ns, sunrealtype, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQS, void* u, N_Vector, N_Vector) {
+  auto* p = static_cast<SensitivityProblem*>(u);
+  const double* yv = N_VGetArrayPointer(y);
+  StateJet yj[7];
+  for (int i = 0; i < 7; ++i) yj[i] = StateJet(yv[i], i);
+  const StateJet g = gamma1Integrand(yj, p->request());
+  for (int k = 0; k < Ns; ++k) {
+    const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(yS[k]));
+    N_VGetArrayPointer(yQS[k])[0] = g.v.dot(s);
+  }
+  return 0;
+}
+
+void cvErr(int code, const char* module, const char* function, char* msg, void* u) {
+  static_cast<SensitivityProblem*>(u)->error = std::string(module) + "::" + function + " (" +
+                                               CVodeGetReturnFlagName(code) + "): " + msg;
+}
+
+struct Handles {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, yQ = nullptr;
+  N_Vector* yS = nullptr;
+  N_Vector* yQS = nullptr;
+  int ns = 0;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  ~Handles() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (yS) N_VDestroyVectorArray(yS, ns);
+    if (yQS) N_VDestroyVectorArray(yQS, ns);
+    if (y) N_VDestroy(y);
+    if (yQ) N_VDestroy(yQ);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+std::vector<std::string> outputNames() { return {"px", "py", "pz", "rx", "ry", "rz", "gamma1"}; }
+
+SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>& traj, const SensitivityRequest& r,
+                        bool sensitivities) {
+  if (r.cvode.kind != IntegratorKind::CvodeAdams && r.cvode.kind != IntegratorKind::CvodeBdf)
+    throw IntegrationError("sensitivities: need cvode-adams or cvode-bdf");
+  SensitivityProblem prob(model, traj, r, sensitivities);
+  Handles h;
+  auto check = [&](int flag, const char* what) {
+    if (flag < 0)
+      throw IntegrationError(std::string("CVODES ") + what + " failed: " +
+                             (prob.error.empty() ? CVodeGetReturnFlagName(flag) : prob.error));
+  };
+  if (SUNContext_Create(nullptr, &h.ctx) != 0) throw IntegrationError("SUNContext_Create failed");
+  h.y = N_VNew_Serial(7, h.ctx);
+  double* y = N_VGetArrayPointer(h.y);
+  y[0] = r.initial.attitude.w();
+  y[1] = r.initial.attitude.x();
+  y[2] = r.initial.attitude.y();
+  y[3] = r.initial.attitude.z();
+  for (int i = 0; i < 3; ++i) y[4 + i] = r.initial.position[i];
+  h.mem = CVodeCreate(r.cvode.kind == IntegratorKind::CvodeBdf ? CV_BDF : CV_ADAMS, h.ctx);
+  check(CVodeSetErrHandlerFn(h.mem, cvErr, &prob), "SetErrHandlerFn");
+  check(CVodeInit(h.mem, cvF, 0.0, h.y), "Init");
+  check(CVodeSetUserData(h.mem, &prob), "SetUserData");
+  check(CVodeSStolerances(h.mem, r.cvode.rtol, r.cvode.atol), "SStolerances");
+  check(CVodeSetMaxNumSteps(h.mem, r.cvode.max_steps), "SetMaxNumSteps");
+  const double T = traj.duration();
+  check(CVodeSetStopTime(h.mem, T), "SetStopTime");
+  h.A = SUNDenseMatrix(7, 7, h.ctx);
+  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+  check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
+  check(CVodeSetJacFn(h.mem, cvJ), "SetJacFn");
+  h.yQ = N_VNew_Serial(1, h.ctx);
+  N_VConst(0.0, h.yQ);
+  check(CVodeQuadInit(h.mem, cvQ, h.yQ), "QuadInit");
+  check(CVodeQuadSStolerances(h.mem, r.cvode.rtol, r.cvode.atol), "QuadSStolerances");
+  check(CVodeSetQuadErrCon(h.mem, SUNTRUE), "SetQuadErrCon");
+  const int Ns = prob.parameters();
+  if (sensitivities) {
+    h.ns = Ns;
+    h.yS = N_VCloneVectorArray(Ns, h.y);
+    for (int k = 0; k < Ns; ++k) N_VConst(0.0, h.yS[k]);
+    check(CVodeSensInit1(h.mem, Ns, CV_STAGGERED, cvFS, h.yS), "SensInit1");
+    check(CVodeSensEEtolerances(h.mem), "SensEEtolerances");
+    check(CVodeSetSensErrCon(h.mem, SUNTRUE), "SetSensErrCon");
+    h.yQS = N_VCloneVectorArray(Ns, h.yQ);
+    for (int k = 0; k < Ns; ++k) N_VConst(0.0, h.yQS[k]);
+    check(CVodeQuadSensInit(h.mem, cvQS, h.yQS), "QuadSensInit");
+    check(CVodeQuadSensEEtolerances(h.mem), "QuadSensEEtolerances");
+    check(CVodeSetQuadSensErrCon(h.mem, SUNTRUE), "SetQuadSensErrCon");
+  }
+  double t = 0;
+  check(CVode(h.mem, T, h.y, &t, CV_NORMAL), "solve");
+  check(CVodeGetQuad(h.mem, &t, h.yQ), "GetQuad");
+
+  SensitivityResult out;
+  out.outputs = outputNames();
+  // Outputs and d(outputs)/d(state) at T (the rotation vector through the log map, by Jets).
+  StateJet yj[7];
+  for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
+  const Vec3<StateJet> rv = logSO3<StateJet>(Eigen::Quaternion<StateJet>(yj[0], yj[1], yj[2], yj[3]).normalized().toRotationMatrix());
+  out.values.resize(7);
+  for (int i = 0; i < 3; ++i) {
+    out.values[i] = y[4 + i];
+    out.values[3 + i] = rv[i].a;
+  }
+  out.values[6] = N_VGetArrayPointer(h.yQ)[0];
+  if (sensitivities) {
+    check(CVodeGetSens(h.mem, &t, h.yS), "GetSens");
+    check(CVodeGetQuadSens(h.mem, &t, h.yQS), "GetQuadSens");
+    out.jacobian.resize(7, Ns);
+    for (int k = 0; k < Ns; ++k) {
+      const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(h.yS[k]));
+      for (int i = 0; i < 3; ++i) {
+        out.jacobian(i, k) = s[4 + i];
+        out.jacobian(3 + i, k) = rv[i].v.dot(s);
+      }
+      out.jacobian(6, k) = N_VGetArrayPointer(h.yQS[k])[0];
+    }
+  }
+  const int n = model.nq();
+  if (r.wrt == SensitivityRequest::Wrt::ControlPoints) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= traj.degree(); ++j)
+        out.parameters.push_back("P" + std::to_string(i + 1) + "_" + std::to_string(j));
+  } else {
+    for (int b = 0; b <= n; ++b) {
+      const std::string name = b == 0 ? model.base_link : model.joints[b - 1].child_link;
+      for (const char* s : {".mass", ".I1", ".I2", ".I3"}) out.parameters.push_back(name + s);
+    }
+  }
+  long v = 0;
+  CVodeGetNumSteps(h.mem, &v);
+  out.stats.steps = v;
+  CVodeGetNumRhsEvals(h.mem, &v);
+  out.stats.rhs_evaluations = v;
+  return out;
+}
+
+}  // namespace
+
+SensitivityResult cvodesSensitivities(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                      const SensitivityRequest& request) {
+  return solve(model, trajectory, request, true);
+}
+
+Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                   const SensitivityRequest& request) {
+  return solve(model, trajectory, request, false).values;
+}
+
+RobotModel perturbedModel(const RobotModel& model, int parameter, double delta) {
+  RobotModel m = model;
+  const int body = parameter / 4, k = parameter % 4;
+  if (body > m.nq()) throw std::invalid_argument("perturbedModel: parameter out of range");
+  BodyInertia<double>& b = body == 0 ? m.base : m.links[body - 1];
+  if (k == 0) {
+    b.mass += delta;
+  } else {
+    const Principal p = principal(b.inertia);
+    Vec3<double> l = p.moments;
+    l[k - 1] += delta;
+    b.inertia = p.axes * l.asDiagonal() * p.axes.transpose();
+  }
+  return m;
+}
+
+}  // namespace aerom
