@@ -165,5 +165,26 @@ TEST_F(CliTest, IntegratorFailureLeavesNoOutput) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(CliTest, SensitivityWritesLabelledMatrixAndFiniteDifferenceCheck) {
+  const fs::path out = dir_ / "sens";
+  const auto r = runAerom("sensitivity --robot " + kRobot + " --trajectory " +
+                          test::sourcePath("examples/trajectories/case2_quintic.json") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream m(read(out / "sensitivity.csv"));
+  std::string header, row;
+  std::getline(m, header);
+  EXPECT_EQ(header.substr(0, 20), "output,P1_0,P1_1,P1_");
+  int rows = 0;
+  while (std::getline(m, row)) ++rows;
+  EXPECT_EQ(rows, 7);  // px py pz rx ry rz gamma1
+  const auto s = nlohmann::json::parse(read(out / "summary.json"));
+  // Differences of smooth maps (RK4 for the pose, CVODE at rtol 1e-12 for Gamma_1, Richardson
+  // extrapolated) agree with the CVODES sensitivities to >= 6 significant digits.
+  EXPECT_GE(s["min_significant_digits_vs_fd"].get<double>(), 6.0);
+  std::istringstream c(read(out / "fd_check.csv"));
+  std::getline(c, header);
+  EXPECT_EQ(header, "output,parameter,cvodes,finite_difference,abs_diff,rel_diff");
+}
+
 }  // namespace
 }  // namespace aerom

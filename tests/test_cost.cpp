@@ -1,5 +1,6 @@
 // Tests of aerom::cost: gradient checks of every functor, the non-smooth norm at zero, weights
 // and units, CVODE quadrature against Gauss-Legendre.
+#include <ceres/dynamic_cost_function_to_functor.h>
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
@@ -270,6 +271,41 @@ TEST(Sensitivity, InertiaMatchesDifferencesOfAFixedStepMap) {
       EXPECT_NEAR(s.jacobian(r, p), fd[r], 1e-7 * row) << s.outputs[r] << " / " << s.parameters[p];
     }
   }
+}
+
+
+// An autodiff functor that uses the CVODES cost function inside: the sum of the final position
+// coordinates. Its Jacobian must be the sum of the position rows of the sensitivity matrix.
+struct SumOfFinalPosition {
+  explicit SumOfFinalPosition(ceres::CostFunction* f) : inner(f) {}
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    T out[7];
+    if (!inner(x, out)) return false;
+    r[0] = out[0] + out[1] + out[2];
+    return true;
+  }
+  ceres::DynamicCostFunctionToFunctor inner;
+};
+
+TEST(Sensitivity, UsableInsideAutodiffFunctors) {
+  const BezierTrajectory<double> c = curvedTrajectory();
+  const SensitivityRequest req = tightRequest(SensitivityRequest::Wrt::ControlPoints);
+  auto* functor = new SumOfFinalPosition(new BasePoseSensitivityCost(robot(), c.degree(), 20.0, req));
+  ceres::DynamicAutoDiffCostFunction<SumOfFinalPosition, 4> cf(functor);
+  const int np = 6 * (c.degree() + 1);
+  cf.AddParameterBlock(np);
+  cf.SetNumResiduals(1);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P = c.controlPoints();
+  const double* params[] = {P.data()};
+  double r;
+  Eigen::VectorXd J(np);
+  double* jac[] = {J.data()};
+  ASSERT_TRUE(cf.Evaluate(params, &r, jac));
+  const SensitivityResult s = cvodesSensitivities(robot(), c, req);
+  EXPECT_NEAR(r, s.values.head<3>().sum(), 1e-15);
+  const Eigen::VectorXd expected = s.jacobian.topRows<3>().colwise().sum().transpose();
+  EXPECT_LT((J - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff() + 1e-300);
 }
 
 }  // namespace

@@ -360,6 +360,34 @@ Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajecto
   return solve(model, trajectory, request, false).values;
 }
 
+BasePoseSensitivityCost::BasePoseSensitivityCost(const RobotModel& model, int degree, double T,
+                                                 SensitivityRequest request)
+    : model_(model), degree_(degree), T_(T), request_(std::move(request)) {
+  request_.wrt = SensitivityRequest::Wrt::ControlPoints;
+  mutable_parameter_block_sizes()->push_back(model.nq() * (degree + 1));
+  set_num_residuals(7);
+}
+
+bool BasePoseSensitivityCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const int n = model_.nq(), cols = degree_ + 1;
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> P(parameters[0], n, cols);
+  const BezierTrajectory<double> traj(P, T_);
+  try {
+    if (jacobians && jacobians[0]) {
+      const SensitivityResult s = cvodesSensitivities(model_, traj, request_);
+      Eigen::Map<Eigen::VectorXd>(residuals, 7) = s.values;
+      // Ceres wants row-major (residual, parameter); the result's columns follow P row-major too.
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jacobians[0], 7, n * cols) =
+          s.jacobian;
+    } else {
+      Eigen::Map<Eigen::VectorXd>(residuals, 7) = sensitivityOutputs(model_, traj, request_);
+    }
+  } catch (const IntegrationError&) {
+    return false;  // Ceres treats a failed evaluation as an invalid step
+  }
+  return true;
+}
+
 RobotModel perturbedModel(const RobotModel& model, int parameter, double delta) {
   RobotModel m = model;
   const int body = parameter / 4, k = parameter % 4;

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <ceres/cost_function.h>
+
 #include "aerom/cost.hpp"
 
 namespace aerom {
@@ -51,6 +53,22 @@ SensitivityResult cvodesSensitivities(const RobotModel& model, const BezierTraje
 /// finite differences and timing.
 Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                    const SensitivityRequest& request);
+
+/// The CVODES sensitivities as a ceres::CostFunction with an analytic Jacobian: one parameter
+/// block, the control points row-major (P_10..P_1m, P_20, ...; n (m+1) values), and the seven
+/// outputs above as residuals. Inside autodiff functors use it through
+/// ceres::DynamicCostFunctionToFunctor. Model and request are copied; degree and T are fixed.
+class BasePoseSensitivityCost : public ceres::CostFunction {
+ public:
+  BasePoseSensitivityCost(const RobotModel& model, int degree, double T, SensitivityRequest request);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  RobotModel model_;
+  int degree_;
+  double T_;
+  SensitivityRequest request_;
+};
 
 /// The model with one parameter (in cvodesSensitivities' column order) moved by delta.
 RobotModel perturbedModel(const RobotModel& model, int parameter, double delta);
