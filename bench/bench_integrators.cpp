@@ -73,6 +73,7 @@ BENCHMARK_CAPTURE(BM_Integrate, cvode_adams_fixed_point, IntegratorKind::CvodeAd
 BENCHMARK_CAPTURE(BM_Integrate, cvode_bdf, IntegratorKind::CvodeBdf)->Arg(9)->Arg(10)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Integrate, rk4, IntegratorKind::Rk4)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Integrate, lie, IntegratorKind::LieRkmk4)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Integrate, magnus4, IntegratorKind::Magnus4)->Arg(25)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -13,10 +13,10 @@ base:
   desired: {position_m: [0, 0, 0], rpy_deg: [0, 0, 0]}
   reference: desired
   constrain_attitude: true
-limits:
-  q_deg: robot
-  qdot_max_deg_s: 10
-  qddot_max_deg_s2: 5
+limits:                         # re-orienting the base needs large interior swings: faster joints
+  q_deg: robot                  # than the other cases (still within common servo ratings)
+  qdot_max_deg_s: 30
+  qddot_max_deg_s2: 20
 trajectory:
   formulation: general
   degree: 8
@@ -40,4 +40,4 @@ search:
   seed: 1
   threads: 2
 refine:
-  candidates: 1                 # each refine of 18 variables costs seconds; the search best and the line
+  candidates: 1                 # each refine of 18 variables costs ~10 s: the search best and the line

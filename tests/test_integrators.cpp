@@ -208,6 +208,22 @@ TEST(BasePose, LieRkmk4IsFourthOrder) {
   EXPECT_LT(r, 20.0);
 }
 
+TEST(BasePose, Magnus4IsFourthOrderAndKeepsTheComExactly) {
+  const double r = observedRatio(IntegratorKind::Magnus4);
+  EXPECT_GT(r, 12.0);
+  EXPECT_LT(r, 20.0);
+  const RobotModel m = paperRobot();
+  const BezierTrajectory<double> c = curvedDegree8();
+  IntegratorSettings s;
+  s.kind = IntegratorKind::Magnus4;
+  s.steps = 50;
+  const BasePoseSolution sol = integrateBasePose(m, c, BaseMode::Free, {}, s, {});
+  // Position from the CoM invariant: its drift is rounding only (|r_g| ~ 0.1 m, ~1e2 products).
+  EXPECT_LT(driftMeasures(m, c, sol).com_drift, 1e-14);
+  // 4th order with an error constant like RK4's: ~3e-8 rad at 50 steps on this curve.
+  EXPECT_LT(attitudeError(sol.pose.back(), referenceFinal(m, c)), 1e-7);
+}
+
 TEST(BasePose, CvodeAtTightToleranceAgreesWithFixedStepMethods) {
   const RobotModel m = paperRobot();
   const BezierTrajectory<double> c = curvedDegree8();

@@ -17,7 +17,8 @@ IntegratorKind integratorFromName(const std::string& name) {
   if (name == "cvode-bdf") return IntegratorKind::CvodeBdf;
   if (name == "rk4") return IntegratorKind::Rk4;
   if (name == "lie") return IntegratorKind::LieRkmk4;
-  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie)");
+  if (name == "magnus4") return IntegratorKind::Magnus4;
+  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie, magnus4)");
 }
 
 std::string integratorName(IntegratorKind k) {
@@ -26,6 +27,7 @@ std::string integratorName(IntegratorKind k) {
     case IntegratorKind::CvodeBdf: return "cvode-bdf";
     case IntegratorKind::Rk4: return "rk4";
     case IntegratorKind::LieRkmk4: return "lie";
+    case IntegratorKind::Magnus4: return "magnus4";
   }
   return "?";
 }
@@ -245,12 +247,12 @@ BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajecto
   if (running && running->size > 0 && !cvode)
     throw IntegrationError("a RunningIntegral needs a CVODE integrator (fixed-step paths use Gauss-Legendre)");
   BasePoseSolution sol;
-  if (settings.kind == IntegratorKind::Rk4 || settings.kind == IntegratorKind::LieRkmk4) {
+  if (!cvode) {
     sol.pose = integrateFixedStep(signal, initial, settings.kind, settings.steps);
     const double h = trajectory.duration() / settings.steps;
     for (int k = 0; k <= settings.steps; ++k) sol.time.push_back(k * h);
     sol.stats.steps = mode == BaseMode::Fixed ? 0 : settings.steps;
-    sol.stats.rhs_evaluations = 4 * sol.stats.steps;
+    sol.stats.rhs_evaluations = (settings.kind == IntegratorKind::Magnus4 ? 2 : 4) * sol.stats.steps;
   } else if (mode == BaseMode::Fixed && !(running && running->size > 0)) {
     for (double t : sample_times) {
       sol.time.push_back(t);

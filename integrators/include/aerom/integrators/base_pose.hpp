@@ -18,6 +18,13 @@
 //  - LieRkmk4: Runge-Kutta-Munthe-Kaas of order 4 on SO(3) x R^3 (classical RK4 tableau in the Lie
 //    algebra, dexp^{-1} truncated after the [Omega,[Omega,w]] term): the attitude stays on SO(3)
 //    to rounding.
+//  - Magnus4: the 4th-order Magnus method with two Gauss points for the attitude,
+//      R(t+h) = R(t) exp([Omega]x),  Omega = h/2 (w1 + w2) + sqrt(3)/12 h^2 (w1 x w2),
+//      w_i = w_0(t + c_i h), c = 1/2 -+ sqrt(3)/6,
+//    and the position in closed form from the conserved linear momentum: the system CoM
+//    r_g = p + R rho_g(q) is fixed, so p(t) = r_g - R(t) rho_g(q(t)) (docs/model.md). Two twist
+//    evaluations per step; its CoM drift is zero by construction (rounding), so for this method
+//    the CoM measure checks nothing and the position error follows the attitude error.
 //  Fixed-step methods report their step nodes t_k = k T / steps.
 // Cost unit: one "twist evaluation" = one call of the base twist map (the only expensive part of the
 // right-hand side). Fixed-step methods share the midpoint twist between RK stages 2 and 3, so a
@@ -49,8 +56,8 @@ struct BasePose {
   Vec3<S> position = Vec3<S>::Zero();
 };
 
-enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4 };
-IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie
+enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4, Magnus4 };
+IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie|magnus4
 std::string integratorName(IntegratorKind k);
 
 struct IntegratorSettings {
@@ -204,13 +211,36 @@ void rkmk4Step(BaseTwistSignal<S>& twist, double t, double h, BasePose<S>& x) {
   x.attitude = x.attitude * detail::quaternionExp(omega);
 }
 
+/// One Magnus4 step (see the header comment); `rg` is the fixed system CoM (inertial).
+template <typename S>
+void magnus4Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
+  constexpr double c = 0.28867513459481288225;  // sqrt(3)/6
+  const BaseTwist<S> w1 = twist(t + (0.5 - c) * h), w2 = twist(t + (0.5 + c) * h);
+  const Vec3<S> omega = S(0.5 * h) * (w1.angular + w2.angular) +
+                        S(std::sqrt(3.0) / 12.0 * h * h) * w1.angular.cross(w2.angular);
+  x.attitude = x.attitude * detail::quaternionExp(omega);
+  VecX<S> q(twist.model().nq());
+  twist.trajectory().evaluate(t + h, &q);
+  forwardKinematics(twist.model(), twist.data(), q);
+  x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
+}
+
+/// The fixed system CoM for a base pose at time t (inertial frame).
+template <typename S>
+Vec3<S> systemCom(BaseTwistSignal<S>& twist, double t, const BasePose<S>& x) {
+  VecX<S> q(twist.model().nq());
+  twist.trajectory().evaluate(t, &q);
+  forwardKinematics(twist.model(), twist.data(), q);
+  return x.position + x.attitude.normalized().toRotationMatrix() * twist.data().system_com;
+}
+
 /// Fixed-step integration over [0, T]; returns the pose at every step node (steps + 1 of them).
 /// Templated so that ceres::Jet control points (or model parameters) pass through.
 template <typename S>
 std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
                                             IntegratorKind kind, int steps) {
   if (steps < 1) throw IntegrationError("fixed-step integration: steps must be >= 1");
-  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4)
+  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4 && kind != IntegratorKind::Magnus4)
     throw IntegrationError("integrateFixedStep: not a fixed-step method");
   const double T = twist.trajectory().duration();
   const double h = T / steps;
@@ -218,12 +248,15 @@ std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const Bas
   out.reserve(steps + 1);
   BasePose<S> x = initial;
   out.push_back(x);
+  const Vec3<S> rg = kind == IntegratorKind::Magnus4 ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
   for (int k = 0; k < steps; ++k) {
     if (twist.mode() != BaseMode::Fixed) {
       if (kind == IntegratorKind::Rk4)
         rk4Step(twist, k * h, h, x);
-      else
+      else if (kind == IntegratorKind::LieRkmk4)
         rkmk4Step(twist, k * h, h, x);
+      else
+        magnus4Step(twist, k * h, h, rg, x);
     }
     out.push_back(x);
   }
