@@ -109,7 +109,7 @@ void planCase(const PlanArgs& a) {
       all.push_back({{"initial_cost", rc.initial_cost}, {"final_cost", rc.final_cost}, {"iterations", rc.iterations},
                      {"outer_iterations", rc.outer_iterations}, {"termination", rc.termination},
                      {"constraint_norm", rc.constraint_norm}, {"objective", rc.objective},
-                     {"violation", rc.violation}, {"limit_violation_hull", rc.limit_violation}});
+                     {"violation", rc.violation}, {"limit_violation_exact", rc.limit_violation}});
     const auto& b = r.refine.best;
     refine_json = {{"initial_cost", b.initial_cost}, {"final_cost", b.final_cost}, {"iterations", b.iterations},
                    {"outer_iterations", b.outer_iterations}, {"termination", b.termination},

@@ -121,6 +121,20 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
   }
 }
 
+// Violation of the true limits by the exact extrema of q, qdot, qddot (the hull used inside the
+// optimization is conservative, and can be far above the curve for large swings).
+double exactLimitViolation(const PlanningProblem& p, const Eigen::VectorXd& x) {
+  const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+  double v = 0;
+  for (int i = 0; i < c.joints(); ++i) {
+    const auto b = c.exactBounds(i);
+    v += std::max(0.0, p.limits.q_min[i] - b.q.lo) + std::max(0.0, b.q.hi - p.limits.q_max[i]);
+    v += std::max(0.0, b.qdot.absMax() - p.limits.qdot_max[i]);
+    v += std::max(0.0, b.qddot.absMax() - p.limits.qddot_max[i]);
+  }
+  return v;
+}
+
 RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProblem& smooth,
                            const FitnessSettings& fitness, const Eigen::VectorXd& start, const RefineOptions& o,
                            const SearchBounds& box) {
@@ -180,7 +194,7 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
   c.objective = f.objective;
   c.violation = f.violation;
   const CostTerms<double> t = evaluateCostTerms(original, c.x.data());
-  c.limit_violation = t.limit_violation.sum();
+  c.limit_violation = exactLimitViolation(original, c.x);
   if (m > 0) {
     Eigen::VectorXd h(m);
     constraints(original, o, t, h.data());
@@ -234,7 +248,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     c.objective = f.objective;
     c.violation = f.violation;
     const CostTerms<double> t = evaluateCostTerms(problem, s.data());
-    c.limit_violation = t.limit_violation.sum();
+    c.limit_violation = exactLimitViolation(problem, s);
     if (m > 0) {
       Eigen::VectorXd h(m);
       constraints(problem, o, t, h.data());

@@ -54,7 +54,7 @@ struct RefinedCandidate {
   double constraint_norm = 0;               // ||h(x)||
   double objective = 0;                     // Gamma in the problem's norm
   double violation = 0;                     // as the search's fitness measures it
-  double limit_violation = 0;               // hull violations of the (true) limits, summed
+  double limit_violation = 0;               // violation of the true limits by the exact extrema, summed
 };
 
 struct RefineResult {
