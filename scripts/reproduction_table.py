@@ -62,6 +62,13 @@ def main():
                 ("final base rpy (deg)", vec(paper["att"]) if paper and paper["att"] else "-", vec(b["rpy_deg"], "{:.4g}")),
                 ("final base position (m)", vec(paper["pos"]) if paper and paper["pos"] else "-",
                  vec(b["position_m"], "{:.4g}")),
+            ]
+            if "desired" in s["inputs"].get("base", {}):
+                att = s["cost"]["base_error"]["attitude_deg"]
+                rows.append(("final attitude error to the desired pose (deg)",
+                             f"{math.sqrt(sum(x * x for x in paper['att'])):.4g}" if paper and paper["att"] else "-",
+                             f"{math.sqrt(sum(x * x for x in att)):.4g}"))
+            rows += [
                 ("peak disturbance from the initial pose", "order 1e-3 deg, 1e-3 m",
                  f"{s['base_disturbance']['peak_attitude_deg']:.4g} deg, {s['base_disturbance']['peak_position_m']:.4g} m"),
             ]
