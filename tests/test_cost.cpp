@@ -14,12 +14,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Eigen::VectorXd deg(std::initializer_list<double> v) {
-  Eigen::VectorXd x(v.size());
-  int i = 0;
-  for (double d : v) x[i++] = d * kDeg;
-  return x;
-}
+using test::deg;
 
 const RobotModel& robot() {
   static const RobotModel m = test::paperRobot();

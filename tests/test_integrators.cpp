@@ -13,12 +13,7 @@ using test::randomVector;
 
 constexpr double kDeg = M_PI / 180.0;
 
-Eigen::VectorXd deg(std::initializer_list<double> v) {
-  Eigen::VectorXd x(v.size());
-  int i = 0;
-  for (double d : v) x[i++] = d * kDeg;
-  return x;
-}
+using test::deg;
 
 // The paper's case 2 motion (q0 -> qf, T = 20 s) on the straight-line quintic.
 BezierTrajectory<double> case2Quintic() {
@@ -268,11 +263,7 @@ TEST(BasePose, DriftMeasuresAtDefaultSettings) {
 
 TEST(BasePose, TwoBodyPlanarClosedFormRotation) {
   // Rotation about the fixed z axis: theta0(T) = -(I1 + mu l^2) / (I0 + I1 + mu l^2) * (qf - q0).
-  const std::string xml = R"(<robot name="planar">
-    <link name="b"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial></link>
-    <joint name="j" type="continuous"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/></joint>
-    <link name="l"><inertial><origin xyz="0.7 0 0"/><mass value="2"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link></robot>)";
+  const std::string xml = test::kPlanarTwoBodyUrdf;
   const RobotModel m = loadRobotUrdfString(xml, "planar.urdf").model;
   const double mu = 5.0 * 2.0 / 7.0, l = 0.7;
   const double ratio = (0.05 + mu * l * l) / (0.8 + 0.05 + mu * l * l);

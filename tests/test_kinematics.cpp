@@ -368,11 +368,7 @@ TEST(Kinematics, TwoBodyPlanarClosedForm) {
   // Base (m0, Izz0) and one link about the z axis through the base CoM, link CoM at distance l:
   // zero angular momentum gives w0 = -(I1 + mu l^2) / (I0 + I1 + mu l^2) qd, mu = m0 m1 / (m0 + m1).
   const double m0 = 5, I0 = 0.8, m1 = 2, I1 = 0.05, l = 0.7;
-  const std::string xml = R"(<robot name="planar">
-    <link name="b"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial></link>
-    <joint name="j" type="continuous"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/></joint>
-    <link name="l"><inertial><origin xyz="0.7 0 0"/><mass value="2"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link></robot>)";
+  const std::string xml = test::kPlanarTwoBodyUrdf;
   const RobotModel m = loadRobotUrdfString(xml, "planar.urdf").model;
   KinematicsData d(m);
   const double mu = m0 * m1 / (m0 + m1);

@@ -21,6 +21,23 @@ inline Eigen::VectorXd randomVector(std::mt19937& rng, int n, double lo, double 
   return v;
 }
 
+/// Degrees to radians, element-wise.
+inline Eigen::VectorXd deg(std::initializer_list<double> v) {
+  Eigen::VectorXd x(v.size());
+  int i = 0;
+  for (double d : v) x[i++] = d * M_PI / 180.0;
+  return x;
+}
+
+/// A base (m0 = 5 kg, Izz0 = 0.8 kg m^2) and one link turning about the z axis through the base CoM,
+/// link CoM at l = 0.7 m (m1 = 2 kg, Izz1 = 0.05 kg m^2): the planar case with a closed form,
+/// w0 = -(I1 + mu l^2) / (I0 + I1 + mu l^2) qdot, mu = m0 m1 / (m0 + m1).
+inline const char* kPlanarTwoBodyUrdf = R"(<robot name="planar">
+    <link name="b"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial></link>
+    <joint name="j" type="continuous"><parent link="b"/><child link="l"/><axis xyz="0 0 1"/></joint>
+    <link name="l"><inertial><origin xyz="0.7 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial></link></robot>)";
+
 struct CommandResult {
   int exit_code;
   std::string output;  // stdout and stderr

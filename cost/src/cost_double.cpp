@@ -114,28 +114,8 @@ CostTerms<double> evaluateCvode(const PlanningProblem& pr, const double* x) {
   CostTerms<double> out;
   out.gamma1 = pr.gamma1_weight * sol.integrals[0];
   out.gamma2 = pr.gamma2_weight * sol.integrals[1];
-  traj.evaluate(pr.T, &q);
-  out.dq = q - pr.formulation.qf();
-  out.final_pose = sol.pose.back();
-  out.base_error.setZero();
-  if (pr.base_desired)
-    out.base_error = detail::poseError(out.final_pose, pr.base_desired->position,
-                                       pr.base_desired->attitude.normalized().toRotationMatrix());
-  out.ee_error.setZero();
-  if (pr.ee_desired) {
-    KinematicsData data(pr.model);
-    forwardKinematics(pr.model, data, q);
-    const Mat3<double> Rb = out.final_pose.attitude.normalized().toRotationMatrix();
-    out.ee_error.head<3>() = out.final_pose.position + Rb * data.end_effector.t - pr.ee_desired->t;
-    out.ee_error.tail<3>() = logSO3<double>(Mat3<double>(pr.ee_desired->R.transpose() * Rb * data.end_effector.R));
-  }
-  const auto& L = pr.limits;
-  out.limit_violation[0] = detail::hullViolation<double>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
-  out.limit_violation[1] = detail::hullViolation<double>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true);
-  out.limit_violation[2] = traj.degree() >= 2 ? detail::hullViolation<double>(traj.secondDifferences(),
-                                                                              1.0 / (pr.T * pr.T), nullptr,
-                                                                              L.qddot_max, true)
-                                              : 0.0;
+  KinematicsData data(pr.model);
+  detail::endTerms(pr, pr.model, data, traj, sol.pose.back(), out);
   return out;
 }
 

@@ -34,6 +34,35 @@ S hullViolation(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& C, doubl
   return v;
 }
 
+/// The terms at t = T and the limit terms: dq, dchi_b, dchi_e, hull violations (both paths).
+template <typename S>
+void endTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
+              const BezierTrajectory<S>& traj, const BasePose<S>& final_pose, CostTerms<S>& out) {
+  VecX<S> q(model.nq());
+  traj.evaluate(pr.T, &q);
+  out.dq = q - pr.formulation.qf().template cast<S>();
+  out.final_pose = final_pose;
+  out.base_error.setZero();
+  if (pr.base_desired)
+    out.base_error = poseError(final_pose, pr.base_desired->position,
+                               pr.base_desired->attitude.normalized().toRotationMatrix());
+  out.ee_error.setZero();
+  if (pr.ee_desired) {
+    forwardKinematics(model, data, q);
+    const Mat3<S> Rb = final_pose.attitude.normalized().toRotationMatrix();
+    const Vec3<S> pe = final_pose.position + Rb * data.end_effector.t;
+    const Mat3<S> Re = Rb * data.end_effector.R;
+    out.ee_error.template head<3>() = pe - pr.ee_desired->t.template cast<S>();
+    out.ee_error.template tail<3>() = logSO3<S>(Mat3<S>(pr.ee_desired->R.transpose().template cast<S>() * Re));
+  }
+  const auto& L = pr.limits;
+  out.limit_violation[0] = hullViolation<S>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
+  out.limit_violation[1] = hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true, &out.limit_terms);
+  out.limit_violation[2] = traj.degree() >= 2 ? hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T), nullptr,
+                                                                 L.qddot_max, true, &out.limit_terms)
+                                              : S(0);
+}
+
 }  // namespace detail
 
 template <typename S>
@@ -80,30 +109,7 @@ CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>
     }
   }
 
-  traj.evaluate(pr.T, &q);
-  out.dq = q - pr.formulation.qf().template cast<S>();
-  out.final_pose = poses.back();
-  out.base_error.setZero();
-  if (pr.base_desired)
-    out.base_error = detail::poseError(poses.back(), pr.base_desired->position,
-                                       pr.base_desired->attitude.normalized().toRotationMatrix());
-  out.ee_error.setZero();
-  if (pr.ee_desired) {
-    KinematicsDataTpl<S>& data = signal.data();
-    forwardKinematics(model, data, q);
-    const Mat3<S> Rb = poses.back().attitude.normalized().toRotationMatrix();
-    const Vec3<S> pe = poses.back().position + Rb * data.end_effector.t;
-    const Mat3<S> Re = Rb * data.end_effector.R;
-    out.ee_error.template head<3>() = pe - pr.ee_desired->t.template cast<S>();
-    out.ee_error.template tail<3>() = logSO3<S>(Mat3<S>(pr.ee_desired->R.transpose().template cast<S>() * Re));
-  }
-  const auto& L = pr.limits;
-  out.limit_violation[0] = detail::hullViolation<S>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
-  out.limit_violation[1] =
-      detail::hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true, &out.limit_terms);
-  out.limit_violation[2] = traj.degree() >= 2 ? detail::hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T),
-                                                                        nullptr, L.qddot_max, true, &out.limit_terms)
-                                              : S(0);
+  detail::endTerms(pr, model, signal.data(), traj, poses.back(), out);
   return out;
 }
 

@@ -56,6 +56,44 @@ std::vector<Eigen::VectorXd> initialSwarm(const SearchBounds& b, int n, const st
   return x;
 }
 
+// Particle swarm state shared by HPSO and PSO: positions, velocities (initially +-0.1 range),
+// personal bests, and one random stream per particle.
+struct Swarm {
+  Swarm(const SearchBounds& b, int n, const std::vector<Eigen::VectorXd>& seeds, std::uint64_t seed)
+      : x(initialSwarm(b, n, seeds, seed)), v(n) {
+    const Eigen::VectorXd range = b.upper - b.lower;
+    for (int i = 0; i < n; ++i) {
+      stream.push_back(makeStream(seed, i));
+      v[i].resize(b.dimension());
+      for (int d = 0; d < b.dimension(); ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
+    }
+  }
+  /// Evaluates every particle and updates the personal bests.
+  void evaluate(Tracker& tr) {
+    score = tr.evaluate(x);
+    if (pbest.empty()) {
+      pbest = x;
+      pscore = score;
+      return;
+    }
+    for (size_t i = 0; i < x.size(); ++i)
+      if (tr.order().better(score[i], pscore[i])) {
+        pbest[i] = x[i];
+        pscore[i] = score[i];
+      }
+  }
+  std::vector<Eigen::VectorXd> x, v, pbest;
+  std::vector<Score> score, pscore;
+  std::vector<std::mt19937_64> stream;
+};
+
+// The result, with the stop reason set to the budget when the loop left early for it.
+SearchResult finishRun(Tracker& tr, int k, int N) {
+  SearchResult r = tr.finish();
+  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
+  return r;
+}
+
 }  // namespace
 
 SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOptions& o) {
@@ -67,23 +105,18 @@ SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOption
   const Eigen::VectorXd range = b.upper - b.lower;
   const Eigen::VectorXd vmax = o.velocity_clamp * range;
 
-  std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);
-  std::vector<Eigen::VectorXd> v(n);
-  std::vector<std::mt19937_64> stream;
-  for (int i = 0; i < n; ++i) {
-    stream.push_back(makeStream(o.common.seed, i));
-    v[i].resize(D);
-    for (int d = 0; d < D; ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
-  }
+  Swarm sw(b, n, o.initial, o.common.seed);
+  auto& x = sw.x;
+  auto& v = sw.v;
+  auto& pbest = sw.pbest;
+  auto& stream = sw.stream;
   auto master = makeStream(o.common.seed, 0xFFFFFFFFULL);
   tr.swarmForDiversity = &x;
 
   if (!tr.budgetLeft(n)) throw std::invalid_argument("HPSO: the evaluation budget is smaller than one swarm");
-  std::vector<Score> score = tr.evaluate(x);
-  std::vector<Eigen::VectorXd> pbest = x;
-  std::vector<Score> pscore = score;
+  sw.evaluate(tr);
   bool warned = false;
-  tr.endIteration(0, score, N);
+  tr.endIteration(0, sw.score, N);
 
   int k = 1;
   for (; k <= N; ++k) {
@@ -146,18 +179,10 @@ SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOption
         search_detail::clampToBox(b, x[i], &v[i]);
       }
     }
-    score = tr.evaluate(x);
-    for (int i = 0; i < n; ++i) {
-      if (tr.order().better(score[i], pscore[i])) {
-        pbest[i] = x[i];
-        pscore[i] = score[i];
-      }
-    }
-    if (tr.endIteration(k, score, N)) break;
+    sw.evaluate(tr);
+    if (tr.endIteration(k, sw.score, N)) break;
   }
-  SearchResult r = tr.finish();
-  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
-  return r;
+  return finishRun(tr, k, N);
 }
 
 SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions& o) {
@@ -167,20 +192,15 @@ SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions&
   const int n = o.particles, D = b.dimension(), N = o.iterations;
   const Eigen::VectorXd range = b.upper - b.lower;
   const Eigen::VectorXd vmax = o.velocity_clamp * range;
-  std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);
-  std::vector<Eigen::VectorXd> v(n);
-  std::vector<std::mt19937_64> stream;
-  for (int i = 0; i < n; ++i) {
-    stream.push_back(makeStream(o.common.seed, i));
-    v[i].resize(D);
-    for (int d = 0; d < D; ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
-  }
+  Swarm sw(b, n, o.initial, o.common.seed);
+  auto& x = sw.x;
+  auto& v = sw.v;
+  auto& pbest = sw.pbest;
+  auto& stream = sw.stream;
   tr.swarmForDiversity = &x;
   if (!tr.budgetLeft(n)) throw std::invalid_argument("PSO: the evaluation budget is smaller than one swarm");
-  std::vector<Score> score = tr.evaluate(x);
-  std::vector<Eigen::VectorXd> pbest = x;
-  std::vector<Score> pscore = score;
-  tr.endIteration(0, score, N);
+  sw.evaluate(tr);
+  tr.endIteration(0, sw.score, N);
   int k = 1;
   for (; k <= N; ++k) {
     if (!tr.budgetLeft(n)) break;
@@ -196,17 +216,10 @@ SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions&
       }
       search_detail::clampToBox(b, x[i], &v[i]);
     }
-    score = tr.evaluate(x);
-    for (int i = 0; i < n; ++i)
-      if (tr.order().better(score[i], pscore[i])) {
-        pbest[i] = x[i];
-        pscore[i] = score[i];
-      }
-    if (tr.endIteration(k, score, N)) break;
+    sw.evaluate(tr);
+    if (tr.endIteration(k, sw.score, N)) break;
   }
-  SearchResult r = tr.finish();
-  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
-  return r;
+  return finishRun(tr, k, N);
 }
 
 SearchResult runGa(const Objective& f, const SearchBounds& b, const GaOptions& o) {
@@ -257,9 +270,7 @@ SearchResult runGa(const Objective& f, const SearchBounds& b, const GaOptions& o
     score = std::move(ns);
     if (tr.endIteration(k, score, N)) break;
   }
-  SearchResult r = tr.finish();
-  if (k <= N && r.reason == StopReason::MaxIterations && r.iterations < N) r.reason = StopReason::MaxEvaluations;
-  return r;
+  return finishRun(tr, k, N);
 }
 
 TestFunction testFunction(const std::string& name) {
