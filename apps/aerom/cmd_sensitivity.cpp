@@ -44,27 +44,20 @@ void sensitivity(const SensArgs& a) {
   const double plain_ms = std::chrono::duration<double, std::milli>(clock::now() - t1).count();
 
   // Central differences, Richardson-extrapolated: D = (4 D(h/2) - D(h)) / 3, truncation O(h^4).
-  // Relative steps: --fd-step for control points (default 1e-3), 2e-2 of each value for the
-  // physical parameters (small moments of inertia: a larger step keeps CVODE's noise / h small).
+  // Relative steps: --fd-step for control points (default 1e-3), 1e-3 of each value for the
+  // physical parameters.
   const int P = static_cast<int>(s.parameters.size());
   Eigen::MatrixXd fd(7, P);
   const Eigen::MatrixXd& C = tf.trajectory.controlPoints();
-  // Pose rows: differences of RK4 at 2000 steps (a smooth map of the parameters, discretization
-  // error ~1e-14, no adaptive-step noise). Gamma_1 row: differences of the CVODE quadrature.
+  // Differences of an independent fixed-step computation of the same outputs (RK4 at 2000 steps,
+  // Simpson's rule for Gamma_1): a smooth map of the parameters, error ~1e-13, no adaptive steps.
   auto outputsAt = [&](int p, double delta) -> Eigen::VectorXd {
-    RobotModel m = model;
-    Eigen::MatrixXd Cp = C;
-    if (r.wrt == SensitivityRequest::Wrt::ControlPoints)
+    if (r.wrt == SensitivityRequest::Wrt::ControlPoints) {
+      Eigen::MatrixXd Cp = C;
       Cp(p / C.cols(), p % C.cols()) += delta;
-    else
-      m = perturbedModel(model, p, delta);
-    const BezierTrajectory<double> c(Cp, tf.trajectory.duration());
-    Eigen::VectorXd o = sensitivityOutputs(m, c, r);
-    BaseTwistSignal<double> sig(m, c, r.mode);
-    const BasePose<double> x = integrateFixedStep<double>(sig, r.initial, IntegratorKind::Rk4, 2000).back();
-    o.head<3>() = x.position;
-    o.segment<3>(3) = logSO3<double>(Mat3<double>(x.attitude.normalized().toRotationMatrix()));
-    return o;
+      return fixedStepOutputs(model, BezierTrajectory<double>(Cp, tf.trajectory.duration()), r, 2000);
+    }
+    return fixedStepOutputs(perturbedModel(model, p, delta), tf.trajectory, r, 2000);
   };
   for (int p = 0; p < P; ++p) {
     double h;
@@ -73,7 +66,7 @@ void sensitivity(const SensArgs& a) {
     } else {
       const int body = p / 4, kk = p % 4;
       const BodyInertia<double>& b = body == 0 ? model.base : model.links[body - 1];
-      h = 2e-2 * std::abs(kk == 0 ? b.mass : principalMoments(b.inertia)[kk - 1]);
+      h = 1e-3 * std::abs(kk == 0 ? b.mass : principalMoments(b.inertia)[kk - 1]);
     }
     const Eigen::VectorXd d1 = (outputsAt(p, h) - outputsAt(p, -h)) / (2 * h);
     const Eigen::VectorXd d2 = (outputsAt(p, h / 2) - outputsAt(p, -h / 2)) / h;

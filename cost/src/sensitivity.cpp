@@ -360,6 +360,25 @@ Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajecto
   return solve(model, trajectory, request, false).values;
 }
 
+Eigen::VectorXd fixedStepOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                 const SensitivityRequest& r, int steps) {
+  if (steps < 2 || steps % 2) throw std::invalid_argument("fixedStepOutputs: steps must be even and >= 2");
+  BaseTwistSignal<double> sig(model, trajectory, r.mode);
+  const std::vector<BasePose<double>> x = integrateFixedStep<double>(sig, r.initial, IntegratorKind::Rk4, steps);
+  double integral = 0;
+  for (int k = 0; k <= steps; ++k) {
+    const double y[7] = {x[k].attitude.w(), x[k].attitude.x(), x[k].attitude.y(), x[k].attitude.z(),
+                         x[k].position.x(), x[k].position.y(), x[k].position.z()};
+    const double w = (k == 0 || k == steps) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+    integral += w * gamma1Integrand(y, r);
+  }
+  Eigen::VectorXd out(7);
+  out.head<3>() = x.back().position;
+  out.segment<3>(3) = logSO3<double>(Mat3<double>(x.back().attitude.normalized().toRotationMatrix()));
+  out[6] = integral * trajectory.duration() / steps / 3.0;
+  return out;
+}
+
 BasePoseSensitivityCost::BasePoseSensitivityCost(const RobotModel& model, int degree, double T,
                                                  SensitivityRequest request)
     : model_(model), degree_(degree), T_(T), request_(std::move(request)) {

@@ -54,6 +54,12 @@ SensitivityResult cvodesSensitivities(const RobotModel& model, const BezierTraje
 Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                    const SensitivityRequest& request);
 
+/// The same outputs by an independent, fixed-step computation: RK4 with `steps` steps (even) and
+/// Simpson's rule for Gamma_1 on its nodes. A smooth map of the parameters (no adaptive steps), so
+/// its finite differences check the sensitivities cleanly.
+Eigen::VectorXd fixedStepOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                 const SensitivityRequest& request, int steps);
+
 /// The CVODES sensitivities as a ceres::CostFunction with an analytic Jacobian: one parameter
 /// block, the control points row-major (P_10..P_1m, P_20, ...; n (m+1) values), and the seven
 /// outputs above as residuals. Inside autodiff functors use it through
