@@ -74,6 +74,7 @@ BENCHMARK_CAPTURE(BM_Integrate, cvode_bdf, IntegratorKind::CvodeBdf)->Arg(9)->Ar
 BENCHMARK_CAPTURE(BM_Integrate, rk4, IntegratorKind::Rk4)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Integrate, lie, IntegratorKind::LieRkmk4)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Integrate, magnus4, IntegratorKind::Magnus4)->Arg(25)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Integrate, magnus6, IntegratorKind::Magnus6)->Arg(12)->Arg(16)->Arg(25)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

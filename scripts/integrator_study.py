@@ -10,7 +10,7 @@ and it is cross-checked against classical RK4 at 25600 steps, an independent dis
 figures are printed and written to the CSV header.
 
 Runs `aerom simulate` for CVODE Adams and BDF at rtol 1e-4 .. 1e-12 (atol = rtol * 1e-2) and for
-RK4, the Lie method (RKMK4) and Magnus4 at 25 .. 3200 steps; records the final-pose error (attitude: angle of
+RK4, the Lie method (RKMK4), Magnus4 and Magnus6 at 8 .. 3200 steps; records the final-pose error (attitude: angle of
 R_ref^T R in rad; position: m), the twist evaluations (the cost unit: one call of the base twist
 map) and the in-process wall time of the integration. Writes CSV and PNG, prints the method that
 reaches 1e-10 (attitude and position) with the fewest twist evaluations.
@@ -100,8 +100,8 @@ def main():
             for k in range(4, 13):
                 s = run(args.aerom, args.robot, args.trajectory, integ, work, rtol=10.0 ** -k)
                 rows.append((integ, f"rtol=1e-{k}", s))
-        for integ in ("rk4", "lie", "magnus4"):
-            for steps in (25, 50, 100, 200, 400, 800, 1600, 3200):
+        for integ in ("rk4", "lie", "magnus4", "magnus6"):
+            for steps in (8, 12, 16, 25, 50, 100, 200, 400, 800, 1600, 3200):
                 s = run(args.aerom, args.robot, args.trajectory, integ, work, steps=steps)
                 rows.append((integ, f"steps={steps}", s))
 
@@ -123,7 +123,7 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    markers = {"cvode-adams": "o-", "cvode-bdf": "s-", "rk4": "^-", "lie": "v-", "magnus4": "d-"}
+    markers = {"cvode-adams": "o-", "cvode-bdf": "s-", "rk4": "^-", "lie": "v-", "magnus4": "d-", "magnus6": "p-"}
     floor = max(richardson, 1e-16)
     for integ in markers:
         sel = [r for r in table if r[0] == integ]

@@ -175,14 +175,14 @@ BasePose<double> referenceFinal(const RobotModel& m, const BezierTrajectory<doub
   return integrateBasePose(m, c, BaseMode::Free, {}, s, {}).pose.back();
 }
 
-double observedRatio(IntegratorKind kind) {
+double observedRatio(IntegratorKind kind, std::vector<int> steps_list = {25, 50, 100}) {
   const RobotModel m = paperRobot();
   const BezierTrajectory<double> c = curvedDegree8();
   const BasePose<double> ref = referenceFinal(m, c);
   IntegratorSettings s;
   s.kind = kind;
   std::vector<double> err;
-  for (int steps : {25, 50, 100}) {
+  for (int steps : steps_list) {
     s.steps = steps;
     const BasePose<double> x = integrateBasePose(m, c, BaseMode::Free, {}, s, {}).pose.back();
     err.push_back(attitudeError(x, ref) + (x.position - ref.position).norm());
@@ -217,6 +217,13 @@ TEST(BasePose, Magnus4IsFourthOrderAndKeepsTheComExactly) {
   EXPECT_LT(driftMeasures(m, c, sol).com_drift, 1e-14);
   // 4th order with an error constant like RK4's: ~3e-8 rad at 50 steps on this curve.
   EXPECT_LT(attitudeError(sol.pose.back(), referenceFinal(m, c)), 1e-7);
+}
+
+TEST(BasePose, Magnus6IsSixthOrder) {
+  // Error ratio 2^6 = 64 per halving; coarse steps keep the errors well above rounding.
+  const double r = observedRatio(IntegratorKind::Magnus6, {10, 20, 40});
+  EXPECT_GT(r, 48.0);
+  EXPECT_LT(r, 80.0);
 }
 
 TEST(BasePose, CvodeAtTightToleranceAgreesWithFixedStepMethods) {

@@ -47,7 +47,7 @@ void simulate(const SimulateArgs& a) {
       {"trajectory", a.trajectory},
       {"mode", a.mode},
       {"integrator", integratorName(s.kind)},
-      {"settings", s.kind == IntegratorKind::Rk4 || s.kind == IntegratorKind::LieRkmk4 || s.kind == IntegratorKind::Magnus4
+      {"settings", s.kind != IntegratorKind::CvodeAdams && s.kind != IntegratorKind::CvodeBdf
                        ? nlohmann::json{{"steps", s.steps}}
                        : nlohmann::json{{"rtol", s.rtol},
                                         {"atol", s.atol},
@@ -86,8 +86,8 @@ void registerSimulateCommand(CLI::App& app) {
   auto* c = app.add_subcommand("simulate", "Integrate the base pose along a Bezier joint trajectory");
   c->add_option("--robot", a.robot, "robot URDF")->required();
   c->add_option("--trajectory", a.trajectory, "TRAJ.json (docs/file-formats.md)")->required();
-  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf | rk4 | lie | magnus4")
-      ->check(CLI::IsMember({"cvode-adams", "cvode-bdf", "rk4", "lie", "magnus4"}));
+  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf | rk4 | lie | magnus4 | magnus6")
+      ->check(CLI::IsMember({"cvode-adams", "cvode-bdf", "rk4", "lie", "magnus4", "magnus6"}));
   c->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "CVODE absolute tolerance")->check(CLI::PositiveNumber);
   c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps")->check(CLI::PositiveNumber);

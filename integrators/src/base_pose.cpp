@@ -18,7 +18,8 @@ IntegratorKind integratorFromName(const std::string& name) {
   if (name == "rk4") return IntegratorKind::Rk4;
   if (name == "lie") return IntegratorKind::LieRkmk4;
   if (name == "magnus4") return IntegratorKind::Magnus4;
-  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie, magnus4)");
+  if (name == "magnus6") return IntegratorKind::Magnus6;
+  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie, magnus4, magnus6)");
 }
 
 std::string integratorName(IntegratorKind k) {
@@ -28,6 +29,7 @@ std::string integratorName(IntegratorKind k) {
     case IntegratorKind::Rk4: return "rk4";
     case IntegratorKind::LieRkmk4: return "lie";
     case IntegratorKind::Magnus4: return "magnus4";
+    case IntegratorKind::Magnus6: return "magnus6";
   }
   return "?";
 }
@@ -252,7 +254,8 @@ BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajecto
     const double h = trajectory.duration() / settings.steps;
     for (int k = 0; k <= settings.steps; ++k) sol.time.push_back(k * h);
     sol.stats.steps = mode == BaseMode::Fixed ? 0 : settings.steps;
-    sol.stats.rhs_evaluations = (settings.kind == IntegratorKind::Magnus4 ? 2 : 4) * sol.stats.steps;
+    sol.stats.rhs_evaluations =
+        (settings.kind == IntegratorKind::Magnus4 ? 2 : settings.kind == IntegratorKind::Magnus6 ? 3 : 4) * sol.stats.steps;
   } else if (mode == BaseMode::Fixed && !(running && running->size > 0)) {
     for (double t : sample_times) {
       sol.time.push_back(t);

@@ -25,6 +25,11 @@
 //    r_g = p + R rho_g(q) is fixed, so p(t) = r_g - R(t) rho_g(q(t)) (docs/model.md). Two twist
 //    evaluations per step; its CoM drift is zero by construction (rounding), so for this method
 //    the CoM measure checks nothing and the position error follows the attitude error.
+//  - Magnus6: the 6th-order Magnus method of Blanes, Casas & Ros (BIT 2000) with three Gauss
+//    points, for Y' = A(t) Y (here A = -[w_0]x acting on R^T):
+//      a1 = h A2, a2 = sqrt(15) h/3 (A3 - A1), a3 = 10 h/3 (A3 - 2 A2 + A1), C1 = [a1, a2],
+//      C2 = -1/60 [a1, 2 a3 + C1], Omega = a1 + a3/12 + 1/240 [-20 a1 - a3 + C1, a2 + C2],
+//    and the position from the CoM invariant as in Magnus4. Three twist evaluations per step.
 //  Fixed-step methods report their step nodes t_k = k T / steps.
 // Cost unit: one "twist evaluation" = one call of the base twist map (the only expensive part of the
 // right-hand side). Fixed-step methods share the midpoint twist between RK stages 2 and 3, so a
@@ -56,8 +61,8 @@ struct BasePose {
   Vec3<S> position = Vec3<S>::Zero();
 };
 
-enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4, Magnus4 };
-IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie|magnus4
+enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4, Magnus4, Magnus6 };
+IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie|magnus4|magnus6
 std::string integratorName(IntegratorKind k);
 
 struct IntegratorSettings {
@@ -225,6 +230,27 @@ void magnus4Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& r
   x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
 }
 
+/// One Magnus6 step (see the header comment).
+template <typename S>
+void magnus6Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
+  constexpr double c = 0.38729833462074168852;  // sqrt(15)/10
+  // Left form for R^T: A_i = -w_i; [a, b] = a x b on so(3).
+  const Vec3<S> A1 = -twist(t + (0.5 - c) * h).angular, A2 = -twist(t + 0.5 * h).angular,
+                A3 = -twist(t + (0.5 + c) * h).angular;
+  const Vec3<S> a1 = S(h) * A2;
+  const Vec3<S> a2 = S(std::sqrt(15.0) * h / 3.0) * (A3 - A1);
+  const Vec3<S> a3 = S(10.0 * h / 3.0) * (A3 - S(2) * A2 + A1);
+  const Vec3<S> C1 = a1.cross(a2);
+  const Vec3<S> C2 = S(-1.0 / 60.0) * a1.cross(Vec3<S>(S(2) * a3 + C1));
+  const Vec3<S> omega_left = a1 + a3 / S(12) + Vec3<S>(S(-20) * a1 - a3 + C1).cross(Vec3<S>(a2 + C2)) / S(240);
+  // R^T(t+h) = exp(Omega_left) R^T(t), so R(t+h) = R(t) exp(-Omega_left).
+  x.attitude = x.attitude * detail::quaternionExp(Vec3<S>(-omega_left));
+  VecX<S> q(twist.model().nq());
+  twist.trajectory().evaluate(t + h, &q);
+  forwardKinematics(twist.model(), twist.data(), q);
+  x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
+}
+
 /// The fixed system CoM for a base pose at time t (inertial frame).
 template <typename S>
 Vec3<S> systemCom(BaseTwistSignal<S>& twist, double t, const BasePose<S>& x) {
@@ -240,7 +266,7 @@ template <typename S>
 std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
                                             IntegratorKind kind, int steps) {
   if (steps < 1) throw IntegrationError("fixed-step integration: steps must be >= 1");
-  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4 && kind != IntegratorKind::Magnus4)
+  if (kind == IntegratorKind::CvodeAdams || kind == IntegratorKind::CvodeBdf)
     throw IntegrationError("integrateFixedStep: not a fixed-step method");
   const double T = twist.trajectory().duration();
   const double h = T / steps;
@@ -248,15 +274,18 @@ std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const Bas
   out.reserve(steps + 1);
   BasePose<S> x = initial;
   out.push_back(x);
-  const Vec3<S> rg = kind == IntegratorKind::Magnus4 ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
+  const bool magnus = kind == IntegratorKind::Magnus4 || kind == IntegratorKind::Magnus6;
+  const Vec3<S> rg = magnus ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
   for (int k = 0; k < steps; ++k) {
     if (twist.mode() != BaseMode::Fixed) {
       if (kind == IntegratorKind::Rk4)
         rk4Step(twist, k * h, h, x);
       else if (kind == IntegratorKind::LieRkmk4)
         rkmk4Step(twist, k * h, h, x);
-      else
+      else if (kind == IntegratorKind::Magnus4)
         magnus4Step(twist, k * h, h, rg, x);
+      else
+        magnus6Step(twist, k * h, h, rg, x);
     }
     out.push_back(x);
   }
