@@ -42,6 +42,20 @@ def joint_panels(t, cols, data, ylabel, title, path):
     plt.close(fig)
 
 
+def single_panel(t, cols, data, ylabel, title, path):
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for c in cols:
+        ax.plot(t, data[c], label=c)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__)
@@ -75,29 +89,10 @@ def main():
     joint_panels(t, [f"qd{i}" for i in range(1, n + 1)], tr, "joint velocity (deg/s)", f"{name}: joint velocities",
                  os.path.join(d, "joint_velocities.png"))
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for c in ("roll", "pitch", "yaw"):
-        ax.plot(t, tr[c], label=c)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("base attitude (deg), R = Rz(yaw) Ry(pitch) Rx(roll)")
-    ax.set_title(f"{name}: UAV attitude")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "base_attitude.png"), dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for c in ("px", "py", "pz"):
-        ax.plot(t, tr[c], label=c)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("base CoM position (m), inertial")
-    ax.set_title(f"{name}: UAV position")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "base_position.png"), dpi=110)
-    plt.close(fig)
+    single_panel(t, ("roll", "pitch", "yaw"), tr, "base attitude (deg), R = Rz(yaw) Ry(pitch) Rx(roll)",
+                 f"{name}: UAV attitude", os.path.join(d, "base_attitude.png"))
+    single_panel(t, ("px", "py", "pz"), tr, "base CoM position (m), inertial", f"{name}: UAV position",
+                 os.path.join(d, "base_position.png"))
     print(f"plot_case: wrote 5 PNGs into {d}")
     return 0
 

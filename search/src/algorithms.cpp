@@ -68,6 +68,23 @@ struct Swarm {
       for (int d = 0; d < b.dimension(); ++d) v[i][d] = (2 * uniform01(stream[i]) - 1) * 0.1 * range[d];
     }
   }
+  /// Eq. (29) for particle i with coefficients (w, c1, c2): r1, r2 from the particle's stream,
+  /// velocity clamped to vmax, then the position update and the bound handling.
+  void move(int i, double w, double c1, double c2, const Eigen::VectorXd& xg, const Eigen::VectorXd& vmax,
+            const SearchBounds& b, bool reflect) {
+    auto& g = stream[i];
+    for (int d = 0; d < x[i].size(); ++d) {
+      const double r1 = uniform01(g), r2 = uniform01(g);
+      double vd = w * v[i][d] + c1 * r1 * (pbest[i][d] - x[i][d]) + c2 * r2 * (xg[d] - x[i][d]);
+      if (!std::isfinite(vd)) vd = 0;  // paper_literal coefficients can overflow
+      v[i][d] = std::clamp(vd, -vmax[d], vmax[d]);
+      x[i][d] += v[i][d];
+    }
+    if (reflect)
+      search_detail::reflectIntoBox(b, x[i], &v[i]);
+    else
+      search_detail::clampToBox(b, x[i], &v[i]);
+  }
   /// Evaluates every particle and updates the personal bests.
   void evaluate(Tracker& tr) {
     score = tr.evaluate(x);
@@ -108,8 +125,7 @@ SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOption
   Swarm sw(b, n, o.initial, o.common.seed);
   auto& x = sw.x;
   auto& v = sw.v;
-  auto& pbest = sw.pbest;
-  auto& stream = sw.stream;
+  const auto& pbest = sw.pbest;
   auto master = makeStream(o.common.seed, 0xFFFFFFFFULL);
   tr.swarmForDiversity = &x;
 
@@ -136,18 +152,7 @@ SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOption
         tr.warnings.push_back(s.str());
         warned = true;
       }
-      auto& gi = stream[i];
-      for (int d = 0; d < D; ++d) {
-        const double r1 = uniform01(gi), r2 = uniform01(gi);
-        double vd = w * v[i][d] + c1 * r1 * (pbest[i][d] - x[i][d]) + c2 * r2 * (xg[d] - x[i][d]);
-        if (!std::isfinite(vd)) vd = 0;  // paper_literal can overflow
-        v[i][d] = std::clamp(vd, -vmax[d], vmax[d]);
-        x[i][d] += v[i][d];
-      }
-      if (o.bounds == HpsoOptions::BoundHandling::Clamp)
-        search_detail::clampToBox(b, x[i], &v[i]);
-      else
-        search_detail::reflectIntoBox(b, x[i], &v[i]);
+      sw.move(i, w, c1, c2, xg, vmax, b, o.bounds == HpsoOptions::BoundHandling::Reflect);
     }
     // GA step: crossover among the particles drawn with probability pc, paired at random.
     std::vector<int> chosen;
@@ -189,15 +194,10 @@ SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions&
   checkCommon(o.common);
   if (o.particles < 2 || o.iterations < 1) throw std::invalid_argument("PSO: needs >= 2 particles and >= 1 iteration");
   Tracker tr(f, b, o.common);
-  const int n = o.particles, D = b.dimension(), N = o.iterations;
-  const Eigen::VectorXd range = b.upper - b.lower;
-  const Eigen::VectorXd vmax = o.velocity_clamp * range;
+  const int n = o.particles, N = o.iterations;
+  const Eigen::VectorXd vmax = o.velocity_clamp * (b.upper - b.lower);
   Swarm sw(b, n, o.initial, o.common.seed);
-  auto& x = sw.x;
-  auto& v = sw.v;
-  auto& pbest = sw.pbest;
-  auto& stream = sw.stream;
-  tr.swarmForDiversity = &x;
+  tr.swarmForDiversity = &sw.x;
   if (!tr.budgetLeft(n)) throw std::invalid_argument("PSO: the evaluation budget is smaller than one swarm");
   sw.evaluate(tr);
   tr.endIteration(0, sw.score, N);
@@ -207,15 +207,7 @@ SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions&
     double w = o.w;
     if (o.inertia == PsoOptions::Inertia::LinearDecreasing) w = o.w_start + (o.w_end - o.w_start) * (k - 1.0) / N;
     const Eigen::VectorXd xg = tr.best().x;
-    for (int i = 0; i < n; ++i) {
-      for (int d = 0; d < D; ++d) {
-        const double r1 = uniform01(stream[i]), r2 = uniform01(stream[i]);
-        const double vd = w * v[i][d] + o.c1 * r1 * (pbest[i][d] - x[i][d]) + o.c2 * r2 * (xg[d] - x[i][d]);
-        v[i][d] = std::clamp(vd, -vmax[d], vmax[d]);
-        x[i][d] += v[i][d];
-      }
-      search_detail::clampToBox(b, x[i], &v[i]);
-    }
+    for (int i = 0; i < n; ++i) sw.move(i, w, o.c1, o.c2, xg, vmax, b, false);
     sw.evaluate(tr);
     if (tr.endIteration(k, sw.score, N)) break;
   }
