@@ -306,8 +306,8 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   // Integrator and quadrature of the search problem.
   {
     Fields in = top.optionalSub("integrator");
-    problem->integrator.kind = integratorFromName(in.choice("method", "rk4", {"rk4", "lie", "cvode-adams", "cvode-bdf"}));
-    problem->integrator.steps = static_cast<int>(in.integer("steps", 40));
+    problem->integrator.kind = integratorFromName(in.choice("method", "magnus6", {"rk4", "lie", "magnus4", "magnus6", "cvode-adams", "cvode-bdf"}));
+    problem->integrator.steps = static_cast<int>(in.integer("steps", 12));
     problem->integrator.rtol = in.number("rtol", 1e-8);
     problem->integrator.atol = in.number("atol", 1e-10);
     problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", 10));
@@ -374,8 +374,8 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
 
   // Refine.
   auto refine_problem = std::make_unique<PlanningProblem>(*problem);
-  refine_problem->integrator.kind = problem->integrator.kind == IntegratorKind::LieRkmk4 ? IntegratorKind::LieRkmk4
-                                                                                         : IntegratorKind::Rk4;
+  // Refine differentiates through the templated fixed-step path: the case's method if it is one.
+  refine_problem->integrator.kind = isFixedStep(problem->integrator.kind) ? problem->integrator.kind : IntegratorKind::Rk4;
   {
     RefineOptions& r = c.options.refine;
     Fields f = top.optionalSub("refine");
@@ -383,7 +383,7 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     r.candidates = static_cast<int>(f.integer("candidates", 3));
     r.max_iterations = static_cast<int>(f.integer("max_iterations", 50));
     r.outer_iterations = static_cast<int>(f.integer("outer_iterations", 10));
-    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 60));
+    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
     if (r.candidates < 0) f.fail("candidates", "must be >= 0");
     if (r.max_iterations < 1) f.fail("max_iterations", "must be >= 1");

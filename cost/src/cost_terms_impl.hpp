@@ -68,8 +68,8 @@ void endTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, Kinemati
 template <typename S>
 CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, const S* x) {
   const int n = model.nq();
-  if (pr.integrator.kind != IntegratorKind::Rk4 && pr.integrator.kind != IntegratorKind::LieRkmk4)
-    throw std::invalid_argument("evaluateCostTerms<S>: needs a fixed-step integrator (rk4 or lie)");
+  if (!isFixedStep(pr.integrator.kind))
+    throw std::invalid_argument("evaluateCostTerms<S>: needs a fixed-step integrator (rk4, lie, magnus4, magnus6)");
   const BezierTrajectory<S> traj(pr.formulation.controlPoints(x), pr.T);
   std::vector<double> nodes, weights;
   gaussLegendreNodes(pr.T, pr.quadrature, nodes, weights);

@@ -245,7 +245,7 @@ BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajecto
                                    const IntegratorSettings& settings, const std::vector<double>& sample_times,
                                    const RunningIntegral* running) {
   BaseTwistSignal<double> signal(model, trajectory, mode);
-  const bool cvode = settings.kind == IntegratorKind::CvodeAdams || settings.kind == IntegratorKind::CvodeBdf;
+  const bool cvode = !isFixedStep(settings.kind);
   if (running && running->size > 0 && !cvode)
     throw IntegrationError("a RunningIntegral needs a CVODE integrator (fixed-step paths use Gauss-Legendre)");
   BasePoseSolution sol;

@@ -227,8 +227,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   smooth.norm = NormKind::Squared;
   smooth.limits.qdot_max *= 1 - o.limit_margin;
   smooth.limits.qddot_max *= 1 - o.limit_margin;
-  if (smooth.integrator.kind != IntegratorKind::Rk4 && smooth.integrator.kind != IntegratorKind::LieRkmk4)
-    smooth.integrator.kind = IntegratorKind::Rk4;  // autodiff needs the templated path
+  if (!isFixedStep(smooth.integrator.kind)) smooth.integrator.kind = IntegratorKind::Rk4;  // autodiff: templated path
   const SearchBounds box = decisionBounds(problem, std::numeric_limits<double>::infinity());
   RefineResult res;
   std::vector<Eigen::VectorXd> distinct;

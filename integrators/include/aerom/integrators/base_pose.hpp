@@ -260,14 +260,27 @@ Vec3<S> systemCom(BaseTwistSignal<S>& twist, double t, const BasePose<S>& x) {
   return x.position + x.attitude.normalized().toRotationMatrix() * twist.data().system_com;
 }
 
+inline bool isFixedStep(IntegratorKind k) { return k != IntegratorKind::CvodeAdams && k != IntegratorKind::CvodeBdf; }
+
+/// One step of size h from t of a fixed-step method; rg is the fixed system CoM (Magnus methods).
+template <typename S>
+void fixedStep(BaseTwistSignal<S>& twist, IntegratorKind kind, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
+  switch (kind) {
+    case IntegratorKind::Rk4: rk4Step(twist, t, h, x); break;
+    case IntegratorKind::LieRkmk4: rkmk4Step(twist, t, h, x); break;
+    case IntegratorKind::Magnus4: magnus4Step(twist, t, h, rg, x); break;
+    case IntegratorKind::Magnus6: magnus6Step(twist, t, h, rg, x); break;
+    default: throw IntegrationError("not a fixed-step method");
+  }
+}
+
 /// Fixed-step integration over [0, T]; returns the pose at every step node (steps + 1 of them).
 /// Templated so that ceres::Jet control points (or model parameters) pass through.
 template <typename S>
 std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
                                             IntegratorKind kind, int steps) {
   if (steps < 1) throw IntegrationError("fixed-step integration: steps must be >= 1");
-  if (kind == IntegratorKind::CvodeAdams || kind == IntegratorKind::CvodeBdf)
-    throw IntegrationError("integrateFixedStep: not a fixed-step method");
+  if (!isFixedStep(kind)) throw IntegrationError("integrateFixedStep: not a fixed-step method");
   const double T = twist.trajectory().duration();
   const double h = T / steps;
   std::vector<BasePose<S>> out;
@@ -277,16 +290,7 @@ std::vector<BasePose<S>> integrateFixedStep(BaseTwistSignal<S>& twist, const Bas
   const bool magnus = kind == IntegratorKind::Magnus4 || kind == IntegratorKind::Magnus6;
   const Vec3<S> rg = magnus ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
   for (int k = 0; k < steps; ++k) {
-    if (twist.mode() != BaseMode::Fixed) {
-      if (kind == IntegratorKind::Rk4)
-        rk4Step(twist, k * h, h, x);
-      else if (kind == IntegratorKind::LieRkmk4)
-        rkmk4Step(twist, k * h, h, x);
-      else if (kind == IntegratorKind::Magnus4)
-        magnus4Step(twist, k * h, h, rg, x);
-      else
-        magnus6Step(twist, k * h, h, rg, x);
-    }
+    if (twist.mode() != BaseMode::Fixed) fixedStep(twist, kind, k * h, h, rg, x);
     out.push_back(x);
   }
   return out;
@@ -299,12 +303,13 @@ template <typename S>
 std::vector<BasePose<S>> integrateFixedStepThrough(BaseTwistSignal<S>& twist, const BasePose<S>& initial,
                                                    IntegratorKind kind, const std::vector<double>& times,
                                                    double max_step) {
-  if (kind != IntegratorKind::Rk4 && kind != IntegratorKind::LieRkmk4)
-    throw IntegrationError("integrateFixedStepThrough: not a fixed-step method");
+  if (!isFixedStep(kind)) throw IntegrationError("integrateFixedStepThrough: not a fixed-step method");
   if (!(max_step > 0)) throw IntegrationError("integrateFixedStepThrough: max_step must be > 0");
   std::vector<BasePose<S>> out;
   out.reserve(times.size());
   BasePose<S> x = initial;
+  const bool magnus = kind == IntegratorKind::Magnus4 || kind == IntegratorKind::Magnus6;
+  const Vec3<S> rg = magnus && twist.mode() != BaseMode::Fixed ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
   double t = 0.0;
   for (double target : times) {
     if (target < t) throw IntegrationError("integrateFixedStepThrough: times must increase from 0");
@@ -312,12 +317,7 @@ std::vector<BasePose<S>> integrateFixedStepThrough(BaseTwistSignal<S>& twist, co
     if (span > 0 && twist.mode() != BaseMode::Fixed) {
       const int n = std::max(1, static_cast<int>(std::ceil(span / max_step - 1e-9)));
       const double h = span / n;
-      for (int k = 0; k < n; ++k) {
-        if (kind == IntegratorKind::Rk4)
-          rk4Step(twist, t + k * h, h, x);
-        else
-          rkmk4Step(twist, t + k * h, h, x);
-      }
+      for (int k = 0; k < n; ++k) fixedStep(twist, kind, t + k * h, h, rg, x);
     }
     t = target;
     out.push_back(x);
