@@ -32,9 +32,9 @@ void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTer
 // All residuals of the refine problem for fixed multipliers (see the header).
 struct RefineResidual {
   RefineResidual(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& lambda, double rho,
-                 int node_terms, int limit_terms)
+                 int node_terms, int limit_terms, double objective_scale = 1.0)
       : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), lambda_(lambda), rho_(rho), nodes_(node_terms),
-        limits_(limit_terms) {}
+        limits_(limit_terms), objective_scale_(objective_scale) {}
 
   int residuals() const { return nodes_ + static_cast<int>(lambda_.size()) + limits_; }
 
@@ -47,7 +47,8 @@ struct RefineResidual {
     else
       t = evaluateCostTerms<T>(p_, model_jet_, x[0]);
     int k = 0;
-    for (const T& e : t.node_residuals) r[k++] = T(std::sqrt(2.0)) * e;  // 1/2 sum r^2 = Gamma (squared norm)
+    // 1/2 sum r^2 = Gamma (squared norm), scaled down in the feasibility phase.
+    for (const T& e : t.node_residuals) r[k++] = T(std::sqrt(2.0) * objective_scale_) * e;
     std::vector<T> h(lambda_.size());
     constraints(p_, o_, t, h.data());
     const double sr = std::sqrt(rho_);
@@ -64,6 +65,7 @@ struct RefineResidual {
   Eigen::VectorXd lambda_;
   double rho_;
   int nodes_, limits_;
+  double objective_scale_;
 };
 
 // h(x) alone, for the final projection.
@@ -153,8 +155,8 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
   // When the equalities fix every variable (the paper formulation: h = dq = x - qf), the feasible
   // set is a point and only the projection below is needed.
   const bool determined = m >= static_cast<int>(c.x.size());
-  for (int outer = 0; outer < (determined ? 0 : o.outer_iterations); ++outer) {
-    auto* functor = new RefineResidual(smooth, o, lambda, rho, nodes, limit_terms);
+  auto solve = [&](const Eigen::VectorXd& lam, double r, double objective_scale, int iterations) {
+    auto* functor = new RefineResidual(smooth, o, lam, r, nodes, limit_terms, objective_scale);
     auto* cost = new ceres::DynamicAutoDiffCostFunction<RefineResidual, 4>(functor);
     cost->AddParameterBlock(static_cast<int>(c.x.size()));
     cost->SetNumResiduals(functor->residuals());
@@ -166,7 +168,7 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = o.max_iterations;
+    so.max_num_iterations = iterations;
     so.function_tolerance = o.function_tolerance;
     so.gradient_tolerance = o.gradient_tolerance;
     so.parameter_tolerance = o.parameter_tolerance;
@@ -174,20 +176,35 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
     so.num_threads = 1;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
-    if (outer == 0) c.initial_cost = summary.initial_cost;
-    c.final_cost = summary.final_cost;
     c.iterations += static_cast<int>(summary.iterations.size());
     c.termination = ceres::TerminationTypeToString(summary.termination_type);
-    c.outer_iterations = outer + 1;
-    if (m == 0) break;
+    return summary;
+  };
+  auto constraintNorm = [&] {
     const CostTerms<double> t = evaluateCostTerms<double>(smooth, smooth.model, c.x.data());
     Eigen::VectorXd h(m);
     constraints(smooth, o, t, h.data());
-    c.constraint_norm = h.norm();
-    if (h.norm() <= o.constraint_tolerance) break;
+    return std::make_pair(h.norm(), h);
+  };
+  for (int outer = 0; outer < (determined ? 0 : o.outer_iterations); ++outer) {
+    const ceres::Solver::Summary summary = solve(lambda, rho, 1.0, o.max_iterations);
+    if (outer == 0) c.initial_cost = summary.initial_cost;
+    c.final_cost = summary.final_cost;
+    c.outer_iterations = outer + 1;
+    if (m == 0) break;
+    const auto [norm, h] = constraintNorm();
+    c.constraint_norm = norm;
+    if (norm <= o.constraint_tolerance) break;
     lambda += rho * h;
-    if (h.norm() > 0.25 * last_h) rho *= o.rho_growth;
-    last_h = h.norm();
+    if (norm > 0.25 * last_h) rho *= o.rho_growth;
+    last_h = norm;
+  }
+  // Feasibility phase when the augmented Lagrangian stalled: the constraints and the limit penalty
+  // with the objective scaled by 1e-4 (a tie-breaker), so that Levenberg-Marquardt's trust region
+  // walks the nonlinear constraint down; then the projection finishes it.
+  if (!determined && m > 0 && c.constraint_norm > o.constraint_tolerance) {
+    solve(Eigen::VectorXd::Zero(m), 1e6, 1e-4, 4 * o.max_iterations);
+    c.termination += " (after feasibility phase)";
   }
   projectOntoConstraints(smooth, o, box, c.x);
   const Fitness f = evaluateFitness(original, fitness, c.x.data());

@@ -13,7 +13,9 @@
 // of q' and q'' (a smooth squared exterior penalty), with the limits shrunk by limit_margin so a
 // converged penalty solution respects the true ones. The multipliers lambda follow the augmented
 // Lagrangian update lambda <- lambda + rho h(x) between Ceres solves, rho grows when ||h|| does
-// not fall by 4x, until ||h|| <= constraint_tolerance or outer_iterations run out. Jacobians: automatic differentiation through the
+// not fall by 4x, until ||h|| <= constraint_tolerance or outer_iterations run out. If it stalls, a
+// feasibility phase (h and the limit terms, the objective scaled by 1e-4 as a tie-breaker) walks
+// the constraint down with Levenberg-Marquardt's trust region before the projection. Jacobians: automatic differentiation through the
 // fixed-step integrator (ceres::DynamicAutoDiffCostFunction).
 // After the last solve a minimum-norm Gauss-Newton projection puts h(x) at rounding level. The
 // unrefined starts compete with the refined ones, and the best is kept in this order: h satisfied
