@@ -25,6 +25,10 @@ find_package(yaml-cpp REQUIRED)
 add_library(aerom_warnings INTERFACE)
 target_compile_options(aerom_warnings INTERFACE -Wall -Wextra -fno-math-errno)
 
+if(AEROM_BUILD_TESTS)
+  enable_testing()
+endif()
+
 # Data flows one way: kinematics -> integrators -> cost -> search -> refine.
 add_subdirectory(kinematics)
 add_subdirectory(integrators)
@@ -32,9 +36,9 @@ add_subdirectory(cost)
 add_subdirectory(search)
 add_subdirectory(refine)
 add_subdirectory(apps)
+add_subdirectory(python)
 
 if(AEROM_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(AEROM_BUILD_BENCHMARKS)

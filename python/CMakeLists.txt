@@ -1,0 +1,17 @@
+# Python bindings, built when Debian's python3-pybind11 (and python3-dev) are present. The module
+# is built against /usr/bin/python3, the interpreter with Debian's python3-* packages.
+set(Python_EXECUTABLE /usr/bin/python3)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "aerom: pybind11 not found; Python bindings not built")
+  return()
+endif()
+pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
+set_target_properties(aerom_python PROPERTIES OUTPUT_NAME aerom LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(aerom_python PRIVATE aerom::integrators aerom_warnings)
+if(AEROM_BUILD_TESTS)
+  add_test(NAME python_bindings COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
+  set_tests_properties(python_bindings PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
