@@ -137,7 +137,6 @@ TEST(Cost, WeightsAndUnits) {
   const double expected = (M_PI / 360) / std::sin(M_PI / 360);
   // Constant integrand: Gauss-Legendre is exact up to the rounding of its weights' sum (~1e-16).
   EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected, 1e-14);
-  EXPECT_NEAR(expected, 1.0, 2e-5);
   p.norm = NormKind::Squared;
   EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected * expected, 1e-14);
   // M1: weight 1 on position (m), 1/sin(pi/360) on attitude (rad), as the paper's [E3 O3; O3 E3/sin].

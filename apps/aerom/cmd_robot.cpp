@@ -37,6 +37,9 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
     if (j.velocity_limit > 0) o << ", velocity " << j.velocity_limit << " rad/s";
     o << "\n";
   }
+  o << "  frames:";
+  for (const auto& f : loaded.frames) o << ' ' << f;
+  o << "\n";
   const auto& T = m.link_to_end_effector;
   o << "  end effector: '" << m.end_effector_frame << "' at (" << T.t.x() << ", " << T.t.y() << ", " << T.t.z()
     << ") m in the last link frame\n";

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "aerom/cost.hpp"
+#include "cost_terms_impl.hpp"
 
 namespace aerom {
 namespace {
@@ -20,33 +21,14 @@ using BodyJet = ceres::Jet<double, 4>;                              // over (mas
 using StateJet = ceres::Jet<double, 7>;                             // over the ODE state
 using TwistInJet = ceres::Jet<double, 6>;                           // over the twist
 
-// d/dt (quaternion, position) for state y and body twist (w, v); any scalars.
-template <typename S, typename T>
-void rhs(const S* y, const Vec3<T>& w, const Vec3<T>& v, decltype(S() * T())* out) {
-  using R = decltype(S() * T());
-  const Eigen::Quaternion<R> q{R(y[0]), R(y[1]), R(y[2]), R(y[3])};
-  BaseTwist<R> tw;
-  tw.angular = w.template cast<R>();
-  tw.linear = v.template cast<R>();
-  Eigen::Quaternion<R> qd;
-  Vec3<R> pd;
-  detail::poseDerivative(q, tw, qd, pd);
-  out[0] = qd.w();
-  out[1] = qd.x();
-  out[2] = qd.y();
-  out[3] = qd.z();
-  for (int i = 0; i < 3; ++i) out[4 + i] = pd[i];
-}
-
-// Gamma_1 integrand, smooth norm, for state y.
+// Gamma_1 integrand for state y, with the cost layer's pose error.
 template <typename S>
 S gamma1Integrand(const S* y, const SensitivityRequest& r) {
-  const Eigen::Quaternion<S> q(y[0], y[1], y[2], y[3]);
-  Eigen::Matrix<S, 6, 1> e;
-  e.template head<3>() = Vec3<S>(y[4], y[5], y[6]) - r.reference.position.template cast<S>();
-  const Mat3<S> R = q.normalized().toRotationMatrix();
-  const Mat3<S> R_ref = r.reference.attitude.normalized().toRotationMatrix().template cast<S>();
-  e.template tail<3>() = logSO3<S>(Mat3<S>(R_ref.transpose() * R));
+  BasePose<S> x;
+  x.attitude = Eigen::Quaternion<S>(y[0], y[1], y[2], y[3]);
+  x.position = Vec3<S>(y[4], y[5], y[6]);
+  const Eigen::Matrix<S, 6, 1> e =
+      detail::poseError(x, r.reference.position, r.reference.attitude.normalized().toRotationMatrix());
   return weightedNorm(e.data(), r.M1.data(), 6, r.norm == NormKind::Paper ? NormKind::Smooth : r.norm, r.smooth_eps);
 }
 
@@ -140,14 +122,14 @@ class SensitivityProblem {
 
   void f(double t, const double* y, double* ydot) {
     twistAt(t);
-    rhs<double, double>(y, twist_.angular, twist_.linear, ydot);
+    detail::poseRhs<double, double>(y, twist_.angular, twist_.linear, ydot);
   }
   // Jacobians at (t, y): J_y (7x7) and J_twist (7x6).
   void jacobians(double t, const double* y, Eigen::Matrix<double, 7, 7>& Jy, Eigen::Matrix<double, 7, 6>& Jw) {
     twistAt(t);
     StateJet yj[7], fj[7];
     for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
-    rhs<StateJet, double>(yj, twist_.angular, twist_.linear, fj);
+    detail::poseRhs<StateJet, double>(yj, twist_.angular, twist_.linear, fj);
     for (int r = 0; r < 7; ++r) Jy.row(r) = fj[r].v.transpose();
     Vec3<TwistInJet> wj, vj;
     for (int i = 0; i < 3; ++i) {
@@ -155,7 +137,7 @@ class SensitivityProblem {
       vj[i] = TwistInJet(twist_.linear[i], 3 + i);
     }
     TwistInJet gj[7];
-    rhs<double, TwistInJet>(y, wj, vj, gj);
+    detail::poseRhs<double, TwistInJet>(y, wj, vj, gj);
     for (int r = 0; r < 7; ++r) Jw.row(r) = gj[r].v.transpose();
   }
   const Eigen::MatrixXd& dtwist() const { return dtwist_; }

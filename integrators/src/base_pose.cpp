@@ -36,22 +36,6 @@ std::string integratorName(IntegratorKind k) {
 
 namespace {
 
-// State layout: y = (qw, qx, qy, qz, px, py, pz).
-template <typename S>
-void poseRhs(const S* y, const BaseTwist<double>& tw, S* ydot) {
-  const Eigen::Quaternion<S> q(y[0], y[1], y[2], y[3]);
-  BaseTwist<S> t;
-  t.angular = tw.angular.cast<S>();
-  t.linear = tw.linear.cast<S>();
-  Eigen::Quaternion<S> qd;
-  Vec3<S> pd;
-  detail::poseDerivative(q, t, qd, pd);
-  ydot[0] = qd.w();
-  ydot[1] = qd.x();
-  ydot[2] = qd.y();
-  ydot[3] = qd.z();
-  for (int i = 0; i < 3; ++i) ydot[4 + i] = pd[i];
-}
 
 struct CvodeProblem {
   BaseTwistSignal<double>* signal = nullptr;
@@ -73,7 +57,7 @@ struct CvodeProblem {
 int cvRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* p = static_cast<CvodeProblem*>(user);
   const BaseTwist<double> tw = p->twistAt(t);
-  poseRhs(N_VGetArrayPointer(y), tw, N_VGetArrayPointer(ydot));
+  detail::poseRhs<double, double>(N_VGetArrayPointer(y), tw.angular, tw.linear, N_VGetArrayPointer(ydot));
   return 0;
 }
 
@@ -93,7 +77,8 @@ int cvJac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector
   const double* yv = N_VGetArrayPointer(y);
   Jet yj[7], fj[7];
   for (int i = 0; i < 7; ++i) yj[i] = Jet(yv[i], i);
-  poseRhs(yj, p->twistAt(t), fj);
+  const BaseTwist<double>& tw = p->twistAt(t);
+  detail::poseRhs<Jet, double>(yj, tw.angular, tw.linear, fj);
   for (int r = 0; r < 7; ++r)
     for (int c = 0; c < 7; ++c) SM_ELEMENT_D(J, r, c) = fj[r].v[c];
   return 0;

@@ -29,6 +29,13 @@ void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTer
     for (int i = 0; i < 3; ++i) h[k++] = t.base_error[i];
 }
 
+// h(x) in double (empty when the problem has no equality constraints).
+Eigen::VectorXd constraintVector(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
+  Eigen::VectorXd h(constraintSize(p, o));
+  if (h.size() > 0) constraints(p, o, evaluateCostTerms(p, x.data()), h.data());
+  return h;
+}
+
 // All residuals of the refine problem for fixed multipliers (see the header).
 struct RefineResidual {
   RefineResidual(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& lambda, double rho,
@@ -137,6 +144,16 @@ double exactLimitViolation(const PlanningProblem& p, const Eigen::VectorXd& x) {
   return v;
 }
 
+// Objective, violation, exact limit violation and ||h|| of a candidate, in the original problem.
+void measure(const PlanningProblem& original, const FitnessSettings& fitness, const RefineOptions& o,
+             RefinedCandidate& c) {
+  const Fitness f = evaluateFitness(original, fitness, c.x.data());
+  c.objective = f.objective;
+  c.violation = f.violation;
+  c.limit_violation = exactLimitViolation(original, c.x);
+  c.constraint_norm = constraintVector(original, o, c.x).norm();
+}
+
 RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProblem& smooth,
                            const FitnessSettings& fitness, const Eigen::VectorXd& start, const RefineOptions& o,
                            const SearchBounds& box) {
@@ -180,19 +197,14 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
     c.termination = ceres::TerminationTypeToString(summary.termination_type);
     return summary;
   };
-  auto constraintNorm = [&] {
-    const CostTerms<double> t = evaluateCostTerms<double>(smooth, smooth.model, c.x.data());
-    Eigen::VectorXd h(m);
-    constraints(smooth, o, t, h.data());
-    return std::make_pair(h.norm(), h);
-  };
   for (int outer = 0; outer < (determined ? 0 : o.outer_iterations); ++outer) {
     const ceres::Solver::Summary summary = solve(lambda, rho, 1.0, o.max_iterations);
     if (outer == 0) c.initial_cost = summary.initial_cost;
     c.final_cost = summary.final_cost;
     c.outer_iterations = outer + 1;
     if (m == 0) break;
-    const auto [norm, h] = constraintNorm();
+    const Eigen::VectorXd h = constraintVector(smooth, o, c.x);
+    const double norm = h.norm();
     c.constraint_norm = norm;
     if (norm <= o.constraint_tolerance) break;
     lambda += rho * h;
@@ -207,16 +219,7 @@ RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProble
     c.termination += " (after feasibility phase)";
   }
   projectOntoConstraints(smooth, o, box, c.x);
-  const Fitness f = evaluateFitness(original, fitness, c.x.data());
-  c.objective = f.objective;
-  c.violation = f.violation;
-  const CostTerms<double> t = evaluateCostTerms(original, c.x.data());
-  c.limit_violation = exactLimitViolation(original, c.x);
-  if (m > 0) {
-    Eigen::VectorXd h(m);
-    constraints(original, o, t, h.data());
-    c.constraint_norm = h.norm();
-  }
+  measure(original, fitness, o, c);
   return c;
 }
 
@@ -255,21 +258,11 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   }
   for (const auto& s : distinct) res.all.push_back(refineOne(problem, smooth, fitness, s, o, box));
   // The unrefined starts compete too (see the header).
-  const int m = constraintSize(smooth, o);
   for (const auto& s : distinct) {
     RefinedCandidate c;
     c.start = c.x = s;
     c.termination = "UNREFINED (search candidate)";
-    const Fitness f = evaluateFitness(problem, fitness, s.data());
-    c.objective = f.objective;
-    c.violation = f.violation;
-    const CostTerms<double> t = evaluateCostTerms(problem, s.data());
-    c.limit_violation = exactLimitViolation(problem, s);
-    if (m > 0) {
-      Eigen::VectorXd h(m);
-      constraints(problem, o, t, h.data());
-      c.constraint_norm = h.norm();
-    }
+    measure(problem, fitness, o, c);
     res.all.push_back(c);
   }
   const double tol = std::max(o.constraint_tolerance, 1e-12);

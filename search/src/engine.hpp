@@ -62,7 +62,6 @@ class Tracker {
   bool budgetLeft(int batch) const {
     return common_.max_evaluations <= 0 || evaluations_ + batch <= common_.max_evaluations;
   }
-  double diagonal() const { return diagonal_; }
   std::vector<Eigen::VectorXd>* swarmForDiversity = nullptr;
   std::vector<std::string> warnings;
 

@@ -148,6 +148,25 @@ void poseDerivative(const Eigen::Quaternion<S>& q, const BaseTwist<S>& tw, Eigen
   pdot = q.normalized().toRotationMatrix() * tw.linear;
 }
 
+/// The same on the R^7 state y = (qw, qx, qy, qz, px, py, pz) of the CVODE paths, for a twist
+/// (w, v) of another scalar type (state Jets with a double twist, or the reverse).
+template <typename S, typename T>
+void poseRhs(const S* y, const Vec3<T>& w, const Vec3<T>& v, decltype(S() * T())* ydot) {
+  using R = decltype(S() * T());
+  const Eigen::Quaternion<R> q{R(y[0]), R(y[1]), R(y[2]), R(y[3])};
+  BaseTwist<R> tw;
+  tw.angular = w.template cast<R>();
+  tw.linear = v.template cast<R>();
+  Eigen::Quaternion<R> qd;
+  Vec3<R> pd;
+  poseDerivative(q, tw, qd, pd);
+  ydot[0] = qd.w();
+  ydot[1] = qd.x();
+  ydot[2] = qd.y();
+  ydot[3] = qd.z();
+  for (int i = 0; i < 3; ++i) ydot[4 + i] = pd[i];
+}
+
 template <typename S>
 Eigen::Quaternion<S> quaternionExp(const Vec3<S>& phi) {
   using std::cos;
@@ -216,6 +235,15 @@ void rkmk4Step(BaseTwistSignal<S>& twist, double t, double h, BasePose<S>& x) {
   x.attitude = x.attitude * detail::quaternionExp(omega);
 }
 
+/// Position at time t from the fixed system CoM rg: p = rg - R rho_g(q(t)) (Magnus methods).
+template <typename S>
+void closedFormPosition(BaseTwistSignal<S>& twist, double t, const Vec3<S>& rg, BasePose<S>& x) {
+  VecX<S> q(twist.model().nq());
+  twist.trajectory().evaluate(t, &q);
+  forwardKinematics(twist.model(), twist.data(), q);
+  x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
+}
+
 /// One Magnus4 step (see the header comment); `rg` is the fixed system CoM (inertial).
 template <typename S>
 void magnus4Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
@@ -224,10 +252,7 @@ void magnus4Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& r
   const Vec3<S> omega = S(0.5 * h) * (w1.angular + w2.angular) +
                         S(std::sqrt(3.0) / 12.0 * h * h) * w1.angular.cross(w2.angular);
   x.attitude = x.attitude * detail::quaternionExp(omega);
-  VecX<S> q(twist.model().nq());
-  twist.trajectory().evaluate(t + h, &q);
-  forwardKinematics(twist.model(), twist.data(), q);
-  x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
+  closedFormPosition(twist, t + h, rg, x);
 }
 
 /// One Magnus6 step (see the header comment).
@@ -245,10 +270,7 @@ void magnus6Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& r
   const Vec3<S> omega_left = a1 + a3 / S(12) + Vec3<S>(S(-20) * a1 - a3 + C1).cross(Vec3<S>(a2 + C2)) / S(240);
   // R^T(t+h) = exp(Omega_left) R^T(t), so R(t+h) = R(t) exp(-Omega_left).
   x.attitude = x.attitude * detail::quaternionExp(Vec3<S>(-omega_left));
-  VecX<S> q(twist.model().nq());
-  twist.trajectory().evaluate(t + h, &q);
-  forwardKinematics(twist.model(), twist.data(), q);
-  x.position = rg - x.attitude.toRotationMatrix() * twist.data().system_com;
+  closedFormPosition(twist, t + h, rg, x);
 }
 
 /// The fixed system CoM for a base pose at time t (inertial frame).

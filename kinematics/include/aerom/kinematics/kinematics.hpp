@@ -54,9 +54,7 @@ struct KinematicsDataTpl {
         inertia(nq + 1),
         Hbm(6, nq),
         Jm(6, nq),
-        Jg(6, nq),
-        body_velocity_(3, nq + 1),
-        body_angular_velocity_(3, nq + 1) {}
+        Jg(6, nq) {}
   template <typename M>
   explicit KinematicsDataTpl(const M& model) : KinematicsDataTpl(model.nq()) {}
 
@@ -77,10 +75,6 @@ struct KinematicsDataTpl {
   Mat6X<S> Jm;
   // computeGeneralizedJacobian
   Mat6X<S> Jg;
-
-  // Scratch for baseTwist: CoM velocity and angular velocity of each body from qdot alone.
-  Mat3X<S> body_velocity_;
-  Mat3X<S> body_angular_velocity_;
 };
 
 using KinematicsData = KinematicsDataTpl<double>;

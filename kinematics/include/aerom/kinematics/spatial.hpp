@@ -57,27 +57,6 @@ Mat3<S> rotationAboutAxis(const Eigen::Matrix<A, 3, 1>& axis, const S& angle) {
   return R;
 }
 
-/// exp: so(3) -> SO(3) for a rotation vector phi (axis * angle, rad). Jet-safe: uses the Taylor
-/// series below |phi| < 1e-4, where the closed form loses digits.
-template <typename S>
-Mat3<S> expSO3(const Vec3<S>& phi) {
-  using std::cos;
-  using std::sin;
-  using std::sqrt;
-  const S theta2 = phi.squaredNorm();
-  const Mat3<S> K = skew<S>(phi);
-  S a, b;  // R = I + a K + b K^2
-  if (theta2 < S(1e-8)) {
-    a = S(1) - theta2 / S(6) + theta2 * theta2 / S(120);
-    b = S(0.5) - theta2 / S(24) + theta2 * theta2 / S(720);
-  } else {
-    const S theta = sqrt(theta2);
-    a = sin(theta) / theta;
-    b = (S(1) - cos(theta)) / theta2;
-  }
-  return Mat3<S>::Identity() + a * K + b * (K * K);
-}
-
 /// log: SO(3) -> so(3), the rotation vector of R (angle in [0, pi)). Jet-safe near the identity.
 template <typename S>
 Vec3<S> logSO3(const Mat3<S>& R) {
