@@ -19,6 +19,7 @@ find_package(urdfdom REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
 
 # Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom
 # reads errno after a math call, and it lets the compiler fuse sin/cos into sincos and inline sqrt.

@@ -40,4 +40,5 @@ search:
   seed: 1
   threads: 2
 refine:
-  candidates: 1                 # each refine of 18 variables costs ~10 s: the search best and the line
+  candidates: 1
+  steps: 36                     # refine: max step T/36 (72 Magnus6 steps between the 12 x 3 nodes)

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libceres-dev libsundials-dev
   liburdfdom-dev libconsole-bridge-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev
   python3-numpy python3-matplotlib python3-pybind11 python3-dev
 )
 

@@ -2,6 +2,8 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "aerom/integrators.hpp"
 #include "test_support.hpp"
 
@@ -355,6 +357,32 @@ TEST(BasePose, JetsPassThroughRk4) {
   for (int r = 0; r < 3; ++r)
     EXPECT_NEAR(endj.position[r].v[0], (p.position[r] - mm.position[r]) / (2 * h), 1e-9);
   EXPECT_NEAR(endj.attitude.z().v[0], (p.attitude.z() - mm.attitude.z()) / (2 * h), 1e-9);
+}
+
+TEST(Bezier, BernsteinMaxIsCertifiedAgainstDenseSampling) {
+  // Random polynomials of degree 2..14: the branch-and-bound maximum is never below any sampled
+  // value (beyond rounding) and is attained (the value at its location matches).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int deg = 2 + trial % 13;
+    std::vector<double> c(deg + 1);
+    for (auto& v : c) v = U(rng);
+    const BernsteinMax m = bernsteinMax(c.data(), deg);
+    double sampled = -HUGE_VAL;
+    double b[kMaxBezierDegree + 1];
+    auto value = [&](double u) {
+      detail::bernsteinBasis(deg, u, b);
+      double s = 0;
+      for (int j = 0; j <= deg; ++j) s += c[j] * b[j];
+      return s;
+    };
+    for (int k = 0; k <= 20000; ++k) sampled = std::max(sampled, value(k / 20000.0));
+    EXPECT_GE(m.value, sampled - 1e-14) << "trial " << trial;
+    EXPECT_NEAR(value(m.u), m.value, 1e-14) << "trial " << trial;
+    // With a floor above the maximum the hull certificate answers without the exact value.
+    EXPECT_LE(bernsteinMax(c.data(), deg, m.value + 0.1).value, m.value + 0.1);
+  }
 }
 
 }  // namespace

@@ -144,29 +144,191 @@ TEST(Refine, PaperFormulationLandsExactlyOnTheEndPoint) {
   EXPECT_EQ(r.best.constraint_norm, 0.0);
 }
 
-TEST(Refine, GeneralFormulationReducesTheObjectiveWithinTheLimits) {
-  // Case 2 motion, degree 7, objective Gamma_1 only: refine from the straight line must lower it
-  // (in the paper norm, although it minimizes the squared form), keep the ends pinned and the hull
-  // inside the limits.
-  const RobotModel m = test::paperRobot();
+// Case 2 motion in the general formulation (degree 7: 12 variables), small discretization.
+PlanningProblem case2General(const RobotModel& m, int degree = 7) {
   Eigen::VectorXd q0(6), qf(6);
   q0 << 5, -10, 10, 20, -10, -20;
   qf << -10, -20, 0, 0, 0, -40;
-  PlanningProblem p(m, BezierFormulation::general(q0 * kDeg, qf * kDeg, 7), 20.0);
+  PlanningProblem p(m, BezierFormulation::general(q0 * kDeg, qf * kDeg, degree), 20.0);
   p.gamma2_weight = 0;
-  p.integrator.steps = 20;
+  p.integrator.kind = IntegratorKind::Magnus6;
+  p.integrator.steps = 10;
   p.quadrature.panels = 5;
   p.limits.qdot_max = Eigen::VectorXd::Constant(6, 10 * kDeg);
   p.limits.qddot_max = Eigen::VectorXd::Constant(6, 5 * kDeg);
-  const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  return p;
+}
+
+// Case 3 motion (re-orientation from rpy (-5, 5, -5) deg to zero), general formulation.
+PlanningProblem case3General(const RobotModel& m, double qdot_deg_s, double qddot_deg_s2) {
+  Eigen::VectorXd q0(6), qf(6);
+  q0 << -10, 30, 40, 60, 30, 75;
+  qf << 10, 20, 50, 75, 45, 90;
+  PlanningProblem p(m, BezierFormulation::general(q0 * kDeg, qf * kDeg, 7), 20.0);
+  p.integrator.kind = IntegratorKind::Magnus6;
+  p.integrator.steps = 10;
+  p.quadrature.panels = 5;
+  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5 * kDeg, 5 * kDeg, -5 * kDeg)));
+  p.base_desired = BasePose<double>();
+  p.base_reference = *p.base_desired;
+  p.limits.qdot_max = Eigen::VectorXd::Constant(6, qdot_deg_s * kDeg);
+  p.limits.qddot_max = Eigen::VectorXd::Constant(6, qddot_deg_s2 * kDeg);
+  return p;
+}
+
+RefineOptions fewStarts() {
   RefineOptions o;
-  o.max_iterations = 30;
-  const RefineResult r = refineCandidates(p, FitnessSettings{}, {line}, o);
+  o.late_starts = 1;
+  o.random_starts = 1;
+  o.threads = 1;
+  return o;
+}
+
+TEST(Refine, GeneralFormulationLowersGamma1WithinTheExactLimits) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case2General(m);
+  const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {line}, fewStarts());
   const double before = evaluateCostTerms(p, line.data()).gamma1;
   const CostTerms<double> after = evaluateCostTerms(p, r.best.x.data());
-  EXPECT_LT(after.gamma1, before - 1.0);  // ~76 -> ~73.6 in 30 iterations; 1.0 is far above rounding
+  EXPECT_TRUE(r.best.refined);
+  EXPECT_LT(after.gamma1, 0.8 * before);  // the straight line gives ~76 here; SLSQP reaches < 40
   EXPECT_EQ(after.dq, Eigen::VectorXd::Zero(6));
-  EXPECT_LE(after.limit_violation.sum(), 0.0);
+  // After the exchange steps every refined candidate holds the true limits at its exact extrema.
+  for (const auto& c : r.all) {
+    if (!c.refined) continue;
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+    const LimitMargins lm = exactLimitMargins(traj, p.limits);
+    EXPECT_TRUE(lm.respected()) << c.label << ": exceeded by " << lm.violation;
+    EXPECT_EQ(c.limit_violation, 0.0) << c.label;
+  }
+}
+
+TEST(Refine, HullViolatedButExactExtremaInsideIsAccepted) {
+  // Take the refined case-2 path, whose velocity limit is active: the control points of qdot lie
+  // outside the limit (the hull is conservative) while the curve does not.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, fewStarts());
+  const Eigen::VectorXd x = r.best.x;
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+  // Set each limit halfway between the exact peak and the hull peak, where they differ.
+  bool any = false;
+  for (int i = 0; i < 6; ++i) {
+    const auto e = traj.exactBounds(i), h = traj.hullBounds(i);
+    ASSERT_LE(e.qdot.absMax(), h.qdot.absMax() * (1 + 1e-15));
+    if (h.qdot.absMax() > e.qdot.absMax() * (1 + 1e-6)) {
+      p.limits.qdot_max[i] = 0.5 * (e.qdot.absMax() + h.qdot.absMax());
+      any = true;
+    }
+  }
+  ASSERT_TRUE(any) << "no joint whose hull differs from its exact peak";
+  const CostTerms<double> t = evaluateCostTerms(p, x.data());
+  EXPECT_GT(t.limit_violation[1], 0.0);                  // the hull says "violated"
+  EXPECT_EQ(exactLimitViolation(traj, p.limits), 0.0);   // the exact extrema say "inside"
+  EXPECT_EQ(evaluateFitness(p, FitnessSettings{}, x.data()).violation, 0.0);  // the search accepts it
+  RefineOptions none;
+  none.straight_line = false;
+  none.late_starts = none.random_starts = 0;
+  none.candidates = 1;
+  const RefineResult again = refineCandidates(p, FitnessSettings{}, {x}, none);
+  for (const auto& c : again.all)
+    if (!c.refined) EXPECT_TRUE(c.feasible) << "the unrefined start must count as within the limits";
+  EXPECT_TRUE(again.best.feasible);
+}
+
+TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case3General(m, 30, 20);
+  RefineOptions o;
+  o.constrain_base_attitude = true;
+  o.objective = RefineOptions::Objective::PeakAttitude;
+  Eigen::VectorXd x = p.formulation.straightLineDecision();
+  for (int d = 0; d < x.size(); ++d) x[d] += 0.05 * std::sin(1.7 * d + 0.3);
+  const RefineFunctions tan = evaluateRefineFunctions(p, o, x, RefineDerivatives::Tangent);
+  const RefineFunctions jet = evaluateRefineFunctions(p, o, x, RefineDerivatives::Jets);
+  ASSERT_EQ(tan.values.size(), 1 + 3 + 15);
+  const double scale = jet.jacobian.cwiseAbs().maxCoeff();
+  // Both are exact derivatives of the same discrete map: they agree to rounding.
+  EXPECT_LT((tan.values - jet.values).cwiseAbs().maxCoeff(), 1e-12 * (1 + jet.values.cwiseAbs().maxCoeff()));
+  EXPECT_LT((tan.jacobian - jet.jacobian).cwiseAbs().maxCoeff(), 1e-12 * scale);
+  // Central differences (here only, as an independent check): truncation O(h^2) ~ 1e-12 relative,
+  // rounding ~ eps |f| / h ~ 1e-10 for h = 1e-6 rad.
+  const double h = 1e-6;
+  for (int d = 0; d < x.size(); ++d) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[d] += h;
+    xm[d] -= h;
+    RefineOptions none = o;
+    const Eigen::VectorXd fd = (evaluateRefineFunctions(p, none, xp).values - evaluateRefineFunctions(p, none, xm).values) / (2 * h);
+    for (int r = 0; r < fd.size(); ++r)
+      EXPECT_NEAR(fd[r], tan.jacobian(r, d), 1e-6 * (1 + std::abs(tan.jacobian(r, d))) + 1e-7 * scale)
+          << "row " << r << " column " << d;
+  }
+}
+
+TEST(Refine, ReorientationIsReachedToTheTolerance) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case3General(m, 30, 20);
+  RefineOptions o = fewStarts();
+  o.constrain_base_attitude = true;
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+  ASSERT_TRUE(r.reached) << r.best.label << " " << r.best.status << " |h| = " << r.best.constraint_norm;
+  EXPECT_LE(r.best.constraint_norm, o.constraint_tolerance);
+  EXPECT_EQ(r.best.limit_violation, 0.0);
+  EXPECT_LE(evaluateCostTerms(p, r.best.x.data()).base_error.tail<3>().norm(), o.constraint_tolerance);
+}
+
+TEST(Refine, UnreachableTargetIsReportedWithTheClosestApproach) {
+  // Re-orienting by ~8.7 deg with 2 deg/s and 1 deg/s^2 is out of reach: the plan says so, stays
+  // within the limits, and carries the smallest attitude error it found.
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case3General(m, 2, 1);
+  RefineOptions o = fewStarts();
+  o.constrain_base_attitude = true;
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+  EXPECT_FALSE(r.reached);
+  EXPECT_FALSE(r.best.feasible);
+  std::string all;
+  for (const auto& c : r.all)
+    all += c.label + ": " + c.status + ", |h| " + std::to_string(c.constraint_norm) + ", limits " +
+           std::to_string(c.limit_violation) + "\n";
+  EXPECT_TRUE(r.best.closest_approach) << all;
+  EXPECT_EQ(r.best.limit_violation, 0.0);
+  EXPECT_GT(r.best.constraint_norm, 1e-3);  // rad: far from the tolerance
+  // The closest approach is no worse than the straight line's error.
+  const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  EXPECT_LE(r.best.constraint_norm, refineConstraints(p, o, line).norm());
+}
+
+TEST(Refine, OneAndTwoThreadsGiveTheSameBits) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case2General(m);
+  RefineOptions o = fewStarts();
+  const std::vector<Eigen::VectorXd> starts = {p.formulation.straightLineDecision()};
+  const RefineResult a = refineCandidates(p, FitnessSettings{}, starts, o);
+  o.threads = 2;
+  const RefineResult b = refineCandidates(p, FitnessSettings{}, starts, o);
+  ASSERT_EQ(a.all.size(), b.all.size());
+  for (size_t k = 0; k < a.all.size(); ++k) {
+    EXPECT_EQ(a.all[k].label, b.all[k].label);
+    EXPECT_EQ(a.all[k].x, b.all[k].x) << a.all[k].label;
+    EXPECT_EQ(a.all[k].objective, b.all[k].objective);
+  }
+  EXPECT_EQ(a.best.x, b.best.x);
+}
+
+TEST(Refine, OptionsValidateThemselves) {
+  RefineOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.threads = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("refine.threads"), std::string::npos);
+  o = RefineOptions{};
+  o.constraint_tolerance = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("constraint_tolerance"), std::string::npos);
 }
 
 }  // namespace

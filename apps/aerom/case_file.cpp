@@ -13,6 +13,7 @@ namespace aerom::app {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg0 = 180.0 / M_PI;  // rad -> deg
 
 // A YAML mapping read field by field; remembers which keys were used so unknown ones are errors.
 class Fields {
@@ -379,20 +380,32 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   {
     RefineOptions& r = c.options.refine;
     Fields f = top.optionalSub("refine");
-    r.enabled = f.boolean("enabled", true);
-    r.candidates = static_cast<int>(f.integer("candidates", 3));
-    r.max_iterations = static_cast<int>(f.integer("max_iterations", 50));
-    r.outer_iterations = static_cast<int>(f.integer("outer_iterations", 10));
+    r.enabled = f.boolean("enabled", r.enabled);
+    r.objective = objectiveFromName(f.choice("objective", objectiveName(r.objective), {"cost", "peak_attitude"}));
+    r.candidates = static_cast<int>(f.integer("candidates", r.candidates));
+    r.straight_line = f.boolean("straight_line", r.straight_line);
+    r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
+    r.random_starts = static_cast<int>(f.integer("random_starts", r.random_starts));
+    r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kDeg0) / kDeg0;
+    r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
+    r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
+    r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
+    r.seed = c.options.hpso.common.seed;
+    r.threads = static_cast<int>(f.integer("threads", c.options.hpso.common.threads));
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
-    if (r.candidates < 0) f.fail("candidates", "must be >= 0");
-    if (r.max_iterations < 1) f.fail("max_iterations", "must be >= 1");
     if (refine_problem->integrator.steps < 1) f.fail("steps", "must be >= 1");
     if (refine_problem->quadrature.panels < 1) f.fail("quadrature_panels", "must be >= 1");
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;
-    echo["refine"] = {{"enabled", r.enabled}, {"candidates", r.candidates}, {"max_iterations", r.max_iterations},
-                      {"outer_iterations", r.outer_iterations},  {"steps", refine_problem->integrator.steps},
+    std::string why;
+    if (!r.IsValid(&why)) throw InputError(path + ": " + why);
+    echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
+                      {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
+                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDeg0},
+                      {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
+                      {"constraint_tolerance", r.constraint_tolerance}, {"threads", r.threads},
+                      {"steps", refine_problem->integrator.steps},
                       {"quadrature_panels", refine_problem->quadrature.panels}};
   }
   try {

@@ -1,5 +1,8 @@
 // `aerom plan` (search then refine, written atomically) and `aerom cost` (terms of a given trajectory).
+#include <unistd.h>
+
 #include <chrono>
+#include <mutex>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -48,16 +51,28 @@ void planCase(const PlanArgs& a) {
   if (!a.quiet)
     for (const auto& w : c.robot_warnings) std::cerr << "warning: " << w << "\n";
   const auto t0 = std::chrono::steady_clock::now();
+  // Progress on stderr: one rewritten line on a terminal, plain newline-terminated lines otherwise
+  // (a log file gets a line every 25 search iterations and every 25 refine evaluations).
+  const bool tty = ::isatty(2) != 0;
+  std::mutex progress_mutex;
   if (!a.quiet) {
-    auto progress = [t0, name = c.name](const IterationRecord& r) {
+    auto progress = [t0, tty, name = c.name](const IterationRecord& r) {
+      if (!tty && r.iteration % 25 != 0 && r.iteration != 1) return;
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "\r%s: iteration %4d  best %.10g  %.0f evals/s   ", name.c_str(), r.iteration, r.best,
-                   s > 0 ? r.evaluations / s : 0.0);
+      std::fprintf(stderr, "%s%s: search iteration %4d  best %.10g  %.0f evals/s%s", tty ? "\r" : "", name.c_str(),
+                   r.iteration, r.best, s > 0 ? r.evaluations / s : 0.0, tty ? "   " : "\n");
     };
     c.options.hpso.common.progress = c.options.pso.common.progress = c.options.ga.common.progress = progress;
+    c.options.refine.progress = [tty, name = c.name, &progress_mutex](const RefineProgress& r) {
+      if (!tty && r.evaluation % 25 != 0 && r.evaluation != 1) return;
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      std::fprintf(stderr, "%s%s: refine candidate %d/%d  %s  evaluation %4d  objective %.10g  violation %.3g%s",
+                   tty ? "\r" : "", name.c_str(), r.candidate + 1, r.candidates, r.phase.c_str(), r.evaluation,
+                   r.objective, r.constraint_violation, tty ? "   " : "\n");
+    };
   }
   const PlanResult r = plan(*c.problem, c.options);
-  if (!a.quiet) std::fprintf(stderr, "\n");
+  if (!a.quiet && tty) std::fprintf(stderr, "\n");
 
   const PlanningProblem& p = *c.refine_problem;
   const RobotModel& model = *c.robot;
@@ -87,16 +102,20 @@ void planCase(const PlanArgs& a) {
 
   Eigen::VectorXd qT(n), qdT(n), qddT(n);
   traj.evaluate(p.T, &qT, &qdT, &qddT);
+  // Eq. (19) at the exact extrema, with the margins to each limit (limit - peak, negative = violated).
+  const LimitMargins margins = exactLimitMargins(traj, p.limits);
   nlohmann::json limits = nlohmann::json::array();
-  bool respected = true;
-  for (int i = 0; i < n; ++i) {
-    const auto b = traj.exactBounds(i);
-    const double qd_ratio = b.qdot.absMax() / p.limits.qdot_max[i], qdd_ratio = b.qddot.absMax() / p.limits.qddot_max[i];
-    const bool ok = b.q.lo >= p.limits.q_min[i] && b.q.hi <= p.limits.q_max[i] && qd_ratio <= 1 && qdd_ratio <= 1;
-    respected = respected && ok;
-    limits.push_back({{"joint", i + 1}, {"q_range_deg", {b.q.lo * kDeg, b.q.hi * kDeg}},
-                      {"peak_qdot_over_limit", qd_ratio}, {"peak_qddot_over_limit", qdd_ratio}, {"respected", ok}});
+  for (const auto& j : margins.joints) {
+    const int i = j.joint;
+    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDeg, j.q.hi * kDeg}},
+                      {"peak_qdot_deg_s", j.qdot.absMax() * kDeg}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDeg},
+                      {"peak_qdot_over_limit", j.qdot.absMax() / p.limits.qdot_max[i]},
+                      {"peak_qddot_over_limit", j.qddot.absMax() / p.limits.qddot_max[i]},
+                      {"margin_q_deg", std::min(j.margin_q_low, j.margin_q_high) * kDeg},
+                      {"margin_qdot_deg_s", j.margin_qdot * kDeg}, {"margin_qddot_deg_s2", j.margin_qddot * kDeg},
+                      {"respected", j.respected()}});
   }
+  const bool respected = margins.respected();
   std::vector<std::vector<double>> cp(n);
   for (int i = 0; i < n; ++i) cp[i].resize(P.cols());
   for (int i = 0; i < n; ++i)
@@ -104,16 +123,40 @@ void planCase(const PlanArgs& a) {
 
   nlohmann::json refine_json = nullptr;
   if (c.options.refine.enabled) {
+    auto candidateJson = [](const RefinedCandidate& rc) {
+      return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
+                            {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
+                            {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
+                            {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
+                            {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
+                            {"seconds", rc.seconds}};
+    };
     nlohmann::json all = nlohmann::json::array();
+    for (const auto& rc : r.refine.all) all.push_back(candidateJson(rc));
+    // Did refine improve on the search? The search's best, measured the same way, against the winner.
+    const RefinedCandidate* search_best = nullptr;
     for (const auto& rc : r.refine.all)
-      all.push_back({{"initial_cost", rc.initial_cost}, {"final_cost", rc.final_cost}, {"iterations", rc.iterations},
-                     {"outer_iterations", rc.outer_iterations}, {"termination", rc.termination},
-                     {"constraint_norm", rc.constraint_norm}, {"objective", rc.objective},
-                     {"violation", rc.violation}, {"limit_violation_exact", rc.limit_violation}});
+      if (!rc.refined && rc.label.rfind("search #1", 0) == 0) search_best = &rc;
     const auto& b = r.refine.best;
-    refine_json = {{"initial_cost", b.initial_cost}, {"final_cost", b.final_cost}, {"iterations", b.iterations},
-                   {"outer_iterations", b.outer_iterations}, {"termination", b.termination},
-                   {"constraint_norm", b.constraint_norm}, {"objective", b.objective}, {"candidates", all}};
+    const bool improved = search_best && (b.refined && (b.feasible > search_best->feasible ||
+                                                        (b.feasible == search_best->feasible &&
+                                                         (b.feasible ? b.objective < search_best->objective
+                                                                     : b.constraint_norm < search_best->constraint_norm))));
+    std::string verdict;
+    if (r.refine.equality_constraints == 0)
+      verdict = b.feasible ? "within the limits" : "limits not respected";
+    else
+      verdict = b.feasible ? "reached" : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
+    refine_json = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
+                                  ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
+                                  : "NLopt SLSQP, exact gradients (autodiff), exact limits by exchange"},
+                   {"objective", objectiveName(c.options.refine.objective)},
+                   {"equality_constraints", r.refine.equality_constraints},
+                   {"verdict", verdict},
+                   {"winner", b.label},
+                   {"improved_on_search", improved},
+                   {"best", candidateJson(b)},
+                   {"candidates", all}};
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const BasePose<double>& xf = sol.pose.back();
@@ -157,9 +200,13 @@ void planCase(const PlanArgs& a) {
   out.add("convergence.csv", conv.str());
   out.commit();
   const auto rpy = summary["base_final"]["rpy_deg"];
-  std::printf("%s: Gamma = %.6g, search %d iterations (%s), dq max %.3g deg, final base rpy %s deg, %.3f s -> %s\n",
+  std::printf("%s: Gamma = %.6g, search %d iterations (%s), dq max %.3g deg, final base rpy %s deg, limits %s%s, "
+              "%.3f s -> %s\n",
               c.name.c_str(), terms.objective(), r.search.iterations, stopReasonName(r.search.reason).c_str(),
-              terms.dq.cwiseAbs().maxCoeff() * kDeg, rpy.dump().c_str(), total_s, a.out.c_str());
+              terms.dq.cwiseAbs().maxCoeff() * kDeg, rpy.dump().c_str(), respected ? "respected" : "VIOLATED",
+              refine_json.is_null() ? "" : (", " + refine_json["verdict"].get<std::string>() + " (winner: " +
+                                            refine_json["winner"].get<std::string>() + ")").c_str(),
+              total_s, a.out.c_str());
 }
 
 void costOf(const std::string& robot, const std::string& traj_path, const std::string& case_path) {

@@ -127,12 +127,60 @@ CostTerms<double> evaluateCostTerms(const PlanningProblem& problem, const double
   return evaluateCostTerms<double>(problem, problem.model, x);
 }
 
+LimitMargins exactLimitMargins(const BezierTrajectory<double>& c, const JointLimits& L) {
+  if (L.q_min.size() != c.joints() || L.q_max.size() != c.joints() || L.qdot_max.size() != c.joints() ||
+      L.qddot_max.size() != c.joints())
+    throw std::invalid_argument("exactLimitMargins: one limit per joint expected");
+  LimitMargins out;
+  for (int i = 0; i < c.joints(); ++i) {
+    const auto b = c.exactBounds(i);
+    JointLimitMargins j;
+    j.joint = i;
+    j.q = b.q;
+    j.qdot = b.qdot;
+    j.qddot = b.qddot;
+    j.margin_q_low = b.q.lo - L.q_min[i];
+    j.margin_q_high = L.q_max[i] - b.q.hi;
+    j.margin_qdot = L.qdot_max[i] - b.qdot.absMax();
+    j.margin_qddot = L.qddot_max[i] - b.qddot.absMax();
+    for (double m : {j.margin_q_low, j.margin_q_high, j.margin_qdot, j.margin_qddot}) out.violation += std::max(0.0, -m);
+    out.joints.push_back(j);
+  }
+  return out;
+}
+
+double exactLimitViolation(const BezierTrajectory<double>& c, const JointLimits& L) {
+  if (L.q_min.size() != c.joints() || L.q_max.size() != c.joints() || L.qdot_max.size() != c.joints() ||
+      L.qddot_max.size() != c.joints())
+    throw std::invalid_argument("exactLimitViolation: one limit per joint expected");
+  const int m = c.degree();
+  double v = 0;
+  double row[kMaxBezierDegree + 1];
+  // Peak of s * C(i, .) above `limit` (bernsteinMax with the limit as floor: the hull certifies).
+  auto excess = [&](const Eigen::MatrixXd& C, int i, double s, double limit) {
+    const int deg = static_cast<int>(C.cols()) - 1;
+    for (int j = 0; j <= deg; ++j) row[j] = s * C(i, j);
+    return std::max(0.0, bernsteinMax(row, deg, limit).value - limit);
+  };
+  for (int i = 0; i < c.joints(); ++i) {
+    v += excess(c.controlPoints(), i, 1.0, L.q_max[i]) + excess(c.controlPoints(), i, -1.0, -L.q_min[i]);
+    const double T = c.duration();
+    v += (excess(c.firstDifferences(), i, 1.0, L.qdot_max[i] * T) +
+          excess(c.firstDifferences(), i, -1.0, L.qdot_max[i] * T)) / T;
+    if (m >= 2)
+      v += (excess(c.secondDifferences(), i, 1.0, L.qddot_max[i] * T * T) +
+            excess(c.secondDifferences(), i, -1.0, L.qddot_max[i] * T * T)) / (T * T);
+  }
+  return v;
+}
+
 Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& s, const double* x) {
   const CostTerms<double> t = evaluateCostTerms(problem, x);
   constexpr double kDeg = 180.0 / M_PI;
   Fitness f;
   f.objective = t.objective();
-  f.violation = s.w_dq * t.dq.norm() * kDeg + s.w_limits * t.limit_violation.sum();
+  const BezierTrajectory<double> traj(problem.formulation.controlPoints(x), problem.T);
+  f.violation = s.w_dq * t.dq.norm() * kDeg + s.w_limits * exactLimitViolation(traj, problem.limits);
   if (problem.base_desired)
     f.violation += s.w_base_angle * t.base_error.tail<3>().norm() * kDeg +
                    s.w_base_position * t.base_error.head<3>().norm();

@@ -18,7 +18,7 @@ Eigen::Matrix<S, 6, 1> poseError(const BasePose<S>& x, const Vec3<double>& p_ref
 
 template <typename S>
 S hullViolation(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& C, double scale, const Eigen::VectorXd* lo,
-                const Eigen::VectorXd& hi, bool symmetric, std::vector<S>* terms = nullptr) {
+                const Eigen::VectorXd& hi, bool symmetric) {
   S v = S(0);
   for (int i = 0; i < C.rows(); ++i) {
     for (int j = 0; j < C.cols(); ++j) {
@@ -28,7 +28,6 @@ S hullViolation(const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>& C, doubl
       if (c > S(hi[i])) term = c - S(hi[i]);
       if (c < low) term = low - c;
       v += term;
-      if (terms) terms->push_back(term);
     }
   }
   return v;
@@ -57,9 +56,9 @@ void endTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, Kinemati
   }
   const auto& L = pr.limits;
   out.limit_violation[0] = hullViolation<S>(traj.controlPoints(), 1.0, &L.q_min, L.q_max, false);
-  out.limit_violation[1] = hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true, &out.limit_terms);
+  out.limit_violation[1] = hullViolation<S>(traj.firstDifferences(), 1.0 / pr.T, nullptr, L.qdot_max, true);
   out.limit_violation[2] = traj.degree() >= 2 ? hullViolation<S>(traj.secondDifferences(), 1.0 / (pr.T * pr.T), nullptr,
-                                                                 L.qddot_max, true, &out.limit_terms)
+                                                                 L.qddot_max, true)
                                               : S(0);
 }
 
@@ -84,6 +83,7 @@ CostTerms<S> evaluateCostTerms(const PlanningProblem& pr, const RobotModelTpl<S>
       integrateFixedStepThrough(signal, init, pr.integrator.kind, times, pr.T / pr.integrator.steps);
 
   CostTerms<S> out;
+  out.node_poses.assign(poses.begin(), poses.end() - 1);
   const Mat3<double> R_ref = pr.base_reference.attitude.normalized().toRotationMatrix();
   VecX<S> q(n);
   if (pr.gamma1_weight > 0) {

@@ -1,51 +1,70 @@
 #include "aerom/integrators/bezier.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <string>
 
 namespace aerom {
 namespace {
 
-double evalBernstein(const double* c, int deg, double u) {
-  double b[kMaxBezierDegree + 1];
-  detail::bernsteinBasis(deg, u, b);
-  double s = 0;
-  for (int j = 0; j <= deg; ++j) s += c[j] * b[j];
-  return s;
+// Splits the Bernstein coefficients of [a, b] at the midpoint into those of both halves.
+void deCasteljauHalves(const double* c, int deg, double* left, double* right) {
+  double w[kMaxBezierDegree + 1];
+  for (int j = 0; j <= deg; ++j) w[j] = c[j];
+  for (int k = 0; k <= deg; ++k) {
+    left[k] = w[0];
+    right[deg - k] = w[deg - k];
+    for (int j = 0; j < deg - k; ++j) w[j] = 0.5 * (w[j] + w[j + 1]);
+  }
 }
 
 }  // namespace
 
-Interval bernsteinRange(const double* c, int deg) {
-  Interval r{std::min(c[0], c[deg]), std::max(c[0], c[deg])};
-  if (deg < 2) return r;
-  // Derivative coefficients (up to the positive factor deg, irrelevant for roots).
-  double d[kMaxBezierDegree];
-  for (int j = 0; j < deg; ++j) d[j] = c[j + 1] - c[j];
-  const int cells = 64 * deg;
-  double u0 = 0.0, f0 = evalBernstein(d, deg - 1, 0.0);
-  for (int k = 1; k <= cells; ++k) {
-    const double u1 = static_cast<double>(k) / cells;
-    const double f1 = evalBernstein(d, deg - 1, u1);
-    if (f0 == 0.0 || (f0 < 0) != (f1 < 0)) {
-      double a = u0, b = u1, fa = f0;
-      for (int it = 0; it < 80 && b - a > 1e-16; ++it) {
-        const double mid = 0.5 * (a + b);
-        const double fm = evalBernstein(d, deg - 1, mid);
-        if ((fm < 0) == (fa < 0) && fm != 0.0) {
-          a = mid;
-          fa = fm;
-        } else {
-          b = mid;
-        }
-      }
-      const double v = evalBernstein(c, deg, 0.5 * (a + b));
-      r.lo = std::min(r.lo, v);
-      r.hi = std::max(r.hi, v);
-    }
-    u0 = u1;
-    f0 = f1;
+BernsteinMax bernsteinMax(const double* c, int deg, double floor) {
+  if (deg < 0 || deg > kMaxBezierDegree) throw std::invalid_argument("bernsteinMax: degree out of range");
+  struct Piece {
+    double c[kMaxBezierDegree + 1];
+    double a, w;  // [a, a + w]
+  };
+  double scale = 0;
+  for (int j = 0; j <= deg; ++j) scale = std::max(scale, std::abs(c[j]));
+  const double tol = 4 * std::numeric_limits<double>::epsilon() * scale;
+  BernsteinMax best{c[0], 0.0};
+  if (c[deg] > best.value) best = {c[deg], 1.0};
+  // Depth first: each pop pushes at most two halves and the width halves per level down to 1e-15
+  // (50 levels), so the stack never holds more than 52 pieces.
+  Piece stack[64];
+  int size = 1;
+  std::copy(c, c + deg + 1, stack[0].c);
+  stack[0].a = 0;
+  stack[0].w = 1;
+  while (size > 0) {
+    const Piece p = stack[--size];
+    const double hull = *std::max_element(p.c, p.c + deg + 1);
+    if (hull <= std::max(best.value, floor) + tol || p.w < 1e-15) continue;
+    Piece l, r;
+    deCasteljauHalves(p.c, deg, l.c, r.c);
+    l.a = p.a;
+    r.a = p.a + 0.5 * p.w;
+    l.w = r.w = 0.5 * p.w;
+    if (l.c[deg] > best.value) best = {l.c[deg], r.a};  // the curve's value at the midpoint
+    stack[size++] = r;
+    stack[size++] = l;
   }
-  return r;
+  return best;
+}
+
+Interval bernsteinRange(const double* c, int deg) {
+  double neg[kMaxBezierDegree + 1];
+  for (int j = 0; j <= deg; ++j) neg[j] = -c[j];
+  const BernsteinMax hi = bernsteinMax(c, deg), lo = bernsteinMax(neg, deg);
+  return Interval{-lo.value, hi.value, lo.u, hi.u};
+}
+
+double bernsteinAbsMaxAbove(const double* c, int deg, double limit) {
+  double neg[kMaxBezierDegree + 1];
+  for (int j = 0; j <= deg; ++j) neg[j] = -c[j];
+  return std::max(bernsteinMax(c, deg, limit).value, bernsteinMax(neg, deg, limit).value);
 }
 
 double minimumDuration(const BezierTrajectory<double>& curve, const Eigen::VectorXd& qdot_max,

@@ -1,15 +1,25 @@
 #include "aerom/refine.hpp"
 
 #include <ceres/ceres.h>
+#include <nlopt.h>
 
+#include <atomic>
 #include <chrono>
-#include <memory>
 #include <cmath>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <cstdio>
+#include <tuple>
 
 namespace aerom {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
+
+using Clock = std::chrono::steady_clock;
 
 bool paperFormulation(const PlanningProblem& p) { return p.formulation.kind() == BezierFormulation::Kind::Paper; }
 
@@ -17,6 +27,10 @@ int constraintSize(const PlanningProblem& p, const RefineOptions& o) {
   return (paperFormulation(p) ? p.model.nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
          (o.constrain_base_position ? 3 : 0);
 }
+
+bool peakObjective(const RefineOptions& o) { return o.objective == RefineOptions::Objective::PeakAttitude; }
+
+int nodeCount(const PlanningProblem& p) { return p.quadrature.panels * p.quadrature.points; }
 
 template <typename S>
 void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTerms<S>& t, S* h) {
@@ -29,53 +43,480 @@ void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTer
     for (int i = 0; i < 3; ++i) h[k++] = t.base_error[i];
 }
 
-// h(x) in double (empty when the problem has no equality constraints).
-Eigen::VectorXd constraintVector(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
-  Eigen::VectorXd h(constraintSize(p, o));
-  if (h.size() > 0) constraints(p, o, evaluateCostTerms(p, x.data()), h.data());
-  return h;
+// |log(R(0)^T R(t_k))|^2 in deg^2 at each quadrature node.
+template <typename S>
+void nodeAttitudes(const PlanningProblem& p, const CostTerms<S>& t, S* out) {
+  const Mat3<S> R0T = p.base_initial.attitude.normalized().toRotationMatrix().transpose().template cast<S>();
+  for (size_t k = 0; k < t.node_poses.size(); ++k) {
+    const Vec3<S> phi = logSO3<S>(Mat3<S>(R0T * t.node_poses[k].attitude.normalized().toRotationMatrix()));
+    out[k] = S(kDeg * kDeg) * phi.squaredNorm();
+  }
 }
 
-// All residuals of the refine problem for fixed multipliers (see the header).
-struct RefineResidual {
-  RefineResidual(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& lambda, double rho,
-                 int node_terms, int limit_terms, double objective_scale = 1.0)
-      : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), lambda_(lambda), rho_(rho), nodes_(node_terms),
-        limits_(limit_terms), objective_scale_(objective_scale) {}
-
-  int residuals() const { return nodes_ + static_cast<int>(lambda_.size()) + limits_; }
-
+// The NLP's smooth functions in one pass: [Gamma, h, node attitudes^2 (PeakAttitude only)].
+struct NlpFunctor {
+  NlpFunctor(const PlanningProblem& p, const RefineOptions& o)
+      : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), m_(constraintSize(p, o)),
+        nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
+  int outputs() const { return 1 + m_ + nodes_; }
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
-    using std::sqrt;
     CostTerms<T> t;
     if constexpr (std::is_same_v<T, double>)
       t = evaluateCostTerms<double>(p_, p_.model, x[0]);
     else
       t = evaluateCostTerms<T>(p_, model_jet_, x[0]);
-    int k = 0;
-    // 1/2 sum r^2 = Gamma (squared norm), scaled down in the feasibility phase.
-    for (const T& e : t.node_residuals) r[k++] = T(std::sqrt(2.0) * objective_scale_) * e;
-    std::vector<T> h(lambda_.size());
-    constraints(p_, o_, t, h.data());
-    const double sr = std::sqrt(rho_);
-    for (size_t i = 0; i < h.size(); ++i) r[k++] = sr * (h[i] + T(lambda_[i] / rho_));
-    // Velocity and acceleration limits: a squared penalty on each hull term max(0, |c| - limit).
-    const double sw = std::sqrt(o_.limit_weight);
-    for (const T& v : t.limit_terms) r[k++] = sw * v;
+    r[0] = t.objective();
+    constraints(p_, o_, t, r + 1);
+    if (nodes_ > 0) nodeAttitudes(p_, t, r + 1 + m_);
     return true;
+  }
+  const PlanningProblem& p_;
+  const RefineOptions& o_;
+  RobotModelTpl<CostJet> model_jet_;
+  int m_, nodes_;
+};
+
+std::unique_ptr<ceres::CostFunction> nlpCostFunction(const PlanningProblem& p, const RefineOptions& o) {
+  auto* functor = new NlpFunctor(p, o);
+  auto* cf = new ceres::DynamicAutoDiffCostFunction<NlpFunctor, 4>(functor);
+  cf->AddParameterBlock(p.decisionSize());
+  cf->SetNumResiduals(functor->outputs());
+  return std::unique_ptr<ceres::CostFunction>(cf);
+}
+
+RefineFunctions evaluateFunctions(const ceres::CostFunction& cf, const Eigen::VectorXd& x, bool jacobian) {
+  RefineFunctions out;
+  out.values.resize(cf.num_residuals());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(cf.num_residuals(), x.size());
+  const double* params[] = {x.data()};
+  double* jac[] = {J.data()};
+  if (!cf.Evaluate(params, out.values.data(), jacobian ? jac : nullptr))
+    throw std::runtime_error("refine: evaluation of the NLP functions failed");
+  if (!out.values.allFinite() || (jacobian && !J.allFinite()))
+    throw std::runtime_error("refine: the NLP functions or their Jacobian are not finite");
+  if (jacobian) out.jacobian = J;
+  return out;
+}
+
+// The NLP functions from the tangent propagation (cost.hpp): the same rows as NlpFunctor.
+RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
+  const CostJacobians cj = evaluateCostJacobians(p, x.data());
+  const int m = constraintSize(p, o), nodes = peakObjective(o) ? nodeCount(p) : 0, nx = p.decisionSize();
+  RefineFunctions out;
+  out.values.resize(1 + m + nodes);
+  out.jacobian.resize(1 + m + nodes, nx);
+  out.values[0] = cj.terms.objective();
+  out.jacobian.row(0) = cj.objective;
+  int k = 1;
+  if (paperFormulation(p))
+    for (int i = 0; i < p.model.nq(); ++i, ++k) {
+      out.values[k] = cj.terms.dq[i];
+      out.jacobian.row(k) = cj.dq.row(i);
+    }
+  if (o.constrain_base_attitude)
+    for (int i = 3; i < 6; ++i, ++k) {
+      out.values[k] = cj.terms.base_error[i];
+      out.jacobian.row(k) = cj.base_error.row(i);
+    }
+  if (o.constrain_base_position)
+    for (int i = 0; i < 3; ++i, ++k) {
+      out.values[k] = cj.terms.base_error[i];
+      out.jacobian.row(k) = cj.base_error.row(i);
+    }
+  for (int j = 0; j < nodes; ++j, ++k) {
+    const Vec3<double>& phi = cj.node_rotation[j];
+    out.values[k] = kDeg * kDeg * phi.squaredNorm();
+    out.jacobian.row(k) = 2 * kDeg * kDeg * phi.transpose() * cj.node_rotation_jacobian[j];
+  }
+  if (!out.values.allFinite() || !out.jacobian.allFinite())
+    throw std::runtime_error("refine: the NLP functions or their Jacobian are not finite");
+  return out;
+}
+
+// ---- Linear limit rows (Eq. 19 at a sample time) ----
+
+enum class LimitKind { Q, Qdot, Qddot };
+
+struct LimitRow {
+  Eigen::VectorXd a;  // over x
+  double c = 0;       // value = a.x + c
+  double bound = 0;   // a.x + c <= bound
+};
+
+// Weights w_j of the control points P_ij in q_i(u), qdot_i(u) or qddot_i(u) (Eq. 27).
+std::vector<double> bernsteinWeights(int m, double T, LimitKind kind, double u) {
+  double b[kMaxBezierDegree + 1];
+  std::vector<double> w(m + 1, 0.0);
+  if (kind == LimitKind::Q) {
+    detail::bernsteinBasis(m, u, b);
+    for (int j = 0; j <= m; ++j) w[j] = b[j];
+  } else if (kind == LimitKind::Qdot) {
+    detail::bernsteinBasis(m - 1, u, b);
+    for (int j = 0; j < m; ++j) {
+      w[j + 1] += m * b[j] / T;
+      w[j] -= m * b[j] / T;
+    }
+  } else if (m >= 2) {
+    detail::bernsteinBasis(m - 2, u, b);
+    const double s = m * (m - 1) / (T * T);
+    for (int j = 0; j < m - 1; ++j) {
+      w[j] += s * b[j];
+      w[j + 1] -= 2 * s * b[j];
+      w[j + 2] += s * b[j];
+    }
+  }
+  return w;
+}
+
+// Both rows (upper and lower side) of one (joint, kind, u) sample, limits tightened by the
+// relative `tightening` and by the absolute `margin` (rad, rad/s, rad/s^2).
+void addLimitRows(const PlanningProblem& p, double tightening, double margin, int joint, LimitKind kind, double u,
+                  std::vector<LimitRow>& rows) {
+  const BezierFormulation& f = p.formulation;
+  const int m = f.degree(), per = m - 5, nx = f.decisionSize();
+  const std::vector<double> w = bernsteinWeights(m, p.T, kind, u);
+  LimitRow r;
+  r.a = Eigen::VectorXd::Zero(nx);
+  for (int j = 0; j <= m; ++j) {
+    if (j >= 3 && j <= m - 3)
+      r.a[joint * per + j - 3] = w[j];
+    else
+      r.c += w[j] * (j < 3 ? f.q0()[joint] : f.qf()[joint]);
+  }
+  const auto& L = p.limits;
+  double hi, lo;
+  if (kind == LimitKind::Q) {
+    const double span = L.q_max[joint] - L.q_min[joint];
+    hi = L.q_max[joint] - tightening * span - margin;
+    lo = L.q_min[joint] + tightening * span + margin;
+  } else {
+    const double lim = (kind == LimitKind::Qdot ? L.qdot_max[joint] : L.qddot_max[joint]) * (1 - tightening) - margin;
+    hi = lim;
+    lo = -lim;
+  }
+  LimitRow upper = r;
+  upper.bound = hi;
+  rows.push_back(upper);
+  LimitRow lower;
+  lower.a = -r.a;
+  lower.c = -r.c;
+  lower.bound = -lo;
+  rows.push_back(lower);
+}
+
+// ---- One start through SLSQP ----
+
+class NlpSolver {
+ public:
+  NlpSolver(const PlanningProblem& p, const RefineOptions& o, int candidate, int candidates)
+      : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(constraintSize(p, o)),
+        nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
+        candidates_(candidates), tangent_(costJacobiansAvailable(p)) {}
+
+  enum class Mode { Objective, ClosestApproach };
+
+  // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
+  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const std::vector<LimitRow>& rows, const SearchBounds& box) {
+    mode_ = mode;
+    rows_ = &rows;
+    const bool epigraph = mode == Mode::Objective && nodes_ > 0;
+    const int nz = nx_ + (epigraph ? 1 : 0);
+    std::unique_ptr<std::remove_pointer_t<nlopt_opt>, decltype(&nlopt_destroy)> opt(
+        nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(nz)), &nlopt_destroy);
+    if (!opt) throw std::runtime_error("refine: nlopt_create(SLSQP) failed");
+    opt_ = opt.get();
+    error_ = nullptr;
+    std::vector<double> z(nz), lb(nz), ub(nz);
+    for (int d = 0; d < nx_; ++d) {
+      z[d] = std::clamp(x[d], box.lower[d], box.upper[d]);
+      lb[d] = box.lower[d];
+      ub[d] = box.upper[d];
+    }
+    if (epigraph) {
+      const RefineFunctions& v = at(x, false);
+      z[nx_] = 1.05 * v.values.tail(nodes_).maxCoeff() + 1e-12;
+      lb[nx_] = 0;
+      ub[nx_] = HUGE_VAL;
+    }
+    check(nlopt_set_lower_bounds(opt.get(), lb.data()), "set_lower_bounds");
+    check(nlopt_set_upper_bounds(opt.get(), ub.data()), "set_upper_bounds");
+    check(nlopt_set_min_objective(opt.get(), &NlpSolver::objective, this), "set_min_objective");
+    if (mode == Mode::Objective && m_ > 0) {
+      const std::vector<double> tol(m_, 0.1 * o_.constraint_tolerance);
+      check(nlopt_add_equality_mconstraint(opt.get(), m_, &NlpSolver::equalities, this, tol.data()),
+            "add_equality_mconstraint");
+    }
+    if (!rows.empty()) {
+      const std::vector<double> tol(rows.size(), 0.0);
+      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(rows.size()), &NlpSolver::limits, this,
+                                             tol.data()),
+            "add_inequality_mconstraint");
+    }
+    if (epigraph) {
+      const std::vector<double> tol(nodes_, 0.0);
+      check(nlopt_add_inequality_mconstraint(opt.get(), nodes_, &NlpSolver::peaks, this, tol.data()),
+            "add_inequality_mconstraint (peak)");
+    }
+    check(nlopt_set_xtol_rel(opt.get(), o_.xtol_rel), "set_xtol_rel");
+    check(nlopt_set_ftol_rel(opt.get(), o_.ftol_rel), "set_ftol_rel");
+    check(nlopt_set_maxeval(opt.get(), o_.max_evaluations), "set_maxeval");
+    double f = 0;
+    const nlopt_result r = nlopt_optimize(opt.get(), z.data(), &f);
+    if (error_) std::rethrow_exception(error_);
+    // NLopt returns the best point it saw; on failure codes z is the last iterate: both are
+    // re-measured by the caller.
+    for (int d = 0; d < nx_; ++d) x[d] = z[d];
+    evaluations_ += evals_in_solve_;
+    evals_in_solve_ = 0;
+    return r;
+  }
+
+  const RefineFunctions& at(const Eigen::VectorXd& x, bool jacobian) {
+    if (!(cached_ && x.size() == cached_x_.size() && x == cached_x_ && (has_jacobian_ || !jacobian))) {
+      cached_f_ = tangent_ && jacobian ? tangentFunctions(p_, o_, x) : evaluateFunctions(*cf_, x, jacobian);
+      cached_x_ = x;
+      cached_ = true;
+      has_jacobian_ = jacobian;
+    }
+    return cached_f_;
+  }
+  int evaluations() const { return evaluations_; }
+
+ private:
+  static void check(nlopt_result r, const char* what) {
+    if (r < 0) throw std::runtime_error(std::string("refine: nlopt_") + what + " failed: " + nlopt_result_to_string(r));
+  }
+  const RefineFunctions& atZ(const double* z, bool jacobian) {
+    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
+    return at(x, jacobian);
+  }
+  // NLopt callbacks: an exception must not cross NLopt's C frames. It is stored, NLopt is told to
+  // stop (nlopt_force_stop), and solve() rethrows it.
+  void fail() {
+    if (!error_) error_ = std::current_exception();
+    nlopt_force_stop(opt_);
+  }
+  static double objective(unsigned n, const double* z, double* grad, void* data) {
+    auto* self = static_cast<NlpSolver*>(data);
+    try {
+      return self->objectiveImpl(n, z, grad);
+    } catch (...) {
+      self->fail();
+      return HUGE_VAL;
+    }
+  }
+  double objectiveImpl(unsigned n, const double* z, double* grad) {
+    const RefineFunctions& v = atZ(z, grad != nullptr);
+    ++evals_in_solve_;
+    double f;
+    if (grad) std::fill(grad, grad + n, 0.0);
+    if (mode_ == Mode::ClosestApproach) {
+      const Eigen::VectorXd h = v.values.segment(1, m_) * kDeg;
+      f = h.squaredNorm();
+      if (grad) {
+        const Eigen::VectorXd g = 2 * kDeg * v.jacobian.middleRows(1, m_).transpose() * h;
+        for (int d = 0; d < nx_; ++d) grad[d] = g[d];
+      }
+    } else if (nodes_ > 0) {
+      f = z[nx_];
+      if (grad) grad[nx_] = 1.0;
+    } else {
+      f = v.values[0];
+      if (grad)
+        for (int d = 0; d < nx_; ++d) grad[d] = v.jacobian(0, d);
+    }
+    if (o_.progress) {
+      RefineProgress pr;
+      pr.candidate = candidate_;
+      pr.candidates = candidates_;
+      pr.phase = mode_ == Mode::Objective ? "solve" : "closest approach";
+      pr.evaluation = evaluations_ + evals_in_solve_;
+      pr.objective = nodes_ > 0 && mode_ == Mode::Objective ? std::sqrt(std::max(0.0, z[nx_])) : f;
+      double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
+      const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
+      for (const LimitRow& r : *rows_) viol = std::max(viol, r.a.dot(x) + r.c - r.bound);
+      pr.constraint_violation = viol;
+      o_.progress(pr);
+    }
+    return f;
+  }
+  static void equalities(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
+    auto* self = static_cast<NlpSolver*>(data);
+    try {
+      self->equalitiesImpl(m, result, n, z, grad);
+    } catch (...) {
+      std::fill(result, result + m, 0.0);
+      self->fail();
+    }
+  }
+  void equalitiesImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
+    NlpSolver* self = this;
+    const RefineFunctions& v = atZ(z, grad != nullptr);
+    for (unsigned i = 0; i < m; ++i) {
+      result[i] = v.values[1 + i];
+      if (grad)
+        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < self->nx_ ? v.jacobian(1 + i, d) : 0.0;
+    }
+  }
+  static void limits(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
+    auto* self = static_cast<NlpSolver*>(data);
+    const Eigen::Map<const Eigen::VectorXd> x(z, self->nx_);
+    for (unsigned i = 0; i < m; ++i) {
+      const LimitRow& r = (*self->rows_)[i];
+      result[i] = r.a.dot(x) + r.c - r.bound;
+      if (grad)
+        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < self->nx_ ? r.a[d] : 0.0;
+    }
+  }
+  static void peaks(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
+    auto* self = static_cast<NlpSolver*>(data);
+    try {
+      self->peaksImpl(m, result, n, z, grad);
+    } catch (...) {
+      std::fill(result, result + m, 0.0);
+      self->fail();
+    }
+  }
+  void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
+    NlpSolver* self = this;
+    const RefineFunctions& v = atZ(z, grad != nullptr);
+    const int off = 1 + self->m_;
+    for (unsigned k = 0; k < m; ++k) {
+      result[k] = v.values[off + k] - z[self->nx_];
+      if (grad) {
+        for (int d = 0; d < self->nx_; ++d) grad[k * n + d] = v.jacobian(off + k, d);
+        grad[k * n + self->nx_] = -1.0;
+      }
+    }
   }
 
   const PlanningProblem& p_;
   const RefineOptions& o_;
-  RobotModelTpl<CostJet> model_jet_;
-  Eigen::VectorXd lambda_;
-  double rho_;
-  int nodes_, limits_;
-  double objective_scale_;
+  std::unique_ptr<ceres::CostFunction> cf_;
+  int m_, nodes_, nx_, candidate_, candidates_;
+  bool tangent_;
+  Mode mode_ = Mode::Objective;
+  const std::vector<LimitRow>* rows_ = nullptr;
+  bool cached_ = false, has_jacobian_ = false;
+  Eigen::VectorXd cached_x_;
+  RefineFunctions cached_f_;
+  int evaluations_ = 0, evals_in_solve_ = 0;
+  std::exception_ptr error_;
+  nlopt_opt opt_ = nullptr;
 };
 
-// h(x) alone, for the final projection.
+
+// The sampled limits: (joint, kind, u) points, and an absolute margin per (joint, kind) that the
+// exchange step grows.
+struct LimitSamples {
+  struct Point {
+    int joint;
+    LimitKind kind;
+    double u;
+  };
+  std::vector<Point> points;
+  std::vector<double> margin;  // [joint * 3 + kind]
+
+  // Initially every joint, q, qdot and qddot, at u = s/(m+1), s = 1..m (the ends are pinned:
+  // q, qdot, qddot are exact there).
+  explicit LimitSamples(const PlanningProblem& p) : margin(3 * p.model.nq(), 0.0) {
+    const int m = p.formulation.degree();
+    for (int i = 0; i < p.model.nq(); ++i)
+      for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot})
+        for (int s = 1; s <= m; ++s) points.push_back({i, k, static_cast<double>(s) / (m + 1)});
+  }
+  std::vector<LimitRow> rows(const PlanningProblem& p, double tightening) const {
+    std::vector<LimitRow> out;
+    for (const auto& q : points)
+      addLimitRows(p, tightening, margin[3 * q.joint + static_cast<int>(q.kind)], q.joint, q.kind, q.u, out);
+    return out;
+  }
+  // Exchange step: for every (joint, kind) whose exact extremum exceeds the true limit by v, a
+  // sample at the extremum and the margin grown by 2 v (a sampled curve can still bulge between
+  // samples by about the excess it had; the margin absorbs it, so the exchange ends in a few
+  // rounds). Returns how many were added.
+  int exchange(const PlanningProblem& p, const Eigen::VectorXd& x) {
+    const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+    const LimitMargins lm = exactLimitMargins(c, p.limits);
+    int added = 0;
+    auto add = [&](int joint, LimitKind kind, double u, double excess) {
+      points.push_back({joint, kind, u});
+      margin[3 * joint + static_cast<int>(kind)] += 2 * excess;
+      ++added;
+    };
+    for (const auto& j : lm.joints) {
+      if (j.margin_q_low < 0) add(j.joint, LimitKind::Q, j.q.u_lo, -j.margin_q_low);
+      if (j.margin_q_high < 0) add(j.joint, LimitKind::Q, j.q.u_hi, -j.margin_q_high);
+      if (j.margin_qdot < 0) add(j.joint, LimitKind::Qdot, j.qdot.uAbsMax(), -j.margin_qdot);
+      if (j.margin_qddot < 0) add(j.joint, LimitKind::Qddot, j.qddot.uAbsMax(), -j.margin_qddot);
+    }
+    return added;
+  }
+};
+
+// Objective, |h|, exact limits and the search violation of a candidate.
+void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
+  const Fitness f = evaluateFitness(p, fitness, c.x.data());
+  c.gamma = f.objective;
+  c.violation = f.violation;
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+  c.limit_violation = exactLimitViolation(traj, p.limits);
+  c.constraint_norm = refineConstraints(p, o, c.x).norm();
+  c.objective = refineObjective(p, o, c.x);
+  c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
+  if (!std::isfinite(c.gamma) || !std::isfinite(c.constraint_norm) || !std::isfinite(c.objective))
+    throw std::runtime_error("refine: candidate '" + c.label + "' has a non-finite objective or constraint");
+}
+
+void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,
+                            RefinedCandidate& c);
+
+// The general formulation: SLSQP with exchange steps; closest approach when h cannot be met.
+void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
+                   RefinedCandidate& c) {
+  NlpSolver solver(p, o, index, count);
+  LimitSamples samples(p);
+  std::vector<LimitRow> rows;
+  const int m = constraintSize(p, o);
+  auto run = [&](NlpSolver::Mode mode) {
+    for (int round = 0; round <= o.exchange_rounds; ++round) {
+      rows = samples.rows(p, o.limit_tightening);
+      c.status = nlopt_result_to_string(solver.solve(c.x, mode, rows, box));
+      ++c.solves;
+      // NLopt 2.7's SLSQP may stop on ftol/xtol at an infeasible iterate: solve again from there
+      // (a fresh QP restores the linear rows in one step) before exchanging.
+      double row_excess = 0;
+      for (const LimitRow& r : rows) row_excess = std::max(row_excess, r.a.dot(c.x) + r.c - r.bound);
+      if (row_excess > 0) continue;
+      if (samples.exchange(p, c.x) == 0) break;
+    }
+  };
+  int extra_evaluations = 0;
+  run(NlpSolver::Mode::Objective);
+  const double h_norm = m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0;
+  if (h_norm > o.constraint_tolerance && h_norm < 1e-4) {
+    // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
+    RefinedCandidate projected = c;
+    projected.evaluations = 0;
+    projectOntoConstraints(p, o, box, projected);
+    extra_evaluations += projected.evaluations;
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
+    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < h_norm) {
+      c.x = projected.x;
+      c.status += " + PROJECTED";
+    }
+  }
+  if (m > 0 && refineConstraints(p, o, c.x).norm() > o.constraint_tolerance) {
+    c.closest_approach = true;
+    run(NlpSolver::Mode::ClosestApproach);
+    c.status += " (closest approach)";
+  }
+  c.evaluations = solver.evaluations() + extra_evaluations;
+  c.limit_rows = static_cast<int>(rows.size());
+}
+
+// h(x) alone, for the Gauss-Newton projection of the paper formulation.
 struct ConstraintResidual {
   ConstraintResidual(const PlanningProblem& p, const RefineOptions& o) : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()) {}
   template <typename T>
@@ -93,36 +534,35 @@ struct ConstraintResidual {
   RobotModelTpl<CostJet> model_jet_;
 };
 
-// Gauss-Newton with minimum-norm steps onto h(x) = 0: converges quadratically from the augmented
-// Lagrangian's near-feasible point and moves x by O(|h|), so the objective changes by O(|h| |grad|).
-// (Ceres' relative tolerances stop the least-squares solves once rho |h|^2 is negligible next to
-// the objective, long before |h| reaches rounding level.)
+// Gauss-Newton with minimum-norm steps onto h(x) = 0 (backtracking), to rounding level.
 void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,
-                            Eigen::VectorXd& x) {
+                            RefinedCandidate& c) {
   const int m = constraintSize(p, o);
+  c.status = "PROJECTED";
   if (m == 0) return;
   auto* cf = new ceres::DynamicAutoDiffCostFunction<ConstraintResidual, 4>(new ConstraintResidual(p, o));
-  cf->AddParameterBlock(static_cast<int>(x.size()));
+  cf->AddParameterBlock(static_cast<int>(c.x.size()));
   cf->SetNumResiduals(m);
   std::unique_ptr<ceres::CostFunction> owner(cf);
   Eigen::VectorXd h(m);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(m, x.size());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(m, c.x.size());
   for (int it = 0; it < 30; ++it) {
-    const double* params[] = {x.data()};
+    const double* params[] = {c.x.data()};
     double* jac[] = {J.data()};
-    if (!cf->Evaluate(params, h.data(), jac)) return;
+    if (!cf->Evaluate(params, h.data(), jac)) throw std::runtime_error("refine: projection: evaluation failed");
+    ++c.evaluations;
     if (h.norm() == 0) return;
     const Eigen::VectorXd step = -J.completeOrthogonalDecomposition().solve(h);
-    // Backtracking: full Gauss-Newton steps near the solution, shorter ones further away.
     bool improved = false;
     for (double a = 1.0; a > 1e-6 && !improved; a *= 0.5) {
-      Eigen::VectorXd next = x + a * step;
-      for (int d = 0; d < x.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
+      Eigen::VectorXd next = c.x + a * step;
+      for (int d = 0; d < next.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
       Eigen::VectorXd hn(m);
       const double* pn[] = {next.data()};
-      if (!cf->Evaluate(pn, hn.data(), nullptr)) return;
+      if (!cf->Evaluate(pn, hn.data(), nullptr)) throw std::runtime_error("refine: projection: evaluation failed");
+      ++c.evaluations;
       if (hn.norm() < h.norm()) {
-        x = next;
+        c.x = next;
         improved = true;
       }
     }
@@ -130,100 +570,141 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
   }
 }
 
-// Violation of the true limits by the exact extrema of q, qdot, qddot (the hull used inside the
-// optimization is conservative, and can be far above the curve for large swings).
-double exactLimitViolation(const PlanningProblem& p, const Eigen::VectorXd& x) {
-  const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
-  double v = 0;
-  for (int i = 0; i < c.joints(); ++i) {
-    const auto b = c.exactBounds(i);
-    v += std::max(0.0, p.limits.q_min[i] - b.q.lo) + std::max(0.0, b.q.hi - p.limits.q_max[i]);
-    v += std::max(0.0, b.qdot.absMax() - p.limits.qdot_max[i]);
-    v += std::max(0.0, b.qddot.absMax() - p.limits.qddot_max[i]);
-  }
-  return v;
-}
+struct Start {
+  std::string label;
+  Eigen::VectorXd x;
+};
 
-// Objective, violation, exact limit violation and ||h|| of a candidate, in the original problem.
-void measure(const PlanningProblem& original, const FitnessSettings& fitness, const RefineOptions& o,
-             RefinedCandidate& c) {
-  const Fitness f = evaluateFitness(original, fitness, c.x.data());
-  c.objective = f.objective;
-  c.violation = f.violation;
-  c.limit_violation = exactLimitViolation(original, c.x);
-  c.constraint_norm = constraintVector(original, o, c.x).norm();
-}
-
-RefinedCandidate refineOne(const PlanningProblem& original, const PlanningProblem& smooth,
-                           const FitnessSettings& fitness, const Eigen::VectorXd& start, const RefineOptions& o,
-                           const SearchBounds& box) {
-  RefinedCandidate c;
-  c.start = start;
-  c.x = start;
-  c.termination = "NOT_RUN (equalities fix every variable: projection only)";
-  for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
-  const int m = constraintSize(smooth, o);
-  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
-  double rho = o.rho0;
-  const CostTerms<double> t0 = evaluateCostTerms(smooth, c.x.data());
-  const int nodes = static_cast<int>(t0.node_residuals.size());
-  const int limit_terms = static_cast<int>(t0.limit_terms.size());
-  double last_h = std::numeric_limits<double>::infinity();
-  // When the equalities fix every variable (the paper formulation: h = dq = x - qf), the feasible
-  // set is a point and only the projection below is needed.
-  const bool determined = m >= static_cast<int>(c.x.size());
-  auto solve = [&](const Eigen::VectorXd& lam, double r, double objective_scale, int iterations) {
-    auto* functor = new RefineResidual(smooth, o, lam, r, nodes, limit_terms, objective_scale);
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<RefineResidual, 4>(functor);
-    cost->AddParameterBlock(static_cast<int>(c.x.size()));
-    cost->SetNumResiduals(functor->residuals());
-    ceres::Problem problem;
-    problem.AddResidualBlock(cost, nullptr, c.x.data());
-    for (int d = 0; d < c.x.size(); ++d) {
-      problem.SetParameterLowerBound(c.x.data(), d, box.lower[d]);
-      problem.SetParameterUpperBound(c.x.data(), d, box.upper[d]);
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = iterations;
-    so.function_tolerance = o.function_tolerance;
-    so.gradient_tolerance = o.gradient_tolerance;
-    so.parameter_tolerance = o.parameter_tolerance;
-    so.logging_type = ceres::SILENT;
-    so.num_threads = 1;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    c.iterations += static_cast<int>(summary.iterations.size());
-    c.termination = ceres::TerminationTypeToString(summary.termination_type);
-    return summary;
+std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOptions& o,
+                                    const std::vector<Eigen::VectorXd>& search_starts) {
+  std::vector<Start> starts;
+  auto add = [&](std::string label, const Eigen::VectorXd& x) {
+    for (const auto& s : starts)
+      if ((s.x - x).norm() <= 1e-12 * (1 + x.norm())) return;
+    starts.push_back({std::move(label), x});
   };
-  for (int outer = 0; outer < (determined ? 0 : o.outer_iterations); ++outer) {
-    const ceres::Solver::Summary summary = solve(lambda, rho, 1.0, o.max_iterations);
-    if (outer == 0) c.initial_cost = summary.initial_cost;
-    c.final_cost = summary.final_cost;
-    c.outer_iterations = outer + 1;
-    if (m == 0) break;
-    const Eigen::VectorXd h = constraintVector(smooth, o, c.x);
-    const double norm = h.norm();
-    c.constraint_norm = norm;
-    if (norm <= o.constraint_tolerance) break;
-    lambda += rho * h;
-    if (norm > 0.25 * last_h) rho *= o.rho_growth;
-    last_h = norm;
+  for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < o.candidates; ++k)
+    add("search #" + std::to_string(k + 1), search_starts[k]);
+  const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  if (o.straight_line) add("straight line", line);
+  if (paperFormulation(p)) return starts;  // one feasible point: nothing to shape
+  for (int k = 1; k <= o.late_starts; ++k) {
+    const double a = static_cast<double>(k) / (o.late_starts + 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "late u=%.2f", a);
+    add(label, fitDecision(p.formulation, [a](double u) {
+          const double v = std::clamp((u - a) / (1 - a), 0.0, 1.0);
+          return v * v * v * (10 - 15 * v + 6 * v * v);
+        }));
   }
-  // Feasibility phase when the augmented Lagrangian stalled: the constraints and the limit penalty
-  // with the objective scaled by 1e-4 (a tie-breaker), so that Levenberg-Marquardt's trust region
-  // walks the nonlinear constraint down; then the projection finishes it.
-  if (!determined && m > 0 && c.constraint_norm > o.constraint_tolerance) {
-    solve(Eigen::VectorXd::Zero(m), 1e6, 1e-4, 4 * o.max_iterations);
-    c.termination += " (after feasibility phase)";
+  for (int k = 1; k <= o.random_starts; ++k) {
+    std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(k));
+    std::normal_distribution<double> n(0.0, o.random_start_scale);
+    Eigen::VectorXd x = line;
+    for (int d = 0; d < x.size(); ++d) x[d] += n(rng);
+    add("random #" + std::to_string(k), x);
   }
-  projectOntoConstraints(smooth, o, box, c.x);
-  measure(original, fitness, o, c);
-  return c;
+  return starts;
+}
+
+// Runs job(i) for i in [0, count) on `threads` threads; the first exception (lowest index) is
+// rethrown after every worker has finished.
+void parallelFor(int count, int threads, const std::function<void(int)>& job) {
+  std::vector<std::exception_ptr> errors(count);
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int i = next++; i < count; i = next++) {
+      try {
+        job(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
+
+bool RefineOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (candidates < 0) return fail("refine.candidates: must be >= 0");
+  if (late_starts < 0) return fail("refine.late_starts: must be >= 0");
+  if (random_starts < 0) return fail("refine.random_starts: must be >= 0");
+  if (!(random_start_scale >= 0) || !std::isfinite(random_start_scale))
+    return fail("refine.random_start_scale: must be finite and >= 0");
+  if (max_evaluations < 1) return fail("refine.max_evaluations: must be >= 1");
+  if (exchange_rounds < 0) return fail("refine.exchange_rounds: must be >= 0");
+  if (!(constraint_tolerance > 0) || !std::isfinite(constraint_tolerance))
+    return fail("refine.constraint_tolerance: must be finite and > 0");
+  if (!(xtol_rel >= 0) || !(ftol_rel >= 0) || !std::isfinite(xtol_rel) || !std::isfinite(ftol_rel))
+    return fail("refine.xtol_rel/ftol_rel: must be finite and >= 0");
+  if (!(limit_tightening >= 0 && limit_tightening < 0.5)) return fail("refine.limit_tightening: must be in [0, 0.5)");
+  if (threads < 1) return fail("refine.threads: must be >= 1");
+  return true;
+}
+
+std::string objectiveName(RefineOptions::Objective o) {
+  return o == RefineOptions::Objective::Cost ? "cost" : "peak_attitude";
+}
+
+RefineOptions::Objective objectiveFromName(const std::string& name) {
+  if (name == "cost") return RefineOptions::Objective::Cost;
+  if (name == "peak_attitude") return RefineOptions::Objective::PeakAttitude;
+  throw std::invalid_argument("unknown refine objective '" + name + "' (cost, peak_attitude)");
+}
+
+Eigen::VectorXd refineConstraints(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
+  Eigen::VectorXd h(constraintSize(p, o));
+  if (h.size() > 0) constraints(p, o, evaluateCostTerms(p, x.data()), h.data());
+  return h;
+}
+
+double refineObjective(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
+  if (!peakObjective(o)) return evaluateCostTerms(p, x.data()).objective();
+  const CostTerms<double> t = evaluateCostTerms<double>(p, p.model, x.data());
+  std::vector<double> a(t.node_poses.size());
+  nodeAttitudes(p, t, a.data());
+  return a.empty() ? 0.0 : std::sqrt(*std::max_element(a.begin(), a.end()));
+}
+
+RefineFunctions evaluateRefineFunctions(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x,
+                                        RefineDerivatives how) {
+  if (x.size() != p.decisionSize())
+    throw std::invalid_argument("evaluateRefineFunctions: x has " + std::to_string(x.size()) + " entries, expected " +
+                                std::to_string(p.decisionSize()));
+  const bool tangent = how == RefineDerivatives::Tangent || (how == RefineDerivatives::Automatic && costJacobiansAvailable(p));
+  return tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*nlpCostFunction(p, o), x, true);
+}
+
+Eigen::VectorXd fitDecision(const BezierFormulation& f, const std::function<double(double)>& s) {
+  if (f.kind() == BezierFormulation::Kind::Paper) return f.straightLineDecision();
+  const int m = f.degree(), per = m - 5, n = f.joints(), samples = 8 * m;
+  // Least squares over the interior points, one joint at a time (the basis is the same for each).
+  Eigen::MatrixXd B(samples, per);
+  Eigen::VectorXd pinned_s(samples), target_s(samples);  // in the normalized coordinate s
+  double b[kMaxBezierDegree + 1];
+  for (int k = 0; k < samples; ++k) {
+    const double u = (k + 0.5) / samples;
+    detail::bernsteinBasis(m, u, b);
+    for (int j = 0; j < per; ++j) B(k, j) = b[3 + j];
+    pinned_s[k] = b[m - 2] + b[m - 1] + b[m];  // pinned points: s = 0 at P0..P2, s = 1 at P_{m-2}..P_m
+    target_s[k] = s(u);
+  }
+  const Eigen::VectorXd coeff = B.colPivHouseholderQr().solve(target_s - pinned_s);
+  Eigen::VectorXd x(f.decisionSize());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < per; ++j) x[i * per + j] = f.q0()[i] + (f.qf()[i] - f.q0()[i]) * coeff[j];
+  return x;
+}
 
 SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
   const int n = p.model.nq();
@@ -241,37 +722,62 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
 }
 
 RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSettings& fitness,
-                              const std::vector<Eigen::VectorXd>& starts, const RefineOptions& o) {
+                              const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  problem.validate();
+  if (!isFixedStep(problem.integrator.kind))
+    throw std::invalid_argument("refine: needs a fixed-step integrator (gradients by automatic differentiation)");
+  for (const auto& s : search_starts)
+    if (s.size() != problem.decisionSize())
+      throw std::invalid_argument("refine: a start has " + std::to_string(s.size()) + " entries, expected " +
+                                  std::to_string(problem.decisionSize()));
+  const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
   if (starts.empty()) throw std::invalid_argument("refine: no start point");
-  PlanningProblem smooth = problem;
-  smooth.norm = NormKind::Squared;
-  smooth.limits.qdot_max *= 1 - o.limit_margin;
-  smooth.limits.qddot_max *= 1 - o.limit_margin;
-  if (!isFixedStep(smooth.integrator.kind)) smooth.integrator.kind = IntegratorKind::Rk4;  // autodiff: templated path
-  const SearchBounds box = decisionBounds(problem, std::numeric_limits<double>::infinity());
+  // The solver's box: control points may leave the joint range while the curve stays inside it
+  // (the limits are the rows), so the box is the joint range widened by its own span each side.
+  SearchBounds box = decisionBounds(problem, std::numeric_limits<double>::infinity());
+  if (!paperFormulation(problem))
+    for (int d = 0; d < box.dimension(); ++d) {
+      const double span = box.upper[d] - box.lower[d];
+      box.lower[d] -= span;
+      box.upper[d] += span;
+    }
   RefineResult res;
-  std::vector<Eigen::VectorXd> distinct;
-  for (const auto& s : starts) {
-    bool seen = false;
-    for (const auto& d : distinct) seen = seen || (s - d).norm() <= 1e-12 * (1 + s.norm());
-    if (!seen) distinct.push_back(s);
-  }
-  for (const auto& s : distinct) res.all.push_back(refineOne(problem, smooth, fitness, s, o, box));
-  // The unrefined starts compete too (see the header).
-  for (const auto& s : distinct) {
+  res.equality_constraints = constraintSize(problem, o);
+  const int count = static_cast<int>(starts.size());
+  std::vector<RefinedCandidate> refined(count);
+  parallelFor(count, o.threads, [&](int i) {
+    const auto t0 = Clock::now();
     RefinedCandidate c;
-    c.start = c.x = s;
-    c.termination = "UNREFINED (search candidate)";
+    c.label = starts[i].label;
+    c.start = c.x = starts[i].x;
+    c.refined = true;
+    for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
+    if (paperFormulation(problem))
+      projectOntoConstraints(problem, o, box, c);
+    else
+      refineGeneral(problem, o, box, i, count, c);
+    measure(problem, fitness, o, c);
+    c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    refined[i] = std::move(c);
+  });
+  res.all = std::move(refined);
+  for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {
+    RefinedCandidate c;
+    c.label = "search #" + std::to_string(k + 1) + " (unrefined)";
+    c.start = c.x = search_starts[k];
+    c.status = "UNREFINED";
     measure(problem, fitness, o, c);
     res.all.push_back(c);
   }
-  const double tol = std::max(o.constraint_tolerance, 1e-12);
   auto key = [&](const RefinedCandidate& c) {
-    const bool feasible = c.constraint_norm <= 1e3 * tol;
-    return std::make_tuple(!feasible, c.limit_violation > 0, feasible ? c.objective : c.constraint_norm, c.violation);
+    return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
+                           c.objective);
   };
   res.best = *std::min_element(res.all.begin(), res.all.end(),
                                [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });
+  res.reached = res.best.feasible;
   return res;
 }
 
@@ -284,7 +790,7 @@ PlanResult plan(const PlanningProblem& p, const PlanOptions& o) {
     return Score{v.objective, v.violation};
   };
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   switch (o.algorithm) {
     case PlanOptions::Algorithm::Hpso: {
       HpsoOptions h = o.hpso;
@@ -305,20 +811,17 @@ PlanResult plan(const PlanningProblem& p, const PlanOptions& o) {
       break;
     }
   }
-  const auto t1 = std::chrono::steady_clock::now();
+  const auto t1 = Clock::now();
   out.search_seconds = std::chrono::duration<double>(t1 - t0).count();
   out.x = out.search.best.x;
   if (o.refine.enabled) {
     std::vector<Eigen::VectorXd> starts;
-    for (const auto& c : out.search.top) {
-      if (static_cast<int>(starts.size()) >= o.refine.candidates) break;
-      starts.push_back(c.x);
-    }
-    starts.push_back(line);
+    for (const auto& c : out.search.top) starts.push_back(c.x);
+    if (starts.empty()) starts.push_back(out.search.best.x);
     const PlanningProblem& rp = o.refine_problem ? *o.refine_problem : p;
     out.refine = refineCandidates(rp, o.fitness, starts, o.refine);
     out.x = out.refine.best.x;
-    out.refine_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    out.refine_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   }
   return out;
 }

@@ -8,9 +8,10 @@
 //   dq      = q(T) - qf                                                          (rad)      Eq. (18)
 //   dchi_b  = [p(T) - p_des; log(R_des^T R(T))]                                  (m; rad)   Eq. (17)
 //   dchi_e  = [p_e(T) - p_e,des; log(R_e,des^T R_e(T))], end effector by FK      (m; rad)   Eq. (16)
-//   limits  = hull violations of Eq. (19): sum over control points of
-//             max(0, P - q_max) + max(0, q_min - P),  max(0, |q'(u) points|/T - qdot_max),
-//             max(0, |q''(u) points|/T^2 - qddot_max)   (conservative: the convex hull contains the curve).
+//   limits  = Eq. (19) at the exact extrema of q, qdot, qddot (exactLimitViolation below, what the
+//             planner decides by), and, as a cheap conservative certificate only, the hull
+//             violations over the control points: max(0, P - q_max) + max(0, q_min - P),
+//             max(0, |q'(u) points|/T - qdot_max), max(0, |q''(u) points|/T^2 - qddot_max).
 // Weighted norm, with M = diag(w) (one definition, used everywhere):
 //   paper:   ||x||_M = || M x ||_2           (a linear weight: with w = 1/sin(pi/360), a 0.5 deg error -> ~1.0)
 //   smooth:  sqrt(|| M x ||_2^2 + eps^2)     (differentiable at x = 0; the refine step uses it)
@@ -107,19 +108,42 @@ struct CostTerms {
   VecX<S> dq;                                     // rad
   Eigen::Matrix<S, 6, 1> base_error;              // dchi_b (zero when no target)
   Eigen::Matrix<S, 6, 1> ee_error;                // dchi_e (zero when no target)
-  Eigen::Matrix<S, 3, 1> limit_violation;         // q, qdot, qddot hull violations (rad, rad/s, rad/s^2)
+  // q, qdot, qddot hull violations (rad, rad/s, rad/s^2): zero certifies the limits; a positive
+  // value does not mean the curve violates them (exactLimitViolation decides).
+  Eigen::Matrix<S, 3, 1> limit_violation;
   BasePose<S> final_pose;
+  // Fixed-step path: the base pose at every quadrature node (for the peak-disturbance constraints).
+  std::vector<BasePose<S>> node_poses;
   // Per-node contributions (fixed-step path): weight * w_k * ||e(t_k)||, the Gamma_1 nodes, then the
   // Gamma_2 nodes (empty for a term whose weight is 0). They sum to gamma1 + gamma2.
   std::vector<S> node_terms;
   // The weighted error vectors behind them, sqrt(weight * w_k) * M e(t_k) (6 per Gamma_1 node, n per
   // Gamma_2 node): their sum of squares is Gamma in the squared norm, a true least-squares form.
   std::vector<S> node_residuals;
-  // Each hull term of the velocity and acceleration limits, max(0, |c| - limit) per control point
-  // of q' and q'' (their sums are limit_violation[1], [2]): residuals for a smooth squared penalty.
-  std::vector<S> limit_terms;
   S objective() const { return gamma1 + gamma2; }  // weights already applied
 };
+
+/// Eq. (19) at the exact extrema: per joint, the exact range of q and peaks of |qdot|, |qddot|
+/// (bernsteinMax: certified to a few ulps), where they occur, and the margins to the limits
+/// (limit - peak; negative = violated), in rad, rad/s, rad/s^2.
+struct JointLimitMargins {
+  int joint = 0;                        // 0-based
+  Interval q, qdot, qddot;              // exact ranges; u locations in [0, 1]
+  double margin_q_low = 0, margin_q_high = 0;  // q - q_min at the minimum, q_max - q at the maximum
+  double margin_qdot = 0, margin_qddot = 0;    // qdot_max - max|qdot|, qddot_max - max|qddot|
+  bool respected() const { return margin_q_low >= 0 && margin_q_high >= 0 && margin_qdot >= 0 && margin_qddot >= 0; }
+};
+struct LimitMargins {
+  std::vector<JointLimitMargins> joints;
+  double violation = 0;                 // sum of the exceedances (rad + rad/s + rad/s^2), 0 if respected
+  bool respected() const { return violation == 0; }
+};
+LimitMargins exactLimitMargins(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
+
+/// The sum of exceedances of exactLimitMargins, fast: the hull certifies a joint's derivative
+/// whose control points are within the limits, and the exact peak (bernsteinMax) is computed
+/// only where the hull does not.
+double exactLimitViolation(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
 
 /// All terms on the fixed-step path (problem.integrator.kind must be Rk4 or LieRkmk4). Templated:
 /// S = double or ceres::Jet; `model` is problem.model cast to S.
@@ -135,6 +159,37 @@ extern template CostTerms<double> evaluateCostTerms<double>(const PlanningProble
 using CostJet = ceres::Jet<double, 4>;  // the stride of ceres::DynamicAutoDiffCostFunction used here
 extern template CostTerms<CostJet> evaluateCostTerms<CostJet>(const PlanningProblem&, const RobotModelTpl<CostJet>&,
                                                               const CostJet*);
+
+/// How the decision vector enters q_i(t) (derivative 0), qdot_i(t) (1) or qddot_i(t) (2): the
+/// formulation is linear in x, q_i^(d)(t) = sum_k w[k] x[i * per + k] + c[i], per = decisionSize / n
+/// (the weights are the same for every joint; Eq. 24-28 with the pinned points in c).
+struct DecisionBasis {
+  Eigen::VectorXd w;  // per
+  Eigen::VectorXd c;  // n
+};
+DecisionBasis decisionBasis(const BezierFormulation& formulation, double T, int derivative, double t);
+
+/// Exact first derivatives with respect to x of what evaluateCostTerms computes on the Magnus6
+/// path, by tangent propagation through the discrete method: per step, the Jacobian of the base
+/// angular velocity with respect to (q, qdot) at the three Gauss points (ceres::Jet over 2n <= 12
+/// directions) chained with the decision basis, the Jacobian of the Magnus6 exponent
+/// (ceres::Jet over its 9 inputs), and the SO(3) composition
+///     R_{k+1} = R_k Exp(psi_k):   Theta_{k+1} = Exp(psi_k)^T Theta_k + J_r(psi_k) dpsi_k/dx,
+/// with Theta = dtheta/dx for right perturbations R Exp(dtheta) (3 x nx); positions from the CoM
+/// invariant, dp = R [rho_g]x Theta - R drho_g/dq dq/dx; rotation errors log(R_a^T R) move by
+/// J_r^{-1}(log) Theta. Its cost does not grow with the number of control points beyond the
+/// 3 x nx products, unlike forward-mode Jets over x. Requires problem.integrator.kind == Magnus6,
+/// a robot of at most 6 joints and no end-effector target (throws std::invalid_argument).
+struct CostJacobians {
+  CostTerms<double> terms;
+  Eigen::RowVectorXd objective;               // d Gamma / dx (weights and norm applied)
+  Eigen::MatrixXd dq;                         // n x nx
+  Eigen::MatrixXd base_error;                 // 6 x nx (zero without base_desired)
+  std::vector<Vec3<double>> node_rotation;    // log(R(0)^T R(t_k)) at the quadrature nodes (rad)
+  std::vector<Eigen::MatrixXd> node_rotation_jacobian;  // 3 x nx each
+};
+CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x);
+bool costJacobiansAvailable(const PlanningProblem& problem);
 
 // ---- Ceres functors: one parameter block, the decision vector (size problem.decisionSize()). ----
 // Use with ceres::DynamicAutoDiffCostFunction<F, 4>; makeCostFunction below does the wiring.
@@ -232,7 +287,8 @@ struct FitnessSettings {
   enum class Scheme { Penalty, FeasibilityRules };
   Scheme scheme = Scheme::Penalty;
   // Violation v = w_dq ||dq||_deg + w_base_angle ||dchi_b attitude||_deg + w_base_position ||dchi_b position||_m
-  //             + w_ee_angle ||dchi_e attitude||_deg + w_ee_position ||dchi_e position||_m + w_limits (sum of hull violations)
+  //             + w_ee_angle ||dchi_e attitude||_deg + w_ee_position ||dchi_e position||_m
+  //             + w_limits (sum of the exceedances of the exact extrema, exactLimitViolation)
   double w_dq = 100.0, w_base_angle = 100.0, w_base_position = 100.0;
   double w_ee_angle = 0.0, w_ee_position = 0.0, w_limits = 1000.0;
   double feasibility_tolerance = 1e-9;  // v below this counts as feasible (FeasibilityRules)

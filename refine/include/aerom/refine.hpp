@@ -1,29 +1,44 @@
-// aerom/refine.hpp: polish search candidates with Ceres, and the planner (search -> refine).
+// aerom/refine.hpp: refine search candidates into plans, and the planner (search -> refine).
 //
-// Refinement solves, for each start x0 (the search's best distinct candidates, plus the straight
-// line), the bound-constrained least-squares problem (ceres::Problem, Levenberg-Marquardt, dense QR)
-//     min_x  sum_k || sqrt(g w_k) M e(t_k) ||^2 + rho/2 || h(x) + lambda/rho ||^2 + w_lim/2 sum_j viol_j(x)^2
-//     s.t.   q_min <= P(x) <= q_max (control points: the convex hull keeps q(t) inside),
-// i.e. Gamma_1 and Gamma_2 in the *squared* norm (Gauss-Legendre nodes t_k, weights w_k, term
-// weight g), the smooth form the refine step uses: the paper norm is not differentiable at zero
-// deviation, and the squared form gives Gauss-Newton its natural residual vectors e(t_k);
-// h(x) are the equality constraints (dq of Eq. 18 in the paper formulation; the
-// final base attitude, and optionally position, when the case constrains them); viol_j are the
-// hull terms max(0, |c_j| - limit) of the velocity and acceleration limits over the control points
-// of q' and q'' (a smooth squared exterior penalty), with the limits shrunk by limit_margin so a
-// converged penalty solution respects the true ones. The multipliers lambda follow the augmented
-// Lagrangian update lambda <- lambda + rho h(x) between Ceres solves, rho grows when ||h|| does
-// not fall by 4x, until ||h|| <= constraint_tolerance or outer_iterations run out. If it stalls, a
-// feasibility phase (h and the limit terms, the objective scaled by 1e-4 as a tie-breaker) walks
-// the constraint down with Levenberg-Marquardt's trust region before the projection. Jacobians: automatic differentiation through the
-// fixed-step integrator (ceres::DynamicAutoDiffCostFunction).
-// After the last solve a minimum-norm Gauss-Newton projection puts h(x) at rounding level. The
-// unrefined starts compete with the refined ones, and the best is kept in this order: h satisfied
-// first, then within the limits, then the lowest objective in the problem's own norm (e.g. the
-// paper norm) if feasible, else the smallest ||h||. So refinement never returns worse than the
-// search found, and an unreachable target is reported as the best reached within the limits.
+// General formulation (x = the interior control points, bezier.hpp): the constrained NLP
+//     min_x  f(x)
+//     s.t.   h(x) = 0          final base attitude log(R_des^T R(T)) (rad) and/or position
+//                              p(T) - p_des (m), when the case constrains them (Eq. 17)
+//            A x <= b          Eq. (19) at sample times t_s, linear in x: q_min <= q_i(t_s) <= q_max,
+//                              |qdot_i(t_s)| <= qdot_max, |qddot_i(t_s)| <= qddot_max
+// solved by NLopt's SLSQP (sequential least squares QP, Kraft 1988: equality and inequality
+// constraints handled exactly in each QP; docs/search.md says why SLSQP). f is one of
+//   Objective::Cost          Gamma = g1 Gamma_1 + g2 Gamma_2 in the problem's own norm (Eq. 21-23)
+//   Objective::PeakAttitude  the peak base attitude deviation from the initial attitude over the
+//                            quadrature nodes, as an epigraph: min s s.t. |phi(t_k)|_deg^2 <= s,
+//                            phi(t_k) = log(R(0)^T R(t_k)); the report gives sqrt(s) in deg
+// Exact limits: the sampled rows use the limits shrunk by limit_tightening (relative), so the
+// solver's own tolerance cannot push a sample over; after each solve the exact extrema
+// (bernsteinMax) are checked against the true limits, the times where they still exceed are added
+// as rows (exchange step) and the NLP is solved again from there, until the exact extrema hold.
+// Gradients: exact. On Magnus6 (the planner's default) by tangent propagation through the
+// discrete method (cost.hpp, evaluateCostJacobians); on the other fixed-step methods by
+// forward-mode Jets over x (ceres::DynamicAutoDiffCostFunction, stride 4); the linear rows with
+// their constant Jacobian. Never finite differences.
+// Equalities: SLSQP may stop on its tolerances slightly off h = 0; a Gauss-Newton projection
+// (minimum-norm steps) then lands on h = 0 if that keeps the exact limits.
+// Unreachable equalities: when |h| > constraint_tolerance after that, a second solve
+// minimizes |h|_deg^2 within the exact limits; the candidate then carries the closest approach.
+// Paper formulation (x = P_{i,5}): dq = 0 fixes every variable, so refine is a Gauss-Newton
+// projection onto dq = 0 (Ceres autodiff Jacobian): a least-squares polish.
+//
+// Multi-start: the search's top candidates, the straight line, the straight line with its motion
+// postponed ("late" starts: hold at q0, then move) and seeded random perturbations of it, refined
+// in parallel. Each start is independent and its result is stored by start index, so any thread
+// count gives bit-identical results. The unrefined search candidates compete as well. The best:
+// equalities met and exact limits respected first, then the lowest objective; among the others,
+// within the limits first, then the smallest |h|.
+//
+// Ownership: the problem is borrowed for the duration of the call (it borrows its model).
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,46 +47,102 @@
 
 namespace aerom {
 
-struct RefineOptions {
-  bool enabled = true;
-  int candidates = 3;              // how many search candidates to polish (plus the straight line)
-  int max_iterations = 50;         // Ceres iterations per solve
-  int outer_iterations = 10;       // augmented Lagrangian updates
-  double rho0 = 1e4;               // initial penalty on h (h in rad or m)
-  double rho_growth = 10.0;
-  double constraint_tolerance = 1e-14;  // ||h|| (rad, m) accepted as satisfied
-  double limit_weight = 1e8;       // w_lim, on violations in rad/s and rad/s^2
-  double limit_margin = 1e-3;      // refine against limits * (1 - margin)
-  double function_tolerance = 1e-14, gradient_tolerance = 1e-14, parameter_tolerance = 1e-14;
-  bool constrain_base_attitude = false;   // h includes log(R_des^T R(T))
-  bool constrain_base_position = false;   // h includes p(T) - p_des
+/// One progress report from a refine worker (called from worker threads: the callback must be
+/// thread-safe).
+struct RefineProgress {
+  int candidate = 0, candidates = 0;  // 0-based index and count of the refined starts
+  std::string phase;                  // "solve" | "closest approach" | "projection"
+  int evaluation = 0;                 // NLP evaluations so far in this candidate
+  double objective = 0;               // the refine objective at the last evaluation
+  double constraint_violation = 0;    // max(|h|, largest sampled-limit excess), rad or m or rad/s...
 };
 
+struct RefineOptions {
+  enum class Objective { Cost, PeakAttitude };
+  bool enabled = true;
+  Objective objective = Objective::Cost;
+  int candidates = 3;                  // search candidates refined (best first)
+  bool straight_line = true;           // refine the straight line too
+  int late_starts = 2;                 // postponed straight lines: motion starts at u = k/(late+1)
+  int random_starts = 2;               // straight line + N(0, random_start_scale^2) on each interior point
+  double random_start_scale = 0.2;     // rad
+  std::uint64_t seed = 1;              // random starts
+  int max_evaluations = 300;           // SLSQP evaluations per solve
+  int exchange_rounds = 8;             // exchange steps (re-solves with added limit rows)
+  double constraint_tolerance = 1e-11; // |h| (rad, m) accepted as met
+  double xtol_rel = 1e-10;             // SLSQP stopping tolerances
+  double ftol_rel = 1e-12;
+  double limit_tightening = 1e-9;      // sampled rows use limit * (1 - this)
+  int threads = 1;                     // starts refined in parallel
+  bool constrain_base_attitude = false;  // h includes log(R_des^T R(T))
+  bool constrain_base_position = false;  // h includes p(T) - p_des
+  std::function<void(const RefineProgress&)> progress;  // optional, thread-safe
+
+  /// Ceres-style: false with a reason naming the field when an option is out of range.
+  bool IsValid(std::string* error) const;
+};
+
+std::string objectiveName(RefineOptions::Objective o);  // "cost" | "peak_attitude"
+RefineOptions::Objective objectiveFromName(const std::string& name);
+
 struct RefinedCandidate {
+  std::string label;                   // "search #1", "straight line", "late u=0.33", "random #1"
   Eigen::VectorXd start, x;
-  double initial_cost = 0, final_cost = 0;  // Ceres cost (1/2 sum r^2) of the first and last solve
-  int iterations = 0;                       // Ceres iterations, all outer steps
-  int outer_iterations = 0;
-  std::string termination;                  // Ceres termination type of the last solve
-  double constraint_norm = 0;               // ||h(x)||
-  double objective = 0;                     // Gamma in the problem's norm
-  double violation = 0;                     // as the search's fitness measures it
-  double limit_violation = 0;               // violation of the true limits by the exact extrema, summed
+  bool refined = false;                // false: the start itself, measured (it competes too)
+  std::string status;                  // NLopt status of the last solve ("XTOL_REACHED", ...)
+  int evaluations = 0;                 // NLP evaluations (all solves)
+  int solves = 0;                      // SLSQP runs (exchange rounds and closest approach included)
+  int limit_rows = 0;                  // sampled limit rows at the end
+  bool closest_approach = false;       // the equalities could not be met: |h| minimized instead
+  double constraint_norm = 0;          // |h(x)|
+  double objective = 0;                // the refine objective (Cost: Gamma; PeakAttitude: deg)
+  double gamma = 0;                    // Gamma in the problem's norm
+  double violation = 0;                // the search fitness' violation of x
+  double limit_violation = 0;          // exact extrema over the true limits, summed (0 = respected)
+  bool feasible = false;               // |h| <= constraint_tolerance and limit_violation == 0
+  double seconds = 0;
 };
 
 struct RefineResult {
   RefinedCandidate best;
-  std::vector<RefinedCandidate> all;
+  std::vector<RefinedCandidate> all;   // refined starts, then the unrefined ones
+  bool reached = false;                // best.feasible
+  int equality_constraints = 0;
 };
 
-/// `problem` gives the objective, norm and limits; `fitness` measures violation for the choice of
-/// the best; `starts` are decision vectors.
+/// `problem` gives the objective, norm and limits; `fitness` the search violation that is reported;
+/// `search_starts` are decision vectors (labelled "search #k"); the structured starts are added here.
 RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSettings& fitness,
-                              const std::vector<Eigen::VectorXd>& starts, const RefineOptions& options);
+                              const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& options);
 
 /// Box of the decision vector: limits on control points intersected with a box of half-width
 /// `half_width` (rad) around the straight-line decision.
 SearchBounds decisionBounds(const PlanningProblem& problem, double half_width);
+
+/// The equality constraints h(x) of the refine (empty when there are none): dq in the paper
+/// formulation, then the final base attitude and position when constrained.
+Eigen::VectorXd refineConstraints(const PlanningProblem& problem, const RefineOptions& options,
+                                  const Eigen::VectorXd& x);
+
+/// The refine objective of x in double (Cost: Gamma; PeakAttitude: peak over nodes, deg).
+double refineObjective(const PlanningProblem& problem, const RefineOptions& options, const Eigen::VectorXd& x);
+
+/// The NLP functions with their exact Jacobians: rows [Gamma, h(x), |phi(t_k)|_deg^2 per node
+/// (PeakAttitude only)]. Two exact ways, the same numbers to rounding: tangent propagation through
+/// Magnus6 (evaluateCostJacobians, the default where costJacobiansAvailable) or forward-mode Jets
+/// over x in chunks of 4 (ceres::DynamicAutoDiffCostFunction, any fixed-step method).
+enum class RefineDerivatives { Automatic, Tangent, Jets };
+struct RefineFunctions {
+  Eigen::VectorXd values;
+  Eigen::MatrixXd jacobian;  // values.size() x x.size()
+};
+RefineFunctions evaluateRefineFunctions(const PlanningProblem& problem, const RefineOptions& options,
+                                        const Eigen::VectorXd& x,
+                                        RefineDerivatives how = RefineDerivatives::Automatic);
+
+/// A decision that follows q(u) = q0 + (qf - q0) s(u) as closely as the formulation allows (least
+/// squares on the interior points), s given on u in [0, 1] with s(0) = 0 and s(1) = 1.
+Eigen::VectorXd fitDecision(const BezierFormulation& formulation, const std::function<double(double)>& s);
 
 struct PlanOptions {
   enum class Algorithm { Hpso, Pso, Ga } algorithm = Algorithm::Hpso;

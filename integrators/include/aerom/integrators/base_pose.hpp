@@ -255,19 +255,50 @@ void magnus4Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& r
   closedFormPosition(twist, t + h, rg, x);
 }
 
-/// One Magnus6 step (see the header comment).
+namespace detail {
+constexpr double kMagnus6Node = 0.38729833462074168852;  // sqrt(15)/10: Gauss points 1/2 -+ this
+
+/// The Magnus6 exponent Omega (left form, for R^T; see the header comment) of one step of size h
+/// from A_i = -w_0 at the three Gauss points.
 template <typename S>
-void magnus6Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
-  constexpr double c = 0.38729833462074168852;  // sqrt(15)/10
-  // Left form for R^T: A_i = -w_i; [a, b] = a x b on so(3).
-  const Vec3<S> A1 = -twist(t + (0.5 - c) * h).angular, A2 = -twist(t + 0.5 * h).angular,
-                A3 = -twist(t + (0.5 + c) * h).angular;
+Vec3<S> magnus6Omega(const Vec3<S>& A1, const Vec3<S>& A2, const Vec3<S>& A3, double h) {
   const Vec3<S> a1 = S(h) * A2;
   const Vec3<S> a2 = S(std::sqrt(15.0) * h / 3.0) * (A3 - A1);
   const Vec3<S> a3 = S(10.0 * h / 3.0) * (A3 - S(2) * A2 + A1);
   const Vec3<S> C1 = a1.cross(a2);
   const Vec3<S> C2 = S(-1.0 / 60.0) * a1.cross(Vec3<S>(S(2) * a3 + C1));
-  const Vec3<S> omega_left = a1 + a3 / S(12) + Vec3<S>(S(-20) * a1 - a3 + C1).cross(Vec3<S>(a2 + C2)) / S(240);
+  return a1 + a3 / S(12) + Vec3<S>(S(-20) * a1 - a3 + C1).cross(Vec3<S>(a2 + C2)) / S(240);
+}
+
+/// The step pattern of integrateFixedStepThrough: each interval between consecutive `times` (the
+/// first from 0) is split into ceil(dt / max_step) equal steps; step(t, h) is called for each
+/// step and node(k) after reaching times[k]. Throws on decreasing times.
+template <typename Step, typename Node>
+void forEachStepThrough(const std::vector<double>& times, double max_step, Step&& step, Node&& node) {
+  double t = 0.0;
+  for (size_t k = 0; k < times.size(); ++k) {
+    const double target = times[k];
+    if (target < t) throw IntegrationError("integrateFixedStepThrough: times must increase from 0");
+    const double span = target - t;
+    if (span > 0) {
+      const int n = std::max(1, static_cast<int>(std::ceil(span / max_step - 1e-9)));
+      const double h = span / n;
+      for (int j = 0; j < n; ++j) step(t + j * h, h);
+    }
+    t = target;
+    node(k);
+  }
+}
+}  // namespace detail
+
+/// One Magnus6 step (see the header comment).
+template <typename S>
+void magnus6Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& rg, BasePose<S>& x) {
+  constexpr double c = detail::kMagnus6Node;
+  // Left form for R^T: A_i = -w_i; [a, b] = a x b on so(3).
+  const Vec3<S> A1 = -twist(t + (0.5 - c) * h).angular, A2 = -twist(t + 0.5 * h).angular,
+                A3 = -twist(t + (0.5 + c) * h).angular;
+  const Vec3<S> omega_left = detail::magnus6Omega(A1, A2, A3, h);
   // R^T(t+h) = exp(Omega_left) R^T(t), so R(t+h) = R(t) exp(-Omega_left).
   x.attitude = x.attitude * detail::quaternionExp(Vec3<S>(-omega_left));
   closedFormPosition(twist, t + h, rg, x);
@@ -332,18 +363,13 @@ std::vector<BasePose<S>> integrateFixedStepThrough(BaseTwistSignal<S>& twist, co
   BasePose<S> x = initial;
   const bool magnus = kind == IntegratorKind::Magnus4 || kind == IntegratorKind::Magnus6;
   const Vec3<S> rg = magnus && twist.mode() != BaseMode::Fixed ? systemCom(twist, 0.0, initial) : Vec3<S>::Zero();
-  double t = 0.0;
-  for (double target : times) {
-    if (target < t) throw IntegrationError("integrateFixedStepThrough: times must increase from 0");
-    const double span = target - t;
-    if (span > 0 && twist.mode() != BaseMode::Fixed) {
-      const int n = std::max(1, static_cast<int>(std::ceil(span / max_step - 1e-9)));
-      const double h = span / n;
-      for (int k = 0; k < n; ++k) fixedStep(twist, kind, t + k * h, h, rg, x);
-    }
-    t = target;
-    out.push_back(x);
-  }
+  const bool fixed = twist.mode() == BaseMode::Fixed;
+  detail::forEachStepThrough(
+      times, max_step,
+      [&](double t, double h) {
+        if (!fixed) fixedStep(twist, kind, t, h, rg, x);
+      },
+      [&](size_t) { out.push_back(x); });
   return out;
 }
 

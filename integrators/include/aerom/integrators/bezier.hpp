@@ -43,16 +43,32 @@ inline void bernsteinBasis(int deg, double u, double* b) {
 }
 }  // namespace detail
 
-/// Range of a scalar polynomial given by its Bernstein coefficients.
+/// Range of a scalar polynomial given by its Bernstein coefficients, and where (u in [0, 1]) the
+/// extremes are attained (the hull bounds leave the locations at -1: not known).
 struct Interval {
   double lo, hi;
+  double u_lo = -1, u_hi = -1;
   double absMax() const { return std::max(std::abs(lo), std::abs(hi)); }
+  /// Where |.| is largest (u of hi or of lo).
+  double uAbsMax() const { return std::abs(hi) >= std::abs(lo) ? u_hi : u_lo; }
 };
 
-/// Exact range over u in [0,1] of the polynomial with Bernstein coefficients c[0..deg]: endpoint
-/// values and the values at every root of its derivative (isolated by sign changes on a grid of
-/// 64*deg cells, then bisection to machine precision).
+/// Certified maximum over u in [0, 1] of the polynomial with Bernstein coefficients c[0..deg], by
+/// branch and bound on de Casteljau halves: a half whose coefficients (its convex hull, a rigorous
+/// upper bound) do not exceed max(best value found, `floor`) is dropped; the end coefficients of
+/// every half are values of the curve. Stops when the hull of every live half is within
+/// 4 eps max|c| of the best value. Returns the maximum and its location u (or, when the maximum
+/// is at most `floor`, some value <= floor: the hull certificate is enough then).
+struct BernsteinMax {
+  double value, u;
+};
+BernsteinMax bernsteinMax(const double* c, int deg, double floor = -HUGE_VAL);
+
+/// Exact range over u in [0,1] (bernsteinMax of c and of -c), with locations.
 Interval bernsteinRange(const double* c, int deg);
+
+/// Peak of |c(u)| over [0, 1] if it exceeds `limit`, else a value <= limit (the hull certifies).
+double bernsteinAbsMaxAbove(const double* c, int deg, double limit);
 
 template <typename S>
 class BezierTrajectory {
@@ -148,7 +164,7 @@ class BezierTrajectory {
     std::vector<double> c(C.cols());
     for (int j = 0; j < C.cols(); ++j) c[j] = valueOf(C(i, j));
     Interval r = bernsteinRange(c.data(), static_cast<int>(C.cols()) - 1);
-    return Interval{r.lo * scale, r.hi * scale};
+    return Interval{r.lo * scale, r.hi * scale, r.u_lo, r.u_hi};
   }
   static double valueOf(double x) { return x; }
   template <typename J>

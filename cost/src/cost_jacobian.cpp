@@ -1,0 +1,263 @@
+// evaluateCostJacobians: tangent propagation through Magnus6 (see cost.hpp). The only translation
+// unit that instantiates the kinematics for ceres::Jet<double, 6>.
+#include <ceres/jet.h>
+
+#include <stdexcept>
+
+#include "cost_terms_impl.hpp"
+
+namespace aerom {
+namespace {
+
+using TwistJet = ceres::Jet<double, 6>;   // q of up to 6 joints (qdot enters linearly: see twist())
+using OmegaJet = ceres::Jet<double, 9>;   // the three Gauss-point inputs of magnus6Omega
+constexpr int kMaxJoints = 6;
+
+// Right Jacobian of SO(3) and its inverse (Exp(a + da) = Exp(a) Exp(J_r(a) da)).
+Mat3<double> rightJacobian(const Vec3<double>& a) {
+  const double th2 = a.squaredNorm(), th = std::sqrt(th2);
+  const Mat3<double> K = skew<double>(a);
+  double c1, c2;  // (1 - cos)/th^2, (th - sin)/th^3
+  if (th < 1e-4) {
+    c1 = 0.5 - th2 / 24.0;
+    c2 = 1.0 / 6.0 - th2 / 120.0;
+  } else {
+    c1 = (1 - std::cos(th)) / th2;
+    c2 = (th - std::sin(th)) / (th2 * th);
+  }
+  return Mat3<double>::Identity() - c1 * K + c2 * K * K;
+}
+
+Mat3<double> rightJacobianInverse(const Vec3<double>& a) {
+  const double th2 = a.squaredNorm(), th = std::sqrt(th2);
+  const Mat3<double> K = skew<double>(a);
+  const double c = th < 1e-4 ? 1.0 / 12.0 + th2 / 720.0 : 1.0 / th2 - (1 + std::cos(th)) / (2 * th * std::sin(th));
+  return Mat3<double>::Identity() + 0.5 * K + c * K * K;
+}
+
+// Weighted norm and its gradient with respect to x (M = diag(w)).
+double normWithGradient(const double* x, const double* w, int n, NormKind kind, double eps, double* grad) {
+  double sq = 0;
+  for (int i = 0; i < n; ++i) sq += (w[i] * x[i]) * (w[i] * x[i]);
+  for (int i = 0; i < n; ++i) {
+    const double d = w[i] * w[i] * x[i];
+    switch (kind) {
+      case NormKind::Squared: grad[i] = 2 * d; break;
+      case NormKind::Smooth: grad[i] = d / std::sqrt(sq + eps * eps); break;
+      case NormKind::Paper:
+      default: grad[i] = sq == 0 ? 0.0 : d / std::sqrt(sq); break;
+    }
+  }
+  return weightedNorm(x, w, n, kind, eps);
+}
+
+// The n x nx matrix d q^(d)(t) / dx.
+Eigen::MatrixXd basisMatrix(const BezierFormulation& f, double T, int derivative, double t) {
+  const DecisionBasis b = decisionBasis(f, T, derivative, t);
+  const int n = f.joints(), per = static_cast<int>(b.w.size());
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, f.decisionSize());
+  for (int i = 0; i < n; ++i) B.block(i, i * per, 1, per) = b.w.transpose();
+  return B;
+}
+
+class Tangent {
+ public:
+  Tangent(const PlanningProblem& p, const BezierTrajectory<double>& traj)
+      : p_(p), traj_(traj), model_(p.model.cast<TwistJet>()), data_(model_), n_(p.model.nq()),
+        nx_(p.decisionSize()), q_(n_), qd_(n_), unit_(n_), data_double_(p.model) {}
+
+  // Base angular velocity at t and its derivative with respect to x (3 x nx). d w / dq by Jets
+  // over q; w is linear in qdot (w = W(q) qdot, Eq. 11), so d w / d qdot_i = w(q, e_i) in double.
+  Vec3<double> twist(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& G) {
+    traj_.evaluate(t, &q_, &qd_);
+    VecX<TwistJet> qj(n_), qdj(n_);
+    for (int i = 0; i < n_; ++i) {
+      qj[i] = TwistJet(q_[i], i);
+      qdj[i] = TwistJet(qd_[i]);
+    }
+    const BaseTwist<TwistJet> w = baseTwist(model_, data_, qj, qdj, p_.mode);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> Wq(3, n_), Wqd(3, n_);
+    Vec3<double> value;
+    for (int r = 0; r < 3; ++r) {
+      value[r] = w.angular[r].a;
+      for (int i = 0; i < n_; ++i) Wq(r, i) = w.angular[r].v[i];
+    }
+    for (int i = 0; i < n_; ++i) {
+      unit_.setZero();
+      unit_[i] = 1.0;
+      Wqd.col(i) = baseTwist(p_.model, data_double_, q_, unit_, p_.mode).angular;
+    }
+    G = Wq * basisMatrix(p_.formulation, p_.T, 0, t) + Wqd * basisMatrix(p_.formulation, p_.T, 1, t);
+    return value;
+  }
+
+  // rho_g(q(t)) and d rho_g / dx (3 x nx).
+  Vec3<double> systemCom(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& D) {
+    traj_.evaluate(t, &q_);
+    VecX<TwistJet> qj(n_);
+    for (int i = 0; i < n_; ++i) qj[i] = TwistJet(q_[i], i);
+    forwardKinematics(model_, data_, qj);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, n_);
+    Vec3<double> value;
+    for (int r = 0; r < 3; ++r) {
+      value[r] = data_.system_com[r].a;
+      for (int i = 0; i < n_; ++i) J(r, i) = data_.system_com[r].v[i];
+    }
+    D = J * basisMatrix(p_.formulation, p_.T, 0, t);
+    return value;
+  }
+
+ private:
+  const PlanningProblem& p_;
+  const BezierTrajectory<double>& traj_;
+  RobotModelTpl<TwistJet> model_;
+  KinematicsDataTpl<TwistJet> data_;
+  int n_, nx_;
+  VecX<double> q_, qd_, unit_;
+  KinematicsData data_double_;
+};
+
+}  // namespace
+
+DecisionBasis decisionBasis(const BezierFormulation& f, double T, int derivative, double t) {
+  if (derivative < 0 || derivative > 2) throw std::invalid_argument("decisionBasis: derivative must be 0, 1 or 2");
+  const int m = f.degree();
+  const double u = std::clamp(t / T, 0.0, 1.0);
+  // Weights of the control points P_j in q^(d)(u) (Eq. 27), then split into free and pinned.
+  double b[kMaxBezierDegree + 1];
+  std::vector<double> w(m + 1, 0.0);
+  if (derivative == 0) {
+    detail::bernsteinBasis(m, u, b);
+    for (int j = 0; j <= m; ++j) w[j] = b[j];
+  } else if (derivative == 1) {
+    detail::bernsteinBasis(m - 1, u, b);
+    for (int j = 0; j < m; ++j) {
+      w[j + 1] += m * b[j] / T;
+      w[j] -= m * b[j] / T;
+    }
+  } else if (m >= 2) {
+    detail::bernsteinBasis(m - 2, u, b);
+    const double s = m * (m - 1) / (T * T);
+    for (int j = 0; j < m - 1; ++j) {
+      w[j] += s * b[j];
+      w[j + 1] -= 2 * s * b[j];
+      w[j + 2] += s * b[j];
+    }
+  }
+  DecisionBasis out;
+  const bool paper = f.kind() == BezierFormulation::Kind::Paper;
+  const int per = paper ? 1 : m - 5;
+  out.w = Eigen::VectorXd::Zero(per);
+  double w_start = w[0] + w[1] + w[2], w_end = 0;
+  if (paper) {
+    out.w[0] = w[3] + w[4] + w[5];
+  } else {
+    for (int k = 0; k < per; ++k) out.w[k] = w[3 + k];
+    w_end = w[m - 2] + w[m - 1] + w[m];
+  }
+  out.c = w_start * f.q0() + w_end * f.qf();
+  return out;
+}
+
+bool costJacobiansAvailable(const PlanningProblem& p) {
+  return p.integrator.kind == IntegratorKind::Magnus6 && p.model.nq() <= kMaxJoints && !p.ee_desired;
+}
+
+CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
+  if (!costJacobiansAvailable(p))
+    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator, at most 6 joints and no "
+                                "end-effector target");
+  const int n = p.model.nq(), nx = p.decisionSize();
+  CostJacobians out;
+  out.terms = evaluateCostTerms<double>(p, p.model, x);
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x), p.T);
+  Tangent tangent(p, traj);
+  std::vector<double> nodes, weights;
+  gaussLegendreNodes(p.T, p.quadrature, nodes, weights);
+  std::vector<double> times = nodes;
+  times.push_back(p.T);
+
+  out.objective = Eigen::RowVectorXd::Zero(nx);
+  out.dq = basisMatrix(p.formulation, p.T, 0, p.T);
+  out.base_error = Eigen::MatrixXd::Zero(6, nx);
+  const Mat3<double> R0T = p.base_initial.attitude.normalized().toRotationMatrix().transpose();
+  const Mat3<double> R_ref = p.base_reference.attitude.normalized().toRotationMatrix();
+  const bool moving = p.mode != BaseMode::Fixed;
+
+  // State: the pose (as magnus6Step computes it) and Theta = d theta / dx.
+  Eigen::Quaterniond attitude = p.base_initial.attitude;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Theta = Eigen::MatrixXd::Zero(3, nx);
+  Vec3<double> rg = Vec3<double>::Zero();
+  if (moving) {
+    Eigen::Matrix<double, 3, Eigen::Dynamic> unused;
+    rg = p.base_initial.position + p.base_initial.attitude.normalized().toRotationMatrix() * tangent.systemCom(0.0, unused);
+  }
+  Eigen::Matrix<double, 3, Eigen::Dynamic> G1, G2, G3, Drho;
+  double grad6[6];
+  const auto step = [&](double t, double h) {
+    if (!moving) return;
+    constexpr double c = detail::kMagnus6Node;
+    const Vec3<double> A1 = -tangent.twist(t + (0.5 - c) * h, G1), A2 = -tangent.twist(t + 0.5 * h, G2),
+                       A3 = -tangent.twist(t + (0.5 + c) * h, G3);
+    Vec3<OmegaJet> a1, a2, a3;
+    for (int r = 0; r < 3; ++r) {
+      a1[r] = OmegaJet(A1[r], r);
+      a2[r] = OmegaJet(A2[r], 3 + r);
+      a3[r] = OmegaJet(A3[r], 6 + r);
+    }
+    const Vec3<OmegaJet> om = detail::magnus6Omega(a1, a2, a3, h);
+    Eigen::Matrix<double, 3, 9> dOm;
+    Vec3<double> omega;
+    for (int r = 0; r < 3; ++r) {
+      omega[r] = om[r].a;
+      for (int k = 0; k < 9; ++k) dOm(r, k) = om[r].v[k];
+    }
+    // psi = -Omega(A), A_g = -w_g: dpsi/dx = sum_g dOmega/dA_g G_g.
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> Dpsi =
+        dOm.leftCols<3>() * G1 + dOm.middleCols<3>(3) * G2 + dOm.rightCols<3>() * G3;
+    const Vec3<double> psi = -omega;
+    const Eigen::Quaterniond E = detail::quaternionExp(psi);
+    Theta = E.toRotationMatrix().transpose() * Theta + rightJacobian(psi) * Dpsi;
+    attitude = attitude * E;
+  };
+  // Pose error [p - p_a; log(R_a^T R)] derivative at time t for the current state.
+  const auto poseErrorJacobian = [&](double t, const Vec3<double>& rot_error, const Mat3<double>& R) {
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(6, nx);
+    if (!moving) return D;
+    const Vec3<double> rho = tangent.systemCom(t, Drho);
+    D.topRows(3) = R * skew<double>(rho) * Theta - R * Drho;
+    D.bottomRows(3) = rightJacobianInverse(rot_error) * Theta;
+    return D;
+  };
+  const Eigen::VectorXd& qref = p.q_reference ? *p.q_reference : p.formulation.q0();
+  Eigen::VectorXd q(n), gq(n);
+  const auto node = [&](size_t k) {
+    const double t = times[k];
+    const Mat3<double> R = attitude.normalized().toRotationMatrix();
+    if (k < nodes.size()) {
+      const BasePose<double>& pose = out.terms.node_poses[k];
+      const Vec3<double> phi = logSO3<double>(Mat3<double>(R0T * R));
+      out.node_rotation.push_back(phi);
+      out.node_rotation_jacobian.push_back(moving ? Eigen::MatrixXd(rightJacobianInverse(phi) * Theta)
+                                                  : Eigen::MatrixXd::Zero(3, nx));
+      if (p.gamma1_weight > 0) {
+        const Eigen::Matrix<double, 6, 1> e = detail::poseError(pose, p.base_reference.position, R_ref);
+        normWithGradient(e.data(), p.M1.data(), 6, p.norm, p.smooth_eps, grad6);
+        const Eigen::MatrixXd D = poseErrorJacobian(t, e.tail<3>(), R);
+        out.objective += p.gamma1_weight * weights[k] * Eigen::Map<const Eigen::RowVectorXd>(grad6, 6) * D;
+      }
+      if (p.gamma2_weight > 0) {
+        traj.evaluate(t, &q);
+        const Eigen::VectorXd d = q - qref;
+        normWithGradient(d.data(), p.M2.data(), n, p.norm, p.smooth_eps, gq.data());
+        out.objective += p.gamma2_weight * weights[k] * gq.transpose() * basisMatrix(p.formulation, p.T, 0, t);
+      }
+    } else if (p.base_desired) {
+      out.base_error = poseErrorJacobian(t, out.terms.base_error.tail<3>(), R);
+    }
+  };
+  detail::forEachStepThrough(times, p.T / p.integrator.steps, step, node);
+  return out;
+}
+
+}  // namespace aerom
