@@ -1,5 +1,5 @@
-# Case 2 in the general formulation (degree 8): P0 = P1 = P2 = q0 and P6 = P7 = P8 = qf pinned,
-# P3..P5 free (18 variables), so the path shape can trade joint deviation for base disturbance.
+# Case 2 in the general formulation (degree 12): P0 = P1 = P2 = q0 and P10 = P11 = P12 = qf
+# pinned, P3..P9 free (42 variables), so the path shape can trade joint deviation for base disturbance.
 # Otherwise the inputs of paper case 2. (Gamma_1 + Gamma_2, Gamma_1 the base
 # pose deviation from its initial pose.)
 name: case2-general
@@ -17,7 +17,7 @@ limits:
   qddot_max_deg_s2: 5
 trajectory:
   formulation: general
-  degree: 8
+  degree: 12
   search_half_width_deg: 30
 cost:
   gamma1: 1
@@ -35,3 +35,7 @@ search:
   k_max: 100
   seed: 1
   threads: 2
+refine:
+  candidates: 1                 # the search best, the straight line, one late start (42 variables:
+  late_starts: 1                # every start ends within 0.1 % of the same Gamma_1)
+  random_starts: 0

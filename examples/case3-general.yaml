@@ -1,6 +1,5 @@
 # Case 3 in the general formulation (degree 8): the joints end exactly at q_f (pinned), and the
-# refine step constrains the final base attitude to the desired zero attitude (augmented
-# Lagrangian). The final base position is decided by momentum conservation (the system CoM is
+# refine step constrains the final base attitude to the desired zero attitude (SLSQP, exact). The final base position is decided by momentum conservation (the system CoM is
 # fixed), so it is reported, not constrained.
 name: case3-general
 robot: robots/zhao2022_aerom.urdf

@@ -20,7 +20,7 @@ PAPER = {
               "dq": [1.27e-10, 1.07e-10, -0.11e-10, -0.47e-10, -1.51e-10, -2.21e-10],
               "att": [-5.77e-3, -6.21e-3, -3.56e-6], "pos": [-1.34e-5, 4.49e-6, -8.92e-6]},
 }
-CASES = ["case1", "case2", "case3", "case2-general", "case3-general"]
+CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow"]
 
 
 def vec(v, fmt="{:.3g}"):
@@ -63,18 +63,26 @@ def main():
                 ("final base position (m)", vec(paper["pos"]) if paper and paper["pos"] else "-",
                  vec(b["position_m"], "{:.4g}")),
             ]
-            if "desired" in s["inputs"].get("base", {}):
-                att = s["cost"]["base_error"]["attitude_deg"]
-                rows.append(("final attitude error to the desired pose (deg)",
+            if s.get("base_final_to_desired"):
+                rows.append(("final attitude error to the desired pose (deg, CVODE rtol 1e-12)",
                              f"{math.sqrt(sum(x * x for x in paper['att'])):.4g}" if paper and paper["att"] else "-",
-                             f"{math.sqrt(sum(x * x for x in att)):.4g}"))
+                             f"{s['base_final_to_desired']['attitude_error_deg']:.3g}"))
             rows += [
                 ("peak disturbance from the initial pose", "order 1e-3 deg, 1e-3 m",
                  f"{s['base_disturbance']['peak_attitude_deg']:.4g} deg, {s['base_disturbance']['peak_position_m']:.4g} m"),
             ]
         else:
             rows.append(("base", "controlled (fixed)", "fixed: pose unchanged"))
-        rows.append(("limits respected (exact extrema)", "-", "yes" if s["limits"]["respected"] else "NO"))
+        margin = min(min(j["margin_qdot_deg_s"] / l, j["margin_qddot_deg_s2"] / a)
+                     for j, l, a in zip(s["limits"]["joints"], s["inputs"]["limits"]["qdot_max_deg_s"],
+                                        s["inputs"]["limits"]["qddot_max_deg_s2"]))
+        rows.append(("limits respected (exact extrema)", "-",
+                     ("yes" if s["limits"]["respected"] else "NO") + f" (smallest margin {100 * margin:.3g} % of a limit)"))
+        r = s.get("refine")
+        if r:
+            rows.append(("refine", "-", f"{r['verdict']}; winner {r['winner']}; "
+                         f"{'improved on' if r['improved_on_search'] else 'did not improve on'} the search; "
+                         f"{r['best']['status']}"))
         rows.append(("wall time search + refine", "-",
                      f"{s['wall_time_s']['search']:.3f} + {s['wall_time_s']['refine']:.3f} s"))
         for q, pv, av in rows:

@@ -14,7 +14,7 @@ echo "== robot =="
 "$aerom" robot "$root/examples/robots/zhao2022_aerom.urdf"
 
 echo "== case studies =="
-for c in case1 case2 case3 case2-general case3-general; do
+for c in case1 case2 case3 case2-general case3-general case2-zero case3-slow; do
   "$aerom" plan "$root/examples/$c.yaml" --out "$out/$c" --quiet
   /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null
 done

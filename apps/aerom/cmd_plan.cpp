@@ -175,6 +175,13 @@ void planCase(const PlanArgs& a) {
       {"base_disturbance", {{"peak_attitude_deg", peak_att * kDeg}, {"peak_position_m", peak_pos},
                             {"final_attitude_deg", logSO3<double>(Mat3<double>(R0.transpose() * xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
                             {"final_position_m", (xf.position - p.base_initial.position).norm()}}},
+      {"base_final_to_desired", p.base_desired
+           ? nlohmann::json{{"attitude_error_deg",
+                             logSO3<double>(Mat3<double>(p.base_desired->attitude.normalized().toRotationMatrix().transpose() *
+                                                         xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
+                            {"position_error_m", (xf.position - p.base_desired->position).norm()},
+                            {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}}
+           : nlohmann::json(nullptr)},
       {"cost", termsJson(terms, p)},
       {"cost_search_discretization", termsJson(search_terms, *c.problem)},
       {"limits", {{"respected", respected}, {"joints", limits}}},

@@ -433,16 +433,22 @@ struct LimitSamples {
     return out;
   }
   // Exchange step: for every (joint, kind) whose exact extremum exceeds the true limit by v, a
-  // sample at the extremum and the margin grown by 2 v (a sampled curve can still bulge between
-  // samples by about the excess it had; the margin absorbs it, so the exchange ends in a few
-  // rounds). Returns how many were added.
+  // sample at the extremum; when v is small (below 1 % of the limit: the samples are already
+  // dense there), the margin also grows by 2 v, up to 1 % of the limit (a sampled curve can
+  // still bulge between samples by about the excess it had; the margin absorbs it, so the
+  // exchange ends in a few rounds). Returns how many were added.
   int exchange(const PlanningProblem& p, const Eigen::VectorXd& x) {
     const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
     const LimitMargins lm = exactLimitMargins(c, p.limits);
     int added = 0;
+    const auto& L = p.limits;
     auto add = [&](int joint, LimitKind kind, double u, double excess) {
       points.push_back({joint, kind, u});
-      margin[3 * joint + static_cast<int>(kind)] += 2 * excess;
+      const double scale = kind == LimitKind::Q      ? L.q_max[joint] - L.q_min[joint]
+                           : kind == LimitKind::Qdot ? L.qdot_max[joint]
+                                                     : L.qddot_max[joint];
+      double& mg = margin[3 * joint + static_cast<int>(kind)];
+      if (excess < 0.01 * scale) mg = std::min(mg + 2 * excess, 0.01 * scale);
       ++added;
     };
     for (const auto& j : lm.joints) {
