@@ -5,3 +5,6 @@ target_compile_definitions(bench_integrators PRIVATE AEROM_SOURCE_DIR="${PROJECT
 add_executable(bench_search bench_search.cpp)
 target_link_libraries(bench_search PRIVATE aerom::cost aerom::search benchmark::benchmark aerom_warnings)
 target_compile_definitions(bench_search PRIVATE AEROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(bench_refine bench_refine.cpp)
+target_link_libraries(bench_refine PRIVATE aerom::refine aerom::kinematics benchmark::benchmark aerom_warnings)
+target_compile_definitions(bench_refine PRIVATE AEROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -233,7 +233,9 @@ TEST(Refine, HullViolatedButExactExtremaInsideIsAccepted) {
   none.candidates = 1;
   const RefineResult again = refineCandidates(p, FitnessSettings{}, {x}, none);
   for (const auto& c : again.all)
-    if (!c.refined) EXPECT_TRUE(c.feasible) << "the unrefined start must count as within the limits";
+    if (!c.refined) {
+      EXPECT_TRUE(c.feasible) << "the unrefined start must count as within the limits";
+    }
   EXPECT_TRUE(again.best.feasible);
 }
 
@@ -259,8 +261,7 @@ TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {
     Eigen::VectorXd xp = x, xm = x;
     xp[d] += h;
     xm[d] -= h;
-    RefineOptions none = o;
-    const Eigen::VectorXd fd = (evaluateRefineFunctions(p, none, xp).values - evaluateRefineFunctions(p, none, xm).values) / (2 * h);
+    const Eigen::VectorXd fd = (evaluateRefineFunctions(p, o, xp).values - evaluateRefineFunctions(p, o, xm).values) / (2 * h);
     for (int r = 0; r < fd.size(); ++r)
       EXPECT_NEAR(fd[r], tan.jacobian(r, d), 1e-6 * (1 + std::abs(tan.jacobian(r, d))) + 1e-7 * scale)
           << "row " << r << " column " << d;

@@ -3,8 +3,11 @@
 
 #include <atomic>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "aerom/search.hpp"
+#include "aerom/search/parallel.hpp"
 
 namespace aerom {
 namespace {
@@ -183,6 +186,39 @@ TEST(Search, BaselinesSolveSphere) {
     EXPECT_LT(runPagmo("cmaes", sphere(5), box(5, -5, 5), c, 30, 6000).best.score.value, 1e-6);
     EXPECT_THROW(runPagmo("nope", sphere(5), box(5, -5, 5), c, 30, 6000), std::invalid_argument);
   }
+}
+
+TEST(ThreadPool, AnExceptionInAWorkerReachesTheCallerLowestIndexFirst) {
+  // Every index runs (the pool drains), then the error of the lowest failing index is rethrown,
+  // for any thread count; before, a worker's exception terminated the program.
+  for (int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    std::atomic<int> ran{0};
+    try {
+      pool.parallelFor(40, [&](int i, int) {
+        ++ran;
+        if (i == 7 || i == 23) throw std::runtime_error("index " + std::to_string(i));
+      });
+      ADD_FAILURE() << "no exception with " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "index 7");
+    }
+    EXPECT_EQ(ran.load(), 40);
+    // The pool stays usable.
+    std::atomic<int> again{0};
+    pool.parallelFor(5, [&](int, int) { ++again; });
+    EXPECT_EQ(again.load(), 5);
+  }
+}
+
+TEST(Hpso, AnObjectiveThatThrowsOnAWorkerThreadIsAnError) {
+  HpsoOptions o;
+  o.common.threads = 2;
+  o.particles = 8;
+  o.iterations = 3;
+  const SearchBounds b{Eigen::VectorXd::Constant(2, -1), Eigen::VectorXd::Constant(2, 1)};
+  EXPECT_THROW(runHpso([](const double*, int) -> Score { throw std::runtime_error("bad objective"); }, b, o),
+               std::runtime_error);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@ namespace aerom::app {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kDeg0 = 180.0 / M_PI;  // rad -> deg
+constexpr double kRadToDeg = 180.0 / M_PI;
 
 // A YAML mapping read field by field; remembers which keys were used so unknown ones are errors.
 class Fields {
@@ -386,7 +386,7 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     r.straight_line = f.boolean("straight_line", r.straight_line);
     r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
     r.random_starts = static_cast<int>(f.integer("random_starts", r.random_starts));
-    r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kDeg0) / kDeg0;
+    r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kRadToDeg) / kRadToDeg;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
@@ -402,7 +402,7 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     if (!r.IsValid(&why)) throw InputError(path + ": " + why);
     echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
                       {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
-                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDeg0},
+                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kRadToDeg},
                       {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
                       {"constraint_tolerance", r.constraint_tolerance}, {"threads", r.threads},
                       {"steps", refine_problem->integrator.steps},

@@ -133,28 +133,15 @@ void planCase(const PlanArgs& a) {
     };
     nlohmann::json all = nlohmann::json::array();
     for (const auto& rc : r.refine.all) all.push_back(candidateJson(rc));
-    // Did refine improve on the search? The search's best, measured the same way, against the winner.
-    const RefinedCandidate* search_best = nullptr;
-    for (const auto& rc : r.refine.all)
-      if (!rc.refined && rc.label.rfind("search #1", 0) == 0) search_best = &rc;
     const auto& b = r.refine.best;
-    const bool improved = search_best && (b.refined && (b.feasible > search_best->feasible ||
-                                                        (b.feasible == search_best->feasible &&
-                                                         (b.feasible ? b.objective < search_best->objective
-                                                                     : b.constraint_norm < search_best->constraint_norm))));
-    std::string verdict;
-    if (r.refine.equality_constraints == 0)
-      verdict = b.feasible ? "within the limits" : "limits not respected";
-    else
-      verdict = b.feasible ? "reached" : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
     refine_json = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
                                   ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
                                   : "NLopt SLSQP, exact gradients (autodiff), exact limits by exchange"},
                    {"objective", objectiveName(c.options.refine.objective)},
                    {"equality_constraints", r.refine.equality_constraints},
-                   {"verdict", verdict},
+                   {"verdict", r.refine.verdict},
                    {"winner", b.label},
-                   {"improved_on_search", improved},
+                   {"improved_on_search", r.refine.improved_on_search},
                    {"best", candidateJson(b)},
                    {"candidates", all}};
   }

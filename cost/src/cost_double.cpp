@@ -127,10 +127,16 @@ CostTerms<double> evaluateCostTerms(const PlanningProblem& problem, const double
   return evaluateCostTerms<double>(problem, problem.model, x);
 }
 
-LimitMargins exactLimitMargins(const BezierTrajectory<double>& c, const JointLimits& L) {
+namespace {
+void checkLimitSizes(const BezierTrajectory<double>& c, const JointLimits& L, const char* who) {
   if (L.q_min.size() != c.joints() || L.q_max.size() != c.joints() || L.qdot_max.size() != c.joints() ||
       L.qddot_max.size() != c.joints())
-    throw std::invalid_argument("exactLimitMargins: one limit per joint expected");
+    throw std::invalid_argument(std::string(who) + ": one limit per joint expected");
+}
+}  // namespace
+
+LimitMargins exactLimitMargins(const BezierTrajectory<double>& c, const JointLimits& L) {
+  checkLimitSizes(c, L, "exactLimitMargins");
   LimitMargins out;
   for (int i = 0; i < c.joints(); ++i) {
     const auto b = c.exactBounds(i);
@@ -143,16 +149,17 @@ LimitMargins exactLimitMargins(const BezierTrajectory<double>& c, const JointLim
     j.margin_q_high = L.q_max[i] - b.q.hi;
     j.margin_qdot = L.qdot_max[i] - b.qdot.absMax();
     j.margin_qddot = L.qddot_max[i] - b.qddot.absMax();
-    for (double m : {j.margin_q_low, j.margin_q_high, j.margin_qdot, j.margin_qddot}) out.violation += std::max(0.0, -m);
+    // Each side of each range counts, as in exactLimitViolation (the margins give the worse side).
+    out.violation += std::max(0.0, -j.margin_q_low) + std::max(0.0, -j.margin_q_high);
+    out.violation += std::max(0.0, b.qdot.hi - L.qdot_max[i]) + std::max(0.0, -b.qdot.lo - L.qdot_max[i]);
+    out.violation += std::max(0.0, b.qddot.hi - L.qddot_max[i]) + std::max(0.0, -b.qddot.lo - L.qddot_max[i]);
     out.joints.push_back(j);
   }
   return out;
 }
 
 double exactLimitViolation(const BezierTrajectory<double>& c, const JointLimits& L) {
-  if (L.q_min.size() != c.joints() || L.q_max.size() != c.joints() || L.qdot_max.size() != c.joints() ||
-      L.qddot_max.size() != c.joints())
-    throw std::invalid_argument("exactLimitViolation: one limit per joint expected");
+  checkLimitSizes(c, L, "exactLimitViolation");
   const int m = c.degree();
   double v = 0;
   double row[kMaxBezierDegree + 1];

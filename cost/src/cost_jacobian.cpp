@@ -35,8 +35,8 @@ Mat3<double> rightJacobianInverse(const Vec3<double>& a) {
   return Mat3<double>::Identity() + 0.5 * K + c * K * K;
 }
 
-// Weighted norm and its gradient with respect to x (M = diag(w)).
-double normWithGradient(const double* x, const double* w, int n, NormKind kind, double eps, double* grad) {
+// Gradient of the weighted norm (weightedNorm, M = diag(w)) with respect to x.
+void normGradient(const double* x, const double* w, int n, NormKind kind, double eps, double* grad) {
   double sq = 0;
   for (int i = 0; i < n; ++i) sq += (w[i] * x[i]) * (w[i] * x[i]);
   for (int i = 0; i < n; ++i) {
@@ -48,12 +48,11 @@ double normWithGradient(const double* x, const double* w, int n, NormKind kind, 
       default: grad[i] = sq == 0 ? 0.0 : d / std::sqrt(sq); break;
     }
   }
-  return weightedNorm(x, w, n, kind, eps);
 }
 
 // The n x nx matrix d q^(d)(t) / dx.
 Eigen::MatrixXd basisMatrix(const BezierFormulation& f, double T, int derivative, double t) {
-  const DecisionBasis b = decisionBasis(f, T, derivative, t);
+  const DecisionBasis b = f.basis(T, derivative, t / T);
   const int n = f.joints(), per = static_cast<int>(b.w.size());
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, f.decisionSize());
   for (int i = 0; i < n; ++i) B.block(i, i * per, 1, per) = b.w.transpose();
@@ -64,7 +63,7 @@ class Tangent {
  public:
   Tangent(const PlanningProblem& p, const BezierTrajectory<double>& traj)
       : p_(p), traj_(traj), model_(p.model.cast<TwistJet>()), data_(model_), n_(p.model.nq()),
-        nx_(p.decisionSize()), q_(n_), qd_(n_), unit_(n_), data_double_(p.model) {}
+        q_(n_), qd_(n_), unit_(n_), data_double_(p.model) {}
 
   // Base angular velocity at t and its derivative with respect to x (3 x nx). d w / dq by Jets
   // over q; w is linear in qdot (w = W(q) qdot, Eq. 11), so d w / d qdot_i = w(q, e_i) in double.
@@ -112,52 +111,12 @@ class Tangent {
   const BezierTrajectory<double>& traj_;
   RobotModelTpl<TwistJet> model_;
   KinematicsDataTpl<TwistJet> data_;
-  int n_, nx_;
+  int n_;
   VecX<double> q_, qd_, unit_;
   KinematicsData data_double_;
 };
 
 }  // namespace
-
-DecisionBasis decisionBasis(const BezierFormulation& f, double T, int derivative, double t) {
-  if (derivative < 0 || derivative > 2) throw std::invalid_argument("decisionBasis: derivative must be 0, 1 or 2");
-  const int m = f.degree();
-  const double u = std::clamp(t / T, 0.0, 1.0);
-  // Weights of the control points P_j in q^(d)(u) (Eq. 27), then split into free and pinned.
-  double b[kMaxBezierDegree + 1];
-  std::vector<double> w(m + 1, 0.0);
-  if (derivative == 0) {
-    detail::bernsteinBasis(m, u, b);
-    for (int j = 0; j <= m; ++j) w[j] = b[j];
-  } else if (derivative == 1) {
-    detail::bernsteinBasis(m - 1, u, b);
-    for (int j = 0; j < m; ++j) {
-      w[j + 1] += m * b[j] / T;
-      w[j] -= m * b[j] / T;
-    }
-  } else if (m >= 2) {
-    detail::bernsteinBasis(m - 2, u, b);
-    const double s = m * (m - 1) / (T * T);
-    for (int j = 0; j < m - 1; ++j) {
-      w[j] += s * b[j];
-      w[j + 1] -= 2 * s * b[j];
-      w[j + 2] += s * b[j];
-    }
-  }
-  DecisionBasis out;
-  const bool paper = f.kind() == BezierFormulation::Kind::Paper;
-  const int per = paper ? 1 : m - 5;
-  out.w = Eigen::VectorXd::Zero(per);
-  double w_start = w[0] + w[1] + w[2], w_end = 0;
-  if (paper) {
-    out.w[0] = w[3] + w[4] + w[5];
-  } else {
-    for (int k = 0; k < per; ++k) out.w[k] = w[3 + k];
-    w_end = w[m - 2] + w[m - 1] + w[m];
-  }
-  out.c = w_start * f.q0() + w_end * f.qf();
-  return out;
-}
 
 bool costJacobiansAvailable(const PlanningProblem& p) {
   return p.integrator.kind == IntegratorKind::Magnus6 && p.model.nq() <= kMaxJoints && !p.ee_desired;
@@ -242,14 +201,14 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
                                                   : Eigen::MatrixXd::Zero(3, nx));
       if (p.gamma1_weight > 0) {
         const Eigen::Matrix<double, 6, 1> e = detail::poseError(pose, p.base_reference.position, R_ref);
-        normWithGradient(e.data(), p.M1.data(), 6, p.norm, p.smooth_eps, grad6);
+        normGradient(e.data(), p.M1.data(), 6, p.norm, p.smooth_eps, grad6);
         const Eigen::MatrixXd D = poseErrorJacobian(t, e.tail<3>(), R);
         out.objective += p.gamma1_weight * weights[k] * Eigen::Map<const Eigen::RowVectorXd>(grad6, 6) * D;
       }
       if (p.gamma2_weight > 0) {
         traj.evaluate(t, &q);
         const Eigen::VectorXd d = q - qref;
-        normWithGradient(d.data(), p.M2.data(), n, p.norm, p.smooth_eps, gq.data());
+        normGradient(d.data(), p.M2.data(), n, p.norm, p.smooth_eps, gq.data());
         out.objective += p.gamma2_weight * weights[k] * gq.transpose() * basisMatrix(p.formulation, p.T, 0, t);
       }
     } else if (p.base_desired) {

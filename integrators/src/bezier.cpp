@@ -61,12 +61,6 @@ Interval bernsteinRange(const double* c, int deg) {
   return Interval{-lo.value, hi.value, lo.u, hi.u};
 }
 
-double bernsteinAbsMaxAbove(const double* c, int deg, double limit) {
-  double neg[kMaxBezierDegree + 1];
-  for (int j = 0; j <= deg; ++j) neg[j] = -c[j];
-  return std::max(bernsteinMax(c, deg, limit).value, bernsteinMax(neg, deg, limit).value);
-}
-
 double minimumDuration(const BezierTrajectory<double>& curve, const Eigen::VectorXd& qdot_max,
                        const Eigen::VectorXd& qddot_max) {
   const int n = curve.joints();
@@ -117,6 +111,47 @@ BezierFormulation BezierFormulation::general(Eigen::VectorXd q0, Eigen::VectorXd
     throw std::invalid_argument("BezierFormulation: the general formulation needs 5 < degree <= " +
                                 std::to_string(kMaxBezierDegree) + " (got " + std::to_string(degree) + ")");
   return BezierFormulation(Kind::General, std::move(q0), std::move(qf), degree);
+}
+
+DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const {
+  if (derivative < 0 || derivative > 2) throw std::invalid_argument("BezierFormulation::basis: derivative must be 0, 1 or 2");
+  if (!(T > 0)) throw std::invalid_argument("BezierFormulation::basis: T must be > 0");
+  const int m = degree_, n = joints();
+  u = std::clamp(u, 0.0, 1.0);
+  // Weights of the control points P_j in q^(d)(u) (Eq. 27), then split into free and pinned.
+  double b[kMaxBezierDegree + 1];
+  double w[kMaxBezierDegree + 1] = {};
+  if (derivative == 0) {
+    detail::bernsteinBasis(m, u, b);
+    for (int j = 0; j <= m; ++j) w[j] = b[j];
+  } else if (derivative == 1) {
+    detail::bernsteinBasis(m - 1, u, b);
+    for (int j = 0; j < m; ++j) {
+      w[j + 1] += m * b[j] / T;
+      w[j] -= m * b[j] / T;
+    }
+  } else if (m >= 2) {
+    detail::bernsteinBasis(m - 2, u, b);
+    const double s = m * (m - 1) / (T * T);
+    for (int j = 0; j < m - 1; ++j) {
+      w[j] += s * b[j];
+      w[j + 1] -= 2 * s * b[j];
+      w[j + 2] += s * b[j];
+    }
+  }
+  const bool paper = kind_ == Kind::Paper;
+  const int per = paper ? 1 : m - 5;
+  DecisionBasis out;
+  out.w = Eigen::VectorXd::Zero(per);
+  out.c = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j <= m; ++j) {
+    const bool free_point = paper ? j >= 3 : (j >= 3 && j <= m - 3);
+    if (free_point)
+      out.w[paper ? 0 : j - 3] += w[j];
+    else
+      for (int i = 0; i < n; ++i) out.c[i] += w[j] * (j < 3 ? q0_[i] : qf_[i]);
+  }
+  return out;
 }
 
 Eigen::VectorXd BezierFormulation::decisionFromControlPoints(const Eigen::MatrixXd& P) const {

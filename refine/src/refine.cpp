@@ -1,16 +1,14 @@
 #include "aerom/refine.hpp"
 
+#include "aerom/search/parallel.hpp"
+
 #include <ceres/ceres.h>
 #include <nlopt.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <memory>
-#include <mutex>
-#include <random>
-#include <thread>
 #include <cstdio>
 #include <tuple>
 
@@ -32,15 +30,21 @@ bool peakObjective(const RefineOptions& o) { return o.objective == RefineOptions
 
 int nodeCount(const PlanningProblem& p) { return p.quadrature.panels * p.quadrature.points; }
 
+// The layout of h(x), in one place: row(true, i) for dq[i], row(false, i) for base_error[i].
+template <typename Row>
+void forEachConstraintRow(const PlanningProblem& p, const RefineOptions& o, Row&& row) {
+  if (paperFormulation(p))
+    for (int i = 0; i < p.model.nq(); ++i) row(true, i);
+  if (o.constrain_base_attitude)
+    for (int i = 3; i < 6; ++i) row(false, i);
+  if (o.constrain_base_position)
+    for (int i = 0; i < 3; ++i) row(false, i);
+}
+
 template <typename S>
 void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTerms<S>& t, S* h) {
   int k = 0;
-  if (paperFormulation(p))
-    for (int i = 0; i < t.dq.size(); ++i) h[k++] = t.dq[i];
-  if (o.constrain_base_attitude)
-    for (int i = 3; i < 6; ++i) h[k++] = t.base_error[i];
-  if (o.constrain_base_position)
-    for (int i = 0; i < 3; ++i) h[k++] = t.base_error[i];
+  forEachConstraintRow(p, o, [&](bool dq, int i) { h[k++] = dq ? t.dq[i] : t.base_error[i]; });
 }
 
 // |log(R(0)^T R(t_k))|^2 in deg^2 at each quadrature node.
@@ -54,26 +58,19 @@ void nodeAttitudes(const PlanningProblem& p, const CostTerms<S>& t, S* out) {
 }
 
 // The NLP's smooth functions in one pass: [Gamma, h, node attitudes^2 (PeakAttitude only)].
-struct NlpFunctor {
+struct NlpFunctor : CostFunctorBase {
   NlpFunctor(const PlanningProblem& p, const RefineOptions& o)
-      : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()), m_(constraintSize(p, o)),
-        nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
+      : CostFunctorBase(p), o_(o), m_(constraintSize(p, o)), nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
   int outputs() const { return 1 + m_ + nodes_; }
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
-    CostTerms<T> t;
-    if constexpr (std::is_same_v<T, double>)
-      t = evaluateCostTerms<double>(p_, p_.model, x[0]);
-    else
-      t = evaluateCostTerms<T>(p_, model_jet_, x[0]);
+    const CostTerms<T> t = terms(x);
     r[0] = t.objective();
-    constraints(p_, o_, t, r + 1);
-    if (nodes_ > 0) nodeAttitudes(p_, t, r + 1 + m_);
+    constraints(problem_, o_, t, r + 1);
+    if (nodes_ > 0) nodeAttitudes(problem_, t, r + 1 + m_);
     return true;
   }
-  const PlanningProblem& p_;
   const RefineOptions& o_;
-  RobotModelTpl<CostJet> model_jet_;
   int m_, nodes_;
 };
 
@@ -93,10 +90,14 @@ RefineFunctions evaluateFunctions(const ceres::CostFunction& cf, const Eigen::Ve
   double* jac[] = {J.data()};
   if (!cf.Evaluate(params, out.values.data(), jacobian ? jac : nullptr))
     throw std::runtime_error("refine: evaluation of the NLP functions failed");
-  if (!out.values.allFinite() || (jacobian && !J.allFinite()))
-    throw std::runtime_error("refine: the NLP functions or their Jacobian are not finite");
   if (jacobian) out.jacobian = J;
   return out;
+}
+
+const RefineFunctions& checkFinite(const RefineFunctions& f) {
+  if (!f.values.allFinite() || !f.jacobian.allFinite())
+    throw std::runtime_error("refine: the NLP functions or their Jacobian are not finite");
+  return f;
 }
 
 // The NLP functions from the tangent propagation (cost.hpp): the same rows as NlpFunctor.
@@ -108,82 +109,39 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   out.jacobian.resize(1 + m + nodes, nx);
   out.values[0] = cj.terms.objective();
   out.jacobian.row(0) = cj.objective;
+  constraints(p, o, cj.terms, out.values.data() + 1);
   int k = 1;
-  if (paperFormulation(p))
-    for (int i = 0; i < p.model.nq(); ++i, ++k) {
-      out.values[k] = cj.terms.dq[i];
-      out.jacobian.row(k) = cj.dq.row(i);
-    }
-  if (o.constrain_base_attitude)
-    for (int i = 3; i < 6; ++i, ++k) {
-      out.values[k] = cj.terms.base_error[i];
-      out.jacobian.row(k) = cj.base_error.row(i);
-    }
-  if (o.constrain_base_position)
-    for (int i = 0; i < 3; ++i, ++k) {
-      out.values[k] = cj.terms.base_error[i];
-      out.jacobian.row(k) = cj.base_error.row(i);
-    }
+  forEachConstraintRow(p, o, [&](bool dq, int i) { out.jacobian.row(k++) = dq ? cj.dq.row(i) : cj.base_error.row(i); });
   for (int j = 0; j < nodes; ++j, ++k) {
     const Vec3<double>& phi = cj.node_rotation[j];
     out.values[k] = kDeg * kDeg * phi.squaredNorm();
     out.jacobian.row(k) = 2 * kDeg * kDeg * phi.transpose() * cj.node_rotation_jacobian[j];
   }
-  if (!out.values.allFinite() || !out.jacobian.allFinite())
-    throw std::runtime_error("refine: the NLP functions or their Jacobian are not finite");
   return out;
 }
 
 // ---- Linear limit rows (Eq. 19 at a sample time) ----
 
-enum class LimitKind { Q, Qdot, Qddot };
+enum class LimitKind { Q = 0, Qdot = 1, Qddot = 2 };  // the derivative order
 
 struct LimitRow {
   Eigen::VectorXd a;  // over x
   double c = 0;       // value = a.x + c
   double bound = 0;   // a.x + c <= bound
+  template <typename V>
+  double excess(const V& x) const { return a.dot(x) + c - bound; }  // <= 0: satisfied
 };
-
-// Weights w_j of the control points P_ij in q_i(u), qdot_i(u) or qddot_i(u) (Eq. 27).
-std::vector<double> bernsteinWeights(int m, double T, LimitKind kind, double u) {
-  double b[kMaxBezierDegree + 1];
-  std::vector<double> w(m + 1, 0.0);
-  if (kind == LimitKind::Q) {
-    detail::bernsteinBasis(m, u, b);
-    for (int j = 0; j <= m; ++j) w[j] = b[j];
-  } else if (kind == LimitKind::Qdot) {
-    detail::bernsteinBasis(m - 1, u, b);
-    for (int j = 0; j < m; ++j) {
-      w[j + 1] += m * b[j] / T;
-      w[j] -= m * b[j] / T;
-    }
-  } else if (m >= 2) {
-    detail::bernsteinBasis(m - 2, u, b);
-    const double s = m * (m - 1) / (T * T);
-    for (int j = 0; j < m - 1; ++j) {
-      w[j] += s * b[j];
-      w[j + 1] -= 2 * s * b[j];
-      w[j + 2] += s * b[j];
-    }
-  }
-  return w;
-}
 
 // Both rows (upper and lower side) of one (joint, kind, u) sample, limits tightened by the
 // relative `tightening` and by the absolute `margin` (rad, rad/s, rad/s^2).
 void addLimitRows(const PlanningProblem& p, double tightening, double margin, int joint, LimitKind kind, double u,
                   std::vector<LimitRow>& rows) {
-  const BezierFormulation& f = p.formulation;
-  const int m = f.degree(), per = m - 5, nx = f.decisionSize();
-  const std::vector<double> w = bernsteinWeights(m, p.T, kind, u);
+  const DecisionBasis basis = p.formulation.basis(p.T, static_cast<int>(kind), u);
+  const int per = static_cast<int>(basis.w.size());
   LimitRow r;
-  r.a = Eigen::VectorXd::Zero(nx);
-  for (int j = 0; j <= m; ++j) {
-    if (j >= 3 && j <= m - 3)
-      r.a[joint * per + j - 3] = w[j];
-    else
-      r.c += w[j] * (j < 3 ? f.q0()[joint] : f.qf()[joint]);
-  }
+  r.a = Eigen::VectorXd::Zero(p.decisionSize());
+  r.a.segment(joint * per, per) = basis.w;
+  r.c = basis.c[joint];
   const auto& L = p.limits;
   double hi, lo;
   if (kind == LimitKind::Q) {
@@ -244,18 +202,18 @@ class NlpSolver {
     check(nlopt_set_min_objective(opt.get(), &NlpSolver::objective, this), "set_min_objective");
     if (mode == Mode::Objective && m_ > 0) {
       const std::vector<double> tol(m_, 0.1 * o_.constraint_tolerance);
-      check(nlopt_add_equality_mconstraint(opt.get(), m_, &NlpSolver::equalities, this, tol.data()),
+      check(nlopt_add_equality_mconstraint(opt.get(), m_, &NlpSolver::constraint<&NlpSolver::equalitiesImpl>, this, tol.data()),
             "add_equality_mconstraint");
     }
     if (!rows.empty()) {
       const std::vector<double> tol(rows.size(), 0.0);
-      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(rows.size()), &NlpSolver::limits, this,
+      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(rows.size()), &NlpSolver::constraint<&NlpSolver::limitsImpl>, this,
                                              tol.data()),
             "add_inequality_mconstraint");
     }
     if (epigraph) {
       const std::vector<double> tol(nodes_, 0.0);
-      check(nlopt_add_inequality_mconstraint(opt.get(), nodes_, &NlpSolver::peaks, this, tol.data()),
+      check(nlopt_add_inequality_mconstraint(opt.get(), nodes_, &NlpSolver::constraint<&NlpSolver::peaksImpl>, this, tol.data()),
             "add_inequality_mconstraint (peak)");
     }
     check(nlopt_set_xtol_rel(opt.get(), o_.xtol_rel), "set_xtol_rel");
@@ -275,6 +233,7 @@ class NlpSolver {
   const RefineFunctions& at(const Eigen::VectorXd& x, bool jacobian) {
     if (!(cached_ && x.size() == cached_x_.size() && x == cached_x_ && (has_jacobian_ || !jacobian))) {
       cached_f_ = tangent_ && jacobian ? tangentFunctions(p_, o_, x) : evaluateFunctions(*cf_, x, jacobian);
+      checkFinite(cached_f_);
       cached_x_ = x;
       cached_ = true;
       has_jacobian_ = jacobian;
@@ -306,6 +265,17 @@ class NlpSolver {
       return HUGE_VAL;
     }
   }
+  using ConstraintImpl = void (NlpSolver::*)(unsigned m, double* result, unsigned n, const double* z, double* grad);
+  template <ConstraintImpl F>
+  static void constraint(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
+    auto* self = static_cast<NlpSolver*>(data);
+    try {
+      (self->*F)(m, result, n, z, grad);
+    } catch (...) {
+      std::fill(result, result + m, 0.0);
+      self->fail();
+    }
+  }
   double objectiveImpl(unsigned n, const double* z, double* grad) {
     const RefineFunctions& v = atZ(z, grad != nullptr);
     ++evals_in_solve_;
@@ -335,58 +305,37 @@ class NlpSolver {
       pr.objective = nodes_ > 0 && mode_ == Mode::Objective ? std::sqrt(std::max(0.0, z[nx_])) : f;
       double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
       const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
-      for (const LimitRow& r : *rows_) viol = std::max(viol, r.a.dot(x) + r.c - r.bound);
+      for (const LimitRow& r : *rows_) viol = std::max(viol, r.excess(x));
       pr.constraint_violation = viol;
       o_.progress(pr);
     }
     return f;
   }
-  static void equalities(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
-    auto* self = static_cast<NlpSolver*>(data);
-    try {
-      self->equalitiesImpl(m, result, n, z, grad);
-    } catch (...) {
-      std::fill(result, result + m, 0.0);
-      self->fail();
-    }
-  }
   void equalitiesImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    NlpSolver* self = this;
     const RefineFunctions& v = atZ(z, grad != nullptr);
     for (unsigned i = 0; i < m; ++i) {
       result[i] = v.values[1 + i];
       if (grad)
-        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < self->nx_ ? v.jacobian(1 + i, d) : 0.0;
+        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? v.jacobian(1 + i, d) : 0.0;
     }
   }
-  static void limits(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
-    auto* self = static_cast<NlpSolver*>(data);
-    const Eigen::Map<const Eigen::VectorXd> x(z, self->nx_);
+  void limitsImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
+    const Eigen::Map<const Eigen::VectorXd> x(z, nx_);
     for (unsigned i = 0; i < m; ++i) {
-      const LimitRow& r = (*self->rows_)[i];
-      result[i] = r.a.dot(x) + r.c - r.bound;
+      const LimitRow& r = (*rows_)[i];
+      result[i] = r.excess(x);
       if (grad)
-        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < self->nx_ ? r.a[d] : 0.0;
-    }
-  }
-  static void peaks(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
-    auto* self = static_cast<NlpSolver*>(data);
-    try {
-      self->peaksImpl(m, result, n, z, grad);
-    } catch (...) {
-      std::fill(result, result + m, 0.0);
-      self->fail();
+        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? r.a[d] : 0.0;
     }
   }
   void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    NlpSolver* self = this;
     const RefineFunctions& v = atZ(z, grad != nullptr);
-    const int off = 1 + self->m_;
+    const int off = 1 + m_;
     for (unsigned k = 0; k < m; ++k) {
-      result[k] = v.values[off + k] - z[self->nx_];
+      result[k] = v.values[off + k] - z[nx_];
       if (grad) {
-        for (int d = 0; d < self->nx_; ++d) grad[k * n + d] = v.jacobian(off + k, d);
-        grad[k * n + self->nx_] = -1.0;
+        for (int d = 0; d < nx_; ++d) grad[k * n + d] = v.jacobian(off + k, d);
+        grad[k * n + nx_] = -1.0;
       }
     }
   }
@@ -493,7 +442,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       // NLopt 2.7's SLSQP may stop on ftol/xtol at an infeasible iterate: solve again from there
       // (a fresh QP restores the linear rows in one step) before exchanging.
       double row_excess = 0;
-      for (const LimitRow& r : rows) row_excess = std::max(row_excess, r.a.dot(c.x) + r.c - r.bound);
+      for (const LimitRow& r : rows) row_excess = std::max(row_excess, r.excess(c.x));
       if (row_excess > 0) continue;
       if (samples.exchange(p, c.x) == 0) break;
     }
@@ -523,21 +472,14 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
 }
 
 // h(x) alone, for the Gauss-Newton projection of the paper formulation.
-struct ConstraintResidual {
-  ConstraintResidual(const PlanningProblem& p, const RefineOptions& o) : p_(p), o_(o), model_jet_(p.model.cast<CostJet>()) {}
+struct ConstraintResidual : CostFunctorBase {
+  ConstraintResidual(const PlanningProblem& p, const RefineOptions& o) : CostFunctorBase(p), o_(o) {}
   template <typename T>
   bool operator()(T const* const* x, T* h) const {
-    CostTerms<T> t;
-    if constexpr (std::is_same_v<T, double>)
-      t = evaluateCostTerms<double>(p_, p_.model, x[0]);
-    else
-      t = evaluateCostTerms<T>(p_, model_jet_, x[0]);
-    constraints(p_, o_, t, h);
+    constraints(problem_, o_, terms(x), h);
     return true;
   }
-  const PlanningProblem& p_;
   const RefineOptions& o_;
-  RobotModelTpl<CostJet> model_jet_;
 };
 
 // Gauss-Newton with minimum-norm steps onto h(x) = 0 (backtracking), to rounding level.
@@ -604,35 +546,12 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
         }));
   }
   for (int k = 1; k <= o.random_starts; ++k) {
-    std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(k));
-    std::normal_distribution<double> n(0.0, o.random_start_scale);
+    std::mt19937_64 rng = makeStream(o.seed, static_cast<std::uint64_t>(k));
     Eigen::VectorXd x = line;
-    for (int d = 0; d < x.size(); ++d) x[d] += n(rng);
+    for (int d = 0; d < x.size(); ++d) x[d] += o.random_start_scale * standardNormal(rng);
     add("random #" + std::to_string(k), x);
   }
   return starts;
-}
-
-// Runs job(i) for i in [0, count) on `threads` threads; the first exception (lowest index) is
-// rethrown after every worker has finished.
-void parallelFor(int count, int threads, const std::function<void(int)>& job) {
-  std::vector<std::exception_ptr> errors(count);
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i = next++; i < count; i = next++) {
-      try {
-        job(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -688,7 +607,9 @@ RefineFunctions evaluateRefineFunctions(const PlanningProblem& p, const RefineOp
     throw std::invalid_argument("evaluateRefineFunctions: x has " + std::to_string(x.size()) + " entries, expected " +
                                 std::to_string(p.decisionSize()));
   const bool tangent = how == RefineDerivatives::Tangent || (how == RefineDerivatives::Automatic && costJacobiansAvailable(p));
-  return tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*nlpCostFunction(p, o), x, true);
+  RefineFunctions f = tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*nlpCostFunction(p, o), x, true);
+  checkFinite(f);
+  return f;
 }
 
 Eigen::VectorXd fitDecision(const BezierFormulation& f, const std::function<double(double)>& s) {
@@ -753,7 +674,8 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   res.equality_constraints = constraintSize(problem, o);
   const int count = static_cast<int>(starts.size());
   std::vector<RefinedCandidate> refined(count);
-  parallelFor(count, o.threads, [&](int i) {
+  ThreadPool pool(std::min(o.threads, count));
+  pool.parallelFor(count, [&](int i, int) {
     const auto t0 = Clock::now();
     RefinedCandidate c;
     c.label = starts[i].label;
@@ -784,6 +706,18 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   res.best = *std::min_element(res.all.begin(), res.all.end(),
                                [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });
   res.reached = res.best.feasible;
+  const RefinedCandidate& b = res.best;
+  if (!search_starts.empty()) {
+    const RefinedCandidate& sb = res.all[count];  // the unrefined search best
+    res.improved_on_search =
+        b.refined && (b.feasible > sb.feasible ||
+                      (b.feasible == sb.feasible && (b.feasible ? b.objective < sb.objective
+                                                                : b.constraint_norm < sb.constraint_norm)));
+  }
+  if (res.equality_constraints == 0)
+    res.verdict = b.feasible ? "within the limits" : "limits not respected";
+  else
+    res.verdict = b.feasible ? "reached" : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
   return res;
 }
 

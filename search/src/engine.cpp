@@ -41,8 +41,6 @@ std::string stopReasonName(StopReason r) {
   return "?";
 }
 
-namespace search_detail {
-
 ThreadPool::ThreadPool(int threads) {
   for (int t = 1; t < std::max(1, threads); ++t) workers_.emplace_back([this, t] { work(t); });
 }
@@ -56,20 +54,30 @@ ThreadPool::~ThreadPool() {
   for (auto& w : workers_) w.join();
 }
 
+void ThreadPool::run(int thread) {
+  for (int i; (i = next_.fetch_add(1)) < n_;) {
+    try {
+      (*job_)(i, thread);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (error_index_ < 0 || i < error_index_) {
+        error_index_ = i;
+        error_ = std::current_exception();
+      }
+    }
+  }
+}
+
 void ThreadPool::work(int thread) {
   long seen = 0;
   for (;;) {
-    const std::function<void(int, int)>* job;
-    int n;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       start_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
       seen = generation_;
-      job = job_;
-      n = n_;
     }
-    for (int i; (i = next_.fetch_add(1)) < n;) (*job)(i, thread);
+    run(thread);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (--busy_ == 0) done_.notify_all();
@@ -78,22 +86,26 @@ void ThreadPool::work(int thread) {
 }
 
 void ThreadPool::parallelFor(int n, const std::function<void(int, int)>& fn) {
-  if (workers_.empty()) {
-    for (int i = 0; i < n; ++i) fn(i, 0);
-    return;
-  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &fn;
     n_ = n;
     next_ = 0;
     busy_ = static_cast<int>(workers_.size());
+    error_index_ = -1;
+    error_ = nullptr;
     ++generation_;
   }
-  start_.notify_all();
-  for (int i; (i = next_.fetch_add(1)) < n;) fn(i, 0);
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return busy_ == 0; });
+  if (!workers_.empty()) start_.notify_all();
+  run(0);
+  std::exception_ptr error;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [&] { return busy_ == 0; });
+    error = error_;
+    error_ = nullptr;
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 std::mt19937_64 makeStream(std::uint64_t seed, std::uint64_t stream) {
@@ -111,6 +123,8 @@ double standardNormal(std::mt19937_64& g) {
   const double u2 = uniform01(g);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
+
+namespace search_detail {
 
 Tracker::Tracker(const Objective& f, const SearchBounds& bounds, const SearchCommon& common)
     : f_(f), bounds_(bounds), common_(common), pool_(common.threads) {

@@ -1,5 +1,5 @@
-// Internal machinery shared by the search algorithms: thread pool, random streams, the tracker
-// (best, history, stopping, top-k).
+// Internal machinery shared by the search algorithms: the tracker (best, history, stopping, top-k)
+// and the box operators; the thread pool and random streams are public (aerom/search/parallel.hpp).
 #pragma once
 
 #include <algorithm>
@@ -12,36 +12,14 @@
 #include <vector>
 
 #include "aerom/search.hpp"
+#include "aerom/search/parallel.hpp"
 
 namespace aerom::search_detail {
 
-/// Fixed set of worker threads running parallel_for batches. Index i goes to exactly one worker;
-/// results are stored by index, so the outcome does not depend on the thread count.
-class ThreadPool {
- public:
-  explicit ThreadPool(int threads);
-  ~ThreadPool();
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
-  void parallelFor(int n, const std::function<void(int index, int thread)>& fn);
-
- private:
-  void work(int thread);
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable start_, done_;
-  const std::function<void(int, int)>* job_ = nullptr;
-  int n_ = 0;
-  std::atomic<int> next_{0};
-  int busy_ = 0;
-  long generation_ = 0;
-  bool stop_ = false;
-};
-
-/// A splitmix64-seeded 64-bit Mersenne Twister per stream.
-std::mt19937_64 makeStream(std::uint64_t seed, std::uint64_t stream);
-
-inline double uniform01(std::mt19937_64& g) { return std::generate_canonical<double, 64>(g); }
-double standardNormal(std::mt19937_64& g);
+using aerom::makeStream;
+using aerom::standardNormal;
+using aerom::ThreadPool;
+using aerom::uniform01;
 
 /// Evaluates a batch of points in parallel and tracks the search state.
 class Tracker {

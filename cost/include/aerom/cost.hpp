@@ -135,12 +135,13 @@ struct JointLimitMargins {
 };
 struct LimitMargins {
   std::vector<JointLimitMargins> joints;
-  double violation = 0;                 // sum of the exceedances (rad + rad/s + rad/s^2), 0 if respected
+  double violation = 0;                 // sum of the exceedances of each side of each range (rad + rad/s
+                                        // + rad/s^2), 0 if respected; the number exactLimitViolation gives
   bool respected() const { return violation == 0; }
 };
 LimitMargins exactLimitMargins(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
 
-/// The sum of exceedances of exactLimitMargins, fast: the hull certifies a joint's derivative
+/// LimitMargins::violation, fast: the hull certifies a joint's derivative
 /// whose control points are within the limits, and the exact peak (bernsteinMax) is computed
 /// only where the hull does not.
 double exactLimitViolation(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
@@ -159,15 +160,6 @@ extern template CostTerms<double> evaluateCostTerms<double>(const PlanningProble
 using CostJet = ceres::Jet<double, 4>;  // the stride of ceres::DynamicAutoDiffCostFunction used here
 extern template CostTerms<CostJet> evaluateCostTerms<CostJet>(const PlanningProblem&, const RobotModelTpl<CostJet>&,
                                                               const CostJet*);
-
-/// How the decision vector enters q_i(t) (derivative 0), qdot_i(t) (1) or qddot_i(t) (2): the
-/// formulation is linear in x, q_i^(d)(t) = sum_k w[k] x[i * per + k] + c[i], per = decisionSize / n
-/// (the weights are the same for every joint; Eq. 24-28 with the pinned points in c).
-struct DecisionBasis {
-  Eigen::VectorXd w;  // per
-  Eigen::VectorXd c;  // n
-};
-DecisionBasis decisionBasis(const BezierFormulation& formulation, double T, int derivative, double t);
 
 /// Exact first derivatives with respect to x of what evaluateCostTerms computes on the Magnus6
 /// path, by tangent propagation through the discrete method: per step, the Jacobian of the base

@@ -108,6 +108,13 @@ struct RefineResult {
   std::vector<RefinedCandidate> all;   // refined starts, then the unrefined ones
   bool reached = false;                // best.feasible
   int equality_constraints = 0;
+  // The best is a refined candidate that beats the search's best (measured the same way):
+  // feasible where the search's is not, or equally feasible with a lower objective (feasible)
+  // or a smaller |h| (infeasible).
+  bool improved_on_search = false;
+  // "reached" | "not reached within the limits" | "not reached" (with equalities), or
+  // "within the limits" | "limits not respected" (without).
+  std::string verdict;
 };
 
 /// `problem` gives the objective, norm and limits; `fitness` the search violation that is reported;

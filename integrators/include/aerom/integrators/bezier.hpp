@@ -67,9 +67,6 @@ BernsteinMax bernsteinMax(const double* c, int deg, double floor = -HUGE_VAL);
 /// Exact range over u in [0,1] (bernsteinMax of c and of -c), with locations.
 Interval bernsteinRange(const double* c, int deg);
 
-/// Peak of |c(u)| over [0, 1] if it exceeds `limit`, else a value <= limit (the hull certifies).
-double bernsteinAbsMaxAbove(const double* c, int deg, double limit);
-
 template <typename S>
 class BezierTrajectory {
  public:
@@ -186,6 +183,14 @@ double minimumDuration(const BezierTrajectory<double>& unit_time_curve, const Ei
 /// Degree elevation: the same curve written with degree `new_degree` >= current degree.
 Eigen::MatrixXd elevateDegree(const Eigen::MatrixXd& control_points, int new_degree);
 
+/// How the decision vector enters q_i (derivative 0), qdot_i (1) or qddot_i (2) at u = t/T: the
+/// formulation is linear in x, q_i^(d)(u) = sum_k w[k] x[i * per + k] + c[i], per = decisionSize / n
+/// (the weights are the same for every joint; Eq. 24-28 with the pinned points in c).
+struct DecisionBasis {
+  Eigen::VectorXd w;  // per
+  Eigen::VectorXd c;  // n
+};
+
 /// How a decision vector (the search/refine variables) becomes control points.
 ///  - Paper (Eq. 28): degree 5, P0 = P1 = P2 = q0, P3 = P4 = P5 = x (x in R^n is P_{i,5}).
 ///  - General: degree m > 5, P0 = P1 = P2 = q0 and P_{m-2} = P_{m-1} = P_m = qf pinned, so
@@ -220,6 +225,8 @@ class BezierFormulation {
     }
     return P;
   }
+  /// The linear map x -> q^(derivative)(u) of a curve of duration T (see DecisionBasis).
+  DecisionBasis basis(double T, int derivative, double u) const;
   /// Inverse of controlPoints on curves of this formulation (throws on a degree mismatch).
   Eigen::VectorXd decisionFromControlPoints(const Eigen::MatrixXd& P) const;
   /// The straight line in joint space, q0 + (qf - q0) s(u) with s the quintic smoothstep, written

@@ -1,0 +1,72 @@
+// Cost of the refine's NLP functions with their exact Jacobian, against one plain evaluation, on
+// the refine discretizations of the example cases (Magnus6, 12 x 3 quadrature nodes):
+//   case3-general: degree 8 (18 variables), refine.steps 36, final-attitude constraint
+//   case2-general: degree 12 (42 variables), refine.steps 12
+//   build/bench/bench_refine [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include "aerom/kinematics.hpp"
+#include "aerom/refine.hpp"
+
+namespace {
+
+using namespace aerom;
+constexpr double kDeg = M_PI / 180.0;
+
+const RobotModel& robot() {
+  static const RobotModel m = loadRobotUrdfFile(std::string(AEROM_SOURCE_DIR) + "/examples/robots/zhao2022_aerom.urdf").model;
+  return m;
+}
+
+struct Setup {
+  PlanningProblem problem;
+  RefineOptions options;
+  Eigen::VectorXd x;
+};
+
+Setup makeCase(bool case3) {
+  Eigen::VectorXd q0(6), qf(6);
+  if (case3) {
+    q0 << -10, 30, 40, 60, 30, 75;
+    qf << 10, 20, 50, 75, 45, 90;
+  } else {
+    q0 << 5, -10, 10, 20, -10, -20;
+    qf << -10, -20, 0, 0, 0, -40;
+  }
+  Setup s{PlanningProblem(robot(), BezierFormulation::general(q0 * kDeg, qf * kDeg, case3 ? 8 : 12), 20.0), {}, {}};
+  s.problem.integrator.kind = IntegratorKind::Magnus6;
+  s.problem.integrator.steps = case3 ? 36 : 12;
+  s.problem.quadrature.panels = 12;
+  if (case3) {
+    s.problem.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kDeg));
+    s.problem.base_desired = BasePose<double>();
+    s.problem.base_reference = *s.problem.base_desired;
+    s.options.constrain_base_attitude = true;
+  }
+  s.x = s.problem.formulation.straightLineDecision();
+  for (int d = 0; d < s.x.size(); ++d) s.x[d] += 0.05 * std::sin(1.7 * d);
+  return s;
+}
+
+void BM_Plain(benchmark::State& state) {
+  const Setup s = makeCase(state.range(0) == 3);
+  for (auto _ : state) benchmark::DoNotOptimize(evaluateCostTerms(s.problem, s.x.data()));
+}
+void BM_JacobianTangent(benchmark::State& state) {
+  const Setup s = makeCase(state.range(0) == 3);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(evaluateRefineFunctions(s.problem, s.options, s.x, RefineDerivatives::Tangent));
+}
+void BM_JacobianJets(benchmark::State& state) {
+  const Setup s = makeCase(state.range(0) == 3);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(evaluateRefineFunctions(s.problem, s.options, s.x, RefineDerivatives::Jets));
+}
+// Argument: 3 = the case3-general set-up, 2 = the case2-general set-up.
+BENCHMARK(BM_Plain)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JacobianTangent)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JacobianJets)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
