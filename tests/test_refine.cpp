@@ -280,6 +280,27 @@ TEST(Refine, ReorientationIsReachedToTheTolerance) {
   EXPECT_LE(evaluateCostTerms(p, r.best.x.data()).base_error.tail<3>().norm(), o.constraint_tolerance);
 }
 
+TEST(Refine, ClosedAttitudeLoopIsReachedWithinTheExactLimits) {
+  // Case 2 with the final base attitude equal to the initial one (case2-zero, smaller): the
+  // optimum presses on the acceleration limits between samples, so it takes exchange steps; the
+  // sampled rows are met only to rounding there, which must not be taken for a violation.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m, 10);
+  p.base_desired = p.base_initial;
+  p.base_reference = p.base_initial;
+  RefineOptions o = fewStarts();
+  o.random_starts = 0;
+  o.late_starts = 0;
+  o.constrain_base_attitude = true;
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+  ASSERT_TRUE(r.reached) << r.best.label << " " << r.best.status << " |h| = " << r.best.constraint_norm
+                         << ", limits exceeded by " << r.best.limit_violation;
+  EXPECT_GT(r.best.solves, 1);  // the exchange took part
+  EXPECT_LE(r.best.constraint_norm, o.constraint_tolerance);
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(r.best.x.data()), p.T);
+  EXPECT_TRUE(exactLimitMargins(traj, p.limits).respected());
+}
+
 TEST(Refine, UnreachableTargetIsReportedWithTheClosestApproach) {
   // Re-orienting by ~8.7 deg with 2 deg/s and 1 deg/s^2 is out of reach: the plan says so, stays
   // within the limits, and carries the smallest attitude error it found.

@@ -63,10 +63,11 @@ class Tangent {
  public:
   Tangent(const PlanningProblem& p, const BezierTrajectory<double>& traj)
       : p_(p), traj_(traj), model_(p.model.cast<TwistJet>()), data_(model_), n_(p.model.nq()),
-        q_(n_), qd_(n_), unit_(n_), data_double_(p.model) {}
+        q_(n_), qd_(n_), data_double_(p.model) {}
 
   // Base angular velocity at t and its derivative with respect to x (3 x nx). d w / dq by Jets
-  // over q; w is linear in qdot (w = W(q) qdot, Eq. 11), so d w / d qdot_i = w(q, e_i) in double.
+  // over q; w is linear in qdot, w = W(q) qdot with [v_0; w_0] = -H_b^{-1} H_bm qdot (Eq. 10), so
+  // d w / d qdot = W(q), from the momentum matrices in double.
   Vec3<double> twist(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& G) {
     traj_.evaluate(t, &q_, &qd_);
     VecX<TwistJet> qj(n_), qdj(n_);
@@ -75,35 +76,28 @@ class Tangent {
       qdj[i] = TwistJet(qd_[i]);
     }
     const BaseTwist<TwistJet> w = baseTwist(model_, data_, qj, qdj, p_.mode);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> Wq(3, n_), Wqd(3, n_);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> Wq(3, n_);
     Vec3<double> value;
     for (int r = 0; r < 3; ++r) {
       value[r] = w.angular[r].a;
       for (int i = 0; i < n_; ++i) Wq(r, i) = w.angular[r].v[i];
     }
-    for (int i = 0; i < n_; ++i) {
-      unit_.setZero();
-      unit_[i] = 1.0;
-      Wqd.col(i) = baseTwist(p_.model, data_double_, q_, unit_, p_.mode).angular;
-    }
+    forwardKinematics(p_.model, data_double_, q_);
+    computeMomentumMatrices(p_.model, data_double_);
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd =
+        -data_double_.Hb.partialPivLu().solve(data_double_.Hbm).bottomRows<3>();
     G = Wq * basisMatrix(p_.formulation, p_.T, 0, t) + Wqd * basisMatrix(p_.formulation, p_.T, 1, t);
     return value;
   }
 
-  // rho_g(q(t)) and d rho_g / dx (3 x nx).
+  // rho_g(q(t)) and d rho_g / dx (3 x nx): d rho_g / dq = (1/M) sum_i m_i J_Ti, the top rows of
+  // H_bm over M (kinematics.hpp), in double.
   Vec3<double> systemCom(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& D) {
     traj_.evaluate(t, &q_);
-    VecX<TwistJet> qj(n_);
-    for (int i = 0; i < n_; ++i) qj[i] = TwistJet(q_[i], i);
-    forwardKinematics(model_, data_, qj);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, n_);
-    Vec3<double> value;
-    for (int r = 0; r < 3; ++r) {
-      value[r] = data_.system_com[r].a;
-      for (int i = 0; i < n_; ++i) J(r, i) = data_.system_com[r].v[i];
-    }
-    D = J * basisMatrix(p_.formulation, p_.T, 0, t);
-    return value;
+    forwardKinematics(p_.model, data_double_, q_);
+    computeMomentumMatrices(p_.model, data_double_);
+    D = (data_double_.Hbm.topRows<3>() / data_double_.total_mass) * basisMatrix(p_.formulation, p_.T, 0, t);
+    return data_double_.system_com;
   }
 
  private:
@@ -112,7 +106,7 @@ class Tangent {
   RobotModelTpl<TwistJet> model_;
   KinematicsDataTpl<TwistJet> data_;
   int n_;
-  VecX<double> q_, qd_, unit_;
+  VecX<double> q_, qd_;
   KinematicsData data_double_;
 };
 

@@ -16,6 +16,8 @@ namespace aerom {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
+// |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
+constexpr double kNearFeasible = 1e-4;
 
 using Clock = std::chrono::steady_clock;
 
@@ -367,46 +369,99 @@ struct LimitSamples {
   std::vector<Point> points;
   std::vector<double> margin;  // [joint * 3 + kind]
 
-  // Initially every joint, q, qdot and qddot, at u = s/(m+1), s = 1..m (the ends are pinned:
+  // Initially every joint, q, qdot and qddot, at u = s/(m+1), s = 1..m, m = twice the degree
+  // (fewer exchange rounds than m = degree, at a small cost per QP; the ends are pinned:
   // q, qdot, qddot are exact there).
   explicit LimitSamples(const PlanningProblem& p) : margin(3 * p.model.nq(), 0.0) {
-    const int m = p.formulation.degree();
+    int m = 2 * p.formulation.degree();
     for (int i = 0; i < p.model.nq(); ++i)
       for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot})
         for (int s = 1; s <= m; ++s) points.push_back({i, k, static_cast<double>(s) / (m + 1)});
   }
-  std::vector<LimitRow> rows(const PlanningProblem& p, double tightening) const {
+  std::vector<LimitRow> rows(const PlanningProblem& p, double tightening, bool with_margin = true) const {
     std::vector<LimitRow> out;
     for (const auto& q : points)
-      addLimitRows(p, tightening, margin[3 * q.joint + static_cast<int>(q.kind)], q.joint, q.kind, q.u, out);
+      addLimitRows(p, tightening, with_margin ? margin[3 * q.joint + static_cast<int>(q.kind)] : 0.0, q.joint, q.kind,
+                   q.u, out);
     return out;
   }
-  // Exchange step: for every (joint, kind) whose exact extremum exceeds the true limit by v, a
-  // sample at the extremum; when v is small (below 1 % of the limit: the samples are already
-  // dense there), the margin also grows by 2 v, up to 1 % of the limit (a sampled curve can
-  // still bulge between samples by about the excess it had; the margin absorbs it, so the
-  // exchange ends in a few rounds). Returns how many were added.
+  // Exchange step (semi-infinite programming, Hettich & Kortanek 1993): for every (joint, kind)
+  // whose exact extremum exceeds the true limit by v, a sample at the extremum, and the margin of
+  // that (joint, kind) grows by 2 v, up to 1 % of the limit (a sampled curve can still bulge
+  // between samples by about the excess it had; the margin absorbs it). With a violation, every
+  // other local extremum of that curve within kNearActive of the limit is sampled as well: those
+  // are where the next solve would bulge, and adding them now saves a round. Returns how many
+  // samples were added (0: the exact extrema hold).
   int exchange(const PlanningProblem& p, const Eigen::VectorXd& x) {
     const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
     const LimitMargins lm = exactLimitMargins(c, p.limits);
     int added = 0;
     const auto& L = p.limits;
-    auto add = [&](int joint, LimitKind kind, double u, double excess) {
+    auto add = [&](int joint, LimitKind kind, double u) {
+      for (const Point& q : points)
+        if (q.joint == joint && q.kind == kind && std::abs(q.u - u) < 1e-9) return;
       points.push_back({joint, kind, u});
-      const double scale = kind == LimitKind::Q      ? L.q_max[joint] - L.q_min[joint]
-                           : kind == LimitKind::Qdot ? L.qdot_max[joint]
-                                                     : L.qddot_max[joint];
-      double& mg = margin[3 * joint + static_cast<int>(kind)];
-      if (excess < 0.01 * scale) mg = std::min(mg + 2 * excess, 0.01 * scale);
       ++added;
     };
+    auto violated = [&](int joint, LimitKind kind, double u, double excess) {
+      const double scale = limitScale(L, joint, kind);
+      double& mg = margin[3 * joint + static_cast<int>(kind)];
+      if (excess < 0.01 * scale) mg = std::min(mg + 2 * excess, 0.01 * scale);
+      add(joint, kind, u);
+      addNearActive(c, L, joint, kind, [&](double v) { add(joint, kind, v); });
+    };
     for (const auto& j : lm.joints) {
-      if (j.margin_q_low < 0) add(j.joint, LimitKind::Q, j.q.u_lo, -j.margin_q_low);
-      if (j.margin_q_high < 0) add(j.joint, LimitKind::Q, j.q.u_hi, -j.margin_q_high);
-      if (j.margin_qdot < 0) add(j.joint, LimitKind::Qdot, j.qdot.uAbsMax(), -j.margin_qdot);
-      if (j.margin_qddot < 0) add(j.joint, LimitKind::Qddot, j.qddot.uAbsMax(), -j.margin_qddot);
+      if (j.margin_q_low < 0) violated(j.joint, LimitKind::Q, j.q.u_lo, -j.margin_q_low);
+      if (j.margin_q_high < 0) violated(j.joint, LimitKind::Q, j.q.u_hi, -j.margin_q_high);
+      if (j.margin_qdot < 0) violated(j.joint, LimitKind::Qdot, j.qdot.uAbsMax(), -j.margin_qdot);
+      if (j.margin_qddot < 0) violated(j.joint, LimitKind::Qddot, j.qddot.uAbsMax(), -j.margin_qddot);
     }
     return added;
+  }
+
+ private:
+  static constexpr double kNearActive = 1e-3;  // relative to the limit scale
+  static double limitScale(const JointLimits& L, int joint, LimitKind kind) {
+    return kind == LimitKind::Q ? L.q_max[joint] - L.q_min[joint]
+           : kind == LimitKind::Qdot ? L.qdot_max[joint]
+                                     : L.qddot_max[joint];
+  }
+  // The local extrema of q_i^(d) on a grid of 16 (deg + 1) intervals that come within
+  // kNearActive * scale of a bound, each located to 1e-3 of a grid cell by golden section.
+  template <typename Add>
+  static void addNearActive(const BezierTrajectory<double>& c, const JointLimits& L, int joint, LimitKind kind, Add&& add) {
+    const int d = static_cast<int>(kind);
+    const auto& C = d == 0 ? c.controlPoints() : d == 1 ? c.firstDifferences() : c.secondDifferences();
+    const int deg = static_cast<int>(C.cols()) - 1;
+    if (deg < 1) return;
+    const double time_scale = d == 0 ? 1.0 : d == 1 ? 1.0 / c.duration() : 1.0 / (c.duration() * c.duration());
+    double b[kMaxBezierDegree + 1];
+    auto value = [&](double u) {
+      detail::bernsteinBasis(deg, u, b);
+      double acc = 0;
+      for (int k = 0; k <= deg; ++k) acc += C(joint, k) * b[k];
+      return acc * time_scale;
+    };
+    const double hi = d == 0 ? L.q_max[joint] : d == 1 ? L.qdot_max[joint] : L.qddot_max[joint];
+    const double lo = d == 0 ? L.q_min[joint] : -hi;
+    const double band = kNearActive * limitScale(L, joint, kind);
+    const int grid = 16 * (deg + 1);
+    std::vector<double> f(grid + 1);
+    for (int k = 0; k <= grid; ++k) f[k] = value(static_cast<double>(k) / grid);
+    for (double sign : {1.0, -1.0}) {
+      const double bound = sign > 0 ? hi : -lo;
+      for (int k = 1; k < grid; ++k) {
+        const double v = sign * f[k];
+        if (v < sign * f[k - 1] || v < sign * f[k + 1] || v < bound - band) continue;
+        double a = static_cast<double>(k - 1) / grid, e = static_cast<double>(k + 1) / grid;
+        const double g = 0.5 * (std::sqrt(5.0) - 1);
+        while (e - a > 1e-3 / grid) {
+          const double m1 = e - g * (e - a), m2 = a + g * (e - a);
+          if (sign * value(m1) >= sign * value(m2)) e = m2; else a = m1;
+        }
+        add(0.5 * (a + e));
+      }
+    }
   }
 };
 
@@ -434,38 +489,57 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   LimitSamples samples(p);
   std::vector<LimitRow> rows;
   const int m = constraintSize(p, o);
+  auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
   auto run = [&](NlpSolver::Mode mode) {
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       rows = samples.rows(p, o.limit_tightening);
+      const Eigen::VectorXd before = c.x;
       c.status = nlopt_result_to_string(solver.solve(c.x, mode, rows, box));
       ++c.solves;
+      // SLSQP ended with the equalities far from met: they are out of reach from here (the
+      // linearized constraints are inconsistent), and more rounds only repeat that; the closest
+      // approach follows.
+      if (mode == NlpSolver::Mode::Objective && h_norm() > kNearFeasible) break;
       // NLopt 2.7's SLSQP may stop on ftol/xtol at an infeasible iterate: solve again from there
-      // (a fresh QP restores the linear rows in one step) before exchanging.
+      // (a fresh QP restores the linear rows in one step) before exchanging, unless the solve did
+      // not move. The excess is measured against the true limits (no tightening, no margin): an
+      // excess of rounding size on a tightened row is not a violation and must not cost a round.
       double row_excess = 0;
-      for (const LimitRow& r : rows) row_excess = std::max(row_excess, r.excess(c.x));
-      if (row_excess > 0) continue;
+      for (const LimitRow& r : samples.rows(p, 0.0, false)) row_excess = std::max(row_excess, r.excess(c.x));
+      if (row_excess > 0) {
+        if (c.x == before) break;
+        continue;
+      }
       if (samples.exchange(p, c.x) == 0) break;
     }
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
-  const double h_norm = m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0;
-  if (h_norm > o.constraint_tolerance && h_norm < 1e-4) {
+  if (h_norm() > o.constraint_tolerance && h_norm() < kNearFeasible) {
     // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
+    const double before = h_norm();
     RefinedCandidate projected = c;
     projected.evaluations = 0;
     projectOntoConstraints(p, o, box, projected);
     extra_evaluations += projected.evaluations;
     const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
-    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < h_norm) {
+    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < before) {
       c.x = projected.x;
       c.status += " + PROJECTED";
     }
   }
-  if (m > 0 && refineConstraints(p, o, c.x).norm() > o.constraint_tolerance) {
-    c.closest_approach = true;
+  if (h_norm() > o.constraint_tolerance) {
     run(NlpSolver::Mode::ClosestApproach);
     c.status += " (closest approach)";
+    c.closest_approach = true;
+    if (h_norm() <= kNearFeasible) {
+      // The equalities were within reach after all (the first solve stopped early): minimize the
+      // objective again from the feasible point.
+      const std::string approach = c.status;
+      run(NlpSolver::Mode::Objective);
+      c.closest_approach = h_norm() > o.constraint_tolerance;
+      c.status = approach + ", then " + c.status;
+    }
   }
   c.evaluations = solver.evaluations() + extra_evaluations;
   c.limit_rows = static_cast<int>(rows.size());
