@@ -364,6 +364,40 @@ TEST(Kinematics, JetAndDoubleAgreeAndJetDerivativeIsTheTwistMap) {
   }
 }
 
+TEST(Kinematics, BaseTwistDerivativeInClosedFormMatchesJets) {
+  // d[v_0; w_0]/dq at fixed qd from computeBaseTwistDerivative equals the Jet derivative of
+  // baseTwist seeded on q, at random configurations and rates.
+  using Jet = ceres::Jet<double, 6>;
+  const RobotModel m = paperRobot();
+  const RobotModelTpl<Jet> mj = m.cast<Jet>();
+  KinematicsData d(m);
+  KinematicsDataTpl<Jet> dj(mj);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
+    VecX<Jet> qj(6), qdj(6);
+    for (int i = 0; i < 6; ++i) {
+      qj[i] = Jet(q[i], i);
+      qdj[i] = Jet(qd[i]);
+    }
+    const BaseTwist<Jet> twj = baseTwist(mj, dj, qj, qdj);
+    forwardKinematics(m, d, q);
+    computeMomentumMatrices(m, d);
+    computeBaseTwistDerivative(m, d, qd);
+    double scale = 0;
+    for (int r = 0; r < 3; ++r) scale = std::max({scale, twj.linear[r].v.cwiseAbs().maxCoeff(), twj.angular[r].v.cwiseAbs().maxCoeff()});
+    ASSERT_GT(scale, 1e-3);  // a non-trivial derivative
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 6; ++k) {
+        EXPECT_NEAR(d.dtwist_dq(r, k), twj.linear[r].v[k], 1e-13 * scale) << "v_0 row " << r << ", q_" << k;
+        EXPECT_NEAR(d.dtwist_dq(3 + r, k), twj.angular[r].v[k], 1e-13 * scale) << "w_0 row " << r << ", q_" << k;
+      }
+  }
+  computeBaseTwistDerivative(m, d, VecX<double>::Ones(6), BaseMode::Fixed);
+  EXPECT_EQ(d.dtwist_dq, Mat6X<double>::Zero(6, 6));
+  EXPECT_THROW(computeBaseTwistDerivative(m, d, VecX<double>::Ones(5)), std::invalid_argument);
+}
+
 TEST(Kinematics, TwoBodyPlanarClosedForm) {
   // Base (m0, Izz0) and one link about the z axis through the base CoM, link CoM at distance l:
   // zero angular momentum gives w0 = -(I1 + mu l^2) / (I0 + I1 + mu l^2) qd, mu = m0 m1 / (m0 + m1).

@@ -1,5 +1,6 @@
-// evaluateCostJacobians: tangent propagation through Magnus6 (see cost.hpp). The only translation
-// unit that instantiates the kinematics for ceres::Jet<double, 6>.
+// evaluateCostJacobians: tangent propagation through Magnus6 (see cost.hpp). The base twist and its
+// derivatives come in closed form from the kinematics, in double; Jets only for the Magnus6
+// exponent.
 #include <ceres/jet.h>
 
 #include <stdexcept>
@@ -9,9 +10,7 @@
 namespace aerom {
 namespace {
 
-using TwistJet = ceres::Jet<double, 6>;   // q of up to 6 joints (qdot enters linearly: see twist())
 using OmegaJet = ceres::Jet<double, 9>;   // the three Gauss-point inputs of magnus6Omega
-constexpr int kMaxJoints = 6;
 
 // Right Jacobian of SO(3) and its inverse (Exp(a + da) = Exp(a) Exp(J_r(a) da)).
 Mat3<double> rightJacobian(const Vec3<double>& a) {
@@ -62,64 +61,51 @@ Eigen::MatrixXd basisMatrix(const BezierFormulation& f, double T, int derivative
 class Tangent {
  public:
   Tangent(const PlanningProblem& p, const BezierTrajectory<double>& traj)
-      : p_(p), traj_(traj), model_(p.model.cast<TwistJet>()), data_(model_), n_(p.model.nq()),
-        q_(n_), qd_(n_), data_double_(p.model) {}
+      : p_(p), traj_(traj), n_(p.model.nq()), q_(n_), qd_(n_), data_(p.model) {}
 
-  // Base angular velocity at t and its derivative with respect to x (3 x nx). d w / dq by Jets
-  // over q; w is linear in qdot, w = W(q) qdot with [v_0; w_0] = -H_b^{-1} H_bm qdot (Eq. 10), so
-  // d w / d qdot = W(q), from the momentum matrices in double.
+  // Base angular velocity at t and its derivative with respect to x (3 x nx): w = W(q) qdot with
+  // [v_0; w_0] = -H_b^{-1} H_bm qdot (Eq. 10), so d w / d qdot = W(q), and d w / dq at fixed
+  // qdot in closed form (computeBaseTwistDerivative), both in double.
+  // Called on a free base only (the step is skipped for BaseMode::Fixed).
   Vec3<double> twist(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& G) {
     traj_.evaluate(t, &q_, &qd_);
-    VecX<TwistJet> qj(n_), qdj(n_);
-    for (int i = 0; i < n_; ++i) {
-      qj[i] = TwistJet(q_[i], i);
-      qdj[i] = TwistJet(qd_[i]);
-    }
-    const BaseTwist<TwistJet> w = baseTwist(model_, data_, qj, qdj, p_.mode);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> Wq(3, n_);
-    Vec3<double> value;
-    for (int r = 0; r < 3; ++r) {
-      value[r] = w.angular[r].a;
-      for (int i = 0; i < n_; ++i) Wq(r, i) = w.angular[r].v[i];
-    }
-    forwardKinematics(p_.model, data_double_, q_);
-    computeMomentumMatrices(p_.model, data_double_);
-    const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd =
-        -data_double_.Hb.partialPivLu().solve(data_double_.Hbm).bottomRows<3>();
+    forwardKinematics(p_.model, data_, q_);
+    computeMomentumMatrices(p_.model, data_);
+    computeBaseTwistDerivative(p_.model, data_, qd_, p_.mode);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> map = -data_.Hb.partialPivLu().solve(data_.Hbm);
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd = map.bottomRows<3>();
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> Wq = data_.dtwist_dq.bottomRows<3>();
     G = Wq * basisMatrix(p_.formulation, p_.T, 0, t) + Wqd * basisMatrix(p_.formulation, p_.T, 1, t);
-    return value;
+    return Wqd * qd_;
   }
 
   // rho_g(q(t)) and d rho_g / dx (3 x nx): d rho_g / dq = (1/M) sum_i m_i J_Ti, the top rows of
   // H_bm over M (kinematics.hpp), in double.
   Vec3<double> systemCom(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& D) {
     traj_.evaluate(t, &q_);
-    forwardKinematics(p_.model, data_double_, q_);
-    computeMomentumMatrices(p_.model, data_double_);
-    D = (data_double_.Hbm.topRows<3>() / data_double_.total_mass) * basisMatrix(p_.formulation, p_.T, 0, t);
-    return data_double_.system_com;
+    forwardKinematics(p_.model, data_, q_);
+    computeMomentumMatrices(p_.model, data_);
+    D = (data_.Hbm.topRows<3>() / data_.total_mass) * basisMatrix(p_.formulation, p_.T, 0, t);
+    return data_.system_com;
   }
 
  private:
   const PlanningProblem& p_;
   const BezierTrajectory<double>& traj_;
-  RobotModelTpl<TwistJet> model_;
-  KinematicsDataTpl<TwistJet> data_;
   int n_;
   VecX<double> q_, qd_;
-  KinematicsData data_double_;
+  KinematicsData data_;
 };
 
 }  // namespace
 
 bool costJacobiansAvailable(const PlanningProblem& p) {
-  return p.integrator.kind == IntegratorKind::Magnus6 && p.model.nq() <= kMaxJoints && !p.ee_desired;
+  return p.integrator.kind == IntegratorKind::Magnus6 && !p.ee_desired;
 }
 
 CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   if (!costJacobiansAvailable(p))
-    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator, at most 6 joints and no "
-                                "end-effector target");
+    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator and no end-effector target");
   const int n = p.model.nq(), nx = p.decisionSize();
   CostJacobians out;
   out.terms = evaluateCostTerms<double>(p, p.model, x);

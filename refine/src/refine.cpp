@@ -373,7 +373,7 @@ struct LimitSamples {
   // (fewer exchange rounds than m = degree, at a small cost per QP; the ends are pinned:
   // q, qdot, qddot are exact there).
   explicit LimitSamples(const PlanningProblem& p) : margin(3 * p.model.nq(), 0.0) {
-    int m = 2 * p.formulation.degree();
+    const int m = 2 * p.formulation.degree();
     for (int i = 0; i < p.model.nq(); ++i)
       for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot})
         for (int s = 1; s <= m; ++s) points.push_back({i, k, static_cast<double>(s) / (m + 1)});

@@ -163,15 +163,15 @@ extern template CostTerms<CostJet> evaluateCostTerms<CostJet>(const PlanningProb
 
 /// Exact first derivatives with respect to x of what evaluateCostTerms computes on the Magnus6
 /// path, by tangent propagation through the discrete method: per step, the Jacobian of the base
-/// angular velocity with respect to (q, qdot) at the three Gauss points (ceres::Jet over 2n <= 12
-/// directions) chained with the decision basis, the Jacobian of the Magnus6 exponent
+/// angular velocity with respect to (q, qdot) at the three Gauss points (closed form in double:
+/// W(q) = -[H_b^{-1} H_bm]_w and computeBaseTwistDerivative) chained with the decision basis, the Jacobian of the Magnus6 exponent
 /// (ceres::Jet over its 9 inputs), and the SO(3) composition
 ///     R_{k+1} = R_k Exp(psi_k):   Theta_{k+1} = Exp(psi_k)^T Theta_k + J_r(psi_k) dpsi_k/dx,
 /// with Theta = dtheta/dx for right perturbations R Exp(dtheta) (3 x nx); positions from the CoM
 /// invariant, dp = R [rho_g]x Theta - R drho_g/dq dq/dx; rotation errors log(R_a^T R) move by
 /// J_r^{-1}(log) Theta. Its cost does not grow with the number of control points beyond the
 /// 3 x nx products, unlike forward-mode Jets over x. Requires problem.integrator.kind == Magnus6,
-/// a robot of at most 6 joints and no end-effector target (throws std::invalid_argument).
+/// and no end-effector target (throws std::invalid_argument).
 struct CostJacobians {
   CostTerms<double> terms;
   Eigen::RowVectorXd objective;               // d Gamma / dx (weights and norm applied)

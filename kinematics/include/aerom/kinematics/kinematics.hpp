@@ -18,6 +18,15 @@
 //    which is the same solution (block elimination of H_b; the 3x3 matrix is the system inertia
 //    about its CoM, positive definite for any physical robot). BaseMode::Fixed (paper case 1) gives
 //    the zero twist.
+//  - computeBaseTwistDerivative: d[v_0; w_0]/dq at fixed qdot (6 x n, data.dtwist_dq), in closed
+//    form. Zero momentum h(q, xi, qdot) = H_b xi + H_bm qdot = 0 with xi = [v_0; w_0] gives
+//    d xi/dq_j = -H_b^{-1} dh/dq_j at fixed velocities. Moving q_j turns the bodies beyond joint j
+//    rigidly about the joint line (p_j, a_j): for such a body b a point moves by
+//    a_j x (x - p_j), a direction by a_j x d, the inertia by [a_j]x I - I [a_j]x, and the part of
+//    the link's joint-induced twist (w_b, s_b) (velocity field w_b x x + s_b, w_b = sum a_k qd_k,
+//    s_b = sum qd_k p_k x a_k over the joints before b) owed to the joints after j by the Lie
+//    bracket with (a_j, p_j x a_j). Summing the change of each body's momentum gives dh/dq_j in
+//    O(n^2), in double (tested against Jets).
 //  - computeEndEffectorJacobians: chi_e_dot = [v_e; w_e] = J_b [v_0; w_0] + J_m qdot (Eq. 7), in B.
 //  - computeGeneralizedJacobian: J_g = J_m - J_b H_b^{-1} H_bm (Eq. 10).
 //
@@ -28,6 +37,7 @@
 #pragma once
 
 #include <Eigen/LU>
+#include <stdexcept>
 #include <vector>
 
 #include "aerom/kinematics/robot_model.hpp"
@@ -53,6 +63,7 @@ struct KinematicsDataTpl {
         com(3, nq + 1),
         inertia(nq + 1),
         Hbm(6, nq),
+        dtwist_dq(6, nq),
         Jm(6, nq),
         Jg(6, nq) {}
   template <typename M>
@@ -70,6 +81,8 @@ struct KinematicsDataTpl {
   // computeMomentumMatrices
   Mat6<S> Hb = Mat6<S>::Zero();
   Mat6X<S> Hbm;
+  // computeBaseTwistDerivative: rows [v_0; w_0], columns q_j
+  Mat6X<S> dtwist_dq;
   // computeEndEffectorJacobians
   Mat6<S> Jb = Mat6<S>::Zero();
   Mat6X<S> Jm;
@@ -181,6 +194,52 @@ BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
   twist.angular = I_sys.inverse() * rhs;
   twist.linear = rho_g.cross(twist.angular) - P / data.total_mass;
   return twist;
+}
+
+/// d[v_0; w_0]/dq at fixed qdot (see the header comment), into data.dtwist_dq; zero for
+/// BaseMode::Fixed. Requires forwardKinematics(q) and computeMomentumMatrices at the same q.
+template <typename S, typename QD>
+void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
+                                const Eigen::MatrixBase<QD>& qdot, BaseMode mode = BaseMode::Free) {
+  const int n = model.nq();
+  if (qdot.size() != n) throw std::invalid_argument("computeBaseTwistDerivative: qdot must have nq entries");
+  data.dtwist_dq.setZero();
+  if (mode == BaseMode::Fixed) return;
+  const Eigen::PartialPivLU<Mat6<S>> lu(data.Hb);
+  Eigen::Matrix<S, 6, 1> xi = -lu.solve(Mat6X<S>(data.Hbm) * qdot.template cast<S>());
+  const Vec3<S> v0 = xi.template head<3>(), w0 = xi.template tail<3>();
+  // Joint-induced twists of each body b = 1..n: (w[b], s[b]).
+  std::vector<Vec3<S>> w(n + 1, Vec3<S>::Zero()), sv(n + 1, Vec3<S>::Zero());
+  for (int b = 1; b <= n; ++b) {
+    const Vec3<S> a = data.axis.col(b - 1), p = data.joint_origin.col(b - 1);
+    w[b] = w[b - 1] + a * S(qdot[b - 1]);
+    sv[b] = sv[b - 1] + p.cross(a) * S(qdot[b - 1]);
+  }
+  for (int j = 0; j < n; ++j) {
+    const Vec3<S> a = data.axis.col(j), p = data.joint_origin.col(j);
+    const Vec3<S> pa = p.cross(a);
+    const Mat3<S> ax = skew<S>(a);
+    Vec3<S> dP = Vec3<S>::Zero(), dL = Vec3<S>::Zero();
+    for (int b = j + 1; b <= n; ++b) {
+      const S m = model.links[b - 1].mass;
+      const Vec3<S> rho = data.com.col(b);
+      const Mat3<S>& I = data.inertia[b];
+      const Vec3<S> dw_rel = w[b] - w[j + 1], ds_rel = sv[b] - sv[j + 1];
+      const Vec3<S> drho = a.cross(Vec3<S>(rho - p));
+      const Vec3<S> dw = a.cross(dw_rel);
+      const Vec3<S> ds = a.cross(ds_rel) + pa.cross(dw_rel);
+      const Vec3<S> vb = w[b].cross(rho) + sv[b];
+      const Vec3<S> dv = dw.cross(rho) + w[b].cross(drho) + ds;
+      const Vec3<S> V = v0 + w0.cross(rho) + vb;
+      const Vec3<S> dV = w0.cross(drho) + dv;
+      const Vec3<S> omega = w0 + w[b];
+      dP += m * dV;
+      dL += (ax * I - I * ax) * omega + I * dw + m * (drho.cross(V) + rho.cross(dV));
+    }
+    Eigen::Matrix<S, 6, 1> dh;
+    dh << dP, dL;
+    data.dtwist_dq.col(j) = -lu.solve(dh);
+  }
 }
 
 /// J_b (6x6) and J_m (6xn) of the end effector, rows [v_e; w_e], in B. Requires forwardKinematics.
