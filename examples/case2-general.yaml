@@ -36,6 +36,6 @@ search:
   seed: 1
   threads: 2
 refine:
-  candidates: 1                 # the search best, the straight line, one late start (42 variables:
-  late_starts: 1                # every start ends within 0.1 % of the same Gamma_1)
-  random_starts: 0
+  candidates: 1                 # two starts, one per core of a 2-core machine: the search best and
+  late_starts: 0                # the straight line (with late_starts: 1 the late start ends within
+  random_starts: 0              # 0.01 % of the same Gamma here)

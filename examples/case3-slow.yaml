@@ -40,7 +40,7 @@ search:
   seed: 1
   threads: 2
 refine:
-  candidates: 1
-  late_starts: 1
-  random_starts: 1
+  candidates: 1                 # two starts, one per core: the search best and the straight line
+  late_starts: 0
+  random_starts: 0
   steps: 36                     # refine: max step T/36 (72 Magnus6 steps between the 12 x 3 nodes)

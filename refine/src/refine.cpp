@@ -369,14 +369,23 @@ struct LimitSamples {
   std::vector<Point> points;
   std::vector<double> margin;  // [joint * 3 + kind]
 
-  // Initially every joint, q, qdot and qddot, at u = s/(m+1), s = 1..m, m = twice the degree
-  // (fewer exchange rounds than m = degree, at a small cost per QP; the ends are pinned:
-  // q, qdot, qddot are exact there).
-  explicit LimitSamples(const PlanningProblem& p) : margin(3 * p.model.nq(), 0.0) {
+  // Initially every joint's qdot and qddot at u = s/(m+1), s = 1..m, m = twice the degree (fewer
+  // exchange rounds than m = degree, at a small cost per QP; the ends are pinned: q, qdot, qddot
+  // are exact there), and q likewise where the start comes within 25 % of the range of a position
+  // limit. Position limits far from the start seldom bind, and every row costs SLSQP's QP time
+  // (most of a solve's time); where one does bind, the exchange adds it.
+  LimitSamples(const PlanningProblem& p, const Eigen::VectorXd& start) : margin(3 * p.model.nq(), 0.0) {
     const int m = 2 * p.formulation.degree();
-    for (int i = 0; i < p.model.nq(); ++i)
-      for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot})
+    const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
+    const LimitMargins lm = exactLimitMargins(c, p.limits);
+    for (int i = 0; i < p.model.nq(); ++i) {
+      const double span = p.limits.q_max[i] - p.limits.q_min[i];
+      const bool q_near = std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span;
+      for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot}) {
+        if (k == LimitKind::Q && !q_near) continue;
         for (int s = 1; s <= m; ++s) points.push_back({i, k, static_cast<double>(s) / (m + 1)});
+      }
+    }
   }
   std::vector<LimitRow> rows(const PlanningProblem& p, double tightening, bool with_margin = true) const {
     std::vector<LimitRow> out;
@@ -486,7 +495,7 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
 void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
                    RefinedCandidate& c) {
   NlpSolver solver(p, o, index, count);
-  LimitSamples samples(p);
+  LimitSamples samples(p, c.x);
   std::vector<LimitRow> rows;
   const int m = constraintSize(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
