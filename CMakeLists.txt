@@ -30,12 +30,13 @@ if(AEROM_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Data flows one way: kinematics -> integrators -> cost -> search -> refine.
+# Data flows one way: kinematics -> integrators -> cost -> search -> refine -> planning -> apps, python.
 add_subdirectory(kinematics)
 add_subdirectory(integrators)
 add_subdirectory(cost)
 add_subdirectory(search)
 add_subdirectory(refine)
+add_subdirectory(planning)
 add_subdirectory(apps)
 add_subdirectory(python)
 

@@ -6,8 +6,6 @@ add_executable(aerom
   aerom/cmd_search_bench.cpp
   aerom/cmd_plan.cpp
   aerom/cmd_sensitivity.cpp
-  aerom/case_file.cpp
-  aerom/trajectory_file.cpp
-  aerom/reports.cpp)
-target_link_libraries(aerom PRIVATE aerom::kinematics aerom::integrators aerom::cost aerom::search aerom::refine yaml-cpp CLI11::CLI11
+  )
+target_link_libraries(aerom PRIVATE aerom::planning CLI11::CLI11
   nlohmann_json::nlohmann_json aerom_warnings)

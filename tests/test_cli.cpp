@@ -106,7 +106,7 @@ TEST_F(CliTest, BaseTwistCsvContract) {
 const std::string kTraj = R"({"T": 20, "degree": 5,
   "control_points": [[0,0,0,0.1,0.1,0.1],[0,0,0,0.2,0.2,0.2],[0,0,0,0.1,0.1,0.1],
                      [0,0,0,0.1,0.1,0.1],[0,0,0,0.1,0.1,0.1],[0,0,0,0.1,0.1,0.1]],
-  "base_initial": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}})";
+  "base_initial": {"position_m": [0, 0, 0], "rpy_deg": [0, 0, 0]}})";
 
 TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   const std::string traj = write("traj.json", kTraj);

@@ -11,7 +11,6 @@
 #include "aerom/kinematics.hpp"
 #include "commands.hpp"
 #include "io.hpp"
-#include "trajectory_file.hpp"
 
 namespace aerom::app {
 namespace {

@@ -6,8 +6,6 @@
 #include "aerom/kinematics.hpp"
 #include "commands.hpp"
 #include "io.hpp"
-#include "reports.hpp"
-#include "trajectory_file.hpp"
 
 namespace aerom::app {
 namespace {

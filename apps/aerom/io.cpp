@@ -12,14 +12,6 @@
 namespace aerom::app {
 namespace fs = std::filesystem;
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 static std::vector<std::string> splitCsvLine(const std::string& line) {
   std::vector<std::string> cells;
   std::string cell;
@@ -64,12 +56,6 @@ CsvTable readCsv(const std::string& path) {
   }
   if (t.header.empty()) throw InputError(path + ": empty file (expected a header line)");
   return t;
-}
-
-std::string formatDouble(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 void writeFileAtomic(const std::string& path, const std::string& content) {

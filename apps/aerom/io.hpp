@@ -5,13 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "aerom/planning.hpp"
+
 namespace aerom::app {
 
-/// A user-facing failure: bad input file, field, value. what() names file, field and reason.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct CsvTable {
   std::vector<std::string> header;
@@ -20,10 +17,6 @@ struct CsvTable {
 
 /// Reads a numeric CSV with a header line; every cell must be a finite number.
 CsvTable readCsv(const std::string& path);
-std::string readTextFile(const std::string& path);
-
-/// 17 significant digits: round-trips every double.
-std::string formatDouble(double v);
 
 /// Writes `content` to `path` through a temporary file in the same folder and a rename, so a
 /// reader never sees a half-written file and a failure leaves nothing behind.

@@ -56,16 +56,20 @@ void gaussLegendreNodes(double T, const QuadratureSettings& q, std::vector<doubl
 }
 
 PlanningProblem::PlanningProblem(const RobotModel& m, BezierFormulation f, double duration)
-    : model(m), formulation(std::move(f)), T(duration) {
-  const int n = m.nq();
+    : PlanningProblem(std::make_shared<const RobotModel>(m), std::move(f), duration) {}
+
+PlanningProblem::PlanningProblem(std::shared_ptr<const RobotModel> m, BezierFormulation f, double duration)
+    : robot(std::move(m)), formulation(std::move(f)), T(duration) {
+  if (!robot) throw std::invalid_argument("PlanningProblem: the robot model is null");
+  const int n = robot->nq();
   const double k = paperAngleWeight();
   M1 << 1, 1, 1, k, k, k;
   M2 = Eigen::VectorXd::Constant(n, k);
   limits.q_min.resize(n);
   limits.q_max.resize(n);
   for (int i = 0; i < n; ++i) {
-    limits.q_min[i] = m.joints[i].lower;
-    limits.q_max[i] = m.joints[i].upper;
+    limits.q_min[i] = robot->joints[i].lower;
+    limits.q_max[i] = robot->joints[i].upper;
   }
   limits.qdot_max = Eigen::VectorXd::Constant(n, 0.5);
   limits.qddot_max = Eigen::VectorXd::Constant(n, 0.5);
@@ -74,7 +78,8 @@ PlanningProblem::PlanningProblem(const RobotModel& m, BezierFormulation f, doubl
 }
 
 void PlanningProblem::validate() const {
-  const int n = model.nq();
+  if (!robot) throw std::invalid_argument("robot: the problem has no robot model");
+  const int n = model().nq();
   auto need = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument(what);
   };
@@ -96,7 +101,7 @@ void PlanningProblem::validate() const {
 namespace {
 
 CostTerms<double> evaluateCvode(const PlanningProblem& pr, const double* x) {
-  const int n = pr.model.nq();
+  const int n = pr.model().nq();
   const BezierTrajectory<double> traj(pr.formulation.controlPoints(x), pr.T);
   const Mat3<double> R_ref = pr.base_reference.attitude.normalized().toRotationMatrix();
   VecX<double> q(n);
@@ -110,12 +115,12 @@ CostTerms<double> evaluateCvode(const PlanningProblem& pr, const double* x) {
     g[1] = pr.gamma2_weight > 0 ? weightedNorm(d.data(), pr.M2.data(), n, pr.norm, pr.smooth_eps) : 0.0;
   };
   const BasePoseSolution sol =
-      integrateBasePose(pr.model, traj, pr.mode, pr.base_initial, pr.integrator, {pr.T}, &running);
+      integrateBasePose(pr.model(), traj, pr.mode, pr.base_initial, pr.integrator, {pr.T}, &running);
   CostTerms<double> out;
   out.gamma1 = pr.gamma1_weight * sol.integrals[0];
   out.gamma2 = pr.gamma2_weight * sol.integrals[1];
-  KinematicsData data(pr.model);
-  detail::endTerms(pr, pr.model, data, traj, sol.pose.back(), out);
+  KinematicsData data(pr.model());
+  detail::endTerms(pr, pr.model(), data, traj, sol.pose.back(), out);
   return out;
 }
 
@@ -124,7 +129,7 @@ CostTerms<double> evaluateCvode(const PlanningProblem& pr, const double* x) {
 CostTerms<double> evaluateCostTerms(const PlanningProblem& problem, const double* x) {
   if (problem.integrator.kind == IntegratorKind::CvodeAdams || problem.integrator.kind == IntegratorKind::CvodeBdf)
     return evaluateCvode(problem, x);
-  return evaluateCostTerms<double>(problem, problem.model, x);
+  return evaluateCostTerms<double>(problem, problem.model(), x);
 }
 
 namespace {

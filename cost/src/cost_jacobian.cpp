@@ -61,7 +61,7 @@ Eigen::MatrixXd basisMatrix(const BezierFormulation& f, double T, int derivative
 class Tangent {
  public:
   Tangent(const PlanningProblem& p, const BezierTrajectory<double>& traj)
-      : p_(p), traj_(traj), n_(p.model.nq()), q_(n_), qd_(n_), data_(p.model) {}
+      : p_(p), traj_(traj), n_(p.model().nq()), q_(n_), qd_(n_), data_(p.model()) {}
 
   // Base angular velocity at t and its derivative with respect to x (3 x nx): w = W(q) qdot with
   // [v_0; w_0] = -H_b^{-1} H_bm qdot (Eq. 10), so d w / d qdot = W(q), and d w / dq at fixed
@@ -69,9 +69,9 @@ class Tangent {
   // Called on a free base only (the step is skipped for BaseMode::Fixed).
   Vec3<double> twist(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& G) {
     traj_.evaluate(t, &q_, &qd_);
-    forwardKinematics(p_.model, data_, q_);
-    computeMomentumMatrices(p_.model, data_);
-    computeBaseTwistDerivative(p_.model, data_, qd_, p_.mode);
+    forwardKinematics(p_.model(), data_, q_);
+    computeMomentumMatrices(p_.model(), data_);
+    computeBaseTwistDerivative(p_.model(), data_, qd_, p_.mode);
     const Eigen::Matrix<double, 6, Eigen::Dynamic> map = -data_.Hb.partialPivLu().solve(data_.Hbm);
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd = map.bottomRows<3>();
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wq = data_.dtwist_dq.bottomRows<3>();
@@ -83,8 +83,8 @@ class Tangent {
   // H_bm over M (kinematics.hpp), in double.
   Vec3<double> systemCom(double t, Eigen::Matrix<double, 3, Eigen::Dynamic>& D) {
     traj_.evaluate(t, &q_);
-    forwardKinematics(p_.model, data_, q_);
-    computeMomentumMatrices(p_.model, data_);
+    forwardKinematics(p_.model(), data_, q_);
+    computeMomentumMatrices(p_.model(), data_);
     D = (data_.Hbm.topRows<3>() / data_.total_mass) * basisMatrix(p_.formulation, p_.T, 0, t);
     return data_.system_com;
   }
@@ -106,9 +106,9 @@ bool costJacobiansAvailable(const PlanningProblem& p) {
 CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   if (!costJacobiansAvailable(p))
     throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator and no end-effector target");
-  const int n = p.model.nq(), nx = p.decisionSize();
+  const int n = p.model().nq(), nx = p.decisionSize();
   CostJacobians out;
-  out.terms = evaluateCostTerms<double>(p, p.model, x);
+  out.terms = evaluateCostTerms<double>(p, p.model(), x);
   const BezierTrajectory<double> traj(p.formulation.controlPoints(x), p.T);
   Tangent tangent(p, traj);
   std::vector<double> nodes, weights;

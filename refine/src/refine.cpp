@@ -24,7 +24,7 @@ using Clock = std::chrono::steady_clock;
 bool paperFormulation(const PlanningProblem& p) { return p.formulation.kind() == BezierFormulation::Kind::Paper; }
 
 int constraintSize(const PlanningProblem& p, const RefineOptions& o) {
-  return (paperFormulation(p) ? p.model.nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
+  return (paperFormulation(p) ? p.model().nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
          (o.constrain_base_position ? 3 : 0);
 }
 
@@ -36,7 +36,7 @@ int nodeCount(const PlanningProblem& p) { return p.quadrature.panels * p.quadrat
 template <typename Row>
 void forEachConstraintRow(const PlanningProblem& p, const RefineOptions& o, Row&& row) {
   if (paperFormulation(p))
-    for (int i = 0; i < p.model.nq(); ++i) row(true, i);
+    for (int i = 0; i < p.model().nq(); ++i) row(true, i);
   if (o.constrain_base_attitude)
     for (int i = 3; i < 6; ++i) row(false, i);
   if (o.constrain_base_position)
@@ -374,11 +374,11 @@ struct LimitSamples {
   // are exact there), and q likewise where the start comes within 25 % of the range of a position
   // limit. Position limits far from the start seldom bind, and every row costs SLSQP's QP time
   // (most of a solve's time); where one does bind, the exchange adds it.
-  LimitSamples(const PlanningProblem& p, const Eigen::VectorXd& start) : margin(3 * p.model.nq(), 0.0) {
+  LimitSamples(const PlanningProblem& p, const Eigen::VectorXd& start) : margin(3 * p.model().nq(), 0.0) {
     const int m = 2 * p.formulation.degree();
     const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
     const LimitMargins lm = exactLimitMargins(c, p.limits);
-    for (int i = 0; i < p.model.nq(); ++i) {
+    for (int i = 0; i < p.model().nq(); ++i) {
       const double span = p.limits.q_max[i] - p.limits.q_min[i];
       const bool q_near = std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span;
       for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot}) {
@@ -678,7 +678,7 @@ Eigen::VectorXd refineConstraints(const PlanningProblem& p, const RefineOptions&
 
 double refineObjective(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
   if (!peakObjective(o)) return evaluateCostTerms(p, x.data()).objective();
-  const CostTerms<double> t = evaluateCostTerms<double>(p, p.model, x.data());
+  const CostTerms<double> t = evaluateCostTerms<double>(p, p.model(), x.data());
   std::vector<double> a(t.node_poses.size());
   nodeAttitudes(p, t, a.data());
   return a.empty() ? 0.0 : std::sqrt(*std::max_element(a.begin(), a.end()));
@@ -717,7 +717,7 @@ Eigen::VectorXd fitDecision(const BezierFormulation& f, const std::function<doub
 }
 
 SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
-  const int n = p.model.nq();
+  const int n = p.model().nq();
   const Eigen::VectorXd mid = p.formulation.straightLineDecision();
   SearchBounds b{mid.array() - half_width, mid.array() + half_width};
   const int per = p.formulation.decisionSize() / n;
@@ -804,7 +804,11 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   return res;
 }
 
-PlanResult plan(const PlanningProblem& p, const PlanOptions& o) {
+PlanResult plan(const PlanningProblem& p, const PlanOptions& o) { return plan(p, p, o); }
+
+PlanResult plan(const PlanningProblem& p, const PlanningProblem& rp, const PlanOptions& o) {
+  if (rp.formulation.decisionSize() != p.formulation.decisionSize() || rp.model().nq() != p.model().nq())
+    throw std::invalid_argument("plan: the refine problem must have the search problem's joints and decision vector");
   p.validate();
   PlanResult out;
   const SearchBounds box = decisionBounds(p, o.search_half_width);
@@ -841,7 +845,6 @@ PlanResult plan(const PlanningProblem& p, const PlanOptions& o) {
     std::vector<Eigen::VectorXd> starts;
     for (const auto& c : out.search.top) starts.push_back(c.x);
     if (starts.empty()) starts.push_back(out.search.best.x);
-    const PlanningProblem& rp = o.refine_problem ? *o.refine_problem : p;
     out.refine = refineCandidates(rp, o.fitness, starts, o.refine);
     out.x = out.refine.best.x;
     out.refine_seconds = std::chrono::duration<double>(Clock::now() - t1).count();

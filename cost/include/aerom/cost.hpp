@@ -30,6 +30,7 @@
 #include <ceres/dynamic_autodiff_cost_function.h>
 #include <ceres/jet.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,9 +78,14 @@ struct JointLimits {
 };
 
 struct PlanningProblem {
+  /// The problem shares the (constant) model: copies of a problem are independent values.
+  PlanningProblem(std::shared_ptr<const RobotModel> model, BezierFormulation formulation, double T);
+  /// Convenience: shares a copy of `model`.
   PlanningProblem(const RobotModel& model, BezierFormulation formulation, double T);
 
-  const RobotModel& model;
+  const RobotModel& model() const { return *robot; }
+
+  std::shared_ptr<const RobotModel> robot;    // never null
   BezierFormulation formulation;
   double T;                                   // s
   BaseMode mode = BaseMode::Free;
@@ -147,7 +153,7 @@ LimitMargins exactLimitMargins(const BezierTrajectory<double>& trajectory, const
 double exactLimitViolation(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
 
 /// All terms on the fixed-step path (problem.integrator.kind must be Rk4 or LieRkmk4). Templated:
-/// S = double or ceres::Jet; `model` is problem.model cast to S.
+/// S = double or ceres::Jet; `model` is problem.model() cast to S.
 template <typename S>
 CostTerms<S> evaluateCostTerms(const PlanningProblem& problem, const RobotModelTpl<S>& model, const S* x);
 
@@ -190,13 +196,13 @@ bool costJacobiansAvailable(const PlanningProblem& problem);
 class CostFunctorBase {
  public:
   explicit CostFunctorBase(const PlanningProblem& p)
-      : problem_(p), model_jet_(p.model.template cast<CostJet>()) {}
+      : problem_(p), model_jet_(p.model().template cast<CostJet>()) {}
 
  protected:
   template <typename T>
   CostTerms<T> terms(T const* const* x) const {
     if constexpr (std::is_same_v<T, double>)
-      return evaluateCostTerms<double>(problem_, problem_.model, x[0]);
+      return evaluateCostTerms<double>(problem_, problem_.model(), x[0]);
     else
       return evaluateCostTerms<T>(problem_, model_jet_, x[0]);
   }
@@ -224,7 +230,7 @@ struct Gamma2Functor : CostFunctorBase {
 };
 struct JointEndResidualFunctor : CostFunctorBase {  // dq, rad
   using CostFunctorBase::CostFunctorBase;
-  static int residuals(const PlanningProblem& p) { return p.model.nq(); }
+  static int residuals(const PlanningProblem& p) { return p.model().nq(); }
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
     const auto t = terms(x);

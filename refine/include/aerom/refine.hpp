@@ -160,7 +160,6 @@ struct PlanOptions {
   double search_half_width = 0.5;   // rad around the straight line
   bool seed_straight_line = true;   // put the straight line into the initial swarm
   RefineOptions refine;
-  PlanningProblem* refine_problem = nullptr;  // optional finer problem for refine (default: search's)
 };
 
 struct PlanResult {
@@ -170,6 +169,9 @@ struct PlanResult {
   double search_seconds = 0, refine_seconds = 0;
 };
 
-PlanResult plan(const PlanningProblem& search_problem, const PlanOptions& options);
+/// Search on `search_problem`, then refine on `refine_problem` (the same robot and formulation,
+/// usually a finer discretization; the one-problem form refines on the search's).
+PlanResult plan(const PlanningProblem& search_problem, const PlanningProblem& refine_problem, const PlanOptions& options);
+PlanResult plan(const PlanningProblem& problem, const PlanOptions& options);
 
 }  // namespace aerom

@@ -1,10 +1,32 @@
-#include "reports.hpp"
-
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
-#include "io.hpp"
+#include "aerom/planning.hpp"
 
-namespace aerom::app {
+namespace aerom {
+
+std::string readTextFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": read failed");
+  return ss.str();
+}
+
+std::string formatDouble(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
@@ -18,7 +40,10 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
   o << ",px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz\n";
   KinematicsData data(model);
   VecX<double> q(n), qd(n), qdd(n);
-  auto put = [&o](double v) { o << ',' << formatDouble(v); };
+  auto put = [&o](double v) {
+    if (!std::isfinite(v)) throw std::runtime_error("trajectory.csv: a value is not finite");
+    o << ',' << formatDouble(v);
+  };
   for (size_t k = 0; k < solution.time.size(); ++k) {
     const double t = solution.time[k];
     trajectory.evaluate(t, &q, &qd, &qdd);
@@ -55,4 +80,4 @@ nlohmann::json poseJson(const BasePose<double>& pose) {
           {"rotation_vector_rad", {rv.x(), rv.y(), rv.z()}}};
 }
 
-}  // namespace aerom::app
+}  // namespace aerom

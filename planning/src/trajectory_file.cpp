@@ -1,11 +1,9 @@
-#include "trajectory_file.hpp"
-
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "io.hpp"
+#include "aerom/planning.hpp"
 
-namespace aerom::app {
+namespace aerom {
 namespace {
 
 using nlohmann::json;
@@ -26,10 +24,14 @@ Vec3<double> vec3(const json& v, const std::string& path, const std::string& fie
 }  // namespace
 
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
+  return parseTrajectoryJson(readTextFile(path), path, joints);
+}
+
+TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& path, int joints) {
   json j;
   try {
     // nlohmann accepts NaN only as a literal it rejects; "NaN" strings fail as non-numbers below.
-    j = json::parse(readTextFile(path));
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
@@ -63,9 +65,9 @@ TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
     const json& b = j["base_initial"];
     if (!b.is_object()) throw InputError(path + ": base_initial: expected an object");
     for (const auto& [key, _] : b.items())
-      if (key != "position" && key != "rpy_deg")
-        throw InputError(path + ": base_initial." + key + ": unknown field (expected position, rpy_deg)");
-    if (b.contains("position")) base.position = vec3(b["position"], path, "base_initial.position");
+      if (key != "position_m" && key != "rpy_deg")
+        throw InputError(path + ": base_initial." + key + ": unknown field (expected position_m, rpy_deg)");
+    if (b.contains("position_m")) base.position = vec3(b["position_m"], path, "base_initial.position_m");
     if (b.contains("rpy_deg")) {
       const Vec3<double> rpy = vec3(b["rpy_deg"], path, "base_initial.rpy_deg") * (M_PI / 180.0);
       base.attitude = Eigen::Quaterniond(rotationFromRpy<double>(rpy));
@@ -74,4 +76,25 @@ TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
   return TrajectoryFile{BezierTrajectory<double>(P, T), base};
 }
 
-}  // namespace aerom::app
+std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial) {
+  const Eigen::MatrixXd& P = trajectory.controlPoints();
+  if (!P.allFinite() || !base_initial.position.allFinite() || !base_initial.attitude.coeffs().allFinite())
+    throw std::runtime_error("trajectory.json: a control point or the initial pose is not finite");
+  json cp = json::array();
+  for (int i = 0; i < P.rows(); ++i) {
+    json row = json::array();
+    for (int k = 0; k < P.cols(); ++k) row.push_back(P(i, k));
+    cp.push_back(row);
+  }
+  const Vec3<double> rpy =
+      rpyFromRotation<double>(base_initial.attitude.normalized().toRotationMatrix()) * (180.0 / M_PI);
+  const json j = {{"T", trajectory.duration()},
+                  {"degree", trajectory.degree()},
+                  {"control_points", cp},
+                  {"base_initial",
+                   {{"position_m", {base_initial.position.x(), base_initial.position.y(), base_initial.position.z()}},
+                    {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}}}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace aerom

@@ -1,15 +1,15 @@
-#include "case_file.hpp"
+#include "aerom/planning.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include "aerom/kinematics.hpp"
-#include "io.hpp"
 
-namespace aerom::app {
+namespace aerom {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -51,14 +51,17 @@ class Fields {
     return x;
   }
   double number(const std::string& key, double def) { return has(key) ? number(key) : def; }
-  long integer(const std::string& key, long def) {
+  /// An integer in [lo, hi] (default: the int range): a value outside is refused, never wrapped.
+  long long integer(const std::string& key, long long def, long long lo = std::numeric_limits<int>::min(),
+                    long long hi = std::numeric_limits<int>::max()) {
     if (!has(key)) return def;
     const YAML::Node v = n_[key];
-    long x;
+    long long x;
     double d;
-    if (!v.IsScalar() || !YAML::convert<double>::decode(v, d) || d != std::floor(d) ||
-        !YAML::convert<long>::decode(v, x))
+    if (!v.IsScalar() || !YAML::convert<double>::decode(v, d) || d != std::floor(d))
       fail(key, "expected an integer");
+    if (!YAML::convert<long long>::decode(v, x) || x < lo || x > hi)
+      fail(key, "out of range (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
     return x;
   }
   bool boolean(const std::string& key, bool def) {
@@ -132,19 +135,20 @@ BasePose<double> readPose(Fields f, nlohmann::json& echo) {
 
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
-}  // namespace
 
-CaseFile readCaseFile(const std::string& path, const std::string& robot_override) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open case file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": not valid YAML: " + e.what());
-  }
+// The case under construction (PlanningCase holds its problems by value, built last).
+struct CaseBuilder {
+  std::string path, name, robot_path;
+  std::shared_ptr<const RobotModel> robot;
+  std::vector<std::string> robot_warnings;
+  PlanOptions options;
+  nlohmann::json echo;
+};
+
+PlanningCase parseCase(const YAML::Node& root, const std::string& path, const std::string& base_dir,
+                       const CaseOverrides& overrides) {
   if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
-  CaseFile c;
+  CaseBuilder c;
   c.path = path;
   nlohmann::json& echo = c.echo;
   Fields top(root, path, "");
@@ -154,11 +158,11 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   // Robot, relative to the case file.
   const std::string robot_rel = top.text("robot");
   std::filesystem::path rp(robot_rel);
-  if (rp.is_relative()) rp = std::filesystem::path(path).parent_path() / rp;
-  c.robot_path = robot_override.empty() ? rp.lexically_normal().string() : robot_override;
+  if (rp.is_relative()) rp = std::filesystem::path(base_dir) / rp;
+  c.robot_path = overrides.robot_path.empty() ? rp.lexically_normal().string() : overrides.robot_path;
   try {
     LoadedRobot lr = loadRobotUrdfFile(c.robot_path);
-    c.robot = std::make_unique<RobotModel>(std::move(lr.model));
+    c.robot = std::make_shared<const RobotModel>(std::move(lr.model));
     c.robot_warnings = lr.warnings;
   } catch (const RobotLoadError& e) {
     throw InputError(path + ": robot: " + e.what());
@@ -236,7 +240,7 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   }
   echo["T_s"] = T;
 
-  auto problem = std::make_unique<PlanningProblem>(*c.robot, formulation, T);
+  auto problem = std::make_unique<PlanningProblem>(c.robot, formulation, T);
   problem->mode = mode == "free" ? BaseMode::Free : BaseMode::Fixed;
   problem->limits = limits;
 
@@ -326,7 +330,12 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   // Search.
   {
     Fields s = top.optionalSub("search");
-    const std::string algo = s.choice("algorithm", "hpso", {"hpso", "pso", "ga"});
+    std::string algo = s.choice("algorithm", "hpso", {"hpso", "pso", "ga"});
+    if (overrides.algorithm) {
+      algo = *overrides.algorithm;
+      if (algo != "hpso" && algo != "pso" && algo != "ga")
+        throw InputError("--algorithm: '" + algo + "' is not one of ga, hpso, pso");
+    }
     c.options.algorithm = algo == "hpso" ? PlanOptions::Algorithm::Hpso
                           : algo == "pso" ? PlanOptions::Algorithm::Pso
                                           : PlanOptions::Algorithm::Ga;
@@ -346,8 +355,10 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     cm.k_max = static_cast<int>(s.integer("k_max", 100));
     cm.epsilon = s.number("epsilon", 0.0);
     cm.stall_tolerance = s.number("stall_tolerance", 1e-12);
-    cm.seed = static_cast<std::uint64_t>(s.integer("seed", 1));
+    cm.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
     cm.threads = static_cast<int>(s.integer("threads", 2));
+    if (overrides.seed) cm.seed = *overrides.seed;
+    if (overrides.threads) cm.threads = *overrides.threads;
     cm.top_k = static_cast<int>(s.integer("top_k", 5));
     cm.order.handling = fs.scheme == FitnessSettings::Scheme::Penalty ? ConstraintHandling::Penalty
                                                                        : ConstraintHandling::FeasibilityRules;
@@ -392,6 +403,7 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
     r.seed = c.options.hpso.common.seed;
     r.threads = static_cast<int>(f.integer("threads", c.options.hpso.common.threads));
+    if (overrides.threads) r.threads = *overrides.threads;
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
     if (refine_problem->integrator.steps < 1) f.fail("steps", "must be >= 1");
@@ -414,10 +426,25 @@ CaseFile readCaseFile(const std::string& path, const std::string& robot_override
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
-  c.problem = std::move(problem);
-  c.refine_problem = std::move(refine_problem);
-  c.options.refine_problem = c.refine_problem.get();
-  return c;
+  return PlanningCase{c.path, c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
+                      std::move(*refine_problem), std::move(c.options), std::move(c.echo)};
 }
 
-}  // namespace aerom::app
+}  // namespace
+
+PlanningCase parsePlanningCase(const std::string& yaml, const std::string& source_name, const std::string& base_dir,
+                               const CaseOverrides& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source_name + ": not valid YAML: " + e.what());
+  }
+  return parseCase(root, source_name, base_dir, overrides);
+}
+
+PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& overrides) {
+  return parsePlanningCase(readTextFile(path), path, std::filesystem::path(path).parent_path().string(), overrides);
+}
+
+}  // namespace aerom

@@ -1,0 +1,5 @@
+# The planning layer: case files, the plan report, trajectory files (aerom/planning.hpp).
+add_library(aerom_planning src/case_file.cpp src/analysis.cpp src/reports.cpp src/trajectory_file.cpp)
+add_library(aerom::planning ALIAS aerom_planning)
+target_include_directories(aerom_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(aerom_planning PUBLIC aerom::refine nlohmann_json::nlohmann_json PRIVATE yaml-cpp aerom_warnings)

@@ -1,0 +1,119 @@
+// aerom/planning.hpp: the planning layer: case files, the plan report, trajectory files.
+//
+// Above refine/ (robot -> kinematics -> Bezier -> base pose -> cost -> search -> refine ->
+// planning), below the CLI and the Python module, which are thin skins over these calls:
+//  - loadPlanningCase / parsePlanningCase: the case schema (docs/case-files.md), every field
+//    validated, errors naming the source, the field and the reason (InputError). Defaults come
+//    from the option structs themselves (RefineOptions, HpsoOptions, IntegratorSettings, ...),
+//    so each default lives in one place.
+//  - planCase / analyzePlan: search then refine, and the plan report (costs, peak and final base
+//    disturbance, exact limit margins, drift, timings) as JSON, with the reported trajectory
+//    integrated by CVODE Adams at rtol 1e-12.
+//  - readTrajectoryFile / trajectoryFileJson: TRAJ.json (docs/file-formats.md), which `plan`
+//    writes as trajectory.json and `simulate`, `cost` and `sensitivity` read.
+//
+// Units: radians, metres, seconds inside; degrees only in the files, where the field name says
+// so (`_deg`, `_deg_s`, `_deg_s2`). Frames: the base pose is inertial (world); see
+// kinematics/robot_model.hpp for the base frame B.
+//
+// Ownership: a PlanningCase is a value; its problems share the constant robot model
+// (std::shared_ptr<const RobotModel>); copies are independent and can be planned on any thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "aerom/refine.hpp"
+
+namespace aerom {
+
+/// A user-facing failure: a bad input file, field or value. what() names the file (or source),
+/// the field and the reason.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads a whole file; InputError naming the path when it cannot (also for a folder).
+std::string readTextFile(const std::string& path);
+
+/// 17 significant digits: round-trips every double.
+std::string formatDouble(double v);
+
+/// Values that replace a case's own (the CLI's --robot, --threads, --seed, --algorithm).
+struct CaseOverrides {
+  std::string robot_path;                 // a URDF instead of the case's `robot` (empty: the case's)
+  std::optional<int> threads;             // search.threads and refine.threads
+  std::optional<std::uint64_t> seed;      // search.seed (and the refine's random starts)
+  std::optional<std::string> algorithm;   // search.algorithm
+};
+
+/// A parsed, validated case file.
+struct PlanningCase {
+  std::string source;       // the file path, or the source name given to parsePlanningCase
+  std::string name;         // `name` (default: the file's stem)
+  std::string robot_path;   // the URDF, resolved against the case file's folder
+  std::shared_ptr<const RobotModel> robot;
+  std::vector<std::string> robot_warnings;
+  PlanningProblem search_problem;  // the search's discretization
+  PlanningProblem refine_problem;  // the refine's (finer), also used for the reports
+  PlanOptions options;
+  nlohmann::json echo;      // every input as used (defaults filled in), for the report
+};
+
+/// Parses a case file. Relative robot paths are taken from the case file's folder.
+PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& overrides = {});
+/// Parses case YAML given as text; `source_name` names it in errors, `base_dir` resolves a
+/// relative robot path.
+PlanningCase parsePlanningCase(const std::string& yaml, const std::string& source_name,
+                               const std::string& base_dir, const CaseOverrides& overrides = {});
+
+/// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples)
+/// and the search's per-iteration log.
+struct PlanReport {
+  nlohmann::json summary;
+  BezierTrajectory<double> trajectory;
+  BasePoseSolution solution;
+  std::vector<IterationRecord> convergence;
+  std::string brief() const;  // one line: Gamma, limits, verdict, wall time
+};
+
+/// Everything of a finished plan, measured again on the refine's discretization, plus the
+/// CVODE-integrated base pose. `wall_seconds` is reported as the total.
+PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds);
+
+/// plan(search_problem, refine_problem, options), then analyzePlan.
+PlanReport planCase(const PlanningCase& c);
+
+/// The cost terms of a decision vector of the case (refine discretization), as JSON.
+nlohmann::json costTermsJson(const CostTerms<double>& terms, const PlanningProblem& problem);
+
+/// trajectory.csv: t,q1..qn,qd1..qdn,qdd1..qddn,px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz
+/// (s, rad, rad/s, rad/s^2, m, unit quaternion, deg with R = Rz(yaw) Ry(pitch) Rx(roll), m),
+/// inertial frame, 17 significant digits. Every value is checked finite (std::runtime_error).
+std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                          const BasePoseSolution& solution);
+
+/// {"position_m", "quaternion_wxyz", "rpy_deg", "rotation_vector_rad"} of a base pose.
+nlohmann::json poseJson(const BasePose<double>& pose);
+
+/// TRAJ.json: a Bezier joint trajectory and the initial base pose.
+///   {"T": seconds > 0, "degree": m >= 1,
+///    "control_points": [[P_10 .. P_1m], ..., [P_n0 .. P_nm]]   (one row per joint, rad),
+///    "base_initial": {"position_m": [x, y, z], "rpy_deg": [roll, pitch, yaw]}}   (optional)
+struct TrajectoryFile {
+  BezierTrajectory<double> trajectory;
+  BasePose<double> base_initial;
+};
+/// Parses and validates; every error names the file and the field. `joints` is the robot's count.
+TrajectoryFile readTrajectoryFile(const std::string& path, int joints);
+TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& source_name, int joints);
+/// The TRAJ.json text of a trajectory and initial pose (what `plan` writes as trajectory.json).
+std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial);
+
+}  // namespace aerom

@@ -1,0 +1,182 @@
+// analyzePlan, planCase, costTermsJson: the plan report (see planning.hpp).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "aerom/planning.hpp"
+
+namespace aerom {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+std::vector<double> toStd(const Eigen::VectorXd& v, double scale = 1.0) {
+  std::vector<double> out(v.size());
+  for (int i = 0; i < v.size(); ++i) out[i] = v[i] * scale;
+  return out;
+}
+
+// Every number in the report must be finite: a NaN or inf is an error, never written.
+void checkFinite(const nlohmann::json& j, const std::string& where) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>()))
+    throw std::runtime_error("plan report: " + where + " is not finite");
+  if (j.is_object())
+    for (const auto& [k, v] : j.items()) checkFinite(v, where.empty() ? k : where + "." + k);
+  if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i) checkFinite(j[i], where + "[" + std::to_string(i) + "]");
+}
+
+}  // namespace
+
+nlohmann::json costTermsJson(const CostTerms<double>& t, const PlanningProblem& p) {
+  return {{"gamma1", t.gamma1},
+          {"gamma2", t.gamma2},
+          {"total", t.objective()},
+          {"norm", normName(p.norm)},
+          {"dq_deg", toStd(t.dq, kDeg)},
+          {"base_error", {{"position_m", toStd(t.base_error.head<3>())}, {"attitude_deg", toStd(t.base_error.tail<3>(), kDeg)}}},
+          {"limit_violation_hull", {{"q_rad", t.limit_violation[0]}, {"qdot_rad_s", t.limit_violation[1]},
+                                    {"qddot_rad_s2", t.limit_violation[2]}}}};
+}
+
+PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds) {
+  const PlanningProblem& p = c.refine_problem;
+  const RobotModel& model = *c.robot;
+  const int n = model.nq();
+  const Eigen::MatrixXd P = p.formulation.controlPoints(r.x.data());
+  const BezierTrajectory<double> traj(P, p.T);
+
+  // The reported trajectory: CVODE Adams at rtol 1e-12 (the integrator study's most accurate
+  // setting), dense output at 401 samples.
+  IntegratorSettings fine;
+  fine.kind = IntegratorKind::CvodeAdams;
+  fine.rtol = 1e-12;
+  fine.atol = 1e-14;
+  fine.max_steps = 1000000;
+  std::vector<double> samples(401);
+  for (int k = 0; k < 401; ++k) samples[k] = p.T * k / 400;
+  const BasePoseSolution sol = integrateBasePose(model, traj, p.mode, p.base_initial, fine, samples);
+  const DriftMeasures drift = driftMeasures(model, traj, sol);
+  const Mat3<double> R0 = p.base_initial.attitude.toRotationMatrix();
+  double peak_att = 0, peak_pos = 0;
+  for (const auto& x : sol.pose) {
+    peak_att = std::max(peak_att, logSO3<double>(Mat3<double>(R0.transpose() * x.attitude.normalized().toRotationMatrix())).norm());
+    peak_pos = std::max(peak_pos, (x.position - p.base_initial.position).norm());
+  }
+  const CostTerms<double> terms = evaluateCostTerms(p, r.x.data());
+  const CostTerms<double> search_terms = evaluateCostTerms(c.search_problem, r.search.best.x.data());
+
+  Eigen::VectorXd qT(n), qdT(n), qddT(n);
+  traj.evaluate(p.T, &qT, &qdT, &qddT);
+  // Eq. (19) at the exact extrema, with the margins to each limit (limit - peak, negative = violated).
+  const LimitMargins margins = exactLimitMargins(traj, p.limits);
+  nlohmann::json limits = nlohmann::json::array();
+  for (const auto& j : margins.joints) {
+    const int i = j.joint;
+    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDeg, j.q.hi * kDeg}},
+                      {"peak_qdot_deg_s", j.qdot.absMax() * kDeg}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDeg},
+                      {"peak_qdot_over_limit", j.qdot.absMax() / p.limits.qdot_max[i]},
+                      {"peak_qddot_over_limit", j.qddot.absMax() / p.limits.qddot_max[i]},
+                      {"margin_q_deg", std::min(j.margin_q_low, j.margin_q_high) * kDeg},
+                      {"margin_qdot_deg_s", j.margin_qdot * kDeg}, {"margin_qddot_deg_s2", j.margin_qddot * kDeg},
+                      {"respected", j.respected()}});
+  }
+  const bool respected = margins.respected();
+  std::vector<std::vector<double>> cp(n);
+  for (int i = 0; i < n; ++i) cp[i].resize(P.cols());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < P.cols(); ++j) cp[i][j] = P(i, j);
+
+  nlohmann::json refine_json = nullptr;
+  if (c.options.refine.enabled) {
+    auto candidateJson = [](const RefinedCandidate& rc) {
+      return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
+                            {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
+                            {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
+                            {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
+                            {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
+                            {"seconds", rc.seconds}};
+    };
+    nlohmann::json all = nlohmann::json::array();
+    for (const auto& rc : r.refine.all) all.push_back(candidateJson(rc));
+    const auto& b = r.refine.best;
+    refine_json = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
+                                  ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
+                                  : "NLopt SLSQP, exact gradients (autodiff), exact limits by exchange"},
+                   {"objective", objectiveName(c.options.refine.objective)},
+                   {"equality_constraints", r.refine.equality_constraints},
+                   {"verdict", r.refine.verdict},
+                   {"winner", b.label},
+                   {"improved_on_search", r.refine.improved_on_search},
+                   {"best", candidateJson(b)},
+                   {"candidates", all}};
+  }
+  const BasePose<double>& xf = sol.pose.back();
+  nlohmann::json summary = {
+      {"case", c.name},
+      {"inputs", c.echo},
+      {"T_s", p.T},
+      {"degree", traj.degree()},
+      {"formulation", p.formulation.kind() == BezierFormulation::Kind::Paper ? "paper" : "general"},
+      {"control_points_rad", cp},
+      {"q_final_deg", toStd(qT, kDeg)},
+      {"dq_deg", toStd(terms.dq, kDeg)},
+      {"qdot_final_deg_s", toStd(qdT, kDeg)},
+      {"qddot_final_deg_s2", toStd(qddT, kDeg)},
+      {"base_final", poseJson(xf)},
+      {"base_disturbance", {{"peak_attitude_deg", peak_att * kDeg}, {"peak_position_m", peak_pos},
+                            {"final_attitude_deg", logSO3<double>(Mat3<double>(R0.transpose() * xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
+                            {"final_position_m", (xf.position - p.base_initial.position).norm()}}},
+      {"base_final_to_desired", p.base_desired
+           ? nlohmann::json{{"attitude_error_deg",
+                             logSO3<double>(Mat3<double>(p.base_desired->attitude.normalized().toRotationMatrix().transpose() *
+                                                         xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
+                            {"position_error_m", (xf.position - p.base_desired->position).norm()},
+                            {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}}
+           : nlohmann::json(nullptr)},
+      {"cost", costTermsJson(terms, p)},
+      {"cost_search_discretization", costTermsJson(search_terms, c.search_problem)},
+      {"limits", {{"respected", respected}, {"joints", limits}}},
+      {"search", {{"algorithm", c.echo["search"]["algorithm"]}, {"iterations", r.search.iterations},
+                  {"stop_reason", stopReasonName(r.search.reason)}, {"evaluations", r.search.evaluations},
+                  {"best_objective", r.search.best.score.value}, {"best_violation", r.search.best.score.violation},
+                  {"warnings", r.search.warnings}}},
+      {"refine", refine_json},
+      {"report_integration", {{"integrator", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol},
+                              {"system_com_drift_m", p.mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
+                              {"quaternion_norm_drift", drift.quaternion_norm_drift}}},
+      {"robot_warnings", c.robot_warnings},
+      {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
+
+  checkFinite(summary, "");
+  return PlanReport{std::move(summary), traj, sol, r.search.history};
+}
+
+PlanReport planCase(const PlanningCase& c) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult r = plan(c.search_problem, c.refine_problem, c.options);
+  return analyzePlan(c, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+std::string PlanReport::brief() const {
+  const auto& s = summary;
+  const auto& cost = s["cost"];
+  std::string dq_max = "0";
+  double m = 0;
+  for (const auto& v : cost["dq_deg"]) m = std::max(m, std::abs(v.get<double>()));
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g", m);
+  dq_max = buf;
+  std::snprintf(buf, sizeof buf, "%.6g", cost["total"].get<double>());
+  std::string out = s["case"].get<std::string>() + ": Gamma = " + buf + ", search " +
+                    std::to_string(s["search"]["iterations"].get<int>()) + " iterations (" +
+                    s["search"]["stop_reason"].get<std::string>() + "), dq max " + dq_max + " deg, final base rpy " +
+                    s["base_final"]["rpy_deg"].dump() + " deg, limits " +
+                    (s["limits"]["respected"].get<bool>() ? "respected" : "VIOLATED");
+  if (!s["refine"].is_null())
+    out += ", " + s["refine"]["verdict"].get<std::string>() + " (winner: " + s["refine"]["winner"].get<std::string>() + ")";
+  std::snprintf(buf, sizeof buf, ", %.3f s", s["wall_time_s"]["total"].get<double>());
+  return out + buf;
+}
+
+}  // namespace aerom
