@@ -9,7 +9,7 @@ if(NOT pybind11_FOUND)
 endif()
 pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
 set_target_properties(aerom_python PROPERTIES OUTPUT_NAME aerom LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(aerom_python PRIVATE aerom::integrators aerom_warnings)
+target_link_libraries(aerom_python PRIVATE aerom::planning aerom_warnings)
 if(AEROM_BUILD_TESTS)
   add_test(NAME python_bindings COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
   set_tests_properties(python_bindings PROPERTIES ENVIRONMENT

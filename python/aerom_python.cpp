@@ -1,73 +1,212 @@
-// Python bindings (pybind11): the robot model, the base twist map, base-pose integration, the cost
-// terms of a case, and the planner, for research scripts. numpy arrays in, numpy arrays out; SI
-// units and radians, as everywhere in aerom.
+// Python bindings (pybind11): a thin skin over the same library calls as the `aerom` program.
+// numpy arrays in, numpy arrays out; SI units and radians inside, degrees only where a name says
+// so (`rpy_deg`), as everywhere in aerom. Every array argument is size-checked (ValueError).
 //
-//   import sys; sys.path.insert(0, "build/python"); import aerom
+//   import aerom
 //   robot = aerom.Robot("examples/robots/zhao2022_aerom.urdf")
 //   w, v = robot.base_twist(q, qdot)
-//   t, pose = aerom.simulate(robot, control_points, T, integrator="magnus6", steps=12)
+//   t, pose, stats = aerom.simulate(robot, control_points, T, integrator="magnus6", steps=12,
+//                                   base_position_m=[0, 0, 0], base_rpy_deg=[-5, 5, -5])
+//   case = aerom.load_case("examples/case3-general.yaml")
+//   report = case.plan()                       # dict: summary.json's content, plus the trajectory
+//   terms = case.cost(case.straight_line())    # dict: Gamma_1, Gamma_2, dq, base error, ...
+//   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
+//   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
+#include <Eigen/Eigenvalues>
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "aerom/integrators.hpp"
+#include <cmath>
+
+#include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
+#include "aerom/planning.hpp"
 
 namespace py = pybind11;
 using namespace aerom;
 
 namespace {
 
+constexpr double kDegToRad = M_PI / 180.0;
+
 struct PyRobot {
-  explicit PyRobot(const std::string& path, bool strict) {
-    RobotLoadOptions o;
-    o.strict = strict;
-    LoadedRobot r = loadRobotUrdfFile(path, o);
-    model = std::move(r.model);
-    warnings = std::move(r.warnings);
-  }
-  RobotModel model;
+  std::shared_ptr<const RobotModel> model;
   std::vector<std::string> warnings;
+  const RobotModel& m() const { return *model; }
 };
+
+PyRobot loadRobot(const std::string& path, bool strict) {
+  RobotLoadOptions o;
+  o.strict = strict;
+  LoadedRobot r = loadRobotUrdfFile(path, o);
+  return PyRobot{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings)};
+}
+
+void needSize(const Eigen::VectorXd& v, int n, const char* what) {
+  if (v.size() != n)
+    throw py::value_error(std::string(what) + ": expected " + std::to_string(n) + " entries, got " +
+                          std::to_string(v.size()));
+  if (!v.allFinite()) throw py::value_error(std::string(what) + ": not finite");
+}
+
+py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+BasePose<double> poseFrom(const Eigen::VectorXd& position_m, const Eigen::VectorXd& rpy_deg) {
+  needSize(position_m, 3, "base_position_m");
+  needSize(rpy_deg, 3, "base_rpy_deg");
+  BasePose<double> p;
+  p.position = position_m;
+  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy_deg * kDegToRad)));
+  return p;
+}
+
+// Rows t: [qw qx qy qz px py pz].
+Eigen::MatrixXd poseRows(const BasePoseSolution& sol) {
+  Eigen::MatrixXd pose(sol.time.size(), 7);
+  for (size_t k = 0; k < sol.time.size(); ++k) {
+    const auto& x = sol.pose[k];
+    pose.row(k) << x.attitude.w(), x.attitude.x(), x.attitude.y(), x.attitude.z(), x.position.transpose();
+  }
+  return pose;
+}
+
+Eigen::VectorXd timeVector(const BasePoseSolution& sol) {
+  return Eigen::Map<const Eigen::VectorXd>(sol.time.data(), static_cast<Eigen::Index>(sol.time.size()));
+}
+
+BezierTrajectory<double> trajectoryFor(const PyRobot& r, const Eigen::MatrixXd& control_points, double T) {
+  if (control_points.rows() != r.m().nq())
+    throw py::value_error("control_points: expected " + std::to_string(r.m().nq()) + " rows (one per joint), got " +
+                          std::to_string(control_points.rows()));
+  if (!control_points.allFinite()) throw py::value_error("control_points: not finite");
+  return BezierTrajectory<double>(control_points, T);
+}
+
+// A case whose problems use another robot of the same joint count (parameter studies).
+PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
+  if (r.m().nq() != c.robot->nq())
+    throw py::value_error("with_robot: the robot has " + std::to_string(r.m().nq()) + " joints, the case " +
+                          std::to_string(c.robot->nq()));
+  PlanningCase out = c;
+  out.robot = r.model;
+  out.search_problem.robot = r.model;
+  out.refine_problem.robot = r.model;
+  out.robot_warnings = r.warnings;
+  return out;
+}
 
 }  // namespace
 
 PYBIND11_MODULE(aerom, m) {
-  m.doc() = "aerom: free-floating kinematics and base-pose integration of an aerial robotic manipulator";
+  m.doc() = "aerom: free-floating kinematics, base-pose integration and trajectory planning of an aerial "
+            "robotic manipulator";
   py::register_exception<RobotLoadError>(m, "RobotLoadError", PyExc_ValueError);
   py::register_exception<IntegrationError>(m, "IntegrationError", PyExc_RuntimeError);
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   py::class_<PyRobot>(m, "Robot")
-      .def(py::init<const std::string&, bool>(), py::arg("urdf"), py::arg("strict") = false)
-      .def_property_readonly("nq", [](const PyRobot& r) { return r.model.nq(); })
-      .def_property_readonly("total_mass", [](const PyRobot& r) { return r.model.totalMass(); })
+      .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false)
+      .def_property_readonly("nq", [](const PyRobot& r) { return r.m().nq(); })
+      .def_property_readonly("total_mass", [](const PyRobot& r) { return r.m().totalMass(); })
       .def_property_readonly("warnings", [](const PyRobot& r) { return r.warnings; })
+      .def_property_readonly("body_names",
+                             [](const PyRobot& r) {
+                               std::vector<std::string> names{r.m().base_link};
+                               for (const auto& j : r.m().joints) names.push_back(j.child_link);
+                               return names;
+                             })
+      .def(
+          "body",
+          [](const PyRobot& r, int index) {
+            if (index < 0 || index > r.m().nq())
+              throw py::value_error("body: index must be 0 (base) .. " + std::to_string(r.m().nq()));
+            const BodyInertia<double>& b = index == 0 ? r.m().base : r.m().links[index - 1];
+            py::dict d;
+            d["mass"] = b.mass;
+            d["com"] = Eigen::Vector3d(b.com);
+            d["inertia"] = Eigen::Matrix3d(b.inertia);
+            return d;
+          },
+          py::arg("index"), "Mass (kg), CoM (m, body frame) and inertia about the CoM (kg m^2) of body 0 (base) .. n")
+      .def(
+          "with_body",
+          [](const PyRobot& r, int index, std::optional<double> mass, const py::object& com_arg,
+             const py::object& inertia_arg) {
+            if (index < 0 || index > r.m().nq())
+              throw py::value_error("with_body: index must be 0 (base) .. " + std::to_string(r.m().nq()));
+            RobotModel copy = r.m();
+            BodyInertia<double>& b = index == 0 ? copy.base : copy.links[index - 1];
+            if (mass) {
+              if (!(*mass > 0) || !std::isfinite(*mass)) throw py::value_error("with_body: mass must be > 0 and finite");
+              b.mass = *mass;
+            }
+            if (!com_arg.is_none()) {
+              if (index == 0) throw py::value_error("with_body: the base CoM is the origin of frame B by definition");
+              const auto com = com_arg.cast<std::vector<double>>();
+              if (com.size() != 3) throw py::value_error("with_body: com needs 3 entries");
+              b.com = Eigen::Vector3d(com[0], com[1], com[2]);
+              if (!b.com.allFinite()) throw py::value_error("with_body: com not finite");
+            }
+            if (!inertia_arg.is_none()) {
+              const auto rows = inertia_arg.cast<std::vector<std::vector<double>>>();
+              Eigen::Matrix3d I;
+              if (rows.size() != 3) throw py::value_error("with_body: inertia must be 3x3");
+              for (int i = 0; i < 3; ++i) {
+                if (rows[i].size() != 3) throw py::value_error("with_body: inertia must be 3x3");
+                for (int k = 0; k < 3; ++k) I(i, k) = rows[i][k];
+              }
+              if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12 * I.cwiseAbs().maxCoeff())
+                throw py::value_error("with_body: inertia must be finite and symmetric");
+              if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues().minCoeff() <= 0)
+                throw py::value_error("with_body: inertia must be positive definite");
+              b.inertia = I;
+            }
+            return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings};
+          },
+          py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
+          "A copy of the robot with body `index` (0 = base, 1..n links) changed")
       .def(
           "base_twist",
           [](const PyRobot& r, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, bool fixed) {
-            if (q.size() != r.model.nq() || qd.size() != r.model.nq())
-              throw py::value_error("base_twist: q and qdot need " + std::to_string(r.model.nq()) + " entries");
-            KinematicsData d(r.model);
-            const BaseTwist<double> t = baseTwist(r.model, d, q, qd, fixed ? BaseMode::Fixed : BaseMode::Free);
+            needSize(q, r.m().nq(), "q");
+            needSize(qd, r.m().nq(), "qdot");
+            KinematicsData d(r.m());
+            const BaseTwist<double> t = baseTwist(r.m(), d, q, qd, fixed ? BaseMode::Fixed : BaseMode::Free);
             return py::make_tuple(Eigen::Vector3d(t.angular), Eigen::Vector3d(t.linear));
           },
           py::arg("q"), py::arg("qdot"), py::arg("fixed") = false,
           "Base body twist (w0 rad/s, v0 m/s of the base CoM), both in the base frame, from zero momentum")
       .def(
+          "base_twist_derivative",
+          [](const PyRobot& r, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+            needSize(q, r.m().nq(), "q");
+            needSize(qd, r.m().nq(), "qdot");
+            KinematicsData d(r.m());
+            forwardKinematics(r.m(), d, q);
+            computeMomentumMatrices(r.m(), d);
+            computeBaseTwistDerivative(r.m(), d, qd);
+            return Eigen::MatrixXd(d.dtwist_dq);
+          },
+          py::arg("q"), py::arg("qdot"), "d[v0; w0]/dq at fixed qdot (6xn, rows [linear; angular], base frame)")
+      .def(
           "momentum_matrices",
           [](const PyRobot& r, const Eigen::VectorXd& q) {
-            KinematicsData d(r.model);
-            forwardKinematics(r.model, d, q);
-            computeMomentumMatrices(r.model, d);
+            needSize(q, r.m().nq(), "q");
+            KinematicsData d(r.m());
+            forwardKinematics(r.m(), d, q);
+            computeMomentumMatrices(r.m(), d);
             return py::make_tuple(Eigen::MatrixXd(d.Hb), Eigen::MatrixXd(d.Hbm));
           },
           py::arg("q"), "(H_b 6x6, H_bm 6xn), rows [linear; angular], in the base frame")
       .def(
           "generalized_jacobian",
           [](const PyRobot& r, const Eigen::VectorXd& q) {
-            KinematicsData d(r.model);
-            forwardKinematics(r.model, d, q);
-            computeGeneralizedJacobian(r.model, d);
+            needSize(q, r.m().nq(), "q");
+            KinematicsData d(r.m());
+            forwardKinematics(r.m(), d, q);
+            computeGeneralizedJacobian(r.m(), d);
             return Eigen::MatrixXd(d.Jg);
           },
           py::arg("q"), "J_g = J_m - J_b H_b^-1 H_bm (6xn, rows [v_e; w_e], base frame)");
@@ -75,7 +214,8 @@ PYBIND11_MODULE(aerom, m) {
   m.def(
       "simulate",
       [](const PyRobot& r, const Eigen::MatrixXd& control_points, double T, const std::string& integrator,
-         int steps, double rtol, double atol, const std::vector<double>& samples, bool fixed) {
+         int steps, double rtol, double atol, const std::vector<double>& samples, bool fixed,
+         const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
         IntegratorSettings s;
         s.kind = integratorFromName(integrator);
         s.steps = steps;
@@ -84,26 +224,124 @@ PYBIND11_MODULE(aerom, m) {
         std::vector<double> times = samples;
         if (times.empty())
           for (int k = 0; k <= 200; ++k) times.push_back(T * k / 200);
-        const BezierTrajectory<double> traj(control_points, T);
-        const BasePoseSolution sol = integrateBasePose(r.model, traj, fixed ? BaseMode::Fixed : BaseMode::Free,
-                                                       BasePose<double>{}, s, times);
-        Eigen::MatrixXd pose(sol.time.size(), 7);  // qw qx qy qz px py pz
-        for (size_t k = 0; k < sol.time.size(); ++k) {
-          const auto& x = sol.pose[k];
-          pose.row(k) << x.attitude.w(), x.attitude.x(), x.attitude.y(), x.attitude.z(), x.position.transpose();
-        }
-        const DriftMeasures dm = driftMeasures(r.model, traj, sol);
+        const BezierTrajectory<double> traj = trajectoryFor(r, control_points, T);
+        const BasePoseSolution sol = integrateBasePose(r.m(), traj, fixed ? BaseMode::Fixed : BaseMode::Free,
+                                                       poseFrom(base_position_m, base_rpy_deg), s, times);
+        const DriftMeasures dm = driftMeasures(r.m(), traj, sol);
         py::dict stats;
         stats["twist_evaluations"] = sol.stats.twist_evaluations;
         stats["steps"] = sol.stats.steps;
         stats["com_drift_m"] = dm.com_drift;
         stats["quaternion_norm_drift"] = dm.quaternion_norm_drift;
-        return py::make_tuple(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(sol.time.data(), sol.time.size())),
-                              pose, stats);
+        return py::make_tuple(timeVector(sol), poseRows(sol), stats);
       },
       py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("integrator") = "magnus6",
       py::arg("steps") = 12, py::arg("rtol") = 1e-10, py::arg("atol") = 1e-12,
       py::arg("samples") = std::vector<double>{}, py::arg("fixed") = false,
-      "Integrate the base pose (initial pose identity) along a Bezier trajectory. Returns (t, pose[qw qx qy qz px py "
-      "pz], stats). Fixed-step methods return their step nodes; CVODE the sample times (default 201).");
+      py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
+      "Integrate the base pose along a Bezier trajectory from the given initial pose (inertial; rpy in deg, "
+      "R = Rz(yaw) Ry(pitch) Rx(roll)). Returns (t, pose[qw qx qy qz px py pz], stats). Fixed-step methods return "
+      "their step nodes; CVODE the sample times (default 201).");
+
+  m.def(
+      "sensitivity",
+      [](const PyRobot& r, const Eigen::MatrixXd& control_points, double T, const std::string& wrt, double rtol,
+         double atol, bool fixed, const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
+        SensitivityRequest q;
+        if (wrt != "control_points" && wrt != "inertia")
+          throw py::value_error("sensitivity: wrt must be 'control_points' or 'inertia'");
+        q.wrt = wrt == "inertia" ? SensitivityRequest::Wrt::Inertia : SensitivityRequest::Wrt::ControlPoints;
+        q.mode = fixed ? BaseMode::Fixed : BaseMode::Free;
+        q.initial = q.reference = poseFrom(base_position_m, base_rpy_deg);
+        q.cvode.kind = IntegratorKind::CvodeAdams;
+        q.cvode.rtol = rtol;
+        q.cvode.atol = atol;
+        const SensitivityResult s = cvodesSensitivities(r.m(), trajectoryFor(r, control_points, T), q);
+        py::dict d;
+        d["outputs"] = s.outputs;
+        d["parameters"] = s.parameters;
+        d["values"] = s.values;
+        d["jacobian"] = s.jacobian;
+        return d;
+      },
+      py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("wrt") = "control_points",
+      py::arg("rtol") = 1e-10, py::arg("atol") = 1e-12, py::arg("fixed") = false,
+      py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
+      "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
+      "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");
+
+  py::class_<PlanningCase>(m, "Case")
+      .def_readonly("name", &PlanningCase::name)
+      .def_readonly("source", &PlanningCase::source)
+      .def_property_readonly("robot", [](const PlanningCase& c) { return PyRobot{c.robot, c.robot_warnings}; })
+      .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })
+      .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })
+      .def_property_readonly("decision_size", [](const PlanningCase& c) { return c.refine_problem.decisionSize(); })
+      .def("straight_line", [](const PlanningCase& c) { return c.refine_problem.formulation.straightLineDecision(); },
+           "The decision vector of the straight line from q0 to qf")
+      .def(
+          "control_points",
+          [](const PlanningCase& c, const Eigen::VectorXd& x) {
+            needSize(x, c.refine_problem.decisionSize(), "x");
+            return c.refine_problem.formulation.controlPoints(x.data());
+          },
+          py::arg("x"), "Control points (n x (m+1), rad) of a decision vector")
+      .def(
+          "cost",
+          [](const PlanningCase& c, const Eigen::VectorXd& x) {
+            needSize(x, c.refine_problem.decisionSize(), "x");
+            const CostTerms<double> t = evaluateCostTerms(c.refine_problem, x.data());
+            return toPython(costTermsJson(t, c.refine_problem));
+          },
+          py::arg("x"), "The cost terms of a decision vector (the refine's discretization), as `aerom cost` prints")
+      .def(
+          "plan",
+          [](const PlanningCase& c) {
+            PlanReport r = [&] {
+              py::gil_scoped_release release;
+              return planCase(c);
+            }();
+            py::dict d = toPython(r.summary);
+            d["control_points"] = r.trajectory.controlPoints();
+            d["t"] = timeVector(r.solution);
+            d["pose"] = poseRows(r.solution);
+            return d;
+          },
+          "Search, then refine; the summary (as summary.json) plus control_points, and the CVODE-integrated "
+          "t and pose[qw qx qy qz px py pz]")
+      .def("with_robot", &withRobot, py::arg("robot"),
+           "The same case with another robot of the same joint count (e.g. Robot.with_body for a payload)");
+
+  m.def(
+      "load_case",
+      [](const std::string& path, const std::string& robot, std::optional<int> threads, std::optional<std::uint64_t> seed,
+         std::optional<std::string> algorithm) {
+        CaseOverrides o;
+        o.robot_path = robot;
+        o.threads = threads;
+        o.seed = seed;
+        o.algorithm = algorithm;
+        if (threads && *threads < 1) throw py::value_error("load_case: threads must be >= 1");
+        return loadPlanningCase(path, o);
+      },
+      py::arg("path"), py::arg("robot") = "", py::arg("threads") = py::none(), py::arg("seed") = py::none(),
+      py::arg("algorithm") = py::none(), "Parse and validate a case file (docs/case-files.md); InputError names the field");
+  m.def(
+      "parse_case",
+      [](const std::string& yaml, const std::string& source_name, const std::string& base_dir) {
+        return parsePlanningCase(yaml, source_name, base_dir);
+      },
+      py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".",
+      "Parse case YAML given as text (a relative robot path is taken from base_dir)");
+  m.def(
+      "read_trajectory",
+      [](const std::string& path, int joints) {
+        const TrajectoryFile f = readTrajectoryFile(path, joints);
+        py::dict d;
+        d["T"] = f.trajectory.duration();
+        d["control_points"] = f.trajectory.controlPoints();
+        d["base_initial"] = toPython(poseJson(f.base_initial));
+        return d;
+      },
+      py::arg("path"), py::arg("joints"), "Read a TRAJ.json (what `aerom plan` writes as trajectory.json)");
 }

@@ -56,5 +56,81 @@ try:
 except RuntimeError as e:
     check("CV_TOO_MUCH_ACC" in str(e), "CVODE's flag in the error")
 
+# Sizes are checked: a short q is a ValueError, never a read out of bounds.
+for call in (lambda: robot.momentum_matrices(q[:5]), lambda: robot.generalized_jacobian(q[:3]),
+             lambda: robot.base_twist(q, qd[:2]), lambda: aerom.simulate(robot, P[:5], 20.0)):
+    try:
+        call()
+        check(False, "a wrong-sized argument raises")
+    except ValueError as e:
+        check("expected" in str(e), "the size error says what was expected: " + str(e))
+
+# The closed-form configuration derivative of the twist agrees with central differences of
+# base_twist (step 1e-6 rad: truncation ~1e-12, rounding ~1e-10 relative).
+D = robot.base_twist_derivative(q, qd)
+for j in range(6):
+    e = np.zeros(6)
+    e[j] = 1e-6
+    wp, vp = robot.base_twist(q + e, qd)
+    wm, vm = robot.base_twist(q - e, qd)
+    fd = np.concatenate([vp - vm, wp - wm]) / 2e-6
+    check(np.max(np.abs(fd - D[:, j])) < 1e-8 * max(1.0, np.max(np.abs(D))), f"d twist / dq_{j}")
+
+# An initial base pose: case 3's (-5, 5, -5) deg start is the first sample, and the motion is the
+# same rotation composed on the right (the ODE is left-invariant: R(t) = R0 R_identity(t)).
+def rot(qw, qx, qy, qz):
+    return np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)],
+                     [2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)],
+                     [2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)]])
+t3, pose3, _ = aerom.simulate(robot, P, 20.0, base_rpy_deg=[-5, 5, -5], base_position_m=[1, 2, 3])
+R0 = rot(*pose3[0, :4])
+check(np.allclose(pose3[0, 4:], [1, 2, 3], atol=0), "initial position")
+check(np.allclose(R0 @ rot(*pose[-1, :4]), rot(*pose3[-1, :4]), atol=1e-13), "R(T) = R0 R_identity(T)")
+
+# The planning layer from Python: a case, its cost, a plan, a parameter study in-process.
+case_text = f"""robot: {ROBOT}
+name: py-small
+mode: free
+q0_deg: [5, -10, 10, 20, -10, -20]
+qf_deg: [-10, -20, 0, 0, 0, -40]
+T_s: 20
+limits: {{qdot_max_deg_s: 10, qddot_max_deg_s2: 5}}
+search: {{particles: 6, iterations: 15, threads: 1}}
+integrator: {{steps: 20, quadrature_panels: 5}}
+refine: {{candidates: 1, steps: 30, quadrature_panels: 6}}
+"""
+case = aerom.parse_case(case_text, "py-small.yaml")
+check(case.name == "py-small" and case.decision_size == 6, "parse_case")
+terms = case.cost(case.straight_line())
+check(terms["gamma1"] > 0 and terms["gamma2"] > 0 and len(terms["dq_deg"]) == 6, "Case.cost terms")
+report = case.plan()
+check(report["limits"]["respected"] and report["case"] == "py-small", "Case.plan summary")
+check(report["control_points"].shape == (6, 6) and report["pose"].shape == (401, 7), "Case.plan trajectory")
+# Payload on the last link: a heavier hand turns the base more for the same joint path.
+finals = []
+for mass in (1.0, 7.0):
+    c = case.with_robot(robot.with_body(6, mass=mass))
+    _, pz, _ = aerom.simulate(c.robot, P, 20.0)
+    finals.append(np.linalg.norm(pz[-1, 1:4]))
+check(finals[1] > finals[0], "a heavier last link turns the base more")
+check(robot.body(6)["mass"] == 4.0, "with_body leaves the original robot unchanged")
+try:
+    aerom.parse_case(case_text.replace("T_s: 20", "T_s: -1"), "bad.yaml")
+    check(False, "a bad case raises")
+except aerom.InputError as e:
+    check("bad.yaml: T_s: must be > 0" in str(e), "InputError names source and field: " + str(e))
+# CVODES sensitivity of the final attitude to the last link's mass against central differences of
+# simulate on Robot.with_body (CVODE at rtol 1e-12; step 1e-3 kg: truncation ~1e-9 relative).
+s = aerom.sensitivity(robot, P, 20.0, wrt="inertia", rtol=1e-12, atol=1e-14)
+check(s["jacobian"].shape == (7, 28), "7 outputs x (mass + 3 moments) of 7 bodies")
+col = s["parameters"].index("link6.mass")
+def final_rotvec(rb):
+    _, pz, _ = aerom.simulate(rb, P, 20.0, integrator="cvode-adams", rtol=1e-12, atol=1e-14, samples=[0.0, 20.0])
+    w, v = pz[-1, 0], pz[-1, 1:4]
+    return 2 * math.atan2(np.linalg.norm(v), w) * v / np.linalg.norm(v)
+m6 = robot.body(6)["mass"]
+fd = (final_rotvec(robot.with_body(6, mass=m6 + 1e-3)) - final_rotvec(robot.with_body(6, mass=m6 - 1e-3))) / 2e-3
+check(np.max(np.abs(fd - s["jacobian"][3:6, col])) < 1e-6 * np.max(np.abs(fd)), f"d log R(T) / d m6: {fd} vs {s['jacobian'][3:6, col]}")
+
 print(f"{checks - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

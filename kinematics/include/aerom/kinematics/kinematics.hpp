@@ -97,6 +97,8 @@ template <typename S, typename Q>
 void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
                        const Eigen::MatrixBase<Q>& q) {
   const int n = model.nq();
+  if (q.size() != n || static_cast<int>(data.link.size()) != n + 1)
+    throw std::invalid_argument("forwardKinematics: q and the data must have the model's nq joints");
   data.link[0] = Placement<S>::Identity();
   data.com.col(0).setZero();
   data.inertia[0] = model.base.inertia;
@@ -165,6 +167,7 @@ template <typename S, typename Q, typename QD>
 BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
                        const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<QD>& qdot,
                        BaseMode mode = BaseMode::Free) {
+  if (qdot.size() != model.nq()) throw std::invalid_argument("baseTwist: qdot must have nq entries");
   forwardKinematics(model, data, q);
   BaseTwist<S> twist;
   if (mode == BaseMode::Fixed) return twist;
