@@ -21,7 +21,7 @@ trajectory:
   search_half_width_deg: 30
 cost:
   gamma1: 1
-  gamma2: 0.01                  # joint deviation only as a regularizer: the point of this case is the base
+  gamma2: 0                     # the disturbance alone: the point of this case is the base
   M1: paper                     # [E3 O3; O3 E3/sin(pi/360)]: 1 on position (m), 114.59 on attitude (rad)
   M2: paper
   norm: paper

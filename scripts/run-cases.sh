@@ -19,6 +19,10 @@ for c in case1 case2 case3 case2-general case3-general case2-zero case3-slow; do
   /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null
 done
 
+echo "== Gamma_1 against the Bezier degree (case2-general) =="
+/usr/bin/python3 "$root/scripts/degree_trend.py" "$root/examples/case2-general.yaml" --degrees 8 10 12 14 16 \
+  | tee "$out/degree_trend.md"
+
 echo "== base-pose integrator study (paper robot, case 2 motion) =="
 /usr/bin/python3 "$root/scripts/integrator_study.py" --aerom "$aerom" --out "$out/integrator_study" | tail -n 2
 
