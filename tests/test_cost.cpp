@@ -178,9 +178,6 @@ TEST(Cost, FitnessSchemes) {
   off[0] += 1.0 * kDeg;
   const Fitness missed = evaluateFitness(p, s, off.data());
   EXPECT_NEAR(missed.violation, s.w_dq * 1.0, 1e-9);  // 1 deg of dq, weight per degree
-  EXPECT_DOUBLE_EQ(missed.value, missed.objective + missed.violation);
-  s.scheme = FitnessSettings::Scheme::FeasibilityRules;
-  EXPECT_DOUBLE_EQ(evaluateFitness(p, s, off.data()).value, missed.objective);
 }
 
 }  // namespace

@@ -70,10 +70,12 @@ TEST(Planning, OverridesReplaceTheCaseValues) {
   o.seed = 42;
   o.algorithm = "pso";
   const PlanningCase c = parsePlanningCase(smallCase(), "small.yaml", "/", o);
-  EXPECT_EQ(c.options.hpso.common.threads, 3);
+  EXPECT_EQ(c.options.search.common().threads, 3);
   EXPECT_EQ(c.options.refine.threads, 3);
-  EXPECT_EQ(c.options.pso.common.seed, 42u);
-  EXPECT_EQ(c.options.algorithm, PlanOptions::Algorithm::Pso);
+  EXPECT_EQ(c.options.search.common().seed, 42u);
+  EXPECT_EQ(c.options.search.name(), "pso");
+  ASSERT_NE(c.options.search.extract<Pso>(), nullptr);
+  EXPECT_EQ(c.options.search.extract<Pso>()->options.particles, 6);
   o.algorithm = "annealing";
   try {
     parsePlanningCase(smallCase(), "small.yaml", "/", o);

@@ -182,10 +182,38 @@ TEST(Search, BaselinesSolveSphere) {
   GaOptions g;
   EXPECT_LT(runGa(sphere(5), box(5, -5, 5), g).best.score.value, 1e-2);
   if (pagmoAvailable()) {
-    SearchCommon c;
-    EXPECT_LT(runPagmo("cmaes", sphere(5), box(5, -5, 5), c, 30, 6000).best.score.value, 1e-6);
-    EXPECT_THROW(runPagmo("nope", sphere(5), box(5, -5, 5), c, 30, 6000), std::invalid_argument);
+    PagmoOptions c;
+    c.evaluations = 6000;
+    const SearchResult r = runPagmo(sphere(5), box(5, -5, 5), c);
+    EXPECT_LT(r.best.score.value, 1e-6);
+    // pagmo's own per-generation log is kept: one record per generation, evaluations increasing.
+    ASSERT_GT(r.history.size(), 100u);
+    for (size_t k = 1; k < r.history.size(); ++k) EXPECT_GT(r.history[k].evaluations, r.history[k - 1].evaluations);
+    c.algorithm = "nope";
+    EXPECT_THROW(runPagmo(sphere(5), box(5, -5, 5), c), std::invalid_argument);
   }
+}
+
+TEST(Search, EveryAlgorithmRunsBehindOneInterface) {
+  // The type-erased SearchAlgorithm: each name gives an algorithm that solves a sphere within its
+  // budget, seeded with the initial point, and copies share nothing mutable.
+  SearchCommon common;
+  common.seed = 3;
+  for (const std::string& name : searchAlgorithmNames()) {
+    if (name.rfind("pagmo-", 0) == 0 && !pagmoAvailable()) continue;
+    SearchAlgorithm a = searchAlgorithmFromName(name, common, 20, 150);
+    EXPECT_EQ(a.name(), name);
+    const Eigen::VectorXd start = Eigen::VectorXd::Constant(3, 0.5);
+    const SearchResult r = a.run(sphere(3), box(3, -5, 5), {start});
+    EXPECT_LT(r.best.score.value, 0.25) << name;  // at least as good as the seeded start (0.75)
+    EXPECT_FALSE(r.history.empty()) << name;
+    SearchAlgorithm b = a;
+    b.common().seed = 99;
+    EXPECT_EQ(a.common().seed, 3u) << "a copy must not change the original";
+  }
+  EXPECT_THROW(searchAlgorithmFromName("annealing", common, 20, 10), std::invalid_argument);
+  EXPECT_NE(searchAlgorithmFromName("hpso", common, 20, 10).extract<Hpso>(), nullptr);
+  EXPECT_EQ(searchAlgorithmFromName("hpso", common, 20, 10).extract<Pso>(), nullptr);
 }
 
 TEST(ThreadPool, AnExceptionInAWorkerReachesTheCallerLowestIndexFirst) {

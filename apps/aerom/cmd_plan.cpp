@@ -44,7 +44,7 @@ void planCommand(const PlanArgs& a) {
       std::fprintf(stderr, "%s%s: search iteration %4d  best %.10g  %.0f evals/s%s", tty ? "\r" : "", name.c_str(),
                    r.iteration, r.best, s > 0 ? r.evaluations / s : 0.0, tty ? "   " : "\n");
     };
-    c.options.hpso.common.progress = c.options.pso.common.progress = c.options.ga.common.progress = progress;
+    c.options.search.common().progress = progress;
     c.options.refine.progress = [tty, name = c.name, &progress_mutex](const RefineProgress& r) {
       if (!tty && r.evaluation % 25 != 0 && r.evaluation != 1) return;
       std::lock_guard<std::mutex> lock(progress_mutex);
@@ -94,7 +94,7 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
               t.base_error[1], t.base_error[2], t.base_error[3] * kDeg, t.base_error[4] * kDeg, t.base_error[5] * kDeg);
   std::printf("limits      hull violation q %.6g rad, qdot %.6g rad/s, qddot %.6g rad/s^2\n", t.limit_violation[0],
               t.limit_violation[1], t.limit_violation[2]);
-  std::printf("fitness     objective %.12g + violation %.12g = %.12g\n", f.objective, f.violation, f.value);
+  std::printf("fitness     objective %.12g, violation %.12g\n", f.objective, f.violation);
 }
 
 }  // namespace
@@ -107,7 +107,7 @@ void registerPlanCommands(CLI::App& app) {
   c->add_flag("--quiet", a.quiet, "no progress line");
   c->add_option("--threads", a.threads, "override search.threads")->check(CLI::PositiveNumber);
   c->add_option("--seed", a.seed, "override search.seed")->check(CLI::NonNegativeNumber);
-  c->add_option("--algorithm", a.algorithm, "override search.algorithm (hpso, pso, ga)");
+  c->add_option("--algorithm", a.algorithm, "override search.algorithm (hpso, pso, ga, pagmo-pso, pagmo-sga, pagmo-de, pagmo-sade, pagmo-cmaes)");
   c->callback([] { planCommand(a); });
 
   static std::string robot, traj, case_path;

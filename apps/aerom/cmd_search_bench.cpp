@@ -59,7 +59,14 @@ SearchResult runOne(const std::string& algo, const Objective& f, const SearchBou
     o.generations = static_cast<int>(std::max<long>(1, (evals - pop) / (pop - o.elites)));
     return runGa(f, b, o);
   }
-  if (algo.rfind("pagmo-", 0) == 0) return runPagmo(algo.substr(6), f, b, common, pop, evals);
+  if (algo.rfind("pagmo-", 0) == 0) {
+    PagmoOptions o;
+    o.common = common;
+    o.algorithm = algo.substr(6);
+    o.population = pop;
+    o.evaluations = evals;
+    return runPagmo(f, b, o);
+  }
   throw std::invalid_argument("--algorithm: unknown '" + algo + "'");
 }
 

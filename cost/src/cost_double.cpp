@@ -198,7 +198,6 @@ Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& s
                    s.w_base_position * t.base_error.head<3>().norm();
   if (problem.ee_desired)
     f.violation += s.w_ee_angle * t.ee_error.tail<3>().norm() * kDeg + s.w_ee_position * t.ee_error.head<3>().norm();
-  f.value = s.scheme == FitnessSettings::Scheme::Penalty ? f.objective + f.violation : f.objective;
   return f;
 }
 

@@ -292,11 +292,12 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
 
   // Constraints in the search fitness.
   FitnessSettings& fs = c.options.fitness;
+  ScoreOrder order;  // how the search ranks (objective, violation)
   if (top.has("constraints")) {
     Fields k = top.sub("constraints");
-    fs.scheme = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
-                    ? FitnessSettings::Scheme::Penalty
-                    : FitnessSettings::Scheme::FeasibilityRules;
+    order.handling = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
+                         ? ConstraintHandling::Penalty
+                         : ConstraintHandling::FeasibilityRules;
     fs.w_dq = k.number("w_dq", fs.w_dq);
     fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
     fs.w_base_position = k.number("w_base_position", fs.w_base_position);
@@ -304,7 +305,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits})
       if (w < 0) k.fail("", "weights must be >= 0");
   }
-  echo["constraints"] = {{"scheme", fs.scheme == FitnessSettings::Scheme::Penalty ? "penalty" : "feasibility"},
+  echo["constraints"] = {{"scheme", order.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
                          {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
                          {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits}};
 
@@ -327,21 +328,26 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
                           {"quadrature_points", problem->quadrature.points}};
   }
 
-  // Search.
+  // Search. Defaults: HpsoOptions' and SearchCommon's own (threads 2 for the 2-core reference
+  // machine); the HPSO coefficients apply to hpso only.
+  SearchCommon common;
   {
     Fields s = top.optionalSub("search");
-    std::string algo = s.choice("algorithm", "hpso", {"hpso", "pso", "ga"});
+    std::string algo = s.choice("algorithm", "hpso",
+                                std::set<std::string>(searchAlgorithmNames().begin(), searchAlgorithmNames().end()));
     if (overrides.algorithm) {
       algo = *overrides.algorithm;
-      if (algo != "hpso" && algo != "pso" && algo != "ga")
-        throw InputError("--algorithm: '" + algo + "' is not one of ga, hpso, pso");
+      try {
+        searchAlgorithmFromName(algo, common, 30, 1);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--algorithm: ") + e.what());
+      }
     }
-    c.options.algorithm = algo == "hpso" ? PlanOptions::Algorithm::Hpso
-                          : algo == "pso" ? PlanOptions::Algorithm::Pso
-                                          : PlanOptions::Algorithm::Ga;
-    HpsoOptions& h = c.options.hpso;
-    h.particles = static_cast<int>(s.integer("particles", 30));
-    h.iterations = static_cast<int>(s.integer("iterations", 300));
+    HpsoOptions h;
+    h.particles = static_cast<int>(s.integer("particles", h.particles));
+    h.iterations = static_cast<int>(s.integer("iterations", h.iterations));
+    for (const char* key : {"w0", "wf", "c10", "c1f", "c20", "c2f", "pc", "pm", "paper_literal"})
+      if (algo != "hpso" && s.has(key)) s.fail(key, "applies to algorithm hpso only");
     h.w0 = s.number("w0", h.w0);
     h.wf = s.number("wf", h.wf);
     h.c10 = s.number("c10", h.c10);
@@ -350,32 +356,25 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     h.c2f = s.number("c2f", h.c2f);
     h.pc = s.number("pc", h.pc);
     h.pm = s.number("pm", h.pm);
-    h.paper_literal = s.boolean("paper_literal", false);
+    h.paper_literal = s.boolean("paper_literal", h.paper_literal);
     SearchCommon& cm = h.common;
-    cm.k_max = static_cast<int>(s.integer("k_max", 100));
+    cm.k_max = static_cast<int>(s.integer("k_max", cm.k_max));
     cm.epsilon = s.number("epsilon", 0.0);
-    cm.stall_tolerance = s.number("stall_tolerance", 1e-12);
-    cm.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
+    cm.stall_tolerance = s.number("stall_tolerance", cm.stall_tolerance);
+    cm.seed = static_cast<std::uint64_t>(s.integer("seed", static_cast<long long>(cm.seed), 0, std::numeric_limits<long long>::max()));
     cm.threads = static_cast<int>(s.integer("threads", 2));
     if (overrides.seed) cm.seed = *overrides.seed;
     if (overrides.threads) cm.threads = *overrides.threads;
-    cm.top_k = static_cast<int>(s.integer("top_k", 5));
-    cm.order.handling = fs.scheme == FitnessSettings::Scheme::Penalty ? ConstraintHandling::Penalty
-                                                                       : ConstraintHandling::FeasibilityRules;
-    cm.order.feasibility_tolerance = fs.feasibility_tolerance;
-    if (h.particles < 2) s.fail("particles", "must be >= 2");
-    if (h.iterations < 1) s.fail("iterations", "must be >= 1");
-    if (h.pc < 0 || h.pc > 1) s.fail("pc", "must be in [0, 1]");
-    if (h.pm < 0 || h.pm > 1) s.fail("pm", "must be in [0, 1]");
-    if (cm.k_max < 0) s.fail("k_max", "must be >= 0");
-    if (cm.threads < 1) s.fail("threads", "must be >= 1");
-    if (cm.top_k < 1) s.fail("top_k", "must be >= 1");
-    c.options.pso.common = cm;
-    c.options.pso.particles = h.particles;
-    c.options.pso.iterations = h.iterations;
-    c.options.ga.common = cm;
-    c.options.ga.population = h.particles;
-    c.options.ga.generations = h.iterations;
+    cm.top_k = static_cast<int>(s.integer("top_k", cm.top_k));
+    cm.order = order;
+    std::string why;
+    if (!h.IsValid(&why)) throw InputError(path + ": " + why);
+    common = cm;
+    SearchAlgorithm algorithm = algo == "hpso" ? SearchAlgorithm(Hpso{h})
+                                               : searchAlgorithmFromName(algo, cm, h.particles, h.iterations);
+    if (const auto* pg = algorithm.extract<Pagmo>())
+      if (!pg->options.IsValid(&why)) throw InputError(path + ": " + why);
+    c.options.search = algorithm;
     c.options.search_half_width = half_width_deg * kDeg;
     echo["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
                       {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
@@ -401,8 +400,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
-    r.seed = c.options.hpso.common.seed;
-    r.threads = static_cast<int>(f.integer("threads", c.options.hpso.common.threads));
+    r.seed = common.seed;
+    r.threads = static_cast<int>(f.integer("threads", common.threads));
     if (overrides.threads) r.threads = *overrides.threads;
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));

@@ -818,26 +818,7 @@ PlanResult plan(const PlanningProblem& p, const PlanningProblem& rp, const PlanO
   };
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
   const auto t0 = Clock::now();
-  switch (o.algorithm) {
-    case PlanOptions::Algorithm::Hpso: {
-      HpsoOptions h = o.hpso;
-      if (o.seed_straight_line) h.initial.insert(h.initial.begin(), line);
-      out.search = runHpso(f, box, h);
-      break;
-    }
-    case PlanOptions::Algorithm::Pso: {
-      PsoOptions s = o.pso;
-      if (o.seed_straight_line) s.initial.insert(s.initial.begin(), line);
-      out.search = runPso(f, box, s);
-      break;
-    }
-    case PlanOptions::Algorithm::Ga: {
-      GaOptions g = o.ga;
-      if (o.seed_straight_line) g.initial.insert(g.initial.begin(), line);
-      out.search = runGa(f, box, g);
-      break;
-    }
-  }
+  out.search = o.search.run(f, box, o.seed_straight_line ? std::vector<Eigen::VectorXd>{line} : std::vector<Eigen::VectorXd>{});
   const auto t1 = Clock::now();
   out.search_seconds = std::chrono::duration<double>(t1 - t0).count();
   out.x = out.search.best.x;

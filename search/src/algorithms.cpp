@@ -34,11 +34,67 @@ bool insideStabilityRegion(double w, double c1, double c2) {
 
 namespace {
 
-void checkCommon(const SearchCommon& c) {
-  if (c.threads < 1) throw std::invalid_argument("threads: must be >= 1");
-  if (c.k_max < 0) throw std::invalid_argument("k_max: must be >= 0");
-  if (c.top_k < 1) throw std::invalid_argument("top_k: must be >= 1");
+bool failWith(std::string* error, const std::string& why) {
+  if (error) *error = why;
+  return false;
 }
+
+template <typename Options>
+void checkValid(const Options& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+}
+
+}  // namespace
+
+bool SearchCommon::IsValid(std::string* error) const {
+  if (threads < 1 || threads > 1024) return failWith(error, "search.threads: must be in 1..1024");
+  if (k_max < 0) return failWith(error, "search.k_max: must be >= 0");
+  if (top_k < 1) return failWith(error, "search.top_k: must be >= 1");
+  if (max_evaluations < 0) return failWith(error, "search.max_evaluations: must be >= 0");
+  if (!(stall_tolerance >= 0)) return failWith(error, "search.stall_tolerance: must be >= 0");
+  if (std::isnan(epsilon)) return failWith(error, "search.epsilon: not a number");
+  if (!(order.feasibility_tolerance >= 0)) return failWith(error, "search.feasibility_tolerance: must be >= 0");
+  return true;
+}
+
+// Swarm sizes are capped at 100000: beyond that a run is a typo, not a study (and would not end).
+bool HpsoOptions::IsValid(std::string* error) const {
+  if (!common.IsValid(error)) return false;
+  if (particles < 2 || particles > 100000) return failWith(error, "search.particles: must be in 2..100000");
+  if (iterations < 1) return failWith(error, "search.iterations: must be >= 1");
+  if (!(pc >= 0 && pc <= 1)) return failWith(error, "search.pc: must be in [0, 1]");
+  if (!(pm >= 0 && pm <= 1)) return failWith(error, "search.pm: must be in [0, 1]");
+  for (double c : {w0, wf, c10, c1f, c20, c2f})
+    if (!std::isfinite(c)) return failWith(error, "search: the HPSO coefficients must be finite");
+  if (!(mutation_scale > 0) || !(velocity_clamp > 0)) return failWith(error, "search: mutation_scale and velocity_clamp must be > 0");
+  return true;
+}
+
+bool PsoOptions::IsValid(std::string* error) const {
+  if (!common.IsValid(error)) return false;
+  if (particles < 2 || particles > 100000) return failWith(error, "search.particles: must be in 2..100000");
+  if (iterations < 1) return failWith(error, "search.iterations: must be >= 1");
+  return true;
+}
+
+bool GaOptions::IsValid(std::string* error) const {
+  if (!common.IsValid(error)) return false;
+  if (population < 4 || population > 100000) return failWith(error, "search.particles: the GA needs a population in 4..100000");
+  if (generations < 1) return failWith(error, "search.iterations: must be >= 1");
+  if (elites < 0 || elites >= population) return failWith(error, "search: GA elites must be in 0..population-1");
+  if (tournament < 1) return failWith(error, "search: GA tournament must be >= 1");
+  return true;
+}
+
+bool PagmoOptions::IsValid(std::string* error) const {
+  if (!common.IsValid(error)) return false;
+  if (population < 7 || population > 100000) return failWith(error, "search.particles: pagmo needs a population in 7..100000 (de and sade)");
+  if (evaluations < population) return failWith(error, "search: the pagmo evaluation budget is smaller than one population");
+  return true;
+}
+
+namespace {
 
 std::vector<Eigen::VectorXd> initialSwarm(const SearchBounds& b, int n, const std::vector<Eigen::VectorXd>& seeds,
                                           std::uint64_t seed) {
@@ -114,9 +170,7 @@ SearchResult finishRun(Tracker& tr, int k, int N) {
 }  // namespace
 
 SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOptions& o) {
-  checkCommon(o.common);
-  if (o.particles < 2 || o.iterations < 1) throw std::invalid_argument("HPSO: needs >= 2 particles and >= 1 iteration");
-  if (o.pc < 0 || o.pc > 1 || o.pm < 0 || o.pm > 1) throw std::invalid_argument("HPSO: pc and pm must be in [0, 1]");
+  checkValid(o);
   Tracker tr(f, b, o.common);
   const int n = o.particles, D = b.dimension(), N = o.iterations;
   const Eigen::VectorXd range = b.upper - b.lower;
@@ -191,8 +245,7 @@ SearchResult runHpso(const Objective& f, const SearchBounds& b, const HpsoOption
 }
 
 SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions& o) {
-  checkCommon(o.common);
-  if (o.particles < 2 || o.iterations < 1) throw std::invalid_argument("PSO: needs >= 2 particles and >= 1 iteration");
+  checkValid(o);
   Tracker tr(f, b, o.common);
   const int n = o.particles, N = o.iterations;
   const Eigen::VectorXd vmax = o.velocity_clamp * (b.upper - b.lower);
@@ -215,8 +268,7 @@ SearchResult runPso(const Objective& f, const SearchBounds& b, const PsoOptions&
 }
 
 SearchResult runGa(const Objective& f, const SearchBounds& b, const GaOptions& o) {
-  checkCommon(o.common);
-  if (o.population < 4 || o.generations < 1) throw std::invalid_argument("GA: needs a population >= 4");
+  checkValid(o);
   Tracker tr(f, b, o.common);
   const int n = o.population, N = o.generations;
   std::vector<Eigen::VectorXd> x = initialSwarm(b, n, o.initial, o.common.seed);

@@ -1,4 +1,7 @@
 // pagmo2 baselines behind the aerom search interface (compiled when pagmo is found).
+#include <iostream>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 #include "aerom/search.hpp"
@@ -35,10 +38,30 @@ struct PagmoProblem {
 
 bool pagmoAvailable() { return true; }
 
-SearchResult runPagmo(const std::string& name, const Objective& f, const SearchBounds& bounds,
-                      const SearchCommon& common, int population, long evaluations) {
+// pagmo's per-generation log as aerom's history: every pagmo log line starts with
+// (generation, fevals, best).
+template <typename Algo>
+void appendLog(const pagmo::algorithm& algo, std::vector<IterationRecord>& history) {
+  const Algo* a = algo.extract<Algo>();
+  if (!a) return;
+  for (const auto& line : a->get_log()) {
+    IterationRecord r;
+    r.iteration = static_cast<int>(std::get<0>(line));
+    r.evaluations = static_cast<long>(std::get<1>(line));
+    r.best = std::get<2>(line);
+    r.mean = r.best;
+    history.push_back(r);
+  }
+}
+
+SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const PagmoOptions& o) {
   bounds.validate();
-  if (population < 7) throw std::invalid_argument("pagmo: population must be >= 7 (sade and de need it)");
+  const std::string& name = o.algorithm;
+  const SearchCommon& common = o.common;
+  const int population = o.population;
+  const long evaluations = o.evaluations;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const unsigned gens = static_cast<unsigned>(std::max<long>(1, (evaluations - population) / population));
   const unsigned seed = static_cast<unsigned>(common.seed);
   pagmo::algorithm algo;
@@ -54,31 +77,104 @@ SearchResult runPagmo(const std::string& name, const Objective& f, const SearchB
     algo = pagmo::algorithm(pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-30, 1e-30, false, true, seed));
   else
     throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, sga, de, sade, cmaes)");
+  algo.set_verbosity(1);
   PagmoProblem udp{&f, &bounds, common.order};
   pagmo::problem prob(udp);
   pagmo::population pop(prob, static_cast<pagmo::population::size_type>(population), seed);
-  pop = algo.evolve(pop);
+  for (size_t i = 0; i < o.initial.size() && i < pop.size(); ++i) {
+    if (o.initial[i].size() != bounds.dimension()) throw std::invalid_argument("pagmo: an initial point has the wrong size");
+    const Eigen::VectorXd x = o.initial[i].cwiseMax(bounds.lower).cwiseMin(bounds.upper);
+    pop.set_x(i, pagmo::vector_double(x.data(), x.data() + x.size()));
+  }
+  {
+    // With verbosity 1 pagmo keeps its per-generation log and also prints it to std::cout; the
+    // print is swallowed (aerom's output is its own). std::cout is process-wide, so the swap is
+    // serialized: concurrent pagmo searches in one process run one at a time.
+    static std::mutex cout_mutex;
+    std::lock_guard<std::mutex> lock(cout_mutex);
+    std::ostringstream sink;
+    std::streambuf* saved = std::cout.rdbuf(sink.rdbuf());
+    try {
+      pop = algo.evolve(pop);
+    } catch (...) {
+      std::cout.rdbuf(saved);
+      throw;
+    }
+    std::cout.rdbuf(saved);
+  }
   SearchResult r;
+  appendLog<pagmo::pso>(algo, r.history);
+  appendLog<pagmo::sga>(algo, r.history);
+  appendLog<pagmo::de>(algo, r.history);
+  appendLog<pagmo::sade>(algo, r.history);
+  appendLog<pagmo::cmaes>(algo, r.history);
   const auto& xb = pop.champion_x();
   r.best.x = Eigen::Map<const Eigen::VectorXd>(xb.data(), static_cast<Eigen::Index>(xb.size()));
   r.best.score = f(xb.data(), 0);
   r.evaluations = static_cast<long>(pop.get_problem().get_fevals());
   r.iterations = static_cast<int>(gens);
   r.reason = StopReason::MaxIterations;
-  IterationRecord rec;
-  rec.iteration = r.iterations;
-  rec.best = common.order.key(r.best.score);
-  rec.mean = rec.best;
-  rec.evaluations = r.evaluations;
-  r.history.push_back(rec);
+  if (r.history.empty() || r.history.back().iteration != r.iterations) {
+    IterationRecord rec;
+    rec.iteration = r.iterations;
+    rec.best = common.order.key(r.best.score);
+    rec.mean = rec.best;
+    rec.evaluations = r.evaluations;
+    r.history.push_back(rec);
+  }
+  if (common.progress)
+    for (const auto& h : r.history) common.progress(h);
   r.top.push_back(r.best);
   return r;
 }
 #else
 bool pagmoAvailable() { return false; }
-SearchResult runPagmo(const std::string&, const Objective&, const SearchBounds&, const SearchCommon&, int, long) {
+SearchResult runPagmo(const Objective&, const SearchBounds&, const PagmoOptions&) {
   throw std::runtime_error("aerom was built without pagmo2 (Debian libpagmo-dev); rerun scripts/setup.sh");
 }
 #endif
+
+const std::vector<std::string>& searchAlgorithmNames() {
+  static const std::vector<std::string> names = {"hpso", "pso", "ga", "pagmo-pso", "pagmo-sga", "pagmo-de", "pagmo-sade",
+                                                 "pagmo-cmaes"};
+  return names;
+}
+
+SearchAlgorithm searchAlgorithmFromName(const std::string& name, const SearchCommon& common, int population,
+                                        int iterations) {
+  if (name == "hpso") {
+    HpsoOptions o;
+    o.common = common;
+    o.particles = population;
+    o.iterations = iterations;
+    return Hpso{o};
+  }
+  if (name == "pso") {
+    PsoOptions o;
+    o.common = common;
+    o.particles = population;
+    o.iterations = iterations;
+    return Pso{o};
+  }
+  if (name == "ga") {
+    GaOptions o;
+    o.common = common;
+    o.population = population;
+    o.generations = iterations;
+    return Ga{o};
+  }
+  if (name.rfind("pagmo-", 0) == 0) {
+    PagmoOptions o;
+    o.common = common;
+    o.algorithm = name.substr(6);
+    o.population = population;
+    o.evaluations = static_cast<long>(population) * (iterations + 1);
+    for (const auto& n : searchAlgorithmNames())
+      if (n == name) return Pagmo{o};
+  }
+  std::string all;
+  for (const auto& n : searchAlgorithmNames()) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("search algorithm '" + name + "' is not one of " + all);
+}
 
 }  // namespace aerom

@@ -281,21 +281,19 @@ ceres::CostFunction* makeCostFunction(const PlanningProblem& problem) {
 
 // ---- The fitness of the global search (double). ----
 
+// How objective and violation are ranked (penalty sum or feasibility rules) is the search's
+// ScoreOrder (search.hpp), the one place that decides it.
 struct FitnessSettings {
-  enum class Scheme { Penalty, FeasibilityRules };
-  Scheme scheme = Scheme::Penalty;
   // Violation v = w_dq ||dq||_deg + w_base_angle ||dchi_b attitude||_deg + w_base_position ||dchi_b position||_m
   //             + w_ee_angle ||dchi_e attitude||_deg + w_ee_position ||dchi_e position||_m
   //             + w_limits (sum of the exceedances of the exact extrema, exactLimitViolation)
   double w_dq = 100.0, w_base_angle = 100.0, w_base_position = 100.0;
   double w_ee_angle = 0.0, w_ee_position = 0.0, w_limits = 1000.0;
-  double feasibility_tolerance = 1e-9;  // v below this counts as feasible (FeasibilityRules)
 };
 
 struct Fitness {
   double objective = 0;  // Gamma
   double violation = 0;  // v >= 0
-  double value = 0;      // Penalty: objective + violation; FeasibilityRules: objective
 };
 
 Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& settings, const double* x);

@@ -152,10 +152,7 @@ RefineFunctions evaluateRefineFunctions(const PlanningProblem& problem, const Re
 Eigen::VectorXd fitDecision(const BezierFormulation& formulation, const std::function<double(double)>& s);
 
 struct PlanOptions {
-  enum class Algorithm { Hpso, Pso, Ga } algorithm = Algorithm::Hpso;
-  HpsoOptions hpso;
-  PsoOptions pso;
-  GaOptions ga;
+  SearchAlgorithm search = Hpso{};  // any algorithm behind search.hpp's one interface
   FitnessSettings fitness;
   double search_half_width = 0.5;   // rad around the straight line
   bool seed_straight_line = true;   // put the straight line into the initial swarm

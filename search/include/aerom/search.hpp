@@ -28,6 +28,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <type_traits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -99,6 +101,8 @@ struct SearchCommon {
   double distinct_distance = 1e-6;     // relative to the box diagonal
   ScoreOrder order;
   std::function<void(const IterationRecord&)> progress;  // called after every iteration (optional)
+  /// Each check in one place (as Ceres' options): false with the reason ("search.FIELD: ...").
+  bool IsValid(std::string* error) const;
 };
 
 struct HpsoOptions {
@@ -119,6 +123,7 @@ struct HpsoOptions {
   double velocity_clamp = 0.5;         // |v_d| <= velocity_clamp * range_d
   /// Initial positions (optional): the first rows seed the swarm, the rest is uniform in the box.
   std::vector<Eigen::VectorXd> initial;
+  bool IsValid(std::string* error) const;
 };
 
 /// Coefficient x(k) of Eq. (30)-(32) for particle index i (paper_literal only), iteration k of N,
@@ -141,6 +146,7 @@ struct PsoOptions {
   double c1 = 1.49618, c2 = 1.49618;              // Constriction: Clerc & Kennedy chi = 0.7298, c = 2.05 chi
   double velocity_clamp = 0.5;
   std::vector<Eigen::VectorXd> initial;
+  bool IsValid(std::string* error) const;
 };
 SearchResult runPso(const Objective& f, const SearchBounds& bounds, const PsoOptions& options);
 
@@ -154,14 +160,108 @@ struct GaOptions {
   int tournament = 2;
   int elites = 2;
   std::vector<Eigen::VectorXd> initial;
+  bool IsValid(std::string* error) const;
 };
 SearchResult runGa(const Objective& f, const SearchBounds& bounds, const GaOptions& options);
 
-/// pagmo2 algorithms on the same problem (pso, sga, de, sade, cmaes); population 30, generations
-/// from the evaluation budget. Throws std::runtime_error if aerom was built without pagmo.
-SearchResult runPagmo(const std::string& algorithm, const Objective& f, const SearchBounds& bounds,
-                      const SearchCommon& common, int population, long evaluations);
+/// pagmo2 algorithms on the same problem (pso, sga, de, sade, cmaes), generations from the
+/// evaluation budget; `initial` points replace the first members of pagmo's random population.
+/// The history is pagmo's own per-generation log (generation, evaluations, best). Throws
+/// std::runtime_error if aerom was built without pagmo.
+struct PagmoOptions {
+  SearchCommon common;
+  std::string algorithm = "cmaes";     // pso | sga | de | sade | cmaes
+  int population = 30;                 // >= 7 (de and sade need it)
+  long evaluations = 9000;             // budget: generations = (evaluations - population) / population
+  std::vector<Eigen::VectorXd> initial;
+  bool IsValid(std::string* error) const;
+};
+SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const PagmoOptions& options);
 bool pagmoAvailable();
+
+// ---- One interface for every algorithm (as pagmo::algorithm) ----
+
+/// A search algorithm as a value: any type `A` with
+///     SearchResult run(const Objective&, const SearchBounds&, const std::vector<Eigen::VectorXd>& initial) const;
+///     std::string name() const;
+///     SearchCommon& common();
+/// (Hpso, Pso, Ga, Pagmo below). `initial` points seed the population before the options' own.
+class SearchAlgorithm {
+ public:
+  template <typename A, typename = std::enable_if_t<!std::is_same_v<std::decay_t<A>, SearchAlgorithm>>>
+  SearchAlgorithm(A algorithm) : self_(std::make_shared<Model<A>>(std::move(algorithm))) {}
+
+  SearchResult run(const Objective& f, const SearchBounds& bounds,
+                   const std::vector<Eigen::VectorXd>& initial = {}) const {
+    return self_->run(f, bounds, initial);
+  }
+  std::string name() const { return self_->name(); }
+  /// Seed, threads, stopping rules, constraint handling and progress of the algorithm (copy on write).
+  SearchCommon& common() {
+    if (self_.use_count() > 1) self_ = self_->clone();
+    return self_->common();
+  }
+  const SearchCommon& common() const { return self_->common(); }
+  /// The wrapped algorithm, or null if it is not an A.
+  template <typename A>
+  const A* extract() const {
+    const auto* m = dynamic_cast<const Model<A>*>(self_.get());
+    return m ? &m->a : nullptr;
+  }
+
+ private:
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual SearchResult run(const Objective&, const SearchBounds&, const std::vector<Eigen::VectorXd>&) const = 0;
+    virtual std::string name() const = 0;
+    virtual SearchCommon& common() = 0;
+    virtual std::shared_ptr<Concept> clone() const = 0;
+  };
+  template <typename A>
+  struct Model final : Concept {
+    explicit Model(A algorithm) : a(std::move(algorithm)) {}
+    SearchResult run(const Objective& f, const SearchBounds& b, const std::vector<Eigen::VectorXd>& x0) const override {
+      return a.run(f, b, x0);
+    }
+    std::string name() const override { return a.name(); }
+    SearchCommon& common() override { return a.common(); }
+    std::shared_ptr<Concept> clone() const override { return std::make_shared<Model<A>>(a); }
+    A a;
+  };
+  std::shared_ptr<Concept> self_;
+};
+
+inline std::string algorithmLabel(const HpsoOptions&) { return "hpso"; }
+inline std::string algorithmLabel(const PsoOptions&) { return "pso"; }
+inline std::string algorithmLabel(const GaOptions&) { return "ga"; }
+inline std::string algorithmLabel(const PagmoOptions& o) { return "pagmo-" + o.algorithm; }
+
+/// The algorithms of this header as SearchAlgorithm models: Hpso{options}, Pso{...}, ...
+template <typename Options, SearchResult (*Run)(const Objective&, const SearchBounds&, const Options&)>
+struct OptionsAlgorithm {
+  Options options;
+  SearchResult run(const Objective& f, const SearchBounds& b, const std::vector<Eigen::VectorXd>& x0) const {
+    Options o = options;
+    o.initial.insert(o.initial.begin(), x0.begin(), x0.end());
+    return Run(f, b, o);
+  }
+  std::string name() const { return algorithmLabel(options); }
+  SearchCommon& common() { return options.common; }
+};
+using Hpso = OptionsAlgorithm<HpsoOptions, &runHpso>;
+using Pso = OptionsAlgorithm<PsoOptions, &runPso>;
+using Ga = OptionsAlgorithm<GaOptions, &runGa>;
+using Pagmo = OptionsAlgorithm<PagmoOptions, &runPagmo>;
+
+/// Every name searchAlgorithmFromName accepts: hpso, pso, ga, pagmo-pso, pagmo-sga, pagmo-de,
+/// pagmo-sade, pagmo-cmaes.
+const std::vector<std::string>& searchAlgorithmNames();
+/// The named algorithm with `common`, a population (particles) of `population` and an
+/// evaluation budget of population * (iterations + 1) (HPSO, PSO and GA run `iterations`
+/// iterations; pagmo's generations follow from the budget). Other settings: the options' defaults.
+/// Throws std::invalid_argument naming the allowed names.
+SearchAlgorithm searchAlgorithmFromName(const std::string& name, const SearchCommon& common, int population,
+                                        int iterations);
 
 // ---- Test functions for benchmarks (minimum 0) ----
 struct TestFunction {
