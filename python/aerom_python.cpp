@@ -236,8 +236,8 @@ PYBIND11_MODULE(aerom, m) {
         return py::make_tuple(timeVector(sol), poseRows(sol), stats);
       },
       py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("integrator") = "magnus6",
-      py::arg("steps") = 12, py::arg("rtol") = 1e-10, py::arg("atol") = 1e-12,
-      py::arg("samples") = std::vector<double>{}, py::arg("fixed") = false,
+      py::arg("steps") = IntegratorSettings{}.steps, py::arg("rtol") = IntegratorSettings{}.rtol,
+      py::arg("atol") = IntegratorSettings{}.atol, py::arg("samples") = std::vector<double>{}, py::arg("fixed") = false,
       py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
       "Integrate the base pose along a Bezier trajectory from the given initial pose (inertial; rpy in deg, "
       "R = Rz(yaw) Ry(pitch) Rx(roll)). Returns (t, pose[qw qx qy qz px py pz], stats). Fixed-step methods return "
@@ -265,7 +265,7 @@ PYBIND11_MODULE(aerom, m) {
         return d;
       },
       py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("wrt") = "control_points",
-      py::arg("rtol") = 1e-10, py::arg("atol") = 1e-12, py::arg("fixed") = false,
+      py::arg("rtol") = IntegratorSettings{}.rtol, py::arg("atol") = IntegratorSettings{}.atol, py::arg("fixed") = false,
       py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
       "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
       "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");

@@ -45,7 +45,7 @@ check(robot.generalized_jacobian(q).shape == (6, 6), "J_g shape")
 q0 = np.radians([5, -10, 10, 20, -10, -20])
 qf = np.radians([-10, -20, 0, 0, 0, -40])
 P = np.column_stack([q0, q0, q0, qf, qf, qf])
-t, pose, stats = aerom.simulate(robot, P, 20.0)
+t, pose, stats = aerom.simulate(robot, P, 20.0, steps=12)
 t2, pose2, stats2 = aerom.simulate(robot, P, 20.0, integrator="cvode-adams", rtol=1e-12, atol=1e-14, samples=[0.0, 20.0])
 check(len(t) == 13 and stats["twist_evaluations"] == 36, "magnus6: 12 steps, 36 twist evaluations")
 check(np.max(np.abs(pose[-1] - pose2[-1])) < 1e-9, "magnus6 vs cvode final pose")
@@ -82,7 +82,7 @@ def rot(qw, qx, qy, qz):
     return np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)],
                      [2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)],
                      [2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)]])
-t3, pose3, _ = aerom.simulate(robot, P, 20.0, base_rpy_deg=[-5, 5, -5], base_position_m=[1, 2, 3])
+t3, pose3, _ = aerom.simulate(robot, P, 20.0, steps=12, base_rpy_deg=[-5, 5, -5], base_position_m=[1, 2, 3])
 R0 = rot(*pose3[0, :4])
 check(np.allclose(pose3[0, 4:], [1, 2, 3], atol=0), "initial position")
 check(np.allclose(R0 @ rot(*pose[-1, :4]), rot(*pose3[-1, :4]), atol=1e-13), "R(T) = R0 R_identity(T)")

@@ -73,8 +73,12 @@ PlanningProblem::PlanningProblem(std::shared_ptr<const RobotModel> m, BezierForm
   }
   limits.qdot_max = Eigen::VectorXd::Constant(n, 0.5);
   limits.qddot_max = Eigen::VectorXd::Constant(n, 0.5);
-  integrator.kind = IntegratorKind::Rk4;
-  integrator.steps = 100;
+  // The planner's discretization (the defaults of case files, docs/case-files.md): Magnus6, sixth
+  // order, at 12 steps, and 10 Gauss-Legendre panels of 3 points.
+  integrator.kind = IntegratorKind::Magnus6;
+  integrator.steps = 12;
+  quadrature.panels = 10;
+  quadrature.points = 3;
 }
 
 void PlanningProblem::validate() const {

@@ -312,12 +312,15 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   // Integrator and quadrature of the search problem.
   {
     Fields in = top.optionalSub("integrator");
-    problem->integrator.kind = integratorFromName(in.choice("method", "magnus6", {"rk4", "lie", "magnus4", "magnus6", "cvode-adams", "cvode-bdf"}));
-    problem->integrator.steps = static_cast<int>(in.integer("steps", 12));
-    problem->integrator.rtol = in.number("rtol", 1e-8);
-    problem->integrator.atol = in.number("atol", 1e-10);
-    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", 10));
-    problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", 3));
+    // Defaults: PlanningProblem's own (the planner's discretization) and IntegratorSettings'.
+    IntegratorSettings& is = problem->integrator;
+    is.kind = integratorFromName(in.choice("method", integratorName(is.kind),
+                                           {"rk4", "lie", "magnus4", "magnus6", "cvode-adams", "cvode-bdf"}));
+    is.steps = static_cast<int>(in.integer("steps", is.steps, 1, 10000000));
+    is.rtol = in.number("rtol", is.rtol);
+    is.atol = in.number("atol", is.atol);
+    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", problem->quadrature.panels, 1, 1000000));
+    problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", problem->quadrature.points));
     if (problem->integrator.steps < 1) in.fail("steps", "must be >= 1");
     if (!(problem->integrator.rtol > 0) || !(problem->integrator.atol > 0)) in.fail("rtol", "tolerances must be > 0");
     if (problem->quadrature.panels < 1) in.fail("quadrature_panels", "must be >= 1");
