@@ -1,10 +1,7 @@
 #include "aerom/cost/sensitivity.hpp"
 
 #include <ceres/jet.h>
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
+#include "aerom/integrators/cvode_support.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -142,7 +139,6 @@ class SensitivityProblem {
   }
   const Eigen::MatrixXd& dtwist() const { return dtwist_; }
   const SensitivityRequest& request() const { return req_; }
-  std::string error;
 
  private:
   const RobotModel& model_;
@@ -204,32 +200,6 @@ int cvQS(int Ns, sunrealtype, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQS,
   return 0;
 }
 
-void cvErr(int code, const char* module, const char* function, char* msg, void* u) {
-  static_cast<SensitivityProblem*>(u)->error = std::string(module) + "::" + function + " (" +
-                                               CVodeGetReturnFlagName(code) + "): " + msg;
-}
-
-struct Handles {
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr, yQ = nullptr;
-  N_Vector* yS = nullptr;
-  N_Vector* yQS = nullptr;
-  int ns = 0;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  void* mem = nullptr;
-  ~Handles() {
-    if (mem) CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (yS) N_VDestroyVectorArray(yS, ns);
-    if (yQS) N_VDestroyVectorArray(yQS, ns);
-    if (y) N_VDestroy(y);
-    if (yQ) N_VDestroy(yQ);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-
 std::vector<std::string> outputNames() { return {"px", "py", "pz", "rx", "ry", "rz", "gamma1"}; }
 
 SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>& traj, const SensitivityRequest& r,
@@ -237,54 +207,18 @@ SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>&
   if (r.cvode.kind != IntegratorKind::CvodeAdams && r.cvode.kind != IntegratorKind::CvodeBdf)
     throw IntegrationError("sensitivities: need cvode-adams or cvode-bdf");
   SensitivityProblem prob(model, traj, r, sensitivities);
-  Handles h;
-  auto check = [&](int flag, const char* what) {
-    if (flag < 0)
-      throw IntegrationError(std::string("CVODES ") + what + " failed: " +
-                             (prob.error.empty() ? CVodeGetReturnFlagName(flag) : prob.error));
-  };
-  if (SUNContext_Create(nullptr, &h.ctx) != 0) throw IntegrationError("SUNContext_Create failed");
-  h.y = N_VNew_Serial(7, h.ctx);
-  double* y = N_VGetArrayPointer(h.y);
-  y[0] = r.initial.attitude.w();
-  y[1] = r.initial.attitude.x();
-  y[2] = r.initial.attitude.y();
-  y[3] = r.initial.attitude.z();
-  for (int i = 0; i < 3; ++i) y[4 + i] = r.initial.position[i];
-  h.mem = CVodeCreate(r.cvode.kind == IntegratorKind::CvodeBdf ? CV_BDF : CV_ADAMS, h.ctx);
-  check(CVodeSetErrHandlerFn(h.mem, cvErr, &prob), "SetErrHandlerFn");
-  check(CVodeInit(h.mem, cvF, 0.0, h.y), "Init");
-  check(CVodeSetUserData(h.mem, &prob), "SetUserData");
-  check(CVodeSStolerances(h.mem, r.cvode.rtol, r.cvode.atol), "SStolerances");
-  check(CVodeSetMaxNumSteps(h.mem, r.cvode.max_steps), "SetMaxNumSteps");
+  detail::CvodeSolver cv(r.initial, "CVODES");
   const double T = traj.duration();
-  check(CVodeSetStopTime(h.mem, T), "SetStopTime");
-  h.A = SUNDenseMatrix(7, 7, h.ctx);
-  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
-  check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
-  check(CVodeSetJacFn(h.mem, cvJ), "SetJacFn");
-  h.yQ = N_VNew_Serial(1, h.ctx);
-  N_VConst(0.0, h.yQ);
-  check(CVodeQuadInit(h.mem, cvQ, h.yQ), "QuadInit");
-  check(CVodeQuadSStolerances(h.mem, r.cvode.rtol, r.cvode.atol), "QuadSStolerances");
-  check(CVodeSetQuadErrCon(h.mem, SUNTRUE), "SetQuadErrCon");
+  cv.create(r.cvode.kind, cvF, &prob, r.cvode.rtol, r.cvode.atol, r.cvode.max_steps, T);
+  cv.denseNewton(cvJ);
+  cv.quadratures(cvQ, 1, r.cvode.rtol, r.cvode.atol);
   const int Ns = prob.parameters();
-  if (sensitivities) {
-    h.ns = Ns;
-    h.yS = N_VCloneVectorArray(Ns, h.y);
-    for (int k = 0; k < Ns; ++k) N_VConst(0.0, h.yS[k]);
-    check(CVodeSensInit1(h.mem, Ns, CV_STAGGERED, cvFS, h.yS), "SensInit1");
-    check(CVodeSensEEtolerances(h.mem), "SensEEtolerances");
-    check(CVodeSetSensErrCon(h.mem, SUNTRUE), "SetSensErrCon");
-    h.yQS = N_VCloneVectorArray(Ns, h.yQ);
-    for (int k = 0; k < Ns; ++k) N_VConst(0.0, h.yQS[k]);
-    check(CVodeQuadSensInit(h.mem, cvQS, h.yQS), "QuadSensInit");
-    check(CVodeQuadSensEEtolerances(h.mem), "QuadSensEEtolerances");
-    check(CVodeSetQuadSensErrCon(h.mem, SUNTRUE), "SetQuadSensErrCon");
-  }
+  if (sensitivities) cv.sensitivities(Ns, cvFS, cvQS);
+  auto check = [&](int flag, const char* what) { cv.check(flag, what); };
   double t = 0;
-  check(CVode(h.mem, T, h.y, &t, CV_NORMAL), "solve");
-  check(CVodeGetQuad(h.mem, &t, h.yQ), "GetQuad");
+  check(CVode(cv.mem(), T, cv.y(), &t, CV_NORMAL), "solve");
+  check(CVodeGetQuad(cv.mem(), &t, cv.quadratureVector()), "GetQuad");
+  const double* y = N_VGetArrayPointer(cv.y());
 
   SensitivityResult out;
   out.outputs = outputNames();
@@ -297,18 +231,18 @@ SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>&
     out.values[i] = y[4 + i];
     out.values[3 + i] = rv[i].a;
   }
-  out.values[6] = N_VGetArrayPointer(h.yQ)[0];
+  out.values[6] = N_VGetArrayPointer(cv.quadratureVector())[0];
   if (sensitivities) {
-    check(CVodeGetSens(h.mem, &t, h.yS), "GetSens");
-    check(CVodeGetQuadSens(h.mem, &t, h.yQS), "GetQuadSens");
+    check(CVodeGetSens(cv.mem(), &t, cv.sensitivityVectors()), "GetSens");
+    check(CVodeGetQuadSens(cv.mem(), &t, cv.quadratureSensitivityVectors()), "GetQuadSens");
     out.jacobian.resize(7, Ns);
     for (int k = 0; k < Ns; ++k) {
-      const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(h.yS[k]));
+      const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(cv.sensitivityVectors()[k]));
       for (int i = 0; i < 3; ++i) {
         out.jacobian(i, k) = s[4 + i];
         out.jacobian(3 + i, k) = rv[i].v.dot(s);
       }
-      out.jacobian(6, k) = N_VGetArrayPointer(h.yQS[k])[0];
+      out.jacobian(6, k) = N_VGetArrayPointer(cv.quadratureSensitivityVectors()[k])[0];
     }
   }
   const int n = model.nq();
@@ -322,11 +256,7 @@ SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>&
       for (const char* s : {".mass", ".I1", ".I2", ".I3"}) out.parameters.push_back(name + s);
     }
   }
-  long v = 0;
-  CVodeGetNumSteps(h.mem, &v);
-  out.stats.steps = v;
-  CVodeGetNumRhsEvals(h.mem, &v);
-  out.stats.rhs_evaluations = v;
+  out.stats = cv.counters();
   return out;
 }
 

@@ -1,11 +1,8 @@
 #include "aerom/integrators/base_pose.hpp"
 
 #include <ceres/jet.h>
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "aerom/integrators/cvode_support.hpp"
 
 #include <cmath>
 #include <memory>
@@ -43,7 +40,6 @@ struct CvodeProblem {
   // CVODE calls the Jacobian at the (t, y) of its last right-hand side: reuse that twist.
   double cached_t = std::nan("");
   BaseTwist<double> cached;
-  std::string error;
 
   const BaseTwist<double>& twistAt(double t) {
     if (!(t == cached_t)) {
@@ -84,38 +80,6 @@ int cvJac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector
   return 0;
 }
 
-void cvErr(int code, const char* module, const char* function, char* msg, void* user) {
-  auto* p = static_cast<CvodeProblem*>(user);
-  p->error = std::string(module) + "::" + function + " (flag " + std::to_string(code) + " " +
-             CVodeGetReturnFlagName(code) + "): " + msg;
-}
-
-struct CvodeHandles {
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr, dky = nullptr, yQ = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  SUNNonlinearSolver NLS = nullptr;
-  void* mem = nullptr;
-  ~CvodeHandles() {
-    if (mem) CVodeFree(&mem);
-    if (NLS) SUNNonlinSolFree(NLS);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (y) N_VDestroy(y);
-    if (dky) N_VDestroy(dky);
-    if (yQ) N_VDestroy(yQ);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-
-BasePose<double> poseFrom(const double* y) {
-  BasePose<double> x;
-  x.attitude = Eigen::Quaterniond(y[0], y[1], y[2], y[3]);
-  x.position = Vec3<double>(y[4], y[5], y[6]);
-  return x;
-}
-
 BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<double>& initial,
                                 const IntegratorSettings& s, const std::vector<double>& samples,
                                 const RunningIntegral* running) {
@@ -124,54 +88,18 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
     if (!(samples[k] >= 0 && samples[k] <= T) || (k > 0 && !(samples[k] > samples[k - 1])))
       throw IntegrationError("CVODE: sample times must increase strictly within [0, T]");
   }
-  if (!(s.rtol > 0) || !(s.atol > 0)) throw IntegrationError("CVODE: rtol and atol must be > 0");
-  if (s.max_steps < 1) throw IntegrationError("CVODE: max_steps must be >= 1");
-
   CvodeProblem problem;
   problem.signal = &signal;
   problem.running = running && running->size > 0 ? running : nullptr;
-  CvodeHandles h;
-  auto check = [&](int flag, const char* what) {
-    if (flag < 0) {
-      throw IntegrationError(std::string("CVODE ") + what + " failed: " +
-                             (problem.error.empty() ? CVodeGetReturnFlagName(flag) : problem.error));
-    }
-  };
-  if (SUNContext_Create(nullptr, &h.ctx) != 0) throw IntegrationError("SUNContext_Create failed");
-  h.y = N_VNew_Serial(7, h.ctx);
-  h.dky = N_VNew_Serial(7, h.ctx);
-  double* y = N_VGetArrayPointer(h.y);
-  y[0] = initial.attitude.w();
-  y[1] = initial.attitude.x();
-  y[2] = initial.attitude.y();
-  y[3] = initial.attitude.z();
-  for (int i = 0; i < 3; ++i) y[4 + i] = initial.position[i];
-
-  h.mem = CVodeCreate(s.kind == IntegratorKind::CvodeBdf ? CV_BDF : CV_ADAMS, h.ctx);
-  if (!h.mem) throw IntegrationError("CVodeCreate failed");
-  check(CVodeSetErrHandlerFn(h.mem, cvErr, &problem), "SetErrHandlerFn");
-  check(CVodeInit(h.mem, cvRhs, 0.0, h.y), "Init");
-  check(CVodeSetUserData(h.mem, &problem), "SetUserData");
-  check(CVodeSStolerances(h.mem, s.rtol, s.atol), "SStolerances");
-  check(CVodeSetMaxNumSteps(h.mem, s.max_steps), "SetMaxNumSteps");
-  check(CVodeSetStopTime(h.mem, T), "SetStopTime");
-  if (s.cvode_fixed_point) {
-    h.NLS = SUNNonlinSol_FixedPoint(h.y, 0, h.ctx);
-    check(CVodeSetNonlinearSolver(h.mem, h.NLS), "SetNonlinearSolver");
-  } else {
-    h.A = SUNDenseMatrix(7, 7, h.ctx);
-    h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
-    check(CVodeSetLinearSolver(h.mem, h.LS, h.A), "SetLinearSolver");
-    check(CVodeSetJacFn(h.mem, cvJac), "SetJacFn");
-  }
-
-  if (problem.running) {
-    h.yQ = N_VNew_Serial(problem.running->size, h.ctx);
-    N_VConst(0.0, h.yQ);
-    check(CVodeQuadInit(h.mem, cvQuad, h.yQ), "QuadInit");
-    check(CVodeQuadSStolerances(h.mem, s.rtol, s.atol), "QuadSStolerances");
-    check(CVodeSetQuadErrCon(h.mem, SUNTRUE), "SetQuadErrCon");
-  }
+  detail::CvodeSolver cv(initial, "CVODE");
+  cv.create(s.kind, cvRhs, &problem, s.rtol, s.atol, s.max_steps, T);
+  if (s.cvode_fixed_point)
+    cv.fixedPoint();
+  else
+    cv.denseNewton(cvJac);
+  if (problem.running) cv.quadratures(cvQuad, problem.running->size, s.rtol, s.atol);
+  const N_Vector dky = cv.workVector(7);
+  auto check = [&](int flag, const char* what) { cv.check(flag, what); };
 
   BasePoseSolution sol;
   size_t next = 0;
@@ -184,14 +112,14 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
   // max_steps bounds the whole trajectory (CVODE's own limit is per call of CVode).
   long total_steps = 0;
   while (next < samples.size()) {
-    check(CVode(h.mem, T, h.y, &t, CV_ONE_STEP), "step");
+    check(CVode(cv.mem(), T, cv.y(), &t, CV_ONE_STEP), "step");
     if (++total_steps > s.max_steps)
       throw IntegrationError("CVODE: more than max_steps = " + std::to_string(s.max_steps) +
                              " steps before t = T (CV_TOO_MUCH_WORK)");
     while (next < samples.size() && samples[next] <= t) {
-      check(CVodeGetDky(h.mem, samples[next], 0, h.dky), "GetDky");
+      check(CVodeGetDky(cv.mem(), samples[next], 0, dky), "GetDky");
       sol.time.push_back(samples[next]);
-      sol.pose.push_back(poseFrom(N_VGetArrayPointer(h.dky)));
+      sol.pose.push_back(detail::unpackPose(N_VGetArrayPointer(dky)));
       ++next;
     }
     if (t >= T) break;
@@ -199,27 +127,17 @@ BasePoseSolution integrateCvode(BaseTwistSignal<double>& signal, const BasePose<
   if (problem.running) {
     // Continue to T if the last sample was earlier, then read the quadratures at T.
     while (t < T) {
-      check(CVode(h.mem, T, h.y, &t, CV_ONE_STEP), "step");
+      check(CVode(cv.mem(), T, cv.y(), &t, CV_ONE_STEP), "step");
       if (++total_steps > s.max_steps)
         throw IntegrationError("CVODE: more than max_steps = " + std::to_string(s.max_steps) +
                                " steps before t = T (CV_TOO_MUCH_WORK)");
     }
     double tq = 0;
-    check(CVodeGetQuad(h.mem, &tq, h.yQ), "GetQuad");
-    const double* q = N_VGetArrayPointer(h.yQ);
+    check(CVodeGetQuad(cv.mem(), &tq, cv.quadratureVector()), "GetQuad");
+    const double* q = N_VGetArrayPointer(cv.quadratureVector());
     sol.integrals.assign(q, q + problem.running->size);
   }
-  long v = 0;
-  CVodeGetNumSteps(h.mem, &v);
-  sol.stats.steps = v;
-  CVodeGetNumRhsEvals(h.mem, &v);
-  sol.stats.rhs_evaluations = v;
-  CVodeGetNumJacEvals(h.mem, &v);
-  sol.stats.jacobian_evaluations = v;
-  CVodeGetNumErrTestFails(h.mem, &v);
-  sol.stats.error_test_failures = v;
-  CVodeGetNumNonlinSolvConvFails(h.mem, &v);
-  sol.stats.nonlinear_failures = v;
+  sol.stats = cv.counters();
   return sol;
 }
 
