@@ -31,8 +31,19 @@ std::string integratorName(IntegratorKind k) {
   return "?";
 }
 
-namespace {
+bool IntegratorSettings::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (steps < 1 || steps > 10000000) return fail("integrator.steps: must be in 1..10000000");
+  if (!(rtol > 0) || !std::isfinite(rtol)) return fail("integrator.rtol: must be > 0 and finite");
+  if (!(atol > 0) || !std::isfinite(atol)) return fail("integrator.atol: must be > 0 and finite");
+  if (max_steps < 1 || max_steps > 1000000000) return fail("integrator.max_steps: must be in 1..1000000000");
+  return true;
+}
 
+namespace {
 
 struct CvodeProblem {
   BaseTwistSignal<double>* signal = nullptr;
@@ -147,6 +158,8 @@ BasePoseSolution integrateBasePose(const RobotModel& model, const BezierTrajecto
                                    BaseMode mode, const BasePose<double>& initial,
                                    const IntegratorSettings& settings, const std::vector<double>& sample_times,
                                    const RunningIntegral* running) {
+  std::string why;
+  if (!settings.IsValid(&why)) throw IntegrationError(why);
   BaseTwistSignal<double> signal(model, trajectory, mode);
   const bool cvode = !isFixedStep(settings.kind);
   if (running && running->size > 0 && !cvode)

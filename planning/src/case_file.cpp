@@ -321,8 +321,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     is.atol = in.number("atol", is.atol);
     problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", problem->quadrature.panels, 1, 1000000));
     problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", problem->quadrature.points));
-    if (problem->integrator.steps < 1) in.fail("steps", "must be >= 1");
-    if (!(problem->integrator.rtol > 0) || !(problem->integrator.atol > 0)) in.fail("rtol", "tolerances must be > 0");
+    std::string why;
+    if (!is.IsValid(&why)) throw InputError(path + ": " + why);
     if (problem->quadrature.panels < 1) in.fail("quadrature_panels", "must be >= 1");
     if (problem->quadrature.points < 1 || problem->quadrature.points > 5) in.fail("quadrature_points", "must be 1..5");
     echo["integrator"] = {{"method", integratorName(problem->integrator.kind)}, {"steps", problem->integrator.steps},
@@ -406,10 +406,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
     if (overrides.threads) r.threads = *overrides.threads;
-    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12));
-    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12));
-    if (refine_problem->integrator.steps < 1) f.fail("steps", "must be >= 1");
-    if (refine_problem->quadrature.panels < 1) f.fail("quadrature_panels", "must be >= 1");
+    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, 10000000));
+    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, 1000000));
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;
     std::string why;

@@ -74,6 +74,9 @@ struct IntegratorSettings {
   // fixed-point (functional) iteration, the classic choice for non-stiff Adams and cheaper here.
   bool cvode_fixed_point = false;
   int steps = 200;         // fixed-step methods: number of steps over [0, T]
+  /// Each check in one place (Ceres style): false with "integrator.FIELD: reason". Steps are
+  /// capped at 1e7 and max_steps at 1e9: beyond that a run is a typo and would not end.
+  bool IsValid(std::string* error) const;
 };
 
 /// Any failure of an integrator (CVODE's message and flag name included).
