@@ -101,6 +101,45 @@ TEST(Planning, IntegersOutsideTheirRangeAreRefusedNotWrapped) {
   }
 }
 
+TEST(Planning, DuplicateKeysAreRefused) {
+  // YAML: a repeated field and a repeated section (yaml-cpp keeps both; neither may win silently).
+  for (const auto& [text, field] : std::vector<std::pair<std::string, std::string>>{
+           {smallCase() + "T_s: 30\n", "small.yaml: T_s: duplicate key"},
+           {replaced(smallCase(), "search:\n", "search:\n  seed: 3\n  seed: 4\n"), "small.yaml: search.seed: duplicate key"},
+           {smallCase() + "search:\n  particles: 8\n", "small.yaml: search: duplicate key"}}) {
+    try {
+      parsePlanningCase(text, "small.yaml", "/");
+      ADD_FAILURE() << field << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  // JSON (TRAJ.json): at the top and inside base_initial; the same key in two different objects
+  // is fine.
+  const std::string cp = R"("degree": 1, "control_points": [[0, 1]])";
+  EXPECT_THROW(parseTrajectoryJson(R"({"T": 1, "T": 2, )" + cp + "}", "t.json", 1), InputError);
+  try {
+    parseTrajectoryJson(R"({"T": 1, )" + cp + R"(, "base_initial": {"rpy_deg": [0, 0, 0], "rpy_deg": [1, 0, 0]}})",
+                        "t.json", 1);
+    ADD_FAILURE() << "a duplicate inside base_initial was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.json: rpy_deg: duplicate key"), std::string::npos) << e.what();
+  }
+  const TrajectoryFile ok = parseTrajectoryJson(
+      R"({"T": 1, )" + cp + R"(, "base_initial": {"position_m": [0, 0, 1], "rpy_deg": [0, 0, 0]}})", "t.json", 1);
+  EXPECT_EQ(ok.base_initial.position.z(), 1.0);
+}
+
+TEST(Planning, ANameThatIsNotUtf8IsRefusedBeforeThePlan) {
+  try {
+    // The raw byte 0xE9 (Latin-1 e-acute) alone is not UTF-8.
+    parsePlanningCase(replaced(smallCase(), "name: small", "name: caf\xE9"), "small.yaml", "/");
+    ADD_FAILURE() << "an invalid UTF-8 name was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("small.yaml: name: not valid UTF-8"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Planning, ACaseFileThatIsAFolderIsAClearError) {
   const fs::path dir = fs::temp_directory_path() / ("aerom_planning_folder_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -20,6 +20,13 @@ class Fields {
  public:
   Fields(const YAML::Node& node, std::string file, std::string prefix) : n_(node), file_(std::move(file)), prefix_(std::move(prefix)) {
     if (!n_.IsMap()) fail("", "expected a mapping");
+    // yaml-cpp keeps a repeated key; which value would win is not something to leave to chance.
+    std::set<std::string> seen;
+    for (const auto& kv : n_) {
+      if (!kv.first.IsScalar()) fail("", "keys must be plain names");
+      const std::string k = kv.first.as<std::string>();
+      if (!seen.insert(k).second) fail(k, "duplicate key");
+    }
   }
   ~Fields() noexcept(false) {
     if (std::uncaught_exceptions() > 0) return;
@@ -153,6 +160,11 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   nlohmann::json& echo = c.echo;
   Fields top(root, path, "");
   c.name = top.text("name", std::filesystem::path(path).stem().string());
+  try {
+    (void)nlohmann::json(c.name).dump();
+  } catch (const nlohmann::json::exception&) {
+    top.fail("name", "not valid UTF-8");
+  }
   echo["name"] = c.name;
 
   // Robot, relative to the case file.

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <set>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "aerom/planning.hpp"
@@ -29,12 +31,28 @@ TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
 
 TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& path, int joints) {
   json j;
+  // Duplicate keys are refused (nlohmann keeps the last one silently): the parser callback sees
+  // every key with its depth.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const json::parser_callback_t cb = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.resize(static_cast<size_t>(depth) + 2);
+    if (event == json::parse_event_t::object_end && static_cast<size_t>(depth) + 1 < keys.size())
+      keys[static_cast<size_t>(depth) + 1].clear();
+    if (event == json::parse_event_t::key) {
+      if (keys.size() <= static_cast<size_t>(depth)) keys.resize(static_cast<size_t>(depth) + 1);
+      if (!keys[static_cast<size_t>(depth)].insert(parsed.get<std::string>()).second && duplicate.empty())
+        duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
   try {
     // nlohmann accepts NaN only as a literal it rejects; "NaN" strings fail as non-numbers below.
-    j = json::parse(text);
+    j = json::parse(text, cb);
   } catch (const json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }
+  if (!duplicate.empty()) throw InputError(path + ": " + duplicate + ": duplicate key");
   if (!j.is_object()) throw InputError(path + ": expected a JSON object");
   for (const auto& [key, _] : j.items())
     if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial")
