@@ -20,11 +20,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
+find_package(Pagmo QUIET)  # optional: the pagmo-* search algorithms
 
 # Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom
 # reads errno after a math call, and it lets the compiler fuse sin/cos into sincos and inline sqrt.
 add_library(aerom_warnings INTERFACE)
 target_compile_options(aerom_warnings INTERFACE -Wall -Wextra -fno-math-errno)
+
+include(GNUInstallDirs)
 
 if(AEROM_BUILD_TESTS)
   enable_testing()
@@ -39,6 +42,28 @@ add_subdirectory(refine)
 add_subdirectory(planning)
 add_subdirectory(apps)
 add_subdirectory(python)
+
+# Install and export: find_package(aerom 0.1 REQUIRED) then target_link_libraries(app aerom::planning).
+install(TARGETS aerom_kinematics aerom_integrators aerom_cost aerom_search aerom_refine aerom_planning
+  EXPORT aeromTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(layer kinematics integrators cost search refine planning)
+  install(DIRECTORY ${layer}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS aerom RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(AEROM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/aerom)
+install(EXPORT aeromTargets NAMESPACE aerom:: DESTINATION ${AEROM_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+set(AEROM_WITH_PAGMO ${Pagmo_FOUND})
+configure_package_config_file(cmake/aeromConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aeromConfig.cmake
+  INSTALL_DESTINATION ${AEROM_CMAKE_DIR})
+# 0.x: a minor version may break the API, so only the same minor version is compatible.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aeromConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aeromConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aeromConfigVersion.cmake
+  DESTINATION ${AEROM_CMAKE_DIR})
 
 if(AEROM_BUILD_TESTS)
   add_subdirectory(tests)

@@ -15,3 +15,11 @@ if(AEROM_BUILD_TESTS)
   set_tests_properties(python_bindings PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+# Installed into the interpreter's dist-packages under the prefix (Debian's /usr/bin/python3 puts
+# /usr/local/lib/python3.X/dist-packages on sys.path), so `import aerom` works after
+# `cmake --install build`.
+execute_process(COMMAND ${Python_EXECUTABLE} -c "import sys; print('python%d.%d' % sys.version_info[:2])"
+  OUTPUT_VARIABLE AEROM_PYTHON_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(AEROM_PYTHON_INSTALL_DIR lib/${AEROM_PYTHON_VERSION}/dist-packages CACHE STRING
+  "Where `cmake --install` puts the Python module (relative to the prefix)")
+install(TARGETS aerom_python LIBRARY DESTINATION ${AEROM_PYTHON_INSTALL_DIR})

@@ -5,7 +5,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" aerom aerom_python   # only what this job runs (no tests, no benchmarks)
 aerom="${AEROM_BUILD_DIR:-$root/build}/apps/aerom"
 out="${AEROM_OUT:-$root/out}"
 mkdir -p "$out"

@@ -1,10 +1,12 @@
 add_library(aerom_search src/engine.cpp src/algorithms.cpp src/pagmo_adapter.cpp)
 add_library(aerom::search ALIAS aerom_search)
-target_include_directories(aerom_search PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(aerom_search PUBLIC Eigen3::Eigen PRIVATE aerom_warnings)
+target_include_directories(aerom_search PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(aerom_search PROPERTIES EXPORT_NAME search)
+target_link_libraries(aerom_search PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:aerom_warnings>)
 find_package(Threads REQUIRED)
 target_link_libraries(aerom_search PRIVATE Threads::Threads)
-find_package(Pagmo QUIET)
+
 if(Pagmo_FOUND)
   target_link_libraries(aerom_search PRIVATE Pagmo::pagmo)
   target_compile_definitions(aerom_search PRIVATE AEROM_HAVE_PAGMO)

@@ -19,3 +19,8 @@ aerom_test(test_cost aerom::cost)
 aerom_test(test_search aerom::search)
 aerom_test(test_refine aerom::refine nlohmann_json::nlohmann_json)
 aerom_test(test_planning aerom::planning)
+
+# find_package(aerom) from an install into a temporary prefix (the consumer compiles aerom's
+# headers, about half a minute).
+add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
