@@ -14,30 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Paper case 2 inputs with a tiny swarm.
-std::string smallCase() {
-  return "robot: " + test::paperRobotPath() + R"(
-name: small
-mode: free
-q0_deg: [5, -10, 10, 20, -10, -20]
-qf_deg: [-10, -20, 0, 0, 0, -40]
-T_s: 20
-limits:
-  qdot_max_deg_s: 10
-  qddot_max_deg_s2: 5
-search:
-  particles: 6
-  iterations: 15
-  threads: 1
-integrator:
-  steps: 20
-  quadrature_panels: 5
-refine:
-  candidates: 1
-  steps: 30
-  quadrature_panels: 6
-)";
-}
+std::string smallCase() { return "robot: " + test::paperRobotPath() + "\n" + test::kSmallCase; }
 
 std::string replaced(std::string s, const std::string& from, const std::string& to) {
   const auto pos = s.find(from);

@@ -40,27 +40,7 @@ class PlanCli : public ::testing::Test {
   fs::path dir_;
 };
 
-// Paper case 2 inputs with a tiny swarm: a whole plan in well under a second.
-const std::string kSmallCase = R"(name: small
-mode: free
-q0_deg: [5, -10, 10, 20, -10, -20]
-qf_deg: [-10, -20, 0, 0, 0, -40]
-T_s: 20
-limits:
-  qdot_max_deg_s: 10
-  qddot_max_deg_s2: 5
-search:
-  particles: 6
-  iterations: 15
-  threads: 1
-integrator:
-  steps: 20
-  quadrature_panels: 5
-refine:
-  candidates: 1
-  steps: 30
-  quadrature_panels: 6
-)";
+using test::kSmallCase;
 
 TEST_F(PlanCli, SmallCaseEndToEnd) {
   const std::string c = writeCase(kSmallCase);

@@ -14,6 +14,29 @@ inline std::string sourcePath(const std::string& rel) { return std::string(AEROM
 inline std::string paperRobotPath() { return sourcePath("examples/robots/zhao2022_aerom.urdf"); }
 inline RobotModel paperRobot() { return loadRobotUrdfFile(paperRobotPath()).model; }
 
+/// Paper case 2 inputs with a tiny swarm (a whole plan in well under a second), without the
+/// `robot:` line (the tests prepend the robot's path).
+inline const std::string kSmallCase = R"(name: small
+mode: free
+q0_deg: [5, -10, 10, 20, -10, -20]
+qf_deg: [-10, -20, 0, 0, 0, -40]
+T_s: 20
+limits:
+  qdot_max_deg_s: 10
+  qddot_max_deg_s2: 5
+search:
+  particles: 6
+  iterations: 15
+  threads: 1
+integrator:
+  steps: 20
+  quadrature_panels: 5
+refine:
+  candidates: 1
+  steps: 30
+  quadrature_panels: 6
+)";
+
 inline Eigen::VectorXd randomVector(std::mt19937& rng, int n, double lo, double hi) {
   std::uniform_real_distribution<double> d(lo, hi);
   Eigen::VectorXd v(n);

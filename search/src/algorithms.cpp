@@ -364,4 +364,49 @@ TestFunction testFunction(const std::string& name) {
                               "' (sphere, rosenbrock, rastrigin, ackley, griewank, schwefel)");
 }
 
+// ---- The algorithms by name (SearchAlgorithm) ----
+
+const std::vector<std::string>& searchAlgorithmNames() {
+  static const std::vector<std::string> names = {"hpso", "pso", "ga", "pagmo-pso", "pagmo-sga", "pagmo-de", "pagmo-sade",
+                                                 "pagmo-cmaes"};
+  return names;
+}
+
+SearchAlgorithm searchAlgorithmFromName(const std::string& name, const SearchCommon& common, int population,
+                                        int iterations) {
+  if (name == "hpso") {
+    HpsoOptions o;
+    o.common = common;
+    o.particles = population;
+    o.iterations = iterations;
+    return Hpso{o};
+  }
+  if (name == "pso") {
+    PsoOptions o;
+    o.common = common;
+    o.particles = population;
+    o.iterations = iterations;
+    return Pso{o};
+  }
+  if (name == "ga") {
+    GaOptions o;
+    o.common = common;
+    o.population = population;
+    o.generations = iterations;
+    return Ga{o};
+  }
+  if (name.rfind("pagmo-", 0) == 0) {
+    PagmoOptions o;
+    o.common = common;
+    o.algorithm = name.substr(6);
+    o.population = population;
+    o.evaluations = static_cast<long>(population) * (iterations + 1);
+    for (const auto& n : searchAlgorithmNames())
+      if (n == name) return Pagmo{o};
+  }
+  std::string all;
+  for (const auto& n : searchAlgorithmNames()) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("search algorithm '" + name + "' is not one of " + all);
+}
+
 }  // namespace aerom
