@@ -343,8 +343,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
                           {"quadrature_points", problem->quadrature.points}};
   }
 
-  // Search. Defaults: HpsoOptions' and SearchCommon's own (threads 2 for the 2-core reference
-  // machine); the HPSO coefficients apply to hpso only.
+  // Search. Defaults: HpsoOptions' and SearchCommon's own; the HPSO coefficients apply to hpso only.
   SearchCommon common;
   {
     Fields s = top.optionalSub("search");
@@ -374,10 +373,11 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     h.paper_literal = s.boolean("paper_literal", h.paper_literal);
     SearchCommon& cm = h.common;
     cm.k_max = static_cast<int>(s.integer("k_max", cm.k_max));
-    cm.epsilon = s.number("epsilon", 0.0);
+    const bool has_epsilon = s.has("epsilon");
+    cm.epsilon = s.number("epsilon", cm.epsilon);  // default: none (-inf, never stops on the value)
     cm.stall_tolerance = s.number("stall_tolerance", cm.stall_tolerance);
     cm.seed = static_cast<std::uint64_t>(s.integer("seed", static_cast<long long>(cm.seed), 0, std::numeric_limits<long long>::max()));
-    cm.threads = static_cast<int>(s.integer("threads", 2));
+    cm.threads = static_cast<int>(s.integer("threads", cm.threads));
     if (overrides.seed) cm.seed = *overrides.seed;
     if (overrides.threads) cm.threads = *overrides.threads;
     cm.top_k = static_cast<int>(s.integer("top_k", cm.top_k));
@@ -393,7 +393,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     c.options.search_half_width = half_width_deg * kDeg;
     echo["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
                       {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
-                      {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", cm.epsilon},
+                      {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", has_epsilon ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
                       {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads},
                       {"paper_literal", h.paper_literal}};
   }
