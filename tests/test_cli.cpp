@@ -155,6 +155,30 @@ TEST_F(CliTest, MalformedTrajectoryFilesNameTheField) {
   }
 }
 
+TEST_F(CliTest, AnOutputSetIsReplacedWholeAndAForeignFolderIsRefused) {
+  const std::string traj = write("traj.json", kTraj);
+  const fs::path out = dir_ / "sim";
+  const std::string cmd = "simulate --robot " + kRobot + " --trajectory " + traj + " --out " + out.string();
+  ASSERT_EQ(runAerom(cmd).exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / ".aerom-output"));
+  std::ofstream(out / "stale.csv") << "from an earlier run\n";
+  const auto again = runAerom(cmd + " --integrator rk4");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(out / "stale.csv")) << "the whole set is replaced";
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["integrator"], "rk4");
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "staging left: " << e.path();
+  // A folder aerom did not write is never replaced.
+  const fs::path foreign = dir_ / "notes";
+  fs::create_directories(foreign);
+  std::ofstream(foreign / "thesis.tex") << "precious\n";
+  const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --out " + foreign.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("not an aerom output folder"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(foreign / "thesis.tex"));
+  EXPECT_FALSE(fs::exists(foreign / "summary.json"));
+}
+
 TEST_F(CliTest, IntegratorFailureLeavesNoOutput) {
   const std::string traj = write("traj.json", kTraj);
   const fs::path out = dir_ / "out";

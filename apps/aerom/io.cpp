@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace aerom::app {
@@ -85,40 +86,62 @@ OutputDir::~OutputDir() = default;
 
 void OutputDir::add(const std::string& name, std::string content) { files_.emplace_back(name, std::move(content)); }
 
-void OutputDir::commit() {
-  const fs::path dir(dir_);
+namespace {
+
+constexpr const char* kMarker = ".aerom-output";
+
+// Whether `dir` may be replaced: missing, empty, or marked as an aerom output folder.
+void checkReplaceable(const fs::path& dir) {
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir_ + ": cannot create output folder: " + ec.message());
-  // Stage every file first (name.tmp.PID), then rename them all: a failure while staging leaves
-  // no output file behind.
-  std::vector<std::pair<fs::path, fs::path>> staged;
-  auto cleanup = [&] {
-    for (auto& s : staged) fs::remove(s.first, ec);
-  };
-  for (const auto& [name, content] : files_) {
-    const fs::path target = dir / name;
-    const fs::path tmp = dir / (name + ".tmp." + std::to_string(::getpid()));
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      cleanup();
-      throw InputError(target.string() + ": cannot write: " + std::strerror(errno));
-    }
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string() + ": exists and is not a folder");
+  if (fs::is_empty(dir, ec) || fs::exists(dir / kMarker, ec)) return;
+  throw InputError(dir.string() + ": exists and is not an aerom output folder (no " + kMarker +
+                   "); refusing to replace it: give a new or empty --out");
+}
+
+}  // namespace
+
+void OutputDir::commit() {
+  fs::path dir(dir_);
+  while (!dir.empty() && dir.filename().empty()) dir = dir.parent_path();  // "out/" -> "out"
+  if (dir.empty()) throw InputError(dir_ + ": not a usable output folder");
+  checkReplaceable(dir);
+  std::error_code ec;
+  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(parent.string() + ": cannot create: " + ec.message());
+  const fs::path stage = parent / ("." + dir.filename().string() + ".tmp." + std::to_string(::getpid()));
+  fs::remove_all(stage, ec);
+  fs::create_directory(stage, ec);
+  if (ec) throw InputError(stage.string() + ": cannot create: " + ec.message());
+  auto cleanup = [&] { fs::remove_all(stage, ec); };
+  std::vector<std::pair<std::string, std::string>> files = files_;
+  files.emplace_back(kMarker, "written by aerom; the whole folder is replaced by the next run into it\n");
+  for (const auto& [name, content] : files) {
+    std::ofstream out(stage / name, std::ios::binary | std::ios::trunc);
     out << content;
     out.close();
-    staged.emplace_back(tmp, target);
     if (!out) {
       cleanup();
-      throw InputError(target.string() + ": write failed");
+      throw InputError((dir / name).string() + ": write failed: " + std::strerror(errno));
     }
   }
-  for (auto& [tmp, target] : staged) {
-    fs::rename(tmp, target, ec);
-    if (ec) {
+  if (!fs::exists(dir, ec)) {
+    if (::rename(stage.c_str(), dir.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
       cleanup();
-      throw InputError(target.string() + ": cannot move into place: " + ec.message());
+      throw InputError(dir.string() + ": cannot move into place: " + why);
     }
+    return;
   }
+  checkReplaceable(dir);  // again, just before the exchange
+  if (::renameat2(AT_FDCWD, stage.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) != 0) {
+    const std::string why = std::strerror(errno);
+    cleanup();
+    throw InputError(dir.string() + ": cannot exchange with the new output: " + why);
+  }
+  cleanup();  // the previous set, now at the staging path
 }
 
 }  // namespace aerom::app

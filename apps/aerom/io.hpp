@@ -22,8 +22,12 @@ CsvTable readCsv(const std::string& path);
 /// reader never sees a half-written file and a failure leaves nothing behind.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
-/// Writes several files into `dir` all-or-nothing: everything goes to a fresh temporary sibling
-/// folder first; on success its files are moved into `dir` (created if missing).
+/// Writes an output set into `dir` as one unit: the files are written into a fresh temporary
+/// sibling folder, which then takes the place of `dir` in one atomic exchange (renameat2
+/// RENAME_EXCHANGE); the previous set is removed after. A reader, a crash or a concurrent run
+/// therefore sees either the old set or the new one, never a mix, and no stale file of an
+/// earlier run stays. `dir` must be missing, empty, or an earlier aerom output folder (it carries
+/// the marker file `.aerom-output`): any other folder is refused, never replaced.
 class OutputDir {
  public:
   explicit OutputDir(std::string dir);
