@@ -1,5 +1,7 @@
 #include "aerom/integrators/cvode_support.hpp"
 
+#include <cstdlib>
+
 namespace aerom::detail {
 
 void packPose(const BasePose<double>& pose, double* y) {
@@ -17,6 +19,16 @@ BasePose<double> unpackPose(const double* y) {
   return x;
 }
 
+namespace {
+// CVodeGetReturnFlagName returns a malloc'ed string the caller must free.
+std::string flagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string out = name ? name : "unknown flag";
+  std::free(name);
+  return out;
+}
+}  // namespace
+
 template <typename P>
 P CvodeSolver::checked(P p, const char* what) const {
   if (!p) throw IntegrationError(label_ + " " + what + " failed: out of memory");
@@ -25,12 +37,12 @@ P CvodeSolver::checked(P p, const char* what) const {
 
 void CvodeSolver::errorHandler(int code, const char* module, const char* function, char* msg, void* self) {
   static_cast<CvodeSolver*>(self)->error_ = std::string(module) + "::" + function + " (flag " + std::to_string(code) +
-                                            " " + CVodeGetReturnFlagName(code) + "): " + msg;
+                                            " " + flagName(code) + "): " + msg;
 }
 
 void CvodeSolver::check(int flag, const char* what) const {
   if (flag < 0)
-    throw IntegrationError(label_ + " " + what + " failed: " + (error_.empty() ? CVodeGetReturnFlagName(flag) : error_));
+    throw IntegrationError(label_ + " " + what + " failed: " + (error_.empty() ? flagName(flag) : error_));
 }
 
 CvodeSolver::CvodeSolver(const BasePose<double>& initial, std::string label) : label_(std::move(label)) {
