@@ -14,7 +14,6 @@
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
 #include <Eigen/Eigenvalues>
 #include <pybind11/eigen.h>
-#include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -28,8 +27,6 @@ namespace py = pybind11;
 using namespace aerom;
 
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 struct PyRobot {
   std::shared_ptr<const RobotModel> model;
@@ -56,10 +53,7 @@ py::object toPython(const nlohmann::json& j) { return py::module_::import("json"
 BasePose<double> poseFrom(const Eigen::VectorXd& position_m, const Eigen::VectorXd& rpy_deg) {
   needSize(position_m, 3, "base_position_m");
   needSize(rpy_deg, 3, "base_rpy_deg");
-  BasePose<double> p;
-  p.position = position_m;
-  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy_deg * kDegToRad)));
-  return p;
+  return basePoseFromRpyDeg(position_m, rpy_deg);
 }
 
 // Rows t: [qw qx qy qz px py pz].

@@ -160,23 +160,21 @@ PlanReport planCase(const PlanningCase& c) {
 
 std::string PlanReport::brief() const {
   const auto& s = summary;
-  const auto& cost = s["cost"];
-  std::string dq_max = "0";
-  double m = 0;
-  for (const auto& v : cost["dq_deg"]) m = std::max(m, std::abs(v.get<double>()));
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", m);
-  dq_max = buf;
-  std::snprintf(buf, sizeof buf, "%.6g", cost["total"].get<double>());
-  std::string out = s["case"].get<std::string>() + ": Gamma = " + buf + ", search " +
-                    std::to_string(s["search"]["iterations"].get<int>()) + " iterations (" +
-                    s["search"]["stop_reason"].get<std::string>() + "), dq max " + dq_max + " deg, final base rpy " +
+  double dq_max = 0;
+  for (const auto& v : s["cost"]["dq_deg"]) dq_max = std::max(dq_max, std::abs(v.get<double>()));
+  char head[160];
+  std::snprintf(head, sizeof head, ": Gamma = %.6g, search %d iterations (", s["cost"]["total"].get<double>(),
+                s["search"]["iterations"].get<int>());
+  char dq[64];
+  std::snprintf(dq, sizeof dq, "), dq max %.3g deg, final base rpy ", dq_max);
+  std::string out = s["case"].get<std::string>() + head + s["search"]["stop_reason"].get<std::string>() + dq +
                     s["base_final"]["rpy_deg"].dump() + " deg, limits " +
                     (s["limits"]["respected"].get<bool>() ? "respected" : "VIOLATED");
   if (!s["refine"].is_null())
     out += ", " + s["refine"]["verdict"].get<std::string>() + " (winner: " + s["refine"]["winner"].get<std::string>() + ")";
-  std::snprintf(buf, sizeof buf, ", %.3f s", s["wall_time_s"]["total"].get<double>());
-  return out + buf;
+  char tail[32];
+  std::snprintf(tail, sizeof tail, ", %.3f s", s["wall_time_s"]["total"].get<double>());
+  return out + tail;
 }
 
 }  // namespace aerom

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -131,13 +132,10 @@ class Fields {
 };
 
 BasePose<double> readPose(Fields f, nlohmann::json& echo) {
-  BasePose<double> p;
   const Eigen::VectorXd pos = f.has("position_m") ? f.vector("position_m", 3) : Eigen::VectorXd::Zero(3);
   const Eigen::VectorXd rpy = f.has("rpy_deg") ? f.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
-  p.position = pos;
-  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy * kDeg)));
   echo = {{"position_m", {pos[0], pos[1], pos[2]}}, {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}};
-  return p;
+  return basePoseFromRpyDeg(pos, rpy);
 }
 
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
@@ -351,10 +349,11 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
                                 std::set<std::string>(searchAlgorithmNames().begin(), searchAlgorithmNames().end()));
     if (overrides.algorithm) {
       algo = *overrides.algorithm;
-      try {
-        searchAlgorithmFromName(algo, common, 30, 1);
-      } catch (const std::invalid_argument& e) {
-        throw InputError(std::string("--algorithm: ") + e.what());
+      const auto& names = searchAlgorithmNames();
+      if (std::find(names.begin(), names.end(), algo) == names.end()) {
+        std::string all;
+        for (const auto& a : names) all += (all.empty() ? "" : ", ") + a;
+        throw InputError("--algorithm: search algorithm '" + algo + "' is not one of " + all);
       }
     }
     HpsoOptions h;

@@ -69,6 +69,13 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
   return o.str();
 }
 
+BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<double>& rpy_deg) {
+  BasePose<double> p;
+  p.position = position_m;
+  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy_deg * (M_PI / 180.0))));
+  return p;
+}
+
 nlohmann::json poseJson(const BasePose<double>& pose) {
   const Eigen::Quaterniond a = pose.attitude.normalized();
   const Mat3<double> R = a.toRotationMatrix();

@@ -85,11 +85,11 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
     for (const auto& [key, _] : b.items())
       if (key != "position_m" && key != "rpy_deg")
         throw InputError(path + ": base_initial." + key + ": unknown field (expected position_m, rpy_deg)");
-    if (b.contains("position_m")) base.position = vec3(b["position_m"], path, "base_initial.position_m");
-    if (b.contains("rpy_deg")) {
-      const Vec3<double> rpy = vec3(b["rpy_deg"], path, "base_initial.rpy_deg") * (M_PI / 180.0);
-      base.attitude = Eigen::Quaterniond(rotationFromRpy<double>(rpy));
-    }
+    const Vec3<double> position =
+        b.contains("position_m") ? vec3(b["position_m"], path, "base_initial.position_m") : Vec3<double>::Zero();
+    const Vec3<double> rpy_deg =
+        b.contains("rpy_deg") ? vec3(b["rpy_deg"], path, "base_initial.rpy_deg") : Vec3<double>::Zero();
+    base = basePoseFromRpyDeg(position, rpy_deg);
   }
   return TrajectoryFile{BezierTrajectory<double>(P, T), base};
 }

@@ -524,15 +524,15 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
-  if (h_norm() > o.constraint_tolerance && h_norm() < kNearFeasible) {
+  const double h_solved = h_norm();
+  if (h_solved > o.constraint_tolerance && h_solved < kNearFeasible) {
     // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
-    const double before = h_norm();
     RefinedCandidate projected = c;
     projected.evaluations = 0;
     projectOntoConstraints(p, o, box, projected);
     extra_evaluations += projected.evaluations;
     const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
-    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < before) {
+    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < h_solved) {
       c.x = projected.x;
       c.status += " + PROJECTED";
     }

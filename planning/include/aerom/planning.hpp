@@ -102,6 +102,10 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
 /// {"position_m", "quaternion_wxyz", "rpy_deg", "rotation_vector_rad"} of a base pose.
 nlohmann::json poseJson(const BasePose<double>& pose);
 
+/// A base pose from the files' form: position (m, inertial) and roll, pitch, yaw in degrees with
+/// R = Rz(yaw) Ry(pitch) Rx(roll). Case files, TRAJ.json and Python all read poses through it.
+BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<double>& rpy_deg);
+
 /// TRAJ.json: a Bezier joint trajectory and the initial base pose.
 ///   {"T": seconds > 0, "degree": m >= 1,
 ///    "control_points": [[P_10 .. P_1m], ..., [P_n0 .. P_nm]]   (one row per joint, rad),
