@@ -299,10 +299,22 @@ PYBIND11_MODULE(aerom, m) {
             d["control_points"] = r.trajectory.controlPoints();
             d["t"] = timeVector(r.solution);
             d["pose"] = poseRows(r.solution);
+            py::list search_log, refine_log;
+            for (const auto& h : r.convergence)
+              search_log.append(py::dict(py::arg("iteration") = h.iteration, py::arg("best") = h.best,
+                                         py::arg("mean") = h.mean, py::arg("diversity") = h.diversity,
+                                         py::arg("evaluations") = h.evaluations));
+            for (const auto& h : r.refine_convergence)
+              refine_log.append(py::dict(py::arg("evaluation") = h.evaluation, py::arg("phase") = h.phase,
+                                         py::arg("objective") = h.objective,
+                                         py::arg("constraint_violation") = h.constraint_violation));
+            d["convergence"] = search_log;
+            d["refine_convergence"] = refine_log;
             return d;
           },
-          "Search, then refine; the summary (as summary.json) plus control_points, and the CVODE-integrated "
-          "t and pose[qw qx qy qz px py pz]")
+          "Search, then refine; the summary (as summary.json) plus control_points, the CVODE-integrated "
+          "t and pose[qw qx qy qz px py pz], and the logs as convergence.csv and refine_convergence.csv "
+          "hold them (convergence, refine_convergence: lists of dicts)")
       .def("with_robot", &withRobot, py::arg("robot"),
            "The same case with another robot of the same joint count (e.g. Robot.with_body for a payload)");
 

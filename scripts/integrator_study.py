@@ -122,24 +122,33 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    markers = {"cvode-adams": "o-", "cvode-bdf": "s-", "rk4": "^-", "lie": "v-", "magnus4": "d-", "magnus6": "p-"}
+    # Attitude (rad) and position (m) errors on separate rows: one axis never mixes units.
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharex="col")
+    styles = {"cvode-adams": "o-", "cvode-bdf": "s--", "rk4": "^-", "lie": "v:", "magnus4": "d-.", "magnus6": "p-"}
     floor = max(richardson, 1e-16)
-    for integ in markers:
+    for integ, style in styles.items():
         sel = [r for r in table if r[0] == integ]
-        err = [max(r[5], r[6], floor) for r in sel]
-        axes[0].loglog([r[2] for r in sel], err, markers[integ], label=integ)
-        axes[1].loglog([r[4] for r in sel], err, markers[integ], label=integ)
-    for ax, xl in zip(axes, ("twist evaluations", "wall time per trajectory (us)")):
-        ax.axhline(args.target, color="gray", ls=":", lw=1)
-        ax.set_xlabel(xl)
-        ax.set_ylabel("final pose error: max(attitude rad, position m)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
-    fig.suptitle("Base-pose integration, paper robot, case 2 motion (T = 20 s)")
+        for row, (col, unit) in enumerate(((5, "rad"), (6, "m"))):
+            err = [max(r[col], floor) for r in sel]
+            axes[row][0].loglog([r[2] for r in sel], err, style, label=integ, markersize=5)
+            axes[row][1].loglog([r[4] for r in sel], err, style, label=integ, markersize=5)
+    for row, what in enumerate(("final attitude error (rad)", "final position error (m)")):
+        for col, xl in enumerate(("twist evaluations", "wall time per trajectory (us)")):
+            ax = axes[row][col]
+            ax.axhline(args.target, color="gray", ls=":", lw=1, label=f"target {args.target:g}" if row == col == 0 else None)
+            ax.axhline(floor, color="black", ls="--", lw=0.8,
+                       label="reference error (Richardson)" if row == col == 0 else None)
+            if row == 1:
+                ax.set_xlabel(xl)
+            ax.set_ylabel(what)
+            ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle("Base-pose integration: paper robot, case 2 quintic motion (T = 20 s)\n"
+                 "errors below the reference's own error are drawn at that floor", fontsize=11)
     fig.tight_layout()
     png_path = os.path.join(args.out, "integrator_study.png")
-    fig.savefig(png_path, dpi=120)
+    fig.savefig(png_path, dpi=150)
+    fig.savefig(os.path.splitext(png_path)[0] + ".svg")
 
     print(f"{'method':12s} {'setting':12s} {'twist evals':>11s} {'wall us':>9s} {'att err rad':>12s} {'pos err m':>12s}")
     for r in table:

@@ -1,9 +1,20 @@
 #!/usr/bin/python3
-"""Figures like the paper's Figs. 6-16 from an `aerom plan` output folder.
+"""Figures of an `aerom plan` output folder, the counterparts of the paper's Figs. 6-16.
 
 Usage: scripts/plot_case.py DIR
-Writes DIR/convergence.png, DIR/joint_angles.png, DIR/joint_velocities.png, DIR/base_attitude.png,
-DIR/base_position.png (joint and attitude angles in degrees, as the paper plots them).
+
+Writes into DIR, each as PNG (150 dpi) and SVG:
+  convergence          search best fitness per iteration, then the refine winner's objective per
+                       evaluation (and its constraint violation below); paper Figs. 6, 9, 13
+  joint_angles         q_i(t) in deg, i = 1-3 and 4-6, joint limits; paper Figs. 7, 10, 14
+  joint_velocities     qdot_i(t) in deg/s with the velocity limits; paper Figs. 8, 11, 15
+  joint_accelerations  qddot_i(t) in deg/s^2 with the acceleration limits (no paper counterpart)
+  base_attitude        roll, pitch, yaw (deg, R = Rz(yaw) Ry(pitch) Rx(roll)) and the target
+                       attitude where the case has one; paper Figs. 12a, 16a (free base only)
+  base_position        base CoM position (m, inertial); paper Figs. 12b, 16b (free base only)
+Curves that coincide stay visible: each joint has its own colour, line style and staggered markers.
+Velocity and acceleration limits are always drawn; joint-angle limits far outside the plotted
+range are named in the panel title instead (drawn, they would flatten the curves). The paper plots case 1 without base panels (fixed base): a fixed-base case gets none.
 """
 import csv
 import json
@@ -17,47 +28,156 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+DEG = 180.0 / math.pi
+STYLES = [("-", "o"), ("--", "s"), (":", "^")]  # per joint within a panel
+COLOURS = ["C0", "C1", "C2"]
+# The paper's figure numbers per case: convergence, joint angles, joint velocities, base pose.
+PAPER_FIGURES = {"case1": (6, 7, 8, None), "case2": (9, 10, 11, 12), "case3": (13, 14, 15, 16)}
+
 
 def read_csv(path):
     with open(path) as f:
-        rows = list(csv.reader(f))
-    header, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
-    return {h: data[:, i] for i, h in enumerate(header)}
+        rows = [r for r in csv.reader(f) if r]
+    header = rows[0]
+    cols = {h: [] for h in header}
+    for r in rows[1:]:
+        for h, v in zip(header, r):
+            cols[h].append(v)
+    out = {}
+    for h, v in cols.items():
+        try:
+            out[h] = np.array([float(x) for x in v])
+        except ValueError:
+            out[h] = np.array(v)
+    return out
 
 
-def joint_panels(t, cols, data, ylabel, title, path):
-    n = len(cols)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
-    halves = [cols[: (n + 1) // 2], cols[(n + 1) // 2:]]
-    for ax, part in zip(axes, halves):
-        for c in part:
-            ax.plot(t, data[c] * 180.0 / math.pi, label=c)
+def paper_ref(name, which, part=""):
+    key = next((k for k in PAPER_FIGURES if name == k or name.startswith(k + "-")), None)
+    if key is None or PAPER_FIGURES[key][which] is None:
+        return ""
+    return f" (cf. paper Fig. {PAPER_FIGURES[key][which]}{part})"
+
+
+def save(fig, d, stem, written):
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(d, f"{stem}.{ext}"), dpi=150)
+    plt.close(fig)
+    written.append(stem)
+
+
+def style(k, n_samples):
+    ls, marker = STYLES[k % len(STYLES)]
+    every = max(1, n_samples // 10)
+    return dict(color=COLOURS[k % len(COLOURS)], ls=ls, marker=marker, markersize=4,
+                markevery=(k * every // len(STYLES), every))
+
+
+def limit_lines(ax, data_lo, data_hi, limits, unit, always):
+    """limits: [(joint_label, lo, hi, colour)]. Drawn when `always` or near the data; otherwise
+    returned as a note for the panel title (drawing them would flatten the curves)."""
+    span = max(data_hi - data_lo, 1.0)
+    far, drawn = set(), False
+    for _, lo, hi, colour in limits:
+        for v in (lo, hi):
+            if always or data_lo - span <= v <= data_hi + span:
+                ax.axhline(v, color=colour, lw=0.9, ls=(0, (6, 3)), alpha=0.8)
+                drawn = True
+            else:
+                far.add(v)
+    if drawn:
+        ax.plot([], [], color="gray", lw=0.9, ls=(0, (6, 3)), label="limits (dashed)")
+    if not far:
+        return ""
+    return "limits " + ", ".join(f"{v:g}" for v in sorted(far)) + f" {unit} off the plotted range"
+
+
+def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always_draw_limits):
+    halves = [list(range(0, (n + 1) // 2)), list(range((n + 1) // 2, n))]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, part, letter in zip(axes, halves, "ab"):
+        lo, hi, lims = math.inf, -math.inf, []
+        for k, i in enumerate(part):
+            y = tr[f"{prefix}{i + 1}"] * scale
+            ax.plot(t, y, label=f"joint {i + 1}", **style(k, len(t)))
+            lo, hi = min(lo, y.min()), max(hi, y.max())
+            if limits_of is not None:
+                llo, lhi = limits_of(i)
+                lims.append((f"joint {i + 1}", llo, lhi, COLOURS[k % len(COLOURS)]))
+        note = limit_lines(ax, lo, hi, lims, unit, always_draw_limits) if lims else ""
+        ax.set_title(f"({letter}) joints {part[0] + 1}-{part[-1] + 1}" + (f"\n{note}" if note else ""), fontsize=9)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        ax.legend()
-    fig.suptitle(title)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def single_panel(t, cols, data, ylabel, title, path):
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for c in cols:
-        ax.plot(t, data[c], label=c)
+def convergence_figure(name, s, cv, rcv):
+    have_refine = rcv is not None and len(rcv.get("evaluation", [])) > 0
+    fig, axes = plt.subplots(2 if have_refine else 1, 1, figsize=(7, 6.2 if have_refine else 4.2),
+                             sharex=True, squeeze=False)
+    ax = axes[0][0]
+    it = cv["iteration"]
+    ax.plot(it, cv["best"], "b-", label=f"search ({s['search']['algorithm']}): best fitness")
+    last = it[-1] if len(it) else 0
+    if have_refine:
+        x = last + rcv["evaluation"]
+        winner = s["refine"]["winner"]
+        ax.plot(x, rcv["objective"], "r-", lw=0.9, label=f"refine ({winner}): objective")
+        ax.axvline(last + 0.5, color="gray", ls=":", lw=1)
+        vio = np.maximum(rcv["constraint_violation"], 1e-17)
+        axes[1][0].semilogy(x, vio, "r-", lw=0.9)
+        axes[1][0].axvline(last + 0.5, color="gray", ls=":", lw=1)
+        axes[1][0].set_ylabel("refine: constraint violation\n(|h| rad or m; row excess)", fontsize=9)
+        axes[1][0].grid(True, which="both", alpha=0.3)
+    values = np.concatenate([cv["best"], rcv["objective"] if have_refine else []])
+    if len(values) and values.min() > 0:
+        ax.set_yscale("log")
+    ax.set_ylabel("fitness / objective")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    axes[-1][0].set_xlabel("search iteration, then refine evaluation")
+    ax.set_title(f"{name}: convergence{paper_ref(name, 0)}", fontsize=11)
+    fig.text(0.5, 0.005, f"search stop: {s['search']['stop_reason']} after {s['search']['iterations']} iterations"
+             + (f"; refine: {s['refine']['verdict']}" if s.get("refine") else ""),
+             ha="center", va="bottom", fontsize=8, color="dimgray")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return fig
+
+
+def target_attitude(s):
+    base = s["inputs"]["base"]
+    if base.get("constrain_attitude") or base.get("reference") == "desired":
+        return base.get("desired")
+    return None
+
+
+def base_figure(name, t, tr, cols, labels, ylabel, title, target=None, target_note=None):
+    fig, ax = plt.subplots(figsize=(7, 4.4))
+    for k, (c, lab) in enumerate(zip(cols, labels)):
+        ax.plot(t, tr[c], label=lab, **style(k, len(t)))
+    if target is not None:
+        if len(set(target)) == 1:  # one line, not three drawn over each other
+            ax.axhline(target[0], color="black", lw=0.9, ls=(0, (6, 3)),
+                       label=f"target ({', '.join(labels)}): {target[0]:g}")
+        else:
+            for k, v in enumerate(target):
+                ax.axhline(v, color=COLOURS[k], lw=0.9, ls=(0, (6, 3)))
+            ax.plot([], [], color="gray", lw=0.9, ls=(0, (6, 3)), label="targets (dashed, same colours)")
     ax.set_xlabel("t (s)")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_title(title + (f"\n{target_note}" if target_note else ""), fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
         return 2
     d = sys.argv[1]
@@ -70,30 +190,36 @@ def main():
     name = s["case"]
     tr = read_csv(os.path.join(d, "trajectory.csv"))
     cv = read_csv(os.path.join(d, "convergence.csv"))
+    rpath = os.path.join(d, "refine_convergence.csv")
+    rcv = read_csv(rpath) if os.path.isfile(rpath) else None
     t = tr["t"]
     n = sum(1 for k in tr if k.startswith("q") and k[1:].isdigit())
+    lim = s["inputs"]["limits"]
+    written = []
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(cv["iteration"], cv["best"], "b-")
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("best fitness")
-    ax.set_title(f"{name}: HPSO convergence (stop: {s['search']['stop_reason']}, "
-                 f"{s['search']['iterations']} iterations)")
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "convergence.png"), dpi=110)
-    plt.close(fig)
+    save(convergence_figure(name, s, cv, rcv), d, "convergence", written)
+    save(joint_figure(t, tr, "q", n, DEG, "joint angle (deg)", f"{name}: joint angles{paper_ref(name, 1)}",
+                      lambda i: (lim["q_min_deg"][i], lim["q_max_deg"][i]), "deg", False), d, "joint_angles", written)
+    save(joint_figure(t, tr, "qd", n, DEG, "joint velocity (deg/s)", f"{name}: joint velocities{paper_ref(name, 2)}",
+                      lambda i: (-lim["qdot_max_deg_s"][i], lim["qdot_max_deg_s"][i]), "deg/s", True),
+         d, "joint_velocities", written)
+    save(joint_figure(t, tr, "qdd", n, DEG, "joint acceleration (deg/s$^2$)", f"{name}: joint accelerations",
+                      lambda i: (-lim["qddot_max_deg_s2"][i], lim["qddot_max_deg_s2"][i]), "deg/s^2", True),
+         d, "joint_accelerations", written)
 
-    joint_panels(t, [f"q{i}" for i in range(1, n + 1)], tr, "joint angle (deg)", f"{name}: joint angles",
-                 os.path.join(d, "joint_angles.png"))
-    joint_panels(t, [f"qd{i}" for i in range(1, n + 1)], tr, "joint velocity (deg/s)", f"{name}: joint velocities",
-                 os.path.join(d, "joint_velocities.png"))
-
-    single_panel(t, ("roll", "pitch", "yaw"), tr, "base attitude (deg), R = Rz(yaw) Ry(pitch) Rx(roll)",
-                 f"{name}: UAV attitude", os.path.join(d, "base_attitude.png"))
-    single_panel(t, ("px", "py", "pz"), tr, "base CoM position (m), inertial", f"{name}: UAV position",
-                 os.path.join(d, "base_position.png"))
-    print(f"plot_case: wrote 5 PNGs into {d}")
+    if s["inputs"]["mode"] == "free":
+        target = target_attitude(s)
+        note = None
+        if target is not None and s.get("base_final_to_desired"):
+            note = f"final attitude {s['base_final_to_desired']['attitude_error_deg']:.3g} deg from the target (CVODE)"
+        save(base_figure(name, t, tr, ("roll", "pitch", "yaw"), ("roll", "pitch", "yaw"),
+                         "base attitude (deg)", f"{name}: UAV attitude{paper_ref(name, 3, 'a')}",
+                         target["rpy_deg"] if target is not None else None, note), d, "base_attitude", written)
+        base = s["inputs"]["base"]
+        pos_target = base["desired"]["position_m"] if base.get("constrain_position") else None
+        save(base_figure(name, t, tr, ("px", "py", "pz"), ("x", "y", "z"), "base CoM position (m, inertial)",
+                         f"{name}: UAV position{paper_ref(name, 3, 'b')}", pos_target), d, "base_position", written)
+    print(f"plot_case: wrote {', '.join(written)} (PNG and SVG) into {d}")
     return 0
 
 

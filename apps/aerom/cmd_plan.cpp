@@ -56,16 +56,12 @@ void planCommand(const PlanArgs& a) {
   const PlanReport report = planCase(c);
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
 
-  std::ostringstream conv;
-  conv << "iteration,best,mean,diversity,evaluations\n";
-  for (const auto& h : report.convergence)
-    conv << h.iteration << ',' << formatDouble(h.best) << ',' << formatDouble(h.mean) << ','
-         << formatDouble(h.diversity) << ',' << h.evaluations << '\n';
   OutputDir out(a.out);
   out.add("summary.json", report.summary.dump(2) + "\n");
   out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution));
   out.add("trajectory.json", trajectoryFileJson(report.trajectory, c.refine_problem.base_initial));
-  out.add("convergence.csv", conv.str());
+  out.add("convergence.csv", convergenceCsv(report.convergence));
+  out.add("refine_convergence.csv", refineConvergenceCsv(report.refine_convergence));
   out.commit();
   std::printf("%s -> %s\n", report.brief().c_str(), a.out.c_str());
 }
@@ -103,7 +99,7 @@ void registerPlanCommands(CLI::App& app) {
   static PlanArgs a;
   auto* c = app.add_subcommand("plan", "Plan a case: HPSO search, then Ceres refine; writes DIR atomically");
   c->add_option("case", a.case_path, "case file (YAML, docs/case-files.md)")->required();
-  c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv)")->required();
+  c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv, refine_convergence.csv)")->required();
   c->add_flag("--quiet", a.quiet, "no progress line");
   c->add_option("--threads", a.threads, "override search.threads")->check(CLI::PositiveNumber);
   c->add_option("--seed", a.seed, "override search.seed")->check(CLI::NonNegativeNumber);

@@ -149,7 +149,9 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
   checkFinite(summary, "");
-  return PlanReport{std::move(summary), traj, sol, r.search.history};
+  const std::vector<RefineProgress> refine_log =
+      c.options.refine.enabled && r.refine.best.refined ? r.refine.best.history : std::vector<RefineProgress>{};
+  return PlanReport{std::move(summary), traj, sol, r.search.history, refine_log};
 }
 
 PlanReport planCase(const PlanningCase& c) {

@@ -69,6 +69,33 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
   return o.str();
 }
 
+namespace {
+double finiteForCsv(double v, const char* file, const char* column) {
+  if (!std::isfinite(v)) throw std::runtime_error(std::string(file) + ": column " + column + " is not finite");
+  return v;
+}
+}  // namespace
+
+std::string convergenceCsv(const std::vector<IterationRecord>& history) {
+  std::ostringstream out;
+  out << "iteration,best,mean,diversity,evaluations\n";
+  for (const auto& h : history)
+    out << h.iteration << ',' << formatDouble(finiteForCsv(h.best, "convergence.csv", "best")) << ','
+        << formatDouble(finiteForCsv(h.mean, "convergence.csv", "mean")) << ','
+        << formatDouble(finiteForCsv(h.diversity, "convergence.csv", "diversity")) << ',' << h.evaluations << '\n';
+  return out.str();
+}
+
+std::string refineConvergenceCsv(const std::vector<RefineProgress>& history) {
+  std::ostringstream out;
+  out << "evaluation,phase,objective,constraint_violation\n";
+  for (const auto& h : history)
+    out << h.evaluation << ',' << h.phase << ','
+        << formatDouble(finiteForCsv(h.objective, "refine_convergence.csv", "objective")) << ','
+        << formatDouble(finiteForCsv(h.constraint_violation, "refine_convergence.csv", "constraint_violation")) << '\n';
+  return out.str();
+}
+
 BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<double>& rpy_deg) {
   BasePose<double> p;
   p.position = position_m;

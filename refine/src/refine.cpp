@@ -243,6 +243,7 @@ class NlpSolver {
     return cached_f_;
   }
   int evaluations() const { return evaluations_; }
+  std::vector<RefineProgress>& history() { return history_; }
 
  private:
   static void check(nlopt_result r, const char* what) {
@@ -298,19 +299,20 @@ class NlpSolver {
       if (grad)
         for (int d = 0; d < nx_; ++d) grad[d] = v.jacobian(0, d);
     }
-    if (o_.progress) {
-      RefineProgress pr;
-      pr.candidate = candidate_;
-      pr.candidates = candidates_;
-      pr.phase = mode_ == Mode::Objective ? "solve" : "closest approach";
-      pr.evaluation = evaluations_ + evals_in_solve_;
-      pr.objective = nodes_ > 0 && mode_ == Mode::Objective ? std::sqrt(std::max(0.0, z[nx_])) : f;
-      double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
-      const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
-      for (const LimitRow& r : *rows_) viol = std::max(viol, r.excess(x));
-      pr.constraint_violation = viol;
-      o_.progress(pr);
-    }
+    // The record of this evaluation: the refine objective at x (not the epigraph variable, not
+    // the closest approach's |h|^2) and the largest violation of the equalities and sampled rows.
+    RefineProgress pr;
+    pr.candidate = candidate_;
+    pr.candidates = candidates_;
+    pr.phase = mode_ == Mode::Objective ? "solve" : "closest approach";
+    pr.evaluation = evaluations_ + evals_in_solve_;
+    pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
+    double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
+    const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
+    for (const LimitRow& r : *rows_) viol = std::max(viol, r.excess(x));
+    pr.constraint_violation = viol;
+    if (o_.progress) o_.progress(pr);
+    history_.push_back(std::move(pr));
     return f;
   }
   void equalitiesImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
@@ -353,6 +355,7 @@ class NlpSolver {
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
   int evaluations_ = 0, evals_in_solve_ = 0;
+  std::vector<RefineProgress> history_;
   std::exception_ptr error_;
   nlopt_opt opt_ = nullptr;
 };
@@ -491,6 +494,15 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
 void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,
                             RefinedCandidate& c);
 
+// Appends records to the candidate's history, numbered on from its last evaluation.
+void appendHistory(RefinedCandidate& c, std::vector<RefineProgress>& records) {
+  for (RefineProgress& r : records) {
+    r.evaluation = static_cast<int>(c.history.size()) + 1;
+    c.history.push_back(std::move(r));
+  }
+  records.clear();
+}
+
 // The general formulation: SLSQP with exchange steps; closest approach when h cannot be met.
 void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
                    RefinedCandidate& c) {
@@ -521,6 +533,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       }
       if (samples.exchange(p, c.x) == 0) break;
     }
+    appendHistory(c, solver.history());
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
@@ -531,6 +544,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     projected.evaluations = 0;
     projectOntoConstraints(p, o, box, projected);
     extra_evaluations += projected.evaluations;
+    c.history = std::move(projected.history);  // its evaluations happened, kept or not
     const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
     if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < h_solved) {
       c.x = projected.x;
@@ -554,12 +568,15 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   c.limit_rows = static_cast<int>(rows.size());
 }
 
-// h(x) alone, for the Gauss-Newton projection of the paper formulation.
+// h(x), then the objective (the last output: recorded, not projected), for the Gauss-Newton
+// projection.
 struct ConstraintResidual : CostFunctorBase {
   ConstraintResidual(const PlanningProblem& p, const RefineOptions& o) : CostFunctorBase(p), o_(o) {}
   template <typename T>
   bool operator()(T const* const* x, T* h) const {
-    constraints(problem_, o_, terms(x), h);
+    const CostTerms<T> t = terms(x);
+    constraints(problem_, o_, t, h);
+    h[constraintSize(problem_, o_)] = t.objective();
     return true;
   }
   const RefineOptions& o_;
@@ -573,26 +590,36 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
   if (m == 0) return;
   auto* cf = new ceres::DynamicAutoDiffCostFunction<ConstraintResidual, 4>(new ConstraintResidual(p, o));
   cf->AddParameterBlock(static_cast<int>(c.x.size()));
-  cf->SetNumResiduals(m);
+  cf->SetNumResiduals(m + 1);
   std::unique_ptr<ceres::CostFunction> owner(cf);
-  Eigen::VectorXd h(m);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(m, c.x.size());
+  Eigen::VectorXd r(m + 1);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(m + 1, c.x.size());
+  auto record = [&](const Eigen::VectorXd& values) {
+    RefineProgress pr;
+    pr.phase = "projection";
+    pr.objective = peakObjective(o) ? refineObjective(p, o, c.x) : values[m];
+    pr.constraint_violation = values.head(m).norm();
+    std::vector<RefineProgress> one{pr};
+    appendHistory(c, one);
+  };
   for (int it = 0; it < 30; ++it) {
     const double* params[] = {c.x.data()};
     double* jac[] = {J.data()};
-    if (!cf->Evaluate(params, h.data(), jac)) throw std::runtime_error("refine: projection: evaluation failed");
+    if (!cf->Evaluate(params, r.data(), jac)) throw std::runtime_error("refine: projection: evaluation failed");
     ++c.evaluations;
+    record(r);
+    const Eigen::VectorXd h = r.head(m);
     if (h.norm() == 0) return;
-    const Eigen::VectorXd step = -J.completeOrthogonalDecomposition().solve(h);
+    const Eigen::VectorXd step = -J.topRows(m).completeOrthogonalDecomposition().solve(h);
     bool improved = false;
     for (double a = 1.0; a > 1e-6 && !improved; a *= 0.5) {
       Eigen::VectorXd next = c.x + a * step;
       for (int d = 0; d < next.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
-      Eigen::VectorXd hn(m);
+      Eigen::VectorXd rn(m + 1);
       const double* pn[] = {next.data()};
-      if (!cf->Evaluate(pn, hn.data(), nullptr)) throw std::runtime_error("refine: projection: evaluation failed");
+      if (!cf->Evaluate(pn, rn.data(), nullptr)) throw std::runtime_error("refine: projection: evaluation failed");
       ++c.evaluations;
-      if (hn.norm() < h.norm()) {
+      if (rn.head(m).norm() < h.norm()) {
         c.x = next;
         improved = true;
       }

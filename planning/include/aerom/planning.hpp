@@ -73,13 +73,15 @@ PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& over
 PlanningCase parsePlanningCase(const std::string& yaml, const std::string& source_name,
                                const std::string& base_dir, const CaseOverrides& overrides = {});
 
-/// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples)
-/// and the search's per-iteration log.
+/// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples),
+/// the search's per-iteration log and the winning refine candidate's per-evaluation log (empty
+/// when refine is off or the unrefined search point won).
 struct PlanReport {
   nlohmann::json summary;
   BezierTrajectory<double> trajectory;
   BasePoseSolution solution;
   std::vector<IterationRecord> convergence;
+  std::vector<RefineProgress> refine_convergence;
   std::string brief() const;  // one line: Gamma, limits, verdict, wall time
 };
 
@@ -98,6 +100,12 @@ nlohmann::json costTermsJson(const CostTerms<double>& terms, const PlanningProbl
 /// inertial frame, 17 significant digits. Every value is checked finite (std::runtime_error).
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                           const BasePoseSolution& solution);
+
+/// convergence.csv: iteration,best,mean,diversity,evaluations (the search; search fitness).
+std::string convergenceCsv(const std::vector<IterationRecord>& history);
+/// refine_convergence.csv: evaluation,phase,objective,constraint_violation (the refine winner;
+/// objective in the refine's discretization: Gamma, or the peak attitude in deg).
+std::string refineConvergenceCsv(const std::vector<RefineProgress>& history);
 
 /// {"position_m", "quaternion_wxyz", "rpy_deg", "rotation_vector_rad"} of a base pose.
 nlohmann::json poseJson(const BasePose<double>& pose);

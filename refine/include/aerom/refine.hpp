@@ -52,8 +52,9 @@ namespace aerom {
 struct RefineProgress {
   int candidate = 0, candidates = 0;  // 0-based index and count of the refined starts
   std::string phase;                  // "solve" | "closest approach" | "projection"
-  int evaluation = 0;                 // NLP evaluations so far in this candidate
-  double objective = 0;               // the refine objective at the last evaluation
+  int evaluation = 0;                 // NLP evaluations so far in this candidate (1-based)
+  double objective = 0;               // the refine objective at the evaluated point (Cost: Gamma;
+                                      // PeakAttitude: deg), in every phase
   double constraint_violation = 0;    // max(|h|, largest sampled-limit excess), rad or m or rad/s...
 };
 
@@ -101,6 +102,8 @@ struct RefinedCandidate {
   double limit_violation = 0;          // exact extrema over the true limits, summed (0 = respected)
   bool feasible = false;               // |h| <= constraint_tolerance and limit_violation == 0
   double seconds = 0;
+  std::vector<RefineProgress> history; // one record per objective evaluation, in order (the
+                                       // projection's per Gauss-Newton iterate)
 };
 
 struct RefineResult {
