@@ -106,6 +106,12 @@ check(terms["gamma1"] > 0 and terms["gamma2"] > 0 and len(terms["dq_deg"]) == 6,
 report = case.plan()
 check(report["limits"]["respected"] and report["case"] == "py-small", "Case.plan summary")
 check(report["control_points"].shape == (6, 6) and report["pose"].shape == (401, 7), "Case.plan trajectory")
+check(len(report["convergence"]) == report["search"]["iterations"] + 1, "search log: iteration 0 and one per iteration")
+best = report["refine"]["best"]
+check(not best["refined"] or len(report["refine_convergence"]) == best["evaluations"],
+      "refine log: one record per evaluation of the winner")
+check(all(r["phase"] in ("solve", "closest approach", "projection") for r in report["refine_convergence"]),
+      "refine log phases")
 # Payload on the last link: a heavier hand turns the base more for the same joint path.
 finals = []
 for mass in (1.0, 7.0):

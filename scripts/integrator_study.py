@@ -12,7 +12,7 @@ figures are printed and written to the CSV header.
 Runs `aerom simulate` for CVODE Adams and BDF at rtol 1e-4 .. 1e-12 (atol = rtol * 1e-2) and for
 RK4, the Lie method (RKMK4), Magnus4 and Magnus6 at 8 .. 3200 steps; records the final-pose error (attitude: angle of
 R_ref^T R in rad; position: m), the twist evaluations (the cost unit: one call of the base twist
-map) and the in-process wall time of the integration. Writes CSV and PNG, prints the method that
+map) and the in-process wall time of the integration. Writes CSV, PNG and SVG, prints the method that
 reaches 1e-10 (attitude and position) with the fewest twist evaluations.
 
 Usage: scripts/integrator_study.py [--aerom build/apps/aerom] [--out out/integrator_study]
@@ -122,6 +122,7 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    plt.rcParams["svg.fonttype"] = "none"
     # Attitude (rad) and position (m) errors on separate rows: one axis never mixes units.
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharex="col")
     styles = {"cvode-adams": "o-", "cvode-bdf": "s--", "rk4": "^-", "lie": "v:", "magnus4": "d-.", "magnus6": "p-"}

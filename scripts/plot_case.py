@@ -28,6 +28,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+plt.rcParams["svg.fonttype"] = "none"  # SVG text stays text: searchable and editable
+
 DEG = 180.0 / math.pi
 STYLES = [("-", "o"), ("--", "s"), (":", "^")]  # per joint within a panel
 COLOURS = ["C0", "C1", "C2"]

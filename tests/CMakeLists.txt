@@ -24,3 +24,7 @@ aerom_test(test_planning aerom::planning)
 # headers, about half a minute).
 add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+
+# scripts/plot_case.py on a fixed-base and a free-base plan (matplotlib from Debian).
+add_test(NAME plot_case COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plot_case_test.sh $<TARGET_FILE:aerom> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_case PROPERTIES TIMEOUT 120)

@@ -181,6 +181,15 @@ TEST(Refine, GeneralFormulationLowersGamma1WithinTheExactLimits) {
     const LimitMargins lm = exactLimitMargins(traj, p.limits);
     EXPECT_TRUE(lm.respected()) << c.label << ": exceeded by " << lm.violation;
     EXPECT_EQ(c.limit_violation, 0.0) << c.label;
+    // The log holds one record per evaluation, numbered 1..N, and the returned point is one of
+    // the evaluated ones (NLopt returns the best it saw): its objective is in the log.
+    ASSERT_EQ(static_cast<int>(c.history.size()), c.evaluations) << c.label;
+    double closest = HUGE_VAL;
+    for (size_t k = 0; k < c.history.size(); ++k) {
+      EXPECT_EQ(c.history[k].evaluation, static_cast<int>(k) + 1);
+      closest = std::min(closest, std::abs(c.history[k].objective - c.objective));
+    }
+    EXPECT_LE(closest, 1e-12 * c.objective) << c.label;
   }
 }
 
