@@ -100,12 +100,12 @@ class Tangent {
 }  // namespace
 
 bool costJacobiansAvailable(const PlanningProblem& p) {
-  return p.integrator.kind == IntegratorKind::Magnus6 && !p.ee_desired;
+  return p.integrator.kind == IntegratorKind::Magnus6;
 }
 
 CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   if (!costJacobiansAvailable(p))
-    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator and no end-effector target");
+    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator");
   const int n = p.model().nq(), nx = p.decisionSize();
   CostJacobians out;
   out.terms = evaluateCostTerms<double>(p, p.model(), x);
@@ -117,8 +117,10 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   times.push_back(p.T);
 
   out.objective = Eigen::RowVectorXd::Zero(nx);
-  out.dq = basisMatrix(p.formulation, p.T, 0, p.T);
+  const Eigen::MatrixXd B_end = basisMatrix(p.formulation, p.T, 0, p.T);  // d q(T) / dx
+  out.dq = p.formulation.freeEnd() ? Eigen::MatrixXd::Zero(n, nx) : B_end;
   out.base_error = Eigen::MatrixXd::Zero(6, nx);
+  out.ee_error = Eigen::MatrixXd::Zero(6, nx);
   const Mat3<double> R0T = p.base_initial.attitude.normalized().toRotationMatrix().transpose();
   const Mat3<double> R_ref = p.base_reference.attitude.normalized().toRotationMatrix();
   const bool moving = p.mode != BaseMode::Fixed;
@@ -168,6 +170,25 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
     D.bottomRows(3) = rightJacobianInverse(rot_error) * Theta;
     return D;
   };
+  // d dchi_e / dx at T (see cost.hpp): the base pose part, then the arm's J_m through d q(T)/dx.
+  const auto endEffectorErrorJacobian = [&](const Mat3<double>& R) {
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(6, nx);
+    KinematicsData data(p.model());
+    Eigen::VectorXd qT(n);
+    traj.evaluate(p.T, &qT);
+    forwardKinematics(p.model(), data, qT);
+    computeEndEffectorJacobians(p.model(), data);
+    const Eigen::MatrixXd Jv = data.Jm.topRows(3) * B_end, Jw = data.Jm.bottomRows(3) * B_end;
+    Eigen::Matrix<double, 3, Eigen::Dynamic> rotation = Jw;  // in B
+    D.topRows(3) = R * Jv;
+    if (moving) {
+      const Vec3<double> rho = tangent.systemCom(p.T, Drho);
+      D.topRows(3) += R * skew<double>(rho) * Theta - R * Drho - R * skew<double>(data.end_effector.t) * Theta;
+      rotation += Theta;
+    }
+    D.bottomRows(3) = rightJacobianInverse(out.terms.ee_error.tail<3>()) * data.end_effector.R.transpose() * rotation;
+    return D;
+  };
   const Eigen::VectorXd& qref = p.q_reference ? *p.q_reference : p.formulation.q0();
   Eigen::VectorXd q(n), gq(n);
   const auto node = [&](size_t k) {
@@ -191,8 +212,9 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
         normGradient(d.data(), p.M2.data(), n, p.norm, p.smooth_eps, gq.data());
         out.objective += p.gamma2_weight * weights[k] * gq.transpose() * basisMatrix(p.formulation, p.T, 0, t);
       }
-    } else if (p.base_desired) {
-      out.base_error = poseErrorJacobian(t, out.terms.base_error.tail<3>(), R);
+    } else {
+      if (p.base_desired) out.base_error = poseErrorJacobian(t, out.terms.base_error.tail<3>(), R);
+      if (p.ee_desired) out.ee_error = endEffectorErrorJacobian(R);
     }
   };
   detail::forEachStepThrough(times, p.T / p.integrator.steps, step, node);

@@ -39,7 +39,8 @@ void endTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, Kinemati
               const BezierTrajectory<S>& traj, const BasePose<S>& final_pose, CostTerms<S>& out) {
   VecX<S> q(model.nq());
   traj.evaluate(pr.T, &q);
-  out.dq = q - pr.formulation.qf().template cast<S>();
+  // With a free end there is no q^f: q(T) is a decision, qf() only its guess.
+  out.dq = pr.formulation.freeEnd() ? VecX<S>(VecX<S>::Zero(model.nq())) : VecX<S>(q - pr.formulation.qf().template cast<S>());
   out.final_pose = final_pose;
   out.base_error.setZero();
   if (pr.base_desired)

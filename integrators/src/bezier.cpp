@@ -102,15 +102,19 @@ BezierFormulation::BezierFormulation(Kind k, Eigen::VectorXd q0, Eigen::VectorXd
   if (!q0_.allFinite() || !qf_.allFinite()) throw std::invalid_argument("BezierFormulation: q0/qf not finite");
 }
 
-BezierFormulation BezierFormulation::paper(Eigen::VectorXd q0, Eigen::VectorXd qf) {
-  return BezierFormulation(Kind::Paper, std::move(q0), std::move(qf), 5);
+BezierFormulation BezierFormulation::paper(Eigen::VectorXd q0, Eigen::VectorXd qf, bool free_end) {
+  BezierFormulation f(Kind::Paper, std::move(q0), std::move(qf), 5);
+  f.free_end_ = free_end;
+  return f;
 }
 
-BezierFormulation BezierFormulation::general(Eigen::VectorXd q0, Eigen::VectorXd qf, int degree) {
+BezierFormulation BezierFormulation::general(Eigen::VectorXd q0, Eigen::VectorXd qf, int degree, bool free_end) {
   if (degree <= 5 || degree > kMaxBezierDegree)
     throw std::invalid_argument("BezierFormulation: the general formulation needs 5 < degree <= " +
                                 std::to_string(kMaxBezierDegree) + " (got " + std::to_string(degree) + ")");
-  return BezierFormulation(Kind::General, std::move(q0), std::move(qf), degree);
+  BezierFormulation f(Kind::General, std::move(q0), std::move(qf), degree);
+  f.free_end_ = free_end;
+  return f;
 }
 
 DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const {
@@ -140,14 +144,16 @@ DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const
     }
   }
   const bool paper = kind_ == Kind::Paper;
-  const int per = paper ? 1 : m - 5;
+  const int per = pointsPerJoint();
   DecisionBasis out;
   out.w = Eigen::VectorXd::Zero(per);
   out.c = Eigen::VectorXd::Zero(n);
   for (int j = 0; j <= m; ++j) {
-    const bool free_point = paper ? j >= 3 : (j >= 3 && j <= m - 3);
-    if (free_point)
-      out.w[paper ? 0 : j - 3] += w[j];
+    // The slot of P_j in a joint's decision block, or -1 where P_j is pinned.
+    const int slot = paper ? (j >= 3 ? 0 : -1)
+                           : (j >= 3 && j <= m - 3) ? j - 3 : (free_end_ && j >= m - 2) ? m - 5 : -1;
+    if (slot >= 0)
+      out.w[slot] += w[j];
     else
       for (int i = 0; i < n; ++i) out.c[i] += w[j] * (j < 3 ? q0_[i] : qf_[i]);
   }
@@ -159,11 +165,14 @@ Eigen::VectorXd BezierFormulation::decisionFromControlPoints(const Eigen::Matrix
     throw std::invalid_argument("decisionFromControlPoints: expected " + std::to_string(joints()) + " x " +
                                 std::to_string(degree_ + 1) + " control points");
   Eigen::VectorXd x(decisionSize());
+  const int per = pointsPerJoint();
   for (int i = 0; i < joints(); ++i) {
-    if (kind_ == Kind::Paper)
+    if (kind_ == Kind::Paper) {
       x[i] = P(i, 5);
-    else
-      for (int k = 0; k < degree_ - 5; ++k) x[i * (degree_ - 5) + k] = P(i, 3 + k);
+    } else {
+      for (int k = 0; k < degree_ - 5; ++k) x[i * per + k] = P(i, 3 + k);
+      if (free_end_) x[i * per + degree_ - 5] = P(i, degree_);
+    }
   }
   return x;
 }

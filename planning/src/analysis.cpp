@@ -148,6 +148,14 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"robot_warnings", c.robot_warnings},
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
+  if (c.end_effector) {
+    const EndEffectorTarget& ee = *c.end_effector;
+    nlohmann::json e = c.echo["end_effector"];
+    e["final"] = endEffectorJson(model, ee, qT, xf);
+    e["ee_error_refine_discretization"] = {{"position_m", terms.ee_error.head<3>().norm()},
+                                           {"attitude_deg", terms.ee_error.tail<3>().norm() * kDeg}};
+    summary["end_effector"] = e;
+  }
   checkFinite(summary, "");
   const std::vector<RefineProgress> refine_log =
       c.options.refine.enabled && r.refine.best.refined ? r.refine.best.history : std::vector<RefineProgress>{};
@@ -157,7 +165,25 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 PlanReport planCase(const PlanningCase& c) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = plan(c.search_problem, c.refine_problem, c.options);
-  return analyzePlan(c, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  PlanReport report = analyzePlan(c, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (c.end_effector && c.end_effector->constrain != EndEffectorTarget::Constrain::None) {
+    // The naive baseline: fixed-base inverse kinematics of the target as q^f, the same planner,
+    // and the end effector measured after the real free-floating motion.
+    const PlanningCase naive = naiveBaselineCase(c);
+    const auto t1 = std::chrono::steady_clock::now();
+    const PlanResult nr = plan(naive.search_problem, naive.refine_problem, naive.options);
+    const PlanReport nrep = analyzePlan(naive, nr, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    const nlohmann::json& ns = nrep.summary;
+    report.summary["end_effector"]["naive"] = {
+        {"what", "fixed-base inverse kinematics of the target as q^f, then the same planner"},
+        {"q_final_deg", ns["q_final_deg"]},
+        {"final", ns["end_effector"]["final"]},
+        {"base_disturbance", ns["base_disturbance"]},
+        {"cost", {{"gamma1", ns["cost"]["gamma1"]}, {"total", ns["cost"]["total"]}}},
+        {"limits_respected", ns["limits"]["respected"]},
+        {"wall_time_s", ns["wall_time_s"]["total"]}};
+  }
+  return report;
 }
 
 std::string PlanReport::brief() const {
@@ -174,6 +200,18 @@ std::string PlanReport::brief() const {
                     (s["limits"]["respected"].get<bool>() ? "respected" : "VIOLATED");
   if (!s["refine"].is_null())
     out += ", " + s["refine"]["verdict"].get<std::string>() + " (winner: " + s["refine"]["winner"].get<std::string>() + ")";
+  if (s.contains("end_effector")) {
+    const auto& e = s["end_effector"];
+    char ee[160];
+    std::snprintf(ee, sizeof ee, ", end effector %.3g m / %.3g deg from the target", e["final"]["position_error_m"].get<double>(),
+                  e["final"]["attitude_error_deg"].get<double>());
+    out += ee;
+    if (e.contains("naive")) {
+      std::snprintf(ee, sizeof ee, " (naive baseline: %.3g m / %.3g deg)", e["naive"]["final"]["position_error_m"].get<double>(),
+                    e["naive"]["final"]["attitude_error_deg"].get<double>());
+      out += ee;
+    }
+  }
   char tail[32];
   std::snprintf(tail, sizeof tail, ", %.3f s", s["wall_time_s"]["total"].get<double>());
   return out + tail;

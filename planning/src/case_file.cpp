@@ -138,6 +138,14 @@ BasePose<double> readPose(Fields f, nlohmann::json& echo) {
   return basePoseFromRpyDeg(pos, rpy);
 }
 
+// An end-effector target: position_m required, rpy_deg required when the attitude is constrained.
+BasePose<double> readTarget(Fields f, bool need_attitude) {
+  const Eigen::VectorXd pos = f.vector("position_m", 3);
+  if (need_attitude && !f.has("rpy_deg")) f.fail("rpy_deg", "missing (constrain: pose needs the target attitude)");
+  const Eigen::VectorXd rpy = f.has("rpy_deg") ? f.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
+  return basePoseFromRpyDeg(pos, rpy);
+}
+
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 
@@ -170,22 +178,44 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   std::filesystem::path rp(robot_rel);
   if (rp.is_relative()) rp = std::filesystem::path(base_dir) / rp;
   c.robot_path = overrides.robot_path.empty() ? rp.lexically_normal().string() : overrides.robot_path;
+  // The end-effector section first: its frame decides how the robot is loaded.
+  std::unique_ptr<Fields> eef;  // built in place: a Fields copy would check its keys twice
+  std::optional<EndEffectorTarget> ee;
+  RobotLoadOptions load_options;
+  if (top.has("end_effector")) {
+    eef = std::make_unique<Fields>(top.node("end_effector"), path, "end_effector");
+    ee.emplace();
+    ee->frame = eef->text("frame", "");
+    load_options.end_effector = ee->frame;
+    const std::string k = eef->choice("constrain", "pose", {"none", "position", "pose"});
+    ee->constrain = k == "none" ? EndEffectorTarget::Constrain::None
+                    : k == "position" ? EndEffectorTarget::Constrain::Position
+                                      : EndEffectorTarget::Constrain::Pose;
+    const BasePose<double> pose = readTarget(eef->sub("target"), ee->constrain == EndEffectorTarget::Constrain::Pose);
+    ee->target = Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
+  }
+  const bool free_end = ee && ee->constrain != EndEffectorTarget::Constrain::None;
   try {
-    LoadedRobot lr = loadRobotUrdfFile(c.robot_path);
+    LoadedRobot lr = loadRobotUrdfFile(c.robot_path, load_options);
     c.robot = std::make_shared<const RobotModel>(std::move(lr.model));
     c.robot_warnings = lr.warnings;
   } catch (const RobotLoadError& e) {
-    throw InputError(path + ": robot: " + e.what());
+    throw InputError(path + ": " + (ee && !ee->frame.empty() ? "end_effector.frame" : "robot") + ": " + e.what());
   }
+  if (ee) ee->frame = c.robot->end_effector_frame;
   echo["robot"] = robot_rel;
   const int n = c.robot->nq();
 
   const std::string mode = top.choice("mode", "", {"fixed", "free"});
   echo["mode"] = mode;
   const Eigen::VectorXd q0 = top.vector("q0_deg", n) * kDeg;
-  const Eigen::VectorXd qf = top.vector("qf_deg", n) * kDeg;
+  // With a constrained end-effector target q^f is optional: the end is a decision, and qf_deg
+  // (or else the fixed-base inverse kinematics of the target) is its initial guess.
+  if (!free_end && !top.has("qf_deg")) top.fail("qf_deg", "missing (required unless end_effector constrains a target)");
+  const bool qf_given = top.has("qf_deg");
+  Eigen::VectorXd qf = qf_given ? Eigen::VectorXd(top.vector("qf_deg", n) * kDeg) : q0;
   echo["q0_deg"] = toStd(q0 / kDeg);
-  echo["qf_deg"] = toStd(qf / kDeg);
+  echo["qf_deg"] = qf_given ? nlohmann::json(toStd(qf / kDeg)) : nlohmann::json(nullptr);
 
   // Trajectory formulation.
   Fields tr = top.optionalSub("trajectory");
@@ -201,8 +231,11 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   const double half_width_deg = tr.number("search_half_width_deg", 30.0);
   if (!(half_width_deg > 0)) tr.fail("search_half_width_deg", "must be > 0");
   echo["trajectory"] = {{"formulation", form}, {"degree", degree}, {"search_half_width_deg", half_width_deg}};
-  BezierFormulation formulation =
-      form == "paper" ? BezierFormulation::paper(q0, qf) : BezierFormulation::general(q0, qf, degree);
+  auto makeFormulation = [&](const Eigen::VectorXd& end) {
+    return form == "paper" ? BezierFormulation::paper(q0, end, free_end)
+                           : BezierFormulation::general(q0, end, degree, free_end);
+  };
+  BezierFormulation formulation = makeFormulation(qf);
 
   // Limits.
   JointLimits limits;
@@ -229,7 +262,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       if (!(limits.qdot_max[i] > 0)) lim.fail("qdot_max_deg_s", "must be > 0" + j);
       if (!(limits.qddot_max[i] > 0)) lim.fail("qddot_max_deg_s2", "must be > 0" + j);
       if (q0[i] < limits.q_min[i] || q0[i] > limits.q_max[i]) top.fail("q0_deg", "joint " + std::to_string(i + 1) + " outside the limits");
-      if (qf[i] < limits.q_min[i] || qf[i] > limits.q_max[i]) top.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+      if (qf_given && (qf[i] < limits.q_min[i] || qf[i] > limits.q_max[i]))
+        top.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
     }
     echo["limits"] = {{"q_min_deg", toStd(limits.q_min / kDeg)}, {"q_max_deg", toStd(limits.q_max / kDeg)},
                       {"qdot_max_deg_s", toStd(limits.qdot_max / kDeg)},
@@ -240,6 +274,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   double T;
   if (top.isText("T_s")) {
     if (top.text("T_s") != "eq20") top.fail("T_s", "expected a number of seconds or 'eq20'");
+    if (!qf_given) top.fail("T_s", "eq20 needs qf_deg (the straight line's end)");
     const Eigen::VectorXd x = formulation.straightLineDecision();
     T = minimumDuration(BezierTrajectory<double>(formulation.controlPoints(x.data()), 1.0), limits.qdot_max,
                         limits.qddot_max);
@@ -284,6 +319,26 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     echo["base"] = be;
   }
 
+  // End-effector target: the naive baseline's fixed-base inverse kinematics, the free end's guess.
+  if (ee) {
+    const bool pose = ee->constrain != EndEffectorTarget::Constrain::Position;
+    ee->naive_qf = fixedBaseInverseKinematics(*c.robot, problem->base_initial, ee->target, pose, limits, q0,
+                                              &ee->naive_ik_residual);
+    if (!qf_given) {
+      qf = ee->naive_qf;
+      problem->formulation = makeFormulation(qf);
+    }
+    problem->ee_desired = ee->target;
+    const Vec3<double> rpy = rpyFromRotation<double>(ee->target.R) * kRadToDeg;
+    echo["end_effector"] = {{"frame", ee->frame},
+                            {"target", {{"position_m", {ee->target.t[0], ee->target.t[1], ee->target.t[2]}},
+                                        {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
+                            {"constrain", constrainName(ee->constrain)},
+                            {"qf_guess", qf_given ? "qf_deg" : "fixed-base inverse kinematics"},
+                            {"naive_qf_deg", toStd(ee->naive_qf / kDeg)},
+                            {"naive_ik_residual", ee->naive_ik_residual}};
+  }
+
   // Cost.
   {
     Fields co = top.optionalSub("cost");
@@ -312,12 +367,22 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
     fs.w_base_position = k.number("w_base_position", fs.w_base_position);
     fs.w_limits = k.number("w_limits", fs.w_limits);
-    for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits})
+    if (free_end) {
+      fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
+      fs.w_ee_position = 1000.0;
+    }
+    fs.w_ee_angle = k.number("w_ee_angle", fs.w_ee_angle);
+    fs.w_ee_position = k.number("w_ee_position", fs.w_ee_position);
+    for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position})
       if (w < 0) k.fail("", "weights must be >= 0");
+  } else if (free_end) {
+    fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
+    fs.w_ee_position = 1000.0;
   }
   echo["constraints"] = {{"scheme", order.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
                          {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
-                         {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits}};
+                         {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits},
+                         {"w_ee_angle_per_deg", fs.w_ee_angle}, {"w_ee_position_per_m", fs.w_ee_position}};
 
   // Integrator and quadrature of the search problem.
   {
@@ -421,6 +486,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, 1000000));
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;
+    r.constrain_end_effector_position = free_end;
+    r.constrain_end_effector_attitude = free_end && ee->constrain == EndEffectorTarget::Constrain::Pose;
     std::string why;
     if (!r.IsValid(&why)) throw InputError(path + ": " + why);
     echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
@@ -437,8 +504,9 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
-  return PlanningCase{c.path, c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
-                      std::move(*refine_problem), std::move(c.options), std::move(c.echo)};
+  eef.reset();  // its unknown keys are errors like any section's
+  return PlanningCase{c.path,          c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
+                      std::move(*refine_problem), std::move(c.options), std::move(c.echo), std::move(ee)};
 }
 
 }  // namespace

@@ -22,31 +22,42 @@ constexpr double kNearFeasible = 1e-4;
 using Clock = std::chrono::steady_clock;
 
 bool paperFormulation(const PlanningProblem& p) { return p.formulation.kind() == BezierFormulation::Kind::Paper; }
+// The paper formulation with q^f given: dq = 0 fixes every variable (a projection, no NLP).
+bool fixedByEndPoint(const PlanningProblem& p) { return paperFormulation(p) && !p.formulation.freeEnd(); }
 
 int constraintSize(const PlanningProblem& p, const RefineOptions& o) {
-  return (paperFormulation(p) ? p.model().nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
-         (o.constrain_base_position ? 3 : 0);
+  return (fixedByEndPoint(p) ? p.model().nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
+         (o.constrain_base_position ? 3 : 0) + (o.constrain_end_effector_position ? 3 : 0) +
+         (o.constrain_end_effector_attitude ? 3 : 0);
 }
 
 bool peakObjective(const RefineOptions& o) { return o.objective == RefineOptions::Objective::PeakAttitude; }
 
 int nodeCount(const PlanningProblem& p) { return p.quadrature.panels * p.quadrature.points; }
 
-// The layout of h(x), in one place: row(true, i) for dq[i], row(false, i) for base_error[i].
-template <typename Row>
-void forEachConstraintRow(const PlanningProblem& p, const RefineOptions& o, Row&& row) {
-  if (paperFormulation(p))
-    for (int i = 0; i < p.model().nq(); ++i) row(true, i);
+// The layout of h(x), in one place: row(Dq, i) for dq[i], row(Base, i) for base_error[i],
+// row(EndEffector, i) for ee_error[i] (i: 0-2 position, 3-5 attitude).
+enum class Row { Dq, Base, EndEffector };
+template <typename RowFn>
+void forEachConstraintRow(const PlanningProblem& p, const RefineOptions& o, RowFn&& row) {
+  if (fixedByEndPoint(p))
+    for (int i = 0; i < p.model().nq(); ++i) row(Row::Dq, i);
   if (o.constrain_base_attitude)
-    for (int i = 3; i < 6; ++i) row(false, i);
+    for (int i = 3; i < 6; ++i) row(Row::Base, i);
   if (o.constrain_base_position)
-    for (int i = 0; i < 3; ++i) row(false, i);
+    for (int i = 0; i < 3; ++i) row(Row::Base, i);
+  if (o.constrain_end_effector_position)
+    for (int i = 0; i < 3; ++i) row(Row::EndEffector, i);
+  if (o.constrain_end_effector_attitude)
+    for (int i = 3; i < 6; ++i) row(Row::EndEffector, i);
 }
 
 template <typename S>
 void constraints(const PlanningProblem& p, const RefineOptions& o, const CostTerms<S>& t, S* h) {
   int k = 0;
-  forEachConstraintRow(p, o, [&](bool dq, int i) { h[k++] = dq ? t.dq[i] : t.base_error[i]; });
+  forEachConstraintRow(p, o, [&](Row r, int i) {
+    h[k++] = r == Row::Dq ? t.dq[i] : r == Row::Base ? t.base_error[i] : t.ee_error[i];
+  });
 }
 
 // |log(R(0)^T R(t_k))|^2 in deg^2 at each quadrature node.
@@ -113,7 +124,9 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   out.jacobian.row(0) = cj.objective;
   constraints(p, o, cj.terms, out.values.data() + 1);
   int k = 1;
-  forEachConstraintRow(p, o, [&](bool dq, int i) { out.jacobian.row(k++) = dq ? cj.dq.row(i) : cj.base_error.row(i); });
+  forEachConstraintRow(p, o, [&](Row r, int i) {
+    out.jacobian.row(k++) = r == Row::Dq ? cj.dq.row(i) : r == Row::Base ? cj.base_error.row(i) : cj.ee_error.row(i);
+  });
   for (int j = 0; j < nodes; ++j, ++k) {
     const Vec3<double>& phi = cj.node_rotation[j];
     out.values[k] = kDeg * kDeg * phi.squaredNorm();
@@ -645,7 +658,7 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
     add("search #" + std::to_string(k + 1), search_starts[k]);
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
   if (o.straight_line) add("straight line", line);
-  if (paperFormulation(p)) return starts;  // one feasible point: nothing to shape
+  if (paperFormulation(p)) return starts;  // x = q(T): no path shape to vary
   for (int k = 1; k <= o.late_starts; ++k) {
     const double a = static_cast<double>(k) / (o.late_starts + 1);
     char label[32];
@@ -724,7 +737,7 @@ RefineFunctions evaluateRefineFunctions(const PlanningProblem& p, const RefineOp
 
 Eigen::VectorXd fitDecision(const BezierFormulation& f, const std::function<double(double)>& s) {
   if (f.kind() == BezierFormulation::Kind::Paper) return f.straightLineDecision();
-  const int m = f.degree(), per = m - 5, n = f.joints(), samples = 8 * m;
+  const int m = f.degree(), per = m - 5, stride = f.pointsPerJoint(), n = f.joints(), samples = 8 * m;
   // Least squares over the interior points, one joint at a time (the basis is the same for each).
   Eigen::MatrixXd B(samples, per);
   Eigen::VectorXd pinned_s(samples), target_s(samples);  // in the normalized coordinate s
@@ -738,8 +751,10 @@ Eigen::VectorXd fitDecision(const BezierFormulation& f, const std::function<doub
   }
   const Eigen::VectorXd coeff = B.colPivHouseholderQr().solve(target_s - pinned_s);
   Eigen::VectorXd x(f.decisionSize());
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < per; ++j) x[i * per + j] = f.q0()[i] + (f.qf()[i] - f.q0()[i]) * coeff[j];
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < per; ++j) x[i * stride + j] = f.q0()[i] + (f.qf()[i] - f.q0()[i]) * coeff[j];
+    if (f.freeEnd()) x[i * stride + per] = f.qf()[i];  // the end at its guess
+  }
   return x;
 }
 
@@ -769,6 +784,10 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     if (s.size() != problem.decisionSize())
       throw std::invalid_argument("refine: a start has " + std::to_string(s.size()) + " entries, expected " +
                                   std::to_string(problem.decisionSize()));
+  if ((o.constrain_end_effector_position || o.constrain_end_effector_attitude) && !problem.ee_desired)
+    throw std::invalid_argument("refine: an end-effector constraint needs problem.ee_desired");
+  if ((o.constrain_base_position || o.constrain_base_attitude) && !problem.base_desired)
+    throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
   const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
   if (starts.empty()) throw std::invalid_argument("refine: no start point");
   // The solver's box: control points may leave the joint range while the curve stays inside it
@@ -792,7 +811,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     c.start = c.x = starts[i].x;
     c.refined = true;
     for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
-    if (paperFormulation(problem))
+    if (fixedByEndPoint(problem))
       projectOntoConstraints(problem, o, box, c);
     else
       refineGeneral(problem, o, box, i, count, c);

@@ -111,7 +111,7 @@ struct PlanningProblem {
 template <typename S>
 struct CostTerms {
   S gamma1 = S(0), gamma2 = S(0);
-  VecX<S> dq;                                     // rad
+  VecX<S> dq;                                     // q(T) - q^f, rad (zero with a free end)
   Eigen::Matrix<S, 6, 1> base_error;              // dchi_b (zero when no target)
   Eigen::Matrix<S, 6, 1> ee_error;                // dchi_e (zero when no target)
   // q, qdot, qddot hull violations (rad, rad/s, rad/s^2): zero certifies the limits; a positive
@@ -176,13 +176,16 @@ extern template CostTerms<CostJet> evaluateCostTerms<CostJet>(const PlanningProb
 /// with Theta = dtheta/dx for right perturbations R Exp(dtheta) (3 x nx); positions from the CoM
 /// invariant, dp = R [rho_g]x Theta - R drho_g/dq dq/dx; rotation errors log(R_a^T R) move by
 /// J_r^{-1}(log) Theta. Its cost does not grow with the number of control points beyond the
-/// 3 x nx products, unlike forward-mode Jets over x. Requires problem.integrator.kind == Magnus6,
-/// and no end-effector target (throws std::invalid_argument).
+/// 3 x nx products, unlike forward-mode Jets over x. The end-effector error at T,
+/// p_e = p_b + R_b t_e(q), R_e = R_b R_be(q), moves by dp_e = dp_b - R_b [t_e]x Theta + R_b J_v dq and
+/// (right perturbation) R_be^T (Theta + J_w dq), with [J_v; J_w] = J_m (kinematics.hpp).
+/// Requires problem.integrator.kind == Magnus6 (throws std::invalid_argument).
 struct CostJacobians {
   CostTerms<double> terms;
   Eigen::RowVectorXd objective;               // d Gamma / dx (weights and norm applied)
   Eigen::MatrixXd dq;                         // n x nx
   Eigen::MatrixXd base_error;                 // 6 x nx (zero without base_desired)
+  Eigen::MatrixXd ee_error;                   // 6 x nx (zero without ee_desired)
   std::vector<Vec3<double>> node_rotation;    // log(R(0)^T R(t_k)) at the quadrature nodes (rad)
   std::vector<Eigen::MatrixXd> node_rotation_jacobian;  // 3 x nx each
 };

@@ -53,6 +53,38 @@ struct CaseOverrides {
   std::optional<std::string> algorithm;   // search.algorithm
 };
 
+/// An end-effector pose target in the inertial frame (paper Eq. 16, 19): the case's
+/// `end_effector` section. With `constrain` position or pose the final configuration q(T) is a
+/// decision (BezierFormulation free end) and refine meets the target exactly (equalities on the
+/// end-effector pose at T, the base pose at T from the integration); `none` only reports the miss.
+struct EndEffectorTarget {
+  enum class Constrain { None, Position, Pose };
+  std::string frame;                  // the robot's end-effector frame (a link or fixed frame)
+  Placement<double> target;           // inertial: R (attitude), t (position, m)
+  Constrain constrain = Constrain::Pose;
+  // The naive baseline's end: fixed-base inverse kinematics of the target (the base held at its
+  // initial pose), and its residual (m, plus rad for a pose) - the free end's initial guess too
+  // unless the case gives qf_deg.
+  Eigen::VectorXd naive_qf;
+  double naive_ik_residual = 0;
+};
+std::string constrainName(EndEffectorTarget::Constrain c);  // "none" | "position" | "pose"
+
+/// Fixed-base inverse kinematics: q within [q_min, q_max] that puts the end effector of `model`
+/// at `target` (inertial) with the base held at `base`: Ceres least squares on the position (m)
+/// and, with `with_attitude`, the attitude log(R_t^T R_e) (rad), from `q_start` and 8 seeded
+/// perturbations of it (sigma 0.5 rad); the smallest residual wins. `residual` (optional) gets
+/// its norm.
+Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePose<double>& base,
+                                           const Placement<double>& target, bool with_attitude,
+                                           const JointLimits& limits, const Eigen::VectorXd& q_start,
+                                           double* residual = nullptr);
+
+/// The end effector at the end of a plan, inertial, from q(T) and the base pose at T:
+/// {"position_m", "rpy_deg", "position_error_m", "attitude_error_deg"} (errors to the target).
+nlohmann::json endEffectorJson(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
+                               const BasePose<double>& base_final);
+
 /// A parsed, validated case file.
 struct PlanningCase {
   std::string source;       // the file path, or the source name given to parsePlanningCase
@@ -64,7 +96,12 @@ struct PlanningCase {
   PlanningProblem refine_problem;  // the refine's (finer), also used for the reports
   PlanOptions options;
   nlohmann::json echo;      // every input as used (defaults filled in), for the report
+  std::optional<EndEffectorTarget> end_effector;
 };
+
+/// The naive baseline of an end-effector case: the same case planned to the fixed-base inverse
+/// kinematics of the target as q^f (end fixed, the target only measured).
+PlanningCase naiveBaselineCase(const PlanningCase& c);
 
 /// Parses a case file. Relative robot paths are taken from the case file's folder.
 PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& overrides = {});
@@ -89,7 +126,9 @@ struct PlanReport {
 /// CVODE-integrated base pose. `wall_seconds` is reported as the total.
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds);
 
-/// plan(search_problem, refine_problem, options), then analyzePlan.
+/// plan(search_problem, refine_problem, options), then analyzePlan; for an end-effector case
+/// with a constrained target also the naive baseline (naiveBaselineCase), reported in
+/// summary.end_effector.naive.
 PlanReport planCase(const PlanningCase& c);
 
 /// The cost terms of a decision vector of the case (refine discretization), as JSON.

@@ -3,7 +3,10 @@
 // General formulation (x = the interior control points, bezier.hpp): the constrained NLP
 //     min_x  f(x)
 //     s.t.   h(x) = 0          final base attitude log(R_des^T R(T)) (rad) and/or position
-//                              p(T) - p_des (m), when the case constrains them (Eq. 17)
+//                              p(T) - p_des (m), when the case constrains them (Eq. 17); the
+//                              end-effector pose at T in the inertial frame, position
+//                              p_e(T) - p_e,des (m) and/or attitude log(R_e,des^T R_e(T)) (rad)
+//                              (Eq. 16, 19), with the base pose at T from the integration
 //            A x <= b          Eq. (19) at sample times t_s, linear in x: q_min <= q_i(t_s) <= q_max,
 //                              |qdot_i(t_s)| <= qdot_max, |qddot_i(t_s)| <= qddot_max
 // solved by NLopt's SLSQP (sequential least squares QP, Kraft 1988: equality and inequality
@@ -24,8 +27,10 @@
 // (minimum-norm steps) then lands on h = 0 if that keeps the exact limits.
 // Unreachable equalities: when |h| > constraint_tolerance after that, a second solve
 // minimizes |h|_deg^2 within the exact limits; the candidate then carries the closest approach.
-// Paper formulation (x = P_{i,5}): dq = 0 fixes every variable, so refine is a Gauss-Newton
-// projection onto dq = 0 (Ceres autodiff Jacobian): a least-squares polish.
+// Paper formulation (x = P_{i,5}) with q^f: dq = 0 fixes every variable, so refine is a
+// Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian): a least-squares polish. With a
+// free end (an end-effector target instead of q^f) x = q(T) is free and SLSQP solves the NLP
+// above over it.
 //
 // Multi-start: the search's top candidates, the straight line, the straight line with its motion
 // postponed ("late" starts: hold at q0, then move) and seeded random perturbations of it, refined
@@ -77,6 +82,8 @@ struct RefineOptions {
   int threads = 1;                     // starts refined in parallel
   bool constrain_base_attitude = false;  // h includes log(R_des^T R(T))
   bool constrain_base_position = false;  // h includes p(T) - p_des
+  bool constrain_end_effector_position = false;  // h includes p_e(T) - p_e,des (m), problem.ee_desired
+  bool constrain_end_effector_attitude = false;  // h includes log(R_e,des^T R_e(T)) (rad)
   std::function<void(const RefineProgress&)> progress;  // optional, thread-safe
 
   /// Ceres-style: false with a reason naming the field when an option is out of range.

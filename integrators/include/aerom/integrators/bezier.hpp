@@ -196,19 +196,27 @@ struct DecisionBasis {
 ///  - General: degree m > 5, P0 = P1 = P2 = q0 and P_{m-2} = P_{m-1} = P_m = qf pinned, so
 ///    q, qdot, qddot are exact at both ends; x = the interior points P_3..P_{m-3}, m-5 per joint,
 ///    stored joint-major: x[i*(m-5) + k] = P_{i, 3+k}.
+///  - Free end (either kind, for an end-effector target instead of q^f): the final configuration
+///    q(T) is a decision too, and qf is only its initial guess (the straight line's end). Paper:
+///    x is P_{i,5} = q_i(T) already, so only the meaning changes (q(T) - qf is no constraint).
+///    General: P_{m-2} = P_{m-1} = P_m = x[i*(m-4) + m-5], after the interior points (m-4 per
+///    joint), so qdot and qddot still vanish at T.
 class BezierFormulation {
  public:
   enum class Kind { Paper, General };
 
-  static BezierFormulation paper(Eigen::VectorXd q0, Eigen::VectorXd qf);
-  static BezierFormulation general(Eigen::VectorXd q0, Eigen::VectorXd qf, int degree);
+  static BezierFormulation paper(Eigen::VectorXd q0, Eigen::VectorXd qf, bool free_end = false);
+  static BezierFormulation general(Eigen::VectorXd q0, Eigen::VectorXd qf, int degree, bool free_end = false);
 
   Kind kind() const { return kind_; }
   int degree() const { return degree_; }
+  bool freeEnd() const { return free_end_; }
   int joints() const { return static_cast<int>(q0_.size()); }
-  int decisionSize() const { return kind_ == Kind::Paper ? joints() : joints() * (degree_ - 5); }
+  /// Decision entries per joint (the decision is joint-major).
+  int pointsPerJoint() const { return kind_ == Kind::Paper ? 1 : degree_ - 5 + (free_end_ ? 1 : 0); }
+  int decisionSize() const { return joints() * pointsPerJoint(); }
   const Eigen::VectorXd& q0() const { return q0_; }
-  const Eigen::VectorXd& qf() const { return qf_; }
+  const Eigen::VectorXd& qf() const { return qf_; }  // the end, or with a free end its guess
 
   template <typename S>
   Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> controlPoints(const S* x) const {
@@ -219,8 +227,9 @@ class BezierFormulation {
       if (kind_ == Kind::Paper) {
         for (int j = 3; j <= 5; ++j) P(i, j) = x[i];
       } else {
-        for (int k = 0; k < m - 5; ++k) P(i, 3 + k) = x[i * (m - 5) + k];
-        for (int j = m - 2; j <= m; ++j) P(i, j) = S(qf_[i]);
+        const int per = pointsPerJoint();
+        for (int k = 0; k < m - 5; ++k) P(i, 3 + k) = x[i * per + k];
+        for (int j = m - 2; j <= m; ++j) P(i, j) = free_end_ ? x[i * per + m - 5] : S(qf_[i]);
       }
     }
     return P;
@@ -239,6 +248,7 @@ class BezierFormulation {
   Kind kind_;
   Eigen::VectorXd q0_, qf_;
   int degree_;
+  bool free_end_ = false;
 };
 
 }  // namespace aerom
