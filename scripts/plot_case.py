@@ -12,6 +12,9 @@ Writes into DIR, each as PNG (150 dpi) and SVG:
   base_attitude        roll, pitch, yaw (deg, R = Rz(yaw) Ry(pitch) Rx(roll)) and the target
                        attitude where the case has one; paper Figs. 12a, 16a (free base only)
   base_position        base CoM position (m, inertial); paper Figs. 12b, 16b (free base only)
+  end_effector_path    for a case with an end-effector target: the end-effector path in the
+                       inertial frame (x-y and x-z), its start, the target, where the plan ends
+                       and where the naive baseline (fixed-base inverse kinematics) ends
 Curves that coincide stay visible: each joint has its own colour, line style and staggered markers.
 Velocity and acceleration limits are always drawn; joint-angle limits far outside the plotted
 range are named in the panel title instead (drawn, they would flatten the curves). The paper plots case 1 without base panels (fixed base): a fixed-base case gets none.
@@ -178,6 +181,33 @@ def base_figure(name, t, tr, cols, labels, ylabel, title, target=None, target_no
     return fig
 
 
+def end_effector_figure(name, tr, ee):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    x, y, z = tr["ee_px"], tr["ee_py"], tr["ee_pz"]
+    tgt = ee["target"]["position_m"]
+    fin = ee["final"]
+    naive = ee.get("naive")
+    for ax, (a, b, la, lb) in zip(axes, ((x, y, "x", "y"), (x, z, "x", "z"))):
+        ia, ib = "xyz".index(la), "xyz".index(lb)
+        ax.plot(a, b, "C0-", label="planned path (free-floating, CVODE)")
+        ax.plot(a[0], b[0], "ko", label="start")
+        ax.plot(tgt[ia], tgt[ib], "r*", markersize=14, label="target")
+        ax.plot(fin["position_m"][ia], fin["position_m"][ib], "C0s", markerfacecolor="none", markersize=9,
+                label=f"plan ends: {fin['position_error_m']:.2g} m from the target")
+        if naive:
+            nf = naive["final"]
+            ax.plot(nf["position_m"][ia], nf["position_m"][ib], "C3x", markersize=10, mew=2,
+                    label=f"naive baseline ends: {nf['position_error_m']:.2g} m")
+        ax.set_xlabel(f"{la} (m, inertial)")
+        ax.set_ylabel(f"{lb} (m, inertial)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"{name}: end-effector path ({ee['frame']}), target constrained: {ee['constrain']}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 def main():
     if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
@@ -221,6 +251,8 @@ def main():
         pos_target = base["desired"]["position_m"] if base.get("constrain_position") else None
         save(base_figure(name, t, tr, ("px", "py", "pz"), ("x", "y", "z"), "base CoM position (m, inertial)",
                          f"{name}: UAV position{paper_ref(name, 3, 'b')}", pos_target), d, "base_position", written)
+    if s.get("end_effector"):
+        save(end_effector_figure(name, tr, s["end_effector"]), d, "end_effector_path", written)
     print(f"plot_case: wrote {', '.join(written)} (PNG and SVG) into {d}")
     return 0
 

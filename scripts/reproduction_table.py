@@ -20,7 +20,8 @@ PAPER = {
               "dq": [1.27e-10, 1.07e-10, -0.11e-10, -0.47e-10, -1.51e-10, -2.21e-10],
               "att": [-5.77e-3, -6.21e-3, -3.56e-6], "pos": [-1.34e-5, 4.49e-6, -8.92e-6]},
 }
-CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow"]
+CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
+         "case4-ee-general"]
 
 
 def vec(v, fmt="{:.3g}"):
@@ -73,6 +74,18 @@ def main():
             ]
         else:
             rows.append(("base", "controlled (fixed)", "fixed: pose unchanged"))
+        ee = s.get("end_effector")
+        if ee:
+            f = ee["final"]
+            rows.append((f"end effector to the target at t_f ({ee['constrain']} constrained; CVODE rtol 1e-12)",
+                         "- (the paper gives q^f instead)",
+                         f"{f['position_error_m']:.3g} m, {f['attitude_error_deg']:.3g} deg"))
+            nv = ee.get("naive")
+            if nv:
+                rows.append(("naive baseline: fixed-base IK of the target as q^f, same planner", "-",
+                             f"misses by {nv['final']['position_error_m']:.3g} m, {nv['final']['attitude_error_deg']:.3g} deg; "
+                             f"base {nv['base_disturbance']['final_attitude_deg']:.3g} deg; "
+                             f"Gamma_1 {nv['cost']['gamma1']:.4g}; {nv['wall_time_s']:.3f} s"))
         margin = min(min(j["margin_qdot_deg_s"] / l, j["margin_qddot_deg_s2"] / a)
                      for j, l, a in zip(s["limits"]["joints"], s["inputs"]["limits"]["qdot_max_deg_s"],
                                         s["inputs"]["limits"]["qddot_max_deg_s2"]))

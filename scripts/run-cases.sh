@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job: set-up, build, plan the paper's three case studies (and the two general-formulation
-# variants), draw their figures, and print the reproduction table. Also runs the base-pose
-# integrator study. Outputs in out/ (override with AEROM_OUT).
+# The main job: set-up, build, plan the paper's three case studies, their general-formulation
+# variants and the end-effector targets of case 4, draw their figures, and print the reproduction
+# table. Also runs the base-pose integrator study. Outputs in out/ (override with AEROM_OUT).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
@@ -14,7 +14,7 @@ echo "== robot =="
 "$aerom" robot "$root/examples/robots/zhao2022_aerom.urdf"
 
 echo "== case studies =="
-for c in case1 case2 case3 case2-general case3-general case2-zero case3-slow; do
+for c in case1 case2 case3 case2-general case3-general case2-zero case3-slow case4-ee case4-ee-general; do
   "$aerom" plan "$root/examples/$c.yaml" --out "$out/$c" --quiet
   /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null
 done

@@ -77,6 +77,40 @@ TEST(Bezier, EndConditionsAreExactInBothFormulations) {
   }
 }
 
+TEST(Bezier, FreeEndMakesTheFinalConfigurationADecision) {
+  // With a free end q(T) is a decision in the general formulation too (after the interior points
+  // of each joint), the end derivatives still vanish, and the linear basis is the same map as
+  // controlPoints.
+  const Eigen::VectorXd q0 = deg({-10, 30, 40, 60, 30, 75}), guess = deg({10, 20, 50, 75, 45, 90});
+  std::mt19937 rng(7);
+  for (int degree : {5, 7, 10}) {
+    const auto f = degree == 5 ? BezierFormulation::paper(q0, guess, true) : BezierFormulation::general(q0, guess, degree, true);
+    const int per = degree == 5 ? 1 : degree - 4;
+    ASSERT_EQ(f.decisionSize(), 6 * per);
+    const Eigen::VectorXd x = randomVector(rng, f.decisionSize(), -1, 1);
+    const BezierTrajectory<double> c(f.controlPoints(x.data()), 20.0);
+    Eigen::VectorXd q(6), qd(6), qdd(6);
+    c.evaluate(20.0, &q, &qd, &qdd);
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(q[i], x[i * per + per - 1]);
+    EXPECT_EQ(qd, Eigen::VectorXd::Zero(6));
+    EXPECT_EQ(qdd, Eigen::VectorXd::Zero(6));
+    EXPECT_EQ(f.decisionFromControlPoints(c.controlPoints()), x);
+    for (int d = 0; d <= 2; ++d)
+      for (double u : {0.0, 0.3, 0.77, 1.0}) {
+        const DecisionBasis b = f.basis(20.0, d, u);
+        c.evaluate(20.0 * u, &q, &qd, &qdd);
+        const Eigen::VectorXd& want = d == 0 ? q : d == 1 ? qd : qdd;
+        for (int i = 0; i < 6; ++i)
+          EXPECT_NEAR(b.w.dot(x.segment(i * per, per)) + b.c[i], want[i], 1e-13) << "degree " << degree << " d " << d;
+      }
+    // The straight line ends at the guess.
+    const Eigen::VectorXd line = f.straightLineDecision();
+    const BezierTrajectory<double> l(f.controlPoints(line.data()), 20.0);
+    l.evaluate(20.0, &q);
+    EXPECT_LT((q - guess).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
 TEST(Bezier, StraightLineIsTheSameCurveInEveryDegree) {
   const BezierTrajectory<double> quintic = case2Quintic();
   const auto f9 = BezierFormulation::general(deg({5, -10, 10, 20, -10, -20}), deg({-10, -20, 0, 0, 0, -40}), 9);

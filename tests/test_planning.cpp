@@ -129,6 +129,92 @@ TEST(Planning, ACaseFileThatIsAFolderIsAClearError) {
   fs::remove_all(dir);
 }
 
+// Case 2's q0 and an end-effector pose target 0.48 m away (examples/case4-ee.yaml), small.
+std::string endEffectorCase(const std::string& formulation = "paper", const std::string& target =
+                                "{position_m: [1.05, 0.20, -0.90], rpy_deg: [165, -15, 50]}") {
+  return "robot: " + test::paperRobotPath() + R"(
+name: ee
+mode: free
+q0_deg: [5, -10, 10, 20, -10, -20]
+T_s: 20
+end_effector:
+  frame: tool0
+  target: )" + target + R"(
+  constrain: pose
+limits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 5}
+trajectory: {formulation: )" + formulation + R"(}
+search: {particles: 8, iterations: 20, threads: 1}
+integrator: {steps: 20, quadrature_panels: 5}
+refine: {candidates: 1, late_starts: 0, random_starts: 0, steps: 40, quadrature_panels: 8}
+)";
+}
+
+TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegratedBase) {
+  for (const std::string form : {"paper", "general"}) {
+    const PlanningCase c = parsePlanningCase(endEffectorCase(form), "ee.yaml", "/");
+    ASSERT_TRUE(c.end_effector);
+    EXPECT_TRUE(c.refine_problem.formulation.freeEnd());
+    const PlanReport r = planCase(c);
+    const auto& s = r.summary;
+    ASSERT_EQ(s["refine"]["verdict"], "reached") << form;
+    // Independently: CVODE Adams (rtol 1e-12) on the reported trajectory, then forward kinematics
+    // at q(T) on the integrated base pose; it must agree with the summary and meet the target to
+    // the integration error (Magnus6 on 40+ steps of the refine vs CVODE: ~1e-10 here).
+    IntegratorSettings cvode;
+    cvode.kind = IntegratorKind::CvodeAdams;
+    cvode.rtol = 1e-12;
+    cvode.atol = 1e-14;
+    const BasePoseSolution sol = integrateBasePose(*c.robot, r.trajectory, BaseMode::Free, c.refine_problem.base_initial,
+                                                   cvode, {0.0, c.refine_problem.T});
+    Eigen::VectorXd qT(6);
+    r.trajectory.evaluate(c.refine_problem.T, &qT);
+    KinematicsData data(*c.robot);
+    forwardKinematics(*c.robot, data, qT);
+    const Mat3<double> Rb = sol.pose.back().attitude.normalized().toRotationMatrix();
+    const Vec3<double> pe = sol.pose.back().position + Rb * data.end_effector.t;
+    const auto& fin = s["end_effector"]["final"];
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(fin["position_m"][i].get<double>(), pe[i], 1e-12) << form;
+    EXPECT_LT((pe - c.end_effector->target.t).norm(), 1e-8) << form;
+    const double att = logSO3<double>(Mat3<double>(c.end_effector->target.R.transpose() * Rb * data.end_effector.R)).norm();
+    EXPECT_LT(att, 1e-8) << form;
+    // The equalities on the refine's own discretization: to the stated tolerance.
+    EXPECT_LE(s["refine"]["best"]["constraint_norm"].get<double>(), c.options.refine.constraint_tolerance) << form;
+    EXPECT_TRUE(s["limits"]["respected"].get<bool>()) << form;
+    // The naive baseline misses by the base drift (centimetres here), the plan does not.
+    const double naive = s["end_effector"]["naive"]["final"]["position_error_m"].get<double>();
+    EXPECT_GT(naive, 1e-3) << form;
+    EXPECT_LT(s["end_effector"]["naive_ik_residual"].get<double>(), 1e-9);  // reachable on a fixed base
+  }
+}
+
+TEST(Planning, EndEffectorTargetOutOfReachIsReportedWithTheClosestApproach) {
+  // 5 m away: no joint path of this arm gets there.
+  const PlanningCase c = parsePlanningCase(endEffectorCase("paper", "{position_m: [5, 0, 0], rpy_deg: [0, 0, 0]}"), "ee.yaml", "/");
+  const PlanReport r = planCase(c);
+  EXPECT_EQ(r.summary["refine"]["verdict"], "not reached within the limits");
+  EXPECT_TRUE(r.summary["refine"]["best"]["closest_approach"].get<bool>());
+  EXPECT_GT(r.summary["end_effector"]["final"]["position_error_m"].get<double>(), 1.0);
+}
+
+TEST(Planning, BadEndEffectorFieldsNameTheField) {
+  const std::string good = endEffectorCase();
+  for (const auto& [text, field] : std::vector<std::pair<std::string, std::string>>{
+           {replaced(good, "constrain: pose", "constrain: orientation"), "ee.yaml: end_effector.constrain: 'orientation' is not one of"},
+           {replaced(good, "position_m: [1.05, 0.20, -0.90], ", ""), "ee.yaml: end_effector.target.position_m: missing"},
+           {replaced(good, ", rpy_deg: [165, -15, 50]", ""), "ee.yaml: end_effector.target.rpy_deg: missing"},
+           {replaced(good, "[1.05, 0.20, -0.90]", "[1.05, 0.20]"), "ee.yaml: end_effector.target.position_m: expected a list of 3"},
+           {replaced(good, "frame: tool0", "frame: nowhere"), "ee.yaml: end_effector.frame:"},
+           {replaced(good, "frame: tool0", "frame: tool0\n  offset: 1"), "ee.yaml: end_effector.offset: unknown key"},
+           {replaced(good, "constrain: pose", "constrain: none"), "ee.yaml: qf_deg: missing"}}) {
+    try {
+      parsePlanningCase(text, "ee.yaml", "/");
+      ADD_FAILURE() << field << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Planning, PlanReportAndTrajectoryJsonRoundTrip) {
   const PlanningCase c = parsePlanningCase(smallCase(), "small.yaml", "/");
   const PlanReport r = planCase(c);

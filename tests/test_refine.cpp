@@ -257,6 +257,31 @@ TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {
   }
 }
 
+TEST(Refine, EndEffectorGradientsInTangentFormMatchJets) {
+  // The end-effector pose rows at T (free end, general formulation): tangent propagation and Jets
+  // are exact derivatives of the same discrete map.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  p.formulation = BezierFormulation::general(p.formulation.q0(), p.formulation.qf(), 7, true);
+  Placement<double> target;
+  target.R = rotationFromRpy<double>(Vec3<double>(165 * kDeg, -15 * kDeg, 50 * kDeg));
+  target.t = Vec3<double>(1.05, 0.2, -0.9);
+  p.ee_desired = target;
+  RefineOptions o;
+  o.constrain_end_effector_position = true;
+  o.constrain_end_effector_attitude = true;
+  Eigen::VectorXd x = p.formulation.straightLineDecision();
+  for (int d = 0; d < x.size(); ++d) x[d] += 0.05 * std::sin(1.3 * d + 0.1);
+  const RefineFunctions tan = evaluateRefineFunctions(p, o, x, RefineDerivatives::Tangent);
+  const RefineFunctions jet = evaluateRefineFunctions(p, o, x, RefineDerivatives::Jets);
+  ASSERT_EQ(tan.values.size(), 1 + 6);
+  ASSERT_EQ(tan.jacobian.cols(), 6 * 3);
+  EXPECT_LT((tan.values - jet.values).cwiseAbs().maxCoeff(), 1e-12 * (1 + jet.values.cwiseAbs().maxCoeff()));
+  EXPECT_LT((tan.jacobian - jet.jacobian).cwiseAbs().maxCoeff(), 1e-12 * jet.jacobian.cwiseAbs().maxCoeff());
+  // The rows move with q(T) (the last decision of each joint), not only with the base.
+  EXPECT_GT(tan.jacobian.block(1, 2, 6, 1).norm(), 0.1);
+}
+
 TEST(Refine, ReorientationIsReachedToTheTolerance) {
   const RobotModel m = test::paperRobot();
   const PlanningProblem p = case3General(m, 30, 20);

@@ -179,19 +179,18 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   if (rp.is_relative()) rp = std::filesystem::path(base_dir) / rp;
   c.robot_path = overrides.robot_path.empty() ? rp.lexically_normal().string() : overrides.robot_path;
   // The end-effector section first: its frame decides how the robot is loaded.
-  std::unique_ptr<Fields> eef;  // built in place: a Fields copy would check its keys twice
+  Fields eef = top.optionalSub("end_effector");  // checks its keys when parsing ends, like top
   std::optional<EndEffectorTarget> ee;
   RobotLoadOptions load_options;
   if (top.has("end_effector")) {
-    eef = std::make_unique<Fields>(top.node("end_effector"), path, "end_effector");
     ee.emplace();
-    ee->frame = eef->text("frame", "");
+    ee->frame = eef.text("frame", "");
     load_options.end_effector = ee->frame;
-    const std::string k = eef->choice("constrain", "pose", {"none", "position", "pose"});
+    const std::string k = eef.choice("constrain", "pose", {"none", "position", "pose"});
     ee->constrain = k == "none" ? EndEffectorTarget::Constrain::None
                     : k == "position" ? EndEffectorTarget::Constrain::Position
                                       : EndEffectorTarget::Constrain::Pose;
-    const BasePose<double> pose = readTarget(eef->sub("target"), ee->constrain == EndEffectorTarget::Constrain::Pose);
+    const BasePose<double> pose = readTarget(eef.sub("target"), ee->constrain == EndEffectorTarget::Constrain::Pose);
     ee->target = Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
   }
   const bool free_end = ee && ee->constrain != EndEffectorTarget::Constrain::None;
@@ -504,7 +503,6 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
-  eef.reset();  // its unknown keys are errors like any section's
   return PlanningCase{c.path,          c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
                       std::move(*refine_problem), std::move(c.options), std::move(c.echo), std::move(ee)};
 }
