@@ -168,12 +168,25 @@ TEST(Refine, GeneralFormulationLowersGamma1WithinTheExactLimits) {
   const RobotModel m = test::paperRobot();
   const PlanningProblem p = case2General(m);
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
-  const RefineResult r = refineCandidates(p, FitnessSettings{}, {line}, fewStarts());
+  RefineOptions o = fewStarts();
+  o.margin_releases = 3;
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {line}, o);
   const double before = evaluateCostTerms(p, line.data()).gamma1;
   const CostTerms<double> after = evaluateCostTerms(p, r.best.x.data());
   EXPECT_TRUE(r.best.refined);
   EXPECT_LT(after.gamma1, 0.8 * before);  // the straight line gives ~76 here; SLSQP reaches < 40
   EXPECT_EQ(after.dq, Eigen::VectorXd::Zero(6));
+  // The best presses on a limit to within rounding and the refine's tolerances, not to within
+  // the exchange's termination margins (up to 1 % of a limit; three releases here; with one it
+  // stays 1e-4 inside).
+  {
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(r.best.x.data()), p.T);
+    double closest = HUGE_VAL;
+    for (const auto& j : exactLimitMargins(traj, p.limits).joints)
+      closest = std::min({closest, j.margin_qdot / p.limits.qdot_max[j.joint], j.margin_qddot / p.limits.qddot_max[j.joint]});
+    EXPECT_GE(closest, 0.0);
+    EXPECT_LT(closest, 1e-6) << r.best.label << ": " << r.best.status;
+  }
   // After the exchange steps every refined candidate holds the true limits at its exact extrema.
   for (const auto& c : r.all) {
     if (!c.refined) continue;

@@ -385,6 +385,11 @@ struct LimitSamples {
   std::vector<Point> points;
   std::vector<double> margin;  // [joint * 3 + kind]
 
+  // The margins only make the exchange terminate: the solution they give is conservative by
+  // about the margin on every active limit (case2-general: Gamma_1 0.3 % above). Released, the
+  // samples the exchange placed at the extrema stay.
+  void releaseMargins() { std::fill(margin.begin(), margin.end(), 0.0); }
+
   // Initially every joint's qdot and qddot at u = s/(m+1), s = 1..m, m = twice the degree (fewer
   // exchange rounds than m = degree, at a small cost per QP; the ends are pinned: q, qdot, qddot
   // are exact there), and q likewise where the start comes within 25 % of the range of a position
@@ -550,6 +555,31 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
+  // Margin release: solve again with the margins at zero from the converged point; the exchange
+  // then adds samples (and margins of the size of the remaining excess, smaller each time) where
+  // the extrema still exceed. Kept while it holds the exact limits and lowers the objective.
+  for (int release = 0; release < o.margin_releases; ++release) {
+    if (std::none_of(samples.margin.begin(), samples.margin.end(), [](double v) { return v > 0; }) ||
+        h_norm() > o.constraint_tolerance)
+      break;
+    const RefinedCandidate held = c;
+    const std::vector<LimitRow> held_rows = rows;
+    samples.releaseMargins();
+    run(NlpSolver::Mode::Objective);
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+    const bool better = h_norm() <= o.constraint_tolerance && exactLimitViolation(traj, p.limits) == 0 &&
+                        refineObjective(p, o, c.x) < refineObjective(p, o, held.x);
+    if (!better) {
+      const int solves = c.solves;
+      std::vector<RefineProgress> history = std::move(c.history);
+      c = held;
+      c.solves = solves;
+      c.history = std::move(history);
+      rows = held_rows;
+      break;
+    }
+    c.status = held.status + " (margins released " + std::to_string(release + 1) + "x)";
+  }
   const double h_solved = h_norm();
   if (h_solved > o.constraint_tolerance && h_solved < kNearFeasible) {
     // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
@@ -691,6 +721,7 @@ bool RefineOptions::IsValid(std::string* error) const {
     return fail("refine.random_start_scale: must be finite and >= 0");
   if (max_evaluations < 1) return fail("refine.max_evaluations: must be >= 1");
   if (exchange_rounds < 0) return fail("refine.exchange_rounds: must be >= 0");
+  if (margin_releases < 0) return fail("refine.margin_releases: must be >= 0");
   if (!(constraint_tolerance > 0) || !std::isfinite(constraint_tolerance))
     return fail("refine.constraint_tolerance: must be finite and > 0");
   if (!(xtol_rel >= 0) || !(ftol_rel >= 0) || !std::isfinite(xtol_rel) || !std::isfinite(ftol_rel))

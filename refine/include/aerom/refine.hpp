@@ -18,7 +18,10 @@
 // Exact limits: the sampled rows use the limits shrunk by limit_tightening (relative), so the
 // solver's own tolerance cannot push a sample over; after each solve the exact extrema
 // (bernsteinMax) are checked against the true limits, the times where they still exceed are added
-// as rows (exchange step) and the NLP is solved again from there, until the exact extrema hold.
+// as rows (exchange step) with a margin that grows with the excess, and the NLP is solved again
+// from there, until the exact extrema hold. The margins are then released (margin_releases) and
+// the exchange repeated from the converged point, so active limits are met to within rounding
+// rather than to within the margins.
 // Gradients: exact. On Magnus6 (the planner's default) by tangent propagation through the
 // discrete method (cost.hpp, evaluateCostJacobians); on the other fixed-step methods by
 // forward-mode Jets over x (ceres::DynamicAutoDiffCostFunction, stride 4); the linear rows with
@@ -75,6 +78,10 @@ struct RefineOptions {
   std::uint64_t seed = 1;              // random starts
   int max_evaluations = 300;           // SLSQP evaluations per solve
   int exchange_rounds = 8;             // exchange steps (re-solves with added limit rows)
+  // Re-solves with the exchange's margins set back to zero (the margins make the exchange end,
+  // but leave the plan conservative by about their size on every active limit: case2-general
+  // Gamma_1 14.368 with 0, 14.337 with 1, 14.327 with 3, at about +30 % wall time each).
+  int margin_releases = 1;
   double constraint_tolerance = 1e-11; // |h| (rad, m) accepted as met
   double xtol_rel = 1e-10;             // SLSQP stopping tolerances
   double ftol_rel = 1e-12;
