@@ -7,12 +7,25 @@ if(NOT pybind11_FOUND)
   message(STATUS "aerom: pybind11 not found; Python bindings not built")
   return()
 endif()
+# The package `aerom`: the compiled bindings (aerom._core, re-exported by aerom/__init__.py) and
+# the pure-Python modules beside them (aerom.sweep). Laid out in the build tree as installed, so
+# PYTHONPATH=build/python imports the same package.
 pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
-set_target_properties(aerom_python PROPERTIES OUTPUT_NAME aerom LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_target_properties(aerom_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/aerom)
 target_link_libraries(aerom_python PRIVATE aerom::planning aerom_warnings)
+set(AEROM_PYTHON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/aerom/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/sweep.py)
+add_custom_command(TARGET aerom_python POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AEROM_PYTHON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/aerom/
+  COMMENT "aerom: Python package sources into the build tree")
+set_property(TARGET aerom_python APPEND PROPERTY LINK_DEPENDS ${AEROM_PYTHON_SOURCES})
 if(AEROM_BUILD_TESTS)
-  add_test(NAME python_bindings COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
+  # -P: import the package of the build tree, not the sources in python/aerom beside the scripts.
+  add_test(NAME python_bindings COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
   set_tests_properties(python_bindings PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # aerom.sweep on a 2-worker LocalCluster (Debian's python3-distributed).
+  add_test(NAME python_sweep COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py)
+  set_tests_properties(python_sweep PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
 # Installed into the interpreter's dist-packages under the prefix (Debian's /usr/bin/python3 puts
@@ -22,4 +35,6 @@ execute_process(COMMAND ${Python_EXECUTABLE} -c "import sys; print('python%d.%d'
   OUTPUT_VARIABLE AEROM_PYTHON_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(AEROM_PYTHON_INSTALL_DIR lib/${AEROM_PYTHON_VERSION}/dist-packages CACHE STRING
   "Where `cmake --install` puts the Python module (relative to the prefix)")
-install(TARGETS aerom_python LIBRARY DESTINATION ${AEROM_PYTHON_INSTALL_DIR})
+install(TARGETS aerom_python LIBRARY DESTINATION ${AEROM_PYTHON_INSTALL_DIR}/aerom)
+install(FILES ${AEROM_PYTHON_SOURCES} DESTINATION ${AEROM_PYTHON_INSTALL_DIR}/aerom)
+target_compile_definitions(aerom_python PRIVATE AEROM_VERSION="${PROJECT_VERSION}")

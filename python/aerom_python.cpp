@@ -93,7 +93,8 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
 
 }  // namespace
 
-PYBIND11_MODULE(aerom, m) {
+PYBIND11_MODULE(_core, m) {
+  m.attr("__version__") = AEROM_VERSION;
   m.doc() = "aerom: free-floating kinematics, base-pose integration and trajectory planning of an aerial "
             "robotic manipulator";
   py::register_exception<RobotLoadError>(m, "RobotLoadError", PyExc_ValueError);
@@ -161,6 +162,18 @@ PYBIND11_MODULE(aerom, m) {
           },
           py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
           "A copy of the robot with body `index` (0 = base, 1..n links) changed")
+      .def(
+          "with_payload",
+          [](const PyRobot& r, double mass) {
+            try {
+              return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings};
+            } catch (const std::invalid_argument& e) {
+              throw py::value_error(e.what());
+            }
+          },
+          py::arg("mass"),
+          "A copy with a point payload (kg) at the end-effector frame origin, merged into the last link "
+          "(parallel-axis theorem)")
       .def(
           "base_twist",
           [](const PyRobot& r, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, bool fixed) {
@@ -334,11 +347,19 @@ PYBIND11_MODULE(aerom, m) {
       py::arg("algorithm") = py::none(), "Parse and validate a case file (docs/case-files.md); InputError names the field");
   m.def(
       "parse_case",
-      [](const std::string& yaml, const std::string& source_name, const std::string& base_dir) {
-        return parsePlanningCase(yaml, source_name, base_dir);
+      [](const std::string& yaml, const std::string& source_name, const std::string& base_dir, const std::string& robot,
+         std::optional<int> threads, std::optional<std::uint64_t> seed, std::optional<std::string> algorithm) {
+        CaseOverrides o;
+        o.robot_path = robot;
+        o.threads = threads;
+        o.seed = seed;
+        o.algorithm = algorithm;
+        if (threads && *threads < 1) throw py::value_error("parse_case: threads must be >= 1");
+        return parsePlanningCase(yaml, source_name, base_dir, o);
       },
-      py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".",
-      "Parse case YAML given as text (a relative robot path is taken from base_dir)");
+      py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".", py::arg("robot") = "",
+      py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("algorithm") = py::none(),
+      "Parse case YAML given as text (a relative robot path is taken from base_dir); the overrides as load_case");
   m.def(
       "read_trajectory",
       [](const std::string& path, int joints) {

@@ -10,6 +10,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev
   python3-numpy python3-matplotlib python3-pybind11 python3-dev
+  python3-yaml python3-dask python3-distributed python3-pandas
 )
 
 missing=()

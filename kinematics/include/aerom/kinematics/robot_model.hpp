@@ -20,6 +20,8 @@
 // (cast<ceres::Jet<...>>() then seed the parameters of interest).
 #pragma once
 
+#include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -86,5 +88,25 @@ struct RobotModelTpl {
 };
 
 using RobotModel = RobotModelTpl<double>;
+
+/// A copy of `model` with a point payload of `mass` kg rigidly attached at the end-effector frame
+/// origin, merged into the last link: mass m + m_p, CoM (m c + m_p p_e) / (m + m_p) in the link's
+/// frame, inertia about the new CoM by the parallel-axis theorem. mass = 0 gives the model back.
+inline RobotModel withPayload(const RobotModel& model, double mass) {
+  if (!(mass >= 0) || !std::isfinite(mass)) throw std::invalid_argument("withPayload: mass must be finite and >= 0");
+  if (model.links.empty()) throw std::invalid_argument("withPayload: the model has no links");
+  RobotModel out = model;
+  BodyInertia<double>& b = out.links.back();
+  const Vec3<double> pe = model.link_to_end_effector.t;
+  const double total = b.mass + mass;
+  const Vec3<double> com = (b.mass * b.com + mass * pe) / total;
+  auto shift = [](double m, const Vec3<double>& d) {
+    return Mat3<double>(m * (d.squaredNorm() * Mat3<double>::Identity() - d * d.transpose()));
+  };
+  b.inertia = b.inertia + shift(b.mass, b.com - com) + shift(mass, pe - com);
+  b.com = com;
+  b.mass = total;
+  return out;
+}
 
 }  // namespace aerom

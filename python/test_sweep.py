@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""Tests of aerom.sweep (run by ctest with PYTHONPATH set to the package's folder): a 2-worker
+LocalCluster study gives the table the in-process run gives, a rerun skips the done rows, a
+failing row is recorded with its error, and bad specs are refused naming the field."""
+import os
+import shutil
+import sys
+import tempfile
+
+import aerom.sweep as sweep
+
+SRC = os.environ["AEROM_SOURCE_DIR"]
+failures = []
+checks = 0
+
+
+def check(cond, what):
+    global checks
+    checks += 1
+    if not cond:
+        failures.append(what)
+        print("FAILED:", what)
+
+
+def write(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def main():
+    work = tempfile.mkdtemp(prefix="aerom_sweep_")
+    try:
+        case = os.path.join(SRC, "examples", "case2.yaml")
+        spec = write(os.path.join(work, "tiny.yaml"), f"""case: {case}
+set: {{search.particles: 6, search.iterations: 5}}
+axes:
+  payload_kg: [0, 3]
+  body.6.mass: [4.0, -1.0]
+""")
+        # In-process reference, then the same spec on a 2-worker LocalCluster.
+        a = sweep.run_study(spec, os.path.join(work, "a"), in_process=True, progress=False)
+        b = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)
+        check(a["ran"] == 4 and b["ran"] == 4, f"4 rows each: {a} {b}")
+        ta = sweep.read_results(os.path.join(work, "a")).drop(columns=sweep.TIMING_COLUMNS)
+        tb = sweep.read_results(os.path.join(work, "b")).drop(columns=sweep.TIMING_COLUMNS)
+        check(list(ta.columns) == list(tb.columns), "same columns")
+        check(ta.equals(tb), "the cluster's table equals the in-process one (bit for bit, timings aside):\n"
+              f"{ta.compare(tb) if ta.shape == tb.shape else (ta.shape, tb.shape)}")
+        # The two rows with a negative mass fail with the field-naming error; the others plan.
+        ok = ta[ta.status == "ok"]
+        bad = ta[ta.status == "error"]
+        check(len(ok) == 2 and len(bad) == 2, f"2 ok, 2 failed: {ta[['row', 'status', 'error']]}")
+        check(all("mass" in e for e in bad.error), f"the error names the mass: {list(bad.error)}")
+        check(all(ok.limits_respected) and all(ok.verdict == "reached"), "the ok rows are reached plans")
+        heavy = ok[ok.payload_kg == 3].final_attitude_deg.iloc[0]
+        light = ok[ok.payload_kg == 0].final_attitude_deg.iloc[0]
+        check(heavy > light, f"a 3 kg payload turns the base more: {heavy} vs {light}")
+        # Resume: a rerun runs nothing; --retry-failed runs the failed rows again (and they fail again).
+        again = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)
+        check(again["ran"] == 0 and again["skipped"] == 4, f"rerun skips every row: {again}")
+        retry = sweep.run_study(spec, os.path.join(work, "a"), in_process=True, retry_failed=True, progress=False)
+        check(retry["ran"] == 2 and retry["failed"] == 2, f"retry runs the 2 failed rows: {retry}")
+        check(len(sweep.read_results(os.path.join(work, "a"))) == 4, "the table keeps one row per study row")
+        # A folder holding another study is refused.
+        other = write(os.path.join(work, "other.yaml"), f"case: {case}\naxes:\n  payload_kg: [1]\n")
+        try:
+            sweep.run_study(other, os.path.join(work, "a"), in_process=True, progress=False)
+            check(False, "another study into the same folder was accepted")
+        except sweep.StudyError as e:
+            check("holds another study" in str(e), str(e))
+        # Bad specs name the field.
+        for text, want in [
+            (f"case: {case}\naxes:\n  payload_kg: [1]\n  payload_kg: [2]\n", "duplicate key 'payload_kg'"),
+            (f"case: {case}\naxes:\n  payload_kg: [1]\ncolour: red\n", "colour: unknown key"),
+            (f"case: {case}\naxes:\n  body.x.mass: [1]\n", "axes.body.x.mass: expected body.INDEX.FIELD"),
+            (f"case: {case}\naxes:\n  payload_kg: []\n", "axes.payload_kg: expected a non-empty list"),
+            (f"case: {case}\nsampling: random\naxes:\n  payload_kg: {{low: 0, high: 5}}\n", "draws: expected an integer"),
+            (f"case: nowhere.yaml\naxes:\n  payload_kg: [1]\n", "case: "),
+        ]:
+            p = write(os.path.join(work, "bad.yaml"), text)
+            try:
+                sweep.load_spec(p)
+                check(False, f"accepted: {want}")
+            except sweep.StudyError as e:
+                check(want in str(e) and p in str(e), f"{want!r} in {e}")
+        # Random draws are reproducible from the seed.
+        p = write(os.path.join(work, "random.yaml"),
+                  f"case: {case}\nsampling: random\ndraws: 5\nseed: 3\naxes:\n  payload_kg: {{low: 0, high: 5}}\n")
+        check(sweep.expand(sweep.load_spec(p)) == sweep.expand(sweep.load_spec(p)), "random rows reproducible")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"{checks - len(failures)} passed, {len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
