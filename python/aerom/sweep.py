@@ -17,7 +17,8 @@ error (status ``error``); it never aborts the study.
 Spec::
 
     case: ../case2.yaml          # required: the base case file, relative to the spec
-    sampling: grid               # grid (every combination, default) | random
+    sampling: grid               # grid (every combination, default) | each (one axis at a time,
+                                 # the others at the base case's values) | random
     draws: 100                   # random only: rows drawn
     seed: 1                      # random only: the draws' seed
     threads_per_row: 1           # plan threads inside a row (default 1: one row per core)
@@ -117,8 +118,8 @@ def load_spec(path):
     if not os.path.isfile(case_path):
         raise StudyError(f"{path}: case: {case_path} is not a file")
     sampling = spec.get("sampling", "grid")
-    if sampling not in ("grid", "random"):
-        raise StudyError(f"{path}: sampling: '{sampling}' is not one of grid, random")
+    if sampling not in ("grid", "each", "random"):
+        raise StudyError(f"{path}: sampling: '{sampling}' is not one of grid, each, random")
     draws = spec.get("draws")
     if sampling == "random":
         if not _is_int(draws) or not 1 <= draws <= 1_000_000:
@@ -183,6 +184,8 @@ def expand(spec):
     names = list(spec["axes"])
     if spec["sampling"] == "grid":
         return [dict(zip(names, combo)) for combo in itertools.product(*(spec["axes"][n] for n in names))]
+    if spec["sampling"] == "each":  # the row's other axes are None: left at the base case's value
+        return [{m: (v if m == n else None) for m in names} for n in names for v in spec["axes"][n]]
     rng = random.Random(spec["seed"])
     rows = []
     for _ in range(spec["draws"]):
@@ -230,6 +233,8 @@ def build_case(case_path, params, threads=1, fixed=None):
     overrides = {}
     robot_edits = []
     for name, value in params.items():
+        if value is None:  # sampling: each - this axis stays at the base case's value
+            continue
         if name == "payload_kg":
             robot_edits.append(("payload", None, value))
         elif name == "seed":
