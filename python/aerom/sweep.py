@@ -25,8 +25,9 @@ Spec::
     set:                         # optional: case fields (dotted paths) set in every row
       search.iterations: 10
     axes:                        # required: name -> values
-      payload_kg: [0, 1, 2]      # grid: a list or {linspace: [first, last, count]};
-                                 # random: a list (choices) or {low: a, high: b}
+      payload_kg: [0, 1, 2]      # grid: a list, {linspace: [first, last, count]} or (integers)
+                                 # {range: [start, stop]} (stop excluded); random: a list
+                                 # (choices) or {low: a, high: b}
       seed: [1, 2, 3]            # the search seed (search.seed and the refine's random starts)
       algorithm: [hpso, pso]     # the search algorithm
       body.6.mass_scale: [0.8, 1.2]      # body i (0 = base, 1..n links): mass_scale, mass (kg),
@@ -39,7 +40,8 @@ Axis kinds: ``payload_kg`` adds a point mass at the end-effector frame origin to
 overrides; any other name sets that field of the case file (checked by the case parser: a wrong
 name is the row's error, naming the field).
 
-Outputs per row (units as in summary.json): gamma, gamma1, gamma2, final_attitude_deg,
+Outputs per row (units as in summary.json): search_objective, search_violation and
+search_evaluations (the search's best, on the search's discretization), gamma, gamma1, gamma2, final_attitude_deg,
 peak_attitude_deg, final_position_m, peak_position_m (base disturbance from the initial pose),
 attitude_error_to_desired_deg (empty without a desired pose), ee_position_error_m and
 ee_attitude_error_deg (empty without an end-effector target), limits_respected, verdict, x (the
@@ -60,7 +62,7 @@ import yaml
 
 from . import _core
 
-OUTPUTS = ["gamma", "gamma1", "gamma2", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
+OUTPUTS = ["search_objective", "search_violation", "search_evaluations", "gamma", "gamma1", "gamma2", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
            "peak_position_m", "attitude_error_to_desired_deg", "ee_position_error_m", "ee_attitude_error_deg",
            "limits_respected", "verdict", "x", "search_s", "refine_s", "wall_s", "worker"]
 # Columns that depend on the machine and the moment, not on the inputs.
@@ -147,6 +149,11 @@ def load_spec(path):
             parts = name.split(".")
             if len(parts) != 3 or not parts[1].isdigit() or parts[2] not in BODY_FIELDS:
                 raise StudyError(f"{field}: expected body.INDEX.FIELD, FIELD one of {', '.join(BODY_FIELDS)}")
+        if isinstance(values, dict) and set(values) == {"range"}:
+            rg = values["range"]
+            if not isinstance(rg, list) or len(rg) != 2 or not all(_is_int(v) for v in rg) or not 0 < rg[1] - rg[0] <= 1_000_000:
+                raise StudyError(f"{field}: range: expected [start, stop], integers with 0 < stop - start <= 1000000")
+            axes[name] = values = list(range(rg[0], rg[1]))
         if isinstance(values, dict) and set(values) == {"linspace"}:
             ls = values["linspace"]
             if (not isinstance(ls, list) or len(ls) != 3 or not _is_int(ls[2]) or not 1 <= ls[2] <= 1_000_000
@@ -279,6 +286,8 @@ def _outputs(report):
     d = s.get("base_final_to_desired")
     ee = s.get("end_effector")
     out = {
+        "search_objective": s["search"]["best_objective"], "search_violation": s["search"]["best_violation"],
+        "search_evaluations": s["search"]["evaluations"],
         "gamma": s["cost"]["total"], "gamma1": s["cost"]["gamma1"], "gamma2": s["cost"]["gamma2"],
         "final_attitude_deg": b["final_attitude_deg"], "peak_attitude_deg": b["peak_attitude_deg"],
         "final_position_m": b["final_position_m"], "peak_position_m": b["peak_position_m"],
