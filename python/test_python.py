@@ -51,10 +51,10 @@ check(len(t) == 13 and stats["twist_evaluations"] == 36, "magnus6: 12 steps, 36 
 check(np.max(np.abs(pose[-1] - pose2[-1])) < 1e-9, "magnus6 vs cvode final pose")
 check(stats2["com_drift_m"] < 1e-9, "CVODE keeps the CoM fixed")
 try:
-    aerom.simulate(robot, P, 20.0, integrator="cvode-adams", rtol=1e-30, atol=1e-30)
+    aerom.simulate(robot, P, 20.0, integrator="cvode-adams", rtol=1e-15, atol=1e-300)
     check(False, "CVODE failure raises")
 except RuntimeError as e:
-    check("CV_TOO_MUCH_ACC" in str(e), "CVODE's flag in the error")
+    check("CV_ERR_FAILURE" in str(e), "CVODE's flag in the error")
 
 # Sizes are checked: a short q is a ValueError, never a read out of bounds.
 for call in (lambda: robot.momentum_matrices(q[:5]), lambda: robot.generalized_jacobian(q[:3]),

@@ -41,6 +41,45 @@ class CliTest : public ::testing::Test {
 
 const std::string kRobot = test::paperRobotPath();
 
+// The bad-input corpus: tests/data/bad/expected.tsv names each file, the command and the message.
+TEST_F(CliTest, CorpusIsRefusedWithTheFieldAndNoOutput) {
+  const fs::path corpus = fs::path(AEROM_SOURCE_DIR) / "tests" / "data" / "bad";
+  std::ifstream table(corpus / "expected.tsv");
+  ASSERT_TRUE(table) << "tests/data/bad/expected.tsv missing";
+  auto fill = [](std::string s, const std::string& key, const std::string& value) {
+    for (auto p = s.find(key); p != std::string::npos; p = s.find(key, p + value.size())) s.replace(p, key.size(), value);
+    return s;
+  };
+  std::string line;
+  int files = 0;
+  while (std::getline(table, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto t1 = line.find('\t'), t2 = line.find('\t', t1 + 1);
+    ASSERT_NE(t2, std::string::npos) << "bad line in expected.tsv: " << line;
+    const std::string file = (corpus / line.substr(0, t1)).string();
+    ASSERT_TRUE(fs::exists(file)) << file;
+    const fs::path out = dir_ / ("out_" + std::to_string(files));
+    const std::string cmd = fill(fill(fill(line.substr(t1 + 1, t2 - t1 - 1), "{file}", file), "{out}", out.string()),
+                                 "{robot}", kRobot);
+    const auto r = runAerom(cmd);
+    EXPECT_NE(r.exit_code, 0) << cmd;
+    const std::string want = "aerom: error: " + file + ": " + line.substr(t2 + 1);
+    EXPECT_NE(r.output.find(want), std::string::npos) << cmd << "\nwant: " << want << "\ngot:  " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << cmd << ": wrote " << out;
+    ++files;
+  }
+  EXPECT_GE(files, 16);
+}
+
+TEST_F(CliTest, SubnormalStatesAreAccepted) {
+  // 4.9e-324 is a finite double (the smallest subnormal); strtod reports ERANGE for it.
+  const std::string states = write("sub.csv", "q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n"
+                                              "0,0,0,0,0,0,4.9e-324,0,0,0,0,1e-320\n");
+  const auto r = runAerom("base-twist --robot " + kRobot + " --states " + states + " --out " + (dir_ / "t.csv").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "t.csv"));
+}
+
 TEST_F(CliTest, RobotSummaryAndStrictMode) {
   const auto ok = runAerom("robot " + kRobot);
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
@@ -133,8 +172,8 @@ TEST_F(CliTest, MalformedTrajectoryFilesNameTheField) {
   };
   const std::vector<Case> cases = {
       {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,0]]})", "control_points: 1 rows"},
-      {R"({"T": 0, "degree": 5, "control_points": []})", "T: must be > 0"},
-      {R"({"T": -3, "degree": 5, "control_points": []})", "T: must be > 0"},
+      {R"({"T": 0, "degree": 5, "control_points": []})", "T: must be in [0.001, 1000000] s (got 0)"},
+      {R"({"T": -3, "degree": 5, "control_points": []})", "T: must be in [0.001, 1000000] s (got -3)"},
       {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,NaN]]})", "not valid JSON"},
       {R"({"T": 1e999, "degree": 5, "control_points": []})", "number overflow"},
       {R"({"T": 20, "degree": 5, "control_points": [[0,0,0,0,0,"nan"],[0,0,0,0,0,0],[0,0,0,0,0,0],
@@ -182,10 +221,17 @@ TEST_F(CliTest, AnOutputSetIsReplacedWholeAndAForeignFolderIsRefused) {
 TEST_F(CliTest, IntegratorFailureLeavesNoOutput) {
   const std::string traj = write("traj.json", kTraj);
   const fs::path out = dir_ / "out";
-  const auto r =
-      runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --rtol 1e-30 --atol 1e-30 --out " + out.string());
+  // CVODE runs out of steps: its flag, under the name of the trajectory file.
+  const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --max-steps 2 --out " + out.string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("CV_TOO_MUCH_ACC"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(traj + ": the base-pose integration failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  // A tolerance CVODE would refuse at t = 0 is refused before, naming the setting.
+  const auto tight =
+      runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --rtol 1e-30 --atol 1e-30 --out " + out.string());
+  EXPECT_NE(tight.exit_code, 0);
+  EXPECT_NE(tight.output.find("integrator.rtol: must be in [1e-15, 1)"), std::string::npos) << tight.output;
   EXPECT_FALSE(fs::exists(out));
 }
 

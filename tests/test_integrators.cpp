@@ -353,16 +353,22 @@ TEST(BasePose, CvodeFailuresComeBackAsErrors) {
   } catch (const IntegrationError& e) {
     EXPECT_NE(std::string(e.what()).find("max_steps"), std::string::npos) << e.what();
   }
-  // Tolerances below machine precision: CVODE's own failure (CV_TOO_MUCH_ACC), with its message.
+  // The tightest relative tolerance IsValid accepts with an absolute one of 1e-300: CVODE's own
+  // failure (the error test fails at h = hmin), with its flag name (freed after use).
   s.max_steps = 20000;
-  s.rtol = 1e-30;
-  s.atol = 1e-30;
+  s.rtol = 1e-15;
+  s.atol = 1e-300;
   try {
     integrateBasePose(m, case2Quintic(), BaseMode::Free, {}, s, {0.0, 20.0});
     ADD_FAILURE() << "expected IntegrationError";
   } catch (const IntegrationError& e) {
-    EXPECT_NE(std::string(e.what()).find("CV_TOO_MUCH_ACC"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("CV_ERR_FAILURE"), std::string::npos) << e.what();
   }
+  // Below that, IsValid refuses before CVODE starts.
+  s.rtol = 1e-30;
+  std::string why;
+  EXPECT_FALSE(s.IsValid(&why));
+  EXPECT_EQ(why, "integrator.rtol: must be in [1e-15, 1)");
 }
 
 TEST(BasePose, JetsPassThroughRk4) {

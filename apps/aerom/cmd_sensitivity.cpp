@@ -126,7 +126,18 @@ void registerSensitivityCommand(CLI::App& app) {
   c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf")->check(CLI::IsMember({"cvode-adams", "cvode-bdf"}));
   c->add_option("--rtol", a.rtol, "relative tolerance (state, quadrature, sensitivities)")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "absolute tolerance")->check(CLI::PositiveNumber);
-  c->add_option("--fd-step", a.fd_step, "relative step of the finite-difference check (control points)")->check(CLI::PositiveNumber);
+  c->add_option("--fd-step", a.fd_step, "relative step of the finite-difference check (control points), in (0, 0.1]")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            double v = 0;
+            try {
+              v = std::stod(text);
+            } catch (const std::exception&) {
+              return std::string("not a number: ") + text;
+            }
+            return std::isfinite(v) && v > 0 && v <= 0.1 ? std::string() : "must be finite, > 0 and <= 0.1: " + text;
+          },
+          "FD_STEP"));
   c->add_option("--out", a.out, "output folder (sensitivity.csv, fd_check.csv, summary.json)")->required();
   c->callback([] { sensitivity(a); });
 }

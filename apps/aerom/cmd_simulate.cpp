@@ -36,7 +36,14 @@ void simulate(const SimulateArgs& a) {
   samples.back() = T;
 
   const auto t0 = std::chrono::steady_clock::now();
-  const BasePoseSolution sol = integrateBasePose(model, tf.trajectory, mode, tf.base_initial, s, samples);
+  const BasePoseSolution sol = [&] {
+    try {
+      return integrateBasePose(model, tf.trajectory, mode, tf.base_initial, s, samples);
+    } catch (const IntegrationError& e) {
+      throw InputError(a.trajectory + ": the base-pose integration failed (check T, the control points and the "
+                       "--rtol/--atol/--max-steps settings): " + e.what());
+    }
+  }();
   const double wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   const DriftMeasures drift = driftMeasures(model, tf.trajectory, sol);
 
@@ -88,10 +95,12 @@ void registerSimulateCommand(CLI::App& app) {
       ->check(CLI::IsMember({"cvode-adams", "cvode-bdf", "rk4", "lie", "magnus4", "magnus6"}));
   c->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "CVODE absolute tolerance")->check(CLI::PositiveNumber);
-  c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps")->check(CLI::PositiveNumber);
+  // Ranges, not PositiveNumber: an integer beyond the type's range is saturated by the
+  // conversion, and only a range check refuses it (IntegratorSettings::IsValid's caps).
+  c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps (1..1e9)")->check(CLI::Range(1L, 1000000000L));
   c->add_flag("--cvode-fixed-point", a.fixed_point,
               "CVODE: fixed-point iteration instead of Newton with the dense AD Jacobian");
-  c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T]")->check(CLI::PositiveNumber);
+  c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T] (1..1e7)")->check(CLI::Range(1, 10000000));
   c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
       ->check(CLI::Range(2, 1000000));
   c->add_option("--mode", a.mode, "free | fixed")->check(CLI::IsMember({"free", "fixed"}));

@@ -26,6 +26,23 @@ static std::vector<std::string> splitCsvLine(const std::string& line) {
   return cells;
 }
 
+namespace {
+// A cell as it can be shown in a message: control bytes (a NUL, a tab) as \xNN.
+std::string printable(const std::string& cell) {
+  std::string out;
+  for (unsigned char ch : cell) {
+    if (ch < 0x20 || ch == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", ch);
+      out += buf;
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  return out;
+}
+}  // namespace
+
 CsvTable readCsv(const std::string& path) {
   std::istringstream in(readTextFile(path));
   CsvTable t;
@@ -48,9 +65,12 @@ CsvTable readCsv(const std::string& path) {
       char* end = nullptr;
       errno = 0;
       const double v = std::strtod(s, &end);
-      if (cells[c].empty() || end == s || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+      // The whole cell must be the number (a NUL byte inside it would end c_str() early); an
+      // underflow (ERANGE with a subnormal or zero result) is the correctly rounded value and is
+      // accepted, an overflow gives inf and is refused as not finite.
+      if (cells[c].empty() || end == s || end != s + cells[c].size() || !std::isfinite(v))
         throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + t.header[c] +
-                         "': not a finite number: '" + cells[c] + "'");
+                         "': not a finite number: '" + printable(cells[c]) + "'");
       row.push_back(v);
     }
     t.rows.push_back(std::move(row));

@@ -37,7 +37,8 @@ bool IntegratorSettings::IsValid(std::string* error) const {
     return false;
   };
   if (steps < 1 || steps > 10000000) return fail("integrator.steps: must be in 1..10000000");
-  if (!(rtol > 0) || !std::isfinite(rtol)) return fail("integrator.rtol: must be > 0 and finite");
+  // CVODE refuses a relative tolerance near the unit roundoff (CV_TOO_MUCH_ACC at t = 0).
+  if (!(rtol >= 1e-15 && rtol < 1)) return fail("integrator.rtol: must be in [1e-15, 1)");
   if (!(atol > 0) || !std::isfinite(atol)) return fail("integrator.atol: must be > 0 and finite");
   if (max_steps < 1 || max_steps > 1000000000) return fail("integrator.max_steps: must be in 1..1000000000");
   return true;

@@ -281,6 +281,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   } else {
     T = top.number("T_s");
     if (!(T > 0)) top.fail("T_s", "must be > 0");
+    if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
+      top.fail("T_s", "must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s");
   }
   echo["T_s"] = T;
 

@@ -59,12 +59,18 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
       throw InputError(path + ": " + key + ": unknown field (expected T, degree, control_points, base_initial)");
   if (!j.contains("T")) throw InputError(path + ": T: missing (maneuver time, s)");
   const double T = number(j["T"], path, "T");
-  if (!(T > 0)) throw InputError(path + ": T: must be > 0 (got " + std::to_string(T) + ")");
+  if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
+    throw InputError(path + ": T: must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) +
+                     "] s (got " + formatDouble(T) + ")");
   if (!j.contains("degree") || !j["degree"].is_number_integer())
     throw InputError(path + ": degree: missing or not an integer");
-  const int m = j["degree"].get<int>();
-  if (m < 1 || m > kMaxBezierDegree)
+  // Read as 64-bit and range-checked: get<int>() would wrap 4294967301 to 5.
+  const long long m_wide = j["degree"].is_number_unsigned() && j["degree"].get<unsigned long long>() > 1000000ULL
+                               ? 1000000LL
+                               : j["degree"].get<long long>();
+  if (m_wide < 1 || m_wide > kMaxBezierDegree)
     throw InputError(path + ": degree: must be in 1.." + std::to_string(kMaxBezierDegree));
+  const int m = static_cast<int>(m_wide);
   if (!j.contains("control_points") || !j["control_points"].is_array())
     throw InputError(path + ": control_points: missing or not an array of rows");
   const json& cp = j["control_points"];

@@ -42,6 +42,10 @@ class InputError : public std::runtime_error {
 /// Reads a whole file; InputError naming the path when it cannot (also for a folder).
 std::string readTextFile(const std::string& path);
 
+/// The maneuver times T (s) that case files and TRAJ.json accept: below a millisecond or beyond
+/// about eleven days a maneuver is a typo, and the integrators' step control breaks down there.
+constexpr double kMinManeuverTime = 1e-3, kMaxManeuverTime = 1e6;
+
 /// 17 significant digits: round-trips every double.
 std::string formatDouble(double v);
 

@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Benchmark of aerom.sweep on this machine (issue: studies at scale).
+
+1. Dask overhead per row: a trivial row (returns at once) mapped over N rows on a LocalCluster of
+   single-threaded forked workers, wall time per row after the cluster is up; and the cluster's
+   start-up time.
+2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
+   (`in_process=True`) and on the LocalCluster (start-up included), and the speedup.
+Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
+"""
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.environ.get("AEROM_PYTHON_DIR", os.path.join(ROOT, "build", "python")))
+
+import aerom.sweep as sweep  # noqa: E402
+
+
+def trivial(i):
+    return i
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, default=os.cpu_count())
+    ap.add_argument("--rows", type=int, default=1000)
+    a = ap.parse_args()
+    import dask
+    from distributed import Client, LocalCluster, as_completed
+    t0 = time.monotonic()
+    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+        cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=40)
+    client = Client(cluster)
+    client.run(lambda: __import__("aerom.sweep"))
+    startup = time.monotonic() - t0
+    t1 = time.monotonic()
+    for f in as_completed(client.map(trivial, range(a.rows), pure=False)):
+        f.result()
+    per_row = (time.monotonic() - t1) / a.rows
+    client.close()
+    cluster.close()
+    print(f"LocalCluster of {a.workers} workers: start-up {startup:.2f} s; trivial row: {1e3 * per_row:.2f} ms per row "
+          f"({a.rows} rows)")
+
+    spec = os.path.join(ROOT, "examples", "studies", "payload.yaml")
+    work = tempfile.mkdtemp(prefix="aerom_bench_sweep_")
+    try:
+        t = time.monotonic()
+        s1 = sweep.run_study(spec, os.path.join(work, "one"), in_process=True, progress=False)
+        one = time.monotonic() - t
+        t = time.monotonic()
+        s2 = sweep.run_study(spec, os.path.join(work, "cluster"), workers=a.workers, progress=False)
+        many = time.monotonic() - t
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"payload sweep, {s1['rows']} rows of case 2 (paper formulation): one process {one:.2f} s, "
+          f"LocalCluster of {a.workers} workers {many:.2f} s (start-up included): {one / many:.2f}x"
+          f"{'' if s1['failed'] == s2['failed'] == 0 else ' (FAILED ROWS)'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
