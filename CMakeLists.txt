@@ -11,6 +11,8 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(AEROM_BUILD_TESTS "Build the tests" ON)
 option(AEROM_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(AEROM_BUILD_PYTHON "Build the Python module (needs Debian's python3-pybind11)" ON)
+option(AEROM_FUZZ "Build the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -41,7 +43,12 @@ add_subdirectory(search)
 add_subdirectory(refine)
 add_subdirectory(planning)
 add_subdirectory(apps)
-add_subdirectory(python)
+if(AEROM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(AEROM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # Install and export: find_package(aerom 0.1 REQUIRED) then target_link_libraries(app aerom::planning).
 install(TARGETS aerom_kinematics aerom_integrators aerom_cost aerom_search aerom_refine aerom_planning

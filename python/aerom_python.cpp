@@ -91,6 +91,18 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
   return out;
 }
 
+// load_case's and parse_case's keyword overrides (the CLI's --robot, --threads, --seed, --algorithm).
+CaseOverrides caseOverrides(const char* who, const std::string& robot, std::optional<int> threads,
+                            std::optional<std::uint64_t> seed, std::optional<std::string> algorithm) {
+  if (threads && *threads < 1) throw py::value_error(std::string(who) + ": threads must be >= 1");
+  CaseOverrides o;
+  o.robot_path = robot;
+  o.threads = threads;
+  o.seed = seed;
+  o.algorithm = std::move(algorithm);
+  return o;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -335,13 +347,7 @@ PYBIND11_MODULE(_core, m) {
       "load_case",
       [](const std::string& path, const std::string& robot, std::optional<int> threads, std::optional<std::uint64_t> seed,
          std::optional<std::string> algorithm) {
-        CaseOverrides o;
-        o.robot_path = robot;
-        o.threads = threads;
-        o.seed = seed;
-        o.algorithm = algorithm;
-        if (threads && *threads < 1) throw py::value_error("load_case: threads must be >= 1");
-        return loadPlanningCase(path, o);
+        return loadPlanningCase(path, caseOverrides("load_case", robot, threads, seed, algorithm));
       },
       py::arg("path"), py::arg("robot") = "", py::arg("threads") = py::none(), py::arg("seed") = py::none(),
       py::arg("algorithm") = py::none(), "Parse and validate a case file (docs/case-files.md); InputError names the field");
@@ -349,13 +355,7 @@ PYBIND11_MODULE(_core, m) {
       "parse_case",
       [](const std::string& yaml, const std::string& source_name, const std::string& base_dir, const std::string& robot,
          std::optional<int> threads, std::optional<std::uint64_t> seed, std::optional<std::string> algorithm) {
-        CaseOverrides o;
-        o.robot_path = robot;
-        o.threads = threads;
-        o.seed = seed;
-        o.algorithm = algorithm;
-        if (threads && *threads < 1) throw py::value_error("parse_case: threads must be >= 1");
-        return parsePlanningCase(yaml, source_name, base_dir, o);
+        return parsePlanningCase(yaml, source_name, base_dir, caseOverrides("parse_case", robot, threads, seed, algorithm));
       },
       py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".", py::arg("robot") = "",
       py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("algorithm") = py::none(),

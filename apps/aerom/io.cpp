@@ -43,8 +43,10 @@ std::string printable(const std::string& cell) {
 }
 }  // namespace
 
-CsvTable readCsv(const std::string& path) {
-  std::istringstream in(readTextFile(path));
+CsvTable readCsv(const std::string& path) { return parseCsv(readTextFile(path), path); }
+
+CsvTable parseCsv(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   CsvTable t;
   std::string line;
   int lineno = 0;

@@ -17,6 +17,8 @@ struct CsvTable {
 
 /// Reads a numeric CSV with a header line; every cell must be a finite number.
 CsvTable readCsv(const std::string& path);
+/// The same on text in memory; `path` names it in errors.
+CsvTable parseCsv(const std::string& text, const std::string& path);
 
 /// Writes `content` to `path` through a temporary file in the same folder and a rename, so a
 /// reader never sees a half-written file and a failure leaves nothing behind.

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Fuzzing: builds the libFuzzer harnesses (fuzz/) with clang, AddressSanitizer and
+# UndefinedBehaviorSanitizer into build-fuzz/ (AEROM_FUZZ_BUILD_DIR), then runs each for SECONDS
+# (default 60) on a working corpus seeded from examples/ and tests/data/ (kept in
+# build-fuzz/corpus/, so later runs go on from there). A crash, leak or sanitizer report stops the
+# harness and its input is saved under build-fuzz/artifacts/; minimize it into tests/data/bad/
+# with the message it should give. Prints the executions per harness; exits non-zero on a finding.
+#   scripts/fuzz.sh [SECONDS]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seconds="${1:-60}"
+case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2;; esac
+build="${AEROM_FUZZ_BUILD_DIR:-$root/build-fuzz}"
+jobs="${AEROM_JOBS:-$(nproc)}"
+"$root/scripts/setup.sh"
+# -DEIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen's allocator must match the uninstrumented system Ceres and
+# pagmo (scripts/sanitize.sh says why).
+flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DAEROM_FUZZ=ON -DAEROM_BUILD_TESTS=OFF -DAEROM_BUILD_BENCHMARKS=OFF -DAEROM_BUILD_PYTHON=OFF >/dev/null
+cmake --build "$build" -j "$jobs" --target fuzz_urdf fuzz_case_file fuzz_trajectory fuzz_states_csv
+seed() {  # seed NAME FILES...: copy the seed inputs into the working corpus
+  local dir="$build/corpus/$1"; shift
+  mkdir -p "$dir"
+  for f in "$@"; do [ -f "$f" ] && cp -n "$f" "$dir/seed_$(basename "$f")"; done
+}
+seed fuzz_urdf "$root"/examples/robots/*.urdf
+seed fuzz_case_file "$root"/examples/*.yaml "$root"/tests/data/bad/*.yaml
+seed fuzz_trajectory "$root"/examples/trajectories/*.json "$root"/tests/data/bad/*.json
+seed fuzz_states_csv "$root"/tests/data/bad/*.csv
+printf 'q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n0,0,0,0,0,0,0.1,0.2,0.3,0.4,0.5,0.6\n' > "$build/corpus/fuzz_states_csv/seed_states.csv"
+mkdir -p "$build/artifacts"
+status=0
+export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+for h in fuzz_urdf fuzz_case_file fuzz_trajectory fuzz_states_csv; do
+  log="$build/$h.log"
+  if "$build/fuzz/$h" "$build/corpus/$h" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=65536 \
+      -print_final_stats=1 -artifact_prefix="$build/artifacts/$h-" >"$log" 2>&1; then
+    result="clean"
+  else
+    result="FINDING (see $log and $build/artifacts/)"; status=1
+  fi
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  echo "fuzz: $h: $execs executions in ${seconds} s, corpus $(ls "$build/corpus/$h" | wc -l) inputs: $result"
+done
+exit $status
