@@ -33,6 +33,7 @@ printf 'q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n0,0,0,0,0,0,0.1,0.2,0.3,0.4,0
 mkdir -p "$build/artifacts"
 status=0
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
+export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 for h in fuzz_urdf fuzz_case_file fuzz_trajectory fuzz_states_csv; do
   log="$build/$h.log"

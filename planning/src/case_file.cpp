@@ -30,7 +30,14 @@ class Fields {
     }
   }
   ~Fields() noexcept(false) {
-    if (std::uncaught_exceptions() > 0) return;
+    if (std::uncaught_exceptions() > 0 || finished_) return;
+    finish();
+  }
+  /// The unknown-key check, at once. Sections that live to the end of parseCase call it before
+  /// the result is built: a destructor that throws after the return value exists would leak it
+  /// with compilers that do not destroy it then (CWG 2176; found by fuzz_case_file).
+  void finish() {
+    finished_ = true;
     for (const auto& kv : n_) {
       const std::string k = kv.first.as<std::string>();
       if (!used_.count(k)) fail(k, "unknown key");
@@ -129,6 +136,7 @@ class Fields {
   YAML::Node n_;
   std::string file_, prefix_;
   std::set<std::string> used_;
+  bool finished_ = false;
 };
 
 BasePose<double> readPose(Fields f, nlohmann::json& echo) {
@@ -507,6 +515,9 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
+  tr.finish();
+  eef.finish();
+  top.finish();
   return PlanningCase{c.path,          c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
                       std::move(*refine_problem), std::move(c.options), std::move(c.echo), std::move(ee)};
 }
