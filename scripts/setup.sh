@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libceres-dev libsundials-dev
-  liburdfdom-dev libconsole-bridge-dev
+  liburdfdom-dev libconsole-bridge-dev libtinyxml2-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev
   python3-numpy python3-matplotlib python3-pybind11 python3-dev

@@ -8,7 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace aerom {
@@ -25,6 +27,88 @@ class CollectingHandler : public console_bridge::OutputHandler {
     }
   }
   std::string messages;
+};
+
+// What urdfdom passes over without a word, checked on the XML first: an element the URDF allows
+// once given twice (urdfdom takes the first), a repeated link or joint name, and numbers that are
+// not finite (urdfdom reads <mass value="abc"> as no mass on a fixed link).
+class UrdfPrescan {
+ public:
+  explicit UrdfPrescan(std::string source) : source_(std::move(source)) {}
+
+  void run(const std::string& xml) {
+    tinyxml2::XMLDocument doc;
+    if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
+      throw RobotLoadError(source_ + ": not a valid URDF: not valid XML: " + (doc.ErrorStr() ? doc.ErrorStr() : "parse error"));
+    const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+    if (!robot) throw RobotLoadError(source_ + ": not a valid URDF: no <robot> element");
+    std::set<std::string> links, joints;
+    for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+      const std::string where = "link '" + name(l) + "'";
+      if (!links.insert(name(l)).second) fail(where, "the name is used twice");
+      once(l, where, {"inertial"});
+      if (const auto* in = l->FirstChildElement("inertial")) {
+        once(in, where + ": inertial", {"mass", "origin", "inertia"});
+        // Its sign is the builder's to judge (it knows fixed from moving links).
+        if (const auto* m = in->FirstChildElement("mass")) number(m, "value", where + ": inertial: mass");
+        if (const auto* i = in->FirstChildElement("inertia"))
+          for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) number(i, a, where + ": inertial: inertia");
+        if (const auto* o = in->FirstChildElement("origin")) vectorAttributes(o, where + ": inertial: origin");
+      }
+    }
+    for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+      const std::string where = "joint '" + name(j) + "'";
+      if (!joints.insert(name(j)).second) fail(where, "the name is used twice");
+      once(j, where, {"origin", "axis", "limit", "parent", "child"});
+      if (const auto* o = j->FirstChildElement("origin")) vectorAttributes(o, where + ": origin");
+      if (const auto* a = j->FirstChildElement("axis")) vectorAttributes(a, where + ": axis");
+      if (const auto* lim = j->FirstChildElement("limit"))
+        for (const char* a : {"lower", "upper", "velocity", "effort"})
+          if (lim->Attribute(a)) number(lim, a, where + ": limit");
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& where, const std::string& why) const {
+    throw RobotLoadError(source_ + ": " + where + ": " + why);
+  }
+  static std::string name(const tinyxml2::XMLElement* e) { return e->Attribute("name") ? e->Attribute("name") : ""; }
+  static std::string attribute(const tinyxml2::XMLElement* e, const char* a) {
+    return e->Attribute(a) ? e->Attribute(a) : "";
+  }
+  void once(const tinyxml2::XMLElement* parent, const std::string& where, std::initializer_list<const char*> tags) const {
+    for (const char* t : tags) {
+      const auto* first = parent->FirstChildElement(t);
+      if (first && first->NextSiblingElement(t)) fail(where, std::string("<") + t + "> given twice");
+    }
+  }
+  // A whole-string finite number (strtod over all of it; an underflow is the rounded value).
+  double number(const tinyxml2::XMLElement* e, const char* a, const std::string& where) const {
+    const std::string text = attribute(e, a);
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+      fail(where, std::string(a) + " '" + text + "' is not a finite number");
+    return v;
+  }
+  // xyz and rpy: three finite numbers each, when given.
+  void vectorAttributes(const tinyxml2::XMLElement* e, const std::string& where) const {
+    for (const char* a : {"xyz", "rpy"}) {
+      if (!e->Attribute(a)) continue;
+      std::istringstream in(e->Attribute(a));
+      std::string item;
+      int count = 0;
+      while (in >> item) {
+        char* end = nullptr;
+        const double v = std::strtod(item.c_str(), &end);
+        if (end != item.c_str() + item.size() || !std::isfinite(v))
+          fail(where, std::string(a) + " '" + e->Attribute(a) + "': '" + item + "' is not a finite number");
+        ++count;
+      }
+      if (count != 3) fail(where, std::string(a) + " '" + e->Attribute(a) + "': expected 3 numbers");
+    }
+  }
+  std::string source_;
 };
 
 std::string fmt(double v) {
@@ -257,6 +341,7 @@ Vec3<double> principalMoments(const Mat3<double>& inertia) {
 
 LoadedRobot loadRobotUrdfString(const std::string& xml, const std::string& source_name,
                                 const RobotLoadOptions& options) {
+  UrdfPrescan(source_name).run(xml);
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model;
