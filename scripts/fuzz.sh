@@ -25,7 +25,7 @@ seed() {  # seed NAME FILES...: copy the seed inputs into the working corpus
   mkdir -p "$dir"
   for f in "$@"; do [ -f "$f" ] && cp -n "$f" "$dir/seed_$(basename "$f")"; done
 }
-seed fuzz_urdf "$root"/examples/robots/*.urdf
+seed fuzz_urdf "$root"/examples/robots/*.urdf "$root"/tests/data/bad/*.urdf
 seed fuzz_case_file "$root"/examples/*.yaml "$root"/tests/data/bad/*.yaml
 seed fuzz_trajectory "$root"/examples/trajectories/*.json "$root"/tests/data/bad/*.json
 seed fuzz_states_csv "$root"/tests/data/bad/*.csv
