@@ -166,6 +166,28 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   }
 }
 
+TEST_F(CliTest, SimulateWarnsWhenThePathLeavesTheJointLimits) {
+  // Joint 3 to 7 rad (401 deg) against the robot's +-170 deg: simulated, with a warning naming the
+  // file and the joint, and the exact range in summary.json.
+  std::string leaving = kTraj;
+  leaving.replace(leaving.find("[0,0,0,0.1,0.1,0.1],\n                     [0,0,0,0.1"), 21, "[0,0,0,7.0,7.0,7.0],");
+  const std::string traj = write("leaving.json", leaving);
+  const fs::path out = dir_ / "out";
+  const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("aerom: warning: " + traj + ": joint 3 ('joint3') leaves its limits [-170, 170] deg"),
+            std::string::npos)
+      << r.output;
+  const auto s = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_FALSE(s["joint_limits"]["respected"].get<bool>());
+  EXPECT_NEAR(s["joint_limits"]["joints"][2]["range_deg"][1].get<double>(), 7.0 * 180 / M_PI, 1e-9);
+  EXPECT_TRUE(s["joint_limits"]["joints"][0]["respected"].get<bool>());
+  // The path within the limits: no warning.
+  const auto ok = runAerom("simulate --robot " + kRobot + " --trajectory " + write("ok.json", kTraj) + " --out " +
+                           (dir_ / "ok").string());
+  EXPECT_EQ(ok.output.find("warning"), std::string::npos) << ok.output;
+}
+
 TEST_F(CliTest, MalformedTrajectoryFilesNameTheField) {
   struct Case {
     std::string json, field;

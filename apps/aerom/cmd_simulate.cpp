@@ -1,5 +1,7 @@
 // `aerom simulate`: integrate the base pose along a given Bezier trajectory.
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -47,6 +49,24 @@ void simulate(const SimulateArgs& a) {
   const double wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   const DriftMeasures drift = driftMeasures(model, tf.trajectory, sol);
 
+  // The robot's joint limits at the exact extrema of q(t) (bernsteinRange): simulating a path that
+  // leaves them is allowed (a study may want it) but never silent.
+  constexpr double kDeg = 180.0 / M_PI;
+  nlohmann::json joint_limits = nlohmann::json::array();
+  bool respected = true;
+  for (int i = 0; i < model.nq(); ++i) {
+    const auto range = tf.trajectory.exactBounds(i).q;
+    const auto& j = model.joints[i];
+    const bool inside = range.lo >= j.lower && range.hi <= j.upper;
+    respected = respected && inside;
+    joint_limits.push_back({{"joint", i + 1}, {"name", j.name}, {"range_deg", {range.lo * kDeg, range.hi * kDeg}},
+                            {"limits_deg", {j.lower * kDeg, j.upper * kDeg}}, {"respected", inside}});
+    if (!inside)
+      std::fprintf(stderr, "aerom: warning: %s: joint %d ('%s') leaves its limits [%.6g, %.6g] deg: q ranges over [%.6g, %.6g] deg\n",
+                   a.trajectory.c_str(), i + 1, j.name.c_str(), j.lower * kDeg, j.upper * kDeg, range.lo * kDeg,
+                   range.hi * kDeg);
+  }
+
   nlohmann::json summary = {
       {"robot", a.robot},
       {"trajectory", a.trajectory},
@@ -73,7 +93,8 @@ void simulate(const SimulateArgs& a) {
        {{"system_com_m", mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
         {"quaternion_norm", drift.quaternion_norm_drift}}},
       {"wall_time_us", wall_us},
-      {"samples", sol.time.size()}};
+      {"samples", sol.time.size()},
+      {"joint_limits", {{"respected", respected}, {"joints", joint_limits}}}};
   OutputDir out(a.out);
   out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol));
   out.add("summary.json", summary.dump(2) + "\n");
