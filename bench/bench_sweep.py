@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Benchmark of aerom.sweep on this machine (issue: studies at scale).
 
-1. Dask overhead per row: a trivial row (returns at once) mapped over N rows on a LocalCluster of
-   single-threaded forked workers, wall time per row after the cluster is up; and the cluster's
-   start-up time.
+1. Dask overhead per row: a trivial row (returns at once) mapped over N rows on the study's
+   LocalCluster (aerom.sweep.local_cluster: single-threaded forked workers), wall time per row
+   after the cluster is up; and the start-up time of that cluster, spawned and forked.
 2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
    (`in_process=True`) and on the LocalCluster (start-up included), and the speedup.
 Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
@@ -30,23 +30,25 @@ def main():
     ap.add_argument("--workers", type=int, default=os.cpu_count())
     ap.add_argument("--rows", type=int, default=1000)
     a = ap.parse_args()
-    import dask
-    from distributed import Client, LocalCluster, as_completed
-    t0 = time.monotonic()
-    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
-        cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=40)
-    client = Client(cluster)
-    client.run(lambda: __import__("aerom.sweep"))
-    startup = time.monotonic() - t0
+    from distributed import Client, as_completed
+    for method in ("spawn", "fork"):  # start-up of the same cluster, workers spawned or forked
+        t0 = time.monotonic()
+        cluster = sweep.local_cluster(a.workers, method)
+        client = Client(cluster)
+        client.run(lambda: __import__("aerom.sweep"))
+        startup = time.monotonic() - t0
+        if method == "spawn":
+            client.close()
+            cluster.close()
+            print(f"LocalCluster of {a.workers} workers, spawned: start-up {startup:.2f} s")
     t1 = time.monotonic()
     for f in as_completed(client.map(trivial, range(a.rows), pure=False)):
         f.result()
     per_row = (time.monotonic() - t1) / a.rows
     client.close()
     cluster.close()
-    print(f"LocalCluster of {a.workers} workers: start-up {startup:.2f} s; trivial row: {1e3 * per_row:.2f} ms per row "
-          f"({a.rows} rows)")
+    print(f"LocalCluster of {a.workers} workers, forked: start-up {startup:.2f} s; trivial row: {1e3 * per_row:.2f} ms "
+          f"per row ({a.rows} rows)")
 
     spec = os.path.join(ROOT, "examples", "studies", "payload.yaml")
     work = tempfile.mkdtemp(prefix="aerom_bench_sweep_")

@@ -367,6 +367,10 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   // Constraints in the search fitness.
   FitnessSettings& fs = c.options.fitness;
   ScoreOrder order;  // how the search ranks (objective, violation)
+  if (free_end) {  // a constrained end-effector target: its miss is penalized unless the case says
+    fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
+    fs.w_ee_position = 1000.0;
+  }
   if (top.has("constraints")) {
     Fields k = top.sub("constraints");
     order.handling = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
@@ -376,17 +380,10 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
     fs.w_base_position = k.number("w_base_position", fs.w_base_position);
     fs.w_limits = k.number("w_limits", fs.w_limits);
-    if (free_end) {
-      fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
-      fs.w_ee_position = 1000.0;
-    }
     fs.w_ee_angle = k.number("w_ee_angle", fs.w_ee_angle);
     fs.w_ee_position = k.number("w_ee_position", fs.w_ee_position);
     for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position})
       if (w < 0) k.fail("", "weights must be >= 0");
-  } else if (free_end) {
-    fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
-    fs.w_ee_position = 1000.0;
   }
   echo["constraints"] = {{"scheme", order.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
                          {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},

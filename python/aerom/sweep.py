@@ -210,14 +210,14 @@ def _params_key(params):
 
 def _set_field(doc, dotted, value):
     node = doc
-    parts = dotted.split(".")
-    for p in parts[:-1]:
-        if not isinstance(node.get(p), dict):
-            node[p] = {} if node.get(p) is None else node[p]
-            if not isinstance(node[p], dict):
-                raise ValueError(f"{dotted}: '{p}' is not a section of the case")
+    *sections, key = dotted.split(".")
+    for p in sections:
+        if node.get(p) is None:
+            node[p] = {}
+        elif not isinstance(node[p], dict):
+            raise ValueError(f"{dotted}: '{p}' is not a section of the case")
         node = node[p]
-    node[parts[-1]] = value
+    node[key] = value
 
 
 _case_cache = {}
@@ -452,19 +452,24 @@ def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False
             "seconds": time.monotonic() - t0}
 
 
-def _run_on_dask(spec, todo, table, bar, scheduler, workers):
+def local_cluster(workers=None, method="fork"):
+    """The LocalCluster a study runs on: `workers` single-threaded worker processes (default: one
+    per core). Forked rather than spawned by default: start-up with aerom imported is most of a
+    short study's overhead (bench/bench_sweep.py measures both)."""
     import dask
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import LocalCluster
+    with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+        return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=40)
+
+
+def _run_on_dask(spec, todo, table, bar, scheduler, workers):
+    from distributed import Client, as_completed
     cluster = None
     if scheduler:
         client = Client(scheduler)
     else:
-        n = workers or os.cpu_count() or 1
-        # Worker processes forked rather than spawned: 0.3 s instead of 1.5 s to start two workers
-        # with aerom imported (bench/bench_sweep.py), which is most of a short study's overhead.
-        with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=40)
+        cluster = local_cluster(workers)
         client = Client(cluster)
     failed = 0
     try:
