@@ -425,5 +425,38 @@ TEST(Bezier, BernsteinMaxIsCertifiedAgainstDenseSampling) {
   }
 }
 
+TEST(Bezier, RestrictionIsTheSameCurveOnTheWindow) {
+  // bernsteinRestrict(c, [a, b]) evaluated at s is the curve at a + s (b - a), for random
+  // polynomials and windows, to rounding; invalid windows are refused.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1), V(0, 1);
+  double b[kMaxBezierDegree + 1];
+  auto value = [&](const double* c, int deg, double u) {
+    detail::bernsteinBasis(deg, u, b);
+    double s = 0;
+    for (int j = 0; j <= deg; ++j) s += c[j] * b[j];
+    return s;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    const int deg = 1 + trial % kMaxBezierDegree;
+    std::vector<double> c(deg + 1), piece(deg + 1);
+    for (auto& v : c) v = U(rng);
+    double lo = V(rng), hi = V(rng);
+    if (lo > hi) std::swap(lo, hi);
+    if (trial % 7 == 0) lo = 0;
+    if (trial % 11 == 0) hi = 1;
+    if (!(lo < hi)) continue;
+    bernsteinRestrict(c.data(), deg, lo, hi, piece.data());
+    for (int k = 0; k <= 20; ++k) {
+      const double s = k / 20.0;
+      EXPECT_NEAR(value(piece.data(), deg, s), value(c.data(), deg, lo + s * (hi - lo)), 1e-13) << "trial " << trial;
+    }
+  }
+  double out[3];
+  const double c[3] = {0, 1, 0};
+  EXPECT_THROW(bernsteinRestrict(c, 2, 0.5, 0.5, out), std::invalid_argument);
+  EXPECT_THROW(bernsteinRestrict(c, 2, -0.1, 0.5, out), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace aerom

@@ -169,16 +169,14 @@ TEST(Refine, GeneralFormulationLowersGamma1WithinTheExactLimits) {
   const PlanningProblem p = case2General(m);
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
   RefineOptions o = fewStarts();
-  o.margin_releases = 3;
   const RefineResult r = refineCandidates(p, FitnessSettings{}, {line}, o);
   const double before = evaluateCostTerms(p, line.data()).gamma1;
   const CostTerms<double> after = evaluateCostTerms(p, r.best.x.data());
   EXPECT_TRUE(r.best.refined);
   EXPECT_LT(after.gamma1, 0.8 * before);  // the straight line gives ~76 here; SLSQP reaches < 40
   EXPECT_EQ(after.dq, Eigen::VectorXd::Zero(6));
-  // The best presses on a limit to within rounding and the refine's tolerances, not to within
-  // the exchange's termination margins (up to 1 % of a limit; three releases here; with one it
-  // stays 1e-4 inside).
+  // The best presses on a limit to within the tightening (1e-7 of the limit) and SLSQP's
+  // tolerance: the constraints are the exact window maxima, with no margin.
   {
     const BezierTrajectory<double> traj(p.formulation.controlPoints(r.best.x.data()), p.T);
     double closest = HUGE_VAL;
@@ -187,7 +185,7 @@ TEST(Refine, GeneralFormulationLowersGamma1WithinTheExactLimits) {
     EXPECT_GE(closest, 0.0);
     EXPECT_LT(closest, 1e-6) << r.best.label << ": " << r.best.status;
   }
-  // After the exchange steps every refined candidate holds the true limits at its exact extrema.
+  // Every refined candidate holds the true limits at its exact extrema.
   for (const auto& c : r.all) {
     if (!c.refined) continue;
     const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
@@ -309,8 +307,8 @@ TEST(Refine, ReorientationIsReachedToTheTolerance) {
 
 TEST(Refine, ClosedAttitudeLoopIsReachedWithinTheExactLimits) {
   // Case 2 with the final base attitude equal to the initial one (case2-zero, smaller): the
-  // optimum presses on the acceleration limits between samples, so it takes exchange steps; the
-  // sampled rows are met only to rounding there, which must not be taken for a violation.
+  // optimum presses on the acceleration limits, met by the window maxima to SLSQP's tolerance
+  // inside the tightening, which must not be taken for a violation.
   const RobotModel m = test::paperRobot();
   PlanningProblem p = case2General(m, 10);
   p.base_desired = p.base_initial;
@@ -322,10 +320,13 @@ TEST(Refine, ClosedAttitudeLoopIsReachedWithinTheExactLimits) {
   const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
   ASSERT_TRUE(r.reached) << r.best.label << " " << r.best.status << " |h| = " << r.best.constraint_norm
                          << ", limits exceeded by " << r.best.limit_violation;
-  EXPECT_GT(r.best.solves, 1);  // the exchange took part
   EXPECT_LE(r.best.constraint_norm, o.constraint_tolerance);
   const BezierTrajectory<double> traj(p.formulation.controlPoints(r.best.x.data()), p.T);
-  EXPECT_TRUE(exactLimitMargins(traj, p.limits).respected());
+  const LimitMargins lm = exactLimitMargins(traj, p.limits);
+  EXPECT_TRUE(lm.respected());
+  double closest = HUGE_VAL;  // an acceleration limit is active: met to within 1e-6 of it
+  for (const auto& j : lm.joints) closest = std::min(closest, j.margin_qddot / p.limits.qddot_max[j.joint]);
+  EXPECT_LT(closest, 1e-6);
 }
 
 TEST(Refine, UnreachableTargetIsReportedWithTheClosestApproach) {

@@ -104,7 +104,7 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
 
 void registerPlanCommands(CLI::App& app) {
   static PlanArgs a;
-  auto* c = app.add_subcommand("plan", "Plan a case: HPSO search, then Ceres refine; writes DIR atomically");
+  auto* c = app.add_subcommand("plan", "Plan a case: search (HPSO by default), then the constrained refine (NLopt SLSQP); writes DIR atomically");
   c->add_option("case", a.case_path, "case file (YAML, docs/case-files.md)")->required();
   c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv, refine_convergence.csv)")->required();
   c->add_flag("--quiet", a.quiet, "no progress line");

@@ -54,6 +54,24 @@ BernsteinMax bernsteinMax(const double* c, int deg, double floor) {
   return best;
 }
 
+void bernsteinRestrict(const double* c, int deg, double a, double b, double* out) {
+  if (deg < 0 || deg > kMaxBezierDegree) throw std::invalid_argument("bernsteinRestrict: degree out of range");
+  if (!(0 <= a && a < b && b <= 1)) throw std::invalid_argument("bernsteinRestrict: needs 0 <= a < b <= 1");
+  // Left part of a split at t: the first coefficient of every de Casteljau level.
+  double w[kMaxBezierDegree + 1], left[kMaxBezierDegree + 1];
+  std::copy(c, c + deg + 1, w);
+  for (int k = 0; k <= deg; ++k) {
+    left[k] = w[0];
+    for (int j = 0; j < deg - k; ++j) w[j] = (1 - b) * w[j] + b * w[j + 1];
+  }
+  // Right part of a split of [0, b] at a / b: the last coefficient of every level.
+  const double s = a / b;
+  for (int k = 0; k <= deg; ++k) {
+    out[deg - k] = left[deg - k];
+    for (int j = 0; j < deg - k; ++j) left[j] = (1 - s) * left[j] + s * left[j + 1];
+  }
+}
+
 Interval bernsteinRange(const double* c, int deg) {
   double neg[kMaxBezierDegree + 1];
   for (int j = 0; j <= deg; ++j) neg[j] = -c[j];

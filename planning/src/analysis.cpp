@@ -102,7 +102,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
     const auto& b = r.refine.best;
     refine_json = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
                                   ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
-                                  : "NLopt SLSQP, exact gradients (autodiff), exact limits by exchange"},
+                                  : "NLopt SLSQP, exact gradients, exact limits (window maxima)"},
                    {"objective", objectiveName(c.options.refine.objective)},
                    {"equality_constraints", r.refine.equality_constraints},
                    {"verdict", r.refine.verdict},

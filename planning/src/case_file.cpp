@@ -484,7 +484,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kRadToDeg) / kRadToDeg;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
-    r.margin_releases = static_cast<int>(f.integer("margin_releases", r.margin_releases, 0, 100));
+    r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows, 0, 1000));
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
@@ -501,7 +501,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
                       {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
                       {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kRadToDeg},
                       {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
-                      {"margin_releases", r.margin_releases},
+                      {"limit_windows", r.limit_windows},
                       {"constraint_tolerance", r.constraint_tolerance}, {"threads", r.threads},
                       {"steps", refine_problem->integrator.steps},
                       {"quadrature_panels", refine_problem->quadrature.panels}};

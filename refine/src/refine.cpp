@@ -135,48 +135,136 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   return out;
 }
 
-// ---- Linear limit rows (Eq. 19 at a sample time) ----
+// ---- Limits at the exact extrema (Eq. 19), as constraints that follow the iterate ----
 
 enum class LimitKind { Q = 0, Qdot = 1, Qddot = 2 };  // the derivative order
 
-struct LimitRow {
-  Eigen::VectorXd a;  // over x
-  double c = 0;       // value = a.x + c
-  double bound = 0;   // a.x + c <= bound
-  template <typename V>
-  double excess(const V& x) const { return a.dot(x) + c - bound; }  // <= 0: satisfied
+// One curve q_i^(d)(u) of one joint and its windows. Every window [a, b] of u gives two
+// constraints, one per side: g(x) = max_{u in [a, b]} s q_i^(d)(u; x) - s bound_s <= 0, s = +1
+// (upper limit), -1 (lower). The max is exact (bernsteinMax on the window's Bernstein
+// coefficients), so the windows together say "the exact extrema hold", not "samples hold".
+// The curve is linear in x, so at the window's maximizer u* g is the linear function
+// s (w(u*) . x_i + c_i(u*)) - s bound, and its gradient is s w(u*) (Danskin's theorem: the max of
+// a family of linear functions has the gradient of the maximizing one where that one is unique).
+// This is the local reduction method for semi-infinite programs (Hettich & Kortanek 1993): the
+// sample times move with the iterate instead of being added by exchange rounds, and no margin is
+// needed. Windows keep each g smooth: a window holds at most a few of the curve's local extrema,
+// so its maximizer rarely jumps between two of them.
+struct LimitCurve {
+  int joint;
+  LimitKind kind;
+  int windows;
 };
 
-// Both rows (upper and lower side) of one (joint, kind, u) sample, limits tightened by the
-// relative `tightening` and by the absolute `margin` (rad, rad/s, rad/s^2).
-void addLimitRows(const PlanningProblem& p, double tightening, double margin, int joint, LimitKind kind, double u,
-                  std::vector<LimitRow>& rows) {
-  const DecisionBasis basis = p.formulation.basis(p.T, static_cast<int>(kind), u);
-  const int per = static_cast<int>(basis.w.size());
-  LimitRow r;
-  r.a = Eigen::VectorXd::Zero(p.decisionSize());
-  r.a.segment(joint * per, per) = basis.w;
-  r.c = basis.c[joint];
-  const auto& L = p.limits;
-  double hi, lo;
-  if (kind == LimitKind::Q) {
-    const double span = L.q_max[joint] - L.q_min[joint];
-    hi = L.q_max[joint] - tightening * span - margin;
-    lo = L.q_min[joint] + tightening * span + margin;
-  } else {
-    const double lim = (kind == LimitKind::Qdot ? L.qdot_max[joint] : L.qddot_max[joint]) * (1 - tightening) - margin;
-    hi = lim;
-    lo = -lim;
+class LimitWindows {
+ public:
+  // Every joint's qdot and qddot, and q where the start comes within 25 % of the range of a
+  // position limit (position limits far from the start seldom bind; where one does, refineGeneral
+  // adds its curve), each in `windows` equal windows of u.
+  LimitWindows(const PlanningProblem& p, const Eigen::VectorXd& start, int windows, double tightening)
+      : p_(p), tightening_(tightening) {
+    const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
+    const LimitMargins lm = exactLimitMargins(c, p.limits);
+    for (int i = 0; i < p.model().nq(); ++i) {
+      const double span = p.limits.q_max[i] - p.limits.q_min[i];
+      if (std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span)
+        curves_.push_back({i, LimitKind::Q, windows});
+      curves_.push_back({i, LimitKind::Qdot, windows});
+      curves_.push_back({i, LimitKind::Qddot, windows});
+    }
   }
-  LimitRow upper = r;
-  upper.bound = hi;
-  rows.push_back(upper);
-  LimitRow lower;
-  lower.a = -r.a;
-  lower.c = -r.c;
-  lower.bound = -lo;
-  rows.push_back(lower);
-}
+
+  int size() const {
+    int m = 0;
+    for (const LimitCurve& c : curves_) m += 2 * c.windows;
+    return m;
+  }
+  bool has(int joint, LimitKind kind) const {
+    return std::any_of(curves_.begin(), curves_.end(), [&](const LimitCurve& c) { return c.joint == joint && c.kind == kind; });
+  }
+  void add(int joint, LimitKind kind, int windows) {
+    curves_.push_back({joint, kind, windows});
+    cached_ = false;
+  }
+
+  // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the
+  // decision vector, such as an epigraph variable, are zero). The last x is cached: NLopt asks for
+  // the values and the rows at the same point, and the progress record for the values again.
+  void evaluate(const double* x, double* g, double* jac, int n) const {
+    const int nx = p_.decisionSize();
+    if (!(cached_ && std::equal(x, x + nx, x_.data()))) compute(x);
+    std::copy(g_.begin(), g_.end(), g);
+    if (jac)
+      for (int r = 0; r < size(); ++r) {
+        std::copy(J_.data() + static_cast<size_t>(r) * nx, J_.data() + static_cast<size_t>(r + 1) * nx, jac + static_cast<size_t>(r) * n);
+        std::fill(jac + static_cast<size_t>(r) * n + nx, jac + static_cast<size_t>(r + 1) * n, 0.0);
+      }
+  }
+  // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
+  std::vector<double> tolerances() const {
+    std::vector<double> tol;
+    const auto& L = p_.limits;
+    for (const LimitCurve& c : curves_) {
+      const int i = c.joint;
+      const double scale = c.kind == LimitKind::Q      ? L.q_max[i] - L.q_min[i]
+                           : c.kind == LimitKind::Qdot ? L.qdot_max[i]
+                                                       : L.qddot_max[i];
+      tol.insert(tol.end(), 2 * c.windows, 0.5 * tightening_ * scale);
+    }
+    return tol;
+  }
+  double maxExcess(const Eigen::VectorXd& x) const {
+    std::vector<double> g(size());
+    evaluate(x.data(), g.data(), nullptr, 0);
+    return g.empty() ? 0.0 : *std::max_element(g.begin(), g.end());
+  }
+
+ private:
+  void compute(const double* x) const {
+    const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint();
+    const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
+    const auto& L = p_.limits;
+    g_.assign(size(), 0.0);
+    J_.assign(static_cast<size_t>(size()) * nx, 0.0);
+    double coeffs[kMaxBezierDegree + 1], piece[kMaxBezierDegree + 1];
+    int row = 0;
+    for (const LimitCurve& curve : curves_) {
+      const int d = static_cast<int>(curve.kind), i = curve.joint;
+      const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
+      const int deg = static_cast<int>(C.cols()) - 1;
+      double hi, lo;
+      if (curve.kind == LimitKind::Q) {
+        const double span = L.q_max[i] - L.q_min[i];
+        hi = L.q_max[i] - tightening_ * span;
+        lo = L.q_min[i] + tightening_ * span;
+      } else {
+        hi = (curve.kind == LimitKind::Qdot ? L.qdot_max[i] : L.qddot_max[i]) * (1 - tightening_);
+        lo = -hi;
+      }
+      for (int w = 0; w < curve.windows; ++w) {
+        const double a = static_cast<double>(w) / curve.windows, b = static_cast<double>(w + 1) / curve.windows;
+        for (double s : {1.0, -1.0}) {
+          for (int k = 0; k <= deg; ++k) coeffs[k] = s * C(i, k);
+          bernsteinRestrict(coeffs, deg, a, b, piece);
+          const double u = a + bernsteinMax(piece, deg).u * (b - a);
+          const DecisionBasis basis = p_.formulation.basis(p_.T, d, u);
+          const double value = basis.w.dot(Eigen::Map<const Eigen::VectorXd>(x + i * per, per)) + basis.c[i];
+          g_[row] = s > 0 ? value - hi : lo - value;
+          for (int k = 0; k < per; ++k) J_[static_cast<size_t>(row) * nx + i * per + k] = s * basis.w[k];
+          ++row;
+        }
+      }
+    }
+    x_.assign(x, x + nx);
+    cached_ = true;
+  }
+
+  const PlanningProblem& p_;
+  double tightening_;
+  std::vector<LimitCurve> curves_;
+  mutable bool cached_ = false;
+  mutable std::vector<double> x_, g_, J_;
+};
 
 // ---- One start through SLSQP ----
 
@@ -190,9 +278,9 @@ class NlpSolver {
   enum class Mode { Objective, ClosestApproach };
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
-  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const std::vector<LimitRow>& rows, const SearchBounds& box) {
+  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits, const SearchBounds& box) {
     mode_ = mode;
-    rows_ = &rows;
+    limits_ = &limits;
     const bool epigraph = mode == Mode::Objective && nodes_ > 0;
     const int nz = nx_ + (epigraph ? 1 : 0);
     std::unique_ptr<std::remove_pointer_t<nlopt_opt>, decltype(&nlopt_destroy)> opt(
@@ -220,9 +308,11 @@ class NlpSolver {
       check(nlopt_add_equality_mconstraint(opt.get(), m_, &NlpSolver::constraint<&NlpSolver::equalitiesImpl>, this, tol.data()),
             "add_equality_mconstraint");
     }
-    if (!rows.empty()) {
-      const std::vector<double> tol(rows.size(), 0.0);
-      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(rows.size()), &NlpSolver::constraint<&NlpSolver::limitsImpl>, this,
+    if (limits.size() > 0) {
+      // NLopt keeps the best point whose constraints hold within tol: a row's excess over its
+      // tightened bound up to the tightening itself still holds the true limit.
+      const std::vector<double> tol = limits.tolerances();
+      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(limits.size()), &NlpSolver::constraint<&NlpSolver::limitsImpl>, this,
                                              tol.data()),
             "add_inequality_mconstraint");
     }
@@ -321,8 +411,7 @@ class NlpSolver {
     pr.evaluation = evaluations_ + evals_in_solve_;
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
-    const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
-    for (const LimitRow& r : *rows_) viol = std::max(viol, r.excess(x));
+    viol = std::max(viol, limits_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
@@ -336,14 +425,8 @@ class NlpSolver {
         for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? v.jacobian(1 + i, d) : 0.0;
     }
   }
-  void limitsImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    const Eigen::Map<const Eigen::VectorXd> x(z, nx_);
-    for (unsigned i = 0; i < m; ++i) {
-      const LimitRow& r = (*rows_)[i];
-      result[i] = r.excess(x);
-      if (grad)
-        for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? r.a[d] : 0.0;
-    }
+  void limitsImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
+    limits_->evaluate(z, result, grad, static_cast<int>(n));
   }
   void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
     const RefineFunctions& v = atZ(z, grad != nullptr);
@@ -363,7 +446,7 @@ class NlpSolver {
   int m_, nodes_, nx_, candidate_, candidates_;
   bool tangent_;
   Mode mode_ = Mode::Objective;
-  const std::vector<LimitRow>* rows_ = nullptr;
+  const LimitWindows* limits_ = nullptr;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
@@ -373,127 +456,6 @@ class NlpSolver {
   nlopt_opt opt_ = nullptr;
 };
 
-
-// The sampled limits: (joint, kind, u) points, and an absolute margin per (joint, kind) that the
-// exchange step grows.
-struct LimitSamples {
-  struct Point {
-    int joint;
-    LimitKind kind;
-    double u;
-  };
-  std::vector<Point> points;
-  std::vector<double> margin;  // [joint * 3 + kind]
-
-  // The margins only make the exchange terminate: the solution they give is conservative by
-  // about the margin on every active limit (case2-general: Gamma_1 0.3 % above). Released, the
-  // samples the exchange placed at the extrema stay.
-  void releaseMargins() { std::fill(margin.begin(), margin.end(), 0.0); }
-
-  // Initially every joint's qdot and qddot at u = s/(m+1), s = 1..m, m = twice the degree (fewer
-  // exchange rounds than m = degree, at a small cost per QP; the ends are pinned: q, qdot, qddot
-  // are exact there), and q likewise where the start comes within 25 % of the range of a position
-  // limit. Position limits far from the start seldom bind, and every row costs SLSQP's QP time
-  // (most of a solve's time); where one does bind, the exchange adds it.
-  LimitSamples(const PlanningProblem& p, const Eigen::VectorXd& start) : margin(3 * p.model().nq(), 0.0) {
-    const int m = 2 * p.formulation.degree();
-    const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
-    const LimitMargins lm = exactLimitMargins(c, p.limits);
-    for (int i = 0; i < p.model().nq(); ++i) {
-      const double span = p.limits.q_max[i] - p.limits.q_min[i];
-      const bool q_near = std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span;
-      for (LimitKind k : {LimitKind::Q, LimitKind::Qdot, LimitKind::Qddot}) {
-        if (k == LimitKind::Q && !q_near) continue;
-        for (int s = 1; s <= m; ++s) points.push_back({i, k, static_cast<double>(s) / (m + 1)});
-      }
-    }
-  }
-  std::vector<LimitRow> rows(const PlanningProblem& p, double tightening, bool with_margin = true) const {
-    std::vector<LimitRow> out;
-    for (const auto& q : points)
-      addLimitRows(p, tightening, with_margin ? margin[3 * q.joint + static_cast<int>(q.kind)] : 0.0, q.joint, q.kind,
-                   q.u, out);
-    return out;
-  }
-  // Exchange step (semi-infinite programming, Hettich & Kortanek 1993): for every (joint, kind)
-  // whose exact extremum exceeds the true limit by v, a sample at the extremum, and the margin of
-  // that (joint, kind) grows by 2 v, up to 1 % of the limit (a sampled curve can still bulge
-  // between samples by about the excess it had; the margin absorbs it). With a violation, every
-  // other local extremum of that curve within kNearActive of the limit is sampled as well: those
-  // are where the next solve would bulge, and adding them now saves a round. Returns how many
-  // samples were added (0: the exact extrema hold).
-  int exchange(const PlanningProblem& p, const Eigen::VectorXd& x) {
-    const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
-    const LimitMargins lm = exactLimitMargins(c, p.limits);
-    int added = 0;
-    const auto& L = p.limits;
-    auto add = [&](int joint, LimitKind kind, double u) {
-      for (const Point& q : points)
-        if (q.joint == joint && q.kind == kind && std::abs(q.u - u) < 1e-9) return;
-      points.push_back({joint, kind, u});
-      ++added;
-    };
-    auto violated = [&](int joint, LimitKind kind, double u, double excess) {
-      const double scale = limitScale(L, joint, kind);
-      double& mg = margin[3 * joint + static_cast<int>(kind)];
-      if (excess < 0.01 * scale) mg = std::min(mg + 2 * excess, 0.01 * scale);
-      add(joint, kind, u);
-      addNearActive(c, L, joint, kind, [&](double v) { add(joint, kind, v); });
-    };
-    for (const auto& j : lm.joints) {
-      if (j.margin_q_low < 0) violated(j.joint, LimitKind::Q, j.q.u_lo, -j.margin_q_low);
-      if (j.margin_q_high < 0) violated(j.joint, LimitKind::Q, j.q.u_hi, -j.margin_q_high);
-      if (j.margin_qdot < 0) violated(j.joint, LimitKind::Qdot, j.qdot.uAbsMax(), -j.margin_qdot);
-      if (j.margin_qddot < 0) violated(j.joint, LimitKind::Qddot, j.qddot.uAbsMax(), -j.margin_qddot);
-    }
-    return added;
-  }
-
- private:
-  static constexpr double kNearActive = 1e-3;  // relative to the limit scale
-  static double limitScale(const JointLimits& L, int joint, LimitKind kind) {
-    return kind == LimitKind::Q ? L.q_max[joint] - L.q_min[joint]
-           : kind == LimitKind::Qdot ? L.qdot_max[joint]
-                                     : L.qddot_max[joint];
-  }
-  // The local extrema of q_i^(d) on a grid of 16 (deg + 1) intervals that come within
-  // kNearActive * scale of a bound, each located to 1e-3 of a grid cell by golden section.
-  template <typename Add>
-  static void addNearActive(const BezierTrajectory<double>& c, const JointLimits& L, int joint, LimitKind kind, Add&& add) {
-    const int d = static_cast<int>(kind);
-    const auto& C = d == 0 ? c.controlPoints() : d == 1 ? c.firstDifferences() : c.secondDifferences();
-    const int deg = static_cast<int>(C.cols()) - 1;
-    if (deg < 1) return;
-    const double time_scale = d == 0 ? 1.0 : d == 1 ? 1.0 / c.duration() : 1.0 / (c.duration() * c.duration());
-    double b[kMaxBezierDegree + 1];
-    auto value = [&](double u) {
-      detail::bernsteinBasis(deg, u, b);
-      double acc = 0;
-      for (int k = 0; k <= deg; ++k) acc += C(joint, k) * b[k];
-      return acc * time_scale;
-    };
-    const double hi = d == 0 ? L.q_max[joint] : d == 1 ? L.qdot_max[joint] : L.qddot_max[joint];
-    const double lo = d == 0 ? L.q_min[joint] : -hi;
-    const double band = kNearActive * limitScale(L, joint, kind);
-    const int grid = 16 * (deg + 1);
-    std::vector<double> f(grid + 1);
-    for (int k = 0; k <= grid; ++k) f[k] = value(static_cast<double>(k) / grid);
-    for (double sign : {1.0, -1.0}) {
-      const double bound = sign > 0 ? hi : -lo;
-      for (int k = 1; k < grid; ++k) {
-        const double v = sign * f[k];
-        if (v < sign * f[k - 1] || v < sign * f[k + 1] || v < bound - band) continue;
-        double a = static_cast<double>(k - 1) / grid, e = static_cast<double>(k + 1) / grid;
-        const double g = 0.5 * (std::sqrt(5.0) - 1);
-        while (e - a > 1e-3 / grid) {
-          const double m1 = e - g * (e - a), m2 = a + g * (e - a);
-          if (sign * value(m1) >= sign * value(m2)) e = m2; else a = m1;
-        }
-        add(0.5 * (a + e));
-      }
-    }
-  }
-};
 
 // Objective, |h|, exact limits and the search violation of a candidate.
 void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
@@ -525,61 +487,38 @@ void appendHistory(RefinedCandidate& c, std::vector<RefineProgress>& records) {
 void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
                    RefinedCandidate& c) {
   NlpSolver solver(p, o, index, count);
-  LimitSamples samples(p, c.x);
-  std::vector<LimitRow> rows;
+  const int windows = o.limit_windows > 0 ? o.limit_windows : std::max(4, p.formulation.degree() / 2);
+  LimitWindows limits(p, c.x, windows, o.limit_tightening);
   const int m = constraintSize(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
+  // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
+  // tightening). Rounds after the first: a position limit the start was far from and the solve
+  // crossed gets its curve; a solve that stopped with a constraint still violated (SLSQP 2.7 may
+  // stop on ftol/xtol at an infeasible iterate) goes on from there, unless it did not move.
   auto run = [&](NlpSolver::Mode mode) {
     for (int round = 0; round <= o.exchange_rounds; ++round) {
-      rows = samples.rows(p, o.limit_tightening);
       const Eigen::VectorXd before = c.x;
-      c.status = nlopt_result_to_string(solver.solve(c.x, mode, rows, box));
+      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, box));
       ++c.solves;
       // SLSQP ended with the equalities far from met: they are out of reach from here (the
       // linearized constraints are inconsistent), and more rounds only repeat that; the closest
       // approach follows.
       if (mode == NlpSolver::Mode::Objective && h_norm() > kNearFeasible) break;
-      // NLopt 2.7's SLSQP may stop on ftol/xtol at an infeasible iterate: solve again from there
-      // (a fresh QP restores the linear rows in one step) before exchanging, unless the solve did
-      // not move. The excess is measured against the true limits (no tightening, no margin): an
-      // excess of rounding size on a tightened row is not a violation and must not cost a round.
-      double row_excess = 0;
-      for (const LimitRow& r : samples.rows(p, 0.0, false)) row_excess = std::max(row_excess, r.excess(c.x));
-      if (row_excess > 0) {
-        if (c.x == before) break;
-        continue;
-      }
-      if (samples.exchange(p, c.x) == 0) break;
+      const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+      const LimitMargins lm = exactLimitMargins(traj, p.limits);
+      if (lm.respected()) break;
+      int added = 0;
+      for (const auto& j : lm.joints)
+        if ((j.margin_q_low < 0 || j.margin_q_high < 0) && !limits.has(j.joint, LimitKind::Q)) {
+          limits.add(j.joint, LimitKind::Q, windows);
+          ++added;
+        }
+      if (added == 0 && c.x == before) break;
     }
     appendHistory(c, solver.history());
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
-  // Margin release: solve again with the margins at zero from the converged point; the exchange
-  // then adds samples (and margins of the size of the remaining excess, smaller each time) where
-  // the extrema still exceed. Kept while it holds the exact limits and lowers the objective.
-  for (int release = 0; release < o.margin_releases; ++release) {
-    if (std::none_of(samples.margin.begin(), samples.margin.end(), [](double v) { return v > 0; }) ||
-        h_norm() > o.constraint_tolerance)
-      break;
-    const RefinedCandidate held = c;
-    const std::vector<LimitRow> held_rows = rows;
-    samples.releaseMargins();
-    run(NlpSolver::Mode::Objective);
-    const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
-    const bool better = h_norm() <= o.constraint_tolerance && exactLimitViolation(traj, p.limits) == 0 &&
-                        refineObjective(p, o, c.x) < refineObjective(p, o, held.x);
-    if (!better) {
-      const int solves = c.solves;
-      std::vector<RefineProgress> history = std::move(c.history);
-      c = held;
-      c.solves = solves;
-      c.history = std::move(history);
-      rows = held_rows;
-      break;
-    }
-    c.status = held.status + " (margins released " + std::to_string(release + 1) + "x)";
-  }
   const double h_solved = h_norm();
   if (h_solved > o.constraint_tolerance && h_solved < kNearFeasible) {
     // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
@@ -608,7 +547,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     }
   }
   c.evaluations = solver.evaluations() + extra_evaluations;
-  c.limit_rows = static_cast<int>(rows.size());
+  c.limit_rows = limits.size();
 }
 
 // h(x), then the objective (the last output: recorded, not projected), for the Gauss-Newton
@@ -721,7 +660,7 @@ bool RefineOptions::IsValid(std::string* error) const {
     return fail("refine.random_start_scale: must be finite and >= 0");
   if (max_evaluations < 1) return fail("refine.max_evaluations: must be >= 1");
   if (exchange_rounds < 0) return fail("refine.exchange_rounds: must be >= 0");
-  if (margin_releases < 0) return fail("refine.margin_releases: must be >= 0");
+  if (limit_windows < 0 || limit_windows > 1000) return fail("refine.limit_windows: must be in [0, 1000] (0: automatic)");
   if (!(constraint_tolerance > 0) || !std::isfinite(constraint_tolerance))
     return fail("refine.constraint_tolerance: must be finite and > 0");
   if (!(xtol_rel >= 0) || !(ftol_rel >= 0) || !std::isfinite(xtol_rel) || !std::isfinite(ftol_rel))

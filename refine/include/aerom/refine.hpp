@@ -7,21 +7,23 @@
 //                              end-effector pose at T in the inertial frame, position
 //                              p_e(T) - p_e,des (m) and/or attitude log(R_e,des^T R_e(T)) (rad)
 //                              (Eq. 16, 19), with the base pose at T from the integration
-//            A x <= b          Eq. (19) at sample times t_s, linear in x: q_min <= q_i(t_s) <= q_max,
-//                              |qdot_i(t_s)| <= qdot_max, |qddot_i(t_s)| <= qddot_max
+//            g_w(x) <= 0       Eq. (19) at the exact extrema: per joint, derivative (q, qdot, qddot)
+//                              and window [a, b] of u, the exact max over the window of
+//                              q_i^(d)(u; x) - upper limit and of lower limit - q_i^(d)(u; x)
 // solved by NLopt's SLSQP (sequential least squares QP, Kraft 1988: equality and inequality
-// constraints handled exactly in each QP; docs/search.md says why SLSQP). f is one of
+// constraints handled exactly in each QP; docs/refine.md says why SLSQP). f is one of
 //   Objective::Cost          Gamma = g1 Gamma_1 + g2 Gamma_2 in the problem's own norm (Eq. 21-23)
 //   Objective::PeakAttitude  the peak base attitude deviation from the initial attitude over the
 //                            quadrature nodes, as an epigraph: min s s.t. |phi(t_k)|_deg^2 <= s,
 //                            phi(t_k) = log(R(0)^T R(t_k)); the report gives sqrt(s) in deg
-// Exact limits: the sampled rows use the limits shrunk by limit_tightening (relative), so the
-// solver's own tolerance cannot push a sample over; after each solve the exact extrema
-// (bernsteinMax) are checked against the true limits, the times where they still exceed are added
-// as rows (exchange step) with a margin that grows with the excess, and the NLP is solved again
-// from there, until the exact extrema hold. The margins are then released (margin_releases) and
-// the exchange repeated from the converged point, so active limits are met to within rounding
-// rather than to within the margins.
+// Exact limits (local reduction of the semi-infinite constraint, docs/refine.md): q^(d)(u) is
+// linear in x at fixed u, so g_w is the linear function w(u*) . x + c(u*) - bound at the window's
+// maximizer u* (bernsteinMax: certified), with gradient w(u*) (Danskin); u* follows the iterate,
+// so one solve meets the exact extrema, with no sample grid, exchange rounds or margins. The
+// bounds are the limits shrunk by limit_tightening (relative), which absorbs SLSQP's constraint
+// tolerance, so the true limits hold at the exact extrema (checked after every solve). Position
+// limits are constrained for the joints whose start comes within 25 % of the range of one; a
+// solve that crosses another joint's position limit adds that curve and solves again.
 // Gradients: exact. On Magnus6 (the planner's default) by tangent propagation through the
 // discrete method (cost.hpp, evaluateCostJacobians); on the other fixed-step methods by
 // forward-mode Jets over x (ceres::DynamicAutoDiffCostFunction, stride 4); the linear rows with
@@ -76,16 +78,16 @@ struct RefineOptions {
   int random_starts = 2;               // straight line + N(0, random_start_scale^2) on each interior point
   double random_start_scale = 0.2;     // rad
   std::uint64_t seed = 1;              // random starts
-  int max_evaluations = 300;           // SLSQP evaluations per solve
-  int exchange_rounds = 8;             // exchange steps (re-solves with added limit rows)
-  // Re-solves with the exchange's margins set back to zero (the margins make the exchange end,
-  // but leave the plan conservative by about their size on every active limit: case2-general
-  // Gamma_1 14.368 with 0, 14.337 with 1, 14.327 with 3, at about +30 % wall time each).
-  int margin_releases = 1;
+  int max_evaluations = 1000;          // SLSQP evaluations per solve (a cap: solves end on ftol/xtol)
+  int exchange_rounds = 8;             // re-solves after the first (a position limit crossed, a stop
+                                       // at an infeasible iterate)
+  // Windows of u per limited curve (the exact maximum over each is one constraint per side);
+  // 0: max(4, degree / 2), about one local maximum of qdot per window (docs/refine.md).
+  int limit_windows = 0;
   double constraint_tolerance = 1e-11; // |h| (rad, m) accepted as met
   double xtol_rel = 1e-10;             // SLSQP stopping tolerances
   double ftol_rel = 1e-12;
-  double limit_tightening = 1e-9;      // sampled rows use limit * (1 - this)
+  double limit_tightening = 1e-7;      // the constraints use limit * (1 - this)
   int threads = 1;                     // starts refined in parallel
   bool constrain_base_attitude = false;  // h includes log(R_des^T R(T))
   bool constrain_base_position = false;  // h includes p(T) - p_des

@@ -67,6 +67,10 @@ BernsteinMax bernsteinMax(const double* c, int deg, double floor = -HUGE_VAL);
 /// Exact range over u in [0,1] (bernsteinMax of c and of -c), with locations.
 Interval bernsteinRange(const double* c, int deg);
 
+/// The Bernstein coefficients out[0..deg] of the same polynomial restricted to u in [a, b]
+/// (0 <= a < b <= 1) and reparametrized to [0, 1]: two de Casteljau splits (at b, then at a / b).
+void bernsteinRestrict(const double* c, int deg, double a, double b, double* out);
+
 template <typename S>
 class BezierTrajectory {
  public:

@@ -5,4 +5,4 @@ qf_deg: [-10, -20, 0, 0, 0, -40]
 T_s: 20
 limits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 5}
 search: {particles: 6, iterations: 5, threads: 2}
-refine: {margin_releases: 1000}
+refine: {limit_windows: 1001}
