@@ -1,24 +1,18 @@
 #!/usr/bin/env bash
-# Fuzzing: builds the libFuzzer harnesses (fuzz/) with clang, AddressSanitizer and
-# UndefinedBehaviorSanitizer into build-fuzz/ (AEROM_FUZZ_BUILD_DIR), then runs each for SECONDS
-# (default 60) on a working corpus seeded from examples/ and tests/data/ (kept in
-# build-fuzz/corpus/, so later runs go on from there). A crash, leak or sanitizer report stops the
-# harness and its input is saved under build-fuzz/artifacts/; minimize it into tests/data/bad/
+# Fuzzing: builds the libFuzzer harnesses (fuzz/) in the ASan + UBSan build of
+# scripts/sanitizer-build.sh (build-san/, shared with scripts/test-sanitizers.sh), then runs each
+# for SECONDS (default 60) on a working corpus seeded from examples/ and tests/data/ (kept in
+# build-san/corpus/, so later runs go on from there). A crash, leak or sanitizer report stops the
+# harness and its input is saved under build-san/artifacts/; minimize it into tests/data/bad/
 # with the message it should give. Prints the executions per harness; exits non-zero on a finding.
 #   scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2;; esac
-build="${AEROM_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 jobs="${AEROM_JOBS:-$(nproc)}"
 "$root/scripts/setup.sh"
-# -DEIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen's allocator must match the uninstrumented system Ceres and
-# pagmo (scripts/sanitize.sh says why).
-flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DAEROM_FUZZ=ON -DAEROM_BUILD_TESTS=OFF -DAEROM_BUILD_BENCHMARKS=OFF -DAEROM_BUILD_PYTHON=OFF >/dev/null
+build="$("$root/scripts/sanitizer-build.sh")"
 cmake --build "$build" -j "$jobs" --target fuzz_urdf fuzz_case_file fuzz_trajectory fuzz_states_csv
 seed() {  # seed NAME FILES...: copy the seed inputs into the working corpus
   local dir="$build/corpus/$1"; shift

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# One command for the tests: set-up, build, run every test (ctest), then the fuzzers for
-# AEROM_FUZZ_SECONDS each (default 60; 0 skips them) with ASan and UBSan (scripts/fuzz.sh).
+# One command for the tests: set-up, build, run every test (ctest); then the same tests in the
+# ASan + UBSan build (scripts/test-sanitizers.sh; AEROM_SANITIZERS=0 skips it), then the fuzzers
+# in that build for AEROM_FUZZ_SECONDS each (default 60; 0 skips them; scripts/fuzz.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
 build="${AEROM_BUILD_DIR:-$root/build}"
 (cd "$build" && ctest --output-on-failure -j "${AEROM_JOBS:-$(nproc)}")
+if [ "${AEROM_SANITIZERS:-1}" != "0" ]; then
+  "$root/scripts/test-sanitizers.sh"
+fi
 fuzz_seconds="${AEROM_FUZZ_SECONDS:-60}"
 if [ "$fuzz_seconds" != "0" ]; then
   "$root/scripts/fuzz.sh" "$fuzz_seconds"
