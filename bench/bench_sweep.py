@@ -6,6 +6,8 @@
    after the cluster is up; and the start-up time of that cluster, spawned and forked.
 2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
    (`in_process=True`) and on the LocalCluster (start-up included), and the speedup.
+3. The machine's ceiling for that speedup: the same rows split over plain forked processes (no
+   Dask, no scheduler, no start-up beyond a fork), against all rows in one forked process.
 Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
 """
 import argparse
@@ -51,6 +53,7 @@ def main():
           f"per row ({a.rows} rows)")
 
     spec = os.path.join(ROOT, "examples", "studies", "payload.yaml")
+    sweep.versions()  # imports pandas (about 0.8 s) here, so neither timed run pays it
     work = tempfile.mkdtemp(prefix="aerom_bench_sweep_")
     try:
         t = time.monotonic()
@@ -64,7 +67,35 @@ def main():
     print(f"payload sweep, {s1['rows']} rows of case 2 (paper formulation): one process {one:.2f} s, "
           f"LocalCluster of {a.workers} workers {many:.2f} s (start-up included): {one / many:.2f}x"
           f"{'' if s1['failed'] == s2['failed'] == 0 else ' (FAILED ROWS)'}")
+    serial, split = plain_processes(spec, 1), plain_processes(spec, a.workers)
+    print(f"the same rows in plain forked processes (no Dask): 1 process {serial:.2f} s, {a.workers} processes "
+          f"{split:.2f} s: {serial / split:.2f}x (the ceiling on this machine)")
     return 0
+
+
+def _rows_in_child(spec, rows):
+    for i, p in rows:
+        r = sweep.run_row(spec["case_path"], i, p, spec["threads_per_row"], spec["set"])
+        if r["status"] != "ok":
+            raise SystemExit(f"row {i}: {r['error']}")
+
+
+def plain_processes(spec_path, n):
+    """Wall time of the study's rows split round-robin over n forked processes, started at once."""
+    import multiprocessing
+    spec = sweep.load_spec(spec_path)
+    rows = list(enumerate(sweep.expand(spec)))
+    sweep.run_row(spec["case_path"], 0, rows[0][1], spec["threads_per_row"], spec["set"])  # warm, then fork
+    ctx = multiprocessing.get_context("fork")
+    t = time.monotonic()
+    procs = [ctx.Process(target=_rows_in_child, args=(spec, rows[k::n])) for k in range(n)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    if any(p.exitcode != 0 for p in procs):
+        raise SystemExit("bench_sweep: a plain process failed")
+    return time.monotonic() - t
 
 
 if __name__ == "__main__":

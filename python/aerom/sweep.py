@@ -255,7 +255,8 @@ def build_case(case_path, params, threads=1, fixed=None):
             robot_edits.append((field, int(index), value))
         else:
             _set_field(doc, name, value)
-    text = yaml.safe_dump(doc, sort_keys=False)
+    # libyaml's emitter where PyYAML has it (Debian's does): the same text, a few ms less per row.
+    text = yaml.dump(doc, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper), sort_keys=False)
     case = _core.parse_case(text, source_name=f"{case_path} (study row)", base_dir=os.path.dirname(case_path),
                             threads=threads, **overrides)
     if robot_edits:
