@@ -276,6 +276,27 @@ TEST_F(CliTest, SensitivityWritesLabelledMatrixAndFiniteDifferenceCheck) {
   std::istringstream c(read(out / "fd_check.csv"));
   std::getline(c, header);
   EXPECT_EQ(header, "output,parameter,cvodes,finite_difference,abs_diff,rel_diff");
+  EXPECT_TRUE(s["check_passed"].get<bool>());
+}
+
+TEST_F(CliTest, SensitivityCheckBelowMinDigitsFailsLoudly) {
+  // Mass ratios of 1e22 (tests/data/extreme_mass_ratio.urdf): CVODES and the differences part
+  // ways. The check says so with a non-zero exit, naming the worst entry; the files stay for
+  // inspection, marked as failed.
+  const fs::path out = dir_ / "sens_extreme";
+  const std::string args = "sensitivity --robot " + test::sourcePath("tests/data/extreme_mass_ratio.urdf") +
+                           " --trajectory " + test::sourcePath("examples/trajectories/case2_quintic.json") +
+                           " --wrt inertia --out " + out.string();
+  const auto r = runAerom(args);
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("sensitivity check failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(worst: "), std::string::npos) << r.output;
+  const auto s = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_FALSE(s["check_passed"].get<bool>());
+  EXPECT_LT(s["min_significant_digits_vs_fd"].get<double>(), 4.0);
+  // With the bar lowered below what it reaches, the same run passes.
+  const auto lowered = runAerom(args + " --min-digits 0");
+  EXPECT_EQ(lowered.exit_code, 0) << lowered.output;
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ namespace {
 struct SensArgs {
   std::string robot, trajectory, wrt = "control-points", integrator = "cvode-adams", out, norm = "squared";
   double rtol = 1e-12, atol = 1e-14, fd_step = 1e-3;
+  double min_digits = 4;  // the check fails below this many significant digits
 };
 
 void sensitivity(const SensArgs& a) {
@@ -78,6 +79,7 @@ void sensitivity(const SensArgs& a) {
   cmp << "output,parameter,cvodes,finite_difference,abs_diff,rel_diff\n";
   const double scale = s.jacobian.cwiseAbs().maxCoeff();
   double worst_digits = 17;
+  std::string worst_entry = "none";
   for (int o = 0; o < 7; ++o) {
     mat << s.outputs[o];
     const double row_scale = s.jacobian.row(o).cwiseAbs().maxCoeff();
@@ -91,7 +93,10 @@ void sensitivity(const SensArgs& a) {
       // Significant digits of each entry, relative to the entry, floored at 1e-2 of its row's
       // largest entry (an entry far below its row is limited by the row's absolute accuracy).
       const double ref = std::max(m, 1e-2 * row_scale);
-      if (ref > 1e-14 * scale && d > 0) worst_digits = std::min(worst_digits, -std::log10(d / ref));
+      if (ref > 1e-14 * scale && d > 0 && -std::log10(d / ref) < worst_digits) {
+        worst_digits = -std::log10(d / ref);
+        worst_entry = s.outputs[o] + " by " + s.parameters[p];
+      }
     }
     mat << '\n';
   }
@@ -101,7 +106,9 @@ void sensitivity(const SensArgs& a) {
                             {"values", std::vector<double>(s.values.data(), s.values.data() + 7)},
                             {"plain_values_match", (s.values - plain).cwiseAbs().maxCoeff()},
                             {"sensitivity_solve_ms", sens_ms}, {"plain_solve_ms", plain_ms},
-                            {"min_significant_digits_vs_fd", worst_digits}, {"steps", s.stats.steps}};
+                            {"min_significant_digits_vs_fd", worst_digits}, {"worst_entry_vs_fd", worst_entry},
+                            {"min_digits_required", a.min_digits}, {"check_passed", worst_digits >= a.min_digits},
+                            {"steps", s.stats.steps}};
   OutputDir out(a.out);
   out.add("sensitivity.csv", mat.str());
   out.add("fd_check.csv", cmp.str());
@@ -110,6 +117,15 @@ void sensitivity(const SensArgs& a) {
   std::printf("sensitivity: %d outputs x %d parameters (%s); CVODES solve %.2f ms, plain solve %.2f ms; "
               "agreement with central differences: >= %.1f significant digits -> %s\n",
               7, P, a.wrt.c_str(), sens_ms, plain_ms, worst_digits, a.out.c_str());
+  // A failed check is a result, not bad input: the files stay for inspection (summary.json says
+  // check_passed: false), and the exit status is non-zero so that no script takes them as good.
+  if (worst_digits < a.min_digits) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "%.1f significant digits (worst: ", worst_digits);
+    throw std::runtime_error(a.out + ": sensitivity check failed: CVODES and the central differences agree to only " +
+                             msg + worst_entry + "), below --min-digits " + formatDouble(a.min_digits) +
+                             "; the sensitivities are not to be trusted at these settings (fd_check.csv has every entry)");
+  }
 }
 
 }  // namespace
@@ -126,6 +142,8 @@ void registerSensitivityCommand(CLI::App& app) {
   c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf")->check(CLI::IsMember({"cvode-adams", "cvode-bdf"}));
   c->add_option("--rtol", a.rtol, "relative tolerance (state, quadrature, sensitivities)")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "absolute tolerance")->check(CLI::PositiveNumber);
+  c->add_option("--min-digits", a.min_digits, "the check fails (exit 1) below this many significant digits, in [0, 17] (default 4)")
+      ->check(CLI::Range(0.0, 17.0));
   c->add_option("--fd-step", a.fd_step, "relative step of the finite-difference check (control points), in (0, 0.1]")
       ->check(CLI::Validator(
           [](const std::string& text) {
