@@ -77,7 +77,10 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                       {"peak_qdot_deg_s", j.qdot.absMax() * kDeg}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDeg},
                       {"peak_qdot_over_limit", j.qdot.absMax() / p.limits.qdot_max[i]},
                       {"peak_qddot_over_limit", j.qddot.absMax() / p.limits.qddot_max[i]},
-                      {"margin_q_deg", std::min(j.margin_q_low, j.margin_q_high) * kDeg},
+                      // null: no position limit (a continuous joint)
+                      {"margin_q_deg", std::isfinite(std::min(j.margin_q_low, j.margin_q_high))
+                                           ? nlohmann::json(std::min(j.margin_q_low, j.margin_q_high) * kDeg)
+                                           : nlohmann::json(nullptr)},
                       {"margin_qdot_deg_s", j.margin_qdot * kDeg}, {"margin_qddot_deg_s2", j.margin_qddot * kDeg},
                       {"respected", j.respected()}});
   }

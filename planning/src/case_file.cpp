@@ -272,7 +272,13 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       if (qf_given && (qf[i] < limits.q_min[i] || qf[i] > limits.q_max[i]))
         top.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
     }
-    echo["limits"] = {{"q_min_deg", toStd(limits.q_min / kDeg)}, {"q_max_deg", toStd(limits.q_max / kDeg)},
+    // A continuous joint has no position limit: null in the echo (JSON has no infinity).
+    const auto degreesOrNull = [](const Eigen::VectorXd& v) {
+      nlohmann::json out = nlohmann::json::array();
+      for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / kDeg) : nlohmann::json(nullptr));
+      return out;
+    };
+    echo["limits"] = {{"q_min_deg", degreesOrNull(limits.q_min)}, {"q_max_deg", degreesOrNull(limits.q_max)},
                       {"qdot_max_deg_s", toStd(limits.qdot_max / kDeg)},
                       {"qddot_max_deg_s2", toStd(limits.qddot_max / kDeg)}};
   }

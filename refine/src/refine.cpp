@@ -739,7 +739,7 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
       b.lower[d] = std::max(b.lower[d], p.limits.q_min[i]);
       b.upper[d] = std::min(b.upper[d], p.limits.q_max[i]);
     }
-  b.validate();
+  if (std::isfinite(half_width)) b.validate();
   return b;
 }
 
@@ -760,14 +760,16 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
   const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
   if (starts.empty()) throw std::invalid_argument("refine: no start point");
-  // The solver's box: control points may leave the joint range while the curve stays inside it
-  // (the limits are the rows), so the box is the joint range widened by its own span each side.
+  // The solver's box. General formulation: none. The limits are constraints on the curve's exact
+  // extrema, control points may leave the joint range while the curve stays inside it, and a box
+  // on them (the joint range widened by its span each side, before) clipped SLSQP's first,
+  // identity-Hessian steps and steered it to worse optima (case2-general: 14.3256 against
+  // 14.2829 without). Paper formulation: x = q(T) within the joint range.
   SearchBounds box = decisionBounds(problem, std::numeric_limits<double>::infinity());
   if (!paperFormulation(problem))
     for (int d = 0; d < box.dimension(); ++d) {
-      const double span = box.upper[d] - box.lower[d];
-      box.lower[d] -= span;
-      box.upper[d] += span;
+      box.lower[d] = -HUGE_VAL;
+      box.upper[d] = HUGE_VAL;
     }
   RefineResult res;
   res.equality_constraints = constraintSize(problem, o);

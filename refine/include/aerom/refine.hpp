@@ -142,7 +142,9 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
                               const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& options);
 
 /// Box of the decision vector: limits on control points intersected with a box of half-width
-/// `half_width` (rad) around the straight-line decision.
+/// `half_width` (rad) around the straight-line decision. With an infinite half-width (the
+/// refine's box) a continuous joint's entries stay infinite; otherwise the box is validated
+/// (finite, lower < upper: what a search needs).
 SearchBounds decisionBounds(const PlanningProblem& problem, double half_width);
 
 /// The equality constraints h(x) of the refine (empty when there are none): dq in the paper
