@@ -232,6 +232,28 @@ TEST(Planning, PlanReportAndTrajectoryJsonRoundTrip) {
   EXPECT_EQ(back.base_initial.position, start.position);
 }
 
+TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {
+  // The paper robot with every joint continuous (no position limit), in the general formulation:
+  // the plan runs (it used to stop at "search bounds: coordinate 0 is not finite"), the report
+  // says null where a position limit would be, and the velocity and acceleration limits hold.
+  std::ifstream in(test::paperRobotPath());
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string revolute = "type=\"revolute\"";
+  for (size_t pos; (pos = urdf.find(revolute)) != std::string::npos;) urdf.replace(pos, revolute.size(), "type=\"continuous\"");
+  const fs::path dir = fs::temp_directory_path() / ("aerom_continuous_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path robot = dir / "continuous.urdf";
+  std::ofstream(robot) << urdf;
+  std::string text = "robot: " + robot.string() + "\n" + test::kSmallCase + "trajectory: {formulation: general, degree: 8}\n";
+  const PlanningCase c = parsePlanningCase(text, "continuous.yaml", "/");
+  const PlanReport r = planCase(c);
+  fs::remove_all(dir);
+  EXPECT_TRUE(r.summary["limits"]["respected"].get<bool>());
+  for (const auto& j : r.summary["limits"]["joints"]) EXPECT_TRUE(j["margin_q_deg"].is_null()) << j.dump();
+  EXPECT_TRUE(r.summary["inputs"]["limits"]["q_min_deg"][0].is_null());
+  EXPECT_TRUE(r.summary["refine"]["best"]["refined"].get<bool>());
+}
+
 TEST(Planning, PlanOutputFeedsSimulateAndCost) {
   const fs::path dir = fs::temp_directory_path() / ("aerom_planning_cli_" + std::to_string(::getpid()));
   fs::remove_all(dir);
