@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <set>
@@ -12,6 +13,20 @@
 
 namespace aerom {
 namespace {
+
+// Work caps: a case file must describe a plan that ends. Counted in integration segments (a step
+// of the base-pose integrator or a quadrature node, per evaluation), about 2 us each on one core
+// (Magnus6, 6 joints; case2-general's search: 9030 evaluations x 42 segments in 0.8 CPU s), so
+// the cap of 1e9 is about half an hour of one core for the search, and again for the refine. The
+// examples use at most 1e6. The per-field maxima keep each number far from the int range.
+constexpr double kMaxWorkUnits = 1e9;
+constexpr const char* kWorkCapReason = " (about half an hour on one core): lower one of them";
+constexpr long long kMaxParticles = 100000, kMaxIterations = 1000000, kMaxSteps = 1000000, kMaxPanels = 100000;
+std::string formatWork(double w) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", w);
+  return b;
+}
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kRadToDeg = 180.0 / M_PI;
@@ -403,10 +418,10 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     IntegratorSettings& is = problem->integrator;
     is.kind = integratorFromName(in.choice("method", integratorName(is.kind),
                                            {"rk4", "lie", "magnus4", "magnus6", "cvode-adams", "cvode-bdf"}));
-    is.steps = static_cast<int>(in.integer("steps", is.steps, 1, 10000000));
+    is.steps = static_cast<int>(in.integer("steps", is.steps, 1, kMaxSteps));
     is.rtol = in.number("rtol", is.rtol);
     is.atol = in.number("atol", is.atol);
-    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", problem->quadrature.panels, 1, 1000000));
+    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", problem->quadrature.panels, 1, kMaxPanels));
     problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", problem->quadrature.points));
     std::string why;
     if (!is.IsValid(&why)) throw InputError(path + ": " + why);
@@ -434,8 +449,14 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       }
     }
     HpsoOptions h;
-    h.particles = static_cast<int>(s.integer("particles", h.particles));
-    h.iterations = static_cast<int>(s.integer("iterations", h.iterations));
+    h.particles = static_cast<int>(s.integer("particles", h.particles, 1, kMaxParticles));
+    h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
+    // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
+    const double segments = problem->integrator.steps + problem->quadrature.panels * problem->quadrature.points;
+    const double search_work = static_cast<double>(h.particles) * (h.iterations + 1.0) * segments;
+    if (search_work > kMaxWorkUnits)
+      s.fail("", "particles x (iterations + 1) x (integrator.steps + quadrature nodes) = " + formatWork(search_work) +
+                     " exceeds the work cap of " + formatWork(kMaxWorkUnits) + kWorkCapReason);
     for (const char* key : {"w0", "wf", "c10", "c1f", "c20", "c2f", "pc", "pm", "paper_literal"})
       if (algo != "hpso" && s.has(key)) s.fail(key, "applies to algorithm hpso only");
     h.w0 = s.number("w0", h.w0);
@@ -495,8 +516,16 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
     if (overrides.threads) r.threads = *overrides.threads;
-    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, 10000000));
-    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, 1000000));
+    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, kMaxSteps));
+    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, kMaxPanels));
+    {
+      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts;
+      const double segments = refine_problem->integrator.steps + refine_problem->quadrature.panels * refine_problem->quadrature.points;
+      const double refine_work = r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0;
+      if (refine_work > kMaxWorkUnits)
+        f.fail("", "starts x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes) = " + formatWork(refine_work) +
+                       " exceeds the work cap of " + formatWork(kMaxWorkUnits) + kWorkCapReason);
+    }
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;
     r.constrain_end_effector_position = free_end;
