@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "aerom/kinematics.hpp"
 #include "test_support.hpp"
@@ -238,6 +240,38 @@ TEST_F(CliTest, AnOutputSetIsReplacedWholeAndAForeignFolderIsRefused) {
   EXPECT_NE(r.output.find("not an aerom output folder"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(foreign / "thesis.tex"));
   EXPECT_FALSE(fs::exists(foreign / "summary.json"));
+}
+
+TEST_F(CliTest, ConcurrentRunsIntoOneFolderCommitOneAfterAnother) {
+  // A staging folder of a killed run is removed by the next run into that --out.
+  const std::string traj = write("traj.json", kTraj);
+  const fs::path out = dir_ / "sim";
+  const fs::path stale = dir_ / ".sim.tmp.4999999";
+  fs::create_directories(stale);
+  std::ofstream(stale / "summary.json") << "{}\n";
+  const std::string cmd = "simulate --robot " + kRobot + " --trajectory " + traj + " --out " + out.string();
+  ASSERT_EQ(runAerom(cmd).exit_code, 0);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(dir_ / ".sim.lock"));
+  // Four runs at once into a fresh folder (two of them with another integrator): the lock makes
+  // them commit in turn, so every run succeeds (without it, two first commits race for the
+  // rename into the missing folder) and the folder holds one whole set.
+  const fs::path shared = dir_ / "shared";
+  std::vector<test::CommandResult> results(4);
+  std::vector<std::thread> runs;
+  for (int k = 0; k < 4; ++k)
+    runs.emplace_back([&, k] {
+      results[k] = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --out " + shared.string() +
+                            (k % 2 ? " --integrator rk4" : ""));
+    });
+  for (auto& t : runs) t.join();
+  for (const auto& r : results) EXPECT_EQ(r.exit_code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read(shared / "summary.json"));
+  const std::string method = summary["integrator"];
+  EXPECT_TRUE(method == "rk4" || method == "cvode-adams") << method;
+  EXPECT_TRUE(fs::exists(shared / "trajectory.csv"));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "staging left: " << e.path();
 }
 
 TEST_F(CliTest, IntegratorFailureLeavesNoOutput) {

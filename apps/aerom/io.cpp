@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 namespace aerom::app {
@@ -122,6 +123,28 @@ void checkReplaceable(const fs::path& dir) {
                    "); refusing to replace it: give a new or empty --out");
 }
 
+// An exclusive flock on `path` (created if missing) for the lifetime of the object: concurrent
+// runs into one --out commit one after another. The lock file stays (removing it would let a
+// third run lock a new file while a second still holds the old one).
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0) throw InputError(path.string() + ": cannot open the output lock: " + std::strerror(errno));
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno == EINTR) continue;
+      const std::string why = std::strerror(errno);
+      ::close(fd_);
+      throw InputError(path.string() + ": cannot lock: " + why);
+    }
+  }
+  ~FolderLock() { ::close(fd_); }  // closing releases the lock
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_;
+};
+
 }  // namespace
 
 void OutputDir::commit() {
@@ -133,7 +156,14 @@ void OutputDir::commit() {
   const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(parent.string() + ": cannot create: " + ec.message());
-  const fs::path stage = parent / ("." + dir.filename().string() + ".tmp." + std::to_string(::getpid()));
+  const std::string hidden = "." + dir.filename().string();
+  const FolderLock lock(parent / (hidden + ".lock"));
+  // Under the lock no other run is between creating its staging folder and the exchange, so a
+  // staging folder found now was left by a run that was killed: removed.
+  for (const auto& entry : fs::directory_iterator(parent, ec))
+    if (entry.path().filename().string().rfind(hidden + ".tmp.", 0) == 0) fs::remove_all(entry.path(), ec);
+  checkReplaceable(dir);  // again, under the lock
+  const fs::path stage = parent / (hidden + ".tmp." + std::to_string(::getpid()));
   fs::remove_all(stage, ec);
   fs::create_directory(stage, ec);
   if (ec) throw InputError(stage.string() + ": cannot create: " + ec.message());

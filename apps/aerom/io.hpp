@@ -29,7 +29,9 @@ void writeFileAtomic(const std::string& path, const std::string& content);
 /// RENAME_EXCHANGE); the previous set is removed after. A reader, a crash or a concurrent run
 /// therefore sees either the old set or the new one, never a mix, and no stale file of an
 /// earlier run stays. `dir` must be missing, empty, or an earlier aerom output folder (it carries
-/// the marker file `.aerom-output`): any other folder is refused, never replaced.
+/// the marker file `.aerom-output`): any other folder is refused, never replaced. Commits into
+/// one `dir` are serialized by an exclusive flock on `.NAME.lock` beside it, and under that lock
+/// staging folders of killed runs (`.NAME.tmp.PID`) are removed.
 class OutputDir {
  public:
   explicit OutputDir(std::string dir);
