@@ -121,7 +121,10 @@ void registerSimulateCommand(CLI::App& app) {
   c->add_option("--max-steps", a.max_steps, "CVODE maximum internal steps (1..1e9)")->check(CLI::Range(1L, 1000000000L));
   c->add_flag("--cvode-fixed-point", a.fixed_point,
               "CVODE: fixed-point iteration instead of Newton with the dense AD Jacobian");
-  c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T] (1..1e7)")->check(CLI::Range(1, 10000000));
+  // 1e6 steps: about 25 s and a 700 MB trajectory.csv (one row per step node), the most a run
+  // is allowed to cost.
+  c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T] (1..1e6; one CSV row each)")
+      ->check(CLI::Range(1, 1000000));
   c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
       ->check(CLI::Range(2, 1000000));
   c->add_option("--mode", a.mode, "free | fixed")->check(CLI::IsMember({"free", "fixed"}));
