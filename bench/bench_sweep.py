@@ -5,7 +5,8 @@
    LocalCluster (aerom.sweep.local_cluster: single-threaded forked workers), wall time per row
    after the cluster is up; and the start-up time of that cluster, spawned and forked.
 2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
-   (`in_process=True`) and on the LocalCluster (start-up included), and the speedup.
+   (`in_process=True`), on the LocalCluster (start-up included) and on one already up (the
+   `--scheduler` path), and the speedups.
 3. The machine's ceiling for that speedup: the same rows split over plain forked processes (no
    Dask, no scheduler, no start-up beyond a fork), against all rows in one forked process.
 Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
@@ -62,11 +63,20 @@ def main():
         t = time.monotonic()
         s2 = sweep.run_study(spec, os.path.join(work, "cluster"), workers=a.workers, progress=False)
         many = time.monotonic() - t
+        # The same on a cluster that is already up (`--scheduler ADDRESS`): no start-up.
+        from distributed import Client as _Client
+        running = sweep.local_cluster(a.workers)
+        _Client(running).close()
+        t = time.monotonic()
+        s3 = sweep.run_study(spec, os.path.join(work, "running"), scheduler=running.scheduler_address, progress=False)
+        up = time.monotonic() - t
+        running.close()
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print(f"payload sweep, {s1['rows']} rows of case 2 (paper formulation): one process {one:.2f} s, "
           f"LocalCluster of {a.workers} workers {many:.2f} s (start-up included): {one / many:.2f}x"
-          f"{'' if s1['failed'] == s2['failed'] == 0 else ' (FAILED ROWS)'}")
+          f"{'' if s1['failed'] == s2['failed'] == s3['failed'] == 0 else ' (FAILED ROWS)'}")
+    print(f"the same on a LocalCluster already up (--scheduler): {up:.2f} s: {one / up:.2f}x")
     serial, split = plain_processes(spec, 1), plain_processes(spec, a.workers)
     print(f"the same rows in plain forked processes (no Dask): 1 process {serial:.2f} s, {a.workers} processes "
           f"{split:.2f} s: {serial / split:.2f}x (the ceiling on this machine)")

@@ -323,6 +323,11 @@ def run_row(case_path, index, params, threads=1, fixed=None):
     return row
 
 
+def run_rows(case_path, rows, threads=1, fixed=None):
+    """run_row over (index, params) pairs, in order: one Dask task."""
+    return [run_row(case_path, i, p, threads, fixed) for i, p in rows]
+
+
 def versions():
     import numpy
     out = {"aerom": getattr(_core, "__version__", "?"), "python": platform.python_version(), "numpy": numpy.__version__}
@@ -474,18 +479,24 @@ def _run_on_dask(spec, todo, table, bar, scheduler, workers):
         client = Client(cluster)
     failed = 0
     try:
-        futures = {client.submit(run_row, spec["case_path"], i, p, spec["threads_per_row"], spec["set"], pure=False): (i, p)
-                   for i, p in todo}
+        # Rows go to the workers in chunks of about 1/12 of a worker's share (at most 64): the
+        # scheduler runs in this process, on the same cores as the workers, and a task costs it a
+        # few ms (bench/bench_sweep.py), while a chunk's rows still finish close together.
+        slots = sum(client.nthreads().values()) or 1
+        size = max(1, min(64, len(todo) // (12 * slots)))
+        chunks = [todo[k:k + size] for k in range(0, len(todo), size)]
+        futures = {client.submit(run_rows, spec["case_path"], chunk, spec["threads_per_row"], spec["set"], pure=False): chunk
+                   for chunk in chunks}
         for fut in as_completed(futures):
-            i, p = futures[fut]
             try:
-                r = fut.result()
-            except Exception as e:  # noqa: BLE001 - a lost worker is the row's error, not the study's
-                r = {"row": i, "status": "error", "error": f"worker failed: {type(e).__name__}: {e}",
-                     "params": _params_key(p), **p}
-            table.add(r)
-            failed += r["status"] != "ok"
-            bar.step(r["status"] == "ok")
+                rows = fut.result()
+            except Exception as e:  # noqa: BLE001 - a lost worker is its rows' error, not the study's
+                rows = [{"row": i, "status": "error", "error": f"worker failed: {type(e).__name__}: {e}",
+                         "params": _params_key(p), **p} for i, p in futures[fut]]
+            for r in rows:
+                table.add(r)
+                failed += r["status"] != "ok"
+                bar.step(r["status"] == "ok")
     finally:
         client.close()
         if cluster is not None:
