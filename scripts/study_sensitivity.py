@@ -115,6 +115,8 @@ def main():
         dm = np.linspace(m.min() - m0, m.max() - m0, 2)
         ax.plot(dm, theta0 + slope * dm, "k:" if form == "paper" else "k-.", lw=1.2,
                 label=f"{form}: CVODES tangent at the nominal plan ({slope:.3g} deg/kg)")
+        lines.append(f"- {form}: mass at link 6's CoM: CVODES tangent {slope:.4g} deg/kg at the nominal plan; sweep "
+                     f"{fin[-1] - theta0:+.4g} deg at {m[-1] - m0:+.4g} kg, tangent {slope * (m[-1] - m0):+.4g} deg")
         near = np.abs(m - m0 - 0.5) < 1e-9
         if near.any():
             lines.append(f"- {form}: mass at link 6's CoM: sweep {fin[near][0] - theta0:+.6g} deg at +0.5 kg, tangent "
