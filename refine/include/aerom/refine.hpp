@@ -65,7 +65,7 @@ struct RefineProgress {
   int evaluation = 0;                 // NLP evaluations so far in this candidate (1-based)
   double objective = 0;               // the refine objective at the evaluated point (Cost: Gamma;
                                       // PeakAttitude: deg), in every phase
-  double constraint_violation = 0;    // max(|h|, largest sampled-limit excess), rad or m or rad/s...
+  double constraint_violation = 0;    // max(|h|, largest limit-constraint excess), rad or m or rad/s...
 };
 
 struct RefineOptions {
@@ -109,7 +109,7 @@ struct RefinedCandidate {
   std::string status;                  // NLopt status of the last solve ("XTOL_REACHED", ...)
   int evaluations = 0;                 // NLP evaluations (all solves)
   int solves = 0;                      // SLSQP runs (exchange rounds and closest approach included)
-  int limit_rows = 0;                  // sampled limit rows at the end
+  int limit_rows = 0;                  // limit constraints (window maxima, two sides) at the end
   bool closest_approach = false;       // the equalities could not be met: |h| minimized instead
   double constraint_norm = 0;          // |h(x)|
   double objective = 0;                // the refine objective (Cost: Gamma; PeakAttitude: deg)
