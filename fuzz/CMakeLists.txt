@@ -1,6 +1,7 @@
 # libFuzzer harnesses (AEROM_FUZZ=ON, clang; scripts/fuzz.sh builds and runs them): the URDF
 # loader, the case-file parser, TRAJ.json and the states CSV. The whole build carries
-# -fsanitize=fuzzer-no-link,address (set by scripts/fuzz.sh); the harnesses link libFuzzer.
+# -fsanitize=fuzzer-no-link,address,undefined (set by scripts/sanitizer-build.sh); the harnesses
+# link libFuzzer.
 function(aerom_fuzzer name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address)

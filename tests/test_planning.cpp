@@ -254,6 +254,19 @@ TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {
   EXPECT_TRUE(r.summary["refine"]["best"]["refined"].get<bool>());
 }
 
+TEST(Planning, AnIntegratorFailureNamesTheCaseFile) {
+  // CVODE cannot meet rtol 1e-15 with atol 1e-300 on this motion: its flag comes back as an
+  // InputError naming the case, for the CLI and Python alike.
+  const std::string text = replaced(smallCase(), "integrator:\n  steps: 20", "integrator:\n  method: cvode-adams\n  rtol: 1e-15\n  atol: 1e-300\n  steps: 20");
+  const PlanningCase c = parsePlanningCase(text, "failing.yaml", "/");
+  try {
+    planCase(c);
+    ADD_FAILURE() << "the plan ran";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("failing.yaml: the base-pose integration failed"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Planning, PlanOutputFeedsSimulateAndCost) {
   const fs::path dir = fs::temp_directory_path() / ("aerom_planning_cli_" + std::to_string(::getpid()));
   fs::remove_all(dir);

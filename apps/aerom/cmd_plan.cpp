@@ -53,14 +53,7 @@ void planCommand(const PlanArgs& a) {
                    r.objective, r.constraint_violation, tty ? "   " : "\n");
     };
   }
-  const PlanReport report = [&] {
-    try {
-      return planCase(c);
-    } catch (const IntegrationError& e) {
-      // The integrator's own text names no input: say which file's settings led there.
-      throw InputError(a.case_path + ": the base-pose integration failed (check T_s, integrator and limits): " + e.what());
-    }
-  }();
+  const PlanReport report = planCase(c);
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
 
   OutputDir out(a.out);

@@ -165,7 +165,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   return PlanReport{std::move(summary), traj, sol, r.search.history, refine_log};
 }
 
-PlanReport planCase(const PlanningCase& c) {
+// planCase without the translation of integrator failures.
+static PlanReport planCaseUnchecked(const PlanningCase& c) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = plan(c.search_problem, c.refine_problem, c.options);
   PlanReport report = analyzePlan(c, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -187,6 +188,15 @@ PlanReport planCase(const PlanningCase& c) {
         {"wall_time_s", ns["wall_time_s"]["total"]}};
   }
   return report;
+}
+
+PlanReport planCase(const PlanningCase& c) {
+  try {
+    return planCaseUnchecked(c);
+  } catch (const IntegrationError& e) {
+    // The integrator's own text names no input: say which file's settings led there.
+    throw InputError(c.source + ": the base-pose integration failed (check T_s, integrator and limits): " + e.what());
+  }
 }
 
 std::string PlanReport::brief() const {

@@ -20,12 +20,15 @@ namespace {
 // the cap of 1e9 is about half an hour of one core for the search, and again for the refine. The
 // examples use at most 1e6. The per-field maxima keep each number far from the int range.
 constexpr double kMaxWorkUnits = 1e9;
-constexpr const char* kWorkCapReason = " (about half an hour on one core): lower one of them";
 constexpr long long kMaxParticles = 100000, kMaxIterations = 1000000, kMaxSteps = 1000000, kMaxPanels = 100000;
-std::string formatWork(double w) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", w);
-  return b;
+
+// "PRODUCT = W exceeds the work cap of 1e+09 (...)" when work > kMaxWorkUnits, else empty.
+std::string overWorkCap(const std::string& product, double work) {
+  if (!(work > kMaxWorkUnits)) return "";
+  char b[160];
+  std::snprintf(b, sizeof b, " = %.3g exceeds the work cap of %.3g (about half an hour on one core): lower one of them",
+                work, kMaxWorkUnits);
+  return product + b;
 }
 
 constexpr double kDeg = M_PI / 180.0;
@@ -453,10 +456,9 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
     // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
     const double segments = problem->integrator.steps + problem->quadrature.panels * problem->quadrature.points;
-    const double search_work = static_cast<double>(h.particles) * (h.iterations + 1.0) * segments;
-    if (search_work > kMaxWorkUnits)
-      s.fail("", "particles x (iterations + 1) x (integrator.steps + quadrature nodes) = " + formatWork(search_work) +
-                     " exceeds the work cap of " + formatWork(kMaxWorkUnits) + kWorkCapReason);
+    const std::string over = overWorkCap("particles x (iterations + 1) x (integrator.steps + quadrature nodes)",
+                                         static_cast<double>(h.particles) * (h.iterations + 1.0) * segments);
+    if (!over.empty()) s.fail("", over);
     for (const char* key : {"w0", "wf", "c10", "c1f", "c20", "c2f", "pc", "pm", "paper_literal"})
       if (algo != "hpso" && s.has(key)) s.fail(key, "applies to algorithm hpso only");
     h.w0 = s.number("w0", h.w0);
@@ -521,10 +523,9 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     {
       const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts;
       const double segments = refine_problem->integrator.steps + refine_problem->quadrature.panels * refine_problem->quadrature.points;
-      const double refine_work = r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0;
-      if (refine_work > kMaxWorkUnits)
-        f.fail("", "starts x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes) = " + formatWork(refine_work) +
-                       " exceeds the work cap of " + formatWork(kMaxWorkUnits) + kWorkCapReason);
+      const std::string over = overWorkCap("starts x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes)",
+                                           r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
+      if (!over.empty()) f.fail("", over);
     }
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;

@@ -153,7 +153,6 @@ enum class LimitKind { Q = 0, Qdot = 1, Qddot = 2 };  // the derivative order
 struct LimitCurve {
   int joint;
   LimitKind kind;
-  int windows;
 };
 
 class LimitWindows {
@@ -162,28 +161,24 @@ class LimitWindows {
   // position limit (position limits far from the start seldom bind; where one does, refineGeneral
   // adds its curve), each in `windows` equal windows of u.
   LimitWindows(const PlanningProblem& p, const Eigen::VectorXd& start, int windows, double tightening)
-      : p_(p), tightening_(tightening) {
+      : p_(p), windows_(windows), tightening_(tightening) {
     const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
     const LimitMargins lm = exactLimitMargins(c, p.limits);
     for (int i = 0; i < p.model().nq(); ++i) {
       const double span = p.limits.q_max[i] - p.limits.q_min[i];
       if (std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span)
-        curves_.push_back({i, LimitKind::Q, windows});
-      curves_.push_back({i, LimitKind::Qdot, windows});
-      curves_.push_back({i, LimitKind::Qddot, windows});
+        curves_.push_back({i, LimitKind::Q});
+      curves_.push_back({i, LimitKind::Qdot});
+      curves_.push_back({i, LimitKind::Qddot});
     }
   }
 
-  int size() const {
-    int m = 0;
-    for (const LimitCurve& c : curves_) m += 2 * c.windows;
-    return m;
-  }
+  int size() const { return 2 * windows_ * static_cast<int>(curves_.size()); }
   bool has(int joint, LimitKind kind) const {
     return std::any_of(curves_.begin(), curves_.end(), [&](const LimitCurve& c) { return c.joint == joint && c.kind == kind; });
   }
-  void add(int joint, LimitKind kind, int windows) {
-    curves_.push_back({joint, kind, windows});
+  void add(int joint, LimitKind kind) {
+    curves_.push_back({joint, kind});
     cached_ = false;
   }
 
@@ -203,14 +198,7 @@ class LimitWindows {
   // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
   std::vector<double> tolerances() const {
     std::vector<double> tol;
-    const auto& L = p_.limits;
-    for (const LimitCurve& c : curves_) {
-      const int i = c.joint;
-      const double scale = c.kind == LimitKind::Q      ? L.q_max[i] - L.q_min[i]
-                           : c.kind == LimitKind::Qdot ? L.qdot_max[i]
-                                                       : L.qddot_max[i];
-      tol.insert(tol.end(), 2 * c.windows, 0.5 * tightening_ * scale);
-    }
+    for (const LimitCurve& c : curves_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * bounds(c).scale);
     return tol;
   }
   double maxExcess(const Eigen::VectorXd& x) const {
@@ -220,10 +208,25 @@ class LimitWindows {
   }
 
  private:
+  // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position
+  // limit, the velocity or acceleration limit).
+  struct Bounds {
+    double lo, hi, scale;
+  };
+  Bounds bounds(const LimitCurve& c) const {
+    const auto& L = p_.limits;
+    const int i = c.joint;
+    if (c.kind == LimitKind::Q) {
+      const double span = L.q_max[i] - L.q_min[i];
+      return {L.q_min[i] + tightening_ * span, L.q_max[i] - tightening_ * span, span};
+    }
+    const double lim = c.kind == LimitKind::Qdot ? L.qdot_max[i] : L.qddot_max[i];
+    return {-lim * (1 - tightening_), lim * (1 - tightening_), lim};
+  }
+
   void compute(const double* x) const {
     const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint();
     const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
-    const auto& L = p_.limits;
     g_.assign(size(), 0.0);
     J_.assign(static_cast<size_t>(size()) * nx, 0.0);
     double coeffs[kMaxBezierDegree + 1], piece[kMaxBezierDegree + 1];
@@ -232,24 +235,16 @@ class LimitWindows {
       const int d = static_cast<int>(curve.kind), i = curve.joint;
       const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
       const int deg = static_cast<int>(C.cols()) - 1;
-      double hi, lo;
-      if (curve.kind == LimitKind::Q) {
-        const double span = L.q_max[i] - L.q_min[i];
-        hi = L.q_max[i] - tightening_ * span;
-        lo = L.q_min[i] + tightening_ * span;
-      } else {
-        hi = (curve.kind == LimitKind::Qdot ? L.qdot_max[i] : L.qddot_max[i]) * (1 - tightening_);
-        lo = -hi;
-      }
-      for (int w = 0; w < curve.windows; ++w) {
-        const double a = static_cast<double>(w) / curve.windows, b = static_cast<double>(w + 1) / curve.windows;
+      const Bounds bd = bounds(curve);
+      for (int w = 0; w < windows_; ++w) {
+        const double a = static_cast<double>(w) / windows_, b = static_cast<double>(w + 1) / windows_;
         for (double s : {1.0, -1.0}) {
           for (int k = 0; k <= deg; ++k) coeffs[k] = s * C(i, k);
           bernsteinRestrict(coeffs, deg, a, b, piece);
           const double u = a + bernsteinMax(piece, deg).u * (b - a);
           const DecisionBasis basis = p_.formulation.basis(p_.T, d, u);
           const double value = basis.w.dot(Eigen::Map<const Eigen::VectorXd>(x + i * per, per)) + basis.c[i];
-          g_[row] = s > 0 ? value - hi : lo - value;
+          g_[row] = s > 0 ? value - bd.hi : bd.lo - value;
           for (int k = 0; k < per; ++k) J_[static_cast<size_t>(row) * nx + i * per + k] = s * basis.w[k];
           ++row;
         }
@@ -260,6 +255,7 @@ class LimitWindows {
   }
 
   const PlanningProblem& p_;
+  int windows_;
   double tightening_;
   std::vector<LimitCurve> curves_;
   mutable bool cached_ = false;
@@ -510,7 +506,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       int added = 0;
       for (const auto& j : lm.joints)
         if ((j.margin_q_low < 0 || j.margin_q_high < 0) && !limits.has(j.joint, LimitKind::Q)) {
-          limits.add(j.joint, LimitKind::Q, windows);
+          limits.add(j.joint, LimitKind::Q);
           ++added;
         }
       if (added == 0 && c.x == before) break;
@@ -765,12 +761,10 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   // on them (the joint range widened by its span each side, before) clipped SLSQP's first,
   // identity-Hessian steps and steered it to worse optima (case2-general: 14.3256 against
   // 14.2829 without). Paper formulation: x = q(T) within the joint range.
-  SearchBounds box = decisionBounds(problem, std::numeric_limits<double>::infinity());
-  if (!paperFormulation(problem))
-    for (int d = 0; d < box.dimension(); ++d) {
-      box.lower[d] = -HUGE_VAL;
-      box.upper[d] = HUGE_VAL;
-    }
+  const int nx = problem.decisionSize();
+  const SearchBounds box = paperFormulation(problem)
+                               ? decisionBounds(problem, std::numeric_limits<double>::infinity())
+                               : SearchBounds{Eigen::VectorXd::Constant(nx, -HUGE_VAL), Eigen::VectorXd::Constant(nx, HUGE_VAL)};
   RefineResult res;
   res.equality_constraints = constraintSize(problem, o);
   const int count = static_cast<int>(starts.size());

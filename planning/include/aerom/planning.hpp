@@ -132,7 +132,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 
 /// plan(search_problem, refine_problem, options), then analyzePlan; for an end-effector case
 /// with a constrained target also the naive baseline (naiveBaselineCase), reported in
-/// summary.end_effector.naive.
+/// summary.end_effector.naive. An integrator failure comes back as InputError naming the case
+/// file (the integrator's own message names no input).
 PlanReport planCase(const PlanningCase& c);
 
 /// The cost terms of a decision vector of the case (refine discretization), as JSON.
