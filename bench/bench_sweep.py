@@ -1,31 +1,57 @@
 #!/usr/bin/python3
 """Benchmark of aerom.sweep on this machine (issue: studies at scale).
 
-1. Dask overhead per row: a trivial row (returns at once) mapped over N rows on the study's
-   LocalCluster (aerom.sweep.local_cluster: single-threaded forked workers), wall time per row
-   after the cluster is up; and the start-up time of that cluster, spawned and forked.
+1. The start-up of the study's LocalCluster (aerom.sweep.local_cluster, single-threaded workers),
+   its workers started each way multiprocessing can: forkserver (the study's), spawn and fork. Each
+   is timed in a new interpreter that has imported aerom.sweep and distributed, from the call to
+   the first task run: what a `scripts/sweep.py` run pays.
 2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
-   (`in_process=True`), on the LocalCluster (start-up included) and on one already up (the
-   `--scheduler` path), and the speedups.
-3. The machine's ceiling for that speedup: the same rows split over plain forked processes (no
+   (`in_process=True`), on the LocalCluster (start-up included: the first cluster of this process)
+   and on one already up (the `--scheduler` path), and the speedups.
+3. Dask overhead per row: a trivial row (returns at once) mapped over N rows on that cluster, wall
+   time per row once it is up.
+4. The machine's ceiling for the speedup: the same rows split over plain forked processes (no
    Dask, no scheduler, no start-up beyond a fork), against all rows in one forked process.
+5. The same sweep end to end, as a user runs it: `scripts/sweep.py` in a new interpreter (imports,
+   cluster start-up and shutdown included), `--in-process` against `--workers N`.
 Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
 """
 import argparse
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.environ.get("AEROM_PYTHON_DIR", os.path.join(ROOT, "build", "python")))
+PYTHON_DIR = os.environ.get("AEROM_PYTHON_DIR", os.path.join(ROOT, "build", "python"))
+sys.path.insert(0, PYTHON_DIR)
 
 import aerom.sweep as sweep  # noqa: E402
+
+STARTUP = """import sys, time
+sys.path.insert(0, sys.argv[1])
+import aerom.sweep as sweep
+from distributed import Client
+t0 = time.monotonic()
+cluster = sweep.local_cluster(int(sys.argv[2]), sys.argv[3])
+client = Client(cluster)
+client.run(lambda: __import__("aerom.sweep"))
+print(time.monotonic() - t0)
+client.close()
+cluster.close()
+"""
 
 
 def trivial(i):
     return i
+
+
+def startup_seconds(workers, method):
+    out = subprocess.run([sys.executable, "-c", STARTUP, PYTHON_DIR, str(workers), method],
+                         check=True, capture_output=True, text=True).stdout
+    return float(out.split()[-1])
 
 
 def main():
@@ -33,25 +59,8 @@ def main():
     ap.add_argument("--workers", type=int, default=os.cpu_count())
     ap.add_argument("--rows", type=int, default=1000)
     a = ap.parse_args()
-    from distributed import Client, as_completed
-    for method in ("spawn", "fork"):  # start-up of the same cluster, workers spawned or forked
-        t0 = time.monotonic()
-        cluster = sweep.local_cluster(a.workers, method)
-        client = Client(cluster)
-        client.run(lambda: __import__("aerom.sweep"))
-        startup = time.monotonic() - t0
-        if method == "spawn":
-            client.close()
-            cluster.close()
-            print(f"LocalCluster of {a.workers} workers, spawned: start-up {startup:.2f} s")
-    t1 = time.monotonic()
-    for f in as_completed(client.map(trivial, range(a.rows), pure=False)):
-        f.result()
-    per_row = (time.monotonic() - t1) / a.rows
-    client.close()
-    cluster.close()
-    print(f"LocalCluster of {a.workers} workers, forked: start-up {startup:.2f} s; trivial row: {1e3 * per_row:.2f} ms "
-          f"per row ({a.rows} rows)")
+    for method in ("forkserver", "spawn", "fork"):
+        print(f"LocalCluster of {a.workers} workers, {method}: start-up {startup_seconds(a.workers, method):.2f} s")
 
     spec = os.path.join(ROOT, "examples", "studies", "payload.yaml")
     sweep.versions()  # imports pandas (about 0.8 s) here, so neither timed run pays it
@@ -64,12 +73,17 @@ def main():
         s2 = sweep.run_study(spec, os.path.join(work, "cluster"), workers=a.workers, progress=False)
         many = time.monotonic() - t
         # The same on a cluster that is already up (`--scheduler ADDRESS`): no start-up.
-        from distributed import Client as _Client
+        from distributed import Client, as_completed
         running = sweep.local_cluster(a.workers)
-        _Client(running).close()
+        client = Client(running)
         t = time.monotonic()
         s3 = sweep.run_study(spec, os.path.join(work, "running"), scheduler=running.scheduler_address, progress=False)
         up = time.monotonic() - t
+        t = time.monotonic()
+        for f in as_completed(client.map(trivial, range(a.rows), pure=False)):
+            f.result()
+        per_row = (time.monotonic() - t) / a.rows
+        client.close()
         running.close()
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -77,10 +91,26 @@ def main():
           f"LocalCluster of {a.workers} workers {many:.2f} s (start-up included): {one / many:.2f}x"
           f"{'' if s1['failed'] == s2['failed'] == s3['failed'] == 0 else ' (FAILED ROWS)'}")
     print(f"the same on a LocalCluster already up (--scheduler): {up:.2f} s: {one / up:.2f}x")
+    print(f"Dask overhead per row on that cluster: trivial row {1e3 * per_row:.2f} ms ({a.rows} rows)")
     serial, split = plain_processes(spec, 1), plain_processes(spec, a.workers)
     print(f"the same rows in plain forked processes (no Dask): 1 process {serial:.2f} s, {a.workers} processes "
           f"{split:.2f} s: {serial / split:.2f}x (the ceiling on this machine)")
+    cli_one, cli_many = command_seconds(spec, ["--in-process"]), command_seconds(spec, ["--workers", str(a.workers)])
+    print(f"scripts/sweep.py end to end: --in-process {cli_one:.2f} s, --workers {a.workers} {cli_many:.2f} s: "
+          f"{cli_one / cli_many:.2f}x")
     return 0
+
+
+def command_seconds(spec, options):
+    """Wall time of `scripts/sweep.py SPEC --out NEW --quiet OPTIONS` in a new interpreter."""
+    work = tempfile.mkdtemp(prefix="aerom_bench_sweep_")
+    try:
+        t = time.monotonic()
+        subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "sweep.py"), spec, "--out", os.path.join(work, "out"),
+                        "--quiet"] + options, check=True, capture_output=True, env={**os.environ, "AEROM_PYTHON_DIR": PYTHON_DIR})
+        return time.monotonic() - t
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def _rows_in_child(spec, rows):

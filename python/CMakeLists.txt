@@ -13,7 +13,8 @@ endif()
 pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
 set_target_properties(aerom_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/aerom)
 target_link_libraries(aerom_python PRIVATE aerom::planning aerom_warnings)
-set(AEROM_PYTHON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/aerom/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/sweep.py)
+set(AEROM_PYTHON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/aerom/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/sweep.py
+  ${CMAKE_CURRENT_SOURCE_DIR}/aerom/_fork_server.py)
 add_custom_command(TARGET aerom_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AEROM_PYTHON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/aerom/
   COMMENT "aerom: Python package sources into the build tree")

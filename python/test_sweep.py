@@ -28,6 +28,22 @@ def write(path, text):
     return path
 
 
+def fork_servers():
+    """{pid: thread count} of this process's multiprocessing fork servers (Linux /proc)."""
+    out = {}
+    for d in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{d}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{d}/cmdline") as f:
+                cmd = f.read()
+            if ppid == os.getpid() and "multiprocessing.forkserver" in cmd:
+                out[int(d)] = len(os.listdir(f"/proc/{d}/task"))
+        except (OSError, ValueError, IndexError):
+            continue  # gone meanwhile
+    return out
+
+
 def main():
     work = tempfile.mkdtemp(prefix="aerom_sweep_")
     try:
@@ -42,6 +58,9 @@ axes:
         a = sweep.run_study(spec, os.path.join(work, "a"), in_process=True, progress=False)
         b = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)
         check(a["ran"] == 4 and b["ran"] == 4, f"4 rows each: {a} {b}")
+        # The workers came from one fork server, which has no thread but its own (it forks them).
+        servers = fork_servers()
+        check(list(servers.values()) == [1], f"one single-threaded fork server: {servers}")
         ta = sweep.read_results(os.path.join(work, "a")).drop(columns=sweep.TIMING_COLUMNS)
         tb = sweep.read_results(os.path.join(work, "b")).drop(columns=sweep.TIMING_COLUMNS)
         check(list(ta.columns) == list(tb.columns), "same columns")

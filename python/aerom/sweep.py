@@ -415,6 +415,8 @@ def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False
     in_process: run the rows one after another in this process (no Dask), the reference the
     cluster runs are compared with. Otherwise on `scheduler` (an address) or a LocalCluster of
     `workers` single-threaded processes (default: one per core)."""
+    if not in_process and not scheduler:
+        start_worker_server()
     spec = load_spec(spec_path)
     rows = expand(spec)
     os.makedirs(out_dir, exist_ok=True)
@@ -458,12 +460,33 @@ def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False
             "seconds": time.monotonic() - t0}
 
 
-def local_cluster(workers=None, method="fork"):
+# The LocalCluster's workers are forked from multiprocessing's fork server: one single-threaded
+# process per Python process, started on first use, which imports once what a worker needs
+# (aerom._fork_server). A plain fork of this process would need no server, but would fork a
+# process whose Dask threads (the event loop, the offload pool) may hold a lock at that moment,
+# which the child then waits on for ever: a sanitized sweep test hung so (clang 14's ASan
+# allocator has no fork handler). A spawned worker imports everything itself (bench_sweep.py).
+
+
+def start_worker_server():
+    """Starts the fork server the LocalCluster's workers come from, if it is not running. It
+    imports its modules while the caller goes on: run_study calls this first, so that the server's
+    imports and this process's (the spec, pandas, distributed) run side by side."""
+    import multiprocessing
+    import multiprocessing.forkserver
+    # Set before the server starts; Dask sets its own list later (on its first forkserver
+    # context), which only a restarted server would use.
+    multiprocessing.get_context("forkserver").set_forkserver_preload(["aerom._fork_server"])
+    multiprocessing.forkserver.ensure_running()
+
+
+def local_cluster(workers=None, method="forkserver"):
     """The LocalCluster a study runs on: `workers` single-threaded worker processes (default: one
-    per core). Forked rather than spawned by default: start-up with aerom imported is most of a
-    short study's overhead (bench/bench_sweep.py measures both)."""
+    per core), started by `method` (multiprocessing's; forkserver by default, see above)."""
     import dask
     from distributed import LocalCluster
+    if method == "forkserver":
+        start_worker_server()
     with dask.config.set({"distributed.worker.multiprocessing-method": method}):
         return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=40)
