@@ -7,7 +7,8 @@
    the first task run: what a `scripts/sweep.py` run pays.
 2. The 100-row payload sweep of case 2 (examples/studies/payload.yaml): wall time in one process
    (`in_process=True`), on the LocalCluster (start-up included: the first cluster of this process)
-   and on one already up (the `--scheduler` path), and the speedups.
+   and on one already up (the `--scheduler` path), and the speedups; and the start-up of that
+   second cluster, its workers forked from the fork server the first one started.
 3. Dask overhead per row: a trivial row (returns at once) mapped over N rows on that cluster, wall
    time per row once it is up.
 4. The machine's ceiling for the speedup: the same rows split over plain forked processes (no
@@ -74,8 +75,11 @@ def main():
         many = time.monotonic() - t
         # The same on a cluster that is already up (`--scheduler ADDRESS`): no start-up.
         from distributed import Client, as_completed
+        t = time.monotonic()
         running = sweep.local_cluster(a.workers)
         client = Client(running)
+        client.run(lambda: __import__("aerom.sweep"))
+        later = time.monotonic() - t
         t = time.monotonic()
         s3 = sweep.run_study(spec, os.path.join(work, "running"), scheduler=running.scheduler_address, progress=False)
         up = time.monotonic() - t
@@ -90,6 +94,7 @@ def main():
     print(f"payload sweep, {s1['rows']} rows of case 2 (paper formulation): one process {one:.2f} s, "
           f"LocalCluster of {a.workers} workers {many:.2f} s (start-up included): {one / many:.2f}x"
           f"{'' if s1['failed'] == s2['failed'] == s3['failed'] == 0 else ' (FAILED ROWS)'}")
+    print(f"a later LocalCluster of this process (the fork server up): start-up {later:.2f} s")
     print(f"the same on a LocalCluster already up (--scheduler): {up:.2f} s: {one / up:.2f}x")
     print(f"Dask overhead per row on that cluster: trivial row {1e3 * per_row:.2f} ms ({a.rows} rows)")
     serial, split = plain_processes(spec, 1), plain_processes(spec, a.workers)

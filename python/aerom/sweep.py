@@ -477,7 +477,20 @@ def start_worker_server():
     # Set before the server starts; Dask sets its own list later (on its first forkserver
     # context), which only a restarted server would use.
     multiprocessing.get_context("forkserver").set_forkserver_preload(["aerom._fork_server"])
-    multiprocessing.forkserver.ensure_running()
+    # Python 3.11's fork server takes neither this process's sys.path nor its main script (the
+    # arguments are passed but unused), only the environment: it finds aerom where this process
+    # did through PYTHONPATH, set for the moment the server starts (workers get sys.path from
+    # multiprocessing, as spawned ones do).
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    old = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = here if not old else here + os.pathsep + old
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        if old is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = old
 
 
 def local_cluster(workers=None, method="forkserver"):
