@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "aerom/refine.hpp"
+#include "../refine/src/limit_windows.hpp"
 #include "test_support.hpp"
 
 namespace aerom {
@@ -237,6 +238,71 @@ TEST(Refine, HullViolatedButExactExtremaInsideIsAccepted) {
       EXPECT_TRUE(c.feasible) << "the unrefined start must count as within the limits";
     }
   EXPECT_TRUE(again.best.feasible);
+}
+
+// The limit rows of the refine (refine/src/limit_windows.hpp): each row is the exact maximum of
+// s q_i^(d) over its window of u minus the bound, and its gradient row is the derivative of that
+// maximum (Danskin), checked here against dense samples of the curve and central differences.
+TEST(Refine, LimitWindowRowsAreTheWindowMaximaWithTheirGradients) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case2General(m);
+  Eigen::VectorXd x = p.formulation.straightLineDecision();
+  for (int d = 0; d < x.size(); ++d) x[d] += 0.2 * std::sin(1.3 * d + 0.4);
+  detail::LimitWindows lw(p, x, 4, 0.0);  // no tightening: g = max - limit
+  for (int i = 0; i < m.nq(); ++i)
+    if (!lw.has(i, detail::LimitKind::Q)) lw.add(i, detail::LimitKind::Q);
+  const int rows = lw.size(), nx = p.decisionSize();
+  ASSERT_EQ(rows, 2 * 4 * 3 * m.nq());
+  std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx);
+  lw.evaluate(x.data(), g.data(), J.data(), nx);
+
+  // Values: the max over 4001 samples of each window is below the row's maximum by at most the
+  // sampling error (the curve's second u-derivative times the half spacing squared; bounded here
+  // by 1e-6 of the largest value), and never above it by more than rounding.
+  const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+  const int n = m.nq();
+  int r = 0;
+  for (const detail::LimitCurve& curve : lw.curves()) {
+    const int i = curve.joint, order = static_cast<int>(curve.kind);
+    const double hi = order == 0 ? p.limits.q_max[i] : order == 1 ? p.limits.qdot_max[i] : p.limits.qddot_max[i];
+    const double lo = order == 0 ? p.limits.q_min[i] : -hi;
+    for (int w = 0; w < lw.windows(); ++w) {
+      double top = -HUGE_VAL, bottom = HUGE_VAL, scale = 0;
+      for (int k = 0; k <= 4000; ++k) {
+        const double u = (w + k / 4000.0) / lw.windows();
+        Eigen::VectorXd q(n), qd(n), qdd(n);
+        c.evaluate(u * p.T, &q, &qd, &qdd);
+        const double v = order == 0 ? q[i] : order == 1 ? qd[i] : qdd[i];
+        top = std::max(top, v);
+        bottom = std::min(bottom, v);
+        scale = std::max(scale, std::abs(v));
+      }
+      const double slack = 1e-6 * scale, rounding = 1e-12 * (1 + scale);
+      EXPECT_LE(top - hi, g[r] + rounding) << "row " << r;
+      EXPECT_GE(top - hi, g[r] - slack) << "row " << r;
+      EXPECT_LE(lo - bottom, g[r + 1] + rounding) << "row " << r + 1;
+      EXPECT_GE(lo - bottom, g[r + 1] - slack) << "row " << r + 1;
+      r += 2;
+    }
+  }
+  ASSERT_EQ(r, rows);
+
+  // Gradients: central differences of the rows (h = 1e-6 rad). Each row is the max of functions
+  // linear in x, smooth where its maximizer is unique: truncation O(h^2) times the max's
+  // curvature, rounding about eps |g| / h ~ 1e-10.
+  const double h = 1e-6;
+  std::vector<double> gp(rows), gm(rows);
+  for (int d = 0; d < nx; ++d) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[d] += h;
+    xm[d] -= h;
+    lw.evaluate(xp.data(), gp.data(), nullptr, 0);
+    lw.evaluate(xm.data(), gm.data(), nullptr, 0);
+    for (int k = 0; k < rows; ++k) {
+      const double jac = J[static_cast<size_t>(k) * nx + d];
+      EXPECT_NEAR((gp[k] - gm[k]) / (2 * h), jac, 1e-6 * (1 + std::abs(jac))) << "row " << k << " column " << d;
+    }
+  }
 }
 
 TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {

@@ -1,6 +1,7 @@
 #include "aerom/refine.hpp"
 
 #include "aerom/search/parallel.hpp"
+#include "limit_windows.hpp"
 
 #include <ceres/ceres.h>
 #include <nlopt.h>
@@ -14,6 +15,9 @@
 
 namespace aerom {
 namespace {
+
+using detail::LimitKind;
+using detail::LimitWindows;
 
 constexpr double kDeg = 180.0 / M_PI;
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
@@ -134,133 +138,6 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   }
   return out;
 }
-
-// ---- Limits at the exact extrema (Eq. 19), as constraints that follow the iterate ----
-
-enum class LimitKind { Q = 0, Qdot = 1, Qddot = 2 };  // the derivative order
-
-// One curve q_i^(d)(u) of one joint and its windows. Every window [a, b] of u gives two
-// constraints, one per side: g(x) = max_{u in [a, b]} s q_i^(d)(u; x) - s bound_s <= 0, s = +1
-// (upper limit), -1 (lower). The max is exact (bernsteinMax on the window's Bernstein
-// coefficients), so the windows together say "the exact extrema hold", not "samples hold".
-// The curve is linear in x, so at the window's maximizer u* g is the linear function
-// s (w(u*) . x_i + c_i(u*)) - s bound, and its gradient is s w(u*) (Danskin's theorem: the max of
-// a family of linear functions has the gradient of the maximizing one where that one is unique).
-// This is the local reduction method for semi-infinite programs (Hettich & Kortanek 1993): the
-// sample times move with the iterate instead of being added by exchange rounds, and no margin is
-// needed. Windows keep each g smooth: a window holds at most a few of the curve's local extrema,
-// so its maximizer rarely jumps between two of them.
-struct LimitCurve {
-  int joint;
-  LimitKind kind;
-};
-
-class LimitWindows {
- public:
-  // Every joint's qdot and qddot, and q where the start comes within 25 % of the range of a
-  // position limit (position limits far from the start seldom bind; where one does, refineGeneral
-  // adds its curve), each in `windows` equal windows of u.
-  LimitWindows(const PlanningProblem& p, const Eigen::VectorXd& start, int windows, double tightening)
-      : p_(p), windows_(windows), tightening_(tightening) {
-    const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
-    const LimitMargins lm = exactLimitMargins(c, p.limits);
-    for (int i = 0; i < p.model().nq(); ++i) {
-      const double span = p.limits.q_max[i] - p.limits.q_min[i];
-      if (std::min(lm.joints[i].margin_q_low, lm.joints[i].margin_q_high) < 0.25 * span)
-        curves_.push_back({i, LimitKind::Q});
-      curves_.push_back({i, LimitKind::Qdot});
-      curves_.push_back({i, LimitKind::Qddot});
-    }
-  }
-
-  int size() const { return 2 * windows_ * static_cast<int>(curves_.size()); }
-  bool has(int joint, LimitKind kind) const {
-    return std::any_of(curves_.begin(), curves_.end(), [&](const LimitCurve& c) { return c.joint == joint && c.kind == kind; });
-  }
-  void add(int joint, LimitKind kind) {
-    curves_.push_back({joint, kind});
-    cached_ = false;
-  }
-
-  // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the
-  // decision vector, such as an epigraph variable, are zero). The last x is cached: NLopt asks for
-  // the values and the rows at the same point, and the progress record for the values again.
-  void evaluate(const double* x, double* g, double* jac, int n) const {
-    const int nx = p_.decisionSize();
-    if (!(cached_ && std::equal(x, x + nx, x_.data()))) compute(x);
-    std::copy(g_.begin(), g_.end(), g);
-    if (jac)
-      for (int r = 0; r < size(); ++r) {
-        std::copy(J_.data() + static_cast<size_t>(r) * nx, J_.data() + static_cast<size_t>(r + 1) * nx, jac + static_cast<size_t>(r) * n);
-        std::fill(jac + static_cast<size_t>(r) * n + nx, jac + static_cast<size_t>(r + 1) * n, 0.0);
-      }
-  }
-  // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
-  std::vector<double> tolerances() const {
-    std::vector<double> tol;
-    for (const LimitCurve& c : curves_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * bounds(c).scale);
-    return tol;
-  }
-  double maxExcess(const Eigen::VectorXd& x) const {
-    std::vector<double> g(size());
-    evaluate(x.data(), g.data(), nullptr, 0);
-    return g.empty() ? 0.0 : *std::max_element(g.begin(), g.end());
-  }
-
- private:
-  // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position
-  // limit, the velocity or acceleration limit).
-  struct Bounds {
-    double lo, hi, scale;
-  };
-  Bounds bounds(const LimitCurve& c) const {
-    const auto& L = p_.limits;
-    const int i = c.joint;
-    if (c.kind == LimitKind::Q) {
-      const double span = L.q_max[i] - L.q_min[i];
-      return {L.q_min[i] + tightening_ * span, L.q_max[i] - tightening_ * span, span};
-    }
-    const double lim = c.kind == LimitKind::Qdot ? L.qdot_max[i] : L.qddot_max[i];
-    return {-lim * (1 - tightening_), lim * (1 - tightening_), lim};
-  }
-
-  void compute(const double* x) const {
-    const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint();
-    const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
-    g_.assign(size(), 0.0);
-    J_.assign(static_cast<size_t>(size()) * nx, 0.0);
-    double coeffs[kMaxBezierDegree + 1], piece[kMaxBezierDegree + 1];
-    int row = 0;
-    for (const LimitCurve& curve : curves_) {
-      const int d = static_cast<int>(curve.kind), i = curve.joint;
-      const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
-      const int deg = static_cast<int>(C.cols()) - 1;
-      const Bounds bd = bounds(curve);
-      for (int w = 0; w < windows_; ++w) {
-        const double a = static_cast<double>(w) / windows_, b = static_cast<double>(w + 1) / windows_;
-        for (double s : {1.0, -1.0}) {
-          for (int k = 0; k <= deg; ++k) coeffs[k] = s * C(i, k);
-          bernsteinRestrict(coeffs, deg, a, b, piece);
-          const double u = a + bernsteinMax(piece, deg).u * (b - a);
-          const DecisionBasis basis = p_.formulation.basis(p_.T, d, u);
-          const double value = basis.w.dot(Eigen::Map<const Eigen::VectorXd>(x + i * per, per)) + basis.c[i];
-          g_[row] = s > 0 ? value - bd.hi : bd.lo - value;
-          for (int k = 0; k < per; ++k) J_[static_cast<size_t>(row) * nx + i * per + k] = s * basis.w[k];
-          ++row;
-        }
-      }
-    }
-    x_.assign(x, x + nx);
-    cached_ = true;
-  }
-
-  const PlanningProblem& p_;
-  int windows_;
-  double tightening_;
-  std::vector<LimitCurve> curves_;
-  mutable bool cached_ = false;
-  mutable std::vector<double> x_, g_, J_;
-};
 
 // ---- One start through SLSQP ----
 
