@@ -31,15 +31,12 @@ sys.path.insert(0, PYTHON_DIR)
 
 import aerom.sweep as sweep  # noqa: E402
 
-STARTUP = """import sys, time
+# A new interpreter timing one cluster's start-up (startup_seconds).
+STARTUP = """import sys
 sys.path.insert(0, sys.argv[1])
-import aerom.sweep as sweep
-from distributed import Client
-t0 = time.monotonic()
-cluster = sweep.local_cluster(int(sys.argv[2]), sys.argv[3])
-client = Client(cluster)
-client.run(lambda: __import__("aerom.sweep"))
-print(time.monotonic() - t0)
+import bench_sweep
+cluster, client, seconds = bench_sweep.timed_cluster(int(sys.argv[2]), sys.argv[3])
+print(seconds)
 client.close()
 cluster.close()
 """
@@ -49,9 +46,21 @@ def trivial(i):
     return i
 
 
+def timed_cluster(workers, method="forkserver"):
+    """(cluster, client, seconds): a study's LocalCluster, from the call to a first task run on
+    every worker."""
+    from distributed import Client
+    t0 = time.monotonic()
+    cluster = sweep.local_cluster(workers, method)
+    client = Client(cluster)
+    client.run(lambda: __import__("aerom.sweep"))
+    return cluster, client, time.monotonic() - t0
+
+
 def startup_seconds(workers, method):
-    out = subprocess.run([sys.executable, "-c", STARTUP, PYTHON_DIR, str(workers), method],
-                         check=True, capture_output=True, text=True).stdout
+    """timed_cluster's start-up in a new interpreter (with aerom.sweep imported, as in sweep.py)."""
+    out = subprocess.run([sys.executable, "-c", STARTUP, os.path.dirname(os.path.abspath(__file__)), str(workers), method],
+                         check=True, capture_output=True, text=True, env={**os.environ, "AEROM_PYTHON_DIR": PYTHON_DIR}).stdout
     return float(out.split()[-1])
 
 
@@ -74,12 +83,8 @@ def main():
         s2 = sweep.run_study(spec, os.path.join(work, "cluster"), workers=a.workers, progress=False)
         many = time.monotonic() - t
         # The same on a cluster that is already up (`--scheduler ADDRESS`): no start-up.
-        from distributed import Client, as_completed
-        t = time.monotonic()
-        running = sweep.local_cluster(a.workers)
-        client = Client(running)
-        client.run(lambda: __import__("aerom.sweep"))
-        later = time.monotonic() - t
+        from distributed import as_completed
+        running, client, later = timed_cluster(a.workers)
         t = time.monotonic()
         s3 = sweep.run_study(spec, os.path.join(work, "running"), scheduler=running.scheduler_address, progress=False)
         up = time.monotonic() - t

@@ -2,8 +2,8 @@
 by a study's own process (aerom.sweep.start_worker_server). It imports what a worker needs as it
 starts, so that no worker imports it again: distributed, aerom.sweep, and the packages whose
 versions a worker reports to the scheduler when it registers (NumPy, pandas and lz4:
-distributed.versions; pandas alone costs a worker 0.4 s). The server must have no thread but its
-own when it forks (python/test_sweep.py checks it)."""
+distributed.versions; pandas the slowest of them). The server must have no thread but its own
+when it forks (python/test_sweep.py checks it)."""
 import os
 
 # pandas imports numexpr, which starts a thread pool (one thread per core) unless told otherwise. A
