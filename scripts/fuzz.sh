@@ -36,6 +36,12 @@ for h in fuzz_urdf fuzz_case_file fuzz_trajectory fuzz_states_csv; do
     result="clean"
   else
     result="FINDING (see $log and $build/artifacts/)"; status=1
+    # The report, so that a CI log holding only this script's output still shows it: its first
+    # 40 lines (the error and the top of the stack), then the log's last 12 (the input's path and,
+    # for a short input, its Base64).
+    first=$(grep -n -m1 -E '==[0-9]+==ERROR|ERROR: libFuzzer|runtime error|^SUMMARY' "$log" | cut -d: -f1 || true)
+    echo "fuzz: $h: the report in $log:"
+    { sed -n "${first:-1},$(( ${first:-1} + 39 ))p" "$log"; echo "..."; tail -n 12 "$log"; } | cut -c1-300 | sed 's/^/  | /'
   fi
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   echo "fuzz: $h: $execs executions in ${seconds} s, corpus $(ls "$build/corpus/$h" | wc -l) inputs: $result"

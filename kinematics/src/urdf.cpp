@@ -30,8 +30,10 @@ class CollectingHandler : public console_bridge::OutputHandler {
 };
 
 // What urdfdom passes over without a word, checked on the XML first: an element the URDF allows
-// once given twice (urdfdom takes the first), a repeated link or joint name, and numbers that are
-// not finite (urdfdom reads <mass value="abc"> as no mass on a fixed link).
+// once given twice (urdfdom takes the first), a repeated link or joint name, numbers that are not
+// finite (urdfdom reads <mass value="abc"> as no mass on a fixed link), and a link that is the
+// child of two joints (urdfdom links both, so the tree has a loop and the walk down it from the
+// root never ended: a stack overflow over fixed joints, an ever-growing chain over revolute ones).
 class UrdfPrescan {
  public:
   explicit UrdfPrescan(std::string source) : source_(std::move(source)) {}
@@ -43,6 +45,7 @@ class UrdfPrescan {
     const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
     if (!robot) throw RobotLoadError(source_ + ": not a valid URDF: no <robot> element");
     std::set<std::string> links, joints;
+    std::map<std::string, std::string> parent_joint;  // child link -> the joint it hangs from
     for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
       const std::string where = "link '" + name(l) + "'";
       if (!links.insert(name(l)).second) fail(where, "the name is used twice");
@@ -60,6 +63,13 @@ class UrdfPrescan {
       const std::string where = "joint '" + name(j) + "'";
       if (!joints.insert(name(j)).second) fail(where, "the name is used twice");
       once(j, where, {"origin", "axis", "limit", "parent", "child"});
+      if (const auto* c = j->FirstChildElement("child")) {
+        const std::string child = attribute(c, "link");
+        const auto [it, first] = parent_joint.emplace(child, name(j));
+        if (!first)
+          fail("link '" + child + "'", "the child of two joints, '" + it->second + "' and '" + name(j) +
+                                           "': a URDF is a tree, each link hangs from at most one joint");
+      }
       if (const auto* o = j->FirstChildElement("origin")) vectorAttributes(o, where + ": origin");
       if (const auto* a = j->FirstChildElement("axis")) vectorAttributes(a, where + ": axis");
       if (const auto* lim = j->FirstChildElement("limit"))
