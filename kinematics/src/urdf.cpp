@@ -239,6 +239,16 @@ class Builder {
       last_link = child->name;
     }
     if (out.model.joints.empty()) fail("robot", "no revolute joint: an AEROM needs at least one arm joint");
+    // urdfdom finds the root among the links without a parent joint. Links that hang only from
+    // each other (a loop apart from the tree) have one each, so it passes them over, and the walk
+    // from the root never meets them: their mass would be left out without a word.
+    if (out.frames.size() != urdf.links_.size()) {
+      const std::set<std::string> reached(out.frames.begin(), out.frames.end());
+      for (const auto& [name, link] : urdf.links_)
+        if (!reached.count(name))
+          fail("link '" + name + "'", "not connected to the root link '" + root->name +
+                                          "' by the joints (it is in, or hangs from, a loop of links apart from the tree)");
+    }
 
     chooseEndEffector(out, last_link, last_frames);
     return out;
