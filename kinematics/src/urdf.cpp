@@ -189,6 +189,7 @@ class Builder {
     std::vector<std::pair<std::string, Placement<double>>> frames;
     MovingJoint next = collect(root, Placement<double>::Identity(), base, frames, out);
     BodyInertia<double> base_body = base.body();
+    checkMerged(base_body, root->name);
     if (!(base_body.mass > 0))
       fail("link '" + root->name + "'", "mass: the base must have mass > 0 (got " + fmt(base_body.mass) + ")");
     // Frame B: the root frame moved to the base CoM.
@@ -231,6 +232,7 @@ class Builder {
       last_frames.clear();
       next = collect(child, Placement<double>::Identity(), agg, last_frames, out);
       BodyInertia<double> body = agg.body();
+      checkMerged(body, child->name);
       if (!(body.mass > 0))
         fail("link '" + child->name + "'", "mass: a moving link must have mass > 0 (got " + fmt(body.mass) + ")");
       out.model.joints.push_back(rj);
@@ -259,6 +261,18 @@ class Builder {
 
   [[noreturn]] void fail(const std::string& where, const std::string& why) const {
     throw RobotLoadError(src_ + ": " + where + ": " + why);
+  }
+
+  // Each link's own numbers are finite (checkInertial), but merging fixed links far apart can
+  // overflow (a fixed joint 1e200 m out squares to inf in the parallel-axis term).
+  void checkMerged(const BodyInertia<double>& body, const std::string& link) const {
+    const char* part = !std::isfinite(body.mass)     ? "mass"
+                       : !body.com.allFinite()         ? "CoM"
+                       : !body.inertia.allFinite()     ? "inertia"
+                                                       : nullptr;
+    if (part)
+      fail("link '" + link + "'", std::string("inertial: the ") + part +
+                                      " merged over its fixed links is not finite: a placement or a value too large");
   }
 
   void checkInertial(const urdf::Link& link, LoadedRobot& out) const {
