@@ -145,6 +145,8 @@ bool finitePose(const urdf::Pose& p) {
   return true;
 }
 
+bool finitePlacement(const Placement<double>& T) { return T.R.allFinite() && T.t.allFinite(); }
+
 // Mass properties being merged into one rigid body, in that body's frame.
 struct Aggregate {
   double mass = 0;
@@ -253,6 +255,13 @@ class Builder {
     }
 
     chooseEndEffector(out, last_link, last_frames);
+    // Each origin is finite, but composing those of consecutive fixed joints can overflow.
+    for (const auto& j : out.model.joints)
+      if (!finitePlacement(j.parent_to_joint))
+        fail("joint '" + j.name + "'", "origin: composed with the fixed joints before it, not finite: a placement too large");
+    if (!finitePlacement(out.model.link_to_end_effector))
+      fail("end effector '" + out.model.end_effector_frame + "'",
+           "composed over the fixed joints to it, its placement is not finite: a placement too large");
     return out;
   }
 

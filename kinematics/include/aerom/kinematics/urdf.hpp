@@ -15,8 +15,9 @@
 // Validation (every message names the file, the link and the values):
 //  - errors: unreadable file, malformed XML, no revolute joint, branching, unsupported joint type,
 //    a link that is the child of two joints (a loop), a link the joints do not connect to the root
-//    (its mass would be left out), a moving link or the base with mass <= 0, a non-finite number,
-//    an inertia tensor that is not positive definite, a zero joint axis;
+//    (its mass would be left out), a moving link or the base with mass <= 0, a non-finite number
+//    (given, or made by composing placements and merging fixed links), an inertia tensor that is
+//    not positive definite, a zero joint axis;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
 //    inequality (I1 + I2 >= I3), which no rigid body has. The paper's links 2, 4 and 5 do.
 #pragma once
