@@ -262,6 +262,7 @@ class Builder {
     if (!finitePlacement(out.model.link_to_end_effector))
       fail("end effector '" + out.model.end_effector_frame + "'",
            "composed over the fixed joints to it, its placement is not finite: a placement too large");
+    checkScale(out.model);
     return out;
   }
 
@@ -282,6 +283,22 @@ class Builder {
     if (part)
       fail("link '" + link + "'", std::string("inertial: the ") + part +
                                       " merged over its fixed links is not finite: a placement or a value too large");
+  }
+
+  // Finite parts can still add up past a double along the chain (two revolute joints 1e308 m out).
+  // Rotations keep lengths, so for every q each position is within the reach bound R (the sum of
+  // the offsets), each mass-weighted sum within M R and each inertia about any body point within
+  // sum |I_i| + M R^2: with those finite, the kinematics cannot overflow for any joint angle.
+  void checkScale(const RobotModel& m) const {
+    double reach = m.link_to_end_effector.t.norm(), inertia = m.base.inertia.norm();
+    for (std::size_t i = 0; i < m.joints.size(); ++i) {
+      reach += m.joints[i].parent_to_joint.t.norm() + m.links[i].com.norm();
+      inertia += m.links[i].inertia.norm();
+    }
+    const double mass = m.totalMass();
+    if (!std::isfinite(reach) || !std::isfinite(mass) || !std::isfinite(inertia + mass * reach * reach))
+      fail("robot", "too large for doubles: total mass " + fmt(mass) + " kg, reach bound " + fmt(reach) +
+                        " m (the sum of the chain's offsets), so positions or inertias can overflow");
   }
 
   void checkInertial(const urdf::Link& link, LoadedRobot& out) const {
