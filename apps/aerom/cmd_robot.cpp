@@ -71,9 +71,14 @@ void baseTwistBatch(const std::string& robot_file, const std::string& states_fil
   KinematicsData data(m);
   std::ostringstream o;
   o << "wx,wy,wz,vx,vy,vz\n";
-  for (const auto& row : in.rows) {
-    const Eigen::Map<const VecX<double>> q(row.data(), n), qd(row.data() + n, n);
+  for (std::size_t r = 0; r < in.rows.size(); ++r) {
+    const Eigen::Map<const VecX<double>> q(in.rows[r].data(), n), qd(in.rows[r].data() + n, n);
     const BaseTwist<double> tw = baseTwist(m, data, q, qd, fixed ? BaseMode::Fixed : BaseMode::Free);
+    // Finite inputs can still overflow (qd of 1e308 times the momentum map): refused before
+    // anything is written.
+    if (!tw.angular.allFinite() || !tw.linear.allFinite())
+      throw InputError(states_file + ": line " + std::to_string(in.lines[r]) +
+                       ": the base twist is not finite (q or qd too large for doubles)");
     o << formatDouble(tw.angular.x()) << ',' << formatDouble(tw.angular.y()) << ',' << formatDouble(tw.angular.z())
       << ',' << formatDouble(tw.linear.x()) << ',' << formatDouble(tw.linear.y()) << ','
       << formatDouble(tw.linear.z()) << '\n';

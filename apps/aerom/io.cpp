@@ -77,6 +77,7 @@ CsvTable parseCsv(const std::string& text, const std::string& path) {
       row.push_back(v);
     }
     t.rows.push_back(std::move(row));
+    t.lines.push_back(lineno);
   }
   if (t.header.empty()) throw InputError(path + ": empty file (expected a header line)");
   return t;

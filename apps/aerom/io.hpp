@@ -13,6 +13,7 @@ namespace aerom::app {
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
+  std::vector<int> lines;  // the file's line number (from 1) of each row, blank lines counted
 };
 
 /// Reads a numeric CSV with a header line; every cell must be a finite number.
