@@ -196,6 +196,10 @@ PlanReport planCase(const PlanningCase& c) {
   } catch (const IntegrationError& e) {
     // The integrator's own text names no input: say which file's settings led there.
     throw InputError(c.source + ": the base-pose integration failed (check T_s, integrator and limits): " + e.what());
+  } catch (const RefineNonFiniteError& e) {
+    // Every input is finite (the parser checks), so a product overflowed: most likely a weight.
+    throw InputError(c.source + ": cost: " + e.what() +
+                     ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq) too large for doubles?");
   }
 }
 

@@ -340,8 +340,12 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
-  if (!std::isfinite(c.gamma) || !std::isfinite(c.constraint_norm) || !std::isfinite(c.objective))
-    throw std::runtime_error("refine: candidate '" + c.label + "' has a non-finite objective or constraint");
+  if (!std::isfinite(c.gamma) || !std::isfinite(c.constraint_norm) || !std::isfinite(c.objective)) {
+    char values[160];
+    std::snprintf(values, sizeof values, "cost %.6g, refine objective %.6g, constraint norm %.6g", c.gamma,
+                  c.objective, c.constraint_norm);
+    throw RefineNonFiniteError("refine: candidate '" + c.label + "': not finite: " + values);
+  }
 }
 
 void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,

@@ -49,6 +49,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,14 @@
 #include "aerom/search.hpp"
 
 namespace aerom {
+
+/// A candidate whose cost, objective or constraint is not finite although its inputs are (values
+/// too large for doubles: a cost weight of 1e308). what() names the candidate and the values; the
+/// planning layer adds the case file.
+class RefineNonFiniteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// One progress report from a refine worker (called from worker threads: the callback must be
 /// thread-safe).
