@@ -288,7 +288,8 @@ class Builder {
   // Finite parts can still add up past a double along the chain (two revolute joints 1e308 m out).
   // Rotations keep lengths, so for every q each position is within the reach bound R (the sum of
   // the offsets), each mass-weighted sum within M R and each inertia about any body point within
-  // sum |I_i| + M R^2: with those finite, the kinematics cannot overflow for any joint angle.
+  // sum |I_i| + M R^2. Those finite, no joint angle makes the kinematics overflow, short of the
+  // few-fold sums inside a formula (a robot within a small factor of the largest double).
   void checkScale(const RobotModel& m) const {
     double reach = m.link_to_end_effector.t.norm(), inertia = m.base.inertia.norm();
     for (std::size_t i = 0; i < m.joints.size(); ++i) {
