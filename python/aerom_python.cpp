@@ -48,6 +48,15 @@ void needSize(const Eigen::VectorXd& v, int n, const char* what) {
   if (!v.allFinite()) throw py::value_error(std::string(what) + ": not finite");
 }
 
+// Finite arguments can still overflow (a qdot of 1e308 times the momentum map): a result that is
+// not finite is an error, never handed back as NaN or inf.
+template <typename Matrix>
+Matrix finiteResult(Matrix m, const char* what) {
+  if (!m.allFinite())
+    throw py::value_error(std::string(what) + ": the result is not finite (q or qdot too large for doubles)");
+  return m;
+}
+
 py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 BasePose<double> poseFrom(const Eigen::VectorXd& position_m, const Eigen::VectorXd& rpy_deg) {
@@ -141,20 +150,12 @@ PYBIND11_MODULE(_core, m) {
           "with_body",
           [](const PyRobot& r, int index, std::optional<double> mass, const py::object& com_arg,
              const py::object& inertia_arg) {
-            if (index < 0 || index > r.m().nq())
-              throw py::value_error("with_body: index must be 0 (base) .. " + std::to_string(r.m().nq()));
-            RobotModel copy = r.m();
-            BodyInertia<double>& b = index == 0 ? copy.base : copy.links[index - 1];
-            if (mass) {
-              if (!(*mass > 0) || !std::isfinite(*mass)) throw py::value_error("with_body: mass must be > 0 and finite");
-              b.mass = *mass;
-            }
+            BodyChange change;
+            change.mass = mass;
             if (!com_arg.is_none()) {
-              if (index == 0) throw py::value_error("with_body: the base CoM is the origin of frame B by definition");
               const auto com = com_arg.cast<std::vector<double>>();
               if (com.size() != 3) throw py::value_error("with_body: com needs 3 entries");
-              b.com = Eigen::Vector3d(com[0], com[1], com[2]);
-              if (!b.com.allFinite()) throw py::value_error("with_body: com not finite");
+              change.com = Eigen::Vector3d(com[0], com[1], com[2]);
             }
             if (!inertia_arg.is_none()) {
               const auto rows = inertia_arg.cast<std::vector<std::vector<double>>>();
@@ -164,12 +165,10 @@ PYBIND11_MODULE(_core, m) {
                 if (rows[i].size() != 3) throw py::value_error("with_body: inertia must be 3x3");
                 for (int k = 0; k < 3; ++k) I(i, k) = rows[i][k];
               }
-              if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12 * I.cwiseAbs().maxCoeff())
-                throw py::value_error("with_body: inertia must be finite and symmetric");
-              if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues().minCoeff() <= 0)
-                throw py::value_error("with_body: inertia must be positive definite");
-              b.inertia = I;
+              change.inertia = I;
             }
+            // withBody checks the values and the result (std::invalid_argument: ValueError).
+            RobotModel copy = withBody(r.m(), index, change);
             return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings};
           },
           py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
@@ -177,11 +176,7 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "with_payload",
           [](const PyRobot& r, double mass) {
-            try {
-              return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings};
-            } catch (const std::invalid_argument& e) {
-              throw py::value_error(e.what());
-            }
+            return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings};
           },
           py::arg("mass"),
           "A copy with a point payload (kg) at the end-effector frame origin, merged into the last link "
@@ -193,7 +188,8 @@ PYBIND11_MODULE(_core, m) {
             needSize(qd, r.m().nq(), "qdot");
             KinematicsData d(r.m());
             const BaseTwist<double> t = baseTwist(r.m(), d, q, qd, fixed ? BaseMode::Fixed : BaseMode::Free);
-            return py::make_tuple(Eigen::Vector3d(t.angular), Eigen::Vector3d(t.linear));
+            return py::make_tuple(finiteResult(Eigen::Vector3d(t.angular), "base_twist"),
+                                  finiteResult(Eigen::Vector3d(t.linear), "base_twist"));
           },
           py::arg("q"), py::arg("qdot"), py::arg("fixed") = false,
           "Base body twist (w0 rad/s, v0 m/s of the base CoM), both in the base frame, from zero momentum")
@@ -206,7 +202,7 @@ PYBIND11_MODULE(_core, m) {
             forwardKinematics(r.m(), d, q);
             computeMomentumMatrices(r.m(), d);
             computeBaseTwistDerivative(r.m(), d, qd);
-            return Eigen::MatrixXd(d.dtwist_dq);
+            return finiteResult(Eigen::MatrixXd(d.dtwist_dq), "base_twist_derivative");
           },
           py::arg("q"), py::arg("qdot"), "d[v0; w0]/dq at fixed qdot (6xn, rows [linear; angular], base frame)")
       .def(
@@ -216,7 +212,8 @@ PYBIND11_MODULE(_core, m) {
             KinematicsData d(r.m());
             forwardKinematics(r.m(), d, q);
             computeMomentumMatrices(r.m(), d);
-            return py::make_tuple(Eigen::MatrixXd(d.Hb), Eigen::MatrixXd(d.Hbm));
+            return py::make_tuple(finiteResult(Eigen::MatrixXd(d.Hb), "momentum_matrices"),
+                                  finiteResult(Eigen::MatrixXd(d.Hbm), "momentum_matrices"));
           },
           py::arg("q"), "(H_b 6x6, H_bm 6xn), rows [linear; angular], in the base frame")
       .def(
@@ -226,7 +223,7 @@ PYBIND11_MODULE(_core, m) {
             KinematicsData d(r.m());
             forwardKinematics(r.m(), d, q);
             computeGeneralizedJacobian(r.m(), d);
-            return Eigen::MatrixXd(d.Jg);
+            return finiteResult(Eigen::MatrixXd(d.Jg), "generalized_jacobian");
           },
           py::arg("q"), "J_g = J_m - J_b H_b^-1 H_bm (6xn, rows [v_e; w_e], base frame)");
 

@@ -65,6 +65,20 @@ for call in (lambda: robot.momentum_matrices(q[:5]), lambda: robot.generalized_j
     except ValueError as e:
         check("expected" in str(e), "the size error says what was expected: " + str(e))
 
+# Finite arguments whose result overflows (qdot of 1e308 times the momentum map), and edits that
+# make the robot too large for doubles, raise ValueError: never NaN or inf handed back.
+for call, fragment in ((lambda: robot.base_twist(q, np.full(6, 1e308)), "base_twist: the result is not finite"),
+                       (lambda: robot.base_twist_derivative(q, np.full(6, 1e308)), "not finite"),
+                       (lambda: robot.with_body(6, mass=1e308), "too large for doubles"),
+                       (lambda: robot.with_payload(1e308), "too large for doubles"),
+                       (lambda: robot.with_body(7, mass=1.0), "index must be 0 (base) .. 6"),
+                       (lambda: robot.with_body(2, inertia=[[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]), "symmetric")):
+    try:
+        call()
+        check(False, "refused: " + fragment)
+    except ValueError as e:
+        check(fragment in str(e), f"the error says '{fragment}': {e}")
+
 # The closed-form configuration derivative of the twist agrees with central differences of
 # base_twist (step 1e-6 rad: truncation ~1e-12, rounding ~1e-10 relative).
 D = robot.base_twist_derivative(q, qd)

@@ -424,5 +424,74 @@ TEST(Kinematics, TwoBodyPlanarClosedForm) {
   }
 }
 
+// Message of the std::invalid_argument that `edit` throws (fails the test when it throws none).
+template <typename Edit>
+std::string editError(Edit edit) {
+  try {
+    edit();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "the edit was accepted";
+  return "";
+}
+
+TEST(RobotEdits, PayloadIsMergedByTheParallelAxisTheorem) {
+  const RobotModel m = paperRobot();
+  const double mp = 2.5;
+  const RobotModel p = withPayload(m, mp);
+  const BodyInertia<double>& a = m.links.back();
+  const BodyInertia<double>& b = p.links.back();
+  const Vec3<double> pe = m.link_to_end_effector.t;
+  // Inertia about the link frame's origin, from a body's CoM inertia (parallel-axis theorem).
+  auto aboutOrigin = [](double mass, const Vec3<double>& c, const Mat3<double>& Ic) {
+    return Mat3<double>(Ic + mass * (c.squaredNorm() * Mat3<double>::Identity() - c * c.transpose()));
+  };
+  const double tol = 1e-13 * (a.mass + mp);
+  EXPECT_NEAR(b.mass, a.mass + mp, tol);
+  EXPECT_LT((b.mass * b.com - (a.mass * a.com + mp * pe)).norm(), tol);
+  const Mat3<double> expected = aboutOrigin(a.mass, a.com, a.inertia) + aboutOrigin(mp, pe, Mat3<double>::Zero());
+  EXPECT_LT((aboutOrigin(b.mass, b.com, b.inertia) - expected).norm(), 1e-13 * expected.norm());
+  for (int i = 0; i + 1 < m.nq(); ++i) EXPECT_EQ(p.links[i].mass, m.links[i].mass);
+  const RobotModel same = withPayload(m, 0);
+  EXPECT_EQ(same.links.back().mass, a.mass);
+  EXPECT_EQ(same.links.back().com, a.com);
+  EXPECT_EQ(same.links.back().inertia, a.inertia);
+}
+
+TEST(RobotEdits, BadValuesAndResultsTooLargeForDoublesAreRefused) {
+  const RobotModel m = paperRobot();
+  EXPECT_EQ(scaleProblem(m), "");
+  EXPECT_NE(editError([&] { withPayload(m, -1); }).find("mass must be finite and >= 0"), std::string::npos);
+  EXPECT_NE(editError([&] { withPayload(m, std::nan("")); }).find("mass must be finite and >= 0"), std::string::npos);
+  // Each value finite, the robot not: M R^2 overflows (R, the sum of the offsets, is over 1 m).
+  EXPECT_NE(editError([&] { withPayload(m, 1e308); }).find("too large for doubles"), std::string::npos);
+
+  BodyChange mass;
+  mass.mass = 0.0;
+  EXPECT_NE(editError([&] { withBody(m, 3, mass); }).find("mass must be > 0 and finite"), std::string::npos);
+  mass.mass = 1e308;
+  EXPECT_NE(editError([&] { withBody(m, 3, mass); }).find("too large for doubles"), std::string::npos);
+  mass.mass = 7.0;
+  EXPECT_NE(editError([&] { withBody(m, 7, mass); }).find("index must be 0 (base) .. 6, got 7"), std::string::npos);
+  EXPECT_NE(editError([&] { withBody(m, -1, mass); }).find("got -1"), std::string::npos);
+  const RobotModel heavier = withBody(m, 3, mass);
+  EXPECT_EQ(heavier.links[2].mass, 7.0);
+  EXPECT_NEAR(heavier.totalMass() - m.totalMass(), 7.0 - m.links[2].mass, 1e-12);
+
+  BodyChange com;
+  com.com = Vec3<double>(0.1, 0, 0);
+  EXPECT_NE(editError([&] { withBody(m, 0, com); }).find("base CoM"), std::string::npos);
+  com.com = Vec3<double>(std::nan(""), 0, 0);
+  EXPECT_NE(editError([&] { withBody(m, 2, com); }).find("com: not finite"), std::string::npos);
+
+  BodyChange inertia;
+  inertia.inertia = Mat3<double>::Identity();
+  (*inertia.inertia)(0, 1) = 0.1;  // not symmetric
+  EXPECT_NE(editError([&] { withBody(m, 1, inertia); }).find("finite and symmetric"), std::string::npos);
+  inertia.inertia = Vec3<double>(1, 1, -1).asDiagonal();
+  EXPECT_NE(editError([&] { withBody(m, 1, inertia); }).find("positive definite"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace aerom

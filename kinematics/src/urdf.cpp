@@ -1,5 +1,7 @@
 #include "aerom/kinematics/urdf.hpp"
 
+#include "format.hpp"
+
 #include <console_bridge/console.h>
 
 #include <Eigen/Eigenvalues>
@@ -121,12 +123,7 @@ class UrdfPrescan {
   std::string source_;
 };
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+using detail::fmt;
 
 Placement<double> toPlacement(const urdf::Pose& pose) {
   double x, y, z, w;
@@ -285,21 +282,9 @@ class Builder {
                                       " merged over its fixed links is not finite: a placement or a value too large");
   }
 
-  // Finite parts can still add up past a double along the chain (two revolute joints 1e308 m out).
-  // Rotations keep lengths, so for every q each position is within the reach bound R (the sum of
-  // the offsets), each mass-weighted sum within M R and each inertia about any body point within
-  // sum |I_i| + M R^2. Those finite, no joint angle makes the kinematics overflow, short of the
-  // few-fold sums inside a formula (a robot within a small factor of the largest double).
   void checkScale(const RobotModel& m) const {
-    double reach = m.link_to_end_effector.t.norm(), inertia = m.base.inertia.norm();
-    for (std::size_t i = 0; i < m.joints.size(); ++i) {
-      reach += m.joints[i].parent_to_joint.t.norm() + m.links[i].com.norm();
-      inertia += m.links[i].inertia.norm();
-    }
-    const double mass = m.totalMass();
-    if (!std::isfinite(reach) || !std::isfinite(mass) || !std::isfinite(inertia + mass * reach * reach))
-      fail("robot", "too large for doubles: total mass " + fmt(mass) + " kg, reach bound " + fmt(reach) +
-                        " m (the sum of the chain's offsets), so positions or inertias can overflow");
+    const std::string problem = scaleProblem(m);
+    if (!problem.empty()) fail("robot", problem);
   }
 
   void checkInertial(const urdf::Link& link, LoadedRobot& out) const {

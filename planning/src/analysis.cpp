@@ -197,9 +197,11 @@ PlanReport planCase(const PlanningCase& c) {
     // The integrator's own text names no input: say which file's settings led there.
     throw InputError(c.source + ": the base-pose integration failed (check T_s, integrator and limits): " + e.what());
   } catch (const RefineNonFiniteError& e) {
-    // Every input is finite (the parser checks), so a product overflowed: most likely a weight.
+    // Every input is finite (the parser and scaleProblem check), so a product overflowed: a
+    // weight, or masses so large that their products do (a study's body.I.mass of 1e100).
     throw InputError(c.source + ": cost: " + e.what() +
-                     ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq) too large for doubles?");
+                     ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq) or the robot's masses and "
+                     "inertias too large for doubles?");
   }
 }
 

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -89,24 +90,33 @@ struct RobotModelTpl {
 
 using RobotModel = RobotModelTpl<double>;
 
+/// Empty when `model` is within the range of doubles, else why not. Finite parts can still add up
+/// past a double along the chain (two revolute joints 1e308 m out). Rotations keep lengths, so for
+/// every q each position is within the reach bound R (the sum of the chain's offsets), each
+/// mass-weighted sum within M R and each inertia about any body point within sum |I_i| + M R^2.
+/// Those finite, no joint angle makes the kinematics overflow, short of the few-fold sums inside a
+/// formula (a robot within a small factor of the largest double). Every model the library makes
+/// (the URDF loader, withPayload, withBody) passes this check.
+std::string scaleProblem(const RobotModel& model);
+
 /// A copy of `model` with a point payload of `mass` kg rigidly attached at the end-effector frame
 /// origin, merged into the last link: mass m + m_p, CoM (m c + m_p p_e) / (m + m_p) in the link's
 /// frame, inertia about the new CoM by the parallel-axis theorem. mass = 0 gives the model back.
-inline RobotModel withPayload(const RobotModel& model, double mass) {
-  if (!(mass >= 0) || !std::isfinite(mass)) throw std::invalid_argument("withPayload: mass must be finite and >= 0");
-  if (model.links.empty()) throw std::invalid_argument("withPayload: the model has no links");
-  RobotModel out = model;
-  BodyInertia<double>& b = out.links.back();
-  const Vec3<double> pe = model.link_to_end_effector.t;
-  const double total = b.mass + mass;
-  const Vec3<double> com = (b.mass * b.com + mass * pe) / total;
-  auto shift = [](double m, const Vec3<double>& d) {
-    return Mat3<double>(m * (d.squaredNorm() * Mat3<double>::Identity() - d * d.transpose()));
-  };
-  b.inertia = b.inertia + shift(b.mass, b.com - com) + shift(mass, pe - com);
-  b.com = com;
-  b.mass = total;
-  return out;
-}
+/// Throws std::invalid_argument for a mass that is negative or not finite, a model without links,
+/// or a result too large for doubles (scaleProblem).
+RobotModel withPayload(const RobotModel& model, double mass);
+
+/// New values for one body's inertial parameters; a field left empty keeps the model's value.
+/// Units and frames as in BodyInertia.
+struct BodyChange {
+  std::optional<double> mass;         // kg, > 0 and finite
+  std::optional<Vec3<double>> com;    // m, finite; links only (the base CoM is frame B's origin)
+  std::optional<Mat3<double>> inertia;  // kg m^2, finite, symmetric (to 1e-12 relative), positive definite
+};
+
+/// A copy of `model` with body `index` (0 = base, 1..n = links) changed by `change`. Throws
+/// std::invalid_argument naming the index or field and the reason, or a result too large for
+/// doubles (scaleProblem).
+RobotModel withBody(const RobotModel& model, int index, const BodyChange& change);
 
 }  // namespace aerom
