@@ -12,7 +12,9 @@
 3. Dask overhead per row: a trivial row (returns at once) mapped over N rows on that cluster, wall
    time per row once it is up.
 4. The machine's ceiling for the speedup: the same rows split over plain forked processes (no
-   Dask, no scheduler, no start-up beyond a fork), against all rows in one forked process.
+   Dask, no scheduler, no start-up beyond a fork), against all rows in one forked process; and the
+   start-up that the goal (1.7x with start-up, within 5 s) would allow at that ceiling, whatever a
+   row costs, beside the study's measured start-up.
 5. The same sweep end to end, as a user runs it: `scripts/sweep.py` in a new interpreter (imports,
    cluster start-up and shutdown included), `--in-process` against `--workers N`.
 Usage: bench/bench_sweep.py [--workers N] [--rows 1000]
@@ -69,8 +71,10 @@ def main():
     ap.add_argument("--workers", type=int, default=os.cpu_count())
     ap.add_argument("--rows", type=int, default=1000)
     a = ap.parse_args()
+    cold = {}
     for method in ("forkserver", "spawn", "fork"):
-        print(f"LocalCluster of {a.workers} workers, {method}: start-up {startup_seconds(a.workers, method):.2f} s")
+        cold[method] = startup_seconds(a.workers, method)
+        print(f"LocalCluster of {a.workers} workers, {method}: start-up {cold[method]:.2f} s")
 
     spec = os.path.join(ROOT, "examples", "studies", "payload.yaml")
     sweep.versions()  # imports pandas (about 0.8 s) here, so neither timed run pays it
@@ -103,8 +107,16 @@ def main():
     print(f"the same on a LocalCluster already up (--scheduler): {up:.2f} s: {one / up:.2f}x")
     print(f"Dask overhead per row on that cluster: trivial row {1e3 * per_row:.2f} ms ({a.rows} rows)")
     serial, split = plain_processes(spec, 1), plain_processes(spec, a.workers)
+    ceiling = serial / split
     print(f"the same rows in plain forked processes (no Dask): 1 process {serial:.2f} s, {a.workers} processes "
-          f"{split:.2f} s: {serial / split:.2f}x (the ceiling on this machine)")
+          f"{split:.2f} s: {ceiling:.2f}x (the ceiling on this machine)")
+    # The goal (1.7x, start-up included, within 5 s) at any row cost: the rows take at least T1/c
+    # on the cluster (c the ceiling), so T = S + T1/c at best; T1 >= 1.7 T and T <= 5 s then need
+    # the start-up S <= 5 (1 - 1.7/c).
+    budget = 5 * (1 - 1.7 / ceiling)
+    print(f"start-up that 1.7x within 5 s allows at any row cost, at that ceiling: 5 (1 - 1.7/{ceiling:.2f}) = "
+          f"{budget:.2f} s; the study's LocalCluster starts in {cold['forkserver']:.2f} s"
+          f"{' (over it)' if cold['forkserver'] > budget else ''}")
     cli_one, cli_many = command_seconds(spec, ["--in-process"]), command_seconds(spec, ["--workers", str(a.workers)])
     print(f"scripts/sweep.py end to end: --in-process {cli_one:.2f} s, --workers {a.workers} {cli_many:.2f} s: "
           f"{cli_one / cli_many:.2f}x")
