@@ -172,7 +172,9 @@ PYBIND11_MODULE(_core, m) {
             return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings};
           },
           py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
-          "A copy of the robot with body `index` (0 = base, 1..n links) changed")
+          "A copy of the robot with body `index` (0 = base, 1..n links) changed (kg, m in the body frame, "
+          "kg m^2 about the CoM); ValueError on a bad value or a robot too large for doubles. `warnings` stay "
+          "those of the loaded file")
       .def(
           "with_payload",
           [](const PyRobot& r, double mass) {

@@ -199,7 +199,6 @@ class Builder {
     next.body_to_joint.t -= c0;
 
     std::vector<std::pair<std::string, Placement<double>>> last_frames;
-    std::string last_link;
     while (next.joint) {
       const urdf::Joint& j = *next.joint;
       RevoluteJoint<double> rj;
@@ -237,7 +236,6 @@ class Builder {
       out.model.joints.push_back(rj);
       out.model.links.push_back(body);
       for (auto& f : last_frames) out.frames.push_back(f.first);
-      last_link = child->name;
     }
     if (out.model.joints.empty()) fail("robot", "no revolute joint: an AEROM needs at least one arm joint");
     // urdfdom finds the root among the links without a parent joint. Links that hang only from
@@ -251,7 +249,7 @@ class Builder {
                                           "' by the joints (it is in, or hangs from, a loop of links apart from the tree)");
     }
 
-    chooseEndEffector(out, last_link, last_frames);
+    chooseEndEffector(out, last_frames);
     // Each origin is finite, but composing those of consecutive fixed joints can overflow.
     for (const auto& j : out.model.joints)
       if (!finitePlacement(j.parent_to_joint))
@@ -351,8 +349,7 @@ class Builder {
                                     "' both continue the chain; aerom needs one serial arm");
   }
 
-  void chooseEndEffector(LoadedRobot& out, const std::string& last_link,
-                         const std::vector<std::pair<std::string, Placement<double>>>& last_frames) {
+  void chooseEndEffector(LoadedRobot& out, const std::vector<std::pair<std::string, Placement<double>>>& last_frames) {
     RobotModel& m = out.model;
     if (!opt_.end_effector.empty()) {
       for (const auto& f : last_frames) {
@@ -371,7 +368,6 @@ class Builder {
     // is depth-first, so the last entry is a leaf); the link itself when it has no fixed child.
     m.link_to_end_effector = last_frames.back().second;
     m.end_effector_frame = last_frames.back().first;
-    (void)last_link;
   }
 
   std::string src_;

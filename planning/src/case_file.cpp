@@ -513,7 +513,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kRadToDeg) / kRadToDeg;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
-    r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows, 0, 1000));
+    r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows));  // range: IsValid
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
