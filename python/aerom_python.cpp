@@ -12,12 +12,10 @@
 //   terms = case.cost(case.straight_line())    # dict: Gamma_1, Gamma_2, dq, base error, ...
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
-#include <Eigen/Eigenvalues>
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <cmath>
 
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"

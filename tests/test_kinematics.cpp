@@ -424,16 +424,15 @@ TEST(Kinematics, TwoBodyPlanarClosedForm) {
   }
 }
 
-// Message of the std::invalid_argument that `edit` throws (fails the test when it throws none).
+// `edit` must throw std::invalid_argument whose message holds `fragment`.
 template <typename Edit>
-std::string editError(Edit edit) {
+void expectEditError(Edit edit, const std::string& fragment) {
   try {
     edit();
+    ADD_FAILURE() << "expected std::invalid_argument mentioning '" << fragment << "'";
   } catch (const std::invalid_argument& e) {
-    return e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
   }
-  ADD_FAILURE() << "the edit was accepted";
-  return "";
 }
 
 TEST(RobotEdits, PayloadIsMergedByTheParallelAxisTheorem) {
@@ -462,35 +461,36 @@ TEST(RobotEdits, PayloadIsMergedByTheParallelAxisTheorem) {
 TEST(RobotEdits, BadValuesAndResultsTooLargeForDoublesAreRefused) {
   const RobotModel m = paperRobot();
   EXPECT_EQ(scaleProblem(m), "");
-  EXPECT_NE(editError([&] { withPayload(m, -1); }).find("mass must be finite and >= 0"), std::string::npos);
-  EXPECT_NE(editError([&] { withPayload(m, std::nan("")); }).find("mass must be finite and >= 0"), std::string::npos);
-  // Each value finite, the robot not: M R^2 overflows (R, the sum of the offsets, is over 1 m).
-  EXPECT_NE(editError([&] { withPayload(m, 1e308); }).find("too large for doubles"), std::string::npos);
+  expectEditError([&] { withPayload(m, -1); }, "mass must be finite and >= 0");
+  expectEditError([&] { withPayload(m, std::nan("")); }, "mass must be finite and >= 0");
+  // Each value finite, the robot not: M R^2 overflows for R > sqrt(DBL_MAX / 1e308) = 1.34 m, and
+  // the end effector alone is 1.5 m from the base CoM at q = 0 (`aerom robot`).
+  expectEditError([&] { withPayload(m, 1e308); }, "too large for doubles");
 
   BodyChange mass;
   mass.mass = 0.0;
-  EXPECT_NE(editError([&] { withBody(m, 3, mass); }).find("mass must be > 0 and finite"), std::string::npos);
+  expectEditError([&] { withBody(m, 3, mass); }, "mass must be > 0 and finite");
   mass.mass = 1e308;
-  EXPECT_NE(editError([&] { withBody(m, 3, mass); }).find("too large for doubles"), std::string::npos);
+  expectEditError([&] { withBody(m, 3, mass); }, "too large for doubles");
   mass.mass = 7.0;
-  EXPECT_NE(editError([&] { withBody(m, 7, mass); }).find("index must be 0 (base) .. 6, got 7"), std::string::npos);
-  EXPECT_NE(editError([&] { withBody(m, -1, mass); }).find("got -1"), std::string::npos);
+  expectEditError([&] { withBody(m, 7, mass); }, "index must be 0 (base) .. 6, got 7");
+  expectEditError([&] { withBody(m, -1, mass); }, "got -1");
   const RobotModel heavier = withBody(m, 3, mass);
   EXPECT_EQ(heavier.links[2].mass, 7.0);
   EXPECT_NEAR(heavier.totalMass() - m.totalMass(), 7.0 - m.links[2].mass, 1e-12);
 
   BodyChange com;
   com.com = Vec3<double>(0.1, 0, 0);
-  EXPECT_NE(editError([&] { withBody(m, 0, com); }).find("base CoM"), std::string::npos);
+  expectEditError([&] { withBody(m, 0, com); }, "base CoM");
   com.com = Vec3<double>(std::nan(""), 0, 0);
-  EXPECT_NE(editError([&] { withBody(m, 2, com); }).find("com: not finite"), std::string::npos);
+  expectEditError([&] { withBody(m, 2, com); }, "com: not finite");
 
   BodyChange inertia;
   inertia.inertia = Mat3<double>::Identity();
   (*inertia.inertia)(0, 1) = 0.1;  // not symmetric
-  EXPECT_NE(editError([&] { withBody(m, 1, inertia); }).find("finite and symmetric"), std::string::npos);
+  expectEditError([&] { withBody(m, 1, inertia); }, "finite and symmetric");
   inertia.inertia = Vec3<double>(1, 1, -1).asDiagonal();
-  EXPECT_NE(editError([&] { withBody(m, 1, inertia); }).find("positive definite"), std::string::npos);
+  expectEditError([&] { withBody(m, 1, inertia); }, "positive definite");
 }
 
 }  // namespace

@@ -1,8 +1,7 @@
 // Model edits and the scale check (robot_model.hpp).
 #include "aerom/kinematics/robot_model.hpp"
 
-#include <Eigen/Eigenvalues>
-
+#include "aerom/kinematics/urdf.hpp"  // principalMoments
 #include "format.hpp"
 
 namespace aerom {
@@ -68,7 +67,7 @@ RobotModel withBody(const RobotModel& model, int index, const BodyChange& change
     const Mat3<double>& I = *change.inertia;
     if (!I.allFinite() || (I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12 * I.cwiseAbs().maxCoeff())
       throw std::invalid_argument("withBody: inertia must be finite and symmetric");
-    const double smallest = Eigen::SelfAdjointEigenSolver<Mat3<double>>(I).eigenvalues().minCoeff();
+    const double smallest = principalMoments(I)(0);
     if (!(smallest > 0))
       throw std::invalid_argument("withBody: inertia must be positive definite (smallest principal moment " +
                                   fmt(smallest) + " kg m^2)");
