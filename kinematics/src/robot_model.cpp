@@ -1,12 +1,18 @@
 // Model edits and the scale check (robot_model.hpp).
 #include "aerom/kinematics/robot_model.hpp"
 
-#include "aerom/kinematics/urdf.hpp"  // principalMoments
+#include <Eigen/Eigenvalues>
+
 #include "format.hpp"
 
 namespace aerom {
 
 using detail::fmt;
+
+Vec3<double> principalMoments(const Mat3<double>& inertia) {
+  Eigen::SelfAdjointEigenSolver<Mat3<double>> es(inertia, Eigen::EigenvaluesOnly);
+  return es.eigenvalues();
+}
 
 std::string scaleProblem(const RobotModel& m) {
   double reach = m.link_to_end_effector.t.norm(), inertia = m.base.inertia.norm();

@@ -4,7 +4,6 @@
 
 #include <console_bridge/console.h>
 
-#include <Eigen/Eigenvalues>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -375,11 +374,6 @@ class Builder {
 };
 
 }  // namespace
-
-Vec3<double> principalMoments(const Mat3<double>& inertia) {
-  Eigen::SelfAdjointEigenSolver<Mat3<double>> es(inertia, Eigen::EigenvaluesOnly);
-  return es.eigenvalues();
-}
 
 LoadedRobot loadRobotUrdfString(const std::string& xml, const std::string& source_name,
                                 const RobotLoadOptions& options) {

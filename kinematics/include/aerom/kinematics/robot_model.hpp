@@ -90,6 +90,9 @@ struct RobotModelTpl {
 
 using RobotModel = RobotModelTpl<double>;
 
+/// Principal moments (ascending) of a symmetric 3x3 tensor.
+Vec3<double> principalMoments(const Mat3<double>& inertia);
+
 /// Empty when `model` is within the range of doubles, else why not. Finite parts can still add up
 /// past a double along the chain (two revolute joints 1e308 m out). Rotations keep lengths, so for
 /// every q each position is within the reach bound R (the sum of the chain's offsets), each

@@ -51,7 +51,4 @@ LoadedRobot loadRobotUrdfFile(const std::string& path, const RobotLoadOptions& o
 LoadedRobot loadRobotUrdfString(const std::string& xml, const std::string& source_name,
                                 const RobotLoadOptions& options = {});
 
-/// Principal moments (ascending) of a symmetric 3x3 tensor.
-Vec3<double> principalMoments(const Mat3<double>& inertia);
-
 }  // namespace aerom
