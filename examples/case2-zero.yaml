@@ -44,4 +44,3 @@ refine:
   candidates: 1
   late_starts: 1
   random_starts: 0
-  steps: 36

@@ -42,4 +42,3 @@ refine:
   candidates: 1                 # three starts on a 2-core machine: the search best, the straight
   late_starts: 1                # line and one late start (with 2 late and 2 random starts more
   random_starts: 0              # the same Gamma, 2144.02, at about twice the refine time)
-  steps: 36                     # refine: max step T/36 (72 Magnus6 steps between the 12 x 3 nodes)

@@ -43,4 +43,3 @@ refine:
   candidates: 1                 # two starts, one per core: the search best and the straight line
   late_starts: 0
   random_starts: 0
-  steps: 36                     # refine: max step T/36 (72 Magnus6 steps between the 12 x 3 nodes)

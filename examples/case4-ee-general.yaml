@@ -43,5 +43,3 @@ refine:
   candidates: 1
   late_starts: 1
   random_starts: 0
-  steps: 72                     # max step T/72: with steps 12 the steps between the 36 quadrature
-                                # nodes leave 8e-8 deg at t_f against CVODE on this path

@@ -51,7 +51,10 @@ def main():
              "|---|---|---|---|---|---|---|---|---|"]
     for case in CASES:
         case_path = os.path.join(ROOT, "examples", f"{case}.yaml")
-        spec = {"case": case_path, "axes": {"integrator.method": METHODS, "refine.steps": STEPS}}
+        # The accuracy check off: this study measures what each fixed discretization gives, which
+        # the check would otherwise refine until CVODE agrees.
+        spec = {"case": case_path, "set": {"refine.accuracy_check": False},
+                "axes": {"integrator.method": METHODS, "refine.steps": STEPS}}
         spec_path = os.path.join(a.out, "specs", f"{case}.yaml")
         with open(spec_path, "w") as f:
             yaml.safe_dump(spec, f, sort_keys=False)

@@ -368,7 +368,47 @@ TEST(Refine, ReorientationIsReachedToTheTolerance) {
   ASSERT_TRUE(r.reached) << r.best.label << " " << r.best.status << " |h| = " << r.best.constraint_norm;
   EXPECT_LE(r.best.constraint_norm, o.constraint_tolerance);
   EXPECT_EQ(r.best.limit_violation, 0.0);
-  EXPECT_LE(evaluateCostTerms(p, r.best.x.data()).base_error.tail<3>().norm(), o.constraint_tolerance);
+  // In the discretization of the final solve (the accuracy check may have refined it) ...
+  ASSERT_TRUE(r.accuracy.checked);
+  PlanningProblem last = p;
+  last.integrator.steps = r.accuracy.steps;
+  last.quadrature.panels = r.accuracy.panels;
+  EXPECT_LE(evaluateCostTerms(last, r.best.x.data()).base_error.tail<3>().norm(), o.constraint_tolerance);
+  // ... and by the reference integration (CVODE, rtol 1e-12), measured here independently.
+  PlanningProblem reference = p;
+  reference.integrator = referenceIntegratorSettings();
+  const CostTerms<double> t = evaluateCostTerms(reference, r.best.x.data());
+  EXPECT_LE(t.base_error.tail<3>().norm(), o.accuracy_tolerance) << "after " << r.accuracy.rounds << " rounds";
+  EXPECT_TRUE(r.accuracy.passed);
+  EXPECT_LE(std::abs(r.accuracy.objective_discrete - t.objective()), o.accuracy_gamma_rtol * t.objective());
+}
+
+TEST(Refine, AccuracyCheckRaisesTheDiscretizationUntilTheReferenceAgrees) {
+  // A light (3 kg) base turns more, so 4 Magnus6 steps leave the re-orientation and Gamma visibly
+  // off the reference: the check must refine the discretization and continue, and say so.
+  const RobotModel heavy = test::paperRobot();
+  RobotModel m = heavy;
+  m.base.mass = 3.0;
+  m.base.inertia *= 3.0 / 80.0;
+  PlanningProblem p = case3General(m, 30, 20);
+  p.integrator.steps = 4;
+  p.quadrature.panels = 4;
+  RefineOptions o = fewStarts();
+  o.constrain_base_attitude = true;
+  RefineOptions unchecked = o;
+  unchecked.accuracy_check = false;
+  const RefineResult coarse = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, unchecked);
+  PlanningProblem reference = p;
+  reference.integrator = referenceIntegratorSettings();
+  const CostTerms<double> before = evaluateCostTerms(reference, coarse.best.x.data());
+  ASSERT_GT(before.base_error.tail<3>().norm(), o.accuracy_tolerance) << "the coarse plan is already accurate";
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+  EXPECT_GT(r.accuracy.rounds, 0);
+  EXPECT_GT(r.accuracy.steps, p.integrator.steps);
+  const CostTerms<double> after = evaluateCostTerms(reference, r.best.x.data());
+  EXPECT_TRUE(r.reached) << r.verdict;
+  EXPECT_LE(after.base_error.tail<3>().norm(), o.accuracy_tolerance);
+  EXPECT_NEAR(r.accuracy.objective_reference, after.objective(), 1e-9 * after.objective());
 }
 
 TEST(Refine, ClosedAttitudeLoopIsReachedWithinTheExactLimits) {

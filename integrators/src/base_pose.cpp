@@ -31,6 +31,15 @@ std::string integratorName(IntegratorKind k) {
   return "?";
 }
 
+IntegratorSettings referenceIntegratorSettings() {
+  IntegratorSettings s;
+  s.kind = IntegratorKind::CvodeAdams;
+  s.rtol = 1e-12;
+  s.atol = 1e-14;
+  s.max_steps = 1000000;
+  return s;
+}
+
 bool IntegratorSettings::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error) *error = why;

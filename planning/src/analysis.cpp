@@ -40,7 +40,12 @@ nlohmann::json costTermsJson(const CostTerms<double>& t, const PlanningProblem& 
 }
 
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds) {
-  const PlanningProblem& p = c.refine_problem;
+  // The refine's discretization of the final solve (the accuracy check may have refined it).
+  PlanningProblem p = c.refine_problem;
+  if (r.refine.accuracy.checked) {
+    p.integrator.steps = r.refine.accuracy.steps;
+    p.quadrature.panels = r.refine.accuracy.panels;
+  }
   const RobotModel& model = *c.robot;
   const int n = model.nq();
   const Eigen::MatrixXd P = p.formulation.controlPoints(r.x.data());
@@ -48,11 +53,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 
   // The reported trajectory: CVODE Adams at rtol 1e-12 (the integrator study's most accurate
   // setting), dense output at 401 samples.
-  IntegratorSettings fine;
-  fine.kind = IntegratorKind::CvodeAdams;
-  fine.rtol = 1e-12;
-  fine.atol = 1e-14;
-  fine.max_steps = 1000000;
+  const IntegratorSettings fine = referenceIntegratorSettings();
   std::vector<double> samples(401);
   for (int k = 0; k < 401; ++k) samples[k] = p.T * k / 400;
   const BasePoseSolution sol = integrateBasePose(model, traj, p.mode, p.base_initial, fine, samples);
@@ -64,6 +65,10 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
     peak_pos = std::max(peak_pos, (x.position - p.base_initial.position).norm());
   }
   const CostTerms<double> terms = evaluateCostTerms(p, r.x.data());
+  // The reported costs: the reference integration's (CVODE, error-controlled quadrature).
+  PlanningProblem reference = p;
+  reference.integrator = fine;
+  const CostTerms<double> reference_terms = evaluateCostTerms(reference, r.x.data());
   const CostTerms<double> search_terms = evaluateCostTerms(c.search_problem, r.search.best.x.data());
 
   Eigen::VectorXd qT(n), qdT(n), qddT(n);
@@ -113,6 +118,13 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                    {"improved_on_search", r.refine.improved_on_search},
                    {"best", candidateJson(b)},
                    {"candidates", all}};
+    const AccuracyCheck& a = r.refine.accuracy;
+    if (a.checked)
+      refine_json["accuracy_check"] = {{"passed", a.passed}, {"rounds", a.rounds}, {"steps", a.steps},
+                                       {"quadrature_panels", a.panels}, {"objective_discrete", a.objective_discrete},
+                                       {"objective_reference", a.objective_reference},
+                                       {"constraint_norm_reference", a.constraint_norm_reference},
+                                       {"reference", "cvode-adams rtol 1e-12"}};
   }
   const BasePose<double>& xf = sol.pose.back();
   nlohmann::json summary = {
@@ -137,7 +149,17 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                             {"position_error_m", (xf.position - p.base_desired->position).norm()},
                             {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}}
            : nlohmann::json(nullptr)},
-      {"cost", costTermsJson(terms, p)},
+      {"cost", [&] {
+         nlohmann::json j = costTermsJson(reference_terms, p);
+         j["integrator"] = {{"method", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol}};
+         return j;
+       }()},
+      {"cost_refine_discretization", [&] {
+         nlohmann::json j = costTermsJson(terms, p);
+         j["integrator"] = {{"method", integratorName(p.integrator.kind)}, {"steps", p.integrator.steps},
+                            {"quadrature_panels", p.quadrature.panels}};
+         return j;
+       }()},
       {"cost_search_discretization", costTermsJson(search_terms, c.search_problem)},
       {"limits", {{"respected", respected}, {"joints", limits}}},
       {"search", {{"algorithm", c.echo["search"]["algorithm"]}, {"iterations", r.search.iterations},

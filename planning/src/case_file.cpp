@@ -515,16 +515,23 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
     r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows));  // range: IsValid
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
+    r.accuracy_check = f.boolean("accuracy_check", r.accuracy_check);
+    r.accuracy_tolerance = f.number("accuracy_tolerance", r.accuracy_tolerance);
+    r.accuracy_gamma_rtol = f.number("accuracy_gamma_rtol", r.accuracy_gamma_rtol);
+    r.accuracy_rounds = static_cast<int>(f.integer("accuracy_rounds", r.accuracy_rounds, 0, 10));
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
     if (overrides.threads) r.threads = *overrides.threads;
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, kMaxSteps));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, kMaxPanels));
     {
-      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts;
+      // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
+      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
+                            (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
       const double segments = refine_problem->integrator.steps + refine_problem->quadrature.panels * refine_problem->quadrature.points;
-      const std::string over = overWorkCap("starts x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes)",
-                                           r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
+      const std::string over = overWorkCap(
+          "(starts + 2^(accuracy_rounds + 1) - 2) x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes)",
+          r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
       if (!over.empty()) f.fail("", over);
     }
     r.constrain_base_attitude = constrain_att;
@@ -538,7 +545,9 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
                       {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kRadToDeg},
                       {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
                       {"limit_windows", r.limit_windows},
-                      {"constraint_tolerance", r.constraint_tolerance}, {"threads", r.threads},
+                      {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},
+                      {"accuracy_tolerance", r.accuracy_tolerance}, {"accuracy_gamma_rtol", r.accuracy_gamma_rtol},
+                      {"accuracy_rounds", r.accuracy_rounds}, {"threads", r.threads},
                       {"steps", refine_problem->integrator.steps},
                       {"quadrature_panels", refine_problem->quadrature.panels}};
   }

@@ -22,6 +22,8 @@ using detail::LimitWindows;
 constexpr double kDeg = 180.0 / M_PI;
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
+// The accuracy check doubles steps and panels up to this many (the case file's step cap).
+constexpr long kMaxAccuracySteps = 1000000;
 
 using Clock = std::chrono::steady_clock;
 
@@ -523,6 +525,55 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
   return starts;
 }
 
+// Gamma and |h| of x by the reference integration (CVODE, the plan report's).
+std::pair<double, double> referenceMeasure(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
+  PlanningProblem reference = p;
+  reference.integrator = referenceIntegratorSettings();
+  const CostTerms<double> t = evaluateCostTerms(reference, x.data());
+  Eigen::VectorXd h(constraintSize(p, o));
+  if (h.size() > 0) constraints(p, o, t, h.data());
+  return {t.objective(), h.norm()};
+}
+
+// RefineOptions::accuracy_check: measure the best by the reference integration; while it
+// disagrees with the refine's discretization, double the steps and panels and continue the
+// solve from the best (a continuation: the limits are exact whatever the discretization, so only
+// the integrated terms move). The paper formulation's projection (x fixed by dq = 0) is measured
+// only: there is nothing to continue.
+AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
+                             const SearchBounds& box, RefinedCandidate& best) {
+  AccuracyCheck a;
+  a.checked = true;
+  PlanningProblem current = p;
+  for (;;) {
+    a.steps = current.integrator.steps;
+    a.panels = current.quadrature.panels;
+    a.objective_discrete = refineObjective(current, o, best.x);
+    const auto [objective, h] = referenceMeasure(current, o, best.x);
+    a.objective_reference = objective;
+    a.constraint_norm_reference = h;
+    const bool h_ok = !best.feasible || h <= o.accuracy_tolerance;
+    const bool gamma_ok = peakObjective(o) ||
+                          std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
+    a.passed = h_ok && gamma_ok;
+    const long next_steps = 2L * current.integrator.steps, next_panels = 2L * current.quadrature.panels;
+    if (a.passed || a.rounds >= o.accuracy_rounds || !best.refined || fixedByEndPoint(p) ||
+        next_steps > kMaxAccuracySteps || next_panels > kMaxAccuracySteps)
+      return a;
+    current.integrator.steps = static_cast<int>(next_steps);
+    current.quadrature.panels = static_cast<int>(next_panels);
+    ++a.rounds;
+    RefinedCandidate c = best;
+    const int evaluations = c.evaluations;
+    const std::string status = c.status;
+    refineGeneral(current, o, box, 0, 1, c);
+    c.evaluations += evaluations;
+    c.status = status + ", then " + c.status + " at " + std::to_string(a.steps * 2) + " steps";
+    measure(current, fitness, o, c);
+    best = std::move(c);
+  }
+}
+
 }  // namespace
 
 bool RefineOptions::IsValid(std::string* error) const {
@@ -544,6 +595,11 @@ bool RefineOptions::IsValid(std::string* error) const {
     return fail("refine.xtol_rel/ftol_rel: must be finite and >= 0");
   if (!(limit_tightening >= 0 && limit_tightening < 0.5)) return fail("refine.limit_tightening: must be in [0, 0.5)");
   if (threads < 1) return fail("refine.threads: must be >= 1");
+  if (!(accuracy_tolerance > 0) || !std::isfinite(accuracy_tolerance))
+    return fail("refine.accuracy_tolerance: must be finite and > 0");
+  if (!(accuracy_gamma_rtol > 0) || !std::isfinite(accuracy_gamma_rtol))
+    return fail("refine.accuracy_gamma_rtol: must be finite and > 0");
+  if (accuracy_rounds < 0 || accuracy_rounds > 10) return fail("refine.accuracy_rounds: must be in [0, 10]");
   return true;
 }
 
@@ -679,10 +735,16 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
                            c.objective);
   };
-  res.best = *std::min_element(res.all.begin(), res.all.end(),
-                               [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });
-  res.reached = res.best.feasible;
+  const auto winner = std::min_element(res.all.begin(), res.all.end(),
+                                       [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });
+  if (o.accuracy_check) {
+    res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner);  // continues the winner in place
+  }
+  res.best = *winner;
   const RefinedCandidate& b = res.best;
+  // Reached: h = 0 in the refine's discretization and, when checked, by the reference integration.
+  const bool reference_ok = !o.accuracy_check || res.accuracy.constraint_norm_reference <= o.accuracy_tolerance;
+  res.reached = b.feasible && reference_ok;
   if (!search_starts.empty()) {
     const RefinedCandidate& sb = res.all[count];  // the unrefined search best
     res.improved_on_search =
@@ -693,7 +755,9 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   if (res.equality_constraints == 0)
     res.verdict = b.feasible ? "within the limits" : "limits not respected";
   else
-    res.verdict = b.feasible ? "reached" : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
+    res.verdict = res.reached ? "reached"
+                  : b.feasible  ? "not reached by the reference integration (met in the refine's discretization only)"
+                  : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
   return res;
 }
 

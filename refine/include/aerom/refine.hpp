@@ -102,6 +102,16 @@ struct RefineOptions {
   bool constrain_base_position = false;  // h includes p(T) - p_des
   bool constrain_end_effector_position = false;  // h includes p_e(T) - p_e,des (m), problem.ee_desired
   bool constrain_end_effector_attitude = false;  // h includes log(R_e,des^T R_e(T)) (rad)
+  // The accuracy check (docs/refine.md): the best candidate is measured by the reference
+  // integration (referenceIntegratorSettings: CVODE Adams, rtol 1e-12). Where its |h| exceeds
+  // accuracy_tolerance (a candidate that met h = 0 in the refine's discretization) or its Gamma
+  // differs from the refine's by more than accuracy_gamma_rtol relative, the integrator steps and
+  // the quadrature panels are doubled and the solve continues from that candidate, at most
+  // accuracy_rounds times. "reached" needs the reference |h| within accuracy_tolerance.
+  bool accuracy_check = true;
+  double accuracy_tolerance = 1e-10;   // rad, m: 5.7e-9 deg
+  double accuracy_gamma_rtol = 1e-4;
+  int accuracy_rounds = 4;
   std::function<void(const RefineProgress&)> progress;  // optional, thread-safe
 
   /// Ceres-style: false with a reason naming the field when an option is out of range.
@@ -131,8 +141,21 @@ struct RefinedCandidate {
                                        // projection's per Gauss-Newton iterate)
 };
 
+/// The best candidate measured by the reference integration, and the discretization it was
+/// solved at in the end (RefineOptions::accuracy_check).
+struct AccuracyCheck {
+  bool checked = false;               // false: accuracy_check off, or the refine disabled
+  bool passed = false;                // |h| (a reached candidate) and Gamma within the tolerances
+  int rounds = 0;                     // doublings of the discretization (each a continued solve)
+  int steps = 0, panels = 0;          // the refine discretization of the final solve
+  double objective_discrete = 0;      // Gamma in that discretization
+  double objective_reference = 0;     // Gamma by the reference integration (CVODE quadrature)
+  double constraint_norm_reference = 0;  // |h| by the reference integration
+};
+
 struct RefineResult {
   RefinedCandidate best;
+  AccuracyCheck accuracy;
   std::vector<RefinedCandidate> all;   // refined starts, then the unrefined ones
   bool reached = false;                // best.feasible
   int equality_constraints = 0;

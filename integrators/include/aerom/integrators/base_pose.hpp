@@ -79,6 +79,10 @@ struct IntegratorSettings {
   bool IsValid(std::string* error) const;
 };
 
+/// The reference integration that plans are measured by (the plan report, the refine's accuracy
+/// check): CVODE Adams at rtol 1e-12, atol 1e-14, at most 1e6 internal steps.
+IntegratorSettings referenceIntegratorSettings();
+
 /// Any failure of an integrator (CVODE's message and flag name included).
 class IntegrationError : public std::runtime_error {
  public:

@@ -1,0 +1,113 @@
+#!/usr/bin/python3
+"""Plan benchmark (issue: the planner scales): wall time, evaluations, convergence and optimum of
+`Case.plan()` as the number of joints, the Bezier degree and the thread count grow, and for every
+example case.
+
+Rows (each planned in this process, one after another, on an otherwise idle machine):
+  chains   generated n-link chains (bench/chain_robot.py), general formulation, degree 12,
+           case2-general's settings, n = 3, 6, 12, 24, 48 (--joints)
+  degrees  case2-general at degrees 8..24 (--degrees)
+  threads  case2-general and the 12-link chain on 1 and 2 threads (search and refine)
+  examples every examples/*.yaml as shipped
+Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
+ended on NLopt's ftol/xtol, not at max_evaluations), the objective (Gamma_1 or the peak), the
+verdict, and the accurate-integration check where the planner did one.
+Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12]
+Environment: AEROM_PYTHON_DIR (default build/python) picks the module, so two builds can be
+compared in one run of this script (the README names the commits).
+"""
+import argparse
+import os
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.environ.get("AEROM_PYTHON_DIR", os.path.join(ROOT, "build", "python")))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import aerom  # noqa: E402
+import chain_robot  # noqa: E402
+
+
+def run(label, case):
+    t0 = time.perf_counter()
+    s = case.plan()
+    wall = time.perf_counter() - t0
+    r = s.get("refine", {})
+    cands = [c for c in r.get("candidates", []) if c.get("refined")]
+    converged = all(c["status"].split(" ")[0] in ("FTOL_REACHED", "XTOL_REACHED", "SUCCESS", "PROJECTED")
+                    for c in cands) if cands else None
+    best = r.get("best", {})
+    objective = best.get("objective", s["cost"]["total"])
+    timing = s["wall_time_s"]
+    row = {
+        "label": label,
+        "wall_s": timing["total"],
+        "search_s": timing["search"],
+        "refine_s": timing["refine"],
+        "call_s": wall,
+        "evals_best": best.get("evaluations", 0),
+        "evals_all": sum(c["evaluations"] for c in cands),
+        "converged": converged,
+        "objective": objective,
+        "verdict": r.get("verdict", ""),
+    }
+    print(f"| {label} | {row['wall_s']:.3f} | {row['search_s']:.3f} | {row['refine_s']:.3f} | {row['evals_best']} | {row['evals_all']} | "
+          f"{'yes' if converged else ('-' if converged is None else 'no')} | {objective:.6g} | {row['verdict']} |",
+          flush=True)
+    return row
+
+
+def header(title):
+    print(f"\n{title}\n")
+    print("| plan | wall s | search s | refine s | refine evals (winner) | refine evals (all starts) | converged | objective | verdict |")
+    print("|---|---|---|---|---|---|---|---|---|")
+
+
+def chain_case(n, degree=12, threads=2, tmp=None):
+    urdf = os.path.join(tmp, f"chain{n}.urdf")
+    if not os.path.exists(urdf):
+        with open(urdf, "w") as f:
+            f.write(chain_robot.chain_urdf(n))
+    return aerom.parse_case(chain_robot.chain_case(n, urdf, degree, threads), f"chain{n}.yaml", tmp)
+
+
+def with_degree(path, degree):
+    text = open(path).read().replace("degree: 12", f"degree: {degree}")
+    return aerom.parse_case(text, os.path.basename(path), os.path.dirname(path))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--only", choices=["chains", "degrees", "threads", "examples"], action="append")
+    ap.add_argument("--joints", type=int, nargs="+", default=[3, 6, 12, 24, 48])
+    ap.add_argument("--degrees", type=int, nargs="+", default=[8, 10, 12, 16, 20, 24])
+    args = ap.parse_args()
+    only = set(args.only or ["chains", "degrees", "threads", "examples"])
+    print(f"aerom module: {aerom.__file__}")
+    case2g = os.path.join(ROOT, "examples", "case2-general.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        if "chains" in only:
+            header("Chains (degree 12, 2 threads)")
+            for n in args.joints:
+                run(f"chain n={n}", chain_case(n, tmp=tmp))
+        if "degrees" in only:
+            header("case2-general against the degree (2 threads)")
+            for m in args.degrees:
+                run(f"case2-general degree {m}", with_degree(case2g, m))
+        if "threads" in only:
+            header("Threads")
+            for t in (1, 2):
+                run(f"case2-general, {t} thread(s)", aerom.load_case(case2g, threads=t))
+            for t in (1, 2):
+                run(f"chain n=12, {t} thread(s)", chain_case(12, threads=t, tmp=tmp))
+        if "examples" in only:
+            header("Example cases (as shipped)")
+            for name in sorted(os.listdir(os.path.join(ROOT, "examples"))):
+                if name.endswith(".yaml") and not name.startswith("_"):
+                    run(name[:-5], aerom.load_case(os.path.join(ROOT, "examples", name)))
+
+
+if __name__ == "__main__":
+    main()
