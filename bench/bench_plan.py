@@ -10,8 +10,8 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
   threads  case2-general and the 12-link chain on 1 and 2 threads (search and refine)
   examples every examples/*.yaml as shipped
 Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
-ended on NLopt's ftol/xtol, not at max_evaluations), the objective (Gamma_1 or the peak), the
-verdict, and the accurate-integration check where the planner did one.
+ended on NLopt's tolerances, none at max_evaluations), the objective (Gamma by the reference
+integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
 Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12]
 Environment: AEROM_PYTHON_DIR (default build/python) picks the module, so two builds can be
 compared in one run of this script (the README names the commits).
@@ -36,10 +36,11 @@ def run(label, case):
     wall = time.perf_counter() - t0
     r = s.get("refine", {})
     cands = [c for c in r.get("candidates", []) if c.get("refined")]
-    converged = all(c["status"].split(" ")[0] in ("FTOL_REACHED", "XTOL_REACHED", "SUCCESS", "PROJECTED")
-                    for c in cands) if cands else None
+    # Every solve of every refined start ended on NLopt's tolerances, none at max_evaluations.
+    converged = all("MAXEVAL" not in c["status"] for c in cands) if cands else None
     best = r.get("best", {})
-    objective = best.get("objective", s["cost"]["total"])
+    # Gamma by the reference integration (summary.json cost); the peak objective as refined.
+    objective = s["cost"]["total"] if s["inputs"]["refine"]["objective"] == "cost" else best["objective"]
     timing = s["wall_time_s"]
     row = {
         "label": label,

@@ -31,7 +31,6 @@ constraints:
 search:
   algorithm: hpso
   particles: 30
-  iterations: 300
   k_max: 100
   seed: 1
   threads: 2

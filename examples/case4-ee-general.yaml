@@ -35,7 +35,6 @@ cost:
 search:
   algorithm: hpso
   particles: 30
-  iterations: 100
   k_max: 50
   seed: 1
   threads: 2

@@ -21,6 +21,8 @@ namespace {
 // examples use at most 1e6. The per-field maxima keep each number far from the int range.
 constexpr double kMaxWorkUnits = 1e9;
 constexpr long long kMaxParticles = 100000, kMaxIterations = 1000000, kMaxSteps = 1000000, kMaxPanels = 100000;
+// The search iterations of the general formulation by default (a screening; see parseCase).
+constexpr int kGeneralFormulationSearchIterations = 1;
 
 // "PRODUCT = W exceeds the work cap of 1e+09 (...)" when work > kMaxWorkUnits, else empty.
 std::string overWorkCap(const std::string& product, double work) {
@@ -452,6 +454,10 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       }
     }
     HpsoOptions h;
+    // The general formulation's search is a screening of the initial swarm (one iteration): its
+    // refine's multi-start finds the optimum, and longer searches did not lower it on any example
+    // (docs/case-files.md gives the measurement). The paper formulation keeps HPSO as published.
+    if (problem->formulation.kind() == BezierFormulation::Kind::General) h.iterations = kGeneralFormulationSearchIterations;
     h.particles = static_cast<int>(s.integer("particles", h.particles, 1, kMaxParticles));
     h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
     // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
