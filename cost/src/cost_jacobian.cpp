@@ -49,6 +49,21 @@ void normGradient(const double* x, const double* w, int n, NormKind kind, double
   }
 }
 
+// W times the n x nx matrix d q^(d)(t) / dx, for an r x n matrix W, without forming that matrix:
+// it is block diagonal (joint i's row holds the basis weights w in joint i's columns), so column
+// i * per + k of the product is W(:, i) w_k. This is what the tangent propagation multiplies by
+// at every Gauss point; the dense product cost r n nx and two allocations there.
+template <typename Derived>
+Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic> timesBasis(const Eigen::MatrixBase<Derived>& W,
+                                                                            const BezierFormulation& f, double T,
+                                                                            int derivative, double t) {
+  const DecisionBasis b = f.basis(T, derivative, t / T);
+  const int n = f.joints(), per = static_cast<int>(b.w.size());
+  Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic> out(W.rows(), f.decisionSize());
+  for (int i = 0; i < n; ++i) out.middleCols(i * per, per).noalias() = W.col(i) * b.w.transpose();
+  return out;
+}
+
 // The n x nx matrix d q^(d)(t) / dx.
 Eigen::MatrixXd basisMatrix(const BezierFormulation& f, double T, int derivative, double t) {
   const DecisionBasis b = f.basis(T, derivative, t / T);
@@ -75,7 +90,7 @@ class Tangent {
     const Eigen::Matrix<double, 6, Eigen::Dynamic> map = -data_.Hb.partialPivLu().solve(data_.Hbm);
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd = map.bottomRows<3>();
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wq = data_.dtwist_dq.bottomRows<3>();
-    G = Wq * basisMatrix(p_.formulation, p_.T, 0, t) + Wqd * basisMatrix(p_.formulation, p_.T, 1, t);
+    G = timesBasis(Wq, p_.formulation, p_.T, 0, t) + timesBasis(Wqd, p_.formulation, p_.T, 1, t);
     return Wqd * qd_;
   }
 
@@ -85,7 +100,7 @@ class Tangent {
     traj_.evaluate(t, &q_);
     forwardKinematics(p_.model(), data_, q_);
     computeMomentumMatrices(p_.model(), data_);
-    D = (data_.Hbm.topRows<3>() / data_.total_mass) * basisMatrix(p_.formulation, p_.T, 0, t);
+    D = timesBasis(data_.Hbm.topRows<3>() / data_.total_mass, p_.formulation, p_.T, 0, t);
     return data_.system_com;
   }
 
@@ -210,7 +225,7 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
         traj.evaluate(t, &q);
         const Eigen::VectorXd d = q - qref;
         normGradient(d.data(), p.M2.data(), n, p.norm, p.smooth_eps, gq.data());
-        out.objective += p.gamma2_weight * weights[k] * gq.transpose() * basisMatrix(p.formulation, p.T, 0, t);
+        out.objective += p.gamma2_weight * weights[k] * timesBasis(gq.transpose(), p.formulation, p.T, 0, t);
       }
     } else {
       if (p.base_desired) out.base_error = poseErrorJacobian(t, out.terms.base_error.tail<3>(), R);
