@@ -12,6 +12,10 @@
 //   terms = case.cost(case.straight_line())    # dict: Gamma_1, Gamma_2, dq, base error, ...
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
+#include <cmath>
+#include <limits>
+#include <sstream>
+
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -46,12 +50,12 @@ void needSize(const Eigen::VectorXd& v, int n, const char* what) {
   if (!v.allFinite()) throw py::value_error(std::string(what) + ": not finite");
 }
 
-// Finite arguments can still overflow (a qdot of 1e308 times the momentum map): a result that is
-// not finite is an error, never handed back as NaN or inf.
+// Finite arguments can still overflow (a qdot of 1e308 times the momentum map, a step of 1e-300 s
+// in a fixed-step method): a result that is not finite is an error, never handed back as NaN or inf.
 template <typename Matrix>
 Matrix finiteResult(Matrix m, const char* what) {
   if (!m.allFinite())
-    throw py::value_error(std::string(what) + ": the result is not finite (q or qdot too large for doubles)");
+    throw py::value_error(std::string(what) + ": the result is not finite (arguments too large or small for doubles)");
   return m;
 }
 
@@ -77,7 +81,25 @@ Eigen::VectorXd timeVector(const BasePoseSolution& sol) {
   return Eigen::Map<const Eigen::VectorXd>(sol.time.data(), static_cast<Eigen::Index>(sol.time.size()));
 }
 
+// A number argument in [lo, hi] (finite): ValueError naming the function and the argument.
+void needInRange(double v, double lo, double hi, const char* function, const char* argument) {
+  if (!(v >= lo && v <= hi) || !std::isfinite(v)) {
+    std::ostringstream os;
+    os << function << ": " << argument << ": must be finite and in [" << lo << ", " << hi << "], got " << v;
+    throw py::value_error(os.str());
+  }
+}
+
+// The CVODE tolerances of a Python call, checked as IntegratorSettings::IsValid would, but naming the
+// call's arguments (the case-file field names mean nothing there).
+void needTolerances(double rtol, double atol, const char* function) {
+  needInRange(rtol, 1e-15, 1.0, function, "rtol");
+  needInRange(atol, std::numeric_limits<double>::min(), 1.0, function, "atol");
+}
+
 BezierTrajectory<double> trajectoryFor(const PyRobot& r, const Eigen::MatrixXd& control_points, double T) {
+  if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
+    throw py::value_error("T: must be in [0.001, 1e6] s (kMinManeuverTime, kMaxManeuverTime), got " + std::to_string(T));
   if (control_points.rows() != r.m().nq())
     throw py::value_error("control_points: expected " + std::to_string(r.m().nq()) + " rows (one per joint), got " +
                           std::to_string(control_points.rows()));
@@ -234,13 +256,23 @@ PYBIND11_MODULE(_core, m) {
          const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
         IntegratorSettings s;
         s.kind = integratorFromName(integrator);
+        // The case file's cap on fixed steps: beyond it a run takes minutes and gigabytes (one
+        // pose row per step).
+        needInRange(steps, 1, kMaxFixedSteps, "simulate", "steps");
+        needTolerances(rtol, atol, "simulate");
         s.steps = steps;
         s.rtol = rtol;
         s.atol = atol;
+        const BezierTrajectory<double> traj = trajectoryFor(r, control_points, T);
         std::vector<double> times = samples;
         if (times.empty())
           for (int k = 0; k <= 200; ++k) times.push_back(T * k / 200);
-        const BezierTrajectory<double> traj = trajectoryFor(r, control_points, T);
+        for (size_t k = 0; k < times.size(); ++k) {
+          if (!(times[k] >= 0 && times[k] <= T))
+            throw py::value_error("simulate: samples[" + std::to_string(k) + "]: must be within [0, T]");
+          if (k > 0 && !(times[k] > times[k - 1]))
+            throw py::value_error("simulate: samples[" + std::to_string(k) + "]: sample times must increase strictly");
+        }
         const BasePoseSolution sol = integrateBasePose(r.m(), traj, fixed ? BaseMode::Fixed : BaseMode::Free,
                                                        poseFrom(base_position_m, base_rpy_deg), s, times);
         const DriftMeasures dm = driftMeasures(r.m(), traj, sol);
@@ -249,7 +281,7 @@ PYBIND11_MODULE(_core, m) {
         stats["steps"] = sol.stats.steps;
         stats["com_drift_m"] = dm.com_drift;
         stats["quaternion_norm_drift"] = dm.quaternion_norm_drift;
-        return py::make_tuple(timeVector(sol), poseRows(sol), stats);
+        return py::make_tuple(timeVector(sol), finiteResult(poseRows(sol), "simulate"), stats);
       },
       py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("integrator") = "magnus6",
       py::arg("steps") = IntegratorSettings{}.steps, py::arg("rtol") = IntegratorSettings{}.rtol,
@@ -269,6 +301,7 @@ PYBIND11_MODULE(_core, m) {
         q.wrt = wrt == "inertia" ? SensitivityRequest::Wrt::Inertia : SensitivityRequest::Wrt::ControlPoints;
         q.mode = fixed ? BaseMode::Fixed : BaseMode::Free;
         q.initial = q.reference = poseFrom(base_position_m, base_rpy_deg);
+        needTolerances(rtol, atol, "sensitivity");
         q.cvode.kind = IntegratorKind::CvodeAdams;
         q.cvode.rtol = rtol;
         q.cvode.atol = atol;

@@ -79,6 +79,25 @@ for call, fragment in ((lambda: robot.base_twist(q, np.full(6, 1e308)), "base_tw
     except ValueError as e:
         check(fragment in str(e), f"the error says '{fragment}': {e}")
 
+# Arguments out of range are ValueErrors naming the argument, before any work (a T of 1e-300 s
+# returned a non-finite pose; steps=10**7 ran for minutes; atol=inf was accepted).
+for call, fragment in ((lambda: aerom.simulate(robot, P, 1e-300, integrator="magnus4"), "T: must be in"),
+                       (lambda: aerom.simulate(robot, P, 20.0, steps=10**7), "simulate: steps: must be"),
+                       (lambda: aerom.simulate(robot, P, 20.0, steps=0), "simulate: steps: must be"),
+                       (lambda: aerom.simulate(robot, P, 20.0, integrator="cvode-adams", rtol=float("nan")),
+                        "simulate: rtol: must be"),
+                       (lambda: aerom.simulate(robot, P, 20.0, integrator="cvode-adams", samples=[0.0, 5.0, 2.0]),
+                        "simulate: samples[2]: sample times must increase strictly"),
+                       (lambda: aerom.simulate(robot, P, 20.0, integrator="cvode-adams", samples=[0.0, 25.0]),
+                        "simulate: samples[1]: must be within [0, T]"),
+                       (lambda: aerom.sensitivity(robot, P, 20.0, atol=float("inf")), "sensitivity: atol: must be"),
+                       (lambda: aerom.sensitivity(robot, P, 20.0, rtol=0.0), "sensitivity: rtol: must be")):
+    try:
+        call()
+        check(False, "refused: " + fragment)
+    except ValueError as e:
+        check(fragment in str(e), f"the error says '{fragment}': {e}")
+
 # The closed-form configuration derivative of the twist agrees with central differences of
 # base_twist (step 1e-6 rad: truncation ~1e-12, rounding ~1e-10 relative).
 D = robot.base_twist_derivative(q, qd)

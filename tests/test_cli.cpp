@@ -73,6 +73,16 @@ TEST_F(CliTest, CorpusIsRefusedWithTheFieldAndNoOutput) {
   EXPECT_GE(files, 16);
 }
 
+TEST_F(CliTest, EmptyAlgorithmOverrideIsRefused) {
+  // `--algorithm ''` was taken as "not given" and the case's algorithm ran, exit 0.
+  const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case2.yaml").string();
+  const fs::path out = dir_ / "out";
+  const auto r = runAerom("plan " + c + " --out " + out.string() + " --quiet --algorithm ''");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--algorithm: search algorithm '' is not one of"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(CliTest, SubnormalStatesAreAccepted) {
   // 4.9e-324 is a finite double (the smallest subnormal); strtod reports ERANGE for it.
   const std::string states = write("sub.csv", "q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n"

@@ -107,6 +107,8 @@ TEST_F(PlanCli, CostCommandPrintsEveryTerm) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* term : {"Gamma_1", "Gamma_2", "Gamma ", "dq (deg)", "dchi_b", "limits", "fitness"})
     EXPECT_NE(r.output.find(term), std::string::npos) << term;
+  // The limits at the exact extrema, as `plan` reports them (the quintic is far inside them).
+  EXPECT_NE(r.output.find("limits      respected at the exact extrema (exceedance 0)"), std::string::npos) << r.output;
 }
 
 TEST(Refine, PaperFormulationLandsExactlyOnTheEndPoint) {

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -18,7 +19,7 @@ constexpr double kDeg = 180.0 / M_PI;
 
 struct PlanArgs {
   std::string case_path, out;
-  std::string algorithm;
+  std::optional<std::string> algorithm;  // given (even empty) or not
   bool quiet = false;
   int threads = 0;
   long long seed = -1;
@@ -28,7 +29,7 @@ void planCommand(const PlanArgs& a) {
   CaseOverrides ov;
   if (a.threads > 0) ov.threads = a.threads;
   if (a.seed >= 0) ov.seed = static_cast<std::uint64_t>(a.seed);
-  if (!a.algorithm.empty()) ov.algorithm = a.algorithm;
+  ov.algorithm = a.algorithm;  // an empty name is refused by the case parser, like any unknown one
   PlanningCase c = loadPlanningCase(a.case_path, ov);
   if (!a.quiet)
     for (const auto& w : c.robot_warnings) std::cerr << "warning: " << w << "\n";
@@ -88,8 +89,19 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   for (int i = 0; i < t.dq.size(); ++i) std::printf(" %.6g", t.dq[i] * kDeg);
   std::printf("\ndchi_b      position (m) %.6g %.6g %.6g, attitude (deg) %.6g %.6g %.6g\n", t.base_error[0],
               t.base_error[1], t.base_error[2], t.base_error[3] * kDeg, t.base_error[4] * kDeg, t.base_error[5] * kDeg);
-  std::printf("limits      hull violation q %.6g rad, qdot %.6g rad/s, qddot %.6g rad/s^2\n", t.limit_violation[0],
-              t.limit_violation[1], t.limit_violation[2]);
+  // The limits as `plan` decides them: at the exact extrema (the hull of the control points is
+  // only a certificate, far above the curve on reshaped paths).
+  const LimitMargins lm = exactLimitMargins(BezierTrajectory<double>(p.formulation.controlPoints(x.data()), p.T), p.limits);
+  double margin_q = HUGE_VAL, margin_qdot = HUGE_VAL, margin_qddot = HUGE_VAL;
+  for (const auto& j : lm.joints) {
+    margin_q = std::min({margin_q, j.margin_q_low, j.margin_q_high});
+    margin_qdot = std::min(margin_qdot, j.margin_qdot);
+    margin_qddot = std::min(margin_qddot, j.margin_qddot);
+  }
+  std::printf("limits      %s at the exact extrema (exceedance %.6g); smallest margins q %.6g deg, qdot %.6g deg/s, "
+              "qddot %.6g deg/s^2\n",
+              lm.respected() ? "respected" : "VIOLATED", lm.violation, margin_q * kDeg, margin_qdot * kDeg,
+              margin_qddot * kDeg);
   std::printf("fitness     objective %.12g, violation %.12g\n", f.objective, f.violation);
 }
 

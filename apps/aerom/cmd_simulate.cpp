@@ -124,7 +124,7 @@ void registerSimulateCommand(CLI::App& app) {
   // 1e6 steps: about 25 s and a 700 MB trajectory.csv (one row per step node), the most a run
   // is allowed to cost.
   c->add_option("--steps", a.steps, "fixed-step methods: steps over [0, T] (1..1e6; one CSV row each)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(CLI::Range(1, kMaxFixedSteps));
   c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
       ->check(CLI::Range(2, 1000000));
   c->add_option("--mode", a.mode, "free | fixed")->check(CLI::IsMember({"free", "fixed"}));

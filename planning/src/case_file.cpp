@@ -20,7 +20,7 @@ namespace {
 // the cap of 1e9 is about half an hour of one core for the search, and again for the refine. The
 // examples use at most 1e6. The per-field maxima keep each number far from the int range.
 constexpr double kMaxWorkUnits = 1e9;
-constexpr long long kMaxParticles = 100000, kMaxIterations = 1000000, kMaxSteps = 1000000, kMaxPanels = 100000;
+constexpr long long kMaxParticles = 100000, kMaxIterations = 1000000, kMaxSteps = kMaxFixedSteps, kMaxPanels = 100000;
 // The search iterations of the general formulation by default (a screening; see parseCase).
 constexpr int kGeneralFormulationSearchIterations = 1;
 
@@ -103,6 +103,8 @@ class Fields {
     if (!has(key)) return def;
     bool b;
     if (!n_[key].IsScalar() || !YAML::convert<bool>::decode(n_[key], b)) fail(key, "expected true or false");
+    // yaml-cpp decodes the text of a quoted scalar too ('no' -> false); a quoted value is text.
+    if (n_[key].Tag() == "!") fail(key, "expected true or false, not the quoted text '" + n_[key].as<std::string>() + "'");
     return b;
   }
   std::string text(const std::string& key) {
@@ -212,7 +214,10 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   RobotLoadOptions load_options;
   if (top.has("end_effector")) {
     ee.emplace();
-    ee->frame = eef.text("frame", "");
+    if (eef.has("frame")) {
+      ee->frame = eef.text("frame");
+      if (ee->frame.empty()) eef.fail("frame", "empty: name a link or fixed frame of the robot, or leave the key out for its tip");
+    }
     load_options.end_effector = ee->frame;
     const std::string k = eef.choice("constrain", "pose", {"none", "position", "pose"});
     ee->constrain = k == "none" ? EndEffectorTarget::Constrain::None

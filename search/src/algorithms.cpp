@@ -90,6 +90,10 @@ bool GaOptions::IsValid(std::string* error) const {
 bool PagmoOptions::IsValid(std::string* error) const {
   if (!common.IsValid(error)) return false;
   if (population < 7 || population > 100000) return failWith(error, "search.particles: pagmo needs a population in 7..100000 (de and sade)");
+  // pagmo's sga pairs parents for its sbx crossover (the one aerom uses): an odd population is
+  // refused by pagmo at run time, in its own words.
+  if (algorithm == "sga" && population % 2 != 0)
+    return failWith(error, "search.particles: pagmo-sga (sbx crossover) needs an even population, got " + std::to_string(population));
   if (evaluations < population) return failWith(error, "search: the pagmo evaluation budget is smaller than one population");
   return true;
 }
