@@ -141,8 +141,13 @@ check(report["limits"]["respected"] and report["case"] == "py-small", "Case.plan
 check(report["control_points"].shape == (6, 6) and report["pose"].shape == (401, 7), "Case.plan trajectory")
 check(len(report["convergence"]) == report["search"]["iterations"] + 1, "search log: iteration 0 and one per iteration")
 best = report["refine"]["best"]
-check(not best["refined"] or len(report["refine_convergence"]) == best["evaluations"],
-      "refine log: one record per evaluation of the winner")
+# One record per NLP evaluation; a Gauss-Newton projection (the paper formulation's refine) records
+# its iterates only, not its backtracking trials (refine.hpp, RefinedCandidate::history).
+projected_only = best["status"] == "PROJECTED"
+check(not best["refined"] or
+      (1 <= len(report["refine_convergence"]) <= best["evaluations"] if projected_only
+       else len(report["refine_convergence"]) == best["evaluations"]),
+      "refine log: one record per evaluation (per iterate for a projection) of the winner")
 check(all(r["phase"] in ("solve", "closest approach", "projection") for r in report["refine_convergence"]),
       "refine log phases")
 # Payload on the last link: a heavier hand turns the base more for the same joint path.

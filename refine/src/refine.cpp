@@ -497,14 +497,22 @@ struct Start {
 std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOptions& o,
                                     const std::vector<Eigen::VectorXd>& search_starts) {
   std::vector<Start> starts;
+  auto same = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() <= 1e-12 * (1 + b.norm()); };
   auto add = [&](std::string label, const Eigen::VectorXd& x) {
     for (const auto& s : starts)
-      if ((s.x - x).norm() <= 1e-12 * (1 + x.norm())) return;
+      if (same(s.x, x)) return false;
     starts.push_back({std::move(label), x});
+    return true;
   };
-  for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < o.candidates; ++k)
-    add("search #" + std::to_string(k + 1), search_starts[k]);
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  // `candidates` distinct search starts: the search is seeded with the straight line, and a short
+  // search often keeps it as its best; that one is refined as the straight line, and the next
+  // ranked search point takes its place (labels keep the search's rank).
+  int taken = 0;
+  for (size_t k = 0; k < search_starts.size() && taken < o.candidates; ++k) {
+    if (o.straight_line && same(search_starts[k], line)) continue;
+    if (add("search #" + std::to_string(k + 1), search_starts[k])) ++taken;
+  }
   if (o.straight_line) add("straight line", line);
   if (paperFormulation(p)) return starts;  // x = q(T): no path shape to vary
   for (int k = 1; k <= o.late_starts; ++k) {

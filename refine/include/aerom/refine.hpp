@@ -37,6 +37,10 @@
 // free end (an end-effector target instead of q^f) x = q(T) is free and SLSQP solves the NLP
 // above over it.
 //
+// Accuracy: the refine's discretization (Magnus6 at problem.integrator.steps, the quadrature
+// panels) is checked against the reference integration (CVODE, rtol 1e-12) on the best candidate;
+// where they disagree the discretization is doubled and the solve continues from there
+// (RefineOptions::accuracy_check, AccuracyCheck). "reached" is decided by the reference.
 // Multi-start: the search's top candidates, the straight line, the straight line with its motion
 // postponed ("late" starts: hold at q0, then move) and seeded random perturbations of it, refined
 // in parallel. Each start is independent and its result is stored by start index, so any thread
