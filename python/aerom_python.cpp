@@ -113,6 +113,8 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
     throw py::value_error("with_robot: the robot has " + std::to_string(r.m().nq()) + " joints, the case " +
                           std::to_string(c.robot->nq()));
   PlanningCase out = c;
+  // Errors of the new case name the edit too: a failure may be the robot's, not the file's.
+  out.source = c.source + " (robot from Case.with_robot)";
   out.robot = r.model;
   out.search_problem.robot = r.model;
   out.refine_problem.robot = r.model;

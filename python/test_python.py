@@ -141,6 +141,10 @@ check(report["limits"]["respected"] and report["case"] == "py-small", "Case.plan
 check(report["control_points"].shape == (6, 6) and report["pose"].shape == (401, 7), "Case.plan trajectory")
 check(len(report["convergence"]) == report["search"]["iterations"] + 1, "search log: iteration 0 and one per iteration")
 best = report["refine"]["best"]
+# A case with an edited robot names the edit in its errors (the case file alone was blamed).
+heavy = case.with_robot(robot.with_body(6, mass=robot.body(6)["mass"] * 2))
+check(heavy.source == "py-small.yaml (robot from Case.with_robot)", "with_robot names the edit: " + heavy.source)
+
 # One record per NLP evaluation; a Gauss-Newton projection (the paper formulation's refine) records
 # its iterates only, not its backtracking trials (refine.hpp, RefinedCandidate::history).
 projected_only = best["status"] == "PROJECTED"

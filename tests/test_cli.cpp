@@ -73,6 +73,25 @@ TEST_F(CliTest, CorpusIsRefusedWithTheFieldAndNoOutput) {
   EXPECT_GE(files, 16);
 }
 
+TEST_F(CliTest, SymlinkedOutIsRefusedAndItsTargetKept) {
+  // A link to an earlier output was replaced by a real folder (exit 0) while its target kept the
+  // old results; a dangling link failed with "cannot move into place: Not a directory".
+  const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case1.yaml").string();
+  const fs::path real = dir_ / "real", link = dir_ / "link", dangling = dir_ / "dangling";
+  ASSERT_EQ(runAerom("plan " + c + " --out " + real.string() + " --quiet").exit_code, 0);
+  const std::string before = read(real / "summary.json");
+  fs::create_directory_symlink(real, link);
+  fs::create_directory_symlink(dir_ / "nowhere", dangling);
+  for (const fs::path& out : {link, dangling}) {
+    const auto r = runAerom("plan " + c + " --out " + out.string() + " --quiet");
+    EXPECT_NE(r.exit_code, 0) << out;
+    EXPECT_NE(r.output.find(out.string() + ": is a symbolic link"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(out))) << out << " was replaced";
+  }
+  EXPECT_EQ(read(real / "summary.json"), before);
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+}
+
 TEST_F(CliTest, EmptyAlgorithmOverrideIsRefused) {
   // `--algorithm ''` was taken as "not given" and the case's algorithm ran, exit 0.
   const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case2.yaml").string();

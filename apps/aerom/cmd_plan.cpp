@@ -30,6 +30,7 @@ void planCommand(const PlanArgs& a) {
   if (a.threads > 0) ov.threads = a.threads;
   if (a.seed >= 0) ov.seed = static_cast<std::uint64_t>(a.seed);
   ov.algorithm = a.algorithm;  // an empty name is refused by the case parser, like any unknown one
+  OutputDir(a.out).check();  // a refused --out is said before the plan, not after it
   PlanningCase c = loadPlanningCase(a.case_path, ov);
   if (!a.quiet)
     for (const auto& w : c.robot_warnings) std::cerr << "warning: " << w << "\n";

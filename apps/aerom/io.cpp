@@ -114,9 +114,16 @@ namespace {
 
 constexpr const char* kMarker = ".aerom-output";
 
-// Whether `dir` may be replaced: missing, empty, or marked as an aerom output folder.
+// Whether `dir` may be replaced: missing, empty, or marked as an aerom output folder, and not a
+// symbolic link (the exchange would replace the link by a folder and leave its target as it was:
+// a live link kept the old results there; a dangling one failed with "Not a directory").
 void checkReplaceable(const fs::path& dir) {
   std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(dir, ec))) {
+    const fs::path target = fs::read_symlink(dir, ec);
+    throw InputError(dir.string() + ": is a symbolic link (to " + target.string() +
+                     "); give the folder itself as --out: an output set replaces its folder, not a link's target");
+  }
   if (!fs::exists(dir, ec)) return;
   if (!fs::is_directory(dir, ec)) throw InputError(dir.string() + ": exists and is not a folder");
   if (fs::is_empty(dir, ec) || fs::exists(dir / kMarker, ec)) return;
@@ -147,6 +154,13 @@ class FolderLock {
 };
 
 }  // namespace
+
+void OutputDir::check() const {
+  fs::path dir(dir_);
+  while (!dir.empty() && dir.filename().empty()) dir = dir.parent_path();
+  if (dir.empty()) throw InputError(dir_ + ": not a usable output folder");
+  checkReplaceable(dir);
+}
 
 void OutputDir::commit() {
   fs::path dir(dir_);

@@ -32,12 +32,16 @@ void writeFileAtomic(const std::string& path, const std::string& content);
 /// earlier run stays. `dir` must be missing, empty, or an earlier aerom output folder (it carries
 /// the marker file `.aerom-output`): any other folder is refused, never replaced. Commits into
 /// one `dir` are serialized by an exclusive flock on `.NAME.lock` beside it, and under that lock
-/// staging folders of killed runs (`.NAME.tmp.PID`) are removed.
+/// staging folders of killed runs (`.NAME.tmp.PID`) are removed. A symbolic link as `dir` is
+/// refused (the exchange would replace the link, not its target).
 class OutputDir {
  public:
   explicit OutputDir(std::string dir);
   ~OutputDir();
   void add(const std::string& name, std::string content);
+  /// The checks commit() makes on `dir` (refused folders, symbolic links), for a command to make
+  /// before its work; commit() makes them again under the lock.
+  void check() const;
   void commit();
 
  private:
