@@ -14,12 +14,16 @@ Vec3<double> principalMoments(const Mat3<double>& inertia) {
   return es.eigenvalues();
 }
 
+double reachBound(const RobotModel& m) {
+  double reach = m.link_to_end_effector.t.norm();
+  for (std::size_t i = 0; i < m.joints.size(); ++i) reach += m.joints[i].parent_to_joint.t.norm() + m.links[i].com.norm();
+  return reach;
+}
+
 std::string scaleProblem(const RobotModel& m) {
-  double reach = m.link_to_end_effector.t.norm(), inertia = m.base.inertia.norm();
-  for (std::size_t i = 0; i < m.joints.size(); ++i) {
-    reach += m.joints[i].parent_to_joint.t.norm() + m.links[i].com.norm();
-    inertia += m.links[i].inertia.norm();
-  }
+  const double reach = reachBound(m);
+  double inertia = m.base.inertia.norm();
+  for (const auto& link : m.links) inertia += link.inertia.norm();
   const double mass = m.totalMass();
   if (std::isfinite(reach) && std::isfinite(mass) && std::isfinite(inertia + mass * reach * reach)) return "";
   return "too large for doubles: total mass " + fmt(mass) + " kg, reach bound " + fmt(reach) +

@@ -361,6 +361,17 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
 
   // End-effector target: the naive baseline's fixed-base inverse kinematics, the free end's guess.
   if (ee) {
+    // Beyond 3R (R once the base is held) from the base's start no motion reaches (reachBound);
+    // such a target, up to 1e308 m, only sent the solvers to overflow.
+    const double R = reachBound(*c.robot), factor = problem->mode == BaseMode::Free ? 3.0 : 1.0;
+    const double distance = (ee->target.t - problem->base_initial.position).stableNorm();  // no overflow at 1e308
+    if (!(distance <= factor * R)) {
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "%.6g m from the base's initial position: beyond every motion's reach, %g R with R = %.6g m the "
+                    "robot's reach bound", distance, factor, R);
+      eef.sub("target").fail("position_m", why);
+    }
     const bool pose = ee->constrain != EndEffectorTarget::Constrain::Position;
     ee->naive_qf = fixedBaseInverseKinematics(*c.robot, problem->base_initial, ee->target, pose, limits, q0,
                                               &ee->naive_ik_residual);

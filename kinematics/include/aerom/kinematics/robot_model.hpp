@@ -93,6 +93,12 @@ using RobotModel = RobotModelTpl<double>;
 /// Principal moments (ascending) of a symmetric 3x3 tensor.
 Vec3<double> principalMoments(const Mat3<double>& inertia);
 
+/// The reach bound R (m): the sum of the chain's offsets (joint placements, link CoMs, the
+/// end-effector frame). Rotations keep lengths, so for every q every body CoM and the end effector
+/// lie within R of the base CoM. With zero momentum the system CoM stays put, so the base CoM
+/// moves by at most 2R and the end effector stays within 3R of the base's initial position.
+double reachBound(const RobotModel& model);
+
 /// Empty when `model` is within the range of doubles, else why not. Finite parts can still add up
 /// past a double along the chain (two revolute joints 1e308 m out). Rotations keep lengths, so for
 /// every q each position is within the reach bound R (the sum of the chain's offsets), each
