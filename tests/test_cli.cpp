@@ -92,6 +92,18 @@ TEST_F(CliTest, SymlinkedOutIsRefusedAndItsTargetKept) {
   EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
 }
 
+TEST_F(CliTest, PenaltyWeightNearTheLargestDoubleStillPlans) {
+  // w_ee_position 1e308: each fitness is finite, their sum in the convergence log's mean was not.
+  const std::string c = (fs::path(AEROM_SOURCE_DIR) / "tests" / "data" / "case-ee-penalty-near-max.yaml").string();
+  const fs::path out = dir_ / "out";
+  const auto r = runAerom("plan " + c + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(s["refine"]["verdict"], "reached");
+  EXPECT_LE(s["end_effector"]["final"]["position_error_m"].get<double>(), 1e-9);
+  EXPECT_NE(read(out / "convergence.csv").find("e+30"), std::string::npos);  // the means, near 1e307
+}
+
 TEST_F(CliTest, EmptyAlgorithmOverrideIsRefused) {
   // `--algorithm ''` was taken as "not given" and the case's algorithm ran, exit 0.
   const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case2.yaml").string();

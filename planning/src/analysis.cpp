@@ -222,8 +222,8 @@ PlanReport planCase(const PlanningCase& c) {
     // Every input is finite (the parser and scaleProblem check), so a product overflowed: a
     // weight, or masses so large that their products do (a study's body.I.mass of 1e100).
     throw InputError(c.source + ": cost: " + e.what() +
-                     ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq) or the robot's masses and "
-                     "inertias too large for doubles?");
+                     ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq, w_base_angle, w_base_position, "
+                     "w_ee_angle, w_ee_position, w_limits) or the robot's masses and inertias too large for doubles?");
   }
 }
 

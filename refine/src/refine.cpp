@@ -779,6 +779,14 @@ PlanResult plan(const PlanningProblem& p, const PlanningProblem& rp, const PlanO
   const SearchBounds box = decisionBounds(p, o.search_half_width);
   const Objective f = [&](const double* x, int) {
     const Fitness v = evaluateFitness(p, o.fitness, x);
+    // The decision is finite (within the search box), so a non-finite fitness is an overflow of
+    // the weights (a w_ee_position of 1e308): said here, naming the values, not later by the
+    // output that cannot hold them.
+    if (!std::isfinite(v.objective) || !std::isfinite(v.violation)) {
+      char values[120];
+      std::snprintf(values, sizeof values, "objective %.6g, violation %.6g", v.objective, v.violation);
+      throw RefineNonFiniteError(std::string("search: the fitness of a candidate is not finite: ") + values);
+    }
     return Score{v.objective, v.violation};
   };
   const Eigen::VectorXd line = p.formulation.straightLineDecision();

@@ -169,9 +169,11 @@ bool Tracker::endIteration(int iteration, const std::vector<Score>& current, int
   IterationRecord r;
   r.iteration = iteration;
   r.best = common_.order.key(best_.score);
-  double sum = 0;
-  for (const auto& s : current) sum += common_.order.key(s);
-  r.mean = current.empty() ? r.best : sum / current.size();
+  // Each term divided first: fitnesses near the largest double (a penalty weight of 1e308) have a
+  // finite mean whose sum would overflow.
+  double mean = 0;
+  for (const auto& s : current) mean += common_.order.key(s) / static_cast<double>(current.size());
+  r.mean = current.empty() ? r.best : mean;
   if (swarmForDiversity && !swarmForDiversity->empty()) {
     Eigen::VectorXd c = Eigen::VectorXd::Zero(bounds_.dimension());
     for (const auto& x : *swarmForDiversity) c += x;

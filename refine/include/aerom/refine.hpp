@@ -62,9 +62,9 @@
 
 namespace aerom {
 
-/// A candidate whose cost, objective or constraint is not finite although its inputs are (values
-/// too large for doubles: a cost weight of 1e308). what() names the candidate and the values; the
-/// planning layer adds the case file.
+/// A candidate whose cost, objective, constraint or search fitness is not finite although its
+/// inputs are (values too large for doubles: a cost or penalty weight of 1e308). what() names the
+/// stage, the candidate where there is one, and the values; the planning layer adds the case file.
 class RefineNonFiniteError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
