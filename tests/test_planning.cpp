@@ -244,7 +244,13 @@ TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {
   fs::create_directories(dir);
   const fs::path robot = dir / "continuous.urdf";
   std::ofstream(robot) << urdf;
-  std::string text = "robot: " + robot.string() + "\n" + test::kSmallCase + "trajectory: {formulation: general, degree: 8}\n";
+  // Two starts (the search's best and the straight line) and no accuracy check: this test is about
+  // the limits, and the check's doublings (three here, from 6 quadrature panels) took minutes
+  // under the sanitizers. Refine.AccuracyCheck* and the examples test the check.
+  std::string text = "robot: " + robot.string() + "\n" +
+                     replaced(test::kSmallCase, "refine:\n  candidates: 1\n",
+                              "refine:\n  candidates: 1\n  late_starts: 0\n  random_starts: 0\n  accuracy_check: false\n") +
+                     "trajectory: {formulation: general, degree: 8}\n";
   const PlanningCase c = parsePlanningCase(text, "continuous.yaml", "/");
   const PlanReport r = planCase(c);
   fs::remove_all(dir);
