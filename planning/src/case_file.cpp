@@ -546,22 +546,29 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     if (overrides.threads) r.threads = *overrides.threads;
     refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, kMaxSteps));
     refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, kMaxPanels));
-    {
-      // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
-      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
-                            (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
-      const double segments = refine_problem->integrator.steps + refine_problem->quadrature.panels * refine_problem->quadrature.points;
-      const std::string over = overWorkCap(
-          "(starts + 2^(accuracy_rounds + 1) - 2) x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes)",
-          r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
-      if (!over.empty()) f.fail("", over);
-    }
     r.constrain_base_attitude = constrain_att;
     r.constrain_base_position = constrain_pos;
     r.constrain_end_effector_position = free_end;
     r.constrain_end_effector_attitude = free_end && ee->constrain == EndEffectorTarget::Constrain::Pose;
     std::string why;
     if (!r.IsValid(&why)) throw InputError(path + ": " + why);
+    // The work cap after the ranges: a field out of its range is named as such.
+    {
+      // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
+      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
+                            (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
+      // A limit row costs about half a segment per evaluation (its window maximum and its share of
+      // SLSQP's QP: 1 us per row at 42 variables, measured with limit_windows 6, 100 and 500 on
+      // case2-general), so the windows count too (limit_windows: 1000 ran for minutes unnoticed).
+      const double rows = 2.0 * limitWindowCount(r, refine_problem->formulation) * 3.0 * n;
+      const double segments = refine_problem->integrator.steps +
+                              refine_problem->quadrature.panels * refine_problem->quadrature.points + 0.5 * rows;
+      const std::string over = overWorkCap(
+          "(starts + 2^(accuracy_rounds + 1) - 2) x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes + "
+          "limit rows / 2)",
+          r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
+      if (!over.empty()) f.fail("", over);
+    }
     echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
                       {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
                       {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kRadToDeg},

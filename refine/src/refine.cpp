@@ -366,7 +366,7 @@ void appendHistory(RefinedCandidate& c, std::vector<RefineProgress>& records) {
 void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
                    RefinedCandidate& c) {
   NlpSolver solver(p, o, index, count);
-  const int windows = o.limit_windows > 0 ? o.limit_windows : std::max(4, p.formulation.degree() / 2);
+  const int windows = limitWindowCount(o, p.formulation);
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
   const int m = constraintSize(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
@@ -609,6 +609,10 @@ bool RefineOptions::IsValid(std::string* error) const {
     return fail("refine.accuracy_gamma_rtol: must be finite and > 0");
   if (accuracy_rounds < 0 || accuracy_rounds > 10) return fail("refine.accuracy_rounds: must be in [0, 10]");
   return true;
+}
+
+int limitWindowCount(const RefineOptions& o, const BezierFormulation& f) {
+  return o.limit_windows > 0 ? o.limit_windows : std::max(4, f.degree() / 2);
 }
 
 std::string objectiveName(RefineOptions::Objective o) {

@@ -122,6 +122,11 @@ struct RefineOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// The windows per limited curve that a solve uses: options.limit_windows, or max(4, degree / 2)
+/// for 0 (automatic). The limit rows are at most 2 x windows x 3 x joints (two sides, q, qdot and
+/// qddot of every joint).
+int limitWindowCount(const RefineOptions& options, const BezierFormulation& formulation);
+
 std::string objectiveName(RefineOptions::Objective o);  // "cost" | "peak_attitude"
 RefineOptions::Objective objectiveFromName(const std::string& name);
 
