@@ -13,7 +13,6 @@
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include <pybind11/eigen.h>
@@ -90,11 +89,17 @@ void needInRange(double v, double lo, double hi, const char* function, const cha
   }
 }
 
-// The CVODE tolerances of a Python call, checked as IntegratorSettings::IsValid would, but naming the
-// call's arguments (the case-file field names mean nothing there).
+// The CVODE tolerances of a Python call, checked by IntegratorSettings::IsValid (the one place
+// for those ranges), its message naming the call's argument instead of the case-file field.
 void needTolerances(double rtol, double atol, const char* function) {
-  needInRange(rtol, 1e-15, 1.0, function, "rtol");
-  needInRange(atol, std::numeric_limits<double>::min(), 1.0, function, "atol");
+  IntegratorSettings s;
+  s.rtol = rtol;
+  s.atol = atol;
+  std::string why;
+  if (s.IsValid(&why)) return;
+  const std::string prefix = "integrator.";
+  if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+  throw py::value_error(std::string(function) + ": " + why);
 }
 
 BezierTrajectory<double> trajectoryFor(const PyRobot& r, const Eigen::MatrixXd& control_points, double T) {

@@ -155,17 +155,18 @@ class FolderLock {
 
 }  // namespace
 
-void OutputDir::check() const {
-  fs::path dir(dir_);
+// The output folder as a path without a trailing separator ("out/" -> "out").
+static fs::path outputFolder(const std::string& given) {
+  fs::path dir(given);
   while (!dir.empty() && dir.filename().empty()) dir = dir.parent_path();
-  if (dir.empty()) throw InputError(dir_ + ": not a usable output folder");
-  checkReplaceable(dir);
+  if (dir.empty()) throw InputError(given + ": not a usable output folder");
+  return dir;
 }
 
+void OutputDir::check() const { checkReplaceable(outputFolder(dir_)); }
+
 void OutputDir::commit() {
-  fs::path dir(dir_);
-  while (!dir.empty() && dir.filename().empty()) dir = dir.parent_path();  // "out/" -> "out"
-  if (dir.empty()) throw InputError(dir_ + ": not a usable output folder");
+  const fs::path dir = outputFolder(dir_);
   checkReplaceable(dir);
   std::error_code ec;
   const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");

@@ -540,7 +540,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.accuracy_check = f.boolean("accuracy_check", r.accuracy_check);
     r.accuracy_tolerance = f.number("accuracy_tolerance", r.accuracy_tolerance);
     r.accuracy_gamma_rtol = f.number("accuracy_gamma_rtol", r.accuracy_gamma_rtol);
-    r.accuracy_rounds = static_cast<int>(f.integer("accuracy_rounds", r.accuracy_rounds, 0, 10));
+    r.accuracy_rounds = static_cast<int>(f.integer("accuracy_rounds", r.accuracy_rounds));  // range: IsValid
     r.seed = common.seed;
     r.threads = static_cast<int>(f.integer("threads", common.threads));
     if (overrides.threads) r.threads = *overrides.threads;

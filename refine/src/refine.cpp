@@ -22,8 +22,6 @@ using detail::LimitWindows;
 constexpr double kDeg = 180.0 / M_PI;
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
-// The accuracy check doubles steps and panels up to this many (the case file's step cap).
-constexpr long kMaxAccuracySteps = 1000000;
 
 using Clock = std::chrono::steady_clock;
 
@@ -566,7 +564,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     a.passed = h_ok && gamma_ok;
     const long next_steps = 2L * current.integrator.steps, next_panels = 2L * current.quadrature.panels;
     if (a.passed || a.rounds >= o.accuracy_rounds || !best.refined || fixedByEndPoint(p) ||
-        next_steps > kMaxAccuracySteps || next_panels > kMaxAccuracySteps)
+        next_steps > kMaxFixedSteps || next_panels > kMaxFixedSteps)
       return a;
     current.integrator.steps = static_cast<int>(next_steps);
     current.quadrature.panels = static_cast<int>(next_panels);

@@ -45,9 +45,6 @@ std::string readTextFile(const std::string& path);
 /// The maneuver times T (s) that case files and TRAJ.json accept: below a millisecond or beyond
 /// about eleven days a maneuver is a typo, and the integrators' step control breaks down there.
 constexpr double kMinManeuverTime = 1e-3, kMaxManeuverTime = 1e6;
-/// The most fixed integrator steps a case file, `simulate` or Python accepts: beyond it one run
-/// takes minutes and gigabytes (one pose row per step).
-constexpr int kMaxFixedSteps = 1000000;
 
 /// 17 significant digits: round-trips every double.
 std::string formatDouble(double v);

@@ -79,6 +79,10 @@ struct IntegratorSettings {
   bool IsValid(std::string* error) const;
 };
 
+/// The most fixed integrator steps a case file, `simulate`, Python or the refine's accuracy check
+/// use: beyond it one run takes minutes and gigabytes (one pose row per step).
+constexpr int kMaxFixedSteps = 1000000;
+
 /// The reference integration that plans are measured by (the plan report, the refine's accuracy
 /// check): CVODE Adams at rtol 1e-12, atol 1e-14, at most 1e6 internal steps.
 IntegratorSettings referenceIntegratorSettings();
