@@ -1,4 +1,4 @@
-add_library(aerom_kinematics src/urdf.cpp src/robot_model.cpp)
+add_library(aerom_kinematics src/urdf.cpp src/robot_model.cpp src/geometry.cpp)
 add_library(aerom::kinematics ALIAS aerom_kinematics)
 target_include_directories(aerom_kinematics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -14,7 +14,8 @@ pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
 set_target_properties(aerom_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/aerom)
 target_link_libraries(aerom_python PRIVATE aerom::planning aerom_warnings)
 set(AEROM_PYTHON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/aerom/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/sweep.py
-  ${CMAKE_CURRENT_SOURCE_DIR}/aerom/_fork_server.py)
+  ${CMAKE_CURRENT_SOURCE_DIR}/aerom/_fork_server.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/view.py
+  ${CMAKE_CURRENT_SOURCE_DIR}/aerom/view_template.html)
 add_custom_command(TARGET aerom_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AEROM_PYTHON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/aerom/
   COMMENT "aerom: Python package sources into the build tree")
@@ -27,6 +28,10 @@ if(AEROM_BUILD_TESTS)
   # aerom.sweep on a 2-worker LocalCluster (Debian's python3-distributed).
   add_test(NAME python_sweep COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py)
   set_tests_properties(python_sweep PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # The 3D views (aerom.view, scripts/view_case.py) and view.html in headless Chromium.
+  add_test(NAME python_view COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py $<TARGET_FILE:aerom>)
+  set_tests_properties(python_view PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
 # Installed into the interpreter's dist-packages under the prefix (Debian's /usr/bin/python3 puts

@@ -32,14 +32,38 @@ namespace {
 struct PyRobot {
   std::shared_ptr<const RobotModel> model;
   std::vector<std::string> warnings;
+  std::vector<BodyShape> visuals;  // as loaded; stand-ins only for a robot that came without them
   const RobotModel& m() const { return *model; }
 };
 
-PyRobot loadRobot(const std::string& path, bool strict) {
+PyRobot loadRobot(const std::string& path, bool strict, const std::string& end_effector) {
   RobotLoadOptions o;
   o.strict = strict;
+  o.end_effector = end_effector;
   LoadedRobot r = loadRobotUrdfFile(path, o);
-  return PyRobot{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings)};
+  return PyRobot{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings), std::move(r.visuals)};
+}
+
+Eigen::Matrix4d homogeneous(const Placement<double>& T) {
+  Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
+  H.topLeftCorner<3, 3>() = T.R;
+  H.topRightCorner<3, 1>() = T.t;
+  return H;
+}
+
+py::dict shapeDict(const BodyShape& s) {
+  py::dict d;
+  d["kind"] = shapeKindName(s.kind);
+  d["body"] = s.body;
+  d["link"] = s.link;
+  d["placement"] = homogeneous(s.placement);
+  d["size"] = Eigen::Vector3d(s.size);
+  d["radius"] = s.radius;
+  d["length"] = s.length;
+  d["mesh"] = s.mesh;
+  d["rgba"] = Eigen::Vector4d(s.rgba);
+  d["stand_in"] = s.stand_in;
+  return d;
 }
 
 void needSize(const Eigen::VectorXd& v, int n, const char* what) {
@@ -150,7 +174,51 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   py::class_<PyRobot>(m, "Robot")
-      .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false)
+      .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false, py::arg("end_effector") = "",
+           "Load a URDF; `end_effector` names the end-effector link or fixed frame (default: the chain's tip)")
+      .def_property_readonly("name", [](const PyRobot& r) { return r.m().name; })
+      .def_property_readonly("end_effector_frame", [](const PyRobot& r) { return r.m().end_effector_frame; })
+      .def_property_readonly(
+          "joints",
+          [](const PyRobot& r) {
+            py::list out;
+            for (const auto& j : r.m().joints) {
+              py::dict d;
+              d["name"] = j.name;
+              d["child_link"] = j.child_link;
+              d["parent_to_joint"] = homogeneous(j.parent_to_joint);
+              d["axis"] = Eigen::Vector3d(j.axis);
+              d["lower"] = j.lower;
+              d["upper"] = j.upper;
+              out.append(d);
+            }
+            return out;
+          },
+          "Joint i+1 of the chain: its frame in the previous body's frame at q = 0 (4x4; the base's is in frame B), "
+          "its unit axis in its own frame, its limits (rad)")
+      .def_property_readonly("end_effector_placement",
+                             [](const PyRobot& r) { return homogeneous(r.m().link_to_end_effector); },
+                             "The end-effector frame in the last link's frame (4x4)")
+      .def_property_readonly(
+          "visuals",
+          [](const PyRobot& r) {
+            py::list out;
+            for (const auto& s : r.visuals) out.append(shapeDict(s));
+            return out;
+          },
+          "The drawing: one dict per shape (kind, body 0..n, link, placement 4x4 in the body frame, size, radius, "
+          "length, mesh, rgba, stand_in), from the URDF's <visual> elements and stand-ins (geometry.hpp)")
+      .def(
+          "forward_kinematics",
+          [](const PyRobot& r, const Eigen::VectorXd& q) {
+            needSize(q, r.m().nq(), "q");
+            KinematicsData d(r.m());
+            forwardKinematics(r.m(), d, q);
+            std::vector<Eigen::Matrix4d> bodies;
+            for (const auto& T : d.link) bodies.push_back(homogeneous(T));
+            return py::make_tuple(bodies, homogeneous(d.end_effector));
+          },
+          py::arg("q"), "(bodies, end_effector): T_B,i (4x4) of body 0 (identity) .. n and T_B,e, in the base frame B")
       .def_property_readonly("nq", [](const PyRobot& r) { return r.m().nq(); })
       .def_property_readonly("total_mass", [](const PyRobot& r) { return r.m().totalMass(); })
       .def_property_readonly("warnings", [](const PyRobot& r) { return r.warnings; })
@@ -196,7 +264,7 @@ PYBIND11_MODULE(_core, m) {
             }
             // withBody checks the values and the result (std::invalid_argument: ValueError).
             RobotModel copy = withBody(r.m(), index, change);
-            return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings};
+            return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings, r.visuals};
           },
           py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
           "A copy of the robot with body `index` (0 = base, 1..n links) changed (kg, m in the body frame, "
@@ -205,7 +273,7 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "with_payload",
           [](const PyRobot& r, double mass) {
-            return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings};
+            return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings, r.visuals};
           },
           py::arg("mass"),
           "A copy with a point payload (kg) at the end-effector frame origin, merged into the last link "
@@ -329,7 +397,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PlanningCase>(m, "Case")
       .def_readonly("name", &PlanningCase::name)
       .def_readonly("source", &PlanningCase::source)
-      .def_property_readonly("robot", [](const PlanningCase& c) { return PyRobot{c.robot, c.robot_warnings}; })
+      .def_property_readonly("robot", [](const PlanningCase& c) { return PyRobot{c.robot, c.robot_warnings, withStandIns(*c.robot, {})}; })
       .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })
       .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })
       .def_property_readonly("decision_size", [](const PlanningCase& c) { return c.refine_problem.decisionSize(); })

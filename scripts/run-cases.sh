@@ -14,10 +14,16 @@ echo "== robot =="
 "$aerom" robot "$root/examples/robots/zhao2022_aerom.urdf"
 
 echo "== case studies =="
-for c in case1 case2 case3 case2-general case3-general case2-zero case3-slow case4-ee case4-ee-general; do
+cases="case1 case2 case3 case2-general case3-general case2-zero case3-slow case4-ee case4-ee-general"
+for c in $cases; do
   "$aerom" plan "$root/examples/$c.yaml" --out "$out/$c" --quiet
   /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null
 done
+
+echo "== 3D views: snapshots, motion.mp4, view.html (two at a time) =="
+views_start=$(date +%s%N)
+printf "$out/%s\n" $cases | xargs -P 2 -n 5 /usr/bin/python3 "$root/scripts/view_case.py"
+echo "views of the nine cases: $(( ($(date +%s%N) - views_start) / 1000000 )) ms"
 
 echo "== Gamma_1 against the Bezier degree (case2-general) =="
 /usr/bin/python3 "$root/scripts/degree_trend.py" "$root/examples/case2-general.yaml" --degrees 8 10 12 14 16 \

@@ -165,6 +165,100 @@ TEST(UrdfLoader, FixedJointsAreMerged) {
   EXPECT_NEAR(r.model.link_to_end_effector.t.z(), 0.3, 1e-15);
 }
 
+TEST(UrdfLoader, VisualsAreAttachedToTheirBodiesInTheBodyFrames) {
+  // The base CoM sits 0.1, -0.2, 0.3 off the base link's origin: frame B moves there, and so does
+  // a visual given in the link frame. A visual on a fixed child of l2 lands on body 2, composed
+  // over the fixed joint. l1 has none: a capsule stand-in from its joint to the next.
+  const std::string extra = R"(
+  <material name="red"><color rgba="1 0 0 0.5"/></material>
+  <joint name="f" type="fixed"><parent link="l2"/><child link="tip"/><origin xyz="0 0 0.3" rpy="0 0 0.5"/></joint>
+  <link name="tip"><visual><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.02" length="0.2"/></geometry>
+    <material name="red"/></visual></link>)";
+  std::string xml = twoLinkUrdf(R"(xyz="0.1 -0.2 0.3")", R"(xyz="0.1 -0.2 -0.2")", extra);
+  xml.replace(xml.find("</inertial></link>"), 18,
+              R"(</inertial><visual><geometry><box size="0.4 0.3 0.2"/></geometry></visual></link>)");
+  const LoadedRobot r = loadRobotUrdfString(xml, "v.urdf");
+  ASSERT_EQ(r.visuals.size(), 3u);
+  const BodyShape& box = r.visuals[0];
+  EXPECT_EQ(box.kind, BodyShape::Kind::Box);
+  EXPECT_EQ(box.body, 0);
+  EXPECT_FALSE(box.stand_in);
+  EXPECT_LT((box.placement.t - Vec3<double>(-0.1, 0.2, -0.3)).norm(), 1e-15);
+  EXPECT_LT((box.size - Vec3<double>(0.4, 0.3, 0.2)).norm(), 1e-15);
+  const BodyShape& tip = r.visuals[1];
+  EXPECT_EQ(tip.kind, BodyShape::Kind::Cylinder);
+  EXPECT_EQ(tip.body, 2);
+  EXPECT_EQ(tip.link, "tip");
+  EXPECT_LT((tip.placement.t - Vec3<double>(0, 0, 0.4)).norm(), 1e-15);
+  EXPECT_LT((tip.placement.R - Eigen::AngleAxisd(0.5, Vec3<double>::UnitZ()).toRotationMatrix()).norm(), 1e-15);
+  EXPECT_DOUBLE_EQ(tip.radius, 0.02);
+  EXPECT_DOUBLE_EQ(tip.length, 0.2);
+  EXPECT_LT((tip.rgba - Eigen::Vector4d(1, 0, 0, 0.5)).norm(), 1e-7);  // urdfdom keeps colours as float
+  const BodyShape& stand_in = r.visuals[2];
+  EXPECT_TRUE(stand_in.stand_in);
+  EXPECT_EQ(stand_in.body, 1);
+  EXPECT_EQ(stand_in.kind, BodyShape::Kind::Capsule);
+  // From joint 1 (the origin of link frame 1) to joint 2 (0, 0, 0.4): centred, along z.
+  EXPECT_LT((stand_in.placement.t - Vec3<double>(0, 0, 0.2)).norm(), 1e-15);
+  EXPECT_LT((stand_in.placement.R.col(2) - Vec3<double>::UnitZ()).norm(), 1e-15);
+  EXPECT_NEAR(stand_in.length, 0.4, 1e-15);
+  EXPECT_NEAR(stand_in.radius, 0.025 * reachBound(r.model), 1e-15);
+}
+
+TEST(UrdfLoader, BaseStandInIsTheBoxOfTheBaseInertia) {
+  // A rotated, non-diagonal base inertia: the stand-in box of mass m and edges a, b, c has
+  // principal moments m (b^2 + c^2) / 12, ... about its axes; so its tensor is the base's.
+  std::string xml = twoLinkUrdf(R"(xyz="0 0 0" rpy="0.3 -0.2 0.7")", R"(xyz="0 0 -0.5")");
+  const LoadedRobot r = loadRobotUrdfString(xml, "b.urdf");
+  const BodyShape* box = nullptr;
+  for (const auto& s : r.visuals)
+    if (s.body == 0) box = &s;
+  ASSERT_NE(box, nullptr);
+  EXPECT_TRUE(box->stand_in);
+  EXPECT_EQ(box->kind, BodyShape::Kind::Box);
+  const double m = r.model.base.mass;
+  const Vec3<double> e = box->size;
+  const Vec3<double> moments(m * (e.y() * e.y() + e.z() * e.z()) / 12, m * (e.x() * e.x() + e.z() * e.z()) / 12,
+                             m * (e.x() * e.x() + e.y() * e.y()) / 12);
+  const Mat3<double> I = box->placement.R * moments.asDiagonal() * box->placement.R.transpose();
+  EXPECT_LT((I - r.model.base.inertia).norm(), 1e-13 * r.model.base.inertia.norm());
+  EXPECT_NEAR(box->placement.R.determinant(), 1.0, 1e-14);
+}
+
+TEST(UrdfLoader, BadVisualsAreRefused) {
+  const auto with_visual = [](const std::string& visual) {
+    std::string xml = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+    xml.replace(xml.find("</inertial></link>"), 18, "</inertial>" + visual + "</link>");
+    return xml;
+  };
+  const auto expectRefused = [&](const std::string& visual, const std::string& fragment) {
+    try {
+      loadRobotUrdfString(with_visual(visual), "bad.urdf");
+      ADD_FAILURE() << "accepted: " << visual;
+    } catch (const RobotLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.urdf: link 'base': visual"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expectRefused(R"(<visual><geometry><box size="0 1 1"/></geometry></visual>)", "box size must be finite and > 0");
+  expectRefused(R"(<visual><geometry><cylinder radius="-1" length="1"/></geometry></visual>)", "cylinder radius");
+  expectRefused(R"(<visual><geometry><sphere radius="0"/></geometry></visual>)", "sphere radius");
+  expectRefused(R"(<visual><geometry><mesh filename="package://robot/body.stl"/></geometry></visual>)",
+                "only file paths");
+  expectRefused(R"(<visual><origin xyz="0 0 nan"/><geometry><sphere radius="1"/></geometry></visual>)",
+                "origin: xyz '0 0 nan': 'nan' is not a finite number");
+  expectRefused(R"(<visual><geometry><sphere radius="1"/></geometry><geometry><sphere radius="2"/></geometry></visual>)",
+                "<geometry> given twice");
+  expectRefused(R"(<visual><geometry><sphere radius="1"/></geometry><material name="m"><color rgba="2 0 0 1"/></material></visual>)",
+                "rgba must be 4 numbers in [0, 1]");
+  // A relative mesh path is taken from the URDF's folder.
+  const LoadedRobot r = loadRobotUrdfString(
+      with_visual(R"(<visual><geometry><mesh filename="meshes/body.stl" scale="2 2 2"/></geometry></visual>)"),
+      "/robots/uav.urdf");
+  EXPECT_EQ(r.visuals[0].mesh, "/robots/meshes/body.stl");
+  EXPECT_LT((r.visuals[0].size - Vec3<double>(2, 2, 2)).norm(), 1e-15);
+}
+
 void expectLoadError(const std::string& xml, const std::string& fragment) {
   try {
     loadRobotUrdfString(xml, "bad.urdf");

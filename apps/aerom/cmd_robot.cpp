@@ -40,6 +40,16 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
   o << "  frames:";
   for (const auto& f : loaded.frames) o << ' ' << f;
   o << "\n";
+  std::vector<int> stand_ins;
+  for (const auto& s : loaded.visuals)
+    if (s.stand_in) stand_ins.push_back(s.body);
+  o << "  drawing: " << loaded.visuals.size() - stand_ins.size() << " <visual> shape(s)";
+  if (!stand_ins.empty()) {
+    o << ", stand-ins for body";
+    for (int b : stand_ins) o << ' ' << b;
+    o << " (no <visual>)";
+  }
+  o << "\n";
   const auto& T = m.link_to_end_effector;
   o << "  end effector: '" << m.end_effector_frame << "' at (" << T.t.x() << ", " << T.t.y() << ", " << T.t.z()
     << ") m in the last link frame\n";

@@ -1,12 +1,14 @@
 #include "aerom/kinematics/urdf.hpp"
 
 #include "format.hpp"
+#include "aerom/kinematics/geometry.hpp"
 
 #include <console_bridge/console.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -59,7 +61,14 @@ class UrdfPrescan {
           for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) number(i, a, where + ": inertial: inertia");
         if (const auto* o = in->FirstChildElement("origin")) vectorAttributes(o, where + ": inertial: origin");
       }
+      for (const auto* v = l->FirstChildElement("visual"); v; v = v->NextSiblingElement("visual")) {
+        once(v, where + ": visual", {"origin", "geometry", "material"});
+        if (const auto* o = v->FirstChildElement("origin")) vectorAttributes(o, where + ": visual: origin");
+        if (const auto* m = v->FirstChildElement("material")) colour(m, where + ": visual: material");
+      }
     }
+    for (const auto* m = robot->FirstChildElement("material"); m; m = m->NextSiblingElement("material"))
+      colour(m, "material '" + name(m) + "'");
     for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
       const std::string where = "joint '" + name(j) + "'";
       if (!joints.insert(name(j)).second) fail(where, "the name is used twice");
@@ -101,6 +110,22 @@ class UrdfPrescan {
     if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
       fail(where, std::string(a) + " '" + text + "' is not a finite number");
     return v;
+  }
+  // <color rgba>: four numbers in [0, 1], when given (urdfdom drops a bad one without a word).
+  void colour(const tinyxml2::XMLElement* material, const std::string& where) const {
+    const auto* c = material->FirstChildElement("color");
+    if (!c || !c->Attribute("rgba")) return;
+    std::istringstream in(c->Attribute("rgba"));
+    std::string item;
+    int count = 0;
+    while (in >> item) {
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (end != item.c_str() + item.size() || !(v >= 0 && v <= 1)) count = -100;
+      ++count;
+    }
+    if (count != 4)
+      fail(where, std::string("color rgba '") + c->Attribute("rgba") + "': rgba must be 4 numbers in [0, 1]");
   }
   // xyz and rpy: three finite numbers each, when given.
   void vectorAttributes(const tinyxml2::XMLElement* e, const std::string& where) const {
@@ -185,7 +210,7 @@ class Builder {
     // Body 0: the root link and everything fixed to it.
     Aggregate base;
     std::vector<std::pair<std::string, Placement<double>>> frames;
-    MovingJoint next = collect(root, Placement<double>::Identity(), base, frames, out);
+    MovingJoint next = collect(root, Placement<double>::Identity(), 0, base, frames, out);
     BodyInertia<double> base_body = base.body();
     checkMerged(base_body, root->name);
     if (!(base_body.mass > 0))
@@ -196,6 +221,7 @@ class Builder {
     out.model.base = base_body;
     for (auto& f : frames) out.frames.push_back(f.first);
     next.body_to_joint.t -= c0;
+    for (auto& v : out.visuals) v.placement.t -= c0;  // all of them the base's so far
 
     std::vector<std::pair<std::string, Placement<double>>> last_frames;
     while (next.joint) {
@@ -227,7 +253,7 @@ class Builder {
       urdf::LinkConstSharedPtr child = urdf_->getLink(j.child_link_name);
       Aggregate agg;
       last_frames.clear();
-      next = collect(child, Placement<double>::Identity(), agg, last_frames, out);
+      next = collect(child, Placement<double>::Identity(), out.model.nq() + 1, agg, last_frames, out);
       BodyInertia<double> body = agg.body();
       checkMerged(body, child->name);
       if (!(body.mass > 0))
@@ -257,6 +283,7 @@ class Builder {
       fail("end effector '" + out.model.end_effector_frame + "'",
            "composed over the fixed joints to it, its placement is not finite: a placement too large");
     checkScale(out.model);
+    out.visuals = withStandIns(out.model, std::move(out.visuals));
     return out;
   }
 
@@ -311,9 +338,10 @@ class Builder {
 
   // Merge `link` (placed at T in the body frame) and its fixed descendants into `agg`; return the
   // one moving joint that continues the chain (null joint if none).
-  MovingJoint collect(const urdf::LinkConstSharedPtr& link, const Placement<double>& T, Aggregate& agg,
+  MovingJoint collect(const urdf::LinkConstSharedPtr& link, const Placement<double>& T, int body, Aggregate& agg,
                       std::vector<std::pair<std::string, Placement<double>>>& frames, LoadedRobot& out) {
     frames.emplace_back(link->name, T);
+    for (const auto& v : link->visual_array) out.visuals.push_back(visualShape(*link, *v, T, body));
     if (link->inertial) {
       checkInertial(*link, out);
       const auto& in = *link->inertial;
@@ -328,7 +356,7 @@ class Builder {
         fail("joint '" + j->name + "'", "origin: non-finite value");
       const Placement<double> Tj = T * toPlacement(j->parent_to_joint_origin_transform);
       if (j->type == urdf::Joint::FIXED) {
-        MovingJoint sub = collect(urdf_->getLink(j->child_link_name), Tj, agg, frames, out);
+        MovingJoint sub = collect(urdf_->getLink(j->child_link_name), Tj, body, agg, frames, out);
         if (sub.joint) {
           if (next.joint) branching(link->name, next.joint->name, sub.joint->name);
           next = sub;
@@ -341,6 +369,68 @@ class Builder {
       }
     }
     return next;
+  }
+
+  // One URDF <visual> of `link` (placed at T in the frame of `body`) as a BodyShape.
+  BodyShape visualShape(const urdf::Link& link, const urdf::Visual& v, const Placement<double>& T, int body) const {
+    const std::string where = "link '" + link.name + "': visual";
+    if (!v.geometry) fail(where, "geometry: missing");
+    if (!finitePose(v.origin)) fail(where, "origin: non-finite value");
+    BodyShape s;
+    s.body = body;
+    s.link = link.name;
+    s.placement = T * toPlacement(v.origin);
+    const auto positive = [&](double x, const char* field) {
+      if (!(x > 0) || !std::isfinite(x)) fail(where, std::string("geometry: ") + field + " must be finite and > 0 (got " + fmt(x) + ")");
+      return x;
+    };
+    switch (v.geometry->type) {
+      case urdf::Geometry::BOX: {
+        const auto& b = static_cast<const urdf::Box&>(*v.geometry);
+        s.kind = BodyShape::Kind::Box;
+        s.size = Vec3<double>(positive(b.dim.x, "box size"), positive(b.dim.y, "box size"), positive(b.dim.z, "box size"));
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(*v.geometry);
+        s.kind = BodyShape::Kind::Cylinder;
+        s.radius = positive(c.radius, "cylinder radius");
+        s.length = positive(c.length, "cylinder length");
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        s.kind = BodyShape::Kind::Sphere;
+        s.radius = positive(static_cast<const urdf::Sphere&>(*v.geometry).radius, "sphere radius");
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*v.geometry);
+        s.kind = BodyShape::Kind::Mesh;
+        s.size = Vec3<double>(positive(m.scale.x, "mesh scale"), positive(m.scale.y, "mesh scale"), positive(m.scale.z, "mesh scale"));
+        s.mesh = meshPath(m.filename, where);
+        break;
+      }
+    }
+    if (v.material) {
+      const auto& c = v.material->color;
+      const Eigen::Vector4d rgba(c.r, c.g, c.b, c.a);
+      if (!(rgba.array() >= 0).all() || !(rgba.array() <= 1).all())
+        fail(where, "material color: rgba must be 4 numbers in [0, 1]");
+      // urdfdom leaves a material given by texture only at its cleared colour (0, 0, 0, 1).
+      s.rgba = rgba;
+    }
+    return s;
+  }
+
+  // A mesh file name as given (file:// or a path relative to the URDF's folder), as a path.
+  std::string meshPath(std::string name, const std::string& where) const {
+    if (name.empty()) fail(where, "mesh filename: empty");
+    const std::string file_scheme = "file://";
+    if (name.rfind(file_scheme, 0) == 0) name = name.substr(file_scheme.size());
+    if (name.find("://") != std::string::npos)
+      fail(where, "mesh filename '" + name + "': only file paths (absolute, relative to the URDF, or file://) are supported, not package:// or other URIs");
+    const std::filesystem::path p(name);
+    if (p.is_absolute()) return p.string();
+    return (std::filesystem::path(src_).parent_path() / p).lexically_normal().string();
   }
 
   [[noreturn]] void branching(const std::string& link, const std::string& a, const std::string& b) const {

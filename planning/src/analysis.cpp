@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "aerom/planning.hpp"
 
@@ -171,6 +172,9 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                               {"system_com_drift_m", p.mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
                               {"quaternion_norm_drift", drift.quaternion_norm_drift}}},
       {"robot_warnings", c.robot_warnings},
+      // What a viewer needs to draw the plan (scripts/view_case.py): the robot as loaded.
+      {"robot_file", std::filesystem::absolute(c.robot_path).lexically_normal().string()},
+      {"end_effector_frame", model.end_effector_frame},
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
   if (c.end_effector) {

@@ -12,12 +12,17 @@
 //    last moving link. Default: the leaf of the fixed-joint chain hanging from the last moving
 //    link (its "tip" frame, e.g. `tool0`), or the last link's own frame if it has no fixed child.
 //
+//  - Drawing: every <visual> (box, cylinder, sphere, mesh; origin; material colour) goes to
+//    LoadedRobot::visuals, attached to the body its link is merged into, with a stand-in for a body
+//    that has none (geometry.hpp). Mesh files are named, not read.
+//
 // Validation (every message names the file, the link and the values):
 //  - errors: unreadable file, malformed XML, no revolute joint, branching, unsupported joint type,
 //    a link that is the child of two joints (a loop), a link the joints do not connect to the root
 //    (its mass would be left out), a moving link or the base with mass <= 0, a non-finite number
 //    (given, or made by composing placements and merging fixed links), an inertia tensor that is
-//    not positive definite, a zero joint axis;
+//    not positive definite, a zero joint axis, a visual size that is not finite and > 0, a colour
+//    outside [0, 1], a mesh given by a package:// or other URI;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
 //    inequality (I1 + I2 >= I3), which no rigid body has. The paper's links 2, 4 and 5 do.
 #pragma once
@@ -26,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "aerom/kinematics/geometry.hpp"
 #include "aerom/kinematics/robot_model.hpp"
 
 namespace aerom {
@@ -45,6 +51,7 @@ struct LoadedRobot {
   RobotModel model;
   std::vector<std::string> warnings;  // physical-plausibility findings, each naming link and values
   std::vector<std::string> frames;    // every link or merged frame name, in chain order
+  std::vector<BodyShape> visuals;     // the drawing: <visual> shapes and stand-ins (geometry.hpp)
 };
 
 LoadedRobot loadRobotUrdfFile(const std::string& path, const RobotLoadOptions& options = {});

@@ -1,0 +1,85 @@
+#include "aerom/kinematics/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace aerom {
+
+const char* shapeKindName(BodyShape::Kind kind) {
+  switch (kind) {
+    case BodyShape::Kind::Box: return "box";
+    case BodyShape::Kind::Cylinder: return "cylinder";
+    case BodyShape::Kind::Capsule: return "capsule";
+    case BodyShape::Kind::Sphere: return "sphere";
+    case BodyShape::Kind::Mesh: return "mesh";
+  }
+  return "?";
+}
+
+namespace {
+
+// The box whose inertia the base has, about the base's principal axes (header comment).
+BodyShape inertiaBox(const BodyInertia<double>& base) {
+  Eigen::SelfAdjointEigenSolver<Mat3<double>> eig(base.inertia);
+  Mat3<double> axes = eig.eigenvectors();
+  if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+  const Vec3<double> I = eig.eigenvalues();
+  Vec3<double> edge;
+  for (int k = 0; k < 3; ++k) {
+    const double square = 6.0 * (I.sum() - 2.0 * I(k)) / base.mass;
+    edge(k) = square > 0 ? std::sqrt(square) : 0.0;
+  }
+  const double longest = edge.maxCoeff();
+  for (int k = 0; k < 3; ++k) edge(k) = std::max(edge(k), 0.01 * longest);
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.body = 0;
+  box.placement.R = axes;
+  box.size = edge;
+  box.rgba = Eigen::Vector4d(0.45, 0.47, 0.50, 1.0);
+  box.stand_in = true;
+  return box;
+}
+
+// A capsule from `from` to `to` (link frame), or a sphere where they coincide.
+BodyShape capsule(int body, const Vec3<double>& from, const Vec3<double>& to, double radius) {
+  BodyShape c;
+  c.body = body;
+  c.radius = radius;
+  c.stand_in = true;
+  // Alternating colours tell neighbouring links apart.
+  c.rgba = body % 2 ? Eigen::Vector4d(0.85, 0.45, 0.15, 1.0) : Eigen::Vector4d(0.20, 0.45, 0.80, 1.0);
+  const Vec3<double> d = to - from;
+  const double length = d.norm();
+  c.placement.t = 0.5 * (from + to);
+  if (!(length > 1e-9 * radius)) {
+    c.kind = BodyShape::Kind::Sphere;
+    return c;
+  }
+  c.kind = BodyShape::Kind::Capsule;
+  c.length = length;
+  // Rotate the shape's z onto d.
+  c.placement.R = Eigen::Quaterniond::FromTwoVectors(Vec3<double>::UnitZ(), d / length).toRotationMatrix();
+  return c;
+}
+
+}  // namespace
+
+std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes) {
+  const int n = model.nq();
+  std::vector<bool> drawn(n + 1, false);
+  for (const auto& s : shapes)
+    if (s.body >= 0 && s.body <= n) drawn[s.body] = true;
+  if (!drawn[0]) shapes.push_back(inertiaBox(model.base));
+  const double radius = 0.025 * reachBound(model);
+  for (int i = 1; i <= n; ++i) {
+    if (drawn[i]) continue;
+    const Vec3<double> to = i < n ? model.joints[i].parent_to_joint.t : model.link_to_end_effector.t;
+    shapes.push_back(capsule(i, Vec3<double>::Zero(), to, radius));
+  }
+  return shapes;
+}
+
+}  // namespace aerom
