@@ -31,6 +31,30 @@ try:
 except ValueError as e:
     check("triangle inequality" in str(e), "strict error names the reason")
 
+# The drawing and the chain, as the 3D views use them.
+shapes = robot.visuals
+check(len(shapes) == 22 and not any(s["stand_in"] for s in shapes), "22 <visual> shapes in the example robot")
+check({s["kind"] for s in shapes} == {"box", "cylinder", "sphere"}, "boxes, cylinders and spheres")
+bodies, ee = robot.forward_kinematics(np.zeros(6))
+check(len(bodies) == 7 and np.allclose(bodies[0], np.eye(4)), "forward_kinematics: base identity and 6 links")
+check(np.allclose(ee[:3, 3], [0.88, 0, -1.22], atol=1e-15), "forward_kinematics: tool tip at (0.88, 0, -1.22) m at q = 0")
+qr = np.random.default_rng(4).uniform(-1, 1, 6)
+T = np.eye(4)
+for j, qi in zip(robot.joints, qr):
+    k = np.asarray(j["axis"])
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    R = np.eye(4)
+    R[:3, :3] = np.eye(3) + np.sin(qi) * K + (1 - np.cos(qi)) * K @ K
+    T = T @ j["parent_to_joint"] @ R
+check(np.allclose(T @ robot.end_effector_placement, robot.forward_kinematics(qr)[1], atol=1e-14),
+      "joints and end_effector_placement rebuild forward_kinematics")
+try:
+    robot.forward_kinematics(np.zeros(5))
+    check(False, "forward_kinematics refuses a wrong size")
+except ValueError as e:
+    check("q: expected 6" in str(e), "forward_kinematics names q")
+check(aerom.Robot(ROBOT, end_effector="link6").end_effector_frame == "link6", "Robot(end_effector=...) chooses the frame")
+
 rng = np.random.default_rng(1)
 q, qd = rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)
 w, v = robot.base_twist(q, qd)

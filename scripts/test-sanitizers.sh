@@ -20,8 +20,9 @@ slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|plot_case"
 ctest --output-on-failure -j "$jobs" -E "python_|install_consumer|$slow"
 # The Python module is instrumented, the interpreter is not: the ASan runtime is preloaded (it has
 # to come first), Python's own allocator is set aside so ASan sees every allocation, and leak
-# checking is off (the interpreter keeps objects alive at exit by design).
+# checking is off (the interpreter keeps objects alive at exit by design). python_view is left
+# out: the preload would reach Chromium and ffmpeg; the bindings it uses are in python_bindings.
 asan_runtime="$(clang++ -print-file-name=libclang_rt.asan-x86_64.so)"
 [ -f "$asan_runtime" ] || { echo "test-sanitizers.sh: no ASan runtime at $asan_runtime" >&2; exit 1; }
 LD_PRELOAD="$asan_runtime" PYTHONMALLOC=malloc ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \
-  ctest --output-on-failure -j "$jobs" -R "python_"
+  ctest --output-on-failure -j "$jobs" -R "python_(bindings|sweep)"
