@@ -29,6 +29,10 @@ if(AEROM_BUILD_TESTS)
   add_test(NAME python_sweep COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py)
   set_tests_properties(python_sweep PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # aerom.sweep on a real scheduler and worker processes on 127.0.0.1 (Debian's /usr/bin/dask).
+  add_test(NAME python_cluster COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cluster.py)
+  set_tests_properties(python_cluster PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   # The 3D views (aerom.view, scripts/view_case.py) and view.html in headless Chromium.
   add_test(NAME python_view COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py $<TARGET_FILE:aerom>)
   set_tests_properties(python_view PROPERTIES TIMEOUT 300 ENVIRONMENT

@@ -13,6 +13,8 @@
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <pybind11/eigen.h>
@@ -29,19 +31,87 @@ using namespace aerom;
 
 namespace {
 
+// One edit of a loaded robot (with_payload or with_body), kept so that a pickled robot is rebuilt
+// from its URDF text by the same calls.
+struct RobotEdit {
+  bool payload = false;  // with_payload(mass) if true, else with_body(index, ...)
+  int index = 0;
+  BodyChange change;
+};
+
 struct PyRobot {
   std::shared_ptr<const RobotModel> model;
   std::vector<std::string> warnings;
   std::vector<BodyShape> visuals;  // as loaded; stand-ins only for a robot that came without them
+  // What it was made from (the pickled state): the URDF text, its source name, the load options
+  // and the edits since. Empty text: a robot that cannot be rebuilt (none the bindings hand out).
+  std::string urdf_text, source;
+  RobotLoadOptions options;
+  std::vector<RobotEdit> edits;
   const RobotModel& m() const { return *model; }
 };
+
+std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RobotLoadError(path + ": cannot open robot file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+PyRobot robotFromText(std::string text, const std::string& source, const RobotLoadOptions& o) {
+  LoadedRobot r = loadRobotUrdfString(text, source, o);
+  PyRobot out{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings), std::move(r.visuals)};
+  out.urdf_text = std::move(text);
+  out.source = source;
+  out.options = o;
+  return out;
+}
 
 PyRobot loadRobot(const std::string& path, bool strict, const std::string& end_effector) {
   RobotLoadOptions o;
   o.strict = strict;
   o.end_effector = end_effector;
-  LoadedRobot r = loadRobotUrdfFile(path, o);
-  return PyRobot{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings), std::move(r.visuals)};
+  // As loadRobotUrdfFile: the file's text, named by its path (which also resolves mesh paths).
+  return robotFromText(readWholeFile(path), path, o);
+}
+
+PyRobot edited(const PyRobot& r, const RobotEdit& e) {
+  PyRobot out = r;
+  out.model = std::make_shared<const RobotModel>(e.payload ? withPayload(r.m(), *e.change.mass)
+                                                           : withBody(r.m(), e.index, e.change));
+  out.edits.push_back(e);
+  return out;
+}
+
+py::tuple robotState(const PyRobot& r) {
+  if (r.urdf_text.empty()) throw py::type_error("Robot: this robot has no URDF text to be pickled from");
+  py::list edits;
+  for (const auto& e : r.edits) {
+    edits.append(py::make_tuple(e.payload, e.index, e.change.mass ? py::cast(*e.change.mass) : py::none(),
+                                e.change.com ? py::cast(Eigen::Vector3d(*e.change.com)) : py::none(),
+                                e.change.inertia ? py::cast(Eigen::Matrix3d(*e.change.inertia)) : py::none()));
+  }
+  return py::make_tuple(1, r.urdf_text, r.source, r.options.strict, r.options.end_effector, edits);
+}
+
+PyRobot robotFromState(const py::tuple& t) {
+  if (t.size() != 6 || t[0].cast<int>() != 1) throw py::value_error("Robot: not a pickled aerom.Robot state");
+  RobotLoadOptions o;
+  o.strict = t[3].cast<bool>();
+  o.end_effector = t[4].cast<std::string>();
+  PyRobot r = robotFromText(t[1].cast<std::string>(), t[2].cast<std::string>(), o);
+  for (const auto& item : t[5].cast<py::list>()) {
+    const auto e = item.cast<py::tuple>();
+    RobotEdit edit;
+    edit.payload = e[0].cast<bool>();
+    edit.index = e[1].cast<int>();
+    if (!e[2].is_none()) edit.change.mass = e[2].cast<double>();
+    if (!e[3].is_none()) edit.change.com = e[3].cast<Eigen::Vector3d>();
+    if (!e[4].is_none()) edit.change.inertia = e[4].cast<Eigen::Matrix3d>();
+    r = edited(r, edit);
+  }
+  return r;
 }
 
 Eigen::Matrix4d homogeneous(const Placement<double>& T) {
@@ -151,6 +221,55 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
   return out;
 }
 
+// A Python Case: the parsed case, and what rebuilds it (its pickled state, in the instance's
+// __dict__): the YAML text, source name, base folder and overrides, the URDF text it loaded, and
+// the robot it plans with (the file's, or one given to with_robot).
+py::object pythonCase(PlanningCase c, const std::string& yaml, const std::string& base_dir, const CaseOverrides& o) {
+  PyRobot robot;
+  const std::string urdf = o.robot_urdf.empty() ? readWholeFile(c.robot_path) : o.robot_urdf;
+  RobotLoadOptions load;
+  load.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
+  robot = PyRobot{c.robot, c.robot_warnings, loadRobotUrdfString(urdf, c.robot_path, load).visuals, urdf, c.robot_path, load, {}};
+  py::tuple state = py::make_tuple(1, yaml, c.source, base_dir, o.robot_path, o.threads ? py::cast(*o.threads) : py::none(),
+                                   o.seed ? py::cast(*o.seed) : py::none(), o.algorithm ? py::cast(*o.algorithm) : py::none(),
+                                   urdf);
+  py::object out = py::cast(std::move(c));
+  out.attr("_state") = state;
+  out.attr("_robot") = py::cast(robot);
+  out.attr("_robot_replaced") = false;
+  return out;
+}
+
+py::tuple caseState(const py::object& self) {
+  if (!py::hasattr(self, "_state")) throw py::type_error("Case: this case has no source to be pickled from");
+  const PyRobot& robot = self.attr("_robot").cast<const PyRobot&>();
+  const bool replaced = self.attr("_robot_replaced").cast<bool>();
+  return py::make_tuple(self.attr("_state"), replaced ? py::object(robotState(robot)) : py::none());
+}
+
+std::pair<PlanningCase, py::dict> caseFromState(const py::tuple& t) {
+  if (t.size() != 2) throw py::value_error("Case: not a pickled aerom.Case state");
+  const auto st = t[0].cast<py::tuple>();
+  if (st.size() != 9 || st[0].cast<int>() != 1) throw py::value_error("Case: not a pickled aerom.Case state");
+  CaseOverrides o;
+  o.robot_path = st[4].cast<std::string>();
+  if (!st[5].is_none()) o.threads = st[5].cast<int>();
+  if (!st[6].is_none()) o.seed = st[6].cast<std::uint64_t>();
+  if (!st[7].is_none()) o.algorithm = st[7].cast<std::string>();
+  o.robot_urdf = st[8].cast<std::string>();
+  const std::string yaml = st[1].cast<std::string>(), base_dir = st[3].cast<std::string>();
+  py::object c = pythonCase(parsePlanningCase(yaml, st[2].cast<std::string>(), base_dir, o), yaml, base_dir, o);
+  PlanningCase pc = c.cast<PlanningCase>();
+  py::dict d = c.attr("__dict__");
+  if (!t[1].is_none()) {
+    PyRobot r = robotFromState(t[1].cast<py::tuple>());
+    pc = withRobot(pc, r);
+    d["_robot"] = py::cast(r);
+    d["_robot_replaced"] = true;
+  }
+  return {std::move(pc), d};
+}
+
 // load_case's and parse_case's keyword overrides (the CLI's --robot, --threads, --seed, --algorithm).
 CaseOverrides caseOverrides(const char* who, const std::string& robot, std::optional<int> threads,
                             std::optional<std::uint64_t> seed, std::optional<std::string> algorithm) {
@@ -176,6 +295,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PyRobot>(m, "Robot")
       .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false, py::arg("end_effector") = "",
            "Load a URDF; `end_effector` names the end-effector link or fixed frame (default: the chain's tip)")
+      .def(py::pickle(&robotState, &robotFromState))
       .def_property_readonly("name", [](const PyRobot& r) { return r.m().name; })
       .def_property_readonly("end_effector_frame", [](const PyRobot& r) { return r.m().end_effector_frame; })
       .def_property_readonly(
@@ -263,8 +383,10 @@ PYBIND11_MODULE(_core, m) {
               change.inertia = I;
             }
             // withBody checks the values and the result (std::invalid_argument: ValueError).
-            RobotModel copy = withBody(r.m(), index, change);
-            return PyRobot{std::make_shared<const RobotModel>(std::move(copy)), r.warnings, r.visuals};
+            RobotEdit edit;
+            edit.index = index;
+            edit.change = change;
+            return edited(r, edit);
           },
           py::arg("index"), py::arg("mass") = py::none(), py::arg("com") = py::none(), py::arg("inertia") = py::none(),
           "A copy of the robot with body `index` (0 = base, 1..n links) changed (kg, m in the body frame, "
@@ -273,7 +395,10 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "with_payload",
           [](const PyRobot& r, double mass) {
-            return PyRobot{std::make_shared<const RobotModel>(withPayload(r.m(), mass)), r.warnings, r.visuals};
+            RobotEdit edit;
+            edit.payload = true;
+            edit.change.mass = mass;
+            return edited(r, edit);
           },
           py::arg("mass"),
           "A copy with a point payload (kg) at the end-effector frame origin, merged into the last link "
@@ -394,10 +519,15 @@ PYBIND11_MODULE(_core, m) {
       "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
       "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");
 
-  py::class_<PlanningCase>(m, "Case")
+  py::class_<PlanningCase>(m, "Case", py::dynamic_attr())
+      .def(py::pickle(&caseState, &caseFromState))
       .def_readonly("name", &PlanningCase::name)
       .def_readonly("source", &PlanningCase::source)
-      .def_property_readonly("robot", [](const PlanningCase& c) { return PyRobot{c.robot, c.robot_warnings, withStandIns(*c.robot, {})}; })
+      .def_property_readonly("robot", [](const py::object& self) -> py::object {
+        if (py::hasattr(self, "_robot")) return self.attr("_robot");
+        const PlanningCase& c = self.cast<const PlanningCase&>();
+        return py::cast(PyRobot{c.robot, c.robot_warnings, withStandIns(*c.robot, {})});
+      })
       .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })
       .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })
       .def_property_readonly("decision_size", [](const PlanningCase& c) { return c.refine_problem.decisionSize(); })
@@ -445,14 +575,29 @@ PYBIND11_MODULE(_core, m) {
           "Search, then refine; the summary (as summary.json) plus control_points, the CVODE-integrated "
           "t and pose[qw qx qy qz px py pz], and the logs as convergence.csv and refine_convergence.csv "
           "hold them (convergence, refine_convergence: lists of dicts)")
-      .def("with_robot", &withRobot, py::arg("robot"),
+      .def(
+          "with_robot",
+          [](const py::object& self, const PyRobot& r) {
+            py::object out = py::cast(withRobot(self.cast<const PlanningCase&>(), r));
+            if (py::hasattr(self, "_state")) {
+              out.attr("_state") = self.attr("_state");
+              out.attr("_robot") = py::cast(r);
+              out.attr("_robot_replaced") = true;
+            }
+            return out;
+          },
+          py::arg("robot"),
            "The same case with another robot of the same joint count (e.g. Robot.with_body for a payload)");
 
   m.def(
       "load_case",
       [](const std::string& path, const std::string& robot, std::optional<int> threads, std::optional<std::uint64_t> seed,
          std::optional<std::string> algorithm) {
-        return loadPlanningCase(path, caseOverrides("load_case", robot, threads, seed, algorithm));
+        // As loadPlanningCase, keeping the text for pickling.
+        const CaseOverrides o = caseOverrides("load_case", robot, threads, seed, algorithm);
+        const std::string yaml = readTextFile(path);
+        const std::string base_dir = std::filesystem::path(path).parent_path().string();
+        return pythonCase(parsePlanningCase(yaml, path, base_dir, o), yaml, base_dir, o);
       },
       py::arg("path"), py::arg("robot") = "", py::arg("threads") = py::none(), py::arg("seed") = py::none(),
       py::arg("algorithm") = py::none(), "Parse and validate a case file (docs/case-files.md); InputError names the field");
@@ -460,7 +605,8 @@ PYBIND11_MODULE(_core, m) {
       "parse_case",
       [](const std::string& yaml, const std::string& source_name, const std::string& base_dir, const std::string& robot,
          std::optional<int> threads, std::optional<std::uint64_t> seed, std::optional<std::string> algorithm) {
-        return parsePlanningCase(yaml, source_name, base_dir, caseOverrides("parse_case", robot, threads, seed, algorithm));
+        const CaseOverrides o = caseOverrides("parse_case", robot, threads, seed, algorithm);
+        return pythonCase(parsePlanningCase(yaml, source_name, base_dir, o), yaml, base_dir, o);
       },
       py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".", py::arg("robot") = "",
       py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("algorithm") = py::none(),

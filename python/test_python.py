@@ -55,6 +55,19 @@ except ValueError as e:
     check("q: expected 6" in str(e), "forward_kinematics names q")
 check(aerom.Robot(ROBOT, end_effector="link6").end_effector_frame == "link6", "Robot(end_effector=...) chooses the frame")
 
+# Pickling: a Robot by its URDF text and edits, a Case by its YAML text, overrides and robot.
+import pickle  # noqa: E402
+edited_robot = robot.with_payload(1.5).with_body(2, mass=1.3, com=[0.2, 0.0, 0.01])
+again = pickle.loads(pickle.dumps(edited_robot))
+check(all(np.array_equal(again.body(i)["inertia"], edited_robot.body(i)["inertia"]) and
+          again.body(i)["mass"] == edited_robot.body(i)["mass"] for i in range(7)), "a pickled robot keeps its edits")
+base_case = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case2.yaml"), seed=7)
+for c in (base_case, base_case.with_robot(edited_robot)):
+    c2 = pickle.loads(pickle.dumps(c))
+    x = c.straight_line()
+    check(c2.cost(x) == c.cost(x) and c2.source == c.source and c2.inputs == c.inputs,
+          f"a pickled case plans the same problem ({c.source})")
+
 rng = np.random.default_rng(1)
 q, qd = rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)
 w, v = robot.base_twist(q, qd)

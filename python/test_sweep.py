@@ -52,7 +52,7 @@ def main():
 set: {{search.particles: 6, search.iterations: 5}}
 axes:
   payload_kg: [0, 3]
-  body.6.mass: [4.0, -1.0]
+  cost.gamma2: [1.0, -1.0]
 """)
         # In-process reference, then the same spec on a 2-worker LocalCluster.
         a = sweep.run_study(spec, os.path.join(work, "a"), in_process=True, progress=False)
@@ -66,20 +66,26 @@ axes:
         check(list(ta.columns) == list(tb.columns), "same columns")
         check(ta.equals(tb), "the cluster's table equals the in-process one (bit for bit, timings aside):\n"
               f"{ta.compare(tb) if ta.shape == tb.shape else (ta.shape, tb.shape)}")
-        # The two rows with a negative mass fail with the field-naming error; the others plan.
+        # The two rows with a negative weight fail with the field-naming error; the others plan.
         ok = ta[ta.status == "ok"]
         bad = ta[ta.status == "error"]
         check(len(ok) == 2 and len(bad) == 2, f"2 ok, 2 failed: {ta[['row', 'status', 'error']]}")
-        check(all("mass" in e for e in bad.error), f"the error names the mass: {list(bad.error)}")
+        check(all("cost.gamma2: must be >= 0" in e for e in bad.error), f"the error names the field: {list(bad.error)}")
         check(all(ok.limits_respected) and all(ok.verdict == "reached"), "the ok rows are reached plans")
         heavy = ok[ok.payload_kg == 3].final_attitude_deg.iloc[0]
         light = ok[ok.payload_kg == 0].final_attitude_deg.iloc[0]
         check(heavy > light, f"a 3 kg payload turns the base more: {heavy} vs {light}")
         # Resume: a rerun runs nothing; --retry-failed runs the failed rows again (and they fail again).
         again = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)
-        check(again["ran"] == 0 and again["skipped"] == 4, f"rerun skips every row: {again}")
+        check(again["ran"] == 0, f"rerun runs nothing: {again}")
+        check(again["failed_before"] == 2 and again["skipped"] == 2, f"failed rows are not counted done: {again}")
+        code = sweep.main([spec, "--out", os.path.join(work, "b"), "--workers", "2", "--quiet"])
+        check(code == 1, f"exit status 1 while failed rows remain (got {code})")
         retry = sweep.run_study(spec, os.path.join(work, "a"), in_process=True, retry_failed=True, progress=False)
         check(retry["ran"] == 2 and retry["failed"] == 2, f"retry runs the 2 failed rows: {retry}")
+        with open(os.path.join(work, "a", "results.csv")) as f:
+            lines = f.read().splitlines()
+        check(len(lines) == 5, f"results.csv: a header and one line per row after a retry (got {len(lines)} lines)")
         check(len(sweep.read_results(os.path.join(work, "a"))) == 4, "the table keeps one row per study row")
         # A folder holding another study is refused.
         other = write(os.path.join(work, "other.yaml"), f"case: {case}\naxes:\n  payload_kg: [1]\n")
@@ -87,7 +93,49 @@ axes:
             sweep.run_study(other, os.path.join(work, "a"), in_process=True, progress=False)
             check(False, "another study into the same folder was accepted")
         except sweep.StudyError as e:
-            check("holds another study" in str(e), str(e))
+            check("holds another study" in str(e) and "the spec" in str(e), str(e))
+        # The study's identity includes its base case's contents: an edited case is refused.
+        own_case = os.path.join(work, "case2.yaml")
+        with open(case) as f:
+            text = f.read()
+        write(own_case, text.replace("robot: robots/", f"robot: {SRC}/examples/robots/"))
+        edited = write(os.path.join(work, "edited.yaml"), f"case: {own_case}\nset: {{search.iterations: 2, search.particles: 6}}\n"
+                       "axes:\n  payload_kg: [0]\n")
+        first = sweep.run_study(edited, os.path.join(work, "e"), in_process=True, progress=False)
+        write(own_case, text.replace("robot: robots/", f"robot: {SRC}/examples/robots/").replace("T_s: 20", "T_s: 5"))
+        try:
+            sweep.run_study(edited, os.path.join(work, "e"), in_process=True, progress=False)
+            check(False, "a rerun after editing the base case was accepted")
+        except sweep.StudyError as e:
+            check("the base case file changed" in str(e) and "--restart" in str(e), str(e))
+        fresh = sweep.run_study(edited, os.path.join(work, "e"), in_process=True, progress=False, restart=True)
+        check(first["ran"] == 1 and fresh["ran"] == 1 and fresh["skipped"] == 0, f"--restart runs it afresh: {fresh}")
+        # A folder locked by a running study is refused at once.
+        lock = sweep._Lock(os.path.join(work, "e"))
+        try:
+            sweep.run_study(edited, os.path.join(work, "e"), in_process=True, progress=False)
+            check(False, "a second study into a locked folder was accepted")
+        except sweep.StudyError as e:
+            check("another study is running in it" in str(e), str(e))
+        finally:
+            lock.release()
+        # Bad spec files and folder states: one line naming the file, exit 2, no traceback.
+        latin1 = os.path.join(work, "latin1.yaml")
+        with open(latin1, "wb") as f:
+            f.write(f"case: {case}\naxes:\n  payload_kg: [1]\n# caf\xe9\n".encode("latin-1"))
+        a_file = write(os.path.join(work, "a-file"), "x")
+        os.makedirs(os.path.join(work, "corrupt"))
+        write(os.path.join(work, "corrupt", "study.json"), "{not json")
+        for argv, want in [([latin1, "--out", os.path.join(work, "x1")], "not UTF-8"),
+                           ([spec, "--out", a_file], "names a file, not a folder"),
+                           ([spec, "--out", os.path.join(work, "corrupt")], "not a study record")]:
+            import contextlib
+            import io
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                code = sweep.main(argv + ["--in-process", "--quiet"])
+            check(code == 2 and want in err.getvalue() and "Traceback" not in err.getvalue(),
+                  f"{want}: exit 2 and one line ({code}, {err.getvalue().strip()})")
         # Bad specs name the field.
         for text, want in [
             (f"case: {case}\naxes:\n  payload_kg: [1]\n  payload_kg: [2]\n", "duplicate key 'payload_kg'"),
@@ -96,6 +144,11 @@ axes:
             (f"case: {case}\naxes:\n  payload_kg: []\n", "axes.payload_kg: expected a non-empty list"),
             (f"case: {case}\nsampling: random\naxes:\n  payload_kg: {{low: 0, high: 5}}\n", "draws: expected an integer"),
             (f"case: nowhere.yaml\naxes:\n  payload_kg: [1]\n", "case: "),
+            (f"case: {case}\naxes:\n  payload_kg: [heavy]\n", "axes.payload_kg[0]: 'heavy' is not a number >= 0"),
+            (f"case: {case}\naxes:\n  seed: [1, 2.5]\n", "axes.seed[1]: 2.5 is not an integer"),
+            (f"case: {case}\naxes:\n  body.2.com_m: [[0, 0]]\n", "axes.body.2.com_m[0]: [0, 0] is not a list of 3 numbers"),
+            (f"case: {case}\nsampling: each\naxes:\n  payload_kg: {{range: [0, 600000]}}\n  seed: {{range: [0, 600000]}}\n",
+             "sampling each gives 1200000 rows (at most 1000000)"),
         ]:
             p = write(os.path.join(work, "bad.yaml"), text)
             try:

@@ -228,7 +228,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
   }
   const bool free_end = ee && ee->constrain != EndEffectorTarget::Constrain::None;
   try {
-    LoadedRobot lr = loadRobotUrdfFile(c.robot_path, load_options);
+    LoadedRobot lr = overrides.robot_urdf.empty() ? loadRobotUrdfFile(c.robot_path, load_options)
+                                                   : loadRobotUrdfString(overrides.robot_urdf, c.robot_path, load_options);
     c.robot = std::make_shared<const RobotModel>(std::move(lr.model));
     c.robot_warnings = lr.warnings;
   } catch (const RobotLoadError& e) {

@@ -10,9 +10,18 @@ tidy table, one row per run, written as each run finishes::
     DIR/study.json    the spec as read, the expanded row count, and the versions of aerom, Dask,
                       distributed, pandas, NumPy and Python
 
-A rerun into the same DIR skips the rows already in results.csv (``retry_failed`` runs the failed
-ones again); a DIR holding another study is refused. A row whose plan fails is recorded with its
-error (status ``error``); it never aborts the study.
+A rerun into the same DIR skips the rows already done (``retry_failed`` runs the failed ones
+again, replacing their lines). A study is identified by its spec, the contents (SHA-256) of its
+base case and robot files and the aerom version: a DIR holding another study, or this study with
+any of those changed, is refused naming what changed (``restart`` starts it afresh). DIR is locked
+while a study runs in it. A row whose plan fails is recorded with its error (status ``error``); it
+never aborts the study, but the study's exit status says so.
+
+On a scheduler (``scheduler=ADDRESS``), every worker is checked before any row runs: it must
+import aerom at the study's version (a worker plugin checks those that join later). A worker
+needs aerom importable by its Python: ``cmake --install build`` on that machine, or the worker
+started with ``PYTHONPATH=<build>/python``. A row whose worker dies is run again elsewhere
+(Dask's ``retries``); each row is in the table once.
 
 Spec::
 
@@ -97,12 +106,43 @@ def _load_yaml(path):
             return yaml.load(f, Loader=_StrictLoader)
     except OSError as e:
         raise StudyError(f"{path}: cannot read: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise StudyError(f"{path}: not UTF-8 text (byte {e.start}: {e.reason})") from None
     except yaml.YAMLError as e:
         raise StudyError(f"{path}: not valid YAML: {e}") from None
 
 
 def _is_int(v):
     return isinstance(v, int) and not isinstance(v, bool)
+
+
+MAX_ROWS = 1_000_000  # one cap for every sampling mode
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_axis_value(name, v, field):
+    """The value's type for the axis kinds aerom knows; other axes are case fields, which the case
+    parser checks per row."""
+    if name == "seed":
+        if not _is_int(v) or not 0 <= v < 2 ** 64:
+            raise StudyError(f"{field}: {v!r} is not an integer in 0..2^64-1")
+    elif name == "algorithm":
+        if not isinstance(v, str) or not v:
+            raise StudyError(f"{field}: {v!r} is not an algorithm name")
+    elif name == "payload_kg":
+        if not _is_number(v) or v < 0:
+            raise StudyError(f"{field}: {v!r} is not a number >= 0")
+    elif name.startswith("body.") and name.endswith(".com_m"):
+        if not isinstance(v, list) or len(v) != 3 or not all(_is_number(x) for x in v):
+            raise StudyError(f"{field}: {v!r} is not a list of 3 numbers")
+    elif name.startswith("body."):
+        if not _is_number(v) or v <= 0:
+            raise StudyError(f"{field}: {v!r} is not a number > 0")
+    elif isinstance(v, float) and not math.isfinite(v):
+        raise StudyError(f"{field}: {v} is not finite")
 
 
 def load_spec(path):
@@ -170,15 +210,18 @@ def load_spec(path):
         elif not isinstance(values, list) or not values:
             raise StudyError(f"{field}: expected a non-empty list of values")
         else:
-            for v in values:
-                if isinstance(v, float) and not math.isfinite(v):
-                    raise StudyError(f"{field}: {v} is not finite")
+            for k, v in enumerate(values):
+                _check_axis_value(name, v, f"{field}[{k}]")
     rows = 1
     if sampling == "grid":
         for values in axes.values():
             rows *= len(values)
-        if rows > 1_000_000:
-            raise StudyError(f"{path}: axes: the grid has {rows} rows (at most 1000000)")
+    elif sampling == "each":
+        rows = sum(len(values) for values in axes.values())
+    else:
+        rows = draws
+    if rows > MAX_ROWS:
+        raise StudyError(f"{path}: axes: sampling {sampling} gives {rows} rows (at most {MAX_ROWS})")
     for name in axes:
         if name in fixed:
             raise StudyError(f"{path}: axes.{name}: also in set")
@@ -340,26 +383,36 @@ def versions():
 
 
 class _Table:
-    """results.csv, appended row by row (flushed each time), with the columns fixed up front."""
+    """results.csv: one line per study row (its latest run). New rows are appended and flushed as
+    they finish (nothing is lost if the study is stopped); when a run replaces an earlier line (a
+    retried row, or lines left twice by an older aerom), the file is rewritten atomically at close."""
 
     def __init__(self, path, axes):
         import csv
         self.path = path
         self.columns = ["row", "status", "error", "params"] + list(axes) + OUTPUTS
-        new = not os.path.exists(path)
-        self.done = {}
-        if not new:
-            with open(path, newline="", encoding="utf-8") as f:
-                reader = csv.DictReader(f)
-                if reader.fieldnames != self.columns:
-                    raise StudyError(f"{path}: its columns are not this study's; give a new --out")
-                for r in reader:
-                    self.done[r["params"]] = r["status"]
+        self.lines = {}  # params -> the row's cells, in file order
+        self._rewrite = False
+        if os.path.exists(path):
+            try:
+                with open(path, newline="", encoding="utf-8") as f:
+                    reader = csv.DictReader(f)
+                    if reader.fieldnames != self.columns:
+                        raise StudyError(f"{path}: its columns are not this study's; give a new --out or --restart")
+                    for r in reader:
+                        self._rewrite |= r["params"] in self.lines
+                        self.lines[r["params"]] = r
+            except (UnicodeDecodeError, csv.Error) as e:
+                raise StudyError(f"{path}: not a results table ({e}); give a new --out or --restart") from None
         self._file = open(path, "a", newline="", encoding="utf-8")
         self._writer = csv.DictWriter(self._file, fieldnames=self.columns)
-        if new:
+        if not self.lines and self._file.tell() == 0:
             self._writer.writeheader()
             self._file.flush()
+
+    def status(self, params_key):
+        r = self.lines.get(params_key)
+        return r["status"] if r else None
 
     def add(self, row):
         cell = {}
@@ -369,13 +422,24 @@ class _Table:
                 v = json.dumps(v)
             elif isinstance(v, float):
                 v = repr(v)
-            cell[c] = "" if v is None else v
+            cell[c] = "" if v is None else str(v)
+        self._rewrite |= row["params"] in self.lines
+        self.lines[row["params"]] = cell
         self._writer.writerow(cell)
         self._file.flush()
-        self.done[row["params"]] = row["status"]
 
     def close(self):
+        import csv
         self._file.close()
+        if not self._rewrite:
+            return
+        tmp = self.path + ".tmp"
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=self.columns)
+            w.writeheader()
+            for r in sorted(self.lines.values(), key=lambda r: int(r["row"])):
+                w.writerow(r)
+        os.replace(tmp, self.path)
 
 
 class _Progress:
@@ -408,44 +472,138 @@ class _Progress:
         self.stream.flush()
 
 
+def _sha256(path):
+    import hashlib
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def study_identity(spec):
+    """What a study is: its spec as read, the contents of its base case and robot files, and the
+    aerom version. A rerun with any of them changed is another study."""
+    doc = _case_document(spec["case_path"])
+    robot = spec["set"].get("robot", doc.get("robot") if isinstance(doc, dict) else None)
+    robot_path = None
+    if isinstance(robot, str):
+        robot_path = os.path.normpath(os.path.join(os.path.dirname(spec["case_path"]), robot))
+    return {"spec": {k: spec[k] for k in ("sampling", "draws", "seed", "threads_per_row", "set", "axes")},
+            "spec_path": spec["spec_path"], "spec_sha256": _sha256(spec["spec_path"]),
+            "case_path": spec["case_path"], "case_sha256": _sha256(spec["case_path"]),
+            "robot_path": robot_path,
+            "robot_sha256": _sha256(robot_path) if robot_path and os.path.isfile(robot_path) else None,
+            "aerom": getattr(_core, "__version__", "?")}
+
+
+_IDENTITY_NAMES = {"spec": "the spec's axes or settings", "spec_sha256": "the spec file",
+                   "case_path": "the base case's path", "case_sha256": "the base case file",
+                   "robot_path": "the robot's path", "robot_sha256": "the robot file", "aerom": "the aerom version"}
+
+
+def _check_identity(out_dir, identity, rows):
+    path = os.path.join(out_dir, "study.json")
+    if not os.path.exists(path):
+        return
+    try:
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+        if not isinstance(old, dict):
+            raise ValueError("not a JSON object")
+    except (OSError, ValueError, UnicodeDecodeError) as e:
+        raise StudyError(f"{path}: not a study record ({e}); give a new --out, or --restart to start afresh") from None
+    if "identity" not in old:
+        raise StudyError(f"{path}: written by an older aerom without the study's identity; --restart to start afresh")
+    changed = [name for key, name in _IDENTITY_NAMES.items() if old["identity"].get(key) != identity[key]]
+    if old.get("rows") != rows and not changed:
+        changed.append("the row count")
+    if changed:
+        raise StudyError(f"{out_dir}: holds another study: {', '.join(changed)} changed since it ran; "
+                         "give a new --out, or --restart to discard its results and start afresh")
+
+
+class _Lock:
+    """DIR/.lock, held (flock) while a study runs in DIR: a second study into it is refused at once."""
+
+    def __init__(self, out_dir):
+        import fcntl
+        self.path = os.path.join(out_dir, ".lock")
+        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(self._fd)
+            raise StudyError(f"{out_dir}: another study is running in it ({self.path} is locked); "
+                             "wait for it, or give another --out") from None
+
+    def release(self):
+        os.close(self._fd)  # closing drops the flock
+
+
 def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False, retry_failed=False,
-              progress=True):
-    """Runs (or resumes) a study; returns a summary dict (rows, ran, skipped, failed, seconds).
+              progress=True, restart=False):
+    """Runs (or resumes) a study; returns a summary dict (rows, ran, skipped, failed, failed_before,
+    seconds). failed: rows of this run that failed; failed_before: failed rows left from an earlier
+    run and not retried.
 
     in_process: run the rows one after another in this process (no Dask), the reference the
     cluster runs are compared with. Otherwise on `scheduler` (an address) or a LocalCluster of
-    `workers` single-threaded processes (default: one per core)."""
+    `workers` single-threaded processes (default: one per core). restart: discard DIR's results."""
     if not in_process and not scheduler:
         start_worker_server()
     spec = load_spec(spec_path)
     rows = expand(spec)
-    os.makedirs(out_dir, exist_ok=True)
-    study_json = os.path.join(out_dir, "study.json")
-    record = {"spec": {k: spec[k] for k in ("sampling", "draws", "seed", "threads_per_row", "set", "axes")},
-              "spec_path": spec["spec_path"], "case_path": spec["case_path"], "rows": len(rows)}
-    if os.path.exists(study_json):
-        with open(study_json, encoding="utf-8") as f:
-            old = json.load(f)
-        if {k: old.get(k) for k in ("spec", "case_path", "rows")} != {k: record[k] for k in ("spec", "case_path", "rows")}:
-            raise StudyError(f"{out_dir}: holds another study (study.json differs); give a new --out")
-    record["versions"] = versions()
-    tmp = study_json + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(record, f, indent=2)
-        f.write("\n")
-    os.replace(tmp, study_json)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise StudyError(f"{out_dir}: --out names a file, not a folder")
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        raise StudyError(f"{out_dir}: cannot make the output folder: {e.strerror}") from None
+    lock = _Lock(out_dir)
+    try:
+        identity = study_identity(spec)
+        if restart:
+            for name in ("results.csv", "study.json"):
+                if os.path.exists(os.path.join(out_dir, name)):
+                    os.remove(os.path.join(out_dir, name))
+        _check_identity(out_dir, identity, len(rows))
+        table = _Table(os.path.join(out_dir, "results.csv"), spec["axes"])
+        try:
+            return _run_rows_of_study(spec, rows, out_dir, identity, table, scheduler, workers, in_process,
+                                      retry_failed, progress)
+        finally:
+            table.close()
+    finally:
+        lock.release()
 
-    table = _Table(os.path.join(out_dir, "results.csv"), spec["axes"])
-    todo = []
+
+def _run_rows_of_study(spec, rows, out_dir, identity, table, scheduler, workers, in_process, retry_failed,
+                       progress):
+    todo, failed_before = [], 0
     for i, p in enumerate(rows):
-        status = table.done.get(_params_key(p))
-        if status == "ok" or (status == "error" and not retry_failed):
+        status = table.status(_params_key(p))
+        if status == "ok":
+            continue
+        if status == "error" and not retry_failed:
+            failed_before += 1
             continue
         todo.append((i, p))
-    bar = _Progress(len(todo), enabled=progress)
     t0 = time.monotonic()
-    failed = 0
+    client = cluster = resource = None
+    if todo and not in_process:
+        client, cluster, resource = _connect(scheduler, workers)
     try:
+        # study.json after the workers are checked: a study stopped by a bad worker records nothing.
+        record = {"identity": identity, "spec": identity["spec"], "spec_path": spec["spec_path"],
+                  "case_path": spec["case_path"], "rows": len(rows), "versions": versions()}
+        tmp = os.path.join(out_dir, "study.json.tmp")
+        with open(tmp, "w", encoding="utf-8") as f:
+            json.dump(record, f, indent=2)
+            f.write("\n")
+        os.replace(tmp, os.path.join(out_dir, "study.json"))
+        bar = _Progress(len(todo), enabled=progress)
+        failed = 0
         if in_process:
             for i, p in todo:
                 r = run_row(spec["case_path"], i, p, spec["threads_per_row"], spec["set"])
@@ -453,11 +611,14 @@ def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False
                 failed += r["status"] != "ok"
                 bar.step(r["status"] == "ok")
         elif todo:
-            failed = _run_on_dask(spec, todo, table, bar, scheduler, workers)
+            failed = _run_on_dask(spec, todo, table, bar, client, resource)
     finally:
-        table.close()
-    return {"rows": len(rows), "ran": len(todo), "skipped": len(rows) - len(todo), "failed": failed,
-            "seconds": time.monotonic() - t0}
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    return {"rows": len(rows), "ran": len(todo), "skipped": len(rows) - len(todo) - failed_before, "failed": failed,
+            "failed_before": failed_before, "seconds": time.monotonic() - t0}
 
 
 # The LocalCluster's workers are forked from multiprocessing's fork server: one single-threaded
@@ -505,28 +666,125 @@ def local_cluster(workers=None, method="forkserver"):
                             dashboard_address=None, silence_logs=40)
 
 
-def _run_on_dask(spec, todo, table, bar, scheduler, workers):
-    from distributed import Client, as_completed
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = local_cluster(workers)
-        client = Client(cluster)
-    failed = 0
+class WorkerCheckError(StudyError):
+    """A worker that cannot run aerom rows: the message names its address and the remedy."""
+
+
+def _worker_probe():
+    # Runs on a worker (client.run): defined at module level but pickled by value (see
+    # _check_workers), so that a worker without aerom can still run it and say so.
+    import importlib
+    import sys as _sys
     try:
-        # Rows go to the workers in chunks of about 1/12 of a worker's share (at most 64): the
-        # scheduler runs in this process, on the same cores as the workers, and a task costs it a
-        # few ms (bench/bench_sweep.py), while a chunk's rows still finish close together.
-        slots = sum(client.nthreads().values()) or 1
-        size = max(1, min(64, len(todo) // (12 * slots)))
-        chunks = [todo[k:k + size] for k in range(0, len(todo), size)]
-        futures = {client.submit(run_rows, spec["case_path"], chunk, spec["threads_per_row"], spec["set"], pure=False): chunk
-                   for chunk in chunks}
-        for fut in as_completed(futures):
+        module = importlib.import_module("aerom")
+        return {"ok": True, "version": getattr(module, "__version__", None), "python": _sys.executable}
+    except Exception as e:  # noqa: BLE001 - what the worker lacks is the answer
+        return {"ok": False, "error": f"{type(e).__name__}: {e}", "python": _sys.executable}
+
+
+def _remedy(address, answer, version):
+    if answer.get("ok"):
+        why = f"has aerom {answer.get('version')}, the study runs {version}"
+    else:
+        why = f"cannot import aerom ({answer.get('error')})"
+    return (f"worker {address} {why}; install aerom {version} there (cmake --install build, for its Python "
+            f"{answer.get('python')}) or start the worker with PYTHONPATH=<aerom build>/python")
+
+
+def _by_value(function):
+    # cloudpickle pickles a module's functions by reference, which a worker without that module
+    # cannot load; registered by value, the function travels with its code.
+    import cloudpickle
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    try:
+        return cloudpickle.dumps(function)
+    finally:
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+def _check_workers(client, version):
+    """Every worker of the cluster imports aerom at `version`, else WorkerCheckError (before any
+    row runs). Workers that join later are checked by a worker plugin as they join: a bad one posts
+    an event on the topic aerom-worker-check (the study prints it as a warning) and is given no
+    row. Returns the resource name the rows ask for."""
+    import pickle
+    probe = pickle.loads(_by_value(_worker_probe))
+    answers = client.run(probe)
+    if not answers:
+        raise WorkerCheckError(f"the scheduler {client.scheduler.address} has no worker")
+    bad = [_remedy(a, r, version) for a, r in sorted(answers.items()) if not (r.get("ok") and r.get("version") == version)]
+    if bad:
+        raise WorkerCheckError("; ".join(bad))
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class AeromWorkerCheck(WorkerPlugin):
+        """On each worker, now and as it joins: one that imports aerom at the study's version gets
+        the resource `aerom-VERSION` (one unit per thread), which every row asks for, so the
+        scheduler sends rows to checked workers only; one that does not posts an event and gets
+        no row."""
+        name = "aerom-worker-check"
+
+        def __init__(self, version, probe):
+            self.version, self.probe = version, probe
+
+        async def setup(self, worker):
+            answer = self.probe()
+            if answer.get("ok") and answer.get("version") == self.version:
+                await worker.set_resources(**{"aerom-" + self.version: worker.state.nthreads})
+            else:
+                # Posted once the worker's stream to the scheduler is up: setup runs while the
+                # worker registers, and an event sent then is lost.
+                event = {"address": worker.address, "answer": answer}
+                worker.loop.call_later(1.0, worker.log_event, "aerom-worker-check", event)
+
+    client.register_worker_plugin(AeromWorkerCheck(version, probe), name="aerom-worker-check")
+    return "aerom-" + version
+
+
+def _connect(scheduler, workers):
+    """(client, cluster, resource): the cluster a study runs on; resource, which every row asks
+    for, is None on the LocalCluster (its workers are this process's forks)."""
+    from distributed import Client
+    if not scheduler:
+        cluster = local_cluster(workers)
+        return Client(cluster), cluster, None
+    try:
+        client = Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError) as e:
+        raise StudyError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {e})") from None
+    try:
+        resource = _check_workers(client, getattr(_core, "__version__", "?"))
+    except BaseException:
+        client.close()
+        raise
+    return client, None, resource
+
+
+def _run_on_dask(spec, todo, table, bar, client, resource=None):
+    from distributed import as_completed
+    late = []  # workers that joined and failed the check (events of the worker plugin)
+    client.subscribe_topic("aerom-worker-check", lambda event: late.append(event[1]))
+    failed = 0
+    # Rows go to the workers in chunks of about 1/12 of a worker's share (at most 64): the
+    # scheduler runs in this process, on the same cores as the workers, and a task costs it a
+    # few ms (bench/bench_sweep.py), while a chunk's rows still finish close together. A chunk
+    # whose worker dies is run again elsewhere (retries).
+    slots = sum(client.nthreads().values()) or 1
+    size = max(1, min(64, len(todo) // (12 * slots)))
+    chunks = [todo[k:k + size] for k in range(0, len(todo), size)]
+    futures = {client.submit(run_rows, spec["case_path"], chunk, spec["threads_per_row"], spec["set"], pure=False,
+                             retries=3, resources={resource: 1} if resource else None): chunk for chunk in chunks}
+    pending = as_completed(futures)
+    try:
+        warned = 0
+        for fut in pending:
+            for e in late[warned:]:
+                print(f"sweep: warning: {_remedy(e['address'], e['answer'], getattr(_core, '__version__', '?'))}; "
+                      "it gets no row", file=sys.stderr)
+            warned = len(late)
             try:
                 rows = fut.result()
-            except Exception as e:  # noqa: BLE001 - a lost worker is its rows' error, not the study's
+            except Exception as e:  # noqa: BLE001 - a chunk lost after its retries is its rows' error
                 rows = [{"row": i, "status": "error", "error": f"worker failed: {type(e).__name__}: {e}",
                          "params": _params_key(p), **p} for i, p in futures[fut]]
             for r in rows:
@@ -534,9 +792,9 @@ def _run_on_dask(spec, todo, table, bar, scheduler, workers):
                 failed += r["status"] != "ok"
                 bar.step(r["status"] == "ok")
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        for f in futures:
+            f.cancel()
+        client.unsubscribe_topic("aerom-worker-check")
     return failed
 
 
@@ -557,6 +815,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     ap.add_argument("--in-process", action="store_true", help="run the rows here, one after another (no Dask)")
     ap.add_argument("--retry-failed", action="store_true", help="run the rows that failed before again")
+    ap.add_argument("--restart", action="store_true", help="discard DIR's results and run the study afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
     if a.workers is not None and not 1 <= a.workers <= 4096:
@@ -564,10 +823,13 @@ def main(argv=None):
         return 2
     try:
         s = run_study(a.spec, a.out, scheduler=a.scheduler, workers=a.workers, in_process=a.in_process,
-                      retry_failed=a.retry_failed, progress=not a.quiet)
+                      retry_failed=a.retry_failed, progress=not a.quiet, restart=a.restart)
     except StudyError as e:
         print(f"sweep: error: {e}", file=sys.stderr)
-        return 1
-    print(f"sweep: {s['rows']} rows: {s['ran']} run ({s['failed']} failed), {s['skipped']} already done; "
+        return 2
+    before = (f", {s['failed_before']} failed before and not retried (--retry-failed runs them)"
+              if s["failed_before"] else "")
+    print(f"sweep: {s['rows']} rows: {s['ran']} run ({s['failed']} failed), {s['skipped']} already done{before}; "
           f"{s['seconds']:.2f} s -> {os.path.join(a.out, 'results.csv')}")
-    return 0
+    # Non-zero while any row of the study is failed: the table is not the study's yet.
+    return 1 if s["failed"] or s["failed_before"] else 0

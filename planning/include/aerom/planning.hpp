@@ -55,6 +55,8 @@ struct CaseOverrides {
   std::optional<int> threads;             // search.threads and refine.threads
   std::optional<std::uint64_t> seed;      // search.seed (and the refine's random starts)
   std::optional<std::string> algorithm;   // search.algorithm
+  std::string robot_urdf;                 // the robot's URDF text instead of reading the file (a
+                                          // pickled case on another machine); errors name robot_path
 };
 
 /// An end-effector pose target in the inertial frame (paper Eq. 16, 19): the case's
