@@ -11,7 +11,6 @@
 namespace {
 
 using namespace aerom;
-constexpr double kDeg = M_PI / 180.0;
 
 const RobotModel& robot() {
   static const RobotModel m = loadRobotUrdfFile(std::string(AEROM_SOURCE_DIR) + "/examples/robots/zhao2022_aerom.urdf").model;
@@ -33,12 +32,12 @@ Setup makeCase(bool case3) {
     q0 << 5, -10, 10, 20, -10, -20;
     qf << -10, -20, 0, 0, 0, -40;
   }
-  Setup s{PlanningProblem(robot(), BezierFormulation::general(q0 * kDeg, qf * kDeg, case3 ? 8 : 12), 20.0), {}, {}};
+  Setup s{PlanningProblem(robot(), BezierFormulation::general(q0 * kRadPerDeg, qf * kRadPerDeg, case3 ? 8 : 12), 20.0), {}, {}};
   s.problem.integrator.kind = IntegratorKind::Magnus6;
   s.problem.integrator.steps = case3 ? 36 : 12;
   s.problem.quadrature.panels = 12;
   if (case3) {
-    s.problem.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kDeg));
+    s.problem.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kRadPerDeg));
     s.problem.base_desired = BasePose<double>();
     s.problem.base_reference = *s.problem.base_desired;
     s.options.constrain_base_attitude = true;

@@ -61,7 +61,10 @@ std::string readWholeFile(const std::string& path) {
 
 PyRobot robotFromText(std::string text, const std::string& source, const RobotLoadOptions& o) {
   LoadedRobot r = loadRobotUrdfString(text, source, o);
-  PyRobot out{std::make_shared<const RobotModel>(std::move(r.model)), std::move(r.warnings), std::move(r.visuals)};
+  PyRobot out;
+  out.model = std::make_shared<const RobotModel>(std::move(r.model));
+  out.warnings = std::move(r.warnings);
+  out.visuals = std::move(r.visuals);
   out.urdf_text = std::move(text);
   out.source = source;
   out.options = o;
@@ -225,11 +228,14 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
 // __dict__): the YAML text, source name, base folder and overrides, the URDF text it loaded, and
 // the robot it plans with (the file's, or one given to with_robot).
 py::object pythonCase(PlanningCase c, const std::string& yaml, const std::string& base_dir, const CaseOverrides& o) {
-  PyRobot robot;
   const std::string urdf = o.robot_urdf.empty() ? readWholeFile(c.robot_path) : o.robot_urdf;
-  RobotLoadOptions load;
-  load.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
-  robot = PyRobot{c.robot, c.robot_warnings, loadRobotUrdfString(urdf, c.robot_path, load).visuals, urdf, c.robot_path, load, {}};
+  PyRobot robot;
+  robot.options.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
+  robot.model = c.robot;
+  robot.warnings = c.robot_warnings;
+  robot.visuals = loadRobotUrdfString(urdf, c.robot_path, robot.options).visuals;
+  robot.urdf_text = urdf;
+  robot.source = c.robot_path;
   py::tuple state = py::make_tuple(1, yaml, c.source, base_dir, o.robot_path, o.threads ? py::cast(*o.threads) : py::none(),
                                    o.seed ? py::cast(*o.seed) : py::none(), o.algorithm ? py::cast(*o.algorithm) : py::none(),
                                    urdf);
@@ -526,7 +532,11 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("robot", [](const py::object& self) -> py::object {
         if (py::hasattr(self, "_robot")) return self.attr("_robot");
         const PlanningCase& c = self.cast<const PlanningCase&>();
-        return py::cast(PyRobot{c.robot, c.robot_warnings, withStandIns(*c.robot, {})});
+        PyRobot r;  // a case made without its source (no URDF text: it does not pickle)
+        r.model = c.robot;
+        r.warnings = c.robot_warnings;
+        r.visuals = withStandIns(*c.robot, {});
+        return py::cast(r);
       })
       .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })
       .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })

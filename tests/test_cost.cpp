@@ -12,7 +12,6 @@
 namespace aerom {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 using test::deg;
 
@@ -24,7 +23,7 @@ const RobotModel& robot() {
 // Case 3 like: free base, initial attitude off the target, both Gamma terms, base and EE targets.
 PlanningProblem case3Problem(BezierFormulation f, NormKind norm) {
   PlanningProblem p(robot(), std::move(f), 20.0);
-  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kDeg));
+  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5, 5, -5) * kRadPerDeg));
   p.base_reference = BasePose<double>{};
   p.base_desired = BasePose<double>{};
   Placement<double> ee;
@@ -130,7 +129,7 @@ TEST(Cost, WeightsAndUnits) {
   PlanningProblem p(robot(), f, 1.0);
   p.mode = BaseMode::Fixed;
   Eigen::VectorXd ref = c;
-  ref[2] -= 0.5 * kDeg;
+  ref[2] -= 0.5 * kRadPerDeg;
   p.q_reference = ref;
   p.gamma1_weight = 0;
   const Eigen::VectorXd x = c;
@@ -175,7 +174,7 @@ TEST(Cost, FitnessSchemes) {
   const Fitness at_goal = evaluateFitness(p, s, exact.data());
   EXPECT_NEAR(at_goal.violation, 0.0, 1e-12);
   Eigen::VectorXd off = exact;
-  off[0] += 1.0 * kDeg;
+  off[0] += 1.0 * kRadPerDeg;
   const Fitness missed = evaluateFitness(p, s, off.data());
   EXPECT_NEAR(missed.violation, s.w_dq * 1.0, 1e-9);  // 1 deg of dq, weight per degree
 }

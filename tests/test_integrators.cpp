@@ -13,7 +13,6 @@ namespace {
 using test::paperRobot;
 using test::randomVector;
 
-constexpr double kDeg = M_PI / 180.0;
 
 using test::deg;
 

@@ -15,7 +15,6 @@ namespace aerom {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kDeg = M_PI / 180.0;
 
 class PlanCli : public ::testing::Test {
  protected:
@@ -116,14 +115,14 @@ TEST(Refine, PaperFormulationLandsExactlyOnTheEndPoint) {
   Eigen::VectorXd q0(6), qf(6);
   q0 << 0, 30, 30, 20, 50, 30;
   qf << 10, 0, 60, 10, 30, 20;
-  PlanningProblem p(m, BezierFormulation::paper(q0 * kDeg, qf * kDeg), 20.0);
+  PlanningProblem p(m, BezierFormulation::paper(q0 * kRadPerDeg, qf * kRadPerDeg), 20.0);
   p.mode = BaseMode::Fixed;
   p.gamma1_weight = 0;
-  Eigen::VectorXd start = qf * kDeg;
-  start[0] += 0.3 * kDeg;
-  start[4] -= 0.2 * kDeg;
+  Eigen::VectorXd start = qf * kRadPerDeg;
+  start[0] += 0.3 * kRadPerDeg;
+  start[4] -= 0.2 * kRadPerDeg;
   const RefineResult r = refineCandidates(p, FitnessSettings{}, {start}, RefineOptions{});
-  EXPECT_EQ(r.best.x, qf * kDeg);
+  EXPECT_EQ(r.best.x, qf * kRadPerDeg);
   EXPECT_EQ(r.best.constraint_norm, 0.0);
 }
 
@@ -132,13 +131,13 @@ PlanningProblem case2General(const RobotModel& m, int degree = 7) {
   Eigen::VectorXd q0(6), qf(6);
   q0 << 5, -10, 10, 20, -10, -20;
   qf << -10, -20, 0, 0, 0, -40;
-  PlanningProblem p(m, BezierFormulation::general(q0 * kDeg, qf * kDeg, degree), 20.0);
+  PlanningProblem p(m, BezierFormulation::general(q0 * kRadPerDeg, qf * kRadPerDeg, degree), 20.0);
   p.gamma2_weight = 0;
   p.integrator.kind = IntegratorKind::Magnus6;
   p.integrator.steps = 10;
   p.quadrature.panels = 5;
-  p.limits.qdot_max = Eigen::VectorXd::Constant(6, 10 * kDeg);
-  p.limits.qddot_max = Eigen::VectorXd::Constant(6, 5 * kDeg);
+  p.limits.qdot_max = Eigen::VectorXd::Constant(6, 10 * kRadPerDeg);
+  p.limits.qddot_max = Eigen::VectorXd::Constant(6, 5 * kRadPerDeg);
   return p;
 }
 
@@ -147,15 +146,15 @@ PlanningProblem case3General(const RobotModel& m, double qdot_deg_s, double qddo
   Eigen::VectorXd q0(6), qf(6);
   q0 << -10, 30, 40, 60, 30, 75;
   qf << 10, 20, 50, 75, 45, 90;
-  PlanningProblem p(m, BezierFormulation::general(q0 * kDeg, qf * kDeg, 7), 20.0);
+  PlanningProblem p(m, BezierFormulation::general(q0 * kRadPerDeg, qf * kRadPerDeg, 7), 20.0);
   p.integrator.kind = IntegratorKind::Magnus6;
   p.integrator.steps = 10;
   p.quadrature.panels = 5;
-  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5 * kDeg, 5 * kDeg, -5 * kDeg)));
+  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(-5 * kRadPerDeg, 5 * kRadPerDeg, -5 * kRadPerDeg)));
   p.base_desired = BasePose<double>();
   p.base_reference = *p.base_desired;
-  p.limits.qdot_max = Eigen::VectorXd::Constant(6, qdot_deg_s * kDeg);
-  p.limits.qddot_max = Eigen::VectorXd::Constant(6, qddot_deg_s2 * kDeg);
+  p.limits.qdot_max = Eigen::VectorXd::Constant(6, qdot_deg_s * kRadPerDeg);
+  p.limits.qddot_max = Eigen::VectorXd::Constant(6, qddot_deg_s2 * kRadPerDeg);
   return p;
 }
 
@@ -343,7 +342,7 @@ TEST(Refine, EndEffectorGradientsInTangentFormMatchJets) {
   PlanningProblem p = case2General(m);
   p.formulation = BezierFormulation::general(p.formulation.q0(), p.formulation.qf(), 7, true);
   Placement<double> target;
-  target.R = rotationFromRpy<double>(Vec3<double>(165 * kDeg, -15 * kDeg, 50 * kDeg));
+  target.R = rotationFromRpy<double>(Vec3<double>(165 * kRadPerDeg, -15 * kRadPerDeg, 50 * kRadPerDeg));
   target.t = Vec3<double>(1.05, 0.2, -0.9);
   p.ee_desired = target;
   RefineOptions o;

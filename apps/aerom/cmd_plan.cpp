@@ -15,7 +15,6 @@
 namespace aerom::app {
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
 
 struct PlanArgs {
   std::string case_path, out;
@@ -87,9 +86,9 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   std::printf("Gamma_1     %.12g\nGamma_2     %.12g\nGamma       %.12g   (norm: %s)\n", t.gamma1, t.gamma2,
               t.objective(), normName(p.norm).c_str());
   std::printf("dq (deg)   ");
-  for (int i = 0; i < t.dq.size(); ++i) std::printf(" %.6g", t.dq[i] * kDeg);
+  for (int i = 0; i < t.dq.size(); ++i) std::printf(" %.6g", t.dq[i] * kDegPerRad);
   std::printf("\ndchi_b      position (m) %.6g %.6g %.6g, attitude (deg) %.6g %.6g %.6g\n", t.base_error[0],
-              t.base_error[1], t.base_error[2], t.base_error[3] * kDeg, t.base_error[4] * kDeg, t.base_error[5] * kDeg);
+              t.base_error[1], t.base_error[2], t.base_error[3] * kDegPerRad, t.base_error[4] * kDegPerRad, t.base_error[5] * kDegPerRad);
   // The limits as `plan` decides them: at the exact extrema (the hull of the control points is
   // only a certificate, far above the curve on reshaped paths).
   const LimitMargins lm = exactLimitMargins(BezierTrajectory<double>(p.formulation.controlPoints(x.data()), p.T), p.limits);
@@ -101,8 +100,8 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   }
   std::printf("limits      %s at the exact extrema (exceedance %.6g); smallest margins q %.6g deg, qdot %.6g deg/s, "
               "qddot %.6g deg/s^2\n",
-              lm.respected() ? "respected" : "VIOLATED", lm.violation, margin_q * kDeg, margin_qdot * kDeg,
-              margin_qddot * kDeg);
+              lm.respected() ? "respected" : "VIOLATED", lm.violation, margin_q * kDegPerRad, margin_qdot * kDegPerRad,
+              margin_qddot * kDegPerRad);
   std::printf("fitness     objective %.12g, violation %.12g\n", f.objective, f.violation);
 }
 

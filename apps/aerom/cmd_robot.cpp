@@ -11,7 +11,6 @@
 namespace aerom::app {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 void printRobot(const std::string& file, bool strict, const std::string& ee) {
   RobotLoadOptions opt;
@@ -33,7 +32,7 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
     o << "  body " << i + 1 << " ('" << j.child_link << "'): mass " << b.mass << " kg, CoM (" << b.com.x() << ", "
       << b.com.y() << ", " << b.com.z() << ") m in link frame\n";
     o << "    joint '" << j.name << "': axis (" << j.axis.x() << ", " << j.axis.y() << ", " << j.axis.z()
-      << "), limits [" << j.lower * kRadToDeg << ", " << j.upper * kRadToDeg << "] deg";
+      << "), limits [" << j.lower * kDegPerRad << ", " << j.upper * kDegPerRad << "] deg";
     if (j.velocity_limit > 0) o << ", velocity " << j.velocity_limit << " rad/s";
     o << "\n";
   }

@@ -51,7 +51,6 @@ void simulate(const SimulateArgs& a) {
 
   // The robot's joint limits at the exact extrema of q(t) (bernsteinRange): simulating a path that
   // leaves them is allowed (a study may want it) but never silent.
-  constexpr double kDeg = 180.0 / M_PI;
   nlohmann::json joint_limits = nlohmann::json::array();
   bool respected = true;
   for (int i = 0; i < model.nq(); ++i) {
@@ -59,12 +58,12 @@ void simulate(const SimulateArgs& a) {
     const auto& j = model.joints[i];
     const bool inside = range.lo >= j.lower && range.hi <= j.upper;
     respected = respected && inside;
-    joint_limits.push_back({{"joint", i + 1}, {"name", j.name}, {"range_deg", {range.lo * kDeg, range.hi * kDeg}},
-                            {"limits_deg", {j.lower * kDeg, j.upper * kDeg}}, {"respected", inside}});
+    joint_limits.push_back({{"joint", i + 1}, {"name", j.name}, {"range_deg", {range.lo * kDegPerRad, range.hi * kDegPerRad}},
+                            {"limits_deg", {j.lower * kDegPerRad, j.upper * kDegPerRad}}, {"respected", inside}});
     if (!inside)
       std::fprintf(stderr, "aerom: warning: %s: joint %d ('%s') leaves its limits [%.6g, %.6g] deg: q ranges over [%.6g, %.6g] deg\n",
-                   a.trajectory.c_str(), i + 1, j.name.c_str(), j.lower * kDeg, j.upper * kDeg, range.lo * kDeg,
-                   range.hi * kDeg);
+                   a.trajectory.c_str(), i + 1, j.name.c_str(), j.lower * kDegPerRad, j.upper * kDegPerRad, range.lo * kDegPerRad,
+                   range.hi * kDegPerRad);
   }
 
   nlohmann::json summary = {

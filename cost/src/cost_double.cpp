@@ -192,16 +192,15 @@ double exactLimitViolation(const BezierTrajectory<double>& c, const JointLimits&
 
 Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& s, const double* x) {
   const CostTerms<double> t = evaluateCostTerms(problem, x);
-  constexpr double kDeg = 180.0 / M_PI;
   Fitness f;
   f.objective = t.objective();
   const BezierTrajectory<double> traj(problem.formulation.controlPoints(x), problem.T);
-  f.violation = s.w_dq * t.dq.norm() * kDeg + s.w_limits * exactLimitViolation(traj, problem.limits);
+  f.violation = s.w_dq * t.dq.norm() * kDegPerRad + s.w_limits * exactLimitViolation(traj, problem.limits);
   if (problem.base_desired)
-    f.violation += s.w_base_angle * t.base_error.tail<3>().norm() * kDeg +
+    f.violation += s.w_base_angle * t.base_error.tail<3>().norm() * kDegPerRad +
                    s.w_base_position * t.base_error.head<3>().norm();
   if (problem.ee_desired)
-    f.violation += s.w_ee_angle * t.ee_error.tail<3>().norm() * kDeg + s.w_ee_position * t.ee_error.head<3>().norm();
+    f.violation += s.w_ee_angle * t.ee_error.tail<3>().norm() * kDegPerRad + s.w_ee_position * t.ee_error.head<3>().norm();
   return f;
 }
 

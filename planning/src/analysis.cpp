@@ -9,7 +9,6 @@
 namespace aerom {
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
 
 std::vector<double> toStd(const Eigen::VectorXd& v, double scale = 1.0) {
   std::vector<double> out(v.size());
@@ -34,8 +33,8 @@ nlohmann::json costTermsJson(const CostTerms<double>& t, const PlanningProblem& 
           {"gamma2", t.gamma2},
           {"total", t.objective()},
           {"norm", normName(p.norm)},
-          {"dq_deg", toStd(t.dq, kDeg)},
-          {"base_error", {{"position_m", toStd(t.base_error.head<3>())}, {"attitude_deg", toStd(t.base_error.tail<3>(), kDeg)}}},
+          {"dq_deg", toStd(t.dq, kDegPerRad)},
+          {"base_error", {{"position_m", toStd(t.base_error.head<3>())}, {"attitude_deg", toStd(t.base_error.tail<3>(), kDegPerRad)}}},
           {"limit_violation_hull", {{"q_rad", t.limit_violation[0]}, {"qdot_rad_s", t.limit_violation[1]},
                                     {"qddot_rad_s2", t.limit_violation[2]}}}};
 }
@@ -79,15 +78,15 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   nlohmann::json limits = nlohmann::json::array();
   for (const auto& j : margins.joints) {
     const int i = j.joint;
-    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDeg, j.q.hi * kDeg}},
-                      {"peak_qdot_deg_s", j.qdot.absMax() * kDeg}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDeg},
+    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDegPerRad, j.q.hi * kDegPerRad}},
+                      {"peak_qdot_deg_s", j.qdot.absMax() * kDegPerRad}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDegPerRad},
                       {"peak_qdot_over_limit", j.qdot.absMax() / p.limits.qdot_max[i]},
                       {"peak_qddot_over_limit", j.qddot.absMax() / p.limits.qddot_max[i]},
                       // null: no position limit (a continuous joint)
                       {"margin_q_deg", std::isfinite(std::min(j.margin_q_low, j.margin_q_high))
-                                           ? nlohmann::json(std::min(j.margin_q_low, j.margin_q_high) * kDeg)
+                                           ? nlohmann::json(std::min(j.margin_q_low, j.margin_q_high) * kDegPerRad)
                                            : nlohmann::json(nullptr)},
-                      {"margin_qdot_deg_s", j.margin_qdot * kDeg}, {"margin_qddot_deg_s2", j.margin_qddot * kDeg},
+                      {"margin_qdot_deg_s", j.margin_qdot * kDegPerRad}, {"margin_qddot_deg_s2", j.margin_qddot * kDegPerRad},
                       {"respected", j.respected()}});
   }
   const bool respected = margins.respected();
@@ -135,18 +134,18 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"degree", traj.degree()},
       {"formulation", p.formulation.kind() == BezierFormulation::Kind::Paper ? "paper" : "general"},
       {"control_points_rad", cp},
-      {"q_final_deg", toStd(qT, kDeg)},
-      {"dq_deg", toStd(terms.dq, kDeg)},
-      {"qdot_final_deg_s", toStd(qdT, kDeg)},
-      {"qddot_final_deg_s2", toStd(qddT, kDeg)},
+      {"q_final_deg", toStd(qT, kDegPerRad)},
+      {"dq_deg", toStd(terms.dq, kDegPerRad)},
+      {"qdot_final_deg_s", toStd(qdT, kDegPerRad)},
+      {"qddot_final_deg_s2", toStd(qddT, kDegPerRad)},
       {"base_final", poseJson(xf)},
-      {"base_disturbance", {{"peak_attitude_deg", peak_att * kDeg}, {"peak_position_m", peak_pos},
-                            {"final_attitude_deg", logSO3<double>(Mat3<double>(R0.transpose() * xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
+      {"base_disturbance", {{"peak_attitude_deg", peak_att * kDegPerRad}, {"peak_position_m", peak_pos},
+                            {"final_attitude_deg", logSO3<double>(Mat3<double>(R0.transpose() * xf.attitude.normalized().toRotationMatrix())).norm() * kDegPerRad},
                             {"final_position_m", (xf.position - p.base_initial.position).norm()}}},
       {"base_final_to_desired", p.base_desired
            ? nlohmann::json{{"attitude_error_deg",
                              logSO3<double>(Mat3<double>(p.base_desired->attitude.normalized().toRotationMatrix().transpose() *
-                                                         xf.attitude.normalized().toRotationMatrix())).norm() * kDeg},
+                                                         xf.attitude.normalized().toRotationMatrix())).norm() * kDegPerRad},
                             {"position_error_m", (xf.position - p.base_desired->position).norm()},
                             {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}}
            : nlohmann::json(nullptr)},
@@ -182,7 +181,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
     nlohmann::json e = c.echo["end_effector"];
     e["final"] = endEffectorJson(model, ee, qT, xf);
     e["ee_error_refine_discretization"] = {{"position_m", terms.ee_error.head<3>().norm()},
-                                           {"attitude_deg", terms.ee_error.tail<3>().norm() * kDeg}};
+                                           {"attitude_deg", terms.ee_error.tail<3>().norm() * kDegPerRad}};
     summary["end_effector"] = e;
   }
   checkFinite(summary, "");

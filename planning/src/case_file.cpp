@@ -33,8 +33,6 @@ std::string overWorkCap(const std::string& product, double work) {
   return product + b;
 }
 
-constexpr double kDeg = M_PI / 180.0;
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 // A YAML mapping read field by field; remembers which keys were used so unknown ones are errors.
 class Fields {
@@ -241,14 +239,14 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
 
   const std::string mode = top.choice("mode", "", {"fixed", "free"});
   echo["mode"] = mode;
-  const Eigen::VectorXd q0 = top.vector("q0_deg", n) * kDeg;
+  const Eigen::VectorXd q0 = top.vector("q0_deg", n) * kRadPerDeg;
   // With a constrained end-effector target q^f is optional: the end is a decision, and qf_deg
   // (or else the fixed-base inverse kinematics of the target) is its initial guess.
   if (!free_end && !top.has("qf_deg")) top.fail("qf_deg", "missing (required unless end_effector constrains a target)");
   const bool qf_given = top.has("qf_deg");
-  Eigen::VectorXd qf = qf_given ? Eigen::VectorXd(top.vector("qf_deg", n) * kDeg) : q0;
-  echo["q0_deg"] = toStd(q0 / kDeg);
-  echo["qf_deg"] = qf_given ? nlohmann::json(toStd(qf / kDeg)) : nlohmann::json(nullptr);
+  Eigen::VectorXd qf = qf_given ? Eigen::VectorXd(top.vector("qf_deg", n) * kRadPerDeg) : q0;
+  echo["q0_deg"] = toStd(q0 / kRadPerDeg);
+  echo["qf_deg"] = qf_given ? nlohmann::json(toStd(qf / kRadPerDeg)) : nlohmann::json(nullptr);
 
   // Trajectory formulation.
   Fields tr = top.optionalSub("trajectory");
@@ -282,13 +280,13 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     Fields lim = top.sub("limits");
     if (lim.has("q_deg") && !lim.isText("q_deg")) {
       Fields q = lim.sub("q_deg");
-      limits.q_min = q.vector("min", n) * kDeg;
-      limits.q_max = q.vector("max", n) * kDeg;
+      limits.q_min = q.vector("min", n) * kRadPerDeg;
+      limits.q_max = q.vector("max", n) * kRadPerDeg;
     } else if (lim.has("q_deg") && lim.text("q_deg") != "robot") {
       lim.fail("q_deg", "expected 'robot' or {min: [...], max: [...]}");
     }
-    limits.qdot_max = lim.numberOrVector("qdot_max_deg_s", n) * kDeg;
-    limits.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n) * kDeg;
+    limits.qdot_max = lim.numberOrVector("qdot_max_deg_s", n) * kRadPerDeg;
+    limits.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n) * kRadPerDeg;
     for (int i = 0; i < n; ++i) {
       const std::string j = " (joint " + std::to_string(i + 1) + ")";
       if (!(limits.q_min[i] < limits.q_max[i])) lim.fail("q_deg", "min must be below max" + j);
@@ -301,12 +299,12 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     // A continuous joint has no position limit: null in the echo (JSON has no infinity).
     const auto degreesOrNull = [](const Eigen::VectorXd& v) {
       nlohmann::json out = nlohmann::json::array();
-      for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / kDeg) : nlohmann::json(nullptr));
+      for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / kRadPerDeg) : nlohmann::json(nullptr));
       return out;
     };
     echo["limits"] = {{"q_min_deg", degreesOrNull(limits.q_min)}, {"q_max_deg", degreesOrNull(limits.q_max)},
-                      {"qdot_max_deg_s", toStd(limits.qdot_max / kDeg)},
-                      {"qddot_max_deg_s2", toStd(limits.qddot_max / kDeg)}};
+                      {"qdot_max_deg_s", toStd(limits.qdot_max / kRadPerDeg)},
+                      {"qddot_max_deg_s2", toStd(limits.qddot_max / kRadPerDeg)}};
   }
 
   // Maneuver time: a number, or eq20 (the shortest admissible time of the straight line, Eq. 20).
@@ -381,13 +379,13 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       problem->formulation = makeFormulation(qf);
     }
     problem->ee_desired = ee->target;
-    const Vec3<double> rpy = rpyFromRotation<double>(ee->target.R) * kRadToDeg;
+    const Vec3<double> rpy = rpyFromRotation<double>(ee->target.R) * kDegPerRad;
     echo["end_effector"] = {{"frame", ee->frame},
                             {"target", {{"position_m", {ee->target.t[0], ee->target.t[1], ee->target.t[2]}},
                                         {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
                             {"constrain", constrainName(ee->constrain)},
                             {"qf_guess", qf_given ? "qf_deg" : "fixed-base inverse kinematics"},
-                            {"naive_qf_deg", toStd(ee->naive_qf / kDeg)},
+                            {"naive_qf_deg", toStd(ee->naive_qf / kRadPerDeg)},
                             {"naive_ik_residual", ee->naive_ik_residual}};
   }
 
@@ -512,7 +510,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     if (const auto* pg = algorithm.extract<Pagmo>())
       if (!pg->options.IsValid(&why)) throw InputError(path + ": " + why);
     c.options.search = algorithm;
-    c.options.search_half_width = half_width_deg * kDeg;
+    c.options.search_half_width = half_width_deg * kRadPerDeg;
     echo["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
                       {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
                       {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", has_epsilon ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
@@ -533,7 +531,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.straight_line = f.boolean("straight_line", r.straight_line);
     r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
     r.random_starts = static_cast<int>(f.integer("random_starts", r.random_starts));
-    r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kRadToDeg) / kRadToDeg;
+    r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kDegPerRad) / kDegPerRad;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
     r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows));  // range: IsValid
@@ -572,7 +570,7 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     }
     echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
                       {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
-                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kRadToDeg},
+                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
                       {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
                       {"limit_windows", r.limit_windows},
                       {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},

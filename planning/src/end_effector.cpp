@@ -10,7 +10,6 @@
 namespace aerom {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 // Residual [p_e - p_t (m); log(R_t^T R_e) (rad)] with the base held at `base`.
 struct FixedBaseEndEffectorResidual {
@@ -101,8 +100,8 @@ nlohmann::json endEffectorJson(const RobotModel& model, const EndEffectorTarget&
   const Mat3<double> Rb = base_final.attitude.normalized().toRotationMatrix();
   const Vec3<double> pe = base_final.position + Rb * data.end_effector.t;
   const Mat3<double> Re = Rb * data.end_effector.R;
-  const Vec3<double> rpy = rpyFromRotation<double>(Re) * kRadToDeg;
-  const double att = logSO3<double>(Mat3<double>(ee.target.R.transpose() * Re)).norm() * kRadToDeg;
+  const Vec3<double> rpy = rpyFromRotation<double>(Re) * kDegPerRad;
+  const double att = logSO3<double>(Mat3<double>(ee.target.R.transpose() * Re)).norm() * kDegPerRad;
   const double pos = (pe - ee.target.t).norm();
   if (!pe.allFinite() || !std::isfinite(att)) throw std::runtime_error("end effector: the final pose is not finite");
   return {{"position_m", {pe[0], pe[1], pe[2]}}, {"rpy_deg", {rpy[0], rpy[1], rpy[2]}},

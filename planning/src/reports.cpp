@@ -28,7 +28,6 @@ std::string formatDouble(double v) {
 }
 
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                           const BasePoseSolution& solution) {
@@ -51,7 +50,7 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
     const Eigen::Quaterniond a = solution.pose[k].attitude.normalized();
     const Mat3<double> R = a.toRotationMatrix();
     const Vec3<double>& p = solution.pose[k].position;
-    const Vec3<double> rpy = rpyFromRotation<double>(R) * kRadToDeg;
+    const Vec3<double> rpy = rpyFromRotation<double>(R) * kDegPerRad;
     const Vec3<double> ee = p + R * data.end_effector.t;
     o << formatDouble(t);
     for (int i = 0; i < n; ++i) put(q[i]);
@@ -99,14 +98,14 @@ std::string refineConvergenceCsv(const std::vector<RefineProgress>& history) {
 BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<double>& rpy_deg) {
   BasePose<double> p;
   p.position = position_m;
-  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy_deg * (M_PI / 180.0))));
+  p.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(rpy_deg * kRadPerDeg)));
   return p;
 }
 
 nlohmann::json poseJson(const BasePose<double>& pose) {
   const Eigen::Quaterniond a = pose.attitude.normalized();
   const Mat3<double> R = a.toRotationMatrix();
-  const Vec3<double> rpy = rpyFromRotation<double>(R) * kRadToDeg;
+  const Vec3<double> rpy = rpyFromRotation<double>(R) * kDegPerRad;
   const Vec3<double> rv = logSO3<double>(R);
   return {{"position_m", {pose.position.x(), pose.position.y(), pose.position.z()}},
           {"quaternion_wxyz", {a.w(), a.x(), a.y(), a.z()}},

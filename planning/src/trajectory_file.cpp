@@ -111,7 +111,7 @@ std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const
     cp.push_back(row);
   }
   const Vec3<double> rpy =
-      rpyFromRotation<double>(base_initial.attitude.normalized().toRotationMatrix()) * (180.0 / M_PI);
+      rpyFromRotation<double>(base_initial.attitude.normalized().toRotationMatrix()) * kDegPerRad;
   const json j = {{"T", trajectory.duration()},
                   {"degree", trajectory.degree()},
                   {"control_points", cp},

@@ -19,7 +19,6 @@ namespace {
 using detail::LimitKind;
 using detail::LimitWindows;
 
-constexpr double kDeg = 180.0 / M_PI;
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
 
@@ -70,7 +69,7 @@ void nodeAttitudes(const PlanningProblem& p, const CostTerms<S>& t, S* out) {
   const Mat3<S> R0T = p.base_initial.attitude.normalized().toRotationMatrix().transpose().template cast<S>();
   for (size_t k = 0; k < t.node_poses.size(); ++k) {
     const Vec3<S> phi = logSO3<S>(Mat3<S>(R0T * t.node_poses[k].attitude.normalized().toRotationMatrix()));
-    out[k] = S(kDeg * kDeg) * phi.squaredNorm();
+    out[k] = S(kDegPerRad * kDegPerRad) * phi.squaredNorm();
   }
 }
 
@@ -133,8 +132,8 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   });
   for (int j = 0; j < nodes; ++j, ++k) {
     const Vec3<double>& phi = cj.node_rotation[j];
-    out.values[k] = kDeg * kDeg * phi.squaredNorm();
-    out.jacobian.row(k) = 2 * kDeg * kDeg * phi.transpose() * cj.node_rotation_jacobian[j];
+    out.values[k] = kDegPerRad * kDegPerRad * phi.squaredNorm();
+    out.jacobian.row(k) = 2 * kDegPerRad * kDegPerRad * phi.transpose() * cj.node_rotation_jacobian[j];
   }
   return out;
 }
@@ -261,10 +260,10 @@ class NlpSolver {
     double f;
     if (grad) std::fill(grad, grad + n, 0.0);
     if (mode_ == Mode::ClosestApproach) {
-      const Eigen::VectorXd h = v.values.segment(1, m_) * kDeg;
+      const Eigen::VectorXd h = v.values.segment(1, m_) * kDegPerRad;
       f = h.squaredNorm();
       if (grad) {
-        const Eigen::VectorXd g = 2 * kDeg * v.jacobian.middleRows(1, m_).transpose() * h;
+        const Eigen::VectorXd g = 2 * kDegPerRad * v.jacobian.middleRows(1, m_).transpose() * h;
         for (int d = 0; d < nx_; ++d) grad[d] = g[d];
       }
     } else if (nodes_ > 0) {

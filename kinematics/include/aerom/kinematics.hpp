@@ -4,4 +4,5 @@
 #include "aerom/kinematics/kinematics.hpp"
 #include "aerom/kinematics/robot_model.hpp"
 #include "aerom/kinematics/spatial.hpp"
+#include "aerom/kinematics/units.hpp"
 #include "aerom/kinematics/urdf.hpp"

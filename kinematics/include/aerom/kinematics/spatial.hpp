@@ -1,7 +1,7 @@
 // aerom/kinematics/spatial.hpp: small typed values for rotations and rigid placements.
 //
 // Conventions used everywhere in aerom:
-//  - SI units inside (m, kg, s) and radians; degrees appear only at input/output.
+//  - SI units inside (m, kg, s) and radians; degrees appear only at input/output (units.hpp).
 //  - A Placement<S> {R, t} maps coordinates of a point in a child frame C to its parent frame P:
 //      x_P = R * x_C + t.
 //    Composition reads left to right down the chain: T_0i = T_0(i-1) * T_(i-1)i.
@@ -16,6 +16,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+
+#include "aerom/kinematics/units.hpp"
 
 namespace aerom {
 
