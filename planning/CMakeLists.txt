@@ -4,4 +4,5 @@ add_library(aerom::planning ALIAS aerom_planning)
 target_include_directories(aerom_planning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(aerom_planning PROPERTIES EXPORT_NAME planning)
+target_compile_definitions(aerom_planning PRIVATE AEROM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(aerom_planning PUBLIC aerom::refine nlohmann_json::nlohmann_json PRIVATE yaml-cpp $<BUILD_INTERFACE:aerom_warnings>)

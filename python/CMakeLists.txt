@@ -24,7 +24,7 @@ if(AEROM_BUILD_TESTS)
   # -P: import the package of the build tree, not the sources in python/aerom beside the scripts.
   add_test(NAME python_bindings COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
   set_tests_properties(python_bindings PROPERTIES ENVIRONMENT
-    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR};AEROM_EXECUTABLE=$<TARGET_FILE:aerom>")
   # aerom.sweep on a 2-worker LocalCluster (Debian's python3-distributed).
   add_test(NAME python_sweep COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py)
   set_tests_properties(python_sweep PROPERTIES TIMEOUT 300 ENVIRONMENT
@@ -47,4 +47,3 @@ set(AEROM_PYTHON_INSTALL_DIR lib/${AEROM_PYTHON_VERSION}/dist-packages CACHE STR
   "Where `cmake --install` puts the Python module (relative to the prefix)")
 install(TARGETS aerom_python LIBRARY DESTINATION ${AEROM_PYTHON_INSTALL_DIR}/aerom)
 install(FILES ${AEROM_PYTHON_SOURCES} DESTINATION ${AEROM_PYTHON_INSTALL_DIR}/aerom)
-target_compile_definitions(aerom_python PRIVATE AEROM_VERSION="${PROJECT_VERSION}")

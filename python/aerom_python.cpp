@@ -291,7 +291,7 @@ CaseOverrides caseOverrides(const char* who, const std::string& robot, std::opti
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-  m.attr("__version__") = AEROM_VERSION;
+  m.attr("__version__") = versionString();
   m.doc() = "aerom: free-floating kinematics, base-pose integration and trajectory planning of an aerial "
             "robotic manipulator";
   py::register_exception<RobotLoadError>(m, "RobotLoadError", PyExc_ValueError);
@@ -457,9 +457,29 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "simulate",
-      [](const PyRobot& r, const Eigen::MatrixXd& control_points, double T, const std::string& integrator,
-         int steps, double rtol, double atol, const std::vector<double>& samples, bool fixed,
-         const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
+      [](const PyRobot& r, std::optional<Eigen::MatrixXd> control_points, std::optional<double> T_arg,
+         const std::string& integrator, int steps, double rtol, double atol, const std::vector<double>& samples,
+         std::optional<bool> fixed_arg, std::optional<Eigen::VectorXd> base_position_m,
+         std::optional<Eigen::VectorXd> base_rpy_deg, const py::object& trajectory) {
+        // Either a trajectory (read_trajectory's dict: control points, T, the initial base pose
+        // and the mode, all of it used) or the control points and T with the pose and mode given.
+        bool fixed = fixed_arg.value_or(false);
+        if (!trajectory.is_none()) {
+          if (control_points || T_arg || fixed_arg || base_position_m || base_rpy_deg)
+            throw py::value_error("simulate: trajectory: give it alone, or control_points and T (with fixed, "
+                                  "base_position_m, base_rpy_deg); the trajectory carries all of them");
+          const py::dict t = trajectory.cast<py::dict>();
+          for (const char* key : {"control_points", "T", "base_initial", "mode"})
+            if (!t.contains(key)) throw py::value_error(std::string("simulate: trajectory: no '") + key + "' (use read_trajectory)");
+          control_points = t["control_points"].cast<Eigen::MatrixXd>();
+          T_arg = t["T"].cast<double>();
+          const py::dict b = t["base_initial"].cast<py::dict>();
+          base_position_m = b["position_m"].cast<Eigen::VectorXd>();
+          base_rpy_deg = b["rpy_deg"].cast<Eigen::VectorXd>();
+          fixed = !t["mode"].is_none() && t["mode"].cast<std::string>() == "fixed";
+        }
+        if (!control_points || !T_arg) throw py::value_error("simulate: control_points and T, or trajectory, are needed");
+        const double T = *T_arg;
         IntegratorSettings s;
         s.kind = integratorFromName(integrator);
         // The case file's cap on fixed steps: beyond it a run takes minutes and gigabytes (one
@@ -469,10 +489,10 @@ PYBIND11_MODULE(_core, m) {
         s.steps = steps;
         s.rtol = rtol;
         s.atol = atol;
-        const BezierTrajectory<double> traj = trajectoryFor(r, control_points, T);
+        const BezierTrajectory<double> traj = trajectoryFor(r, *control_points, T);
         std::vector<double> times = samples;
         if (times.empty())
-          for (int k = 0; k <= 200; ++k) times.push_back(T * k / 200);
+          for (int k = 0; k < kSimulateSamples; ++k) times.push_back(T * k / (kSimulateSamples - 1));
         for (size_t k = 0; k < times.size(); ++k) {
           if (!(times[k] >= 0 && times[k] <= T))
             throw py::value_error("simulate: samples[" + std::to_string(k) + "]: must be within [0, T]");
@@ -480,7 +500,9 @@ PYBIND11_MODULE(_core, m) {
             throw py::value_error("simulate: samples[" + std::to_string(k) + "]: sample times must increase strictly");
         }
         const BasePoseSolution sol = integrateBasePose(r.m(), traj, fixed ? BaseMode::Fixed : BaseMode::Free,
-                                                       poseFrom(base_position_m, base_rpy_deg), s, times);
+                                                       poseFrom(base_position_m.value_or(Eigen::VectorXd::Zero(3)),
+                                                                base_rpy_deg.value_or(Eigen::VectorXd::Zero(3))),
+                                                       s, times);
         const DriftMeasures dm = driftMeasures(r.m(), traj, sol);
         py::dict stats;
         stats["twist_evaluations"] = sol.stats.twist_evaluations;
@@ -489,22 +511,27 @@ PYBIND11_MODULE(_core, m) {
         stats["quaternion_norm_drift"] = dm.quaternion_norm_drift;
         return py::make_tuple(timeVector(sol), finiteResult(poseRows(sol), "simulate"), stats);
       },
-      py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("integrator") = "magnus6",
-      py::arg("steps") = IntegratorSettings{}.steps, py::arg("rtol") = IntegratorSettings{}.rtol,
-      py::arg("atol") = IntegratorSettings{}.atol, py::arg("samples") = std::vector<double>{}, py::arg("fixed") = false,
-      py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
+      // Defaults: IntegratorSettings' and kSimulateSamples, as `aerom simulate`'s.
+      py::arg("robot"), py::arg("control_points") = py::none(), py::arg("T") = py::none(),
+      py::arg("integrator") = integratorName(IntegratorSettings{}.kind), py::arg("steps") = IntegratorSettings{}.steps,
+      py::arg("rtol") = IntegratorSettings{}.rtol, py::arg("atol") = IntegratorSettings{}.atol,
+      py::arg("samples") = std::vector<double>{}, py::arg("fixed") = py::none(), py::arg("base_position_m") = py::none(),
+      py::arg("base_rpy_deg") = py::none(), py::arg("trajectory") = py::none(),
       "Integrate the base pose along a Bezier trajectory from the given initial pose (inertial; rpy in deg, "
-      "R = Rz(yaw) Ry(pitch) Rx(roll)). Returns (t, pose[qw qx qy qz px py pz], stats). Fixed-step methods return "
-      "their step nodes; CVODE the sample times (default 201).");
+      "R = Rz(yaw) Ry(pitch) Rx(roll); default at rest at the origin, free base), or along `trajectory` "
+      "(read_trajectory's dict: its pose and mode are used). Returns (t, pose[qw qx qy qz px py pz], stats). "
+      "Fixed-step methods return their step nodes; CVODE the sample times (default 201, uniform).");
 
   m.def(
       "sensitivity",
       [](const PyRobot& r, const Eigen::MatrixXd& control_points, double T, const std::string& wrt, double rtol,
          double atol, bool fixed, const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
         SensitivityRequest q;
-        if (wrt != "control_points" && wrt != "inertia")
-          throw py::value_error("sensitivity: wrt must be 'control_points' or 'inertia'");
-        q.wrt = wrt == "inertia" ? SensitivityRequest::Wrt::Inertia : SensitivityRequest::Wrt::ControlPoints;
+        try {
+          q.wrt = wrtFromName(wrt);
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(std::string("sensitivity: ") + e.what());
+        }
         q.mode = fixed ? BaseMode::Fixed : BaseMode::Free;
         q.initial = q.reference = poseFrom(base_position_m, base_rpy_deg);
         needTolerances(rtol, atol, "sensitivity");
@@ -519,8 +546,10 @@ PYBIND11_MODULE(_core, m) {
         d["jacobian"] = s.jacobian;
         return d;
       },
-      py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("wrt") = "control_points",
-      py::arg("rtol") = IntegratorSettings{}.rtol, py::arg("atol") = IntegratorSettings{}.atol, py::arg("fixed") = false,
+      // Defaults: SensitivityRequest's, as `aerom sensitivity`'s.
+      py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("wrt") = sensitivityWrtNames()[0],
+      py::arg("rtol") = SensitivityRequest{}.cvode.rtol, py::arg("atol") = SensitivityRequest{}.cvode.atol,
+      py::arg("fixed") = false,
       py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
       "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
       "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");
@@ -629,7 +658,10 @@ PYBIND11_MODULE(_core, m) {
         d["T"] = f.trajectory.duration();
         d["control_points"] = f.trajectory.controlPoints();
         d["base_initial"] = toPython(poseJson(f.base_initial));
+        d["mode"] = f.mode ? py::object(py::str(*f.mode == BaseMode::Fixed ? "fixed" : "free")) : py::none();
         return d;
       },
-      py::arg("path"), py::arg("joints"), "Read a TRAJ.json (what `aerom plan` writes as trajectory.json)");
+      py::arg("path"), py::arg("joints"),
+      "Read a TRAJ.json (what `aerom plan` writes as trajectory.json): dict(T, control_points, base_initial, mode); "
+      "simulate(robot, trajectory=...) uses all of it");
 }

@@ -82,7 +82,7 @@ check(robot.generalized_jacobian(q).shape == (6, 6), "J_g shape")
 q0 = np.radians([5, -10, 10, 20, -10, -20])
 qf = np.radians([-10, -20, 0, 0, 0, -40])
 P = np.column_stack([q0, q0, q0, qf, qf, qf])
-t, pose, stats = aerom.simulate(robot, P, 20.0, steps=12)
+t, pose, stats = aerom.simulate(robot, P, 20.0, integrator="magnus6", steps=12)
 t2, pose2, stats2 = aerom.simulate(robot, P, 20.0, integrator="cvode-adams", rtol=1e-12, atol=1e-14, samples=[0.0, 20.0])
 check(len(t) == 13 and stats["twist_evaluations"] == 36, "magnus6: 12 steps, 36 twist evaluations")
 check(np.max(np.abs(pose[-1] - pose2[-1])) < 1e-9, "magnus6 vs cvode final pose")
@@ -152,7 +152,8 @@ def rot(qw, qx, qy, qz):
     return np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)],
                      [2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)],
                      [2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)]])
-t3, pose3, _ = aerom.simulate(robot, P, 20.0, steps=12, base_rpy_deg=[-5, 5, -5], base_position_m=[1, 2, 3])
+t3, pose3, _ = aerom.simulate(robot, P, 20.0, integrator="magnus6", steps=12, base_rpy_deg=[-5, 5, -5],
+                              base_position_m=[1, 2, 3])
 R0 = rot(*pose3[0, :4])
 check(np.allclose(pose3[0, 4:], [1, 2, 3], atol=0), "initial position")
 check(np.allclose(R0 @ rot(*pose[-1, :4]), rot(*pose3[-1, :4]), atol=1e-13), "R(T) = R0 R_identity(T)")
@@ -216,6 +217,44 @@ def final_rotvec(rb):
 m6 = robot.body(6)["mass"]
 fd = (final_rotvec(robot.with_body(6, mass=m6 + 1e-3)) - final_rotvec(robot.with_body(6, mass=m6 - 1e-3))) / 2e-3
 check(np.max(np.abs(fd - s["jacobian"][3:6, col])) < 1e-6 * np.max(np.abs(fd)), f"d log R(T) / d m6: {fd} vs {s['jacobian'][3:6, col]}")
+
+# One set of defaults and names with the CLI, and a trajectory file simulated as written.
+import json as _json  # noqa: E402
+import subprocess as _subprocess  # noqa: E402
+import tempfile as _tempfile  # noqa: E402
+check(aerom.simulate.__doc__.count("integrator: str = 'cvode-adams'") == 1, "simulate defaults to cvode-adams, as the CLI")
+check("rtol: float = 1e-12" in aerom.sensitivity.__doc__ and "wrt: str = 'control-points'" in aerom.sensitivity.__doc__,
+      "sensitivity defaults as the CLI (rtol 1e-12, wrt control-points)")
+try:
+    aerom.sensitivity(robot, P, 20.0, wrt="control_points")
+    check(False, "wrt='control_points' refused (one spelling: control-points)")
+except ValueError as e:
+    check("control-points, inertia" in str(e), f"the wrt error names the spellings ({e})")
+aerom_exe = os.environ.get("AEROM_EXECUTABLE")
+if aerom_exe:
+    version = _subprocess.run([aerom_exe, "--version"], capture_output=True, text=True).stdout.strip()
+    check(version == "aerom " + aerom.__version__, f"aerom --version = aerom.__version__ ({version})")
+    with _tempfile.TemporaryDirectory() as tmp:
+        for name in ("case1", "case3"):
+            out = os.path.join(tmp, name)
+            r = _subprocess.run([aerom_exe, "plan", os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml"),
+                                 "--out", out, "--quiet"], capture_output=True, text=True)
+            check(r.returncode == 0, f"{name}: plan ({r.stderr.strip()})")
+            traj = aerom.read_trajectory(os.path.join(out, "trajectory.json"), robot.nq)
+            summary = _json.load(open(os.path.join(out, "summary.json")))
+            check(traj["mode"] == summary["inputs"]["mode"], f"{name}: trajectory.json records the mode ({traj['mode']})")
+            # The file's initial pose and mode are used: the final pose is the report's.
+            _, pose_t, _ = aerom.simulate(robot, trajectory=traj, rtol=1e-12, atol=1e-14)
+            if summary["inputs"]["mode"] == "free":
+                want = summary["base_final"]["quaternion_wxyz"] + summary["base_final"]["position_m"]
+                check(np.abs(pose_t[-1] - want).max() < 1e-9, f"{name}: simulate(trajectory=) ends at the report's pose")
+            else:
+                check(np.array_equal(pose_t[-1], pose_t[0]), f"{name}: a fixed-base trajectory keeps the base still")
+            try:
+                aerom.simulate(robot, traj["control_points"], traj["T"], trajectory=traj)
+                check(False, "simulate refuses trajectory with control_points")
+            except ValueError as e:
+                check("give it alone" in str(e), str(e))
 
 print(f"{checks - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

@@ -209,6 +209,41 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   }
 }
 
+TEST_F(CliTest, SimulateTakesTheModeFromTheTrajectoryFile) {
+  // A plan records its base mode: a fixed-base trajectory simulates fixed without --mode (it used
+  // to default to free, moving the base of case 1's plan); --mode still overrides; a bad mode is
+  // refused naming the field.
+  std::string fixed = kTraj;
+  fixed.replace(fixed.find(R"("base_initial")"), 14, R"("mode": "fixed", "base_initial")");
+  const std::string traj = write("fixed.json", fixed);
+  for (const std::string& extra : {std::string(), std::string(" --mode free")}) {
+    const fs::path out = dir_ / ("out" + std::to_string(extra.size()));
+    const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + extra + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto s = nlohmann::json::parse(read(out / "summary.json"));
+    EXPECT_EQ(s["mode"], extra.empty() ? "fixed" : "free");
+  }
+  std::string bad = kTraj;
+  bad.replace(bad.find(R"("base_initial")"), 14, R"("mode": "floating", "base_initial")");
+  const auto r = runAerom("simulate --robot " + kRobot + " --trajectory " + write("bad.json", bad) + " --out " +
+                          (dir_ / "bad").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("bad.json: mode: expected \"free\" or \"fixed\""), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, VersionAndDefaultsInHelp) {
+  const auto v = runAerom("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.output.find("aerom 0."), std::string::npos) << v.output;
+  // Every --help shows the defaults, taken from the library's structs.
+  const auto h = runAerom("simulate --help");
+  EXPECT_NE(h.output.find("=cvode-adams"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("=201"), std::string::npos) << h.output;
+  const auto sh = runAerom("sensitivity --help");
+  EXPECT_NE(sh.output.find("=1e-12"), std::string::npos) << sh.output;
+  EXPECT_NE(sh.output.find("=control-points"), std::string::npos) << sh.output;
+}
+
 TEST_F(CliTest, SimulateWarnsWhenThePathLeavesTheJointLimits) {
   // Joint 3 to 7 rad (401 deg) against the robot's +-170 deg: simulated, with a warning naming the
   // file and the joint, and the exact range in summary.json.

@@ -225,11 +225,13 @@ TEST(Planning, PlanReportAndTrajectoryJsonRoundTrip) {
   // trajectory.json carries the plan bit for bit (17 significant digits).
   BasePose<double> start;
   start.position = Vec3<double>(0.1, -0.2, 0.3);
-  const std::string text = trajectoryFileJson(r.trajectory, start);
+  const std::string text = trajectoryFileJson(r.trajectory, start, BaseMode::Fixed);
   const TrajectoryFile back = parseTrajectoryJson(text, "trajectory.json", 6);
   EXPECT_EQ(back.trajectory.controlPoints(), r.trajectory.controlPoints());
   EXPECT_EQ(back.trajectory.duration(), r.trajectory.duration());
   EXPECT_EQ(back.base_initial.position, start.position);
+  ASSERT_TRUE(back.mode.has_value());  // the mode travels with the plan (case 1 is fixed-base)
+  EXPECT_EQ(*back.mode, BaseMode::Fixed);
 }
 
 TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {

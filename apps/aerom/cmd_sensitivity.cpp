@@ -15,9 +15,11 @@
 namespace aerom::app {
 namespace {
 
+// Defaults: SensitivityRequest's (cost/sensitivity.hpp), as in Python.
 struct SensArgs {
-  std::string robot, trajectory, wrt = "control-points", integrator = "cvode-adams", out, norm = "squared";
-  double rtol = 1e-12, atol = 1e-14, fd_step = 1e-3;
+  std::string robot, trajectory, wrt = sensitivityWrtNames()[0], integrator = integratorName(SensitivityRequest{}.cvode.kind), out,
+              norm = "squared";
+  double rtol = SensitivityRequest{}.cvode.rtol, atol = SensitivityRequest{}.cvode.atol, fd_step = 1e-3;
   double min_digits = 4;  // the check fails below this many significant digits
 };
 
@@ -25,7 +27,7 @@ void sensitivity(const SensArgs& a) {
   const RobotModel model = loadRobotUrdfFile(a.robot).model;
   const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
   SensitivityRequest r;
-  r.wrt = a.wrt == "inertia" ? SensitivityRequest::Wrt::Inertia : SensitivityRequest::Wrt::ControlPoints;
+  r.wrt = wrtFromName(a.wrt);
   r.initial = r.reference = tf.base_initial;
   r.norm = normFromName(a.norm);
   const double k = paperAngleWeight();
@@ -137,9 +139,9 @@ void registerSensitivityCommand(CLI::App& app) {
   c->add_option("--robot", a.robot, "robot URDF")->required();
   c->add_option("--trajectory", a.trajectory, "TRAJ.json")->required();
   c->add_option("--wrt", a.wrt, "control-points | inertia (each body's mass and principal moments)")
-      ->check(CLI::IsMember({"control-points", "inertia"}));
+      ->check(CLI::IsMember(sensitivityWrtNames()));
   c->add_option("--norm", a.norm, "Gamma_1 norm: squared (default) | smooth")->check(CLI::IsMember({"squared", "smooth"}));
-  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf")->check(CLI::IsMember({"cvode-adams", "cvode-bdf"}));
+  c->add_option("--integrator", a.integrator, "a CVODE method")->check(CLI::IsMember(integratorNames(true)));
   c->add_option("--rtol", a.rtol, "relative tolerance (state, quadrature, sensitivities)")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "absolute tolerance")->check(CLI::PositiveNumber);
   c->add_option("--min-digits", a.min_digits, "the check fails (exit 1) below this many significant digits, in [0, 17] (default 4)")

@@ -12,13 +12,14 @@
 namespace aerom::app {
 namespace {
 
+// Defaults: IntegratorSettings' (integrators/base_pose.hpp) and kSimulateSamples, as in Python.
 struct SimulateArgs {
-  std::string robot, trajectory, integrator = "cvode-adams", mode = "free", out;
-  double rtol = 1e-10, atol = 1e-12;
-  int steps = 200;
-  long max_steps = 20000;
-  int samples = 201;
-  bool fixed_point = false;
+  std::string robot, trajectory, integrator = integratorName(IntegratorSettings{}.kind), mode, out;
+  double rtol = IntegratorSettings{}.rtol, atol = IntegratorSettings{}.atol;
+  int steps = IntegratorSettings{}.steps;
+  long max_steps = IntegratorSettings{}.max_steps;
+  int samples = kSimulateSamples;
+  bool fixed_point = IntegratorSettings{}.cvode_fixed_point;
 };
 
 void simulate(const SimulateArgs& a) {
@@ -31,7 +32,9 @@ void simulate(const SimulateArgs& a) {
   s.steps = a.steps;
   s.max_steps = a.max_steps;
   s.cvode_fixed_point = a.fixed_point;
-  const BaseMode mode = a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free;
+  // --mode, else the file's (a plan records it), else free.
+  const BaseMode mode = !a.mode.empty() ? (a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free)
+                                        : tf.mode.value_or(BaseMode::Free);
   const double T = tf.trajectory.duration();
   std::vector<double> samples(a.samples);
   for (int k = 0; k < a.samples; ++k) samples[k] = T * k / (a.samples - 1);
@@ -69,7 +72,7 @@ void simulate(const SimulateArgs& a) {
   nlohmann::json summary = {
       {"robot", a.robot},
       {"trajectory", a.trajectory},
-      {"mode", a.mode},
+      {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
       {"integrator", integratorName(s.kind)},
       {"settings", s.kind != IntegratorKind::CvodeAdams && s.kind != IntegratorKind::CvodeBdf
                        ? nlohmann::json{{"steps", s.steps}}
@@ -111,8 +114,8 @@ void registerSimulateCommand(CLI::App& app) {
   auto* c = app.add_subcommand("simulate", "Integrate the base pose along a Bezier joint trajectory");
   c->add_option("--robot", a.robot, "robot URDF")->required();
   c->add_option("--trajectory", a.trajectory, "TRAJ.json (docs/file-formats.md)")->required();
-  c->add_option("--integrator", a.integrator, "cvode-adams | cvode-bdf | rk4 | lie | magnus4 | magnus6")
-      ->check(CLI::IsMember({"cvode-adams", "cvode-bdf", "rk4", "lie", "magnus4", "magnus6"}));
+  c->add_option("--integrator", a.integrator, "one of the integrators (docs/model.md)")
+      ->check(CLI::IsMember(integratorNames()));
   c->add_option("--rtol", a.rtol, "CVODE relative tolerance")->check(CLI::PositiveNumber);
   c->add_option("--atol", a.atol, "CVODE absolute tolerance")->check(CLI::PositiveNumber);
   // Ranges, not PositiveNumber: an integer beyond the type's range is saturated by the
@@ -126,7 +129,8 @@ void registerSimulateCommand(CLI::App& app) {
       ->check(CLI::Range(1, kMaxFixedSteps));
   c->add_option("--samples", a.samples, "CVODE: output samples, uniform over [0, T] (fixed-step: step nodes)")
       ->check(CLI::Range(2, 1000000));
-  c->add_option("--mode", a.mode, "free | fixed")->check(CLI::IsMember({"free", "fixed"}));
+  c->add_option("--mode", a.mode, "free | fixed (default: the trajectory file's mode, else free)")
+      ->check(CLI::IsMember({"free", "fixed"}));
   c->add_option("--out", a.out, "output folder (trajectory.csv, summary.json)")->required();
   c->callback([] { simulate(a); });
 }

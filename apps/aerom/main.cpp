@@ -1,12 +1,15 @@
 // aerom: trajectory planning of an aerial robotic manipulator (see README.md).
 #include <iostream>
 
+#include "aerom/planning.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"aerom: free-floating kinematics, base-pose integration and HPSO trajectory planning "
                "for an aerial robotic manipulator"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("aerom ") + aerom::versionString());
+  app.option_defaults()->always_capture_default();  // every --help shows each option's default
   aerom::app::registerRobotCommands(app);
   aerom::app::registerSimulateCommand(app);
   aerom::app::registerSearchBenchCommand(app);

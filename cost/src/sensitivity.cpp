@@ -335,4 +335,12 @@ RobotModel perturbedModel(const RobotModel& model, int parameter, double delta) 
   return m;
 }
 
+std::vector<std::string> sensitivityWrtNames() { return {"control-points", "inertia"}; }
+
+SensitivityRequest::Wrt wrtFromName(const std::string& name) {
+  if (name == "control-points") return SensitivityRequest::Wrt::ControlPoints;
+  if (name == "inertia") return SensitivityRequest::Wrt::Inertia;
+  throw std::invalid_argument("wrt: '" + name + "' is not one of control-points, inertia");
+}
+
 }  // namespace aerom

@@ -9,25 +9,32 @@
 
 namespace aerom {
 
+namespace {
+// The one table of integrator names (the case file, the CLI and Python all take theirs from it).
+constexpr std::pair<IntegratorKind, const char*> kIntegratorNames[] = {
+    {IntegratorKind::CvodeAdams, "cvode-adams"}, {IntegratorKind::CvodeBdf, "cvode-bdf"},
+    {IntegratorKind::Rk4, "rk4"},                {IntegratorKind::LieRkmk4, "lie"},
+    {IntegratorKind::Magnus4, "magnus4"},        {IntegratorKind::Magnus6, "magnus6"}};
+}  // namespace
+
+std::vector<std::string> integratorNames(bool cvode_only) {
+  std::vector<std::string> out;
+  for (const auto& [kind, name] : kIntegratorNames)
+    if (!cvode_only || kind == IntegratorKind::CvodeAdams || kind == IntegratorKind::CvodeBdf) out.push_back(name);
+  return out;
+}
+
 IntegratorKind integratorFromName(const std::string& name) {
-  if (name == "cvode-adams") return IntegratorKind::CvodeAdams;
-  if (name == "cvode-bdf") return IntegratorKind::CvodeBdf;
-  if (name == "rk4") return IntegratorKind::Rk4;
-  if (name == "lie") return IntegratorKind::LieRkmk4;
-  if (name == "magnus4") return IntegratorKind::Magnus4;
-  if (name == "magnus6") return IntegratorKind::Magnus6;
-  throw std::invalid_argument("unknown integrator '" + name + "' (cvode-adams, cvode-bdf, rk4, lie, magnus4, magnus6)");
+  for (const auto& [kind, n] : kIntegratorNames)
+    if (name == n) return kind;
+  std::string all;
+  for (const auto& n : integratorNames()) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown integrator '" + name + "' (" + all + ")");
 }
 
 std::string integratorName(IntegratorKind k) {
-  switch (k) {
-    case IntegratorKind::CvodeAdams: return "cvode-adams";
-    case IntegratorKind::CvodeBdf: return "cvode-bdf";
-    case IntegratorKind::Rk4: return "rk4";
-    case IntegratorKind::LieRkmk4: return "lie";
-    case IntegratorKind::Magnus4: return "magnus4";
-    case IntegratorKind::Magnus6: return "magnus6";
-  }
+  for (const auto& [kind, n] : kIntegratorNames)
+    if (kind == k) return n;
   return "?";
 }
 

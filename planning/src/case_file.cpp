@@ -436,8 +436,8 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     Fields in = top.optionalSub("integrator");
     // Defaults: PlanningProblem's own (the planner's discretization) and IntegratorSettings'.
     IntegratorSettings& is = problem->integrator;
-    is.kind = integratorFromName(in.choice("method", integratorName(is.kind),
-                                           {"rk4", "lie", "magnus4", "magnus6", "cvode-adams", "cvode-bdf"}));
+    const std::vector<std::string> names = integratorNames();
+    is.kind = integratorFromName(in.choice("method", integratorName(is.kind), {names.begin(), names.end()}));
     is.steps = static_cast<int>(in.integer("steps", is.steps, 1, kMaxSteps));
     is.rtol = in.number("rtol", is.rtol);
     is.atol = in.number("atol", is.atol);

@@ -55,8 +55,8 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
   if (!duplicate.empty()) throw InputError(path + ": " + duplicate + ": duplicate key");
   if (!j.is_object()) throw InputError(path + ": expected a JSON object");
   for (const auto& [key, _] : j.items())
-    if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial")
-      throw InputError(path + ": " + key + ": unknown field (expected T, degree, control_points, base_initial)");
+    if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial" && key != "mode")
+      throw InputError(path + ": " + key + ": unknown field (expected T, degree, control_points, base_initial, mode)");
   if (!j.contains("T")) throw InputError(path + ": T: missing (maneuver time, s)");
   const double T = number(j["T"], path, "T");
   if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
@@ -97,10 +97,20 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
         b.contains("rpy_deg") ? vec3(b["rpy_deg"], path, "base_initial.rpy_deg") : Vec3<double>::Zero();
     base = basePoseFromRpyDeg(position, rpy_deg);
   }
-  return TrajectoryFile{BezierTrajectory<double>(P, T), base};
+  std::optional<BaseMode> mode;
+  if (j.contains("mode")) {
+    const json& mj = j["mode"];
+    if (!mj.is_string() || (mj.get<std::string>() != "free" && mj.get<std::string>() != "fixed"))
+      throw InputError(path + ": mode: expected \"free\" or \"fixed\"");
+    mode = mj.get<std::string>() == "fixed" ? BaseMode::Fixed : BaseMode::Free;
+  }
+  return TrajectoryFile{BezierTrajectory<double>(P, T), base, mode};
 }
 
-std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial) {
+const char* versionString() { return AEROM_VERSION; }
+
+std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial,
+                               BaseMode mode) {
   const Eigen::MatrixXd& P = trajectory.controlPoints();
   if (!P.allFinite() || !base_initial.position.allFinite() || !base_initial.attitude.coeffs().allFinite())
     throw std::runtime_error("trajectory.json: a control point or the initial pose is not finite");
@@ -115,6 +125,7 @@ std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const
   const json j = {{"T", trajectory.duration()},
                   {"degree", trajectory.degree()},
                   {"control_points", cp},
+                  {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
                   {"base_initial",
                    {{"position_m", {base_initial.position.x(), base_initial.position.y(), base_initial.position.z()}},
                     {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}}}};

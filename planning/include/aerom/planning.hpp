@@ -167,11 +167,19 @@ BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<d
 struct TrajectoryFile {
   BezierTrajectory<double> trajectory;
   BasePose<double> base_initial;
+  std::optional<BaseMode> mode;  // the plan's base mode; absent in files written before aerom kept it
 };
 /// Parses and validates; every error names the file and the field. `joints` is the robot's count.
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints);
 TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& source_name, int joints);
 /// The TRAJ.json text of a trajectory and initial pose (what `plan` writes as trajectory.json).
-std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial);
+std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial,
+                               BaseMode mode);
+
+/// `aerom simulate`'s and `aerom.simulate`'s CVODE output samples (uniform over [0, T]) by default.
+constexpr int kSimulateSamples = 201;
+
+/// aerom's version (the CMake project's), as `aerom --version` and `aerom.__version__` give it.
+const char* versionString();
 
 }  // namespace aerom

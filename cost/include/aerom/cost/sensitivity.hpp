@@ -34,8 +34,15 @@ struct SensitivityRequest {
   Eigen::Matrix<double, 6, 1> M1 = (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 1).finished();
   NormKind norm = NormKind::Squared;           // Squared or Smooth
   double smooth_eps = 1e-6;
-  IntegratorSettings cvode;                    // CvodeAdams or CvodeBdf; rtol/atol also for sensitivities
+  // CvodeAdams or CvodeBdf; rtol/atol also for the sensitivities (the defaults of `aerom
+  // sensitivity` and aerom.sensitivity: the reference tolerances, rtol 1e-12, atol 1e-14).
+  IntegratorSettings cvode = referenceIntegratorSettings();
 };
+
+/// The parameter sets' names, one spelling for the CLI (`--wrt`) and Python (`wrt=`):
+/// "control-points" and "inertia". wrtFromName throws std::invalid_argument naming both.
+std::vector<std::string> sensitivityWrtNames();
+SensitivityRequest::Wrt wrtFromName(const std::string& name);
 
 struct SensitivityResult {
   std::vector<std::string> outputs;     // px, py, pz, rx, ry, rz, gamma1

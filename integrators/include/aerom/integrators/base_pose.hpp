@@ -64,6 +64,9 @@ struct BasePose {
 enum class IntegratorKind { CvodeAdams, CvodeBdf, Rk4, LieRkmk4, Magnus4, Magnus6 };
 IntegratorKind integratorFromName(const std::string& name);  // cvode-adams|cvode-bdf|rk4|lie|magnus4|magnus6
 std::string integratorName(IntegratorKind k);
+/// Every integrator's name, in the table's order (cvode_only: the two CVODE methods, which the
+/// sensitivities need).
+std::vector<std::string> integratorNames(bool cvode_only = false);
 
 struct IntegratorSettings {
   IntegratorKind kind = IntegratorKind::CvodeAdams;
