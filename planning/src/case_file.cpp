@@ -47,6 +47,13 @@ class Fields {
       if (!seen.insert(k).second) fail(k, "duplicate key");
     }
   }
+  Fields(const Fields&) = default;
+  // A moved-from section has handed its keys on: only the new owner checks them.
+  Fields(Fields&& o) noexcept
+      : n_(o.n_), file_(std::move(o.file_)), prefix_(std::move(o.prefix_)), used_(std::move(o.used_)), finished_(o.finished_) {
+    o.finished_ = true;
+  }
+  Fields& operator=(const Fields&) = delete;
   ~Fields() noexcept(false) {
     if (std::uncaught_exceptions() > 0 || finished_) return;
     finish();
@@ -177,124 +184,150 @@ BasePose<double> readTarget(Fields f, bool need_attitude) {
 std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 
-// The case under construction (PlanningCase holds its problems by value, built last).
-struct CaseBuilder {
-  std::string path, name, robot_path;
-  std::shared_ptr<const RobotModel> robot;
-  std::vector<std::string> robot_warnings;
-  PlanOptions options;
-  nlohmann::json echo;
-};
+// The refine's discretization by default (finer than the search's: the accuracy check raises it
+// where the reference integration disagrees).
+constexpr int kRefineSteps = 12, kRefineQuadraturePanels = 12;
+// The search's box around the straight line, by default (deg).
+constexpr double kSearchHalfWidthDeg = 30.0;
+// The search's penalty weights of a constrained end-effector target (per deg, per m).
+constexpr double kEndEffectorAngleWeight = 100.0, kEndEffectorPositionWeight = 1000.0;
 
-PlanningCase parseCase(const YAML::Node& root, const std::string& path, const std::string& base_dir,
-                       const CaseOverrides& overrides) {
-  if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
-  CaseBuilder c;
-  c.path = path;
-  nlohmann::json& echo = c.echo;
-  Fields top(root, path, "");
-  c.name = top.text("name", std::filesystem::path(path).stem().string());
-  try {
-    (void)nlohmann::json(c.name).dump();
-  } catch (const nlohmann::json::exception&) {
-    top.fail("name", "not valid UTF-8");
+// A case file read section by section, in the order the sections depend on each other (the robot
+// before the joint vectors, the formulation before the limits and the duration, the problem
+// before what it carries). Each reader checks its section, fills the problem or the options and
+// writes its echo from the values it kept, beside the reading.
+class CaseParser {
+ public:
+  CaseParser(const YAML::Node& root, const std::string& path, const std::string& base_dir, const CaseOverrides& overrides)
+      : path_(path), base_dir_(base_dir), overrides_(overrides), top_(root, path, "") {}
+
+  PlanningCase parse() {
+    readName();
+    readRobot();
+    readEndpoints();
+    readFormulation();
+    readLimits();
+    readDuration();
+    readBase();
+    readEndEffectorTarget();
+    readCost();
+    readConstraints();
+    readIntegrator();
+    readSearch();
+    readRefine();
+    return build();
   }
-  echo["name"] = c.name;
 
-  // Robot, relative to the case file.
-  const std::string robot_rel = top.text("robot");
-  std::filesystem::path rp(robot_rel);
-  if (rp.is_relative()) rp = std::filesystem::path(base_dir) / rp;
-  c.robot_path = overrides.robot_path.empty() ? rp.lexically_normal().string() : overrides.robot_path;
-  // The end-effector section first: its frame decides how the robot is loaded.
-  Fields eef = top.optionalSub("end_effector");  // checks its keys when parsing ends, like top
-  std::optional<EndEffectorTarget> ee;
-  RobotLoadOptions load_options;
-  if (top.has("end_effector")) {
-    ee.emplace();
-    if (eef.has("frame")) {
-      ee->frame = eef.text("frame");
-      if (ee->frame.empty()) eef.fail("frame", "empty: name a link or fixed frame of the robot, or leave the key out for its tip");
+ private:
+  void readName() {
+    name_ = top_.text("name", std::filesystem::path(path_).stem().string());
+    try {
+      (void)nlohmann::json(name_).dump();
+    } catch (const nlohmann::json::exception&) {
+      top_.fail("name", "not valid UTF-8");
     }
-    load_options.end_effector = ee->frame;
-    const std::string k = eef.choice("constrain", "pose", {"none", "position", "pose"});
-    ee->constrain = k == "none" ? EndEffectorTarget::Constrain::None
-                    : k == "position" ? EndEffectorTarget::Constrain::Position
-                                      : EndEffectorTarget::Constrain::Pose;
-    const BasePose<double> pose = readTarget(eef.sub("target"), ee->constrain == EndEffectorTarget::Constrain::Pose);
-    ee->target = Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
+    echo_["name"] = name_;
   }
-  const bool free_end = ee && ee->constrain != EndEffectorTarget::Constrain::None;
-  try {
-    LoadedRobot lr = overrides.robot_urdf.empty() ? loadRobotUrdfFile(c.robot_path, load_options)
-                                                   : loadRobotUrdfString(overrides.robot_urdf, c.robot_path, load_options);
-    c.robot = std::make_shared<const RobotModel>(std::move(lr.model));
-    c.robot_warnings = lr.warnings;
-  } catch (const RobotLoadError& e) {
-    throw InputError(path + ": " + (ee && !ee->frame.empty() ? "end_effector.frame" : "robot") + ": " + e.what());
-  }
-  if (ee) ee->frame = c.robot->end_effector_frame;
-  echo["robot"] = robot_rel;
-  const int n = c.robot->nq();
 
-  const std::string mode = top.choice("mode", "", {"fixed", "free"});
-  echo["mode"] = mode;
-  const Eigen::VectorXd q0 = top.vector("q0_deg", n) * kRadPerDeg;
-  // With a constrained end-effector target q^f is optional: the end is a decision, and qf_deg
-  // (or else the fixed-base inverse kinematics of the target) is its initial guess.
-  if (!free_end && !top.has("qf_deg")) top.fail("qf_deg", "missing (required unless end_effector constrains a target)");
-  const bool qf_given = top.has("qf_deg");
-  Eigen::VectorXd qf = qf_given ? Eigen::VectorXd(top.vector("qf_deg", n) * kRadPerDeg) : q0;
-  echo["q0_deg"] = toStd(q0 / kRadPerDeg);
-  echo["qf_deg"] = qf_given ? nlohmann::json(toStd(qf / kRadPerDeg)) : nlohmann::json(nullptr);
-
-  // Trajectory formulation.
-  Fields tr = top.optionalSub("trajectory");
-  const std::string form = tr.choice("formulation", "paper", {"paper", "general"});
-  int degree = 5;
-  if (form == "general") {
-    degree = static_cast<int>(tr.integer("degree", 8));
-    if (degree <= 5 || degree > kMaxBezierDegree)
-      tr.fail("degree", "the general formulation needs 5 < degree <= " + std::to_string(kMaxBezierDegree));
-  } else if (tr.has("degree") && tr.integer("degree", 5) != 5) {
-    tr.fail("degree", "the paper formulation is degree 5");
+  // The robot, relative to the case file; the end-effector section first: its frame decides how
+  // the robot is loaded.
+  void readRobot() {
+    const std::string robot_rel = top_.text("robot");
+    std::filesystem::path rp(robot_rel);
+    if (rp.is_relative()) rp = std::filesystem::path(base_dir_) / rp;
+    robot_path_ = overrides_.robot_path.empty() ? rp.lexically_normal().string() : overrides_.robot_path;
+    eef_.emplace(top_.optionalSub("end_effector"));  // checks its keys when parsing ends, like top
+    RobotLoadOptions load_options;
+    if (top_.has("end_effector")) {
+      ee_.emplace();
+      if (eef_->has("frame")) {
+        ee_->frame = eef_->text("frame");
+        if (ee_->frame.empty()) eef_->fail("frame", "empty: name a link or fixed frame of the robot, or leave the key out for its tip");
+      }
+      load_options.end_effector = ee_->frame;
+      const std::string k = eef_->choice("constrain", "pose", {"none", "position", "pose"});
+      ee_->constrain = k == "none" ? EndEffectorTarget::Constrain::None
+                       : k == "position" ? EndEffectorTarget::Constrain::Position
+                                         : EndEffectorTarget::Constrain::Pose;
+      const BasePose<double> pose = readTarget(eef_->sub("target"), ee_->constrain == EndEffectorTarget::Constrain::Pose);
+      ee_->target = Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
+    }
+    free_end_ = ee_ && ee_->constrain != EndEffectorTarget::Constrain::None;
+    try {
+      LoadedRobot lr = overrides_.robot_urdf.empty()
+                           ? loadRobotUrdfFile(robot_path_, load_options)
+                           : loadRobotUrdfString(overrides_.robot_urdf, robot_path_, load_options);
+      robot_ = std::make_shared<const RobotModel>(std::move(lr.model));
+      robot_warnings_ = lr.warnings;
+    } catch (const RobotLoadError& e) {
+      throw InputError(path_ + ": " + (ee_ && !ee_->frame.empty() ? "end_effector.frame" : "robot") + ": " + e.what());
+    }
+    if (ee_) ee_->frame = robot_->end_effector_frame;
+    echo_["robot"] = robot_rel;
+    n_ = robot_->nq();
   }
-  const double half_width_deg = tr.number("search_half_width_deg", 30.0);
-  if (!(half_width_deg > 0)) tr.fail("search_half_width_deg", "must be > 0");
-  echo["trajectory"] = {{"formulation", form}, {"degree", degree}, {"search_half_width_deg", half_width_deg}};
-  auto makeFormulation = [&](const Eigen::VectorXd& end) {
-    return form == "paper" ? BezierFormulation::paper(q0, end, free_end)
-                           : BezierFormulation::general(q0, end, degree, free_end);
-  };
-  BezierFormulation formulation = makeFormulation(qf);
 
-  // Limits.
-  JointLimits limits;
-  limits.q_min.resize(n);
-  limits.q_max.resize(n);
-  for (int i = 0; i < n; ++i) {
-    limits.q_min[i] = c.robot->joints[i].lower;
-    limits.q_max[i] = c.robot->joints[i].upper;
+  // The mode and the joint endpoints. With a constrained end-effector target q^f is optional: the
+  // end is a decision, and qf_deg (or else the fixed-base inverse kinematics of the target) is its
+  // initial guess.
+  void readEndpoints() {
+    mode_ = top_.choice("mode", "", {"fixed", "free"});
+    echo_["mode"] = mode_;
+    q0_ = top_.vector("q0_deg", n_) * kRadPerDeg;
+    if (!free_end_ && !top_.has("qf_deg")) top_.fail("qf_deg", "missing (required unless end_effector constrains a target)");
+    qf_given_ = top_.has("qf_deg");
+    qf_ = qf_given_ ? Eigen::VectorXd(top_.vector("qf_deg", n_) * kRadPerDeg) : q0_;
+    echo_["q0_deg"] = toStd(q0_ / kRadPerDeg);
+    echo_["qf_deg"] = qf_given_ ? nlohmann::json(toStd(qf_ / kRadPerDeg)) : nlohmann::json(nullptr);
   }
-  {
-    Fields lim = top.sub("limits");
+
+  void readFormulation() {
+    tr_.emplace(top_.optionalSub("trajectory"));
+    Fields& tr = *tr_;
+    form_ = tr.choice("formulation", "paper", {"paper", "general"});
+    if (form_ == "general") {
+      degree_ = static_cast<int>(tr.integer("degree", 8));
+      if (degree_ <= 5 || degree_ > kMaxBezierDegree)
+        tr.fail("degree", "the general formulation needs 5 < degree <= " + std::to_string(kMaxBezierDegree));
+    } else if (tr.has("degree") && tr.integer("degree", 5) != 5) {
+      tr.fail("degree", "the paper formulation is degree 5");
+    }
+    half_width_deg_ = tr.number("search_half_width_deg", kSearchHalfWidthDeg);
+    if (!(half_width_deg_ > 0)) tr.fail("search_half_width_deg", "must be > 0");
+    echo_["trajectory"] = {{"formulation", form_}, {"degree", degree_}, {"search_half_width_deg", half_width_deg_}};
+    formulation_.emplace(makeFormulation(qf_));
+  }
+
+  BezierFormulation makeFormulation(const Eigen::VectorXd& end) const {
+    return form_ == "paper" ? BezierFormulation::paper(q0_, end, free_end_)
+                            : BezierFormulation::general(q0_, end, degree_, free_end_);
+  }
+
+  void readLimits() {
+    limits_.q_min.resize(n_);
+    limits_.q_max.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      limits_.q_min[i] = robot_->joints[i].lower;
+      limits_.q_max[i] = robot_->joints[i].upper;
+    }
+    Fields lim = top_.sub("limits");
     if (lim.has("q_deg") && !lim.isText("q_deg")) {
       Fields q = lim.sub("q_deg");
-      limits.q_min = q.vector("min", n) * kRadPerDeg;
-      limits.q_max = q.vector("max", n) * kRadPerDeg;
+      limits_.q_min = q.vector("min", n_) * kRadPerDeg;
+      limits_.q_max = q.vector("max", n_) * kRadPerDeg;
     } else if (lim.has("q_deg") && lim.text("q_deg") != "robot") {
       lim.fail("q_deg", "expected 'robot' or {min: [...], max: [...]}");
     }
-    limits.qdot_max = lim.numberOrVector("qdot_max_deg_s", n) * kRadPerDeg;
-    limits.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n) * kRadPerDeg;
-    for (int i = 0; i < n; ++i) {
+    limits_.qdot_max = lim.numberOrVector("qdot_max_deg_s", n_) * kRadPerDeg;
+    limits_.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n_) * kRadPerDeg;
+    for (int i = 0; i < n_; ++i) {
       const std::string j = " (joint " + std::to_string(i + 1) + ")";
-      if (!(limits.q_min[i] < limits.q_max[i])) lim.fail("q_deg", "min must be below max" + j);
-      if (!(limits.qdot_max[i] > 0)) lim.fail("qdot_max_deg_s", "must be > 0" + j);
-      if (!(limits.qddot_max[i] > 0)) lim.fail("qddot_max_deg_s2", "must be > 0" + j);
-      if (q0[i] < limits.q_min[i] || q0[i] > limits.q_max[i]) top.fail("q0_deg", "joint " + std::to_string(i + 1) + " outside the limits");
-      if (qf_given && (qf[i] < limits.q_min[i] || qf[i] > limits.q_max[i]))
-        top.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+      if (!(limits_.q_min[i] < limits_.q_max[i])) lim.fail("q_deg", "min must be below max" + j);
+      if (!(limits_.qdot_max[i] > 0)) lim.fail("qdot_max_deg_s", "must be > 0" + j);
+      if (!(limits_.qddot_max[i] > 0)) lim.fail("qddot_max_deg_s2", "must be > 0" + j);
+      if (q0_[i] < limits_.q_min[i] || q0_[i] > limits_.q_max[i]) top_.fail("q0_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+      if (qf_given_ && (qf_[i] < limits_.q_min[i] || qf_[i] > limits_.q_max[i]))
+        top_.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
     }
     // A continuous joint has no position limit: null in the echo (JSON has no infinity).
     const auto degreesOrNull = [](const Eigen::VectorXd& v) {
@@ -302,184 +335,176 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
       for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / kRadPerDeg) : nlohmann::json(nullptr));
       return out;
     };
-    echo["limits"] = {{"q_min_deg", degreesOrNull(limits.q_min)}, {"q_max_deg", degreesOrNull(limits.q_max)},
-                      {"qdot_max_deg_s", toStd(limits.qdot_max / kRadPerDeg)},
-                      {"qddot_max_deg_s2", toStd(limits.qddot_max / kRadPerDeg)}};
+    echo_["limits"] = {{"q_min_deg", degreesOrNull(limits_.q_min)}, {"q_max_deg", degreesOrNull(limits_.q_max)},
+                       {"qdot_max_deg_s", toStd(limits_.qdot_max / kRadPerDeg)},
+                       {"qddot_max_deg_s2", toStd(limits_.qddot_max / kRadPerDeg)}};
   }
 
-  // Maneuver time: a number, or eq20 (the shortest admissible time of the straight line, Eq. 20).
-  double T;
-  if (top.isText("T_s")) {
-    if (top.text("T_s") != "eq20") top.fail("T_s", "expected a number of seconds or 'eq20'");
-    if (!qf_given) top.fail("T_s", "eq20 needs qf_deg (the straight line's end)");
-    const Eigen::VectorXd x = formulation.straightLineDecision();
-    T = minimumDuration(BezierTrajectory<double>(formulation.controlPoints(x.data()), 1.0), limits.qdot_max,
-                        limits.qddot_max);
-    if (!(T > 0)) top.fail("T_s", "eq20 gives T = 0 (q0 = qf); give T_s explicitly");
-  } else {
-    T = top.number("T_s");
-    if (!(T > 0)) top.fail("T_s", "must be > 0");
-    if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
-      top.fail("T_s", "must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s");
+  // The maneuver time: a number, or eq20 (the shortest admissible time of the straight line,
+  // Eq. 20). Then the search's problem, which the later sections fill.
+  void readDuration() {
+    double T;
+    if (top_.isText("T_s")) {
+      if (top_.text("T_s") != "eq20") top_.fail("T_s", "expected a number of seconds or 'eq20'");
+      if (!qf_given_) top_.fail("T_s", "eq20 needs qf_deg (the straight line's end)");
+      const Eigen::VectorXd x = formulation_->straightLineDecision();
+      T = minimumDuration(BezierTrajectory<double>(formulation_->controlPoints(x.data()), 1.0), limits_.qdot_max,
+                          limits_.qddot_max);
+      if (!(T > 0)) top_.fail("T_s", "eq20 gives T = 0 (q0 = qf); give T_s explicitly");
+    } else {
+      T = top_.number("T_s");
+      if (!(T > 0)) top_.fail("T_s", "must be > 0");
+      if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
+        top_.fail("T_s", "must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s");
+    }
+    echo_["T_s"] = T;
+    problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);
+    problem_->mode = mode_ == "free" ? BaseMode::Free : BaseMode::Fixed;
+    problem_->limits = limits_;
   }
-  echo["T_s"] = T;
 
-  auto problem = std::make_unique<PlanningProblem>(c.robot, formulation, T);
-  problem->mode = mode == "free" ? BaseMode::Free : BaseMode::Fixed;
-  problem->limits = limits;
-
-  // Base poses.
-  bool constrain_att = false, constrain_pos = false;
-  if (top.has("base")) {
-    Fields b = top.sub("base");
+  void readBase() {
+    if (!top_.has("base")) return;
+    Fields b = top_.sub("base");
     nlohmann::json be;
-    if (b.has("initial")) problem->base_initial = readPose(b.sub("initial"), be["initial"]);
-    if (b.has("desired")) problem->base_desired = readPose(b.sub("desired"), be["desired"]);
-    problem->base_reference = problem->base_initial;
+    if (b.has("initial")) problem_->base_initial = readPose(b.sub("initial"), be["initial"]);
+    if (b.has("desired")) problem_->base_desired = readPose(b.sub("desired"), be["desired"]);
+    problem_->base_reference = problem_->base_initial;
     be["reference"] = "initial";
     if (b.has("reference")) {
       if (b.isText("reference")) {
         const std::string r = b.choice("reference", "initial", {"initial", "desired"});
         if (r == "desired") {
-          if (!problem->base_desired) b.fail("reference", "'desired' needs base.desired");
-          problem->base_reference = *problem->base_desired;
+          if (!problem_->base_desired) b.fail("reference", "'desired' needs base.desired");
+          problem_->base_reference = *problem_->base_desired;
         }
         be["reference"] = r;
       } else {
-        problem->base_reference = readPose(b.sub("reference"), be["reference"]);
+        problem_->base_reference = readPose(b.sub("reference"), be["reference"]);
       }
     }
-    constrain_att = b.boolean("constrain_attitude", false);
-    constrain_pos = b.boolean("constrain_position", false);
-    if ((constrain_att || constrain_pos) && !problem->base_desired)
+    constrain_att_ = b.boolean("constrain_attitude", false);
+    constrain_pos_ = b.boolean("constrain_position", false);
+    if ((constrain_att_ || constrain_pos_) && !problem_->base_desired)
       b.fail("constrain_attitude", "constraints on the final base pose need base.desired");
-    be["constrain_attitude"] = constrain_att;
-    be["constrain_position"] = constrain_pos;
-    echo["base"] = be;
+    be["constrain_attitude"] = constrain_att_;
+    be["constrain_position"] = constrain_pos_;
+    echo_["base"] = be;
   }
 
-  // End-effector target: the naive baseline's fixed-base inverse kinematics, the free end's guess.
-  if (ee) {
+  // The end-effector target: the naive baseline's fixed-base inverse kinematics, the free end's guess.
+  void readEndEffectorTarget() {
+    if (!ee_) return;
     // Beyond 3R (R once the base is held) from the base's start no motion reaches (reachBound);
     // such a target, up to 1e308 m, only sent the solvers to overflow.
-    const double R = reachBound(*c.robot), factor = problem->mode == BaseMode::Free ? 3.0 : 1.0;
-    const double distance = (ee->target.t - problem->base_initial.position).stableNorm();  // no overflow at 1e308
+    const double R = reachBound(*robot_), factor = problem_->mode == BaseMode::Free ? 3.0 : 1.0;
+    const double distance = (ee_->target.t - problem_->base_initial.position).stableNorm();  // no overflow at 1e308
     if (!(distance <= factor * R)) {
       char why[240];
       std::snprintf(why, sizeof why,
                     "%.6g m from the base's initial position: beyond every motion's reach, %g R with R = %.6g m the "
                     "robot's reach bound", distance, factor, R);
-      eef.sub("target").fail("position_m", why);
+      eef_->sub("target").fail("position_m", why);
     }
-    const bool pose = ee->constrain != EndEffectorTarget::Constrain::Position;
-    ee->naive_qf = fixedBaseInverseKinematics(*c.robot, problem->base_initial, ee->target, pose, limits, q0,
-                                              &ee->naive_ik_residual);
-    if (!qf_given) {
-      qf = ee->naive_qf;
-      problem->formulation = makeFormulation(qf);
+    const bool pose = ee_->constrain != EndEffectorTarget::Constrain::Position;
+    ee_->naive_qf = fixedBaseInverseKinematics(*robot_, problem_->base_initial, ee_->target, pose, limits_, q0_,
+                                               &ee_->naive_ik_residual);
+    if (!qf_given_) {
+      qf_ = ee_->naive_qf;
+      problem_->formulation = makeFormulation(qf_);
     }
-    problem->ee_desired = ee->target;
-    const Vec3<double> rpy = rpyFromRotation<double>(ee->target.R) * kDegPerRad;
-    echo["end_effector"] = {{"frame", ee->frame},
-                            {"target", {{"position_m", {ee->target.t[0], ee->target.t[1], ee->target.t[2]}},
-                                        {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
-                            {"constrain", constrainName(ee->constrain)},
-                            {"qf_guess", qf_given ? "qf_deg" : "fixed-base inverse kinematics"},
-                            {"naive_qf_deg", toStd(ee->naive_qf / kRadPerDeg)},
-                            {"naive_ik_residual", ee->naive_ik_residual}};
+    problem_->ee_desired = ee_->target;
+    const Vec3<double> rpy = rpyFromRotation<double>(ee_->target.R) * kDegPerRad;
+    echo_["end_effector"] = {{"frame", ee_->frame},
+                             {"target", {{"position_m", {ee_->target.t[0], ee_->target.t[1], ee_->target.t[2]}},
+                                         {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
+                             {"constrain", constrainName(ee_->constrain)},
+                             {"qf_guess", qf_given_ ? "qf_deg" : "fixed-base inverse kinematics"},
+                             {"naive_qf_deg", toStd(ee_->naive_qf / kRadPerDeg)},
+                             {"naive_ik_residual", ee_->naive_ik_residual}};
   }
 
-  // Cost.
-  {
-    Fields co = top.optionalSub("cost");
-    problem->gamma1_weight = co.number("gamma1", 1.0);
-    problem->gamma2_weight = co.number("gamma2", 1.0);
-    if (problem->gamma1_weight < 0) co.fail("gamma1", "must be >= 0");
-    if (problem->gamma2_weight < 0) co.fail("gamma2", "must be >= 0");
-    if (co.has("M1") && !(co.isText("M1") && co.text("M1") == "paper")) problem->M1 = co.vector("M1", 6);
-    if (co.has("M2") && !(co.isText("M2") && co.text("M2") == "paper")) problem->M2 = co.vector("M2", n);
-    if ((problem->M1.array() < 0).any()) co.fail("M1", "weights must be >= 0");
-    if ((problem->M2.array() < 0).any()) co.fail("M2", "weights must be >= 0");
-    problem->norm = normFromName(co.choice("norm", "paper", {"paper", "smooth", "squared"}));
-    echo["cost"] = {{"gamma1", problem->gamma1_weight}, {"gamma2", problem->gamma2_weight},
-                    {"M1", toStd(problem->M1)}, {"M2", toStd(problem->M2)}, {"norm", normName(problem->norm)}};
+  void readCost() {
+    Fields co = top_.optionalSub("cost");
+    PlanningProblem& p = *problem_;
+    p.gamma1_weight = co.number("gamma1", 1.0);
+    p.gamma2_weight = co.number("gamma2", 1.0);
+    if (p.gamma1_weight < 0) co.fail("gamma1", "must be >= 0");
+    if (p.gamma2_weight < 0) co.fail("gamma2", "must be >= 0");
+    if (co.has("M1") && !(co.isText("M1") && co.text("M1") == "paper")) p.M1 = co.vector("M1", 6);
+    if (co.has("M2") && !(co.isText("M2") && co.text("M2") == "paper")) p.M2 = co.vector("M2", n_);
+    if ((p.M1.array() < 0).any()) co.fail("M1", "weights must be >= 0");
+    if ((p.M2.array() < 0).any()) co.fail("M2", "weights must be >= 0");
+    p.norm = normFromName(co.choice("norm", "paper", {"paper", "smooth", "squared"}));
+    echo_["cost"] = {{"gamma1", p.gamma1_weight}, {"gamma2", p.gamma2_weight},
+                     {"M1", toStd(p.M1)}, {"M2", toStd(p.M2)}, {"norm", normName(p.norm)}};
   }
 
-  // Constraints in the search fitness.
-  FitnessSettings& fs = c.options.fitness;
-  ScoreOrder order;  // how the search ranks (objective, violation)
-  if (free_end) {  // a constrained end-effector target: its miss is penalized unless the case says
-    fs.w_ee_angle = ee->constrain == EndEffectorTarget::Constrain::Pose ? 100.0 : 0.0;
-    fs.w_ee_position = 1000.0;
+  // The constraints in the search fitness.
+  void readConstraints() {
+    FitnessSettings& fs = options_.fitness;
+    if (free_end_) {  // a constrained end-effector target: its miss is penalized unless the case says
+      fs.w_ee_angle = ee_->constrain == EndEffectorTarget::Constrain::Pose ? kEndEffectorAngleWeight : 0.0;
+      fs.w_ee_position = kEndEffectorPositionWeight;
+    }
+    if (top_.has("constraints")) {
+      Fields k = top_.sub("constraints");
+      order_.handling = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
+                            ? ConstraintHandling::Penalty
+                            : ConstraintHandling::FeasibilityRules;
+      fs.w_dq = k.number("w_dq", fs.w_dq);
+      fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
+      fs.w_base_position = k.number("w_base_position", fs.w_base_position);
+      fs.w_limits = k.number("w_limits", fs.w_limits);
+      fs.w_ee_angle = k.number("w_ee_angle", fs.w_ee_angle);
+      fs.w_ee_position = k.number("w_ee_position", fs.w_ee_position);
+      for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position})
+        if (w < 0) k.fail("", "weights must be >= 0");
+    }
+    echo_["constraints"] = {{"scheme", order_.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
+                            {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
+                            {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits},
+                            {"w_ee_angle_per_deg", fs.w_ee_angle}, {"w_ee_position_per_m", fs.w_ee_position}};
   }
-  if (top.has("constraints")) {
-    Fields k = top.sub("constraints");
-    order.handling = k.choice("scheme", "penalty", {"penalty", "feasibility"}) == "penalty"
-                         ? ConstraintHandling::Penalty
-                         : ConstraintHandling::FeasibilityRules;
-    fs.w_dq = k.number("w_dq", fs.w_dq);
-    fs.w_base_angle = k.number("w_base_angle", fs.w_base_angle);
-    fs.w_base_position = k.number("w_base_position", fs.w_base_position);
-    fs.w_limits = k.number("w_limits", fs.w_limits);
-    fs.w_ee_angle = k.number("w_ee_angle", fs.w_ee_angle);
-    fs.w_ee_position = k.number("w_ee_position", fs.w_ee_position);
-    for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position})
-      if (w < 0) k.fail("", "weights must be >= 0");
-  }
-  echo["constraints"] = {{"scheme", order.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
-                         {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
-                         {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits},
-                         {"w_ee_angle_per_deg", fs.w_ee_angle}, {"w_ee_position_per_m", fs.w_ee_position}};
 
-  // Integrator and quadrature of the search problem.
-  {
-    Fields in = top.optionalSub("integrator");
-    // Defaults: PlanningProblem's own (the planner's discretization) and IntegratorSettings'.
-    IntegratorSettings& is = problem->integrator;
+  // The integrator and quadrature of the search problem. Defaults: PlanningProblem's own (the
+  // planner's discretization) and IntegratorSettings'.
+  void readIntegrator() {
+    Fields in = top_.optionalSub("integrator");
+    IntegratorSettings& is = problem_->integrator;
+    QuadratureSettings& quad = problem_->quadrature;
     const std::vector<std::string> names = integratorNames();
     is.kind = integratorFromName(in.choice("method", integratorName(is.kind), {names.begin(), names.end()}));
     is.steps = static_cast<int>(in.integer("steps", is.steps, 1, kMaxSteps));
     is.rtol = in.number("rtol", is.rtol);
     is.atol = in.number("atol", is.atol);
-    problem->quadrature.panels = static_cast<int>(in.integer("quadrature_panels", problem->quadrature.panels, 1, kMaxPanels));
-    problem->quadrature.points = static_cast<int>(in.integer("quadrature_points", problem->quadrature.points));
+    quad.panels = static_cast<int>(in.integer("quadrature_panels", quad.panels, 1, kMaxPanels));
+    quad.points = static_cast<int>(in.integer("quadrature_points", quad.points));
     std::string why;
-    if (!is.IsValid(&why)) throw InputError(path + ": " + why);
-    if (problem->quadrature.panels < 1) in.fail("quadrature_panels", "must be >= 1");
-    if (problem->quadrature.points < 1 || problem->quadrature.points > 5) in.fail("quadrature_points", "must be 1..5");
-    echo["integrator"] = {{"method", integratorName(problem->integrator.kind)}, {"steps", problem->integrator.steps},
-                          {"rtol", problem->integrator.rtol}, {"atol", problem->integrator.atol},
-                          {"quadrature_panels", problem->quadrature.panels},
-                          {"quadrature_points", problem->quadrature.points}};
+    if (!is.IsValid(&why)) throw InputError(path_ + ": " + why);
+    if (quad.panels < 1) in.fail("quadrature_panels", "must be >= 1");
+    if (quad.points < 1 || quad.points > 5) in.fail("quadrature_points", "must be 1..5");
+    echo_["integrator"] = {{"method", integratorName(is.kind)}, {"steps", is.steps}, {"rtol", is.rtol},
+                           {"atol", is.atol}, {"quadrature_panels", quad.panels}, {"quadrature_points", quad.points}};
   }
 
-  // Search. Defaults: HpsoOptions' and SearchCommon's own; the HPSO coefficients apply to hpso only.
-  SearchCommon common;
-  {
-    Fields s = top.optionalSub("search");
-    std::string algo = s.choice("algorithm", "hpso",
-                                std::set<std::string>(searchAlgorithmNames().begin(), searchAlgorithmNames().end()));
-    if (overrides.algorithm) {
-      algo = *overrides.algorithm;
-      const auto& names = searchAlgorithmNames();
+  // The search's algorithm name: the case's, or the --algorithm override (checked against the same names).
+  std::string searchAlgorithmName(Fields& s) const {
+    const auto& names = searchAlgorithmNames();
+    std::string algo = s.choice("algorithm", "hpso", std::set<std::string>(names.begin(), names.end()));
+    if (overrides_.algorithm) {
+      algo = *overrides_.algorithm;
       if (std::find(names.begin(), names.end(), algo) == names.end()) {
         std::string all;
         for (const auto& a : names) all += (all.empty() ? "" : ", ") + a;
         throw InputError("--algorithm: search algorithm '" + algo + "' is not one of " + all);
       }
     }
-    HpsoOptions h;
-    // The general formulation's search is a screening of the initial swarm (one iteration): its
-    // refine's multi-start finds the optimum, and longer searches did not lower it on any example
-    // (docs/case-files.md gives the measurement). The paper formulation keeps HPSO as published.
-    if (problem->formulation.kind() == BezierFormulation::Kind::General) h.iterations = kGeneralFormulationSearchIterations;
-    h.particles = static_cast<int>(s.integer("particles", h.particles, 1, kMaxParticles));
-    h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
-    // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
-    const double segments = problem->integrator.steps + problem->quadrature.panels * problem->quadrature.points;
-    const std::string over = overWorkCap("particles x (iterations + 1) x (integrator.steps + quadrature nodes)",
-                                         static_cast<double>(h.particles) * (h.iterations + 1.0) * segments);
-    if (!over.empty()) s.fail("", over);
+    return algo;
+  }
+
+  // HPSO's coefficients (hpso only) and the options every algorithm shares.
+  void readSearchCoefficients(Fields& s, const std::string& algo, HpsoOptions& h) {
     for (const char* key : {"w0", "wf", "c10", "c1f", "c20", "c2f", "pc", "pm", "paper_literal"})
       if (algo != "hpso" && s.has(key)) s.fail(key, "applies to algorithm hpso only");
     h.w0 = s.number("w0", h.w0);
@@ -493,38 +518,75 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     h.paper_literal = s.boolean("paper_literal", h.paper_literal);
     SearchCommon& cm = h.common;
     cm.k_max = static_cast<int>(s.integer("k_max", cm.k_max));
-    const bool has_epsilon = s.has("epsilon");
+    has_epsilon_ = s.has("epsilon");
     cm.epsilon = s.number("epsilon", cm.epsilon);  // default: none (-inf, never stops on the value)
     cm.stall_tolerance = s.number("stall_tolerance", cm.stall_tolerance);
     cm.seed = static_cast<std::uint64_t>(s.integer("seed", static_cast<long long>(cm.seed), 0, std::numeric_limits<long long>::max()));
     cm.threads = static_cast<int>(s.integer("threads", cm.threads));
-    if (overrides.seed) cm.seed = *overrides.seed;
-    if (overrides.threads) cm.threads = *overrides.threads;
+    if (overrides_.seed) cm.seed = *overrides_.seed;
+    if (overrides_.threads) cm.threads = *overrides_.threads;
     cm.top_k = static_cast<int>(s.integer("top_k", cm.top_k));
-    cm.order = order;
+    cm.order = order_;
+  }
+
+  // The search. Defaults: HpsoOptions' and SearchCommon's own.
+  void readSearch() {
+    Fields s = top_.optionalSub("search");
+    const std::string algo = searchAlgorithmName(s);
+    HpsoOptions h;
+    // The general formulation's search is a screening of the initial swarm (one iteration): its
+    // refine's multi-start finds the optimum, and longer searches did not lower it on any example
+    // (docs/case-files.md gives the measurement). The paper formulation keeps HPSO as published.
+    if (problem_->formulation.kind() == BezierFormulation::Kind::General) h.iterations = kGeneralFormulationSearchIterations;
+    h.particles = static_cast<int>(s.integer("particles", h.particles, 1, kMaxParticles));
+    h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
+    // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
+    const double segments = problem_->integrator.steps + problem_->quadrature.panels * problem_->quadrature.points;
+    const std::string over = overWorkCap("particles x (iterations + 1) x (integrator.steps + quadrature nodes)",
+                                         static_cast<double>(h.particles) * (h.iterations + 1.0) * segments);
+    if (!over.empty()) s.fail("", over);
+    readSearchCoefficients(s, algo, h);
+    const SearchCommon& cm = h.common;
     std::string why;
-    if (!h.IsValid(&why)) throw InputError(path + ": " + why);
-    common = cm;
+    if (!h.IsValid(&why)) throw InputError(path_ + ": " + why);
+    common_ = cm;
     SearchAlgorithm algorithm = algo == "hpso" ? SearchAlgorithm(Hpso{h})
                                                : searchAlgorithmFromName(algo, cm, h.particles, h.iterations);
     if (const auto* pg = algorithm.extract<Pagmo>())
-      if (!pg->options.IsValid(&why)) throw InputError(path + ": " + why);
-    c.options.search = algorithm;
-    c.options.search_half_width = half_width_deg * kRadPerDeg;
-    echo["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
-                      {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
-                      {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", has_epsilon ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
-                      {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads},
-                      {"paper_literal", h.paper_literal}};
+      if (!pg->options.IsValid(&why)) throw InputError(path_ + ": " + why);
+    options_.search = algorithm;
+    options_.search_half_width = half_width_deg_ * kRadPerDeg;
+    echo_["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
+                       {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
+                       {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", has_epsilon_ ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
+                       {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads},
+                       {"paper_literal", h.paper_literal}};
   }
 
-  // Refine.
-  auto refine_problem = std::make_unique<PlanningProblem>(*problem);
-  // Refine differentiates through the templated fixed-step path: the case's method if it is one.
-  refine_problem->integrator.kind = isFixedStep(problem->integrator.kind) ? problem->integrator.kind : IntegratorKind::Rk4;
-  {
-    RefineOptions& r = c.options.refine;
-    Fields f = top.optionalSub("refine");
+  // The refine's work cap (kMaxWorkUnits), after its ranges: a field out of its range is named as such.
+  void checkRefineWorkCap(Fields& f, const RefineOptions& r) const {
+    // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
+    const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
+                          (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
+    // A limit row costs about half a segment per evaluation (its window maximum and its share of
+    // SLSQP's QP: 1 us per row at 42 variables, measured with limit_windows 6, 100 and 500 on
+    // case2-general), so the windows count too (limit_windows: 1000 ran for minutes unnoticed).
+    const double rows = 2.0 * limitWindowCount(r, refine_problem_->formulation) * 3.0 * n_;
+    const double segments = refine_problem_->integrator.steps +
+                            refine_problem_->quadrature.panels * refine_problem_->quadrature.points + 0.5 * rows;
+    const std::string over = overWorkCap(
+        "(starts + 2^(accuracy_rounds + 1) - 2) x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes + "
+        "limit rows / 2)",
+        r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
+    if (!over.empty()) f.fail("", over);
+  }
+
+  void readRefine() {
+    refine_problem_ = std::make_unique<PlanningProblem>(*problem_);
+    // Refine differentiates through the templated fixed-step path: the case's method if it is one.
+    refine_problem_->integrator.kind = isFixedStep(problem_->integrator.kind) ? problem_->integrator.kind : IntegratorKind::Rk4;
+    RefineOptions& r = options_.refine;
+    Fields f = top_.optionalSub("refine");
     r.enabled = f.boolean("enabled", r.enabled);
     r.objective = objectiveFromName(f.choice("objective", objectiveName(r.objective), {"cost", "peak_attitude"}));
     r.candidates = static_cast<int>(f.integer("candidates", r.candidates));
@@ -540,56 +602,70 @@ PlanningCase parseCase(const YAML::Node& root, const std::string& path, const st
     r.accuracy_tolerance = f.number("accuracy_tolerance", r.accuracy_tolerance);
     r.accuracy_gamma_rtol = f.number("accuracy_gamma_rtol", r.accuracy_gamma_rtol);
     r.accuracy_rounds = static_cast<int>(f.integer("accuracy_rounds", r.accuracy_rounds));  // range: IsValid
-    r.seed = common.seed;
-    r.threads = static_cast<int>(f.integer("threads", common.threads));
-    if (overrides.threads) r.threads = *overrides.threads;
-    refine_problem->integrator.steps = static_cast<int>(f.integer("steps", 12, 1, kMaxSteps));
-    refine_problem->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", 12, 1, kMaxPanels));
-    r.constrain_base_attitude = constrain_att;
-    r.constrain_base_position = constrain_pos;
-    r.constrain_end_effector_position = free_end;
-    r.constrain_end_effector_attitude = free_end && ee->constrain == EndEffectorTarget::Constrain::Pose;
+    r.seed = common_.seed;
+    r.threads = static_cast<int>(f.integer("threads", common_.threads));
+    if (overrides_.threads) r.threads = *overrides_.threads;
+    refine_problem_->integrator.steps = static_cast<int>(f.integer("steps", kRefineSteps, 1, kMaxSteps));
+    refine_problem_->quadrature.panels = static_cast<int>(f.integer("quadrature_panels", kRefineQuadraturePanels, 1, kMaxPanels));
+    r.constrain_base_attitude = constrain_att_;
+    r.constrain_base_position = constrain_pos_;
+    r.constrain_end_effector_position = free_end_;
+    r.constrain_end_effector_attitude = free_end_ && ee_->constrain == EndEffectorTarget::Constrain::Pose;
     std::string why;
-    if (!r.IsValid(&why)) throw InputError(path + ": " + why);
-    // The work cap after the ranges: a field out of its range is named as such.
-    {
-      // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
-      const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
-                            (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
-      // A limit row costs about half a segment per evaluation (its window maximum and its share of
-      // SLSQP's QP: 1 us per row at 42 variables, measured with limit_windows 6, 100 and 500 on
-      // case2-general), so the windows count too (limit_windows: 1000 ran for minutes unnoticed).
-      const double rows = 2.0 * limitWindowCount(r, refine_problem->formulation) * 3.0 * n;
-      const double segments = refine_problem->integrator.steps +
-                              refine_problem->quadrature.panels * refine_problem->quadrature.points + 0.5 * rows;
-      const std::string over = overWorkCap(
-          "(starts + 2^(accuracy_rounds + 1) - 2) x max_evaluations x (1 + exchange_rounds) x (steps + quadrature nodes + "
-          "limit rows / 2)",
-          r.enabled ? starts * r.max_evaluations * (1.0 + r.exchange_rounds) * segments : 0.0);
-      if (!over.empty()) f.fail("", over);
+    if (!r.IsValid(&why)) throw InputError(path_ + ": " + why);
+    checkRefineWorkCap(f, r);
+    echo_["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
+                       {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
+                       {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
+                       {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
+                       {"limit_windows", r.limit_windows},
+                       {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},
+                       {"accuracy_tolerance", r.accuracy_tolerance}, {"accuracy_gamma_rtol", r.accuracy_gamma_rtol},
+                       {"accuracy_rounds", r.accuracy_rounds}, {"threads", r.threads},
+                       {"steps", refine_problem_->integrator.steps},
+                       {"quadrature_panels", refine_problem_->quadrature.panels}};
+  }
+
+  PlanningCase build() {
+    try {
+      problem_->validate();
+      refine_problem_->validate();
+    } catch (const std::invalid_argument& e) {
+      throw InputError(path_ + ": " + e.what());
     }
-    echo["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
-                      {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
-                      {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
-                      {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
-                      {"limit_windows", r.limit_windows},
-                      {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},
-                      {"accuracy_tolerance", r.accuracy_tolerance}, {"accuracy_gamma_rtol", r.accuracy_gamma_rtol},
-                      {"accuracy_rounds", r.accuracy_rounds}, {"threads", r.threads},
-                      {"steps", refine_problem->integrator.steps},
-                      {"quadrature_panels", refine_problem->quadrature.panels}};
+    tr_->finish();
+    eef_->finish();
+    top_.finish();
+    return PlanningCase{path_, name_, robot_path_, robot_, robot_warnings_, std::move(*problem_),
+                        std::move(*refine_problem_), std::move(options_), std::move(echo_), std::move(ee_)};
   }
-  try {
-    problem->validate();
-    refine_problem->validate();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(path + ": " + e.what());
-  }
-  tr.finish();
-  eef.finish();
-  top.finish();
-  return PlanningCase{c.path,          c.name, c.robot_path, c.robot, c.robot_warnings, std::move(*problem),
-                      std::move(*refine_problem), std::move(c.options), std::move(c.echo), std::move(ee)};
+
+  const std::string& path_;
+  const std::string& base_dir_;
+  const CaseOverrides& overrides_;
+  Fields top_;
+  std::optional<Fields> eef_, tr_;  // sections that live to the end (finished before the result is built)
+  std::string name_, robot_path_, mode_, form_ = "paper";
+  std::shared_ptr<const RobotModel> robot_;
+  std::vector<std::string> robot_warnings_;
+  std::optional<EndEffectorTarget> ee_;
+  bool free_end_ = false, qf_given_ = false, constrain_att_ = false, constrain_pos_ = false, has_epsilon_ = false;
+  int n_ = 0, degree_ = 5;
+  double half_width_deg_ = kSearchHalfWidthDeg;
+  Eigen::VectorXd q0_, qf_;
+  std::optional<BezierFormulation> formulation_;
+  JointLimits limits_;
+  std::unique_ptr<PlanningProblem> problem_, refine_problem_;
+  ScoreOrder order_;  // how the search ranks (objective, violation)
+  SearchCommon common_;
+  PlanOptions options_;
+  nlohmann::json echo_;  // every input as used (defaults filled in), for the report
+};
+
+PlanningCase parseCase(const YAML::Node& root, const std::string& path, const std::string& base_dir,
+                       const CaseOverrides& overrides) {
+  if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
+  return CaseParser(root, path, base_dir, overrides).parse();
 }
 
 }  // namespace
