@@ -33,6 +33,10 @@ if(AEROM_BUILD_TESTS)
   add_test(NAME python_cluster COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cluster.py)
   set_tests_properties(python_cluster PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # Every figure of scripts/plot_case.py on the nine examples: distinct tick labels, legends off
+  # the data, every legend entry drawn in its style.
+  add_test(NAME python_figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py $<TARGET_FILE:aerom>)
+  set_tests_properties(python_figures PROPERTIES TIMEOUT 300 ENVIRONMENT "AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   # The 3D views (aerom.view, scripts/view_case.py) and view.html in headless Chromium.
   add_test(NAME python_view COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py $<TARGET_FILE:aerom>)
   set_tests_properties(python_view PROPERTIES TIMEOUT 300 ENVIRONMENT

@@ -373,13 +373,23 @@ PYBIND11_MODULE(_core, m) {
              const py::object& inertia_arg) {
             BodyChange change;
             change.mass = mass;
+            // A value of the wrong shape or type is the argument's ValueError, not pybind11's cast error.
+            const auto as = [](const py::object& v, const char* what, auto type_tag) {
+              using T = typename decltype(type_tag)::type;
+              try {
+                return v.cast<T>();
+              } catch (const py::cast_error&) {
+                throw py::value_error(std::string("with_body: ") + what + ": got " + py::repr(v).cast<std::string>());
+              }
+            };
             if (!com_arg.is_none()) {
-              const auto com = com_arg.cast<std::vector<double>>();
+              const auto com = as(com_arg, "com: expected 3 numbers (m)", std::common_type<std::vector<double>>{});
               if (com.size() != 3) throw py::value_error("with_body: com needs 3 entries");
               change.com = Eigen::Vector3d(com[0], com[1], com[2]);
             }
             if (!inertia_arg.is_none()) {
-              const auto rows = inertia_arg.cast<std::vector<std::vector<double>>>();
+              const auto rows = as(inertia_arg, "inertia: expected a 3x3 matrix (kg m^2)",
+                                   std::common_type<std::vector<std::vector<double>>>{});
               Eigen::Matrix3d I;
               if (rows.size() != 3) throw py::value_error("with_body: inertia must be 3x3");
               for (int i = 0; i < 3; ++i) {

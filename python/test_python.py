@@ -218,6 +218,14 @@ m6 = robot.body(6)["mass"]
 fd = (final_rotvec(robot.with_body(6, mass=m6 + 1e-3)) - final_rotvec(robot.with_body(6, mass=m6 - 1e-3))) / 2e-3
 check(np.max(np.abs(fd - s["jacobian"][3:6, col])) < 1e-6 * np.max(np.abs(fd)), f"d log R(T) / d m6: {fd} vs {s['jacobian'][3:6, col]}")
 
+# with_body's arguments of the wrong shape: a ValueError naming the argument (was pybind11's cast error).
+for kw, fragment in ((dict(com="abc"), "with_body: com: expected 3 numbers"), (dict(inertia=[1, 1, 1]), "with_body: inertia: expected a 3x3")):
+    try:
+        robot.with_body(6, **kw)
+        check(False, f"with_body accepted {kw}")
+    except ValueError as e:
+        check(fragment in str(e), f"{kw}: {e}")
+
 # One set of defaults and names with the CLI, and a trajectory file simulated as written.
 import json as _json  # noqa: E402
 import subprocess as _subprocess  # noqa: E402

@@ -29,6 +29,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 plt.rcParams["svg.fonttype"] = "none"  # SVG text stays text: searchable and editable
@@ -65,10 +66,32 @@ def paper_ref(name, which, part=""):
 
 
 def save(fig, d, stem, written):
+    # bbox "tight": the legends sit outside the axes, beside the data, never over it.
     for ext in ("png", "svg"):
-        fig.savefig(os.path.join(d, f"{stem}.{ext}"), dpi=150)
+        fig.savefig(os.path.join(d, f"{stem}.{ext}"), dpi=150, bbox_inches="tight")
     plt.close(fig)
     written.append(stem)
+
+
+LIMIT_STYLE = dict(color="0.45", lw=0.9, ls=(0, (6, 3)))  # every limit line, and its legend entry
+
+
+def readable_yscale(ax, values):
+    """Log where the values are positive and span more than 1.5 decades, else linear with an
+    offset, so that ticks stay distinct on flat curves (a log axis over 803.958..803.960 labels
+    all its ticks 8.0396e2)."""
+    v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
+    if len(v) and v.min() > 0 and v.max() / v.min() > 30:
+        ax.set_yscale("log")
+    else:
+        fmt = matplotlib.ticker.ScalarFormatter(useOffset=True, useMathText=True)
+        fmt.set_powerlimits((-3, 4))
+        ax.yaxis.set_major_formatter(fmt)
+
+
+def legend_outside(ax, **kw):
+    """The legend to the right of the axes, outside the plotted data."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
 
 
 def style(k, n_samples):
@@ -79,19 +102,28 @@ def style(k, n_samples):
 
 
 def limit_lines(ax, data_lo, data_hi, limits, unit, always):
-    """limits: [(joint_label, lo, hi, colour)]. Drawn when `always` or near the data; otherwise
+    """limits: [(joint_label, lo, hi)]. Drawn (all in LIMIT_STYLE, each value once, named by the
+    joints it belongs to where the joints differ) when `always` or near the data; otherwise
     returned as a note for the panel title (drawing them would flatten the curves)."""
     span = max(data_hi - data_lo, 1.0)
-    far, drawn = set(), False
-    for _, lo, hi, colour in limits:
+    owners = {}
+    for label, lo, hi in limits:
         for v in (lo, hi):
-            if always or data_lo - span <= v <= data_hi + span:
-                ax.axhline(v, color=colour, lw=0.9, ls=(0, (6, 3)), alpha=0.8)
-                drawn = True
-            else:
-                far.add(v)
+            if v is not None:
+                owners.setdefault(v, []).append(label)
+    far, drawn = set(), False
+    differ = len(owners) > 2
+    for v, labels in sorted(owners.items()):
+        if always or data_lo - span <= v <= data_hi + span:
+            ax.axhline(v, **LIMIT_STYLE)
+            if differ:
+                ax.annotate(", ".join(labels), xy=(1.0, v), xycoords=("axes fraction", "data"), xytext=(2, 0),
+                            textcoords="offset points", fontsize=6, color="0.35", va="center")
+            drawn = True
+        else:
+            far.add(v)
     if drawn:
-        ax.plot([], [], color="gray", lw=0.9, ls=(0, (6, 3)), label="limits (dashed)")
+        ax.plot([], [], label="limits", **LIMIT_STYLE)
     if not far:
         return ""
     return "limits " + ", ".join(f"{v:g}" for v in sorted(far)) + f" {unit} off the plotted range"
@@ -99,7 +131,7 @@ def limit_lines(ax, data_lo, data_hi, limits, unit, always):
 
 def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always_draw_limits):
     halves = [list(range(0, (n + 1) // 2)), list(range((n + 1) // 2, n))]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
     for ax, part, letter in zip(axes, halves, "ab"):
         lo, hi, lims = math.inf, -math.inf, []
         for k, i in enumerate(part):
@@ -108,44 +140,81 @@ def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always
             lo, hi = min(lo, y.min()), max(hi, y.max())
             if limits_of is not None:
                 llo, lhi = limits_of(i)
-                lims.append((f"joint {i + 1}", llo, lhi, COLOURS[k % len(COLOURS)]))
+                lims.append((f"joint {i + 1}", llo, lhi))
         note = limit_lines(ax, lo, hi, lims, unit, always_draw_limits) if lims else ""
         ax.set_title(f"({letter}) joints {part[0] + 1}-{part[-1] + 1}" + (f"\n{note}" if note else ""), fontsize=9)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
+        readable_yscale(ax, [lo, hi])
+        legend_outside(ax)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return fig
 
 
+def column(table, name):
+    """A CSV column as floats, empty cells NaN (convergence.csv leaves pagmo's splits empty)."""
+    v = table.get(name)
+    if v is None:
+        return None
+    return np.array([float(x) if str(x) != "" else np.nan for x in v], dtype=float)
+
+
 def convergence_figure(name, s, cv, rcv):
+    """Search and refine on the same objective (Gamma: the search's best objective, without its
+    penalty, and the refine's objective), their violations below: the search's weighted penalty
+    and the refine's |h|. The search's fitness (objective + penalty) is drawn dashed."""
     have_refine = rcv is not None and len(rcv.get("evaluation", [])) > 0
-    fig, axes = plt.subplots(2 if have_refine else 1, 1, figsize=(7, 6.2 if have_refine else 4.2),
-                             sharex=True, squeeze=False)
-    ax = axes[0][0]
-    it = cv["iteration"]
-    ax.plot(it, cv["best"], "b-", label=f"search ({s['search']['algorithm']}): best fitness")
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.4), sharex=True)
+    ax, vax = axes
+    it = np.asarray(cv["iteration"], dtype=float)
+    fitness = np.asarray(cv["best"], dtype=float)
+    objective = column(cv, "best_objective")
+    penalty = column(cv, "best_violation")
+    algo = s["search"]["algorithm"]
+    values = []
+    split = objective is not None and np.isfinite(objective).any()
+    if split:
+        ax.plot(it, objective, "b-", label=f"search ({algo}): best's objective")
+        values += list(objective)
+        if np.nanmax(penalty) > 0:
+            ax.plot(it, fitness, "b--", lw=0.9, label=f"search ({algo}): best's fitness (objective + penalty)")
+            values += list(fitness)
+    else:
+        ax.plot(it, fitness, "b--", lw=0.9, label=f"search ({algo}): best's fitness (objective + penalty)")
+        values += list(fitness)
     last = it[-1] if len(it) else 0
+    floor = 1e-17
+    drawn_violation = False
+    if split and np.nanmax(penalty) > 0:
+        vax.semilogy(it, np.maximum(penalty, floor), "b-", label="search: best's penalty (weighted)")
+        drawn_violation = True
     if have_refine:
-        x = last + rcv["evaluation"]
+        x = last + np.asarray(rcv["evaluation"], dtype=float)
         winner = s["refine"]["winner"]
         ax.plot(x, rcv["objective"], "r-", lw=0.9, label=f"refine ({winner}): objective")
-        ax.axvline(last + 0.5, color="gray", ls=":", lw=1)
-        vio = np.maximum(rcv["constraint_violation"], 1e-17)
-        axes[1][0].semilogy(x, vio, "r-", lw=0.9)
-        axes[1][0].axvline(last + 0.5, color="gray", ls=":", lw=1)
-        axes[1][0].set_ylabel("refine: constraint violation\n(|h| rad or m; row excess)", fontsize=9)
-        axes[1][0].grid(True, which="both", alpha=0.3)
-    values = np.concatenate([cv["best"], rcv["objective"] if have_refine else []])
-    if len(values) and values.min() > 0:
-        ax.set_yscale("log")
-    ax.set_ylabel("fitness / objective")
+        values += list(rcv["objective"])
+        ax.axvline(last + 0.5, color="gray", ls=":", lw=1, label="search | refine")
+        vio = np.maximum(np.asarray(rcv["constraint_violation"], dtype=float), floor)
+        vax.semilogy(x, vio, "r-", lw=0.9, label="refine: |h| (rad or m; row excess)")
+        vax.axvline(last + 0.5, color="gray", ls=":", lw=1, label="search | refine")
+        drawn_violation = True
+    if not drawn_violation:
+        vax.text(0.5, 0.5, "no violation: the search's best is feasible and no refine ran", ha="center", va="center",
+                 transform=vax.transAxes, fontsize=9, color="dimgray")
+        vax.set_yticks([])
+    else:
+        vax.set_ylabel(f"violation\n(zeros at {floor:g})", fontsize=9)
+        vax.grid(True, which="both", alpha=0.3)
+        legend_outside(vax)
+    readable_yscale(ax, values)
+    dashed = any(ln.get_linestyle() == "--" for ln in ax.get_lines())
+    ax.set_ylabel("objective Gamma" + (" (fitness dashed)" if dashed else ""))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    axes[-1][0].set_xlabel("search iteration, then refine evaluation")
-    ax.set_title(f"{name}: convergence{paper_ref(name, 0)}", fontsize=11)
+    legend_outside(ax)
+    vax.set_xlabel("search iteration, then refine evaluation")
+    fig.suptitle(f"{name}: convergence{paper_ref(name, 0)}", fontsize=11)  # clear of the axis offset
     fig.text(0.5, 0.005, f"search stop: {s['search']['stop_reason']} after {s['search']['iterations']} iterations"
              + (f"; refine: {s['refine']['verdict']}" if s.get("refine") else ""),
              ha="center", va="bottom", fontsize=8, color="dimgray")
@@ -161,22 +230,25 @@ def target_attitude(s):
 
 
 def base_figure(name, t, tr, cols, labels, ylabel, title, target=None, target_note=None):
-    fig, ax = plt.subplots(figsize=(7, 4.4))
+    fig, ax = plt.subplots(figsize=(8.5, 4.4))
+    values = []
     for k, (c, lab) in enumerate(zip(cols, labels)):
         ax.plot(t, tr[c], label=lab, **style(k, len(t)))
+        values += [tr[c].min(), tr[c].max()]
     if target is not None:
         if len(set(target)) == 1:  # one line, not three drawn over each other
             ax.axhline(target[0], color="black", lw=0.9, ls=(0, (6, 3)),
                        label=f"target ({', '.join(labels)}): {target[0]:g}")
-        else:
+        else:  # each target in its component's colour, named so
             for k, v in enumerate(target):
-                ax.axhline(v, color=COLOURS[k], lw=0.9, ls=(0, (6, 3)))
-            ax.plot([], [], color="gray", lw=0.9, ls=(0, (6, 3)), label="targets (dashed, same colours)")
+                ax.axhline(v, color=COLOURS[k], lw=0.9, ls=(0, (6, 3)), label=f"{labels[k]} target: {v:g}")
+        values += list(target)
     ax.set_xlabel("t (s)")
     ax.set_ylabel(ylabel)
     ax.set_title(title + (f"\n{target_note}" if target_note else ""), fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    readable_yscale(ax, [min(values), max(values)] if values else [])
+    legend_outside(ax)
     fig.tight_layout()
     return fig
 
@@ -202,21 +274,17 @@ def end_effector_figure(name, tr, ee):
         ax.set_ylabel(f"{lb} (m, inertial)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="best")
+    axes[0].legend(fontsize=7, loc="upper center", bbox_to_anchor=(1.1, -0.15), ncol=3)
     fig.suptitle(f"{name}: end-effector path ({ee['frame']}), target constrained: {ee['constrain']}", fontsize=11)
     fig.tight_layout()
     return fig
 
 
-def main():
-    if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
-        print(__doc__)
-        return 2
-    d = sys.argv[1]
+def figures(d):
+    """[(stem, figure)] of the plan folder d; ValueError naming a missing input."""
     for f in ("summary.json", "trajectory.csv", "convergence.csv"):
         if not os.path.isfile(os.path.join(d, f)):
-            print(f"plot_case: {d}: missing {f} (run aerom plan first)", file=sys.stderr)
-            return 1
+            raise ValueError(f"{d}: missing {f} (run aerom plan first)")
     with open(os.path.join(d, "summary.json")) as f:
         s = json.load(f)
     name = s["case"]
@@ -227,32 +295,47 @@ def main():
     t = tr["t"]
     n = sum(1 for k in tr if k.startswith("q") and k[1:].isdigit())
     lim = s["inputs"]["limits"]
-    written = []
-
-    save(convergence_figure(name, s, cv, rcv), d, "convergence", written)
-    save(joint_figure(t, tr, "q", n, DEG, "joint angle (deg)", f"{name}: joint angles{paper_ref(name, 1)}",
-                      lambda i: (lim["q_min_deg"][i], lim["q_max_deg"][i]), "deg", False), d, "joint_angles", written)
-    save(joint_figure(t, tr, "qd", n, DEG, "joint velocity (deg/s)", f"{name}: joint velocities{paper_ref(name, 2)}",
-                      lambda i: (-lim["qdot_max_deg_s"][i], lim["qdot_max_deg_s"][i]), "deg/s", True),
-         d, "joint_velocities", written)
-    save(joint_figure(t, tr, "qdd", n, DEG, "joint acceleration (deg/s$^2$)", f"{name}: joint accelerations",
-                      lambda i: (-lim["qddot_max_deg_s2"][i], lim["qddot_max_deg_s2"][i]), "deg/s^2", True),
-         d, "joint_accelerations", written)
-
+    out = [("convergence", convergence_figure(name, s, cv, rcv)),
+           ("joint_angles", joint_figure(t, tr, "q", n, DEG, "joint angle (deg)", f"{name}: joint angles{paper_ref(name, 1)}",
+                                         lambda i: (lim["q_min_deg"][i], lim["q_max_deg"][i]), "deg", False)),
+           ("joint_velocities", joint_figure(t, tr, "qd", n, DEG, "joint velocity (deg/s)",
+                                             f"{name}: joint velocities{paper_ref(name, 2)}",
+                                             lambda i: (-lim["qdot_max_deg_s"][i], lim["qdot_max_deg_s"][i]), "deg/s", True)),
+           ("joint_accelerations", joint_figure(t, tr, "qdd", n, DEG, "joint acceleration (deg/s$^2$)",
+                                                f"{name}: joint accelerations",
+                                                lambda i: (-lim["qddot_max_deg_s2"][i], lim["qddot_max_deg_s2"][i]),
+                                                "deg/s^2", True))]
     if s["inputs"]["mode"] == "free":
         target = target_attitude(s)
         note = None
         if target is not None and s.get("base_final_to_desired"):
             note = f"final attitude {s['base_final_to_desired']['attitude_error_deg']:.3g} deg from the target (CVODE)"
-        save(base_figure(name, t, tr, ("roll", "pitch", "yaw"), ("roll", "pitch", "yaw"),
-                         "base attitude (deg)", f"{name}: UAV attitude{paper_ref(name, 3, 'a')}",
-                         target["rpy_deg"] if target is not None else None, note), d, "base_attitude", written)
+        out.append(("base_attitude", base_figure(name, t, tr, ("roll", "pitch", "yaw"), ("roll", "pitch", "yaw"),
+                                                 "base attitude (deg)", f"{name}: UAV attitude{paper_ref(name, 3, 'a')}",
+                                                 target["rpy_deg"] if target is not None else None, note)))
         base = s["inputs"]["base"]
         pos_target = base["desired"]["position_m"] if base.get("constrain_position") else None
-        save(base_figure(name, t, tr, ("px", "py", "pz"), ("x", "y", "z"), "base CoM position (m, inertial)",
-                         f"{name}: UAV position{paper_ref(name, 3, 'b')}", pos_target), d, "base_position", written)
+        out.append(("base_position", base_figure(name, t, tr, ("px", "py", "pz"), ("x", "y", "z"),
+                                                 "base CoM position (m, inertial)",
+                                                 f"{name}: UAV position{paper_ref(name, 3, 'b')}", pos_target)))
     if s.get("end_effector"):
-        save(end_effector_figure(name, tr, s["end_effector"]), d, "end_effector_path", written)
+        out.append(("end_effector_path", end_effector_figure(name, tr, s["end_effector"])))
+    return out
+
+
+def main():
+    if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return 2
+    d = sys.argv[1]
+    try:
+        figs = figures(d)
+    except ValueError as e:
+        print(f"plot_case: {e}", file=sys.stderr)
+        return 1
+    written = []
+    for stem, fig in figs:
+        save(fig, d, stem, written)
     print(f"plot_case: wrote {', '.join(written)} (PNG and SVG) into {d}")
     return 0
 

@@ -77,11 +77,17 @@ double finiteForCsv(double v, const char* file, const char* column) {
 
 std::string convergenceCsv(const std::vector<IterationRecord>& history) {
   std::ostringstream out;
-  out << "iteration,best,mean,diversity,evaluations\n";
+  // best_objective and best_violation: empty where the algorithm's log does not split the best
+  // score (pagmo's generations); written when known, then checked finite like the others.
+  const auto part = [](double v, const char* column) {
+    return std::isnan(v) ? std::string() : formatDouble(finiteForCsv(v, "convergence.csv", column));
+  };
+  out << "iteration,best,mean,diversity,evaluations,best_objective,best_violation\n";
   for (const auto& h : history)
     out << h.iteration << ',' << formatDouble(finiteForCsv(h.best, "convergence.csv", "best")) << ','
         << formatDouble(finiteForCsv(h.mean, "convergence.csv", "mean")) << ','
-        << formatDouble(finiteForCsv(h.diversity, "convergence.csv", "diversity")) << ',' << h.evaluations << '\n';
+        << formatDouble(finiteForCsv(h.diversity, "convergence.csv", "diversity")) << ',' << h.evaluations << ','
+        << part(h.best_objective, "best_objective") << ',' << part(h.best_violation, "best_violation") << '\n';
   return out.str();
 }
 

@@ -169,6 +169,8 @@ bool Tracker::endIteration(int iteration, const std::vector<Score>& current, int
   IterationRecord r;
   r.iteration = iteration;
   r.best = common_.order.key(best_.score);
+  r.best_objective = best_.score.value;
+  r.best_violation = best_.score.violation;
   // Each term divided first: fitnesses near the largest double (a penalty weight of 1e308) have a
   // finite mean whose sum would overflow.
   double mean = 0;

@@ -118,6 +118,8 @@ SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const Pagm
     IterationRecord rec;
     rec.iteration = r.iterations;
     rec.best = common.order.key(r.best.score);
+    rec.best_objective = r.best.score.value;
+    rec.best_violation = r.best.score.violation;
     rec.mean = rec.best;
     rec.evaluations = r.evaluations;
     r.history.push_back(rec);

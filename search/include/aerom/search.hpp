@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <type_traits>
 #include <optional>
@@ -72,6 +73,10 @@ struct IterationRecord {
   double mean = 0;       // mean key of the current swarm
   double diversity = 0;  // mean distance of the particles to their centroid, relative to the box diagonal
   long evaluations = 0;  // cumulative
+  // The best score's parts (best = order.key of them): its objective and its violation (the
+  // weighted penalty). NaN where an algorithm's log gives the key only (pagmo's generations).
+  double best_objective = std::numeric_limits<double>::quiet_NaN();
+  double best_violation = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Candidate {

@@ -1,0 +1,107 @@
+#!/usr/bin/python3
+"""Every figure of scripts/plot_case.py, on plans of the nine examples (what scripts/run-cases.sh
+draws), read at a glance:
+  - no two tick labels of a y axis alike (a log axis over a flat curve labelled all six 8.0396e2);
+  - no legend box over a plotted point (of any axes of the figure);
+  - every legend entry drawn in the figure with the same colour, line style and marker (limit
+    lines were drawn in each joint's colour while the legend showed grey).
+Usage (ctest): test_figures.py AEROM_EXECUTABLE, with AEROM_SOURCE_DIR set.
+"""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.colors as mcolors  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+SRC = os.environ["AEROM_SOURCE_DIR"]
+sys.path.insert(0, os.path.join(SRC, "scripts"))
+import plot_case  # noqa: E402
+
+CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
+         "case4-ee-general"]
+failures = []
+checks = 0
+
+
+def check(cond, what):
+    global checks
+    checks += 1
+    if not cond:
+        failures.append(what)
+        print("FAILED:", what)
+
+
+def line_style(line):
+    return (mcolors.to_rgba(line.get_color(), line.get_alpha()), line.get_linestyle(), line.get_marker())
+
+
+def drawn_points(fig):
+    """Display coordinates of every plotted point inside its axes (lines and scatter offsets)."""
+    pts = []
+    for ax in fig.axes:
+        box = ax.get_window_extent()
+        for ln in ax.get_lines():
+            x, y = ln.get_xdata(orig=False), ln.get_ydata(orig=False)
+            if len(x) == 0:
+                continue
+            tr = ln.get_transform()
+            xy = tr.transform(np.column_stack([np.asarray(x, float), np.asarray(y, float)]))
+            pts.append(xy[(xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & (xy[:, 1] >= box.y0) & (xy[:, 1] <= box.y1)])
+    return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def check_figure(case, stem, fig):
+    fig.canvas.draw()
+    where = f"{case}/{stem}"
+    for k, ax in enumerate(fig.axes):
+        lo, hi = sorted(ax.get_ylim())
+        labels = [t.get_text() for t in ax.get_yticklabels(which="both")
+                  if t.get_visible() and t.get_text() and lo <= t.get_position()[1] <= hi]
+        check(len(labels) == len(set(labels)), f"{where} axes {k}: y tick labels repeat: {labels}")
+    points = drawn_points(fig)
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
+    drawn = {line_style(ln) for ax in fig.axes for ln in ax.get_lines() if len(ln.get_xdata()) > 0}
+    for lg in legends:
+        box = lg.get_window_extent()
+        inside = ((points[:, 0] > box.x0) & (points[:, 0] < box.x1) & (points[:, 1] > box.y0) & (points[:, 1] < box.y1))
+        check(not inside.any(), f"{where}: the legend covers {int(inside.sum())} plotted points")
+        for handle, text in zip(lg.legend_handles if hasattr(lg, "legend_handles") else lg.legendHandles, lg.get_texts()):
+            if not hasattr(handle, "get_linestyle") or not hasattr(handle, "get_marker"):
+                continue  # a scatter's or a patch's handle: its artist is the same object's style
+            check(line_style(handle) in drawn, f"{where}: legend entry '{text.get_text()}' is drawn nowhere in its style "
+                                               f"{line_style(handle)}")
+
+
+def main():
+    aerom = sys.argv[1]
+    work = tempfile.mkdtemp(prefix="aerom-figures-")
+    try:
+        for case in CASES:
+            out = os.path.join(work, case)
+            r = subprocess.run([aerom, "plan", os.path.join(SRC, "examples", case + ".yaml"), "--out", out, "--quiet"],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                check(False, f"{case}: plan failed: {r.stderr}")
+                continue
+            figures = plot_case.figures(out)
+            stems = [s for s, _ in figures]
+            check(stems[:4] == ["convergence", "joint_angles", "joint_velocities", "joint_accelerations"],
+                  f"{case}: the figures {stems}")
+            for stem, fig in figures:
+                check_figure(case, stem, fig)
+                plt.close(fig)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"{checks - len(failures)} passed, {len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
