@@ -1,4 +1,4 @@
-add_library(aerom_cost src/cost_double.cpp src/cost_jet.cpp src/cost_jacobian.cpp src/sensitivity.cpp)
+add_library(aerom_cost src/cost_double.cpp src/cost_jet.cpp src/cost_jacobian.cpp src/sensitivity.cpp src/dynamics.cpp)
 add_library(aerom::cost ALIAS aerom_cost)
 target_include_directories(aerom_cost PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

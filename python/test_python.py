@@ -239,14 +239,16 @@ try:
 except ValueError as e:
     check("control-points, inertia" in str(e), f"the wrt error names the spellings ({e})")
 aerom_exe = os.environ.get("AEROM_EXECUTABLE")
+# The program runs without the interpreter's ASan preload (the sanitized job's): it has its own runtime.
+exe_env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONMALLOC")}
 if aerom_exe:
-    version = _subprocess.run([aerom_exe, "--version"], capture_output=True, text=True).stdout.strip()
+    version = _subprocess.run([aerom_exe, "--version"], capture_output=True, text=True, env=exe_env).stdout.strip()
     check(version == "aerom " + aerom.__version__, f"aerom --version = aerom.__version__ ({version})")
     with _tempfile.TemporaryDirectory() as tmp:
         for name in ("case1", "case3"):
             out = os.path.join(tmp, name)
             r = _subprocess.run([aerom_exe, "plan", os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml"),
-                                 "--out", out, "--quiet"], capture_output=True, text=True)
+                                 "--out", out, "--quiet"], capture_output=True, text=True, env=exe_env)
             check(r.returncode == 0, f"{name}: plan ({r.stderr.strip()})")
             traj = aerom.read_trajectory(os.path.join(out, "trajectory.json"), robot.nq)
             summary = _json.load(open(os.path.join(out, "summary.json")))

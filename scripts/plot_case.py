@@ -9,6 +9,8 @@ Writes into DIR, each as PNG (150 dpi) and SVG:
   joint_angles         q_i(t) in deg, i = 1-3 and 4-6, joint limits; paper Figs. 7, 10, 14
   joint_velocities     qdot_i(t) in deg/s with the velocity limits; paper Figs. 8, 11, 15
   joint_accelerations  qddot_i(t) in deg/s^2 with the acceleration limits (no paper counterpart)
+  joint_torques        tau_i(t) in N m, the motors' torques of the planned motion (free-floating
+                       inverse dynamics, cost/dynamics.hpp; no paper counterpart)
   base_attitude        roll, pitch, yaw (deg, R = Rz(yaw) Ry(pitch) Rx(roll)) and the target
                        attitude where the case has one; paper Figs. 12a, 16a (free base only)
   base_position        base CoM position (m, inertial); paper Figs. 12b, 16b (free base only)
@@ -305,6 +307,10 @@ def figures(d):
                                                 f"{name}: joint accelerations",
                                                 lambda i: (-lim["qddot_max_deg_s2"][i], lim["qddot_max_deg_s2"][i]),
                                                 "deg/s^2", True))]
+    if "tau1" in tr:
+        model = "free-floating inverse dynamics" if s["inputs"]["mode"] == "free" else "fixed base"
+        out.append(("joint_torques", joint_figure(t, tr, "tau", n, 1.0, "joint torque (N m)",
+                                                  f"{name}: joint torques ({model}, no gravity)", None, "N m", False)))
     if s["inputs"]["mode"] == "free":
         target = target_attitude(s)
         note = None

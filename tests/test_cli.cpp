@@ -205,7 +205,7 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
     std::getline(csv, header);
     EXPECT_EQ(header,
               "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,qdd1,qdd2,qdd3,qdd4,qdd5,qdd6,px,py,pz,qw,qx,qy,qz,"
-              "roll,pitch,yaw,ee_px,ee_py,ee_pz");
+              "roll,pitch,yaw,ee_px,ee_py,ee_pz,tau1,tau2,tau3,tau4,tau5,tau6");
   }
 }
 

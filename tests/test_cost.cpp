@@ -300,3 +300,48 @@ TEST(Sensitivity, UsableInsideAutodiffFunctors) {
 
 }  // namespace
 }  // namespace aerom
+
+namespace aerom {
+namespace {
+
+TEST(JointTorques, PowerEqualsTheRateOfKineticEnergy) {
+  // No force but the motors' does work (zero external wrench on a free base; a still mount on a
+  // fixed one): tau . qdot = dK/dt, with K summed independently of the Newton-Euler sums.
+  const RobotModel model = test::paperRobot();
+  std::mt19937 rng(11);
+  for (BaseMode mode : {BaseMode::Free, BaseMode::Fixed}) {
+    for (int k = 0; k < 20; ++k) {
+      const VecX<double> q = test::randomVector(rng, 6, -2, 2), qd = test::randomVector(rng, 6, -1, 1),
+                         qdd = test::randomVector(rng, 6, -1, 1);
+      const JointTorques t = jointTorques(model, q, qd, qdd, mode);
+      const double scale = (t.tau.array() * qd.array()).abs().sum();
+      EXPECT_NEAR(t.power, t.kinetic_energy_rate, 1e-12 * scale) << "mode " << static_cast<int>(mode);
+      EXPECT_GT(t.kinetic_energy, 0);
+      // A free base: the total momentum stays zero, so does its rate.
+      if (mode == BaseMode::Free) EXPECT_LT(t.momentum_rate.norm(), 1e-12 * model.totalMass() * qdd.norm() + 1e-12);
+    }
+  }
+}
+
+TEST(JointTorques, OneJointOnAFixedBaseIsTheInertiaAboutItsAxis) {
+  // Joint 1 alone turning a rigid arm on a fixed base: tau_1 = qddot_1 sum_i (k . I_i k + m_i d_i^2),
+  // d_i the distance of CoM i from the axis; the other joints hold what the arm's rotation asks.
+  const RobotModel model = test::paperRobot();
+  const VecX<double> q = test::deg({5, -10, 10, 20, -10, -20});
+  VecX<double> qd = VecX<double>::Zero(6), qdd = VecX<double>::Zero(6);
+  qdd[0] = 0.7;
+  KinematicsData d(model);
+  forwardKinematics(model, d, q);
+  const Vec3<double> k = d.axis.col(0), p = d.joint_origin.col(0);
+  double J_axis = 0;
+  for (int i = 1; i <= 6; ++i) {
+    const Vec3<double> r = d.com.col(i) - p;
+    J_axis += k.dot(d.inertia[i] * k) + model.links[i - 1].mass * (r - r.dot(k) * k).squaredNorm();
+  }
+  const JointTorques t = jointTorques(model, q, qd, qdd, BaseMode::Fixed);
+  EXPECT_NEAR(t.tau[0], J_axis * qdd[0], 1e-14 * J_axis);
+  EXPECT_THROW(jointTorques(model, q.head(5), qd, qdd), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aerom

@@ -98,7 +98,7 @@ void simulate(const SimulateArgs& a) {
       {"samples", sol.time.size()},
       {"joint_limits", {{"respected", respected}, {"joints", joint_limits}}}};
   OutputDir out(a.out);
-  out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol));
+  out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol, mode));
   out.add("summary.json", summary.dump(2) + "\n");
   out.commit();
   const auto& f = summary["base_final"];

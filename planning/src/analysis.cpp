@@ -39,6 +39,34 @@ nlohmann::json costTermsJson(const CostTerms<double>& t, const PlanningProblem& 
                                     {"qddot_rad_s2", t.limit_violation[2]}}}};
 }
 
+namespace {
+
+// The joint torques over the report's samples (cost/dynamics.hpp): each joint's peak |tau| and
+// when, and the energy balance |tau . qdot - dK/dt| at its worst, relative to sum |tau_i qdot_i|.
+nlohmann::json jointTorquesJson(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
+                                const std::vector<double>& samples) {
+  const int n = model.nq();
+  std::vector<double> peak(n, 0.0), when(n, 0.0);
+  double balance = 0;
+  VecX<double> q(n), qd(n), qdd(n);
+  for (double t : samples) {
+    traj.evaluate(t, &q, &qd, &qdd);
+    const JointTorques jt = jointTorques(model, q, qd, qdd, mode);
+    for (int i = 0; i < n; ++i)
+      if (std::abs(jt.tau[i]) > peak[i]) {
+        peak[i] = std::abs(jt.tau[i]);
+        when[i] = t;
+      }
+    const double scale = (jt.tau.array() * qd.array()).abs().sum();
+    if (scale > 0) balance = std::max(balance, std::abs(jt.power - jt.kinetic_energy_rate) / scale);
+  }
+  return {{"model", mode == BaseMode::Free ? "free-floating inverse dynamics: zero momentum, no external force, no gravity"
+                                          : "fixed-base inverse dynamics, no gravity"},
+          {"peak_abs_Nm", peak}, {"peak_time_s", when}, {"energy_balance_max_relative", balance}};
+}
+
+}  // namespace
+
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds) {
   // The refine's discretization of the final solve (the accuracy check may have refined it).
   PlanningProblem p = c.refine_problem;
@@ -170,6 +198,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"report_integration", {{"integrator", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol},
                               {"system_com_drift_m", p.mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
                               {"quaternion_norm_drift", drift.quaternion_norm_drift}}},
+      {"joint_torques", jointTorquesJson(model, traj, p.mode, samples)},
       {"robot_warnings", c.robot_warnings},
       // What a viewer needs to draw the plan (scripts/view_case.py): the robot as loaded.
       {"robot_file", std::filesystem::absolute(c.robot_path).lexically_normal().string()},

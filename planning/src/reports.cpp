@@ -30,13 +30,15 @@ std::string formatDouble(double v) {
 
 
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
-                          const BasePoseSolution& solution) {
+                          const BasePoseSolution& solution, BaseMode mode) {
   const int n = model.nq();
   std::ostringstream o;
   o << "t";
   for (const char* prefix : {"q", "qd", "qdd"})
     for (int i = 1; i <= n; ++i) o << ',' << prefix << i;
-  o << ",px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz\n";
+  o << ",px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz";
+  for (int i = 1; i <= n; ++i) o << ",tau" << i;
+  o << '\n';
   KinematicsData data(model);
   VecX<double> q(n), qd(n), qdd(n);
   auto put = [&o](double v) {
@@ -63,6 +65,8 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
     put(a.z());
     for (int i = 0; i < 3; ++i) put(rpy[i]);
     for (int i = 0; i < 3; ++i) put(ee[i]);
+    const JointTorques torques = jointTorques(model, q, qd, qdd, mode);
+    for (int i = 0; i < n; ++i) put(torques.tau[i]);
     o << '\n';
   }
   return o.str();

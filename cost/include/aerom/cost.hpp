@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "aerom/cost/dynamics.hpp"
 #include "aerom/integrators.hpp"
 
 namespace aerom {

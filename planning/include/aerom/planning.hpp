@@ -144,8 +144,10 @@ nlohmann::json costTermsJson(const CostTerms<double>& terms, const PlanningProbl
 /// trajectory.csv: t,q1..qn,qd1..qdn,qdd1..qddn,px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz
 /// (s, rad, rad/s, rad/s^2, m, unit quaternion, deg with R = Rz(yaw) Ry(pitch) Rx(roll), m),
 /// inertial frame, 17 significant digits. Every value is checked finite (std::runtime_error).
+/// Then the joint torques tau1..taun (N m, cost/dynamics.hpp: free-floating inverse dynamics for
+/// `mode` free, fixed-base for fixed; no gravity, no external force).
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
-                          const BasePoseSolution& solution);
+                          const BasePoseSolution& solution, BaseMode mode);
 
 /// convergence.csv: iteration,best,mean,diversity,evaluations (the search; search fitness).
 std::string convergenceCsv(const std::vector<IterationRecord>& history);
