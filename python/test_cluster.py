@@ -23,17 +23,9 @@ import aerom.sweep as sweep
 
 SRC = os.environ["AEROM_SOURCE_DIR"]
 PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(aerom.__file__)))
-failures = []
-checks = 0
 procs = []
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print("FAILED:", what)
+sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
+from checks import check, tally  # noqa: E402
 
 
 def start(args, env=None, cwd=None, log=None):
@@ -203,8 +195,7 @@ def main():
                 p.kill()
                 p.wait()
         shutil.rmtree(work, ignore_errors=True)
-    print(f"{checks - len(failures)} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return tally()
 
 
 if __name__ == "__main__":

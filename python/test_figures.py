@@ -26,16 +26,8 @@ import plot_case  # noqa: E402
 
 CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
          "case4-ee-general"]
-failures = []
-checks = 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print("FAILED:", what)
+sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
+from checks import check, tally  # noqa: E402
 
 
 def line_style(line):
@@ -99,8 +91,7 @@ def main():
                 plt.close(fig)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    print(f"{checks - len(failures)} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return tally()
 
 
 if __name__ == "__main__":

@@ -9,16 +9,8 @@ import numpy as np
 import aerom
 
 ROBOT = os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "robots", "zhao2022_aerom.urdf")
-failures = []
-checks = 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print("FAILED:", what)
+sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
+from checks import check, tally  # noqa: E402
 
 
 robot = aerom.Robot(ROBOT)
@@ -266,5 +258,4 @@ if aerom_exe:
             except ValueError as e:
                 check("give it alone" in str(e), str(e))
 
-print(f"{checks - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+sys.exit(tally())

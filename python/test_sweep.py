@@ -10,16 +10,8 @@ import tempfile
 import aerom.sweep as sweep
 
 SRC = os.environ["AEROM_SOURCE_DIR"]
-failures = []
-checks = 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print("FAILED:", what)
+sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
+from checks import check, tally  # noqa: E402
 
 
 def write(path, text):
@@ -162,8 +154,7 @@ axes:
         check(sweep.expand(sweep.load_spec(p)) == sweep.expand(sweep.load_spec(p)), "random rows reproducible")
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    print(f"{checks - len(failures)} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return tally()
 
 
 if __name__ == "__main__":

@@ -22,16 +22,8 @@ import aerom.view as view
 
 SRC = os.environ["AEROM_SOURCE_DIR"]
 AEROM = sys.argv[1]
-failures = []
-checks = 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print("FAILED:", what)
+sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
+from checks import check, tally  # noqa: E402
 
 
 def csv_ee(scene):
@@ -237,8 +229,7 @@ def main():
         test_page(plan, work)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    print(f"{checks - len(failures)} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return tally()
 
 
 if __name__ == "__main__":
