@@ -118,7 +118,7 @@ def main():
               and "PYTHONPATH" in r.stderr and "Traceback" not in r.stderr,
               f"the error names the worker and the remedy ({r.stderr.strip()})")
         refused = os.path.join(work, "refused")
-        check(results_lines(refused) == 0 and not os.path.exists(os.path.join(refused, "study.json")),
+        check(not os.path.exists(os.path.join(refused, "results.csv")) and not os.path.exists(os.path.join(refused, "study.json")),
               "nothing recorded by the refused study")
         bad.kill()
         bad.wait()

@@ -404,11 +404,7 @@ class _Table:
                         self.lines[r["params"]] = r
             except (UnicodeDecodeError, csv.Error) as e:
                 raise StudyError(f"{path}: not a results table ({e}); give a new --out or --restart") from None
-        self._file = open(path, "a", newline="", encoding="utf-8")
-        self._writer = csv.DictWriter(self._file, fieldnames=self.columns)
-        if not self.lines and self._file.tell() == 0:
-            self._writer.writeheader()
-            self._file.flush()
+        self._file = self._writer = None  # opened at the first row: a study stopped before any row writes nothing
 
     def status(self, params_key):
         r = self.lines.get(params_key)
@@ -425,12 +421,19 @@ class _Table:
             cell[c] = "" if v is None else str(v)
         self._rewrite |= row["params"] in self.lines
         self.lines[row["params"]] = cell
+        if self._file is None:
+            import csv
+            self._file = open(self.path, "a", newline="", encoding="utf-8")
+            self._writer = csv.DictWriter(self._file, fieldnames=self.columns)
+            if self._file.tell() == 0:
+                self._writer.writeheader()
         self._writer.writerow(cell)
         self._file.flush()
 
     def close(self):
         import csv
-        self._file.close()
+        if self._file is not None:
+            self._file.close()
         if not self._rewrite:
             return
         tmp = self.path + ".tmp"
