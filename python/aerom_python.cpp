@@ -590,6 +590,24 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("x"), "Control points (n x (m+1), rad) of a decision vector")
       .def(
+          "decision",
+          [](const PlanningCase& c, const Eigen::MatrixXd& control_points) {
+            const BezierFormulation& f = c.refine_problem.formulation;
+            const Eigen::MatrixXd P0 = f.controlPoints(f.straightLineDecision().data());
+            if (control_points.rows() != P0.rows() || control_points.cols() != P0.cols())
+              throw py::value_error("decision: control_points: expected " + std::to_string(P0.rows()) + " x " +
+                                    std::to_string(P0.cols()) + " (joints x degree + 1)");
+            if (!control_points.allFinite()) throw py::value_error("decision: control_points: not finite");
+            try {
+              return f.decisionFromControlPoints(control_points);
+            } catch (const std::exception& e) {
+              throw py::value_error(std::string("decision: ") + e.what());
+            }
+          },
+          py::arg("control_points"),
+          "The decision vector of control points of this case's formulation (the inverse of control_points; "
+          "with a free end the last points are decisions too)")
+      .def(
           "cost",
           [](const PlanningCase& c, const Eigen::VectorXd& x) {
             needSize(x, c.refine_problem.decisionSize(), "x");

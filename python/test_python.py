@@ -210,6 +210,12 @@ m6 = robot.body(6)["mass"]
 fd = (final_rotvec(robot.with_body(6, mass=m6 + 1e-3)) - final_rotvec(robot.with_body(6, mass=m6 - 1e-3))) / 2e-3
 check(np.max(np.abs(fd - s["jacobian"][3:6, col])) < 1e-6 * np.max(np.abs(fd)), f"d log R(T) / d m6: {fd} vs {s['jacobian'][3:6, col]}")
 
+# Case.decision inverts Case.control_points (here the general formulation, and a free end).
+for name in ("case2-general", "case4-ee-general"):
+    c = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml"))
+    x = c.straight_line() + np.random.default_rng(5).uniform(-0.1, 0.1, c.decision_size)
+    check(np.allclose(c.decision(c.control_points(x)), x, atol=1e-13, rtol=0), f"{name}: decision(control_points(x)) = x")
+
 # with_body's arguments of the wrong shape: a ValueError naming the argument (was pybind11's cast error).
 for kw, fragment in ((dict(com="abc"), "with_body: com: expected 3 numbers"), (dict(inertia=[1, 1, 1]), "with_body: inertia: expected a 3x3")):
     try:

@@ -30,7 +30,7 @@ echo "== Gamma_1 against the Bezier degree (case2-general) =="
   | tee "$out/degree_trend.md"
 
 echo "== base-pose integrator study (paper robot, case 2 motion) =="
-/usr/bin/python3 "$root/scripts/integrator_study.py" --aerom "$aerom" --out "$out/integrator_study" | tail -n 2
+/usr/bin/python3 "$root/scripts/integrator_work_precision.py" --aerom "$aerom" --out "$out/integrator_work_precision" | tail -n 2
 
 echo "== reproduction table (paper vs aerom) =="
 /usr/bin/python3 "$root/scripts/reproduction_table.py" "$out"

@@ -50,11 +50,14 @@ overrides; any other name sets that field of the case file (checked by the case 
 name is the row's error, naming the field).
 
 Outputs per row (units as in summary.json): search_objective, search_violation and
-search_evaluations (the search's best, on the search's discretization), gamma, gamma1, gamma2, final_attitude_deg,
+search_evaluations (the search's best, on the search's discretization), gamma, gamma1, gamma2 (by
+the reference integration, CVODE), gamma_refine_discretization (the same plan's Gamma on the
+refine's own discretization), final_attitude_deg,
 peak_attitude_deg, final_position_m, peak_position_m (base disturbance from the initial pose),
 attitude_error_to_desired_deg (empty without a desired pose), ee_position_error_m and
 ee_attitude_error_deg (empty without an end-effector target), limits_respected, verdict, x (the
-final decision vector, JSON), search_s, refine_s, wall_s, worker.
+plan's control points, rad, joint-major: n rows of m + 1, flattened, JSON; Case.decision turns
+them back into the decision vector), search_s, refine_s, wall_s, worker.
 """
 import copy
 import itertools
@@ -71,7 +74,8 @@ import yaml
 
 from . import _core
 
-OUTPUTS = ["search_objective", "search_violation", "search_evaluations", "gamma", "gamma1", "gamma2", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
+OUTPUTS = ["search_objective", "search_violation", "search_evaluations", "gamma", "gamma1", "gamma2",
+           "gamma_refine_discretization", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
            "peak_position_m", "attitude_error_to_desired_deg", "ee_position_error_m", "ee_attitude_error_deg",
            "limits_respected", "verdict", "x", "search_s", "refine_s", "wall_s", "worker"]
 # Columns that depend on the machine and the moment, not on the inputs.
@@ -333,6 +337,7 @@ def _outputs(report):
         "search_objective": s["search"]["best_objective"], "search_violation": s["search"]["best_violation"],
         "search_evaluations": s["search"]["evaluations"],
         "gamma": s["cost"]["total"], "gamma1": s["cost"]["gamma1"], "gamma2": s["cost"]["gamma2"],
+        "gamma_refine_discretization": s["cost_refine_discretization"]["total"],
         "final_attitude_deg": b["final_attitude_deg"], "peak_attitude_deg": b["peak_attitude_deg"],
         "final_position_m": b["final_position_m"], "peak_position_m": b["peak_position_m"],
         "attitude_error_to_desired_deg": d["attitude_error_deg"] if d else None,

@@ -3,7 +3,7 @@
 // Bezier curves, as smooth constraints that follow the iterate: LimitWindows. Private to
 // aerom::refine (refine.cpp); tests/test_refine.cpp checks its rows against finite differences.
 // The PlanningProblem is borrowed: it must outlive the LimitWindows.
-#include "aerom/refine.hpp"
+#include "aerom/cost.hpp"
 
 #include <algorithm>
 #include <vector>

@@ -20,11 +20,12 @@
 // never NaN. M1 is ordered [position (3); attitude (3)], as the paper's [E3 O3; O3 E3/sin(pi/360)].
 //
 // Integrals: composite Gauss-Legendre quadrature (panels x points nodes over [0, T]) on the
-// fixed-step paths (RK4, RKMK4: the integrator lands exactly on every node; templated, Jets pass
-// through), and CVODE quadrature (CVodeQuadInit, error-controlled) on the CVODE path (double).
+// fixed-step paths (RK4, RKMK4, Magnus4 and Magnus6, the default: the integrator lands exactly on
+// every node; templated, Jets pass through; Magnus6 also with its exact Jacobian below),
+// and CVODE quadrature (CVodeQuadInit, error-controlled) on the CVODE path (double).
 //
-// Ownership: a PlanningProblem is a constant description shared by all threads; it borrows the
-// RobotModel (which must outlive it).
+// Ownership: a PlanningProblem is a constant description shared by all threads; it shares the
+// RobotModel (std::shared_ptr<const RobotModel>), so a problem and its copies keep it alive.
 #pragma once
 
 #include <ceres/dynamic_autodiff_cost_function.h>
@@ -153,7 +154,7 @@ LimitMargins exactLimitMargins(const BezierTrajectory<double>& trajectory, const
 /// only where the hull does not.
 double exactLimitViolation(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
 
-/// All terms on the fixed-step path (problem.integrator.kind must be Rk4 or LieRkmk4). Templated:
+/// All terms on the fixed-step path (problem.integrator.kind a fixed-step method: rk4, lie, magnus4, magnus6). Templated:
 /// S = double or ceres::Jet; `model` is problem.model() cast to S.
 template <typename S>
 CostTerms<S> evaluateCostTerms(const PlanningProblem& problem, const RobotModelTpl<S>& model, const S* x);

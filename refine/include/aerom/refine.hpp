@@ -48,7 +48,8 @@
 // equalities met and exact limits respected first, then the lowest objective; among the others,
 // within the limits first, then the smallest |h|.
 //
-// Ownership: the problem is borrowed for the duration of the call (it borrows its model).
+// Ownership: the problem is read by const reference for the duration of the call (it shares its
+// model, std::shared_ptr<const RobotModel>).
 #pragma once
 
 #include <cstdint>

@@ -15,7 +15,7 @@ moved by the cost's error and the refine's stopping tolerances; otherwise the op
 another local optimum (better or worse).
 Writes OUT/integrators.md and prints it.
 
-Usage: scripts/study_integrators.py [--out out/studies/integrators] [--workers N]
+Usage: scripts/study_planner_integrators.py [--out out/studies/integrators] [--workers N]
 """
 import argparse
 import json
@@ -43,7 +43,7 @@ def main():
     a = ap.parse_args()
     os.makedirs(os.path.join(a.out, "specs"), exist_ok=True)
     lines = ["# Study 3: the integrator inside the planner", "",
-             "`scripts/study_integrators.py`: each plan's cost integration error (Gamma by its own setting minus Gamma by "
+             "`scripts/study_planner_integrators.py`: each plan's cost integration error (Gamma by its own setting minus Gamma by "
              "the reference setting, magnus6 at refine.steps 48, at the same plan) beside its gap to the reference "
              "plan (both plans' Gamma by the reference setting) and the largest control-point difference.", "",
              "| case | method | refine.steps | Gamma (own setting) | cost integration error | gap to the reference "
@@ -69,8 +69,9 @@ def main():
         m = base.control_points(base.straight_line()).shape[1] - 1
 
         def decision(x_json):
-            P = np.array(json.loads(x_json)).reshape(robot.nq, m + 1)
-            return P[:, 3:m - 2].ravel()  # the general formulation's interior points, joint-major
+            # The table's x is the plan's control points; the formulation maps them back (a free
+            # end's points included, which slicing the interior would miss).
+            return judge.decision(np.array(json.loads(x_json)).reshape(robot.nq, m + 1))
 
         g_ref = judge.cost(decision(ref.x))["total"]
         for _, r in df.iterrows():
@@ -78,7 +79,8 @@ def main():
                 lines.append(f"| {case} | {r['integrator.method']} | {r['refine.steps']} | failed: {r.error} |||||")
                 continue
             g_judged = judge.cost(decision(r.x))["total"]
-            e_cost = r.gamma - g_judged
+            # Its own setting: the refine's discretization (summary.json cost_refine_discretization).
+            e_cost = r.gamma_refine_discretization - g_judged
             gap = g_judged - g_ref
             dx = float(np.max(np.abs(np.array(json.loads(r.x)) - np.array(json.loads(ref.x)))))
             if r["integrator.method"] == "magnus6" and r["refine.steps"] == 48:
@@ -89,7 +91,7 @@ def main():
                 verdict = "the reference's optimum, moved by at most 1e-3 rad"
             else:
                 verdict = "another local optimum (" + ("better" if gap < 0 else "worse") + ")"
-            lines.append(f"| {case} | {r['integrator.method']} | {r['refine.steps']} | {r.gamma:.8g} | {e_cost:+.2e} | "
+            lines.append(f"| {case} | {r['integrator.method']} | {r['refine.steps']} | {r.gamma_refine_discretization:.8g} | {e_cost:+.2e} | "
                          f"{gap:+.2e} | {dx:.2e} | {verdict} | {r.wall_s:.2f} |")
     lines += ["", "refine.steps sets the refine's maximum step T/steps, and the steps also stop at the 36 quadrature "
               "nodes (12 panels x 3): below 36, every setting steps between the nodes alone, which is why 6, 12 and 24 "

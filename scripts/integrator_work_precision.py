@@ -15,7 +15,7 @@ R_ref^T R in rad; position: m), the twist evaluations (the cost unit: one call o
 map) and the in-process wall time of the integration. Writes CSV, PNG and SVG, prints the method that
 reaches 1e-10 (attitude and position) with the fewest twist evaluations.
 
-Usage: scripts/integrator_study.py [--aerom build/apps/aerom] [--out out/integrator_study]
+Usage: scripts/integrator_work_precision.py [--aerom build/apps/aerom] [--out out/integrator_work_precision]
 """
 import argparse
 import json
@@ -78,7 +78,7 @@ def main():
     ap.add_argument("--aerom", default=os.path.join(ROOT, "build", "apps", "aerom"))
     ap.add_argument("--robot", default=os.path.join(ROOT, "examples", "robots", "zhao2022_aerom.urdf"))
     ap.add_argument("--trajectory", default=os.path.join(ROOT, "examples", "trajectories", "case2_quintic.json"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "out", "integrator_study"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "integrator_work_precision"))
     ap.add_argument("--target", type=float, default=1e-10)
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -112,7 +112,7 @@ def main():
         table.append((integ, setting, s["counters"]["twist_evaluations"], s["counters"]["steps"],
                       s["wall_time_us"], ea, ep))
 
-    csv_path = os.path.join(args.out, "integrator_study.csv")
+    csv_path = os.path.join(args.out, "integrator_work_precision.csv")
     with open(csv_path, "w") as f:
         f.write(f"# reference: lie 25600 steps; richardson_error={richardson:.3e}; vs_rk4_25600={cross:.3e}\n")
         f.write("method,setting,twist_evaluations,steps,wall_time_us,attitude_error_rad,position_error_m\n")
@@ -147,7 +147,7 @@ def main():
     fig.suptitle("Base-pose integration: paper robot, case 2 quintic motion (T = 20 s)\n"
                  "errors below the reference's own error are drawn at that floor", fontsize=11)
     fig.tight_layout()
-    png_path = os.path.join(args.out, "integrator_study.png")
+    png_path = os.path.join(args.out, "integrator_work_precision.png")
     fig.savefig(png_path, dpi=150)
     fig.savefig(os.path.splitext(png_path)[0] + ".svg")
 
