@@ -318,7 +318,9 @@ TEST(JointTorques, PowerEqualsTheRateOfKineticEnergy) {
       EXPECT_NEAR(t.power, t.kinetic_energy_rate, 1e-12 * scale) << "mode " << static_cast<int>(mode);
       EXPECT_GT(t.kinetic_energy, 0);
       // A free base: the total momentum stays zero, so does its rate.
-      if (mode == BaseMode::Free) EXPECT_LT(t.momentum_rate.norm(), 1e-12 * model.totalMass() * qdd.norm() + 1e-12);
+      if (mode == BaseMode::Free) {
+        EXPECT_LT(t.momentum_rate.norm(), 1e-12 * model.totalMass() * qdd.norm() + 1e-12);
+      }
     }
   }
 }
