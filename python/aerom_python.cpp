@@ -14,7 +14,6 @@
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <pybind11/eigen.h>
@@ -51,14 +50,6 @@ struct PyRobot {
   const RobotModel& m() const { return *model; }
 };
 
-std::string readWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RobotLoadError(path + ": cannot open robot file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 PyRobot robotFromText(std::string text, const std::string& source, const RobotLoadOptions& o) {
   LoadedRobot r = loadRobotUrdfString(text, source, o);
   PyRobot out;
@@ -76,7 +67,13 @@ PyRobot loadRobot(const std::string& path, bool strict, const std::string& end_e
   o.strict = strict;
   o.end_effector = end_effector;
   // As loadRobotUrdfFile: the file's text, named by its path (which also resolves mesh paths).
-  return robotFromText(readWholeFile(path), path, o);
+  std::string text;
+  try {
+    text = readTextFile(path);
+  } catch (const InputError& e) {
+    throw RobotLoadError(e.what());  // a robot that cannot be read is the robot's error, as loadRobotUrdfFile's
+  }
+  return robotFromText(std::move(text), path, o);
 }
 
 PyRobot edited(const PyRobot& r, const RobotEdit& e) {
@@ -228,7 +225,7 @@ PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
 // __dict__): the YAML text, source name, base folder and overrides, the URDF text it loaded, and
 // the robot it plans with (the file's, or one given to with_robot).
 py::object pythonCase(PlanningCase c, const std::string& yaml, const std::string& base_dir, const CaseOverrides& o) {
-  const std::string urdf = o.robot_urdf.empty() ? readWholeFile(c.robot_path) : o.robot_urdf;
+  const std::string urdf = o.robot_urdf.empty() ? readTextFile(c.robot_path) : o.robot_urdf;
   PyRobot robot;
   robot.options.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
   robot.model = c.robot;

@@ -71,6 +71,18 @@ def sweep_cli(spec, out, address, extra=()):
             "--quiet", *extra]
 
 
+def start_slow_study(work, name, case, address, rows, wait_rows):
+    """A payload study of `rows` rows of about 0.15 s each, started in the background on the cluster;
+    returns once `wait_rows` rows are in its table: (DIR, its log, the process)."""
+    spec, out, log = (os.path.join(work, name + ext) for ext in (".yaml", "", ".log"))
+    with open(spec, "w") as f:
+        f.write(f"case: {case}\nset: {{search.particles: 10, search.iterations: 40}}\n"
+                f"axes:\n  payload_kg: {{linspace: [0, 5, {rows}]}}\n")
+    process = start(sweep_cli(spec, out, address), log=open(log, "w"))
+    wait_for(lambda: results_lines(out) >= wait_rows, 120, f"{wait_rows} rows of {name}")
+    return out, log, process
+
+
 def plan_gamma(case):
     """A user's own function, mapped over pickled cases."""
     report = case.plan()
@@ -125,14 +137,7 @@ def main():
         wait_for(lambda: len(client.scheduler_info()["workers"]) == 2, 30, "the bad worker to leave")
 
         # 2b. A worker without aerom that joins mid-study gets no row, and the study says so.
-        late_dir = os.path.join(work, "late")
-        late_spec = os.path.join(work, "late.yaml")
-        with open(late_spec, "w") as f:
-            f.write(f"case: {case}\nset: {{search.particles: 10, search.iterations: 40}}\n"
-                    "axes:\n  payload_kg: {linspace: [0, 5, 80]}\n")
-        late_log = os.path.join(work, "late.log")
-        running = start(sweep_cli(late_spec, late_dir, address), log=open(late_log, "w"))
-        wait_for(lambda: results_lines(late_dir) >= 1, 120, "the first row")
+        late_dir, late_log, running = start_slow_study(work, "late", case, address, rows=80, wait_rows=1)
         late_bad = start_worker(address, work, "late-bad", with_aerom=False)
         running.wait(timeout=300)
         with open(late_log) as f:
@@ -150,21 +155,15 @@ def main():
 
         # 3. kill -9 of a worker mid-study: its rows run elsewhere, each row once; and a second
         #    study into the folder meanwhile is refused at once.
-        killed = os.path.join(work, "killed")
-        slow = os.path.join(work, "slow.yaml")
-        with open(slow, "w") as f:
-            f.write(f"case: {case}\nset: {{search.particles: 10, search.iterations: 40}}\n"
-                    "axes:\n  payload_kg: {linspace: [0, 5, 60]}\n")
-        running = start(sweep_cli(slow, killed, address), log=open(os.path.join(work, "killed.log"), "w"))
-        wait_for(lambda: results_lines(killed) >= 2, 120, "two rows")
+        killed, killed_log, running = start_slow_study(work, "killed", case, address, rows=60, wait_rows=2)
         lines_at_kill = results_lines(killed)
         os.kill(good[0].pid, signal.SIGKILL)
         good[0].wait()
-        second = subprocess.run(sweep_cli(slow, killed, address), capture_output=True, text=True)
+        second = subprocess.run(sweep_cli(os.path.join(work, "killed.yaml"), killed, address), capture_output=True, text=True)
         check(second.returncode == 2 and "another study is running in it" in second.stderr,
               f"a second study into the folder in use is refused ({second.returncode}, {second.stderr.strip()})")
         running.wait(timeout=300)
-        with open(os.path.join(work, "killed.log")) as f:
+        with open(killed_log) as f:
             log = f.read()
         check(running.returncode == 0, f"the study survives a killed worker (exit {running.returncode}: {log.strip()})")
         table = sweep.read_results(killed)

@@ -678,18 +678,6 @@ class WorkerCheckError(StudyError):
     """A worker that cannot run aerom rows: the message names its address and the remedy."""
 
 
-def _worker_probe():
-    # Runs on a worker (client.run): defined at module level but pickled by value (see
-    # _check_workers), so that a worker without aerom can still run it and say so.
-    import importlib
-    import sys as _sys
-    try:
-        module = importlib.import_module("aerom")
-        return {"ok": True, "version": getattr(module, "__version__", None), "python": _sys.executable}
-    except Exception as e:  # noqa: BLE001 - what the worker lacks is the answer
-        return {"ok": False, "error": f"{type(e).__name__}: {e}", "python": _sys.executable}
-
-
 def _remedy(address, answer, version):
     if answer.get("ok"):
         why = f"has aerom {answer.get('version')}, the study runs {version}"
@@ -699,24 +687,23 @@ def _remedy(address, answer, version):
             f"{answer.get('python')}) or start the worker with PYTHONPATH=<aerom build>/python")
 
 
-def _by_value(function):
-    # cloudpickle pickles a module's functions by reference, which a worker without that module
-    # cannot load; registered by value, the function travels with its code.
-    import cloudpickle
-    cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    try:
-        return cloudpickle.dumps(function)
-    finally:
-        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
-
-
 def _check_workers(client, version):
     """Every worker of the cluster imports aerom at `version`, else WorkerCheckError (before any
     row runs). Workers that join later are checked by a worker plugin as they join: a bad one posts
     an event on the topic aerom-worker-check (the study prints it as a warning) and is given no
     row. Returns the resource name the rows ask for."""
-    import pickle
-    probe = pickle.loads(_by_value(_worker_probe))
+    def probe():
+        # Runs on a worker (client.run, and the plugin below). A nested function travels with its
+        # code (cloudpickle pickles it by value), so a worker without aerom can still run it and
+        # say so; a module-level one would be pickled by reference to aerom.sweep.
+        import importlib
+        import sys as worker_sys
+        try:
+            module = importlib.import_module("aerom")
+            return {"ok": True, "version": getattr(module, "__version__", None), "python": worker_sys.executable}
+        except Exception as e:  # noqa: BLE001 - what the worker lacks is the answer
+            return {"ok": False, "error": f"{type(e).__name__}: {e}", "python": worker_sys.executable}
+
     answers = client.run(probe)
     if not answers:
         raise WorkerCheckError(f"the scheduler {client.scheduler.address} has no worker")

@@ -209,11 +209,12 @@ def load_plan(directory, robot_file=None):
 
 
 def base_placements(scene):
-    """T_I,B at every sample: (R (k, 3, 3), p (k, 3))."""
-    tb = scene["table"]
-    R = np.array([rotation_from_quaternion(*w) for w in zip(tb["qw"], tb["qx"], tb["qy"], tb["qz"])])
-    p = np.column_stack([tb["px"], tb["py"], tb["pz"]])
-    return R, p
+    """T_I,B at every sample: (R (k, 3, 3), p (k, 3)); computed once per scene."""
+    if "base_placements" not in scene:
+        tb = scene["table"]
+        R = np.array([rotation_from_quaternion(*w) for w in zip(tb["qw"], tb["qx"], tb["qy"], tb["qz"])])
+        scene["base_placements"] = (R, np.column_stack([tb["px"], tb["py"], tb["pz"]]))
+    return scene["base_placements"]
 
 
 def world_shapes(scene, k, meshes):
@@ -238,17 +239,6 @@ def world_triangles(scene, k, meshes, alpha=1.0, base_alpha=1.0):
         tris.append(v[f])
         colours.append(np.tile(c, (len(f), 1)))
     return np.concatenate(tris), np.concatenate(colours)
-
-
-def end_effector_positions(scene, samples=None):
-    """p_e in the inertial frame at the given sample indices, from the C++ kinematics."""
-    R, p = base_placements(scene)
-    idx = range(len(scene["q"])) if samples is None else samples
-    out = []
-    for k in idx:
-        _, e = scene["robot"].forward_kinematics(scene["q"][k])
-        out.append(R[k] @ e[:3, 3] + p[k])
-    return np.array(out)
 
 
 def attitude_error_text(summary):
