@@ -206,6 +206,57 @@ BezierTrajectory<double> trajectoryFor(const PyRobot& r, const Eigen::MatrixXd& 
   return BezierTrajectory<double>(control_points, T);
 }
 
+// A motion given either as a trajectory (read_trajectory's dict: control points, T, the initial
+// base pose and the mode, all of it used) or as control points and T with the pose and mode.
+struct Motion {
+  Eigen::MatrixXd control_points;
+  double T = 0;
+  bool fixed = false;
+  Eigen::VectorXd base_position_m = Eigen::VectorXd::Zero(3), base_rpy_deg = Eigen::VectorXd::Zero(3);
+};
+Motion motionFrom(const char* function, const std::optional<Eigen::MatrixXd>& control_points, const std::optional<double>& T,
+                  const std::optional<bool>& fixed, const std::optional<Eigen::VectorXd>& base_position_m,
+                  const std::optional<Eigen::VectorXd>& base_rpy_deg, const py::object& trajectory) {
+  const std::string f = function;
+  Motion m;
+  if (!trajectory.is_none()) {
+    if (control_points || T || fixed || base_position_m || base_rpy_deg)
+      throw py::value_error(f + ": trajectory: give it alone, or control_points and T (with fixed, "
+                                "base_position_m, base_rpy_deg); the trajectory carries all of them");
+    const py::dict t = trajectory.cast<py::dict>();
+    for (const char* key : {"control_points", "T", "base_initial", "mode"})
+      if (!t.contains(key)) throw py::value_error(f + ": trajectory: no '" + key + "' (use read_trajectory)");
+    m.control_points = t["control_points"].cast<Eigen::MatrixXd>();
+    m.T = t["T"].cast<double>();
+    const py::dict b = t["base_initial"].cast<py::dict>();
+    m.base_position_m = b["position_m"].cast<Eigen::VectorXd>();
+    m.base_rpy_deg = b["rpy_deg"].cast<Eigen::VectorXd>();
+    m.fixed = !t["mode"].is_none() && t["mode"].cast<std::string>() == "fixed";
+    return m;
+  }
+  if (!control_points || !T) throw py::value_error(f + ": control_points and T, or trajectory, are needed");
+  m.control_points = *control_points;
+  m.T = *T;
+  m.fixed = fixed.value_or(false);
+  if (base_position_m) m.base_position_m = *base_position_m;
+  if (base_rpy_deg) m.base_rpy_deg = *base_rpy_deg;
+  return m;
+}
+
+// Sample times in [0, T], strictly increasing; empty: kSimulateSamples uniform ones.
+std::vector<double> sampleTimes(const char* function, const std::vector<double>& samples, double T) {
+  std::vector<double> times = samples;
+  if (times.empty())
+    for (int k = 0; k < kSimulateSamples; ++k) times.push_back(T * k / (kSimulateSamples - 1));
+  for (size_t k = 0; k < times.size(); ++k) {
+    if (!(times[k] >= 0 && times[k] <= T))
+      throw py::value_error(std::string(function) + ": samples[" + std::to_string(k) + "]: must be within [0, T]");
+    if (k > 0 && !(times[k] > times[k - 1]))
+      throw py::value_error(std::string(function) + ": samples[" + std::to_string(k) + "]: sample times must increase strictly");
+  }
+  return times;
+}
+
 // A case whose problems use another robot of the same joint count (parameter studies).
 PlanningCase withRobot(const PlanningCase& c, const PyRobot& r) {
   if (r.m().nq() != c.robot->nq())
@@ -468,25 +519,9 @@ PYBIND11_MODULE(_core, m) {
          const std::string& integrator, int steps, double rtol, double atol, const std::vector<double>& samples,
          std::optional<bool> fixed_arg, std::optional<Eigen::VectorXd> base_position_m,
          std::optional<Eigen::VectorXd> base_rpy_deg, const py::object& trajectory) {
-        // Either a trajectory (read_trajectory's dict: control points, T, the initial base pose
-        // and the mode, all of it used) or the control points and T with the pose and mode given.
-        bool fixed = fixed_arg.value_or(false);
-        if (!trajectory.is_none()) {
-          if (control_points || T_arg || fixed_arg || base_position_m || base_rpy_deg)
-            throw py::value_error("simulate: trajectory: give it alone, or control_points and T (with fixed, "
-                                  "base_position_m, base_rpy_deg); the trajectory carries all of them");
-          const py::dict t = trajectory.cast<py::dict>();
-          for (const char* key : {"control_points", "T", "base_initial", "mode"})
-            if (!t.contains(key)) throw py::value_error(std::string("simulate: trajectory: no '") + key + "' (use read_trajectory)");
-          control_points = t["control_points"].cast<Eigen::MatrixXd>();
-          T_arg = t["T"].cast<double>();
-          const py::dict b = t["base_initial"].cast<py::dict>();
-          base_position_m = b["position_m"].cast<Eigen::VectorXd>();
-          base_rpy_deg = b["rpy_deg"].cast<Eigen::VectorXd>();
-          fixed = !t["mode"].is_none() && t["mode"].cast<std::string>() == "fixed";
-        }
-        if (!control_points || !T_arg) throw py::value_error("simulate: control_points and T, or trajectory, are needed");
-        const double T = *T_arg;
+        const Motion motion = motionFrom("simulate", control_points, T_arg, fixed_arg, base_position_m, base_rpy_deg, trajectory);
+        const bool fixed = motion.fixed;
+        const double T = motion.T;
         IntegratorSettings s;
         s.kind = integratorFromName(integrator);
         // The case file's cap on fixed steps: beyond it a run takes minutes and gigabytes (one
@@ -496,20 +531,10 @@ PYBIND11_MODULE(_core, m) {
         s.steps = steps;
         s.rtol = rtol;
         s.atol = atol;
-        const BezierTrajectory<double> traj = trajectoryFor(r, *control_points, T);
-        std::vector<double> times = samples;
-        if (times.empty())
-          for (int k = 0; k < kSimulateSamples; ++k) times.push_back(T * k / (kSimulateSamples - 1));
-        for (size_t k = 0; k < times.size(); ++k) {
-          if (!(times[k] >= 0 && times[k] <= T))
-            throw py::value_error("simulate: samples[" + std::to_string(k) + "]: must be within [0, T]");
-          if (k > 0 && !(times[k] > times[k - 1]))
-            throw py::value_error("simulate: samples[" + std::to_string(k) + "]: sample times must increase strictly");
-        }
+        const BezierTrajectory<double> traj = trajectoryFor(r, motion.control_points, T);
+        const std::vector<double> times = sampleTimes("simulate", samples, T);
         const BasePoseSolution sol = integrateBasePose(r.m(), traj, fixed ? BaseMode::Fixed : BaseMode::Free,
-                                                       poseFrom(base_position_m.value_or(Eigen::VectorXd::Zero(3)),
-                                                                base_rpy_deg.value_or(Eigen::VectorXd::Zero(3))),
-                                                       s, times);
+                                                       poseFrom(motion.base_position_m, motion.base_rpy_deg), s, times);
         const DriftMeasures dm = driftMeasures(r.m(), traj, sol);
         py::dict stats;
         stats["twist_evaluations"] = sol.stats.twist_evaluations;
@@ -528,6 +553,38 @@ PYBIND11_MODULE(_core, m) {
       "R = Rz(yaw) Ry(pitch) Rx(roll); default at rest at the origin, free base), or along `trajectory` "
       "(read_trajectory's dict: its pose and mode are used). Returns (t, pose[qw qx qy qz px py pz], stats). "
       "Fixed-step methods return their step nodes; CVODE the sample times (default 201, uniform).");
+
+  m.def(
+      "joint_torques",
+      [](const PyRobot& r, std::optional<Eigen::MatrixXd> control_points, std::optional<double> T_arg,
+         const std::vector<double>& samples, std::optional<bool> fixed_arg, const py::object& trajectory) {
+        const Motion motion = motionFrom("joint_torques", control_points, T_arg, fixed_arg, std::nullopt, std::nullopt, trajectory);
+        const BezierTrajectory<double> traj = trajectoryFor(r, motion.control_points, motion.T);
+        const BaseMode mode = motion.fixed ? BaseMode::Fixed : BaseMode::Free;
+        const std::vector<double> times = sampleTimes("joint_torques", samples, motion.T);
+        const int n = r.m().nq();
+        Eigen::MatrixXd tau(times.size(), n);
+        Eigen::VectorXd q(n), qd(n), qdd(n);
+        for (size_t k = 0; k < times.size(); ++k) {
+          traj.evaluate(times[k], &q, &qd, &qdd);
+          tau.row(static_cast<Eigen::Index>(k)) = jointTorques(r.m(), q, qd, qdd, mode).tau.transpose();
+        }
+        const std::vector<TorquePeak> peaks = torquePeaks(r.m(), traj, mode);
+        std::vector<double> peak(n), when(n);
+        for (int i = 0; i < n; ++i) peak[i] = peaks[i].peak_abs, when[i] = peaks[i].time;
+        py::dict out;
+        out["t"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size())));
+        out["tau"] = finiteResult(tau, "joint_torques");
+        out["exact_peak_abs_Nm"] = peak;
+        out["exact_peak_time_s"] = when;
+        return out;
+      },
+      py::arg("robot"), py::arg("control_points") = py::none(), py::arg("T") = py::none(),
+      py::arg("samples") = std::vector<double>{}, py::arg("fixed") = py::none(), py::arg("trajectory") = py::none(),
+      "The motors' torques of a Bezier motion (cost/dynamics.hpp: free-floating inverse dynamics, zero momentum, no "
+      "gravity; fixed=True: fixed base), at `samples` (s; default 201, uniform) or along `trajectory` (read_trajectory's "
+      "dict). Returns {t, tau (samples x n, N m), exact_peak_abs_Nm, exact_peak_time_s} (the peaks polished by Brent, "
+      "as summary.json's joint_torques)");
 
   m.def(
       "sensitivity",

@@ -263,5 +263,17 @@ if aerom_exe:
                 check(False, "simulate refuses trajectory with control_points")
             except ValueError as e:
                 check("give it alone" in str(e), str(e))
+            # The torques of the written trajectory: trajectory.csv's tau columns (the same
+            # computation, %.17g in the file), and summary.json's exact peaks, bit for bit.
+            csv = np.genfromtxt(os.path.join(out, "trajectory.csv"), delimiter=",", names=True)
+            jt = aerom.joint_torques(robot, trajectory=traj, samples=list(csv["t"]))
+            tau_csv = np.column_stack([csv[f"tau{i + 1}"] for i in range(robot.nq)])
+            scale = np.abs(tau_csv).max()
+            check(np.abs(jt["tau"] - tau_csv).max() <= 1e-15 * scale,
+                  f"{name}: joint_torques = trajectory.csv's tau ({np.abs(jt['tau'] - tau_csv).max():.2g})")
+            check(jt["exact_peak_abs_Nm"] == summary["joint_torques"]["exact_peak_abs_Nm"],
+                  f"{name}: joint_torques' exact peaks are summary.json's")
+            check(all(p >= np.abs(tau_csv[:, i]).max() for i, p in enumerate(jt["exact_peak_abs_Nm"])),
+                  f"{name}: the exact peaks are not below any sample")
 
 sys.exit(tally())

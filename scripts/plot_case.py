@@ -10,7 +10,8 @@ Writes into DIR, each as PNG (150 dpi) and SVG:
   joint_velocities     qdot_i(t) in deg/s with the velocity limits; paper Figs. 8, 11, 15
   joint_accelerations  qddot_i(t) in deg/s^2 with the acceleration limits (no paper counterpart)
   joint_torques        tau_i(t) in N m, the motors' torques of the planned motion (free-floating
-                       inverse dynamics, cost/dynamics.hpp; no paper counterpart)
+                       inverse dynamics, cost/dynamics.hpp; no paper counterpart), with the
+                       torque limits where the case has them
   base_attitude        roll, pitch, yaw (deg, R = Rz(yaw) Ry(pitch) Rx(roll)) and the target
                        attitude where the case has one; paper Figs. 12a, 16a (free base only)
   base_position        base CoM position (m, inertial); paper Figs. 12b, 16b (free base only)
@@ -309,8 +310,12 @@ def figures(d):
                                                 "deg/s^2", True))]
     if "tau1" in tr:
         model = "free-floating inverse dynamics" if s["inputs"]["mode"] == "free" else "fixed base"
+        # Torque limits (limits.torque_max_Nm, null for a joint without one) drawn like the others.
+        tmax = lim.get("torque_max_Nm")
+        torque_limits = None if tmax is None else (lambda i: (None if tmax[i] is None else -tmax[i], tmax[i]))
         out.append(("joint_torques", joint_figure(t, tr, "tau", n, 1.0, "joint torque (N m)",
-                                                  f"{name}: joint torques ({model}, no gravity)", None, "N m", False)))
+                                                  f"{name}: joint torques ({model}, no gravity)", torque_limits, "N m",
+                                                  tmax is not None)))
     if s["inputs"]["mode"] == "free":
         target = target_attitude(s)
         note = None

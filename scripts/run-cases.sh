@@ -14,7 +14,7 @@ echo "== robot =="
 "$aerom" robot "$root/examples/robots/zhao2022_aerom.urdf"
 
 echo "== case studies =="
-cases="case1 case2 case3 case2-general case3-general case2-zero case3-slow case4-ee case4-ee-general"
+cases="case1 case2 case3 case2-general case3-general case2-zero case3-slow case4-ee case4-ee-general case6-torque"
 for c in $cases; do
   "$aerom" plan "$root/examples/$c.yaml" --out "$out/$c" --quiet
   /usr/bin/python3 "$root/scripts/plot_case.py" "$out/$c" >/dev/null

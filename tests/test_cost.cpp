@@ -345,5 +345,67 @@ TEST(JointTorques, OneJointOnAFixedBaseIsTheInertiaAboutItsAxis) {
   EXPECT_THROW(jointTorques(model, q.head(5), qd, qdd), std::invalid_argument);
 }
 
+TEST(JointTorques, JacobiansAreTheDerivativesOfTheTorques) {
+  // Forward-mode Jets through the closed-form rates against central differences of jointTorques
+  // (h = 1e-5: truncation h^2 times the third derivative, rounding eps |tau| / h, both below 1e-8
+  // of the largest entry here); and tau_qddot is the reduced inertia, symmetric positive definite.
+  const RobotModel model = test::paperRobot();
+  std::mt19937 rng(5);
+  for (BaseMode mode : {BaseMode::Free, BaseMode::Fixed}) {
+    const VecX<double> q = test::randomVector(rng, 6, -2, 2), qd = test::randomVector(rng, 6, -1, 1),
+                       qdd = test::randomVector(rng, 6, -1, 1);
+    const JointTorqueJacobians jac = jointTorqueJacobians(model, q, qd, qdd, mode);
+    // The same code on Jets: the values agree to rounding (Jet arithmetic orders some sums differently).
+    const VecX<double> tau = jointTorques(model, q, qd, qdd, mode).tau;
+    EXPECT_LT((jac.tau - tau).cwiseAbs().maxCoeff(), 1e-14 * tau.cwiseAbs().maxCoeff());
+    const double h = 1e-5;
+    for (int which = 0; which < 3; ++which) {
+      const Eigen::MatrixXd& J = which == 0 ? jac.tau_q : which == 1 ? jac.tau_qdot : jac.tau_qddot;
+      const double scale = J.cwiseAbs().maxCoeff();
+      for (int j = 0; j < 6; ++j) {
+        VecX<double> a[3] = {q, qd, qdd}, b[3] = {q, qd, qdd};
+        a[which][j] += h;
+        b[which][j] -= h;
+        const VecX<double> fd = (jointTorques(model, a[0], a[1], a[2], mode).tau - jointTorques(model, b[0], b[1], b[2], mode).tau) / (2 * h);
+        for (int i = 0; i < 6; ++i) EXPECT_NEAR(J(i, j), fd[i], 1e-8 * scale) << "d tau_" << i + 1 << " / d(" << which << ")_" << j + 1;
+      }
+    }
+    EXPECT_LT((jac.tau_qddot - jac.tau_qddot.transpose()).cwiseAbs().maxCoeff(), 1e-14 * jac.tau_qddot.cwiseAbs().maxCoeff());
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(jac.tau_qddot).eigenvalues().minCoeff(), 0.0);
+  }
+}
+
+TEST(JointTorques, RangesAreTheExtremaOfDenseSamples) {
+  // torqueRanges (8 samples, then Brent) against 1 ms sampling of the same motion: never below a
+  // dense sample, and above the dense extremum by at most the dense grid's own error (half a
+  // spacing squared times the curvature: below 1e-6 of the peak here).
+  const RobotModel model = test::paperRobot();
+  Eigen::MatrixXd P(6, 8);
+  std::mt19937 rng(3);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 8; ++j) P(i, j) = std::uniform_real_distribution<double>(-1, 1)(rng);
+  const BezierTrajectory<double> c(P, 4.0);
+  const double t0 = 0.5, t1 = 3.2;
+  const std::vector<TorqueRange> r = torqueRanges(model, c, BaseMode::Free, t0, t1, 8);
+  std::vector<double> lo(6, HUGE_VAL), hi(6, -HUGE_VAL);
+  VecX<double> q(6), qd(6), qdd(6);
+  for (int k = 0; k <= 2700; ++k) {
+    c.evaluate(t0 + k * 1e-3, &q, &qd, &qdd);
+    const VecX<double> tau = jointTorques(model, q, qd, qdd).tau;
+    for (int i = 0; i < 6; ++i) lo[i] = std::min(lo[i], tau[i]), hi[i] = std::max(hi[i], tau[i]);
+  }
+  for (int i = 0; i < 6; ++i) {
+    const double scale = std::max(std::abs(lo[i]), std::abs(hi[i]));
+    EXPECT_GE(r[i].hi, hi[i] - 1e-15 * scale) << "joint " << i + 1;
+    EXPECT_LE(r[i].hi, hi[i] + 1e-6 * scale) << "joint " << i + 1;
+    EXPECT_LE(r[i].lo, lo[i] + 1e-15 * scale) << "joint " << i + 1;
+    EXPECT_GE(r[i].lo, lo[i] - 1e-6 * scale) << "joint " << i + 1;
+    EXPECT_GE(r[i].t_hi, t0);
+    EXPECT_LE(r[i].t_hi, t1);
+  }
+  EXPECT_THROW(torqueRanges(model, c, BaseMode::Free, 3.0, 2.0, 8), std::invalid_argument);
+  EXPECT_THROW(torqueRanges(model, c, BaseMode::Free, 0.0, 1.0, 1), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace aerom

@@ -9,6 +9,7 @@
 
 #include "aerom/refine.hpp"
 #include "../refine/src/limit_windows.hpp"
+#include "../refine/src/torque_windows.hpp"
 #include "test_support.hpp"
 
 namespace aerom {
@@ -473,6 +474,104 @@ TEST(Refine, OneAndTwoThreadsGiveTheSameBits) {
     EXPECT_EQ(a.all[k].objective, b.all[k].objective);
   }
   EXPECT_EQ(a.best.x, b.best.x);
+}
+
+TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
+  // Every row polished (a limit far below the torques), no tightening: g = extremum - limit.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  p.T = 10.0;
+  Eigen::VectorXd x = p.formulation.straightLineDecision();
+  for (int d = 0; d < x.size(); ++d) x[d] += 0.2 * std::sin(1.3 * d + 0.4);
+  p.limits.torque_max = Eigen::VectorXd::Constant(6, 1e-9);
+  p.limits.torque_max[3] = HUGE_VAL;  // joint 4 unlimited: no rows
+  const int windows = 4;
+  const detail::TorqueWindows tw(p, windows, 0.0);
+  const int rows = tw.size(), nx = p.decisionSize();
+  ASSERT_EQ(rows, 2 * windows * 5);
+  std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx);
+  tw.evaluate(x.data(), g.data(), J.data(), nx);
+  const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+  int r = 0;
+  for (int i : {0, 1, 2, 4, 5}) {
+    for (int w = 0; w < windows; ++w) {
+      double top = -HUGE_VAL, bottom = HUGE_VAL;
+      for (int k = 0; k <= 2500; ++k) {
+        VecX<double> q(6), qd(6), qdd(6);
+        c.evaluate(p.T * (w + k / 2500.0) / windows, &q, &qd, &qdd);
+        const double tau = jointTorques(m, q, qd, qdd).tau[i];
+        top = std::max(top, tau);
+        bottom = std::min(bottom, tau);
+      }
+      const double scale = std::max(std::abs(top), std::abs(bottom)), lim = p.limits.torque_max[i];
+      EXPECT_GE(g[r], top - lim - 1e-15 * scale) << "row " << r;
+      EXPECT_LE(g[r], top - lim + 1e-6 * scale) << "row " << r;
+      EXPECT_GE(g[r + 1], -bottom - lim - 1e-15 * scale) << "row " << r + 1;
+      EXPECT_LE(g[r + 1], -bottom - lim + 1e-6 * scale) << "row " << r + 1;
+      r += 2;
+    }
+  }
+  // Gradients: central differences (h = 1e-6 rad) of the rows, smooth where the maximizer is
+  // unique. Truncation is O(h^2) times the curvature; what dominates is the row value's own noise
+  // over 2h: Brent places t* to about 1e-8 relative, so the value moves by up to tau'' dt^2 between
+  // the two sides, about 1e-8 of the row's gradient norm here; the tolerance is 1e-6 of it.
+  const double h = 1e-6;
+  std::vector<double> gp(rows), gm(rows);
+  for (int d = 0; d < nx; ++d) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[d] += h;
+    xm[d] -= h;
+    tw.evaluate(xp.data(), gp.data(), nullptr, 0);
+    tw.evaluate(xm.data(), gm.data(), nullptr, 0);
+    for (int k = 0; k < rows; ++k) {
+      const double jac = J[static_cast<size_t>(k) * nx + d];
+      const double row_norm = Eigen::Map<const Eigen::VectorXd>(J.data() + static_cast<size_t>(k) * nx, nx).norm();
+      // (A row whose extremum sits at t = 0 or T, where q, qdot and qddot are pinned, has none.)
+      EXPECT_NEAR((gp[k] - gm[k]) / (2 * h), jac, 1e-6 * row_norm + 1e-12) << "row " << k << " column " << d;
+    }
+  }
+}
+
+TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
+  // Case 2's general problem with every torque limit at 70 % of the unconstrained plan's peak:
+  // the refined plan holds every limit at 1 ms sampling, and where a limit binds its exact peak
+  // is within 1e-6 relative of it; the disturbance it costs is positive.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  RefineOptions o = fewStarts();
+  o.late_starts = 0;
+  o.random_starts = 0;
+  const RefineResult free_run = refineCandidates(p, FitnessSettings{}, {}, o);
+  ASSERT_TRUE(free_run.best.feasible);
+  const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
+  const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode);
+  p.limits.torque_max.resize(6);
+  for (int i = 0; i < 6; ++i) p.limits.torque_max[i] = 0.7 * peaks0[i].peak_abs;
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {}, o);
+  ASSERT_TRUE(r.best.feasible) << r.best.status;
+  EXPECT_EQ(r.verdict, "within the limits");
+  EXPECT_GT(r.best.gamma, free_run.best.gamma);
+  const BezierTrajectory<double> c(p.formulation.controlPoints(r.best.x.data()), p.T);
+  std::vector<double> dense_peak(6, 0.0);
+  VecX<double> q(6), qd(6), qdd(6);
+  for (int k = 0; k <= 20000; ++k) {
+    c.evaluate(std::min(k * 1e-3, p.T), &q, &qd, &qdd);
+    const VecX<double> tau = jointTorques(m, q, qd, qdd).tau;
+    for (int i = 0; i < 6; ++i) dense_peak[i] = std::max(dense_peak[i], std::abs(tau[i]));
+  }
+  const std::vector<TorquePeak> peaks = torquePeaks(m, c, p.mode);
+  int active = 0;
+  for (int i = 0; i < 6; ++i) {
+    const double lim = p.limits.torque_max[i];
+    EXPECT_LE(dense_peak[i], lim) << "joint " << i + 1;
+    EXPECT_LE(peaks[i].peak_abs, lim) << "joint " << i + 1;
+    EXPECT_GE(peaks[i].peak_abs, dense_peak[i]) << "joint " << i + 1;
+    if (peaks[i].peak_abs > (1 - 1e-3) * lim) {
+      ++active;
+      EXPECT_GT(peaks[i].peak_abs, (1 - 1e-6) * lim) << "joint " << i + 1;
+    }
+  }
+  EXPECT_GE(active, 1);
 }
 
 TEST(Refine, OptionsValidateThemselves) {

@@ -94,10 +94,12 @@ void PlanningProblem::validate() const {
   need(M2.allFinite() && (M2.array() >= 0).all(), "M2: weights must be finite and >= 0");
   need(limits.q_min.size() == n && limits.q_max.size() == n, "limits.q: one per joint");
   need(limits.qdot_max.size() == n && limits.qddot_max.size() == n, "limits.qdot/qddot: one per joint");
+  need(limits.torque_max.size() == 0 || limits.torque_max.size() == n, "limits.torque_max: empty or one per joint");
   for (int i = 0; i < n; ++i) {
     need(limits.q_min[i] < limits.q_max[i], "limits.q: min must be below max for joint " + std::to_string(i + 1));
     need(limits.qdot_max[i] > 0, "limits.qdot_max: must be > 0");
     need(limits.qddot_max[i] > 0, "limits.qddot_max: must be > 0");
+    need(limits.torque_max.size() == 0 || limits.torque_max[i] > 0, "limits.torque_max: must be > 0 (+inf: none)");
   }
   need(integrator.steps >= 1, "integrator.steps: must be >= 1");
 }

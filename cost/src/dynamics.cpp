@@ -1,17 +1,91 @@
 #include "aerom/cost/dynamics.hpp"
 
+#include "aerom/cost.hpp"
+
+#include <boost/math/tools/minima.hpp>
 #include <ceres/jet.h>
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
+#include <tuple>
 
 namespace aerom {
+namespace {
 
-JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                          const VecX<double>& qddot, BaseMode mode) {
-  using J = ceres::Jet<double, 1>;  // value and d/dt
+template <typename S>
+struct TorqueTerms {
+  VecX<S> tau;
+  Vec3<S> momentum_rate = Vec3<S>::Zero();  // d/dt of the total linear momentum, in B
+};
+
+// The Newton-Euler subtree sums of the header with the closed-form rates, on any scalar S (double,
+// or Jets over the motion).
+template <typename S>
+TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, const VecX<S>& q, const VecX<S>& qdot,
+                           const VecX<S>& qddot, BaseMode mode) {
+  const int n = m.nq();
+  const BaseTwist<S> twist = baseTwist(m, d, q, qdot, mode);  // runs forwardKinematics
+  const Vec3<S> v0 = twist.linear, w0 = twist.angular;
+  Vec3<S> dv0 = Vec3<S>::Zero(), dw0 = Vec3<S>::Zero();  // d/dt|_B of the base twist
+  if (mode == BaseMode::Free) {
+    const BaseTwist<S> of_qddot = baseTwist(m, d, q, qddot, mode);
+    computeMomentumMatrices(m, d);
+    computeBaseTwistDerivative(m, d, qdot, mode);
+    dv0 = d.dtwist_dq.template topRows<3>() * qdot + of_qddot.linear;
+    dw0 = d.dtwist_dq.template bottomRows<3>() * qdot + of_qddot.angular;
+  }
+  // Per body b (0 = base): mass times the inertial CoM acceleration, and the inertial rate of its
+  // angular momentum about its CoM, both in B.
+  std::vector<Vec3<S>> mass_accel(n + 1), momentum_rate(n + 1);
+  {
+    const Vec3<S> L0 = d.inertia[0] * w0;
+    mass_accel[0] = m.base.mass * (dv0 + w0.cross(v0));
+    momentum_rate[0] = d.inertia[0] * dw0 + w0.cross(L0);
+  }
+  // The motion of the current body relative to B: v(x) = wr x x + s, and its rate.
+  Vec3<S> wr = Vec3<S>::Zero(), dwr = Vec3<S>::Zero(), s = Vec3<S>::Zero(), ds = Vec3<S>::Zero();
+  for (int j = 0; j < n; ++j) {
+    const Vec3<S> k = d.axis.col(j), p = d.joint_origin.col(j);
+    const Vec3<S> dk = wr.cross(k);           // k_j is fixed in its parent body j
+    const Vec3<S> dp = wr.cross(p) + s;       // so is p_j
+    dwr += dk * qdot[j] + k * qddot[j];
+    wr += k * qdot[j];
+    ds += p.cross(k) * qddot[j] + (dp.cross(k) + p.cross(dk)) * qdot[j];
+    s += p.cross(k) * qdot[j];
+    const int b = j + 1;
+    const Vec3<S> rho = d.com.col(b);
+    const Vec3<S> vr = wr.cross(rho) + s, dvr = dwr.cross(rho) + wr.cross(vr) + ds;
+    const Vec3<S> V = v0 + w0.cross(rho) + vr;
+    const Vec3<S> dV = dv0 + dw0.cross(rho) + w0.cross(vr) + dvr;
+    mass_accel[b] = m.links[j].mass * (dV + w0.cross(V));
+    const Mat3<S>& I = d.inertia[b];
+    const Vec3<S> Omega = w0 + wr, dOmega = dw0 + dwr;
+    const Vec3<S> L = I * Omega;
+    const Vec3<S> dL = wr.cross(L) - I * wr.cross(Omega) + I * dOmega;  // (dI) Omega + I dOmega
+    momentum_rate[b] = dL + w0.cross(L);
+  }
+  TorqueTerms<S> out;
+  out.tau.resize(n);
+  for (int b = 0; b <= n; ++b) out.momentum_rate += mass_accel[b];
+  // Backward sweep: force and moment about the B origin of the bodies beyond joint j.
+  Vec3<S> force = Vec3<S>::Zero(), moment = Vec3<S>::Zero();
+  for (int j = n - 1; j >= 0; --j) {
+    const int b = j + 1;
+    force += mass_accel[b];
+    moment += Vec3<S>(d.com.col(b)).cross(mass_accel[b]) + momentum_rate[b];
+    const Vec3<S> p = d.joint_origin.col(j), k = d.axis.col(j);
+    out.tau[j] = k.dot(Vec3<S>(moment - p.cross(force)));
+  }
+  return out;
+}
+
+// K(q, qdot) with a dual number in time (q -> q + eps qdot, qdot -> qdot + eps qddot): the energy
+// and its exact rate, independent of the closed-form rates in torqueTerms.
+std::pair<double, double> kineticEnergyAndRate(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
+                                               const VecX<double>& qddot, BaseMode mode) {
+  using J = ceres::Jet<double, 1>;
   const int n = model.nq();
-  if (q.size() != n || qdot.size() != n || qddot.size() != n)
-    throw std::invalid_argument("jointTorques: q, qdot and qddot must have the model's nq entries");
   const RobotModelTpl<J> m = model.cast<J>();
   VecX<J> qj(n), qdj(n);
   for (int i = 0; i < n; ++i) {
@@ -21,46 +95,139 @@ JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const 
     qdj[i].v[0] = qddot[i];
   }
   KinematicsDataTpl<J> d(m);
-  const BaseTwist<J> twist = baseTwist(m, d, qj, qdj, mode);  // runs forwardKinematics
-  const auto value = [](const Vec3<J>& u) { return Vec3<double>(u[0].a, u[1].a, u[2].a); };
-  const auto rateInB = [](const Vec3<J>& u) { return Vec3<double>(u[0].v[0], u[1].v[0], u[2].v[0]); };
-  const Vec3<J> v0 = twist.linear, w0 = twist.angular;
-  const Vec3<double> w0v = value(w0);
-
-  // Per body: absolute CoM velocity V and angular velocity Omega (in B), their inertial rates.
-  std::vector<Vec3<double>> accel(n + 1), momentum_rate(n + 1), rho(n + 1);
+  const BaseTwist<J> twist = baseTwist(m, d, qj, qdj, mode);
   J K = J(0.0);
-  Vec3<double> P_rate = Vec3<double>::Zero();
   Eigen::Matrix<J, 3, Eigen::Dynamic> JT(3, n), JR(3, n);
   for (int i = 0; i <= n; ++i) {
-    Vec3<J> V = v0, Omega = w0;
+    Vec3<J> V = twist.linear, Omega = twist.angular;
     if (i > 0) {
       bodyJacobians(d, i, JT, JR);
-      const Vec3<J> r = d.com.col(i);
-      V += w0.cross(r) + JT * qdj;
+      V += twist.angular.cross(Vec3<J>(d.com.col(i))) + JT * qdj;
       Omega += JR * qdj;
     }
     const J mass = i == 0 ? m.base.mass : m.links[i - 1].mass;
-    const Vec3<J> L = d.inertia[i] * Omega;
-    K += 0.5 * (mass * V.squaredNorm() + Omega.dot(L));
-    accel[i] = rateInB(V) + w0v.cross(value(V));
-    momentum_rate[i] = rateInB(L) + w0v.cross(value(L));
-    rho[i] = value(Vec3<J>(d.com.col(i)));
-    P_rate += mass.a * accel[i];
+    K += 0.5 * (mass * V.squaredNorm() + Omega.dot(d.inertia[i] * Omega));
   }
+  return {K.a, K.v[0]};
+}
+
+void checkSizes(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot, const VecX<double>& qddot,
+                const char* who) {
+  const int n = model.nq();
+  if (q.size() != n || qdot.size() != n || qddot.size() != n)
+    throw std::invalid_argument(std::string(who) + ": q, qdot and qddot must have the model's nq entries");
+}
+
+}  // namespace
+
+JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
+                          const VecX<double>& qddot, BaseMode mode) {
+  checkSizes(model, q, qdot, qddot, "jointTorques");
+  KinematicsData d(model);
+  const TorqueTerms<double> t = torqueTerms(model, d, q, qdot, qddot, mode);
   JointTorques out;
-  out.tau.resize(n);
-  for (int j = 0; j < n; ++j) {
-    const Vec3<double> p = value(Vec3<J>(d.joint_origin.col(j))), k = value(Vec3<J>(d.axis.col(j)));
-    Vec3<double> moment = Vec3<double>::Zero();
-    for (int i = j + 1; i <= n; ++i) moment += (rho[i] - p).cross(m.links[i - 1].mass.a * accel[i]) + momentum_rate[i];
-    out.tau[j] = k.dot(moment);
-  }
+  out.tau = t.tau;
   out.power = out.tau.dot(qdot);
-  out.kinetic_energy = K.a;
-  out.kinetic_energy_rate = K.v[0];
-  out.momentum_rate = P_rate;
+  std::tie(out.kinetic_energy, out.kinetic_energy_rate) = kineticEnergyAndRate(model, q, qdot, qddot, mode);
+  out.momentum_rate = t.momentum_rate;
   return out;
+}
+
+JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
+                                          const VecX<double>& qddot, BaseMode mode) {
+  checkSizes(model, q, qdot, qddot, "jointTorqueJacobians");
+  using D = ceres::Jet<double, 3>;  // d/dq_j, d/dqdot_j, d/dqddot_j of one joint j at a time
+  const int n = model.nq();
+  const RobotModelTpl<D> md = model.cast<D>();
+  KinematicsDataTpl<D> data(md);
+  JointTorqueJacobians out;
+  out.tau = VecX<double>::Zero(n);
+  out.tau_q.resize(n, n);
+  out.tau_qdot.resize(n, n);
+  out.tau_qddot.resize(n, n);
+  VecX<D> qd(n), qdd(n), qddd(n);
+  for (int i = 0; i < n; ++i) {
+    qd[i] = D(q[i]);
+    qdd[i] = D(qdot[i]);
+    qddd[i] = D(qddot[i]);
+  }
+  for (int j = 0; j < n; ++j) {
+    qd[j].v[0] = qdd[j].v[1] = qddd[j].v[2] = 1.0;
+    const TorqueTerms<D> t = torqueTerms(md, data, qd, qdd, qddd, mode);
+    qd[j].v[0] = qdd[j].v[1] = qddd[j].v[2] = 0.0;
+    for (int i = 0; i < n; ++i) {
+      out.tau[i] = t.tau[i].a;
+      out.tau_q(i, j) = t.tau[i].v[0];
+      out.tau_qdot(i, j) = t.tau[i].v[1];
+      out.tau_qddot(i, j) = t.tau[i].v[2];
+    }
+  }
+  return out;
+}
+
+std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
+                                      double t0, double t1, int samples, const std::vector<double>& polish_above) {
+  const int n = model.nq();
+  if (!(t0 >= 0 && t0 < t1 && t1 <= traj.duration() * (1 + 1e-15)) || samples < 2)
+    throw std::invalid_argument("torqueRanges: needs 0 <= t0 < t1 <= T and samples >= 2");
+  if (!polish_above.empty() && static_cast<int>(polish_above.size()) != n)
+    throw std::invalid_argument("torqueRanges: polish_above must be empty or have nq entries");
+  KinematicsData d(model);
+  VecX<double> q(n), qd(n), qdd(n);
+  const auto torquesAt = [&](double t) {
+    traj.evaluate(t, &q, &qd, &qdd);
+    return torqueTerms(model, d, q, qd, qdd, mode).tau;
+  };
+  std::vector<TorqueRange> out(n);
+  std::vector<int> k_lo(n, 0), k_hi(n, 0);
+  const double h = (t1 - t0) / samples;
+  const auto timeOf = [&](int k) { return k == samples ? t1 : t0 + k * h; };
+  for (int k = 0; k <= samples; ++k) {
+    const VecX<double> tau = torquesAt(timeOf(k));
+    for (int i = 0; i < n; ++i) {
+      if (k == 0 || tau[i] < out[i].lo) out[i].lo = tau[i], out[i].t_lo = timeOf(k), k_lo[i] = k;
+      if (k == 0 || tau[i] > out[i].hi) out[i].hi = tau[i], out[i].t_hi = timeOf(k), k_hi[i] = k;
+    }
+  }
+  const int bits = std::numeric_limits<double>::digits / 2;
+  for (int i = 0; i < n; ++i) {
+    for (const double side : {1.0, -1.0}) {
+      double& best = side > 0 ? out[i].hi : out[i].lo;
+      double& when = side > 0 ? out[i].t_hi : out[i].t_lo;
+      if (!polish_above.empty() && std::abs(best) < polish_above[i]) continue;
+      const int k = side > 0 ? k_hi[i] : k_lo[i];
+      const double a = timeOf(std::max(k - 1, 0)), b = timeOf(std::min(k + 1, samples));
+      std::uintmax_t iterations = 100;
+      const auto r = boost::math::tools::brent_find_minima([&](double t) { return -side * torquesAt(t)[i]; }, a, b,
+                                                           bits, iterations);
+      // r.second = -side tau_i(t*): keep t* where it beats the best sample on this side.
+      if (-r.second > side * best) {
+        best = -side * r.second;
+        when = r.first;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode) {
+  const std::vector<TorqueRange> r = torqueRanges(model, traj, mode, 0.0, traj.duration(), kTorquePeakSamples);
+  std::vector<TorquePeak> out(r.size());
+  for (size_t i = 0; i < r.size(); ++i)
+    out[i] = std::abs(r[i].hi) >= std::abs(r[i].lo) ? TorquePeak{std::abs(r[i].hi), r[i].t_hi}
+                                                    : TorquePeak{std::abs(r[i].lo), r[i].t_lo};
+  return out;
+}
+
+double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
+                         const JointLimits& limits) {
+  if (!limits.hasTorqueLimits()) return 0.0;
+  if (limits.torque_max.size() != model.nq())
+    throw std::invalid_argument("torqueLimitExcess: limits.torque_max must have the model's nq entries");
+  const std::vector<TorquePeak> peaks = torquePeaks(model, traj, mode);
+  double excess = 0;
+  for (int i = 0; i < model.nq(); ++i) excess += std::max(0.0, peaks[i].peak_abs - limits.torque_max[i]);
+  return excess;
 }
 
 }  // namespace aerom

@@ -43,8 +43,11 @@ namespace {
 
 // The joint torques over the report's samples (cost/dynamics.hpp): each joint's peak |tau| and
 // when, and the energy balance |tau . qdot - dK/dt| at its worst, relative to sum |tau_i qdot_i|.
+// The exact peaks (torquePeaks: samples polished by Brent) and, with torque limits, each joint's
+// limit and margin (limit - exact peak; null for a joint without a limit).
 nlohmann::json jointTorquesJson(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
-                                const std::vector<double>& samples) {
+                                const std::vector<double>& samples, const std::vector<TorquePeak>& exact,
+                                const JointLimits& limits) {
   const int n = model.nq();
   std::vector<double> peak(n, 0.0), when(n, 0.0);
   double balance = 0;
@@ -60,9 +63,27 @@ nlohmann::json jointTorquesJson(const RobotModel& model, const BezierTrajectory<
     const double scale = (jt.tau.array() * qd.array()).abs().sum();
     if (scale > 0) balance = std::max(balance, std::abs(jt.power - jt.kinetic_energy_rate) / scale);
   }
-  return {{"model", mode == BaseMode::Free ? "free-floating inverse dynamics: zero momentum, no external force, no gravity"
-                                          : "fixed-base inverse dynamics, no gravity"},
-          {"peak_abs_Nm", peak}, {"peak_time_s", when}, {"energy_balance_max_relative", balance}};
+  std::vector<double> exact_peak(n), exact_when(n);
+  for (int i = 0; i < n; ++i) exact_peak[i] = exact[i].peak_abs, exact_when[i] = exact[i].time;
+  nlohmann::json out = {
+      {"model", mode == BaseMode::Free ? "free-floating inverse dynamics: zero momentum, no external force, no gravity"
+                                       : "fixed-base inverse dynamics, no gravity"},
+      {"peak_abs_Nm", peak}, {"peak_time_s", when}, {"exact_peak_abs_Nm", exact_peak}, {"exact_peak_time_s", exact_when},
+      {"energy_balance_max_relative", balance}};
+  if (limits.hasTorqueLimits()) {
+    nlohmann::json limit = nlohmann::json::array(), margin = nlohmann::json::array();
+    bool respected = true;
+    for (int i = 0; i < n; ++i) {
+      const bool limited = std::isfinite(limits.torque_max[i]);
+      limit.push_back(limited ? nlohmann::json(limits.torque_max[i]) : nlohmann::json(nullptr));
+      margin.push_back(limited ? nlohmann::json(limits.torque_max[i] - exact_peak[i]) : nlohmann::json(nullptr));
+      respected = respected && (!limited || exact_peak[i] <= limits.torque_max[i]);
+    }
+    out["limit_Nm"] = limit;
+    out["margin_Nm"] = margin;
+    out["respected"] = respected;
+  }
+  return out;
 }
 
 }  // namespace
@@ -117,7 +138,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                       {"margin_qdot_deg_s", j.margin_qdot * kDegPerRad}, {"margin_qddot_deg_s2", j.margin_qddot * kDegPerRad},
                       {"respected", j.respected()}});
   }
-  const bool respected = margins.respected();
+  const std::vector<TorquePeak> torque_peaks = torquePeaks(model, traj, p.mode);
+  const bool respected = margins.respected() && torqueLimitExcess(model, traj, p.mode, p.limits) == 0;
   std::vector<std::vector<double>> cp(n);
   for (int i = 0; i < n; ++i) cp[i].resize(P.cols());
   for (int i = 0; i < n; ++i)
@@ -198,7 +220,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"report_integration", {{"integrator", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol},
                               {"system_com_drift_m", p.mode == BaseMode::Free ? nlohmann::json(drift.com_drift) : nlohmann::json(nullptr)},
                               {"quaternion_norm_drift", drift.quaternion_norm_drift}}},
-      {"joint_torques", jointTorquesJson(model, traj, p.mode, samples)},
+      {"joint_torques", jointTorquesJson(model, traj, p.mode, samples, torque_peaks, p.limits)},
       {"robot_warnings", c.robot_warnings},
       // What a viewer needs to draw the plan (scripts/view_case.py): the robot as loaded.
       {"robot_file", std::filesystem::absolute(c.robot_path).lexically_normal().string()},

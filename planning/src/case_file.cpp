@@ -329,15 +329,44 @@ class CaseParser {
       if (qf_given_ && (qf_[i] < limits_.q_min[i] || qf_[i] > limits_.q_max[i]))
         top_.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
     }
-    // A continuous joint has no position limit: null in the echo (JSON has no infinity).
-    const auto degreesOrNull = [](const Eigen::VectorXd& v) {
+    // A continuous joint has no position limit, a joint may have no torque limit: null in the echo
+    // (JSON has no infinity).
+    const auto orNull = [](const Eigen::VectorXd& v, double unit) {  // v / unit
       nlohmann::json out = nlohmann::json::array();
-      for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / kRadPerDeg) : nlohmann::json(nullptr));
+      for (int i = 0; i < v.size(); ++i) out.push_back(std::isfinite(v[i]) ? nlohmann::json(v[i] / unit) : nlohmann::json(nullptr));
       return out;
     };
-    echo_["limits"] = {{"q_min_deg", degreesOrNull(limits_.q_min)}, {"q_max_deg", degreesOrNull(limits_.q_max)},
+    echo_["limits"] = {{"q_min_deg", orNull(limits_.q_min, kRadPerDeg)}, {"q_max_deg", orNull(limits_.q_max, kRadPerDeg)},
                        {"qdot_max_deg_s", toStd(limits_.qdot_max / kRadPerDeg)},
                        {"qddot_max_deg_s2", toStd(limits_.qddot_max / kRadPerDeg)}};
+    if (lim.has("torque_max_Nm")) {
+      limits_.torque_max = readTorqueLimits(lim);
+      echo_["limits"]["torque_max_Nm"] = orNull(limits_.torque_max, 1.0);
+    }
+  }
+
+  // limits.torque_max_Nm: one number for every joint or a list of n, each > 0 (N m), null for a
+  // joint without a limit.
+  Eigen::VectorXd readTorqueLimits(Fields& lim) {
+    const YAML::Node v = lim.node("torque_max_Nm");
+    if (v.IsScalar()) {
+      const double t = lim.number("torque_max_Nm");
+      if (!(t > 0)) lim.fail("torque_max_Nm", "must be > 0");
+      return Eigen::VectorXd::Constant(n_, t);
+    }
+    if (!v.IsSequence() || static_cast<int>(v.size()) != n_)
+      lim.fail("torque_max_Nm", "expected a number or a list of " + std::to_string(n_) + " numbers or nulls");
+    Eigen::VectorXd t(n_);
+    for (int i = 0; i < n_; ++i) {
+      const std::string item = "item " + std::to_string(i) + ": ";
+      if (v[i].IsNull()) {
+        t[i] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      if (!v[i].IsScalar() || !YAML::convert<double>::decode(v[i], t[i])) lim.fail("torque_max_Nm", item + "expected a number or null");
+      if (!std::isfinite(t[i]) || !(t[i] > 0)) lim.fail("torque_max_Nm", item + "must be a finite number > 0 (null: no limit)");
+    }
+    return t;
   }
 
   // The maneuver time: a number, or eq20 (the shortest admissible time of the straight line,

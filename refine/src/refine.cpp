@@ -2,6 +2,7 @@
 
 #include "aerom/search/parallel.hpp"
 #include "limit_windows.hpp"
+#include "torque_windows.hpp"
 
 #include <ceres/ceres.h>
 #include <nlopt.h>
@@ -18,6 +19,7 @@ namespace {
 
 using detail::LimitKind;
 using detail::LimitWindows;
+using detail::TorqueWindows;
 
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
@@ -150,9 +152,11 @@ class NlpSolver {
   enum class Mode { Objective, ClosestApproach };
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
-  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits, const SearchBounds& box) {
+  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits, const TorqueWindows& torques,
+                     const SearchBounds& box) {
     mode_ = mode;
     limits_ = &limits;
+    torques_ = &torques;
     const bool epigraph = mode == Mode::Objective && nodes_ > 0;
     const int nz = nx_ + (epigraph ? 1 : 0);
     std::unique_ptr<std::remove_pointer_t<nlopt_opt>, decltype(&nlopt_destroy)> opt(
@@ -187,6 +191,12 @@ class NlpSolver {
       check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(limits.size()), &NlpSolver::constraint<&NlpSolver::limitsImpl>, this,
                                              tol.data()),
             "add_inequality_mconstraint");
+    }
+    if (torques.size() > 0) {
+      const std::vector<double> tol = torques.tolerances();
+      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(torques.size()), &NlpSolver::constraint<&NlpSolver::torquesImpl>,
+                                             this, tol.data()),
+            "add_inequality_mconstraint (torque)");
     }
     if (epigraph) {
       const std::vector<double> tol(nodes_, 0.0);
@@ -284,6 +294,7 @@ class NlpSolver {
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
     viol = std::max(viol, limits_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
+    viol = std::max(viol, torques_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
@@ -299,6 +310,9 @@ class NlpSolver {
   }
   void limitsImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
+  }
+  void torquesImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
+    torques_->evaluate(z, result, grad, static_cast<int>(n));
   }
   void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
     const RefineFunctions& v = atZ(z, grad != nullptr);
@@ -319,6 +333,7 @@ class NlpSolver {
   bool tangent_;
   Mode mode_ = Mode::Objective;
   const LimitWindows* limits_ = nullptr;
+  const TorqueWindows* torques_ = nullptr;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
@@ -335,7 +350,7 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
   c.gamma = f.objective;
   c.violation = f.violation;
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
-  c.limit_violation = exactLimitViolation(traj, p.limits);
+  c.limit_violation = exactLimitViolation(traj, p.limits) + torqueLimitExcess(p.model(), traj, p.mode, p.limits);
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -365,6 +380,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   NlpSolver solver(p, o, index, count);
   const int windows = limitWindowCount(o, p.formulation);
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
+  const TorqueWindows torques(p, windows, o.limit_tightening);
   const int m = constraintSize(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
@@ -374,7 +390,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   auto run = [&](NlpSolver::Mode mode) {
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       const Eigen::VectorXd before = c.x;
-      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, box));
+      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, torques, box));
       ++c.solves;
       // SLSQP ended with the equalities far from met: they are out of reach from here (the
       // linearized constraints are inconsistent), and more rounds only repeat that; the closest
@@ -382,7 +398,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       if (mode == NlpSolver::Mode::Objective && h_norm() > kNearFeasible) break;
       const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
       const LimitMargins lm = exactLimitMargins(traj, p.limits);
-      if (lm.respected()) break;
+      if (lm.respected() && torqueLimitExcess(p.model(), traj, p.mode, p.limits) == 0) break;
       int added = 0;
       for (const auto& j : lm.joints)
         if ((j.margin_q_low < 0 || j.margin_q_high < 0) && !limits.has(j.joint, LimitKind::Q)) {
@@ -404,7 +420,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     extra_evaluations += projected.evaluations;
     c.history = std::move(projected.history);  // its evaluations happened, kept or not
     const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
-    if (exactLimitViolation(traj, p.limits) == 0 && refineConstraints(p, o, projected.x).norm() < h_solved) {
+    if (exactLimitViolation(traj, p.limits) == 0 && torqueLimitExcess(p.model(), traj, p.mode, p.limits) == 0 &&
+        refineConstraints(p, o, projected.x).norm() < h_solved) {
       c.x = projected.x;
       c.status += " + PROJECTED";
     }

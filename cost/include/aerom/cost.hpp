@@ -77,6 +77,11 @@ struct JointLimits {
   Eigen::VectorXd q_min, q_max;  // rad
   Eigen::VectorXd qdot_max;      // rad/s (> 0)
   Eigen::VectorXd qddot_max;     // rad/s^2 (> 0)
+  // Motor torque limits |tau_i(t)| <= torque_max_i (N m, > 0; +inf: none for that joint), on the
+  // inverse dynamics of the motion (cost/dynamics.hpp). Empty: no torque limits. Imposed by the
+  // refine at the torque's extrema (refine.hpp) and checked by torqueLimitExcess.
+  Eigen::VectorXd torque_max;
+  bool hasTorqueLimits() const { return torque_max.size() > 0 && torque_max.array().isFinite().any(); }
 };
 
 struct PlanningProblem {
@@ -153,6 +158,19 @@ LimitMargins exactLimitMargins(const BezierTrajectory<double>& trajectory, const
 /// whose control points are within the limits, and the exact peak (bernsteinMax) is computed
 /// only where the hull does not.
 double exactLimitViolation(const BezierTrajectory<double>& trajectory, const JointLimits& limits);
+
+/// Per joint, the peak |tau_i(t)| over [0, T] (N m) of the motion's inverse dynamics with its time:
+/// torqueRanges over kTorquePeakSamples samples, every side polished (dynamics.hpp).
+struct TorquePeak {
+  double peak_abs = 0;  // N m
+  double time = 0;      // s
+};
+constexpr int kTorquePeakSamples = 256;
+std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode);
+
+/// Sum over joints of max(0, peak |tau_i| - torque_max_i) (N m); 0 without torque limits.
+double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
+                         const JointLimits& limits);
 
 /// All terms on the fixed-step path (problem.integrator.kind a fixed-step method: rk4, lie, magnus4, magnus6). Templated:
 /// S = double or ceres::Jet; `model` is problem.model() cast to S.

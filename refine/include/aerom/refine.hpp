@@ -10,6 +10,10 @@
 //            g_w(x) <= 0       Eq. (19) at the exact extrema: per joint, derivative (q, qdot, qddot)
 //                              and window [a, b] of u, the exact max over the window of
 //                              q_i^(d)(u; x) - upper limit and of lower limit - q_i^(d)(u; x)
+//            g_tau(x) <= 0     motor torques (limits.torque_max, when given): per joint and window,
+//                              the max over the window of +-tau_i(t; x) - torque_max_i, tau the
+//                              free-floating inverse dynamics (cost/dynamics.hpp), at its extremum
+//                              (samples polished by Brent) with the gradient there (Danskin)
 // solved by NLopt's SLSQP (sequential least squares QP, Kraft 1988: equality and inequality
 // constraints handled exactly in each QP; docs/refine.md says why SLSQP). f is one of
 //   Objective::Cost          Gamma = g1 Gamma_1 + g2 Gamma_2 in the problem's own norm (Eq. 21-23)
@@ -144,7 +148,8 @@ struct RefinedCandidate {
   double objective = 0;                // the refine objective (Cost: Gamma; PeakAttitude: deg)
   double gamma = 0;                    // Gamma in the problem's norm
   double violation = 0;                // the search fitness' violation of x
-  double limit_violation = 0;          // exact extrema over the true limits, summed (0 = respected)
+  double limit_violation = 0;          // exact extrema over the true limits, summed, plus the torque
+                                       // peaks over torque_max (N m) (0 = respected)
   bool feasible = false;               // |h| <= constraint_tolerance and limit_violation == 0
   double seconds = 0;
   std::vector<RefineProgress> history; // one record per objective evaluation, in order (the

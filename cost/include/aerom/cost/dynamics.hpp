@@ -12,18 +12,34 @@
 //
 // Frames and rates: everything is written in the base frame B (kinematics.hpp), which turns with
 // the base's angular velocity w0, so the inertial rate of a vector u written in B is
-// du/dt|_B + w0 x u. The rates d/dt|_B come from a dual number in time, q -> q + eps qdot,
-// qdot -> qdot + eps qddot (exact: no differencing). The base twist (v0, w0) is the zero-momentum
-// one (baseTwist) for a free base, zero for a fixed one (then the mount takes the reaction and tau
-// is the fixed-base inverse dynamics).
+// du/dt|_B + w0 x u. The rates d/dt|_B are in closed form, recursively out along the chain: body b
+// moves relative to B with the velocity field v(x) = wr_b x x + s_b (wr_b = sum_{j<b} k_j qdot_j,
+// s_b = sum_{j<b} qdot_j p_j x k_j), whose rate is dv(x) = dwr_b x x + wr_b x v(x) + ds_b, with
+// dwr_b and ds_b accumulated from qddot, dk_j = wr_j x k_j and dp_j = v_j(p_j); an inertia turns
+// as dI = [wr]x I - I [wr]x. The base twist (v0, w0) is the zero-momentum one (baseTwist) for a
+// free base, zero for a fixed one (then the mount takes the reaction and tau is the fixed-base
+// inverse dynamics); its rate is d twist/dq qdot (computeBaseTwistDerivative) + the twist of qddot
+// (the twist is linear in the joint rates). No time differencing and no nested dual numbers, so
+// the same code runs on Jets over the motion (jointTorqueJacobians).
 //
 // Check: the motors' power tau . qdot equals the rate of change of the system's kinetic energy
 // K = 1/2 sum_i (m_i |v_i|^2 + Omega_i . I_i Omega_i), base included (no other force does work:
-// zero external wrench, or a mount that does not move). Both are returned.
+// zero external wrench, or a mount that does not move). Both are returned; dK/dt comes from a
+// dual number in time through K (q -> q + eps qdot, qdot -> qdot + eps qddot), independently of
+// the closed-form rates above, so the balance checks them.
 //
-// Units: N m (revolute joints), W, J. Owns nothing; the model is read by const reference.
+// Extrema over time (torqueRanges): tau_i(t) of a Bezier motion is smooth but not a polynomial, so
+// its extrema over [t0, t1] are found by sampling and then polishing the best sample's bracket
+// with Brent's method (Boost.Math brent_find_minima, to half the double mantissa in t, which puts
+// the value at a smooth extremum within rounding of the true one); the reported extremum is never
+// below any sample. The refine's torque limits and the report use it.
+//
+// Units: N m (revolute joints), W, J, s. Owns nothing; the model is read by const reference.
 #pragma once
 
+#include <vector>
+
+#include "aerom/integrators/bezier.hpp"
 #include "aerom/kinematics.hpp"
 
 namespace aerom {
@@ -40,5 +56,28 @@ struct JointTorques {
 /// sizes that are not the model's nq.
 JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
                           const VecX<double>& qddot, BaseMode mode = BaseMode::Free);
+
+/// tau and its partial derivatives (n x n each: row i is tau_i, column j the joint) at
+/// (q, qdot, qddot). tau is linear in qddot, so tau_qddot is the motion's reduced inertia matrix.
+struct JointTorqueJacobians {
+  VecX<double> tau;                            // N m
+  Eigen::MatrixXd tau_q, tau_qdot, tau_qddot;  // N m / rad, N m s / rad, N m s^2 / rad
+};
+JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
+                                          const VecX<double>& qddot, BaseMode mode = BaseMode::Free);
+
+/// One joint's torque extrema over a time interval, with the times they occur (s).
+struct TorqueRange {
+  double lo = 0, hi = 0;      // N m
+  double t_lo = 0, t_hi = 0;  // s
+};
+
+/// Per joint, min and max of tau_i(t) over t in [t0, t1] (0 <= t0 < t1 <= T): `samples` + 1
+/// equally spaced samples (>= 2), then Brent on the bracket of the best sample of each side whose
+/// |value| is at least polish_above[i] (N m; empty: every side is polished). An unpolished side
+/// is the best sample: cheap where the value is far from any limit it is compared with.
+std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTrajectory<double>& trajectory,
+                                      BaseMode mode, double t0, double t1, int samples,
+                                      const std::vector<double>& polish_above = {});
 
 }  // namespace aerom
