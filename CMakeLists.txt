@@ -23,6 +23,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math brent_find_minima (header-only): torque extrema (cost/dynamics.hpp)
 find_package(Pagmo QUIET)  # optional: the pagmo-* search algorithms
 
 # Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom

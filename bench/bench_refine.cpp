@@ -2,9 +2,12 @@
 // the refine discretizations of the example cases (Magnus6, 12 x 3 quadrature nodes):
 //   case3-general: degree 8 (18 variables), refine.steps 36, final-attitude constraint
 //   case2-general: degree 12 (42 variables), refine.steps 12
+// and the motor torques (cost/dynamics.hpp) on the paper robot: one inverse dynamics, its Jacobians,
+// and the refine's torque rows of case2-general at 0.3 N m (case6-torque) with their gradients.
 //   build/bench/bench_refine [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include "../refine/src/torque_windows.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/refine.hpp"
 
@@ -62,6 +65,45 @@ void BM_JacobianJets(benchmark::State& state) {
     benchmark::DoNotOptimize(evaluateRefineFunctions(s.problem, s.options, s.x, RefineDerivatives::Jets));
 }
 // Argument: 3 = the case3-general set-up, 2 = the case2-general set-up.
+void BM_JointTorques(benchmark::State& state) {
+  const VecX<double> q = VecX<double>::LinSpaced(6, -0.5, 0.7), qd = VecX<double>::LinSpaced(6, 0.2, -0.3),
+                     qdd = VecX<double>::LinSpaced(6, -0.1, 0.1);
+  for (auto _ : state) benchmark::DoNotOptimize(jointTorques(robot(), q, qd, qdd));
+}
+void BM_JointTorqueJacobians(benchmark::State& state) {
+  const VecX<double> q = VecX<double>::LinSpaced(6, -0.5, 0.7), qd = VecX<double>::LinSpaced(6, 0.2, -0.3),
+                     qdd = VecX<double>::LinSpaced(6, -0.1, 0.1);
+  for (auto _ : state) benchmark::DoNotOptimize(jointTorqueJacobians(robot(), q, qd, qdd));
+}
+void BM_TorqueRows(benchmark::State& state) {
+  Setup s = makeCase(false);
+  s.problem.limits.qdot_max = Eigen::VectorXd::Constant(6, 10 * kRadPerDeg);
+  s.problem.limits.qddot_max = Eigen::VectorXd::Constant(6, 5 * kRadPerDeg);
+  s.problem.limits.torque_max = Eigen::VectorXd::Constant(6, 0.3);
+  const int windows = limitWindowCount(s.options, s.problem.formulation);
+  std::vector<double> g, J;
+  Eigen::VectorXd x = s.x;
+  for (auto _ : state) {
+    const detail::TorqueWindows tw(s.problem, windows, s.options.limit_tightening);  // no cache between iterations
+    g.resize(tw.size());
+    J.resize(static_cast<size_t>(tw.size()) * x.size());
+    tw.evaluate(x.data(), g.data(), J.data(), static_cast<int>(x.size()));
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+// The torques alone, per time point: 1000 samples of torqueRanges with no polishing (one
+// kinematics workspace, no energy), divided by the samples in the report.
+void BM_TorqueSamples(benchmark::State& state) {
+  const Setup s = makeCase(false);
+  const BezierTrajectory<double> traj(s.problem.formulation.controlPoints(s.x.data()), s.problem.T);
+  const std::vector<double> never(6, HUGE_VAL);
+  for (auto _ : state) benchmark::DoNotOptimize(torqueRanges(robot(), traj, BaseMode::Free, 0.0, s.problem.T, 1000, never));
+  state.counters["per_point_us"] = benchmark::Counter(1001.0 * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TorqueSamples)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JointTorques)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_JointTorqueJacobians)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TorqueRows)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Plain)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_JacobianTangent)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_JacobianJets)->Arg(3)->Arg(2)->Unit(benchmark::kMicrosecond);

@@ -5,4 +5,5 @@ target_include_directories(aerom_cost PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
 set_target_properties(aerom_cost PROPERTIES EXPORT_NAME cost)
 target_link_libraries(aerom_cost PUBLIC aerom::integrators Ceres::ceres
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared $<BUILD_INTERFACE:aerom_warnings>)
+          SUNDIALS::sunlinsoldense_shared $<BUILD_INTERFACE:aerom_warnings>
+          $<BUILD_INTERFACE:Boost::headers>)  # header-only, in dynamics.cpp alone: no install dependency

@@ -20,29 +20,19 @@ struct TorqueTerms {
 };
 
 // The Newton-Euler subtree sums of the header with the closed-form rates, on any scalar S (double,
-// or Jets over the motion).
+// or Jets over the motion). Two passes: the bodies' accelerations with the base's held at zero
+// (the bias), then the base acceleration that keeps the momentum's rate zero, added back.
 template <typename S>
 TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, const VecX<S>& q, const VecX<S>& qdot,
                            const VecX<S>& qddot, BaseMode mode) {
   const int n = m.nq();
   const BaseTwist<S> twist = baseTwist(m, d, q, qdot, mode);  // runs forwardKinematics
   const Vec3<S> v0 = twist.linear, w0 = twist.angular;
-  Vec3<S> dv0 = Vec3<S>::Zero(), dw0 = Vec3<S>::Zero();  // d/dt|_B of the base twist
-  if (mode == BaseMode::Free) {
-    const BaseTwist<S> of_qddot = baseTwist(m, d, q, qddot, mode);
-    computeMomentumMatrices(m, d);
-    computeBaseTwistDerivative(m, d, qdot, mode);
-    dv0 = d.dtwist_dq.template topRows<3>() * qdot + of_qddot.linear;
-    dw0 = d.dtwist_dq.template bottomRows<3>() * qdot + of_qddot.angular;
-  }
   // Per body b (0 = base): mass times the inertial CoM acceleration, and the inertial rate of its
-  // angular momentum about its CoM, both in B.
+  // angular momentum about its CoM, both in B, first with dv0 = dw0 = 0.
   std::vector<Vec3<S>> mass_accel(n + 1), momentum_rate(n + 1);
-  {
-    const Vec3<S> L0 = d.inertia[0] * w0;
-    mass_accel[0] = m.base.mass * (dv0 + w0.cross(v0));
-    momentum_rate[0] = d.inertia[0] * dw0 + w0.cross(L0);
-  }
+  mass_accel[0] = m.base.mass * w0.cross(v0);
+  momentum_rate[0] = w0.cross(Vec3<S>(d.inertia[0] * w0));
   // The motion of the current body relative to B: v(x) = wr x x + s, and its rate.
   Vec3<S> wr = Vec3<S>::Zero(), dwr = Vec3<S>::Zero(), s = Vec3<S>::Zero(), ds = Vec3<S>::Zero();
   for (int j = 0; j < n; ++j) {
@@ -57,13 +47,40 @@ TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, c
     const Vec3<S> rho = d.com.col(b);
     const Vec3<S> vr = wr.cross(rho) + s, dvr = dwr.cross(rho) + wr.cross(vr) + ds;
     const Vec3<S> V = v0 + w0.cross(rho) + vr;
-    const Vec3<S> dV = dv0 + dw0.cross(rho) + w0.cross(vr) + dvr;
+    const Vec3<S> dV = w0.cross(vr) + dvr;
     mass_accel[b] = m.links[j].mass * (dV + w0.cross(V));
     const Mat3<S>& I = d.inertia[b];
-    const Vec3<S> Omega = w0 + wr, dOmega = dw0 + dwr;
+    const Vec3<S> Omega = w0 + wr;
     const Vec3<S> L = I * Omega;
-    const Vec3<S> dL = wr.cross(L) - I * wr.cross(Omega) + I * dOmega;  // (dI) Omega + I dOmega
+    const Vec3<S> dL = wr.cross(L) - I * wr.cross(Omega) + I * dwr;  // (dI) Omega + I dOmega
     momentum_rate[b] = dL + w0.cross(L);
+  }
+  if (mode == BaseMode::Free) {
+    // Zero momentum at all times, so zero rate: H_b [dv0; dw0] = -[F; N], F and N the bias's
+    // force and moment about the B origin, H_b the system inertia in B (kinematics.hpp), solved by
+    // the block elimination baseTwist uses (3x3: the system inertia about its CoM).
+    Vec3<S> F = Vec3<S>::Zero(), N = Vec3<S>::Zero(), c = Vec3<S>::Zero();
+    Mat3<S> Hw = Mat3<S>::Zero();
+    S M = S(0);
+    for (int b = 0; b <= n; ++b) {
+      const S mass = b == 0 ? m.base.mass : m.links[b - 1].mass;
+      const Vec3<S> rho = d.com.col(b);
+      const Mat3<S> rx = skew<S>(rho);
+      F += mass_accel[b];
+      N += rho.cross(mass_accel[b]) + momentum_rate[b];
+      M += mass;
+      c += mass * rho;
+      Hw += d.inertia[b] - mass * rx * rx;
+    }
+    const Mat3<S> cx = skew<S>(c);
+    const Mat3<S> I_sys = Hw + cx * cx / M;
+    const Vec3<S> dw0 = I_sys.inverse() * Vec3<S>(c.cross(F) / M - N);
+    const Vec3<S> dv0 = (c.cross(dw0) - F) / M;
+    for (int b = 0; b <= n; ++b) {
+      const S mass = b == 0 ? m.base.mass : m.links[b - 1].mass;
+      mass_accel[b] += mass * (dv0 + dw0.cross(Vec3<S>(d.com.col(b))));
+      momentum_rate[b] += d.inertia[b] * dw0;
+    }
   }
   TorqueTerms<S> out;
   out.tau.resize(n);

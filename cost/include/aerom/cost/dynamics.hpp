@@ -18,9 +18,10 @@
 // dwr_b and ds_b accumulated from qddot, dk_j = wr_j x k_j and dp_j = v_j(p_j); an inertia turns
 // as dI = [wr]x I - I [wr]x. The base twist (v0, w0) is the zero-momentum one (baseTwist) for a
 // free base, zero for a fixed one (then the mount takes the reaction and tau is the fixed-base
-// inverse dynamics); its rate is d twist/dq qdot (computeBaseTwistDerivative) + the twist of qddot
-// (the twist is linear in the joint rates). No time differencing and no nested dual numbers, so
-// the same code runs on Jets over the motion (jointTorqueJacobians).
+// inverse dynamics); the base's acceleration is the one that keeps the momentum's rate zero,
+// H_b [dv0; dw0] = -(the rate of the momentum with the base's acceleration held at zero). No time
+// differencing and no nested dual numbers, so the same code runs on Jets over the motion
+// (jointTorqueJacobians). O(n) per time point.
 //
 // Check: the motors' power tau . qdot equals the rate of change of the system's kinetic energy
 // K = 1/2 sum_i (m_i |v_i|^2 + Omega_i . I_i Omega_i), base included (no other force does work:
