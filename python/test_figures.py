@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.join(SRC, "scripts"))
 import plot_case  # noqa: E402
 
 CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
-         "case4-ee-general"]
+         "case4-ee-general", "case6-torque"]
 sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
 from checks import check, tally  # noqa: E402
 
@@ -88,6 +88,12 @@ def main():
                   f"{case}: the figures {stems}")
             for stem, fig in figures:
                 check_figure(case, stem, fig)
+                if case == "case6-torque" and stem == "joint_torques":
+                    # The torque limits are drawn: +-0.3 N m as horizontal lines in every panel.
+                    for ax in fig.axes:
+                        levels = {round(float(line.get_ydata()[0]), 12) for line in ax.get_lines()
+                                  if len(line.get_ydata()) > 0 and len(set(map(float, line.get_ydata()))) == 1}
+                        check({0.3, -0.3} <= levels, f"{case}: joint_torques panel '{ax.get_title()}' draws the limits ({levels})")
                 plt.close(fig)
     finally:
         shutil.rmtree(work, ignore_errors=True)
