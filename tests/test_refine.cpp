@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -245,6 +246,26 @@ TEST(Refine, HullViolatedButExactExtremaInsideIsAccepted) {
 // The limit rows of the refine (refine/src/limit_windows.hpp): each row is the exact maximum of
 // s q_i^(d) over its window of u minus the bound, and its gradient row is the derivative of that
 // maximum (Danskin), checked here against dense samples of the curve and central differences.
+// Central differences (h = 1e-6 rad) of every row of `rows` at x against its Jacobian J
+// (rows x decision size, row-major), within tolerance(row, entry).
+void expectRowGradients(const detail::WindowRows& rows, const Eigen::VectorXd& x, const std::vector<double>& J,
+                        const std::function<double(int, double)>& tolerance) {
+  const double h = 1e-6;
+  const int m = rows.size(), nx = static_cast<int>(x.size());
+  std::vector<double> gp(m), gm(m);
+  for (int d = 0; d < nx; ++d) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[d] += h;
+    xm[d] -= h;
+    rows.evaluate(xp.data(), gp.data(), nullptr, 0);
+    rows.evaluate(xm.data(), gm.data(), nullptr, 0);
+    for (int k = 0; k < m; ++k) {
+      const double jac = J[static_cast<size_t>(k) * nx + d];
+      EXPECT_NEAR((gp[k] - gm[k]) / (2 * h), jac, tolerance(k, jac)) << "row " << k << " column " << d;
+    }
+  }
+}
+
 TEST(Refine, LimitWindowRowsAreTheWindowMaximaWithTheirGradients) {
   const RobotModel m = test::paperRobot();
   const PlanningProblem p = case2General(m);
@@ -292,19 +313,7 @@ TEST(Refine, LimitWindowRowsAreTheWindowMaximaWithTheirGradients) {
   // Gradients: central differences of the rows (h = 1e-6 rad). Each row is the max of functions
   // linear in x, smooth where its maximizer is unique: truncation O(h^2) times the max's
   // curvature, rounding about eps |g| / h ~ 1e-10.
-  const double h = 1e-6;
-  std::vector<double> gp(rows), gm(rows);
-  for (int d = 0; d < nx; ++d) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[d] += h;
-    xm[d] -= h;
-    lw.evaluate(xp.data(), gp.data(), nullptr, 0);
-    lw.evaluate(xm.data(), gm.data(), nullptr, 0);
-    for (int k = 0; k < rows; ++k) {
-      const double jac = J[static_cast<size_t>(k) * nx + d];
-      EXPECT_NEAR((gp[k] - gm[k]) / (2 * h), jac, 1e-6 * (1 + std::abs(jac))) << "row " << k << " column " << d;
-    }
-  }
+  expectRowGradients(lw, x, J, [&](int, double jac) { return 1e-6 * (1 + std::abs(jac)); });
 }
 
 TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {
@@ -515,21 +524,10 @@ TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
   // unique. Truncation is O(h^2) times the curvature; what dominates is the row value's own noise
   // over 2h: Brent places t* to about 1e-8 relative, so the value moves by up to tau'' dt^2 between
   // the two sides, about 1e-8 of the row's gradient norm here; the tolerance is 1e-6 of it.
-  const double h = 1e-6;
-  std::vector<double> gp(rows), gm(rows);
-  for (int d = 0; d < nx; ++d) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[d] += h;
-    xm[d] -= h;
-    tw.evaluate(xp.data(), gp.data(), nullptr, 0);
-    tw.evaluate(xm.data(), gm.data(), nullptr, 0);
-    for (int k = 0; k < rows; ++k) {
-      const double jac = J[static_cast<size_t>(k) * nx + d];
-      const double row_norm = Eigen::Map<const Eigen::VectorXd>(J.data() + static_cast<size_t>(k) * nx, nx).norm();
-      // (A row whose extremum sits at t = 0 or T, where q, qdot and qddot are pinned, has none.)
-      EXPECT_NEAR((gp[k] - gm[k]) / (2 * h), jac, 1e-6 * row_norm + 1e-12) << "row " << k << " column " << d;
-    }
-  }
+  // (A row whose extremum sits at t = 0 or T, where q, qdot and qddot are pinned, has none.)
+  expectRowGradients(tw, x, J, [&](int k, double) {
+    return 1e-6 * Eigen::Map<const Eigen::VectorXd>(J.data() + static_cast<size_t>(k) * nx, nx).norm() + 1e-12;
+  });
 }
 
 TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {

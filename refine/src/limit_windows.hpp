@@ -3,10 +3,7 @@
 // Bezier curves, as smooth constraints that follow the iterate: LimitWindows. Private to
 // aerom::refine (refine.cpp); tests/test_refine.cpp checks its rows against finite differences.
 // The PlanningProblem is borrowed: it must outlive the LimitWindows.
-#include "aerom/cost.hpp"
-
-#include <algorithm>
-#include <vector>
+#include "window_rows.hpp"
 
 namespace aerom::detail {
 
@@ -30,13 +27,13 @@ struct LimitCurve {
   LimitKind kind;
 };
 
-class LimitWindows {
+class LimitWindows final : public WindowRows {
  public:
   // Every joint's qdot and qddot, and q where the start comes within 25 % of the range of a
   // position limit (position limits far from the start seldom bind; where one does, refineGeneral
   // adds its curve), each in `windows` equal windows of u.
   LimitWindows(const PlanningProblem& p, const Eigen::VectorXd& start, int windows, double tightening)
-      : p_(p), windows_(windows), tightening_(tightening) {
+      : WindowRows(p, windows, tightening) {
     const BezierTrajectory<double> c(p.formulation.controlPoints(start.data()), p.T);
     const LimitMargins lm = exactLimitMargins(c, p.limits);
     for (int i = 0; i < p.model().nq(); ++i) {
@@ -51,39 +48,20 @@ class LimitWindows {
   // Rows: per curve (in this order), per window w (u in [w, w + 1] / windows), the upper side,
   // then the lower one.
   const std::vector<LimitCurve>& curves() const { return curves_; }
-  int windows() const { return windows_; }
-  int size() const { return 2 * windows_ * static_cast<int>(curves_.size()); }
+  int size() const override { return 2 * windows_ * static_cast<int>(curves_.size()); }
   bool has(int joint, LimitKind kind) const {
     return std::any_of(curves_.begin(), curves_.end(), [&](const LimitCurve& c) { return c.joint == joint && c.kind == kind; });
   }
   void add(int joint, LimitKind kind) {
     curves_.push_back({joint, kind});
-    cached_ = false;
+    invalidate();
   }
 
-  // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the
-  // decision vector, such as an epigraph variable, are zero). The last x is cached: NLopt asks for
-  // the values and the rows at the same point, and the progress record for the values again.
-  void evaluate(const double* x, double* g, double* jac, int n) const {
-    const int nx = p_.decisionSize();
-    if (!(cached_ && std::equal(x, x + nx, x_.data()))) compute(x);
-    std::copy(g_.begin(), g_.end(), g);
-    if (jac)
-      for (int r = 0; r < size(); ++r) {
-        std::copy(J_.data() + static_cast<size_t>(r) * nx, J_.data() + static_cast<size_t>(r + 1) * nx, jac + static_cast<size_t>(r) * n);
-        std::fill(jac + static_cast<size_t>(r) * n + nx, jac + static_cast<size_t>(r + 1) * n, 0.0);
-      }
-  }
   // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
   std::vector<double> tolerances() const {
     std::vector<double> tol;
     for (const LimitCurve& c : curves_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * bounds(c).scale);
     return tol;
-  }
-  double maxExcess(const Eigen::VectorXd& x) const {
-    std::vector<double> g(size());
-    evaluate(x.data(), g.data(), nullptr, 0);
-    return g.empty() ? 0.0 : *std::max_element(g.begin(), g.end());
   }
 
  private:
@@ -103,11 +81,9 @@ class LimitWindows {
     return {-lim * (1 - tightening_), lim * (1 - tightening_), lim};
   }
 
-  void compute(const double* x) const {
+  void compute(const double* x, double* g, double* J) const override {
     const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint();
     const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
-    g_.assign(size(), 0.0);
-    J_.assign(static_cast<size_t>(size()) * nx, 0.0);
     double coeffs[kMaxBezierDegree + 1], piece[kMaxBezierDegree + 1];
     int row = 0;
     for (const LimitCurve& curve : curves_) {
@@ -123,22 +99,15 @@ class LimitWindows {
           const double u = a + bernsteinMax(piece, deg).u * (b - a);
           const DecisionBasis basis = p_.formulation.basis(p_.T, d, u);
           const double value = basis.w.dot(Eigen::Map<const Eigen::VectorXd>(x + i * per, per)) + basis.c[i];
-          g_[row] = s > 0 ? value - bd.hi : bd.lo - value;
-          for (int k = 0; k < per; ++k) J_[static_cast<size_t>(row) * nx + i * per + k] = s * basis.w[k];
+          g[row] = s > 0 ? value - bd.hi : bd.lo - value;
+          for (int k = 0; k < per; ++k) J[static_cast<size_t>(row) * nx + i * per + k] = s * basis.w[k];
           ++row;
         }
       }
     }
-    x_.assign(x, x + nx);
-    cached_ = true;
   }
 
-  const PlanningProblem& p_;
-  int windows_;
-  double tightening_;
   std::vector<LimitCurve> curves_;
-  mutable bool cached_ = false;
-  mutable std::vector<double> x_, g_, J_;
 };
 
 }  // namespace aerom::detail

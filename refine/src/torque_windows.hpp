@@ -15,20 +15,17 @@
 // polished and its gradient is left zero (such a row is inactive in SLSQP's QP), which keeps the
 // cost of an evaluation to the windows that matter.
 // The PlanningProblem is borrowed: it must outlive the TorqueWindows.
-#include "aerom/cost.hpp"
-
-#include <algorithm>
-#include <vector>
+#include "window_rows.hpp"
 
 namespace aerom::detail {
 
-class TorqueWindows {
+class TorqueWindows final : public WindowRows {
  public:
   static constexpr int kSamplesPerWindow = 8;
   static constexpr double kPolishFraction = 0.5;
 
   TorqueWindows(const PlanningProblem& p, int windows, double tightening)
-      : p_(p), windows_(windows), tightening_(tightening) {
+      : WindowRows(p, windows, tightening) {
     if (p.limits.hasTorqueLimits())
       for (int i = 0; i < p.model().nq(); ++i)
         if (std::isfinite(p.limits.torque_max[i])) joints_.push_back(i);
@@ -37,41 +34,20 @@ class TorqueWindows {
   }
 
   // Rows: per limited joint (ascending), per window, the upper side, then the lower one.
-  int size() const { return 2 * windows_ * static_cast<int>(joints_.size()); }
+  int size() const override { return 2 * windows_ * static_cast<int>(joints_.size()); }
   std::vector<double> tolerances() const {
     std::vector<double> tol;
     for (int i : joints_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * p_.limits.torque_max[i]);
     return tol;
   }
 
-  // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the
-  // decision vector are zero). The last x is cached.
-  void evaluate(const double* x, double* g, double* jac, int n) const {
-    const int nx = p_.decisionSize();
-    if (!(cached_ && std::equal(x, x + nx, x_.data()))) compute(x);
-    std::copy(g_.begin(), g_.end(), g);
-    if (jac)
-      for (int r = 0; r < size(); ++r) {
-        std::copy(J_.data() + static_cast<size_t>(r) * nx, J_.data() + static_cast<size_t>(r + 1) * nx,
-                  jac + static_cast<size_t>(r) * n);
-        std::fill(jac + static_cast<size_t>(r) * n + nx, jac + static_cast<size_t>(r + 1) * n, 0.0);
-      }
-  }
-  double maxExcess(const Eigen::VectorXd& x) const {
-    if (size() == 0) return 0.0;
-    std::vector<double> g(size());
-    evaluate(x.data(), g.data(), nullptr, 0);
-    return *std::max_element(g.begin(), g.end());
-  }
 
  private:
   double bound(int joint) const { return p_.limits.torque_max[joint] * (1 - tightening_); }
 
-  void compute(const double* x) const {
+  void compute(const double* x, double* g, double* J) const override {
     const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint(), n = p_.model().nq();
     const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
-    g_.assign(size(), 0.0);
-    J_.assign(static_cast<size_t>(size()) * nx, 0.0);
     VecX<double> q(n), qd(n), qdd(n);
     const int limited = static_cast<int>(joints_.size());
     for (int w = 0; w < windows_; ++w) {
@@ -82,7 +58,7 @@ class TorqueWindows {
         for (const double s : {1.0, -1.0}) {
           const int row = (li * windows_ + w) * 2 + (s > 0 ? 0 : 1);
           const double value = s > 0 ? r[i].hi : r[i].lo, t = s > 0 ? r[i].t_hi : r[i].t_lo;
-          g_[row] = s * value - bound(i);
+          g[row] = s * value - bound(i);
           if (std::abs(value) < polish_above_[i]) continue;  // far from binding: no gradient
           traj.evaluate(t, &q, &qd, &qdd);
           const JointTorqueJacobians jt = jointTorqueJacobians(p_.model(), q, qd, qdd, p_.mode);
@@ -91,22 +67,15 @@ class TorqueWindows {
                               b2 = p_.formulation.basis(p_.T, 2, u);
           for (int j = 0; j < n; ++j)
             for (int k = 0; k < per; ++k)
-              J_[static_cast<size_t>(row) * nx + j * per + k] =
+              J[static_cast<size_t>(row) * nx + j * per + k] =
                   s * (jt.tau_q(i, j) * b0.w[k] + jt.tau_qdot(i, j) * b1.w[k] + jt.tau_qddot(i, j) * b2.w[k]);
         }
       }
     }
-    x_.assign(x, x + nx);
-    cached_ = true;
   }
 
-  const PlanningProblem& p_;
-  int windows_;
-  double tightening_;
   std::vector<int> joints_;
   std::vector<double> polish_above_;
-  mutable bool cached_ = false;
-  mutable std::vector<double> x_, g_, J_;
 };
 
 }  // namespace aerom::detail
