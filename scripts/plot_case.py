@@ -157,7 +157,8 @@ def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always
 
 
 def column(table, name):
-    """A CSV column as floats, empty cells NaN (convergence.csv leaves pagmo's splits empty)."""
+    """A CSV column as floats, empty cells NaN (convergence.csv leaves a split empty where an
+    algorithm does not give it)."""
     v = table.get(name)
     if v is None:
         return None

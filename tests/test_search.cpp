@@ -1,6 +1,8 @@
 // Tests of aerom::search: HPSO schedules, the paper-literal defect, stopping, determinism, bounds.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <atomic>
 #include <cstring>
 #include <stdexcept>
@@ -186,12 +188,56 @@ TEST(Search, BaselinesSolveSphere) {
     c.evaluations = 6000;
     const SearchResult r = runPagmo(sphere(5), box(5, -5, 5), c);
     EXPECT_LT(r.best.score.value, 1e-6);
-    // pagmo's own per-generation log is kept: one record per generation, evaluations increasing.
+    // One log record per generation, evaluations increasing.
     ASSERT_GT(r.history.size(), 100u);
     for (size_t k = 1; k < r.history.size(); ++k) EXPECT_GT(r.history[k].evaluations, r.history[k - 1].evaluations);
     c.algorithm = "nope";
     EXPECT_THROW(runPagmo(sphere(5), box(5, -5, 5), c), std::invalid_argument);
   }
+}
+
+TEST(Search, PagmoKeepsTheSharedLogAndStoppingRulesWithoutALock) {
+  // Every pagmo algorithm: one record per generation of `population` evaluations, the shared
+  // stopping rules (epsilon here) applied between generations, the top-k archive, and two
+  // concurrent runs giving the bits of a lone one (pagmo prints nothing, so nothing is locked).
+  if (!pagmoAvailable()) GTEST_SKIP() << "built without pagmo";
+  for (const std::string name : {"pso", "sga", "de", "sade", "cmaes"}) {
+    PagmoOptions o;
+    o.algorithm = name;
+    o.population = 30;
+    o.evaluations = 30 + 30 * 40;
+    o.common.k_max = 1000000;
+    const SearchResult r = runPagmo(sphere(4), box(4, -5, 5), o);
+    EXPECT_EQ(r.reason, StopReason::MaxIterations) << name;
+    EXPECT_EQ(r.iterations, 40) << name;
+    ASSERT_EQ(r.history.size(), 40u) << name;
+    for (int k = 0; k < 40; ++k) EXPECT_EQ(r.history[k].evaluations, 30L * (k + 2)) << name << " generation " << k + 1;
+    EXPECT_EQ(r.evaluations, 30L * 41) << name;
+    ASSERT_FALSE(r.top.empty()) << name;
+    EXPECT_EQ(r.top.front().score.value, r.best.score.value) << name;
+    EXPECT_EQ(r.history.back().best, r.best.score.value) << name;
+
+    PagmoOptions e = o;
+    e.common.epsilon = 1e300;  // met by the first generation's best
+    const SearchResult re = runPagmo(sphere(4), box(4, -5, 5), e);
+    EXPECT_EQ(re.reason, StopReason::Epsilon) << name;
+    EXPECT_EQ(re.iterations, 1) << name;
+    EXPECT_EQ(re.evaluations, 60L) << name;
+
+    SearchResult a, b;
+    std::thread ta([&] { a = runPagmo(sphere(4), box(4, -5, 5), o); });
+    std::thread tb([&] { b = runPagmo(sphere(4), box(4, -5, 5), o); });
+    ta.join();
+    tb.join();
+    EXPECT_EQ(a.best.x, r.best.x) << name;
+    EXPECT_EQ(b.best.x, r.best.x) << name;
+  }
+  PagmoOptions t;
+  t.common.threads = 2;
+  t.evaluations = 300;
+  const SearchResult rt = runPagmo(sphere(3), box(3, -1, 1), t);
+  ASSERT_EQ(rt.warnings.size(), 1u);
+  EXPECT_NE(rt.warnings[0].find("search.threads = 2 is not used"), std::string::npos) << rt.warnings[0];
 }
 
 TEST(Search, EveryAlgorithmRunsBehindOneInterface) {

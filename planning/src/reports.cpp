@@ -81,8 +81,9 @@ double finiteForCsv(double v, const char* file, const char* column) {
 
 std::string convergenceCsv(const std::vector<IterationRecord>& history) {
   std::ostringstream out;
-  // best_objective and best_violation: empty where the algorithm's log does not split the best
-  // score (pagmo's generations); written when known, then checked finite like the others.
+  // best_objective and best_violation: empty where an algorithm does not split the best score (a
+  // user's SearchAlgorithm may leave them NaN; aerom's all split it); written when known, then
+  // checked finite like the others.
   const auto part = [](double v, const char* column) {
     return std::isnan(v) ? std::string() : formatDouble(finiteForCsv(v, "convergence.csv", column));
   };

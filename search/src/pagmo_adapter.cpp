@@ -1,10 +1,9 @@
 // pagmo2 baselines behind the aerom search interface (compiled when pagmo is found).
-#include <iostream>
-#include <mutex>
-#include <sstream>
+#include <cmath>
 #include <stdexcept>
 
 #include "aerom/search.hpp"
+#include "engine.hpp"
 
 #ifdef AEROM_HAVE_PAGMO
 #include <pagmo/algorithm.hpp>
@@ -22,113 +21,89 @@ namespace aerom {
 #ifdef AEROM_HAVE_PAGMO
 namespace {
 
-// pagmo copies the problem; the objective is shared by pointer and evaluated on thread 0.
+// Thrown through pagmo's evolve() from the fitness callback when a stopping rule fires (pagmo
+// does not catch it; runPagmo does).
+struct StopSearch {};
+
+// pagmo copies the problem, so it holds the shared state by pointer. Every point pagmo asks for is
+// evaluated by aerom's Tracker (the built-in algorithms' one: it counts, keeps the best and the
+// top-k archive, ranks a failed evaluation last). Each of these algorithms evaluates `population`
+// points per generation after the initial population, so every population-th evaluation ends a
+// generation: the Tracker records it and applies the shared stopping rules, as for the built-in
+// algorithms.
 struct PagmoProblem {
-  const Objective* f = nullptr;
+  struct State {
+    search_detail::Tracker* tracker = nullptr;
+    int population = 0, generations = 0, generation = 0;
+    std::vector<Score> current;  // the scores of the generation being evaluated
+  };
+  State* state = nullptr;
   const SearchBounds* bounds = nullptr;
-  ScoreOrder order;
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const { return {order.key((*f)(x.data(), 0))}; }
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    State& st = *state;
+    const Score s = st.tracker->evaluate({Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()))})[0];
+    st.current.push_back(s);
+    if (st.tracker->evaluations() > st.population && static_cast<int>(st.current.size()) == st.population) {
+      ++st.generation;
+      const bool stop = st.tracker->endIteration(st.generation, st.current, st.generations);
+      st.current.clear();
+      if (stop && st.generation < st.generations) throw StopSearch{};
+    } else if (st.tracker->evaluations() == st.population) {
+      st.current.clear();  // the initial population: no generation yet
+    }
+    return {st.tracker->order().key(s)};
+  }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
     return {pagmo::vector_double(bounds->lower.data(), bounds->lower.data() + bounds->lower.size()),
             pagmo::vector_double(bounds->upper.data(), bounds->upper.data() + bounds->upper.size())};
   }
 };
 
+// The named algorithm with aerom's settings for the whole budget. Verbosity 0: pagmo prints
+// nothing (its log goes to std::cout, which is process-wide), so nothing has to be silenced and
+// concurrent pagmo searches do not wait for each other; the log is the Tracker's.
+pagmo::algorithm makeAlgorithm(const std::string& name, unsigned gens, unsigned seed) {
+  if (name == "pso") return pagmo::algorithm(pagmo::pso(gens, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed));
+  if (name == "sga") return pagmo::algorithm(pagmo::sga(gens, 0.9, 15.0, 0.02, 20.0, 2u, "sbx", "polynomial", "tournament", seed));
+  if (name == "de") return pagmo::algorithm(pagmo::de(gens, 0.8, 0.9, 2u, 1e-30, 1e-30, seed));
+  if (name == "sade") return pagmo::algorithm(pagmo::sade(gens, 2u, 1u, 1e-30, 1e-30, false, seed));
+  if (name == "cmaes") return pagmo::algorithm(pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-30, 1e-30, false, true, seed));
+  throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, sga, de, sade, cmaes)");
+}
+
 }  // namespace
 
 bool pagmoAvailable() { return true; }
 
-// pagmo's per-generation log as aerom's history: every pagmo log line starts with
-// (generation, fevals, best).
-template <typename Algo>
-void appendLog(const pagmo::algorithm& algo, std::vector<IterationRecord>& history) {
-  const Algo* a = algo.extract<Algo>();
-  if (!a) return;
-  for (const auto& line : a->get_log()) {
-    IterationRecord r;
-    r.iteration = static_cast<int>(std::get<0>(line));
-    r.evaluations = static_cast<long>(std::get<1>(line));
-    r.best = std::get<2>(line);
-    r.mean = r.best;
-    history.push_back(r);
-  }
-}
-
 SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const PagmoOptions& o) {
   bounds.validate();
-  const std::string& name = o.algorithm;
   const SearchCommon& common = o.common;
-  const int population = o.population;
-  const long evaluations = o.evaluations;
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  const unsigned gens = static_cast<unsigned>(std::max<long>(1, (evaluations - population) / population));
+  const int population = o.population;
+  const unsigned gens = static_cast<unsigned>(std::max<long>(1, (o.evaluations - population) / population));
   const unsigned seed = static_cast<unsigned>(common.seed);
-  pagmo::algorithm algo;
-  if (name == "pso")
-    algo = pagmo::algorithm(pagmo::pso(gens, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed));
-  else if (name == "sga")
-    algo = pagmo::algorithm(pagmo::sga(gens, 0.9, 15.0, 0.02, 20.0, 2u, "sbx", "polynomial", "tournament", seed));
-  else if (name == "de")
-    algo = pagmo::algorithm(pagmo::de(gens, 0.8, 0.9, 2u, 1e-30, 1e-30, seed));
-  else if (name == "sade")
-    algo = pagmo::algorithm(pagmo::sade(gens, 2u, 1u, 1e-30, 1e-30, false, seed));
-  else if (name == "cmaes")
-    algo = pagmo::algorithm(pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-30, 1e-30, false, true, seed));
-  else
-    throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, sga, de, sade, cmaes)");
-  algo.set_verbosity(1);
-  PagmoProblem udp{&f, &bounds, common.order};
-  pagmo::problem prob(udp);
+  pagmo::algorithm algo = makeAlgorithm(o.algorithm, gens, seed);
+  search_detail::Tracker tracker(f, bounds, common);
+  if (common.threads > 1)
+    tracker.warnings.push_back("pagmo-" + o.algorithm + " evaluates one point at a time (pagmo 2.18 has no batch " +
+                               "evaluation for it): search.threads = " + std::to_string(common.threads) + " is not used");
+  PagmoProblem::State state{&tracker, population, static_cast<int>(gens), 0, {}};
+  pagmo::problem prob(PagmoProblem{&state, &bounds});
   pagmo::population pop(prob, static_cast<pagmo::population::size_type>(population), seed);
   for (size_t i = 0; i < o.initial.size() && i < pop.size(); ++i) {
     if (o.initial[i].size() != bounds.dimension()) throw std::invalid_argument("pagmo: an initial point has the wrong size");
     const Eigen::VectorXd x = o.initial[i].cwiseMax(bounds.lower).cwiseMin(bounds.upper);
     pop.set_x(i, pagmo::vector_double(x.data(), x.data() + x.size()));
   }
-  {
-    // With verbosity 1 pagmo keeps its per-generation log and also prints it to std::cout; the
-    // print is swallowed (aerom's output is its own). std::cout is process-wide, so the swap is
-    // serialized: concurrent pagmo searches in one process run one at a time.
-    static std::mutex cout_mutex;
-    std::lock_guard<std::mutex> lock(cout_mutex);
-    std::ostringstream sink;
-    std::streambuf* saved = std::cout.rdbuf(sink.rdbuf());
-    try {
-      pop = algo.evolve(pop);
-    } catch (...) {
-      std::cout.rdbuf(saved);
-      throw;
-    }
-    std::cout.rdbuf(saved);
+  try {
+    pop = algo.evolve(pop);
+  } catch (const StopSearch&) {
+    // A stopping rule fired: the Tracker has the reason, the best and the log.
   }
-  SearchResult r;
-  appendLog<pagmo::pso>(algo, r.history);
-  appendLog<pagmo::sga>(algo, r.history);
-  appendLog<pagmo::de>(algo, r.history);
-  appendLog<pagmo::sade>(algo, r.history);
-  appendLog<pagmo::cmaes>(algo, r.history);
-  const auto& xb = pop.champion_x();
-  r.best.x = Eigen::Map<const Eigen::VectorXd>(xb.data(), static_cast<Eigen::Index>(xb.size()));
-  r.best.score = f(xb.data(), 0);
-  r.evaluations = static_cast<long>(pop.get_problem().get_fevals());
-  r.iterations = static_cast<int>(gens);
-  r.reason = StopReason::MaxIterations;
-  if (r.history.empty() || r.history.back().iteration != r.iterations) {
-    IterationRecord rec;
-    rec.iteration = r.iterations;
-    rec.best = common.order.key(r.best.score);
-    rec.best_objective = r.best.score.value;
-    rec.best_violation = r.best.score.violation;
-    rec.mean = rec.best;
-    rec.evaluations = r.evaluations;
-    r.history.push_back(rec);
-  }
-  if (common.progress)
-    for (const auto& h : r.history) common.progress(h);
-  r.top.push_back(r.best);
-  return r;
+  return tracker.finish();
 }
+
 #else
 bool pagmoAvailable() { return false; }
 SearchResult runPagmo(const Objective&, const SearchBounds&, const PagmoOptions&) {

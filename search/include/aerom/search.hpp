@@ -74,7 +74,7 @@ struct IterationRecord {
   double diversity = 0;  // mean distance of the particles to their centroid, relative to the box diagonal
   long evaluations = 0;  // cumulative
   // The best score's parts (best = order.key of them): its objective and its violation (the
-  // weighted penalty). NaN where an algorithm's log gives the key only (pagmo's generations).
+  // weighted penalty).
   double best_objective = std::numeric_limits<double>::quiet_NaN();
   double best_violation = std::numeric_limits<double>::quiet_NaN();
 };
@@ -171,8 +171,10 @@ SearchResult runGa(const Objective& f, const SearchBounds& bounds, const GaOptio
 
 /// pagmo2 algorithms on the same problem (pso, sga, de, sade, cmaes), generations from the
 /// evaluation budget; `initial` points replace the first members of pagmo's random population.
-/// The history is pagmo's own per-generation log (generation, evaluations, best). Throws
-/// std::runtime_error if aerom was built without pagmo.
+/// Every point is evaluated through the shared tracker: one history record per generation and the
+/// shared stopping rules between generations (SearchCommon), pagmo silent (verbosity 0, no lock).
+/// common.threads is not used (pagmo 2.18 has no batch evaluation for these algorithms; a warning
+/// says so). Throws std::runtime_error if aerom was built without pagmo.
 struct PagmoOptions {
   SearchCommon common;
   std::string algorithm = "cmaes";     // pso | sga | de | sade | cmaes
