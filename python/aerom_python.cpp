@@ -24,6 +24,7 @@
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
+#include "aerom/planning/output_dir.hpp"
 
 namespace py = pybind11;
 using namespace aerom;
@@ -671,10 +672,13 @@ PYBIND11_MODULE(_core, m) {
           py::arg("x"), "The cost terms of a decision vector (the refine's discretization), as `aerom cost` prints")
       .def(
           "plan",
-          [](const PlanningCase& c) {
+          [](const PlanningCase& c, std::optional<std::string> out) {
+            if (out) OutputDir(*out).check();  // a refused folder is said before the plan, as by `aerom plan`
             PlanReport r = [&] {
               py::gil_scoped_release release;
-              return planCase(c);
+              PlanReport report = planCase(c);
+              if (out) writePlanFolder(c, report, *out);
+              return report;
             }();
             py::dict d = toPython(r.summary);
             d["control_points"] = r.trajectory.controlPoints();
@@ -693,9 +697,12 @@ PYBIND11_MODULE(_core, m) {
             d["refine_convergence"] = refine_log;
             return d;
           },
+          py::arg("out") = py::none(),
           "Search, then refine; the summary (as summary.json) plus control_points, the CVODE-integrated "
           "t and pose[qw qx qy qz px py pz], and the logs as convergence.csv and refine_convergence.csv "
-          "hold them (convergence, refine_convergence: lists of dicts)")
+          "hold them (convergence, refine_convergence: lists of dicts). With `out`, the plan folder is "
+          "written too, file for file as `aerom plan CASE --out OUT` writes it (scripts/plot_case.py, "
+          "view_case.py read it)")
       .def(
           "with_robot",
           [](const py::object& self, const PyRobot& r) {

@@ -263,6 +263,23 @@ if aerom_exe:
                 check(False, "simulate refuses trajectory with control_points")
             except ValueError as e:
                 check("give it alone" in str(e), str(e))
+            # Case.plan(out=) writes the folder aerom plan writes, file for file (the timings aside).
+            pyout = os.path.join(tmp, name + "-python")
+            aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml")).plan(out=pyout)
+            check(sorted(os.listdir(pyout)) == sorted(os.listdir(out)), f"{name}: plan(out=) writes the CLI's files")
+            for f in ("trajectory.csv", "trajectory.json", "convergence.csv", "refine_convergence.csv"):
+                check(open(os.path.join(pyout, f), "rb").read() == open(os.path.join(out, f), "rb").read(),
+                      f"{name}: plan(out=)'s {f} is the CLI's, byte for byte")
+
+            def untimed(d):
+                d = dict(d)
+                d.pop("wall_time_s")
+                d["refine"] = dict(d["refine"])
+                d["refine"]["candidates"] = [{k: v for k, v in c.items() if k != "seconds"} for c in d["refine"]["candidates"]]
+                d["refine"]["best"] = {k: v for k, v in d["refine"]["best"].items() if k != "seconds"}
+                return d
+            check(untimed(_json.load(open(os.path.join(pyout, "summary.json")))) == untimed(summary),
+                  f"{name}: plan(out=)'s summary.json is the CLI's but for the timings")
             # The torques of the written trajectory: trajectory.csv's tau columns (the same
             # computation, %.17g in the file), and summary.json's exact peaks, bit for bit.
             csv = np.genfromtxt(os.path.join(out, "trajectory.csv"), delimiter=",", names=True)
@@ -275,5 +292,15 @@ if aerom_exe:
                   f"{name}: joint_torques' exact peaks are summary.json's")
             check(all(p >= np.abs(tau_csv[:, i]).max() for i, p in enumerate(jt["exact_peak_abs_Nm"])),
                   f"{name}: the exact peaks are not below any sample")
+
+# A folder that is not an aerom output is refused before planning, and left as it was.
+with _tempfile.TemporaryDirectory() as tmp:
+    keep = os.path.join(tmp, "notes.txt")
+    open(keep, "w").write("mine\n")
+    try:
+        aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case1.yaml")).plan(out=tmp)
+        check(False, "plan(out=) refuses a folder that is not an aerom output")
+    except ValueError as e:
+        check("is not an aerom output folder" in str(e) and os.listdir(tmp) == ["notes.txt"], f"plan(out=) refused: {e}")
 
 sys.exit(tally())

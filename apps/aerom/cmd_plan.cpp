@@ -57,13 +57,7 @@ void planCommand(const PlanArgs& a) {
   const PlanReport report = planCase(c);
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
 
-  OutputDir out(a.out);
-  out.add("summary.json", report.summary.dump(2) + "\n");
-  out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution, c.refine_problem.mode));
-  out.add("trajectory.json", trajectoryFileJson(report.trajectory, c.refine_problem.base_initial, c.refine_problem.mode));
-  out.add("convergence.csv", convergenceCsv(report.convergence));
-  out.add("refine_convergence.csv", refineConvergenceCsv(report.refine_convergence));
-  out.commit();
+  writePlanFolder(c, report, a.out);
   std::printf("%s -> %s\n", report.brief().c_str(), a.out.c_str());
 }
 

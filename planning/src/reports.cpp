@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "aerom/planning.hpp"
+#include "aerom/planning/output_dir.hpp"
 
 namespace aerom {
 
@@ -78,6 +79,16 @@ double finiteForCsv(double v, const char* file, const char* column) {
   return v;
 }
 }  // namespace
+
+void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std::string& dir) {
+  OutputDir out(dir);
+  out.add("summary.json", report.summary.dump(2) + "\n");
+  out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution, c.refine_problem.mode));
+  out.add("trajectory.json", trajectoryFileJson(report.trajectory, c.refine_problem.base_initial, c.refine_problem.mode));
+  out.add("convergence.csv", convergenceCsv(report.convergence));
+  out.add("refine_convergence.csv", refineConvergenceCsv(report.refine_convergence));
+  out.commit();
+}
 
 std::string convergenceCsv(const std::vector<IterationRecord>& history) {
   std::ostringstream out;

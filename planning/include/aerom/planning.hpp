@@ -138,6 +138,12 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 /// file (the integrator's own message names no input).
 PlanReport planCase(const PlanningCase& c);
 
+/// The plan folder, as `aerom plan --out DIR` and `Case.plan(out=DIR)` write it: summary.json,
+/// trajectory.csv, trajectory.json, convergence.csv and refine_convergence.csv (file-formats.md),
+/// as one atomic output set (aerom/planning/output_dir.hpp). `dir` is checked before anything is
+/// written (OutputDir::check; call it before planning to refuse a bad folder early).
+void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std::string& dir);
+
 /// The cost terms of a decision vector of the case (refine discretization), as JSON.
 nlohmann::json costTermsJson(const CostTerms<double>& terms, const PlanningProblem& problem);
 
