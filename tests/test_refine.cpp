@@ -85,6 +85,9 @@ TEST_F(PlanCli, BadCaseFilesNameTheFieldAndLeaveNothing) {
       {"name: small", "name: small\ncolour: blue", "colour: unknown key"},
       {"  qdot_max_deg_s: 10", "  qdot_max_deg_s: -10", "limits.qdot_max_deg_s: must be > 0"},
       {"mode: free", "mode: floating", "mode: 'floating' is not one of"},
+      // An algorithm's own setting (the registry's) given to another algorithm.
+      {"  particles: 6\n", "  algorithm: pagmo-de\n  particles: 8\n  w0: 0.8\n", "search.w0: applies to algorithm hpso only"},
+      {"  particles: 6\n", "  algorithm: pagmo-de\n  particles: 6\n", "search.particles: pagmo needs a population in 7..100000"},
   };
   for (const auto& b : cases) {
     std::string body = kSmallCase;

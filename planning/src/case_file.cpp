@@ -532,20 +532,23 @@ class CaseParser {
     return algo;
   }
 
-  // HPSO's coefficients (hpso only) and the options every algorithm shares.
-  void readSearchCoefficients(Fields& s, const std::string& algo, HpsoOptions& h) {
-    for (const char* key : {"w0", "wf", "c10", "c1f", "c20", "c2f", "pc", "pm", "paper_literal"})
-      if (algo != "hpso" && s.has(key)) s.fail(key, "applies to algorithm hpso only");
-    h.w0 = s.number("w0", h.w0);
-    h.wf = s.number("wf", h.wf);
-    h.c10 = s.number("c10", h.c10);
-    h.c1f = s.number("c1f", h.c1f);
-    h.c20 = s.number("c20", h.c20);
-    h.c2f = s.number("c2f", h.c2f);
-    h.pc = s.number("pc", h.pc);
-    h.pm = s.number("pm", h.pm);
-    h.paper_literal = s.boolean("paper_literal", h.paper_literal);
-    SearchCommon& cm = h.common;
+  // The algorithm's own settings (the registry's, search.hpp): a key of another algorithm is
+  // refused naming the one it belongs to.
+  AlgorithmSettings readAlgorithmSettings(Fields& s, const SearchAlgorithmEntry& algo) {
+    for (const auto& other : searchAlgorithms())
+      if (other.name != algo.name)
+        for (const auto& k : other.settings) {
+          const bool own = std::any_of(algo.settings.begin(), algo.settings.end(), [&](const AlgorithmSetting& a) { return a.key == k.key; });
+          if (!own && s.has(k.key)) s.fail(k.key, "applies to algorithm " + other.name + " only");
+        }
+    AlgorithmSettings out;
+    for (const auto& k : algo.settings)
+      out[k.key] = k.boolean ? (s.boolean(k.key, k.default_value != 0) ? 1.0 : 0.0) : s.number(k.key, k.default_value);
+    return out;
+  }
+
+  // The options every algorithm shares (SearchCommon).
+  void readSearchCommon(Fields& s, SearchCommon& cm) {
     cm.k_max = static_cast<int>(s.integer("k_max", cm.k_max));
     has_epsilon_ = s.has("epsilon");
     cm.epsilon = s.number("epsilon", cm.epsilon);  // default: none (-inf, never stops on the value)
@@ -561,35 +564,39 @@ class CaseParser {
   // The search. Defaults: HpsoOptions' and SearchCommon's own.
   void readSearch() {
     Fields s = top_.optionalSub("search");
-    const std::string algo = searchAlgorithmName(s);
-    HpsoOptions h;
-    // The general formulation's search is a screening of the initial swarm (one iteration): its
-    // refine's multi-start finds the optimum, and longer searches did not lower it on any example
+    const SearchAlgorithmEntry& algo = searchAlgorithm(searchAlgorithmName(s));
+    // Population and iterations: HpsoOptions' defaults for every algorithm. The general
+    // formulation's search is a screening of the initial swarm (one iteration): its refine's
+    // multi-start finds the optimum, and longer searches did not lower it on any example
     // (docs/case-files.md gives the measurement). The paper formulation keeps HPSO as published.
-    if (problem_->formulation.kind() == BezierFormulation::Kind::General) h.iterations = kGeneralFormulationSearchIterations;
-    h.particles = static_cast<int>(s.integer("particles", h.particles, 1, kMaxParticles));
-    h.iterations = static_cast<int>(s.integer("iterations", h.iterations, 1, kMaxIterations));
+    const HpsoOptions defaults;
+    const int default_iterations = problem_->formulation.kind() == BezierFormulation::Kind::General
+                                       ? kGeneralFormulationSearchIterations
+                                       : defaults.iterations;
+    const int particles = static_cast<int>(s.integer("particles", defaults.particles, 1, kMaxParticles));
+    const int iterations = static_cast<int>(s.integer("iterations", default_iterations, 1, kMaxIterations));
     // The work cap (kMaxWorkUnits): evaluations times the integration segments of each.
     const double segments = problem_->integrator.steps + problem_->quadrature.panels * problem_->quadrature.points;
     const std::string over = overWorkCap("particles x (iterations + 1) x (integrator.steps + quadrature nodes)",
-                                         static_cast<double>(h.particles) * (h.iterations + 1.0) * segments);
+                                         static_cast<double>(particles) * (iterations + 1.0) * segments);
     if (!over.empty()) s.fail("", over);
-    readSearchCoefficients(s, algo, h);
-    const SearchCommon& cm = h.common;
-    std::string why;
-    if (!h.IsValid(&why)) throw InputError(path_ + ": " + why);
+    const AlgorithmSettings own = readAlgorithmSettings(s, algo);
+    SearchCommon cm;
+    readSearchCommon(s, cm);
     common_ = cm;
-    SearchAlgorithm algorithm = algo == "hpso" ? SearchAlgorithm(Hpso{h})
-                                               : searchAlgorithmFromName(algo, cm, h.particles, h.iterations);
-    if (const auto* pg = algorithm.extract<Pagmo>())
-      if (!pg->options.IsValid(&why)) throw InputError(path_ + ": " + why);
-    options_.search = algorithm;
+    try {
+      options_.search = algo.make(cm, particles, iterations, own);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(path_ + ": " + e.what());
+    }
     options_.search_half_width = half_width_deg_ * kRadPerDeg;
-    echo_["search"] = {{"algorithm", algo}, {"particles", h.particles}, {"iterations", h.iterations}, {"w0", h.w0},
-                       {"wf", h.wf}, {"c10", h.c10}, {"c1f", h.c1f}, {"c20", h.c20}, {"c2f", h.c2f}, {"pc", h.pc},
-                       {"pm", h.pm}, {"k_max", cm.k_max}, {"epsilon", has_epsilon_ ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
-                       {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads},
-                       {"paper_literal", h.paper_literal}};
+    // The echo: what was used, the shared settings and this algorithm's own (the registry's keys).
+    nlohmann::json echo = {{"algorithm", algo.name}, {"particles", particles}, {"iterations", iterations},
+                           {"k_max", cm.k_max}, {"epsilon", has_epsilon_ ? nlohmann::json(cm.epsilon) : nlohmann::json(nullptr)},
+                           {"stall_tolerance", cm.stall_tolerance}, {"seed", cm.seed}, {"threads", cm.threads}};
+    for (const auto& k : algo.settings)
+      echo[k.key] = k.boolean ? nlohmann::json(own.at(k.key) != 0) : nlohmann::json(own.at(k.key));
+    echo_["search"] = echo;
   }
 
   // The refine's work cap (kMaxWorkUnits), after its ranges: a field out of its range is named as such.

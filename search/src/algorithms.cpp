@@ -370,47 +370,96 @@ TestFunction testFunction(const std::string& name) {
 
 // ---- The algorithms by name (SearchAlgorithm) ----
 
+namespace {
+
+// Validated options as an algorithm: a failed check throws its reason.
+template <typename Algorithm, typename Options>
+SearchAlgorithm validated(const Options& o) {
+  checkValid(o);
+  return Algorithm{o};
+}
+
+double setting(const AlgorithmSettings& s, const std::string& key, double def) {
+  const auto it = s.find(key);
+  return it == s.end() ? def : it->second;
+}
+
+std::vector<SearchAlgorithmEntry> makeRegistry() {
+  std::vector<SearchAlgorithmEntry> r;
+  const HpsoOptions h0;
+  r.push_back({"hpso",
+               {{"w0", h0.w0}, {"wf", h0.wf}, {"c10", h0.c10}, {"c1f", h0.c1f}, {"c20", h0.c20}, {"c2f", h0.c2f},
+                {"pc", h0.pc}, {"pm", h0.pm}, {"paper_literal", h0.paper_literal ? 1.0 : 0.0, true}},
+               [](const SearchCommon& common, int population, int iterations, const AlgorithmSettings& s) {
+                 HpsoOptions o;
+                 o.common = common;
+                 o.particles = population;
+                 o.iterations = iterations;
+                 o.w0 = setting(s, "w0", o.w0);
+                 o.wf = setting(s, "wf", o.wf);
+                 o.c10 = setting(s, "c10", o.c10);
+                 o.c1f = setting(s, "c1f", o.c1f);
+                 o.c20 = setting(s, "c20", o.c20);
+                 o.c2f = setting(s, "c2f", o.c2f);
+                 o.pc = setting(s, "pc", o.pc);
+                 o.pm = setting(s, "pm", o.pm);
+                 o.paper_literal = setting(s, "paper_literal", o.paper_literal ? 1.0 : 0.0) != 0;
+                 return validated<Hpso>(o);
+               }});
+  r.push_back({"pso", {}, [](const SearchCommon& common, int population, int iterations, const AlgorithmSettings&) {
+                 PsoOptions o;
+                 o.common = common;
+                 o.particles = population;
+                 o.iterations = iterations;
+                 return validated<Pso>(o);
+               }});
+  r.push_back({"ga", {}, [](const SearchCommon& common, int population, int iterations, const AlgorithmSettings&) {
+                 GaOptions o;
+                 o.common = common;
+                 o.population = population;
+                 o.generations = iterations;
+                 return validated<Ga>(o);
+               }});
+  for (const char* algorithm : {"pso", "sga", "de", "sade", "cmaes"})
+    r.push_back({std::string("pagmo-") + algorithm, {},
+                 [algorithm](const SearchCommon& common, int population, int iterations, const AlgorithmSettings&) {
+                   PagmoOptions o;
+                   o.common = common;
+                   o.algorithm = algorithm;
+                   o.population = population;
+                   o.evaluations = static_cast<long>(population) * (iterations + 1);
+                   return validated<Pagmo>(o);
+                 }});
+  return r;
+}
+
+}  // namespace
+
+const std::vector<SearchAlgorithmEntry>& searchAlgorithms() {
+  static const std::vector<SearchAlgorithmEntry> registry = makeRegistry();
+  return registry;
+}
+
 const std::vector<std::string>& searchAlgorithmNames() {
-  static const std::vector<std::string> names = {"hpso", "pso", "ga", "pagmo-pso", "pagmo-sga", "pagmo-de", "pagmo-sade",
-                                                 "pagmo-cmaes"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& e : searchAlgorithms()) out.push_back(e.name);
+    return out;
+  }();
   return names;
+}
+
+const SearchAlgorithmEntry& searchAlgorithm(const std::string& name) {
+  for (const auto& e : searchAlgorithms())
+    if (e.name == name) return e;
+  std::string all;
+  for (const auto& n : searchAlgorithmNames()) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("search algorithm '" + name + "' is not one of " + all);
 }
 
 SearchAlgorithm searchAlgorithmFromName(const std::string& name, const SearchCommon& common, int population,
                                         int iterations) {
-  if (name == "hpso") {
-    HpsoOptions o;
-    o.common = common;
-    o.particles = population;
-    o.iterations = iterations;
-    return Hpso{o};
-  }
-  if (name == "pso") {
-    PsoOptions o;
-    o.common = common;
-    o.particles = population;
-    o.iterations = iterations;
-    return Pso{o};
-  }
-  if (name == "ga") {
-    GaOptions o;
-    o.common = common;
-    o.population = population;
-    o.generations = iterations;
-    return Ga{o};
-  }
-  if (name.rfind("pagmo-", 0) == 0) {
-    PagmoOptions o;
-    o.common = common;
-    o.algorithm = name.substr(6);
-    o.population = population;
-    o.evaluations = static_cast<long>(population) * (iterations + 1);
-    for (const auto& n : searchAlgorithmNames())
-      if (n == name) return Pagmo{o};
-  }
-  std::string all;
-  for (const auto& n : searchAlgorithmNames()) all += (all.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("search algorithm '" + name + "' is not one of " + all);
+  return searchAlgorithm(name).make(common, population, iterations, {});
 }
 
 }  // namespace aerom

@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <limits>
 #include <memory>
 #include <type_traits>
@@ -260,13 +261,37 @@ using Pso = OptionsAlgorithm<PsoOptions, &runPso>;
 using Ga = OptionsAlgorithm<GaOptions, &runGa>;
 using Pagmo = OptionsAlgorithm<PagmoOptions, &runPagmo>;
 
-/// Every name searchAlgorithmFromName accepts: hpso, pso, ga, pagmo-pso, pagmo-sga, pagmo-de,
-/// pagmo-sade, pagmo-cmaes.
+// ---- The registry: every algorithm by name, with its own settings and its factory ----
+
+/// A setting of one algorithm beyond the shared ones (population, iterations, SearchCommon):
+/// its key (as in case files), its default, and whether it is a boolean (0 or 1).
+struct AlgorithmSetting {
+  std::string key;
+  double default_value = 0;
+  bool boolean = false;
+};
+using AlgorithmSettings = std::map<std::string, double>;  // key -> value, booleans 0 or 1
+
+/// One registered algorithm. `make` builds it from the shared settings, a population
+/// (particles) of `population` and an evaluation budget of population * (iterations + 1) (HPSO,
+/// PSO and GA run `iterations` iterations; pagmo's generations follow from the budget), and its
+/// own settings (missing keys take their defaults); it validates the options (IsValid) and throws
+/// std::invalid_argument with the reason ("search.FIELD: ...").
+struct SearchAlgorithmEntry {
+  std::string name;
+  std::vector<AlgorithmSetting> settings;
+  std::function<SearchAlgorithm(const SearchCommon&, int population, int iterations, const AlgorithmSettings&)> make;
+};
+
+/// The registry, in a fixed order: hpso (with its coefficients w0, wf, c10, c1f, c20, c2f, pc, pm
+/// and paper_literal), pso, ga, and pagmo-pso, pagmo-sga, pagmo-de, pagmo-sade, pagmo-cmaes where
+/// aerom was built with pagmo2 (their entries exist either way; running one without it throws).
+const std::vector<SearchAlgorithmEntry>& searchAlgorithms();
+/// The entry of `name`; throws std::invalid_argument naming the registered names.
+const SearchAlgorithmEntry& searchAlgorithm(const std::string& name);
+/// The registered names, in the registry's order.
 const std::vector<std::string>& searchAlgorithmNames();
-/// The named algorithm with `common`, a population (particles) of `population` and an
-/// evaluation budget of population * (iterations + 1) (HPSO, PSO and GA run `iterations`
-/// iterations; pagmo's generations follow from the budget). Other settings: the options' defaults.
-/// Throws std::invalid_argument naming the allowed names.
+/// searchAlgorithm(name).make(common, population, iterations, {}): every own setting at its default.
 SearchAlgorithm searchAlgorithmFromName(const std::string& name, const SearchCommon& common, int population,
                                         int iterations);
 
