@@ -33,7 +33,11 @@ if(AEROM_BUILD_TESTS)
   add_test(NAME python_cluster COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_cluster.py)
   set_tests_properties(python_cluster PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-  # Every figure of scripts/plot_case.py on the nine examples: distinct tick labels, legends off
+  # The README's usage lines against --help, and the defaults and names the CLI and Python share.
+  add_test(NAME python_readme COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_readme.py $<TARGET_FILE:aerom>)
+  set_tests_properties(python_readme PROPERTIES TIMEOUT 60
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # Every figure of scripts/plot_case.py on the ten examples: distinct tick labels, legends off
   # the data, every legend entry drawn in its style.
   add_test(NAME python_figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py $<TARGET_FILE:aerom>)
   set_tests_properties(python_figures PROPERTIES TIMEOUT 300 ENVIRONMENT "AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -514,6 +514,12 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("q"), "J_g = J_m - J_b H_b^-1 H_bm (6xn, rows [v_e; w_e], base frame)");
 
+  // The name tables the case file and the CLI use (one spelling everywhere).
+  m.def("integrator_names", [] { return integratorNames(); }, "The integrator names (integrator.method, --integrator, integrator=)");
+  m.def("search_algorithm_names", &searchAlgorithmNames,
+        "The search algorithms' names, from the registry (search.algorithm, aerom plan --algorithm, load_case(algorithm=))");
+  m.def("sensitivity_wrt_names", &sensitivityWrtNames, "The sensitivity parameter sets (sensitivity wrt=, --wrt)");
+
   m.def(
       "simulate",
       [](const PyRobot& r, std::optional<Eigen::MatrixXd> control_points, std::optional<double> T_arg,

@@ -20,14 +20,14 @@ struct PlanArgs {
   std::string case_path, out;
   std::optional<std::string> algorithm;  // given (even empty) or not
   bool quiet = false;
-  int threads = 0;
-  long long seed = -1;
+  std::optional<int> threads;       // given or not: the case's search.threads otherwise
+  std::optional<long long> seed;    // the case's search.seed otherwise
 };
 
 void planCommand(const PlanArgs& a) {
   CaseOverrides ov;
-  if (a.threads > 0) ov.threads = a.threads;
-  if (a.seed >= 0) ov.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.threads) ov.threads = *a.threads;
+  if (a.seed) ov.seed = static_cast<std::uint64_t>(*a.seed);
   ov.algorithm = a.algorithm;  // an empty name is refused by the case parser, like any unknown one
   OutputDir(a.out).check();  // a refused --out is said before the plan, not after it
   PlanningCase c = loadPlanningCase(a.case_path, ov);
@@ -107,9 +107,16 @@ void registerPlanCommands(CLI::App& app) {
   c->add_option("case", a.case_path, "case file (YAML, docs/case-files.md)")->required();
   c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv, refine_convergence.csv)")->required();
   c->add_flag("--quiet", a.quiet, "no progress line");
-  c->add_option("--threads", a.threads, "override search.threads")->check(CLI::PositiveNumber);
-  c->add_option("--seed", a.seed, "override search.seed")->check(CLI::NonNegativeNumber);
-  c->add_option("--algorithm", a.algorithm, "override search.algorithm (hpso, pso, ga, pagmo-pso, pagmo-sga, pagmo-de, pagmo-sade, pagmo-cmaes)");
+  c->add_option("--threads", a.threads, "override search.threads (default: the case's)")
+      ->check(CLI::Range(1, kMaxSearchThreads));
+  c->add_option("--seed", a.seed, "override search.seed (default: the case's)")->check(CLI::NonNegativeNumber);
+  // The names from the registry (search.hpp); the case parser refuses any other, as in a case file.
+  static const std::string algorithms = [] {
+    std::string all;
+    for (const auto& n : searchAlgorithmNames()) all += (all.empty() ? "" : ", ") + n;
+    return all;
+  }();
+  c->add_option("--algorithm", a.algorithm, "override search.algorithm (" + algorithms + "; default: the case's)");
   c->callback([] { planCommand(a); });
 
   static std::string robot, traj, case_path;

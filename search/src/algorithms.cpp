@@ -48,7 +48,8 @@ void checkValid(const Options& o) {
 }  // namespace
 
 bool SearchCommon::IsValid(std::string* error) const {
-  if (threads < 1 || threads > 1024) return failWith(error, "search.threads: must be in 1..1024");
+  if (threads < 1 || threads > kMaxSearchThreads)
+    return failWith(error, "search.threads: must be in 1.." + std::to_string(kMaxSearchThreads));
   if (k_max < 0) return failWith(error, "search.k_max: must be >= 0");
   if (top_k < 1) return failWith(error, "search.top_k: must be >= 1");
   if (max_evaluations < 0) return failWith(error, "search.max_evaluations: must be >= 0");

@@ -96,6 +96,9 @@ struct SearchResult {
 };
 
 /// Options shared by every algorithm of this header.
+/// The most threads a search (and the refine's starts) may use.
+constexpr int kMaxSearchThreads = 1024;
+
 struct SearchCommon {
   std::uint64_t seed = 1;
   int threads = 1;
