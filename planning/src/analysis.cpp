@@ -86,6 +86,99 @@ nlohmann::json jointTorquesJson(const RobotModel& model, const BezierTrajectory<
   return out;
 }
 
+// Eq. (19) at the exact extrema, with the margins to each limit (limit - peak, negative = violated).
+nlohmann::json exactLimitsJson(const LimitMargins& margins, const JointLimits& L) {
+  nlohmann::json limits = nlohmann::json::array();
+  for (const auto& j : margins.joints) {
+    const int i = j.joint;
+    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDegPerRad, j.q.hi * kDegPerRad}},
+                      {"peak_qdot_deg_s", j.qdot.absMax() * kDegPerRad}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDegPerRad},
+                      {"peak_qdot_over_limit", j.qdot.absMax() / L.qdot_max[i]},
+                      {"peak_qddot_over_limit", j.qddot.absMax() / L.qddot_max[i]},
+                      // null: no position limit (a continuous joint)
+                      {"margin_q_deg", std::isfinite(std::min(j.margin_q_low, j.margin_q_high))
+                                           ? nlohmann::json(std::min(j.margin_q_low, j.margin_q_high) * kDegPerRad)
+                                           : nlohmann::json(nullptr)},
+                      {"margin_qdot_deg_s", j.margin_qdot * kDegPerRad}, {"margin_qddot_deg_s2", j.margin_qddot * kDegPerRad},
+                      {"respected", j.respected()}});
+  }
+  return limits;
+}
+
+// The reported trajectory's samples (CVODE dense output), uniform over [0, T].
+constexpr int kReportSamples = 401;
+
+// A matrix as a list of its rows.
+std::vector<std::vector<double>> rowsOf(const Eigen::MatrixXd& P) {
+  std::vector<std::vector<double>> rows(P.rows(), std::vector<double>(P.cols()));
+  for (int i = 0; i < P.rows(); ++i)
+    for (int j = 0; j < P.cols(); ++j) rows[i][j] = P(i, j);
+  return rows;
+}
+
+// The base's peak and final deviation from its initial pose over the reported samples.
+nlohmann::json baseDisturbanceJson(const BasePoseSolution& sol, const BasePose<double>& initial) {
+  const Mat3<double> R0 = initial.attitude.toRotationMatrix();
+  const auto angle = [&](const BasePose<double>& x) {
+    return logSO3<double>(Mat3<double>(R0.transpose() * x.attitude.normalized().toRotationMatrix())).norm();
+  };
+  double peak_att = 0, peak_pos = 0;
+  for (const auto& x : sol.pose) {
+    peak_att = std::max(peak_att, angle(x));
+    peak_pos = std::max(peak_pos, (x.position - initial.position).norm());
+  }
+  const BasePose<double>& xf = sol.pose.back();
+  return {{"peak_attitude_deg", peak_att * kDegPerRad}, {"peak_position_m", peak_pos},
+          {"final_attitude_deg", angle(xf) * kDegPerRad}, {"final_position_m", (xf.position - initial.position).norm()}};
+}
+
+nlohmann::json baseToDesiredJson(const BasePose<double>& xf, const BasePose<double>& desired) {
+  return {{"attitude_error_deg",
+           logSO3<double>(Mat3<double>(desired.attitude.normalized().toRotationMatrix().transpose() *
+                                       xf.attitude.normalized().toRotationMatrix())).norm() * kDegPerRad},
+          {"position_error_m", (xf.position - desired.position).norm()},
+          {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}};
+}
+
+nlohmann::json costWithIntegrator(const CostTerms<double>& terms, const PlanningProblem& p, nlohmann::json integrator) {
+  nlohmann::json j = costTermsJson(terms, p);
+  j["integrator"] = std::move(integrator);
+  return j;
+}
+
+nlohmann::json candidateJson(const RefinedCandidate& rc) {
+  return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
+                        {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
+                        {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
+                        {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
+                        {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
+                        {"seconds", rc.seconds}};
+}
+
+// The refine's verdict, winner, candidates and accuracy check (p: the final solve's problem).
+nlohmann::json refineJson(const PlanningCase& c, const RefineResult& refine, const PlanningProblem& p) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const auto& rc : refine.all) all.push_back(candidateJson(rc));
+  nlohmann::json out = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
+                                       ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
+                                       : "NLopt SLSQP, exact gradients, exact limits (window maxima)"},
+                        {"objective", objectiveName(c.options.refine.objective)},
+                        {"equality_constraints", refine.equality_constraints},
+                        {"verdict", refine.verdict},
+                        {"winner", refine.best.label},
+                        {"improved_on_search", refine.improved_on_search},
+                        {"best", candidateJson(refine.best)},
+                        {"candidates", all}};
+  const AccuracyCheck& a = refine.accuracy;
+  if (a.checked)
+    out["accuracy_check"] = {{"passed", a.passed}, {"rounds", a.rounds}, {"steps", a.steps},
+                             {"quadrature_panels", a.panels}, {"objective_discrete", a.objective_discrete},
+                             {"objective_reference", a.objective_reference},
+                             {"constraint_norm_reference", a.constraint_norm_reference},
+                             {"reference", "cvode-adams rtol 1e-12"}};
+  return out;
+}
+
 }  // namespace
 
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds) {
@@ -96,23 +189,16 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
     p.quadrature.panels = r.refine.accuracy.panels;
   }
   const RobotModel& model = *c.robot;
-  const int n = model.nq();
   const Eigen::MatrixXd P = p.formulation.controlPoints(r.x.data());
   const BezierTrajectory<double> traj(P, p.T);
 
   // The reported trajectory: CVODE Adams at rtol 1e-12 (the integrator study's most accurate
-  // setting), dense output at 401 samples.
+  // setting), dense output at kReportSamples.
   const IntegratorSettings fine = referenceIntegratorSettings();
-  std::vector<double> samples(401);
-  for (int k = 0; k < 401; ++k) samples[k] = p.T * k / 400;
+  std::vector<double> samples(kReportSamples);
+  for (int k = 0; k < kReportSamples; ++k) samples[k] = p.T * k / (kReportSamples - 1);
   const BasePoseSolution sol = integrateBasePose(model, traj, p.mode, p.base_initial, fine, samples);
   const DriftMeasures drift = driftMeasures(model, traj, sol);
-  const Mat3<double> R0 = p.base_initial.attitude.toRotationMatrix();
-  double peak_att = 0, peak_pos = 0;
-  for (const auto& x : sol.pose) {
-    peak_att = std::max(peak_att, logSO3<double>(Mat3<double>(R0.transpose() * x.attitude.normalized().toRotationMatrix())).norm());
-    peak_pos = std::max(peak_pos, (x.position - p.base_initial.position).norm());
-  }
   const CostTerms<double> terms = evaluateCostTerms(p, r.x.data());
   // The reported costs: the reference integration's (CVODE, error-controlled quadrature).
   PlanningProblem reference = p;
@@ -120,62 +206,12 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   const CostTerms<double> reference_terms = evaluateCostTerms(reference, r.x.data());
   const CostTerms<double> search_terms = evaluateCostTerms(c.search_problem, r.search.best.x.data());
 
-  Eigen::VectorXd qT(n), qdT(n), qddT(n);
+  Eigen::VectorXd qT(model.nq()), qdT(model.nq()), qddT(model.nq());
   traj.evaluate(p.T, &qT, &qdT, &qddT);
-  // Eq. (19) at the exact extrema, with the margins to each limit (limit - peak, negative = violated).
   const LimitMargins margins = exactLimitMargins(traj, p.limits);
-  nlohmann::json limits = nlohmann::json::array();
-  for (const auto& j : margins.joints) {
-    const int i = j.joint;
-    limits.push_back({{"joint", i + 1}, {"q_range_deg", {j.q.lo * kDegPerRad, j.q.hi * kDegPerRad}},
-                      {"peak_qdot_deg_s", j.qdot.absMax() * kDegPerRad}, {"peak_qddot_deg_s2", j.qddot.absMax() * kDegPerRad},
-                      {"peak_qdot_over_limit", j.qdot.absMax() / p.limits.qdot_max[i]},
-                      {"peak_qddot_over_limit", j.qddot.absMax() / p.limits.qddot_max[i]},
-                      // null: no position limit (a continuous joint)
-                      {"margin_q_deg", std::isfinite(std::min(j.margin_q_low, j.margin_q_high))
-                                           ? nlohmann::json(std::min(j.margin_q_low, j.margin_q_high) * kDegPerRad)
-                                           : nlohmann::json(nullptr)},
-                      {"margin_qdot_deg_s", j.margin_qdot * kDegPerRad}, {"margin_qddot_deg_s2", j.margin_qddot * kDegPerRad},
-                      {"respected", j.respected()}});
-  }
   const std::vector<TorquePeak> torque_peaks = torquePeaks(model, traj, p.mode);
   const bool respected = margins.respected() && torqueLimitExcess(model, traj, p.mode, p.limits) == 0;
-  std::vector<std::vector<double>> cp(n);
-  for (int i = 0; i < n; ++i) cp[i].resize(P.cols());
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < P.cols(); ++j) cp[i][j] = P(i, j);
-
-  nlohmann::json refine_json = nullptr;
-  if (c.options.refine.enabled) {
-    auto candidateJson = [](const RefinedCandidate& rc) {
-      return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
-                            {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
-                            {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
-                            {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
-                            {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
-                            {"seconds", rc.seconds}};
-    };
-    nlohmann::json all = nlohmann::json::array();
-    for (const auto& rc : r.refine.all) all.push_back(candidateJson(rc));
-    const auto& b = r.refine.best;
-    refine_json = {{"solver", p.formulation.kind() == BezierFormulation::Kind::Paper
-                                  ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
-                                  : "NLopt SLSQP, exact gradients, exact limits (window maxima)"},
-                   {"objective", objectiveName(c.options.refine.objective)},
-                   {"equality_constraints", r.refine.equality_constraints},
-                   {"verdict", r.refine.verdict},
-                   {"winner", b.label},
-                   {"improved_on_search", r.refine.improved_on_search},
-                   {"best", candidateJson(b)},
-                   {"candidates", all}};
-    const AccuracyCheck& a = r.refine.accuracy;
-    if (a.checked)
-      refine_json["accuracy_check"] = {{"passed", a.passed}, {"rounds", a.rounds}, {"steps", a.steps},
-                                       {"quadrature_panels", a.panels}, {"objective_discrete", a.objective_discrete},
-                                       {"objective_reference", a.objective_reference},
-                                       {"constraint_norm_reference", a.constraint_norm_reference},
-                                       {"reference", "cvode-adams rtol 1e-12"}};
-  }
+  const nlohmann::json refine_json = c.options.refine.enabled ? refineJson(c, r.refine, p) : nlohmann::json(nullptr);
   const BasePose<double>& xf = sol.pose.back();
   nlohmann::json summary = {
       {"case", c.name},
@@ -183,35 +219,20 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"T_s", p.T},
       {"degree", traj.degree()},
       {"formulation", p.formulation.kind() == BezierFormulation::Kind::Paper ? "paper" : "general"},
-      {"control_points_rad", cp},
+      {"control_points_rad", rowsOf(P)},
       {"q_final_deg", toStd(qT, kDegPerRad)},
       {"dq_deg", toStd(terms.dq, kDegPerRad)},
       {"qdot_final_deg_s", toStd(qdT, kDegPerRad)},
       {"qddot_final_deg_s2", toStd(qddT, kDegPerRad)},
       {"base_final", poseJson(xf)},
-      {"base_disturbance", {{"peak_attitude_deg", peak_att * kDegPerRad}, {"peak_position_m", peak_pos},
-                            {"final_attitude_deg", logSO3<double>(Mat3<double>(R0.transpose() * xf.attitude.normalized().toRotationMatrix())).norm() * kDegPerRad},
-                            {"final_position_m", (xf.position - p.base_initial.position).norm()}}},
-      {"base_final_to_desired", p.base_desired
-           ? nlohmann::json{{"attitude_error_deg",
-                             logSO3<double>(Mat3<double>(p.base_desired->attitude.normalized().toRotationMatrix().transpose() *
-                                                         xf.attitude.normalized().toRotationMatrix())).norm() * kDegPerRad},
-                            {"position_error_m", (xf.position - p.base_desired->position).norm()},
-                            {"integrator", "cvode-adams rtol 1e-12 (the reported trajectory)"}}
-           : nlohmann::json(nullptr)},
-      {"cost", [&] {
-         nlohmann::json j = costTermsJson(reference_terms, p);
-         j["integrator"] = {{"method", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol}};
-         return j;
-       }()},
-      {"cost_refine_discretization", [&] {
-         nlohmann::json j = costTermsJson(terms, p);
-         j["integrator"] = {{"method", integratorName(p.integrator.kind)}, {"steps", p.integrator.steps},
-                            {"quadrature_panels", p.quadrature.panels}};
-         return j;
-       }()},
+      {"base_disturbance", baseDisturbanceJson(sol, p.base_initial)},
+      {"base_final_to_desired", p.base_desired ? baseToDesiredJson(xf, *p.base_desired) : nlohmann::json(nullptr)},
+      {"cost", costWithIntegrator(reference_terms, p, {{"method", "cvode-adams"}, {"rtol", fine.rtol}, {"atol", fine.atol}})},
+      {"cost_refine_discretization",
+       costWithIntegrator(terms, p, {{"method", integratorName(p.integrator.kind)}, {"steps", p.integrator.steps},
+                                     {"quadrature_panels", p.quadrature.panels}})},
       {"cost_search_discretization", costTermsJson(search_terms, c.search_problem)},
-      {"limits", {{"respected", respected}, {"joints", limits}}},
+      {"limits", {{"respected", respected}, {"joints", exactLimitsJson(margins, p.limits)}}},
       {"search", {{"algorithm", c.echo["search"]["algorithm"]}, {"iterations", r.search.iterations},
                   {"stop_reason", stopReasonName(r.search.reason)}, {"evaluations", r.search.evaluations},
                   {"best_objective", r.search.best.score.value}, {"best_violation", r.search.best.score.violation},
@@ -228,9 +249,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
   if (c.end_effector) {
-    const EndEffectorTarget& ee = *c.end_effector;
     nlohmann::json e = c.echo["end_effector"];
-    e["final"] = endEffectorJson(model, ee, qT, xf);
+    e["final"] = endEffectorJson(model, *c.end_effector, qT, xf);
     e["ee_error_refine_discretization"] = {{"position_m", terms.ee_error.head<3>().norm()},
                                            {"attitude_deg", terms.ee_error.tail<3>().norm() * kDegPerRad}};
     summary["end_effector"] = e;
