@@ -504,22 +504,24 @@ TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
   std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx);
   tw.evaluate(x.data(), g.data(), J.data(), nx);
   const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+  // Per window, the sampled extrema of every joint's torque (one inverse dynamics per sample).
+  Eigen::MatrixXd top = Eigen::MatrixXd::Constant(windows, 6, -HUGE_VAL), bottom = Eigen::MatrixXd::Constant(windows, 6, HUGE_VAL);
+  for (int w = 0; w < windows; ++w)
+    for (int k = 0; k <= 2500; ++k) {
+      VecX<double> q(6), qd(6), qdd(6);
+      c.evaluate(p.T * (w + k / 2500.0) / windows, &q, &qd, &qdd);
+      const VecX<double> tau = jointTorques(m, q, qd, qdd).tau;
+      top.row(w) = top.row(w).cwiseMax(tau.transpose());
+      bottom.row(w) = bottom.row(w).cwiseMin(tau.transpose());
+    }
   int r = 0;
   for (int i : {0, 1, 2, 4, 5}) {
     for (int w = 0; w < windows; ++w) {
-      double top = -HUGE_VAL, bottom = HUGE_VAL;
-      for (int k = 0; k <= 2500; ++k) {
-        VecX<double> q(6), qd(6), qdd(6);
-        c.evaluate(p.T * (w + k / 2500.0) / windows, &q, &qd, &qdd);
-        const double tau = jointTorques(m, q, qd, qdd).tau[i];
-        top = std::max(top, tau);
-        bottom = std::min(bottom, tau);
-      }
-      const double scale = std::max(std::abs(top), std::abs(bottom)), lim = p.limits.torque_max[i];
-      EXPECT_GE(g[r], top - lim - 1e-15 * scale) << "row " << r;
-      EXPECT_LE(g[r], top - lim + 1e-6 * scale) << "row " << r;
-      EXPECT_GE(g[r + 1], -bottom - lim - 1e-15 * scale) << "row " << r + 1;
-      EXPECT_LE(g[r + 1], -bottom - lim + 1e-6 * scale) << "row " << r + 1;
+      const double scale = std::max(std::abs(top(w, i)), std::abs(bottom(w, i))), lim = p.limits.torque_max[i];
+      EXPECT_GE(g[r], top(w, i) - lim - 1e-15 * scale) << "row " << r;
+      EXPECT_LE(g[r], top(w, i) - lim + 1e-6 * scale) << "row " << r;
+      EXPECT_GE(g[r + 1], -bottom(w, i) - lim - 1e-15 * scale) << "row " << r + 1;
+      EXPECT_LE(g[r + 1], -bottom(w, i) - lim + 1e-6 * scale) << "row " << r + 1;
       r += 2;
     }
   }
