@@ -6,8 +6,10 @@ share (ctest python_readme): one spelling and one default everywhere.
   options `aerom SUB --help` lists (both ways), and where it gives choices (`--opt a|b|c`) they
   are the help's choices (`TEXT:{a,b,c}`, or a parenthesized list in the description).
 - aerom.simulate and aerom.sensitivity default to what `aerom simulate` and `aerom sensitivity`
-  default to (integrator, steps, rtol, atol, wrt), and `aerom plan --algorithm` lists the names
-  the case file takes (aerom.search_algorithm_names()).
+  default to (integrator, steps, rtol, atol, wrt).
+- One table per name set: `aerom plan --algorithm`, `simulate --integrator` and `sensitivity --wrt`
+  list what aerom.search_algorithm_names(), integrator_names() and sensitivity_wrt_names() give,
+  and the case file's refusal of an unknown integrator or algorithm lists the same names.
 Usage: test_readme.py AEROM_EXECUTABLE (AEROM_SOURCE_DIR and the build's python/ on PYTHONPATH)
 """
 import os
@@ -98,4 +100,21 @@ for sub, fn, pairs in (("simulate", aerom.simulate, [("--integrator", "integrato
         check(same, f"{sub} {opt} = {cli}, aerom.{fn.__name__}({arg}=...) = {py}")
 check(help_options("plan")["--algorithm"] == set(aerom.search_algorithm_names()),
       "aerom plan --algorithm lists the registry's names, as the case file and Python")
+# One table per name set: the CLI's choices, Python's tables and the case file's refusal agree.
+check(help_options("simulate")["--integrator"] == set(aerom.integrator_names()),
+      f"aerom simulate --integrator = aerom.integrator_names() ({aerom.integrator_names()})")
+check(help_options("sensitivity")["--wrt"] == set(aerom.sensitivity_wrt_names()),
+      f"aerom sensitivity --wrt = aerom.sensitivity_wrt_names() ({aerom.sensitivity_wrt_names()})")
+examples = os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples")
+minimal = ("robot: robots/zhao2022_aerom.urdf\nmode: free\nq0_deg: [5, -10, 10, 20, -10, -20]\n"
+           "qf_deg: [-10, -20, 0, 0, 0, -40]\nT_s: 20\nlimits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 5}\n")
+for field, edit, names in (("integrator.method", "integrator: {method: nope}\n", aerom.integrator_names()),
+                           ("search.algorithm", "search: {algorithm: nope}\n", aerom.search_algorithm_names())):
+    text = minimal + edit
+    try:
+        aerom.parse_case(text, "names.yaml", examples)
+        check(False, f"{field}: 'nope' refused")
+    except aerom.InputError as e:
+        listed = str(e).split("is not one of ", 1)[-1]
+        check(set(listed.split(", ")) == set(names), f"{field}: the case file lists the same names ({e})")
 sys.exit(tally())
