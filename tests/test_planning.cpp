@@ -184,6 +184,22 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
     const double naive = s["end_effector"]["naive"]["final"]["position_error_m"].get<double>();
     EXPECT_GT(naive, 1e-3) << form;
     EXPECT_LT(s["end_effector"]["naive_ik_residual"].get<double>(), 1e-9);  // reachable on a fixed base
+    // The typed figures are what summary.json says (brief() and the naive baseline read them).
+    const PlanFigures& f = r.figures;
+    EXPECT_EQ(f.case_name, s["case"].get<std::string>());
+    EXPECT_EQ(f.cost_total, s["cost"]["total"].get<double>());
+    EXPECT_EQ(f.gamma1, s["cost"]["gamma1"].get<double>());
+    EXPECT_EQ(f.search_iterations, s["search"]["iterations"].get<int>());
+    EXPECT_EQ(f.stop_reason, s["search"]["stop_reason"].get<std::string>());
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(f.base_final_rpy_deg[i], s["base_final"]["rpy_deg"][i].get<double>());
+    EXPECT_EQ(f.limits_respected, s["limits"]["respected"].get<bool>());
+    EXPECT_EQ(f.refine_verdict, s["refine"]["verdict"].get<std::string>());
+    EXPECT_EQ(f.refine_winner, s["refine"]["winner"].get<std::string>());
+    ASSERT_TRUE(f.end_effector && f.naive_end_effector);
+    EXPECT_EQ(f.end_effector->toJson(), fin);
+    EXPECT_EQ(f.naive_end_effector->position_error_m, naive);
+    EXPECT_EQ(f.wall_seconds, s["wall_time_s"]["total"].get<double>());
+    EXPECT_NE(r.brief().find("naive baseline: "), std::string::npos) << r.brief();
   }
 }
 

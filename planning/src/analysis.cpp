@@ -155,6 +155,27 @@ nlohmann::json candidateJson(const RefinedCandidate& rc) {
                         {"seconds", rc.seconds}};
 }
 
+// The headline figures (the end effector's are added by the caller).
+PlanFigures figuresOf(const PlanningCase& c, const PlanResult& r, const CostTerms<double>& reference_terms,
+                      const BasePose<double>& xf, bool respected, double wall_seconds) {
+  PlanFigures f;
+  f.case_name = c.name;
+  f.cost_total = reference_terms.objective();
+  f.gamma1 = reference_terms.gamma1;
+  for (int i = 0; i < reference_terms.dq.size(); ++i) f.dq_max_deg = std::max(f.dq_max_deg, std::abs(reference_terms.dq[i] * kDegPerRad));
+  f.search_iterations = r.search.iterations;
+  f.stop_reason = stopReasonName(r.search.reason);
+  f.base_final_rpy_deg = rpyDegrees(xf);
+  f.limits_respected = respected;
+  f.refined = c.options.refine.enabled;
+  if (f.refined) {
+    f.refine_verdict = r.refine.verdict;
+    f.refine_winner = r.refine.best.label;
+  }
+  f.wall_seconds = wall_seconds;
+  return f;
+}
+
 // The refine's verdict, winner, candidates and accuracy check (p: the final solve's problem).
 nlohmann::json refineJson(const PlanningCase& c, const RefineResult& refine, const PlanningProblem& p) {
   nlohmann::json all = nlohmann::json::array();
@@ -191,7 +212,6 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   const RobotModel& model = *c.robot;
   const Eigen::MatrixXd P = p.formulation.controlPoints(r.x.data());
   const BezierTrajectory<double> traj(P, p.T);
-
   // The reported trajectory: CVODE Adams at rtol 1e-12 (the integrator study's most accurate
   // setting), dense output at kReportSamples.
   const IntegratorSettings fine = referenceIntegratorSettings();
@@ -205,7 +225,6 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   reference.integrator = fine;
   const CostTerms<double> reference_terms = evaluateCostTerms(reference, r.x.data());
   const CostTerms<double> search_terms = evaluateCostTerms(c.search_problem, r.search.best.x.data());
-
   Eigen::VectorXd qT(model.nq()), qdT(model.nq()), qddT(model.nq());
   traj.evaluate(p.T, &qT, &qdT, &qddT);
   const LimitMargins margins = exactLimitMargins(traj, p.limits);
@@ -248,17 +267,19 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"end_effector_frame", model.end_effector_frame},
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
+  PlanFigures fig = figuresOf(c, r, reference_terms, xf, respected, wall_seconds);
   if (c.end_effector) {
-    nlohmann::json e = c.echo["end_effector"];
-    e["final"] = endEffectorJson(model, *c.end_effector, qT, xf);
+    fig.end_effector = endEffectorFinal(model, *c.end_effector, qT, xf);
+    nlohmann::json e = c.echo["end_effector"];  // the target as read, then where the plan ends
+    e["final"] = fig.end_effector->toJson();
     e["ee_error_refine_discretization"] = {{"position_m", terms.ee_error.head<3>().norm()},
                                            {"attitude_deg", terms.ee_error.tail<3>().norm() * kDegPerRad}};
     summary["end_effector"] = e;
   }
   checkFinite(summary, "");
-  const std::vector<RefineProgress> refine_log =
-      c.options.refine.enabled && r.refine.best.refined ? r.refine.best.history : std::vector<RefineProgress>{};
-  return PlanReport{std::move(summary), traj, sol, r.search.history, refine_log};
+  std::vector<RefineProgress> refine_log;  // the winner's, when it was refined
+  if (c.options.refine.enabled && r.refine.best.refined) refine_log = r.refine.best.history;
+  return PlanReport{std::move(fig), std::move(summary), traj, sol, r.search.history, std::move(refine_log)};
 }
 
 // planCase without the translation of integrator failures.
@@ -274,14 +295,16 @@ static PlanReport planCaseUnchecked(const PlanningCase& c) {
     const PlanResult nr = plan(naive.search_problem, naive.refine_problem, naive.options);
     const PlanReport nrep = analyzePlan(naive, nr, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
     const nlohmann::json& ns = nrep.summary;
+    const PlanFigures& nf = nrep.figures;
+    report.figures.naive_end_effector = nf.end_effector;
     report.summary["end_effector"]["naive"] = {
         {"what", "fixed-base inverse kinematics of the target as q^f, then the same planner"},
         {"q_final_deg", ns["q_final_deg"]},
-        {"final", ns["end_effector"]["final"]},
+        {"final", nf.end_effector->toJson()},
         {"base_disturbance", ns["base_disturbance"]},
-        {"cost", {{"gamma1", ns["cost"]["gamma1"]}, {"total", ns["cost"]["total"]}}},
-        {"limits_respected", ns["limits"]["respected"]},
-        {"wall_time_s", ns["wall_time_s"]["total"]}};
+        {"cost", {{"gamma1", nf.gamma1}, {"total", nf.cost_total}}},
+        {"limits_respected", nf.limits_respected},
+        {"wall_time_s", nf.wall_seconds}};
   }
   return report;
 }
@@ -302,33 +325,28 @@ PlanReport planCase(const PlanningCase& c) {
 }
 
 std::string PlanReport::brief() const {
-  const auto& s = summary;
-  double dq_max = 0;
-  for (const auto& v : s["cost"]["dq_deg"]) dq_max = std::max(dq_max, std::abs(v.get<double>()));
+  const PlanFigures& f = figures;
   char head[160];
-  std::snprintf(head, sizeof head, ": Gamma = %.6g, search %d iterations (", s["cost"]["total"].get<double>(),
-                s["search"]["iterations"].get<int>());
+  std::snprintf(head, sizeof head, ": Gamma = %.6g, search %d iterations (", f.cost_total, f.search_iterations);
   char dq[64];
-  std::snprintf(dq, sizeof dq, "), dq max %.3g deg, final base rpy ", dq_max);
-  std::string out = s["case"].get<std::string>() + head + s["search"]["stop_reason"].get<std::string>() + dq +
-                    s["base_final"]["rpy_deg"].dump() + " deg, limits " +
-                    (s["limits"]["respected"].get<bool>() ? "respected" : "VIOLATED");
-  if (!s["refine"].is_null())
-    out += ", " + s["refine"]["verdict"].get<std::string>() + " (winner: " + s["refine"]["winner"].get<std::string>() + ")";
-  if (s.contains("end_effector")) {
-    const auto& e = s["end_effector"];
+  std::snprintf(dq, sizeof dq, "), dq max %.3g deg, final base rpy ", f.dq_max_deg);
+  const Vec3<double>& rpy = f.base_final_rpy_deg;
+  std::string out = f.case_name + head + f.stop_reason + dq + nlohmann::json{rpy.x(), rpy.y(), rpy.z()}.dump() +
+                    " deg, limits " + (f.limits_respected ? "respected" : "VIOLATED");
+  if (f.refined) out += ", " + f.refine_verdict + " (winner: " + f.refine_winner + ")";
+  if (f.end_effector) {
     char ee[160];
-    std::snprintf(ee, sizeof ee, ", end effector %.3g m / %.3g deg from the target", e["final"]["position_error_m"].get<double>(),
-                  e["final"]["attitude_error_deg"].get<double>());
+    std::snprintf(ee, sizeof ee, ", end effector %.3g m / %.3g deg from the target", f.end_effector->position_error_m,
+                  f.end_effector->attitude_error_deg);
     out += ee;
-    if (e.contains("naive")) {
-      std::snprintf(ee, sizeof ee, " (naive baseline: %.3g m / %.3g deg)", e["naive"]["final"]["position_error_m"].get<double>(),
-                    e["naive"]["final"]["attitude_error_deg"].get<double>());
+    if (f.naive_end_effector) {
+      std::snprintf(ee, sizeof ee, " (naive baseline: %.3g m / %.3g deg)", f.naive_end_effector->position_error_m,
+                    f.naive_end_effector->attitude_error_deg);
       out += ee;
     }
   }
   char tail[32];
-  std::snprintf(tail, sizeof tail, ", %.3f s", s["wall_time_s"]["total"].get<double>());
+  std::snprintf(tail, sizeof tail, ", %.3f s", f.wall_seconds);
   return out + tail;
 }
 

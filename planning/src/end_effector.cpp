@@ -93,8 +93,13 @@ Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePo
   return best;
 }
 
-nlohmann::json endEffectorJson(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
-                               const BasePose<double>& base_final) {
+nlohmann::json EndEffectorFinal::toJson() const {
+  return {{"position_m", {position_m[0], position_m[1], position_m[2]}}, {"rpy_deg", {rpy_deg[0], rpy_deg[1], rpy_deg[2]}},
+          {"position_error_m", position_error_m}, {"attitude_error_deg", attitude_error_deg}};
+}
+
+EndEffectorFinal endEffectorFinal(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
+                                  const BasePose<double>& base_final) {
   KinematicsData data(model);
   forwardKinematics(model, data, q_final);
   const Mat3<double> Rb = base_final.attitude.normalized().toRotationMatrix();
@@ -104,8 +109,7 @@ nlohmann::json endEffectorJson(const RobotModel& model, const EndEffectorTarget&
   const double att = logSO3<double>(Mat3<double>(ee.target.R.transpose() * Re)).norm() * kDegPerRad;
   const double pos = (pe - ee.target.t).norm();
   if (!pe.allFinite() || !std::isfinite(att)) throw std::runtime_error("end effector: the final pose is not finite");
-  return {{"position_m", {pe[0], pe[1], pe[2]}}, {"rpy_deg", {rpy[0], rpy[1], rpy[2]}},
-          {"position_error_m", pos}, {"attitude_error_deg", att}};
+  return EndEffectorFinal{pe, rpy, pos, att};
 }
 
 PlanningCase naiveBaselineCase(const PlanningCase& c) {

@@ -124,10 +124,14 @@ BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<d
   return p;
 }
 
+Vec3<double> rpyDegrees(const BasePose<double>& pose) {
+  return rpyFromRotation<double>(Mat3<double>(pose.attitude.normalized().toRotationMatrix())) * kDegPerRad;
+}
+
 nlohmann::json poseJson(const BasePose<double>& pose) {
   const Eigen::Quaterniond a = pose.attitude.normalized();
   const Mat3<double> R = a.toRotationMatrix();
-  const Vec3<double> rpy = rpyFromRotation<double>(R) * kDegPerRad;
+  const Vec3<double> rpy = rpyDegrees(pose);
   const Vec3<double> rv = logSO3<double>(R);
   return {{"position_m", {pose.position.x(), pose.position.y(), pose.position.z()}},
           {"quaternion_wxyz", {a.w(), a.x(), a.y(), a.z()}},

@@ -86,10 +86,16 @@ Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePo
                                            const JointLimits& limits, const Eigen::VectorXd& q_start,
                                            double* residual = nullptr);
 
-/// The end effector at the end of a plan, inertial, from q(T) and the base pose at T:
-/// {"position_m", "rpy_deg", "position_error_m", "attitude_error_deg"} (errors to the target).
-nlohmann::json endEffectorJson(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
-                               const BasePose<double>& base_final);
+/// The end effector at the end of a plan, inertial, from q(T) and the base pose at T, and its
+/// errors to the target.
+struct EndEffectorFinal {
+  Vec3<double> position_m = Vec3<double>::Zero(), rpy_deg = Vec3<double>::Zero();
+  double position_error_m = 0, attitude_error_deg = 0;
+  /// {"position_m", "rpy_deg", "position_error_m", "attitude_error_deg"}
+  nlohmann::json toJson() const;
+};
+EndEffectorFinal endEffectorFinal(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
+                                  const BasePose<double>& base_final);
 
 /// A parsed, validated case file.
 struct PlanningCase {
@@ -116,10 +122,28 @@ PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& over
 PlanningCase parsePlanningCase(const std::string& yaml, const std::string& source_name,
                                const std::string& base_dir, const CaseOverrides& overrides = {});
 
+/// The plan's headline figures as typed fields, each also in summary.json under the key named:
+/// what brief() prints and the naive baseline reports are read from here, not back from the JSON.
+struct PlanFigures {
+  std::string case_name;                                   // case
+  double cost_total = 0, gamma1 = 0;                       // cost.total, cost.gamma1 (reference integration)
+  double dq_max_deg = 0;                                   // max_i |cost.dq_deg[i]|
+  int search_iterations = 0;                               // search.iterations
+  std::string stop_reason;                                 // search.stop_reason
+  Vec3<double> base_final_rpy_deg = Vec3<double>::Zero();  // base_final.rpy_deg
+  bool limits_respected = false;                           // limits.respected
+  bool refined = false;                                    // refine is not null
+  std::string refine_verdict, refine_winner;               // refine.verdict, refine.winner
+  std::optional<EndEffectorFinal> end_effector;            // end_effector.final
+  std::optional<EndEffectorFinal> naive_end_effector;      // end_effector.naive.final
+  double wall_seconds = 0;                                 // wall_time_s.total
+};
+
 /// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples),
 /// the search's per-iteration log and the winning refine candidate's per-evaluation log (empty
 /// when refine is off or the unrefined search point won).
 struct PlanReport {
+  PlanFigures figures;
   nlohmann::json summary;
   BezierTrajectory<double> trajectory;
   BasePoseSolution solution;
@@ -163,6 +187,8 @@ std::string refineConvergenceCsv(const std::vector<RefineProgress>& history);
 
 /// {"position_m", "quaternion_wxyz", "rpy_deg", "rotation_vector_rad"} of a base pose.
 nlohmann::json poseJson(const BasePose<double>& pose);
+/// Roll, pitch, yaw (deg; R = Rz(yaw) Ry(pitch) Rx(roll)) of a base pose's normalized attitude.
+Vec3<double> rpyDegrees(const BasePose<double>& pose);
 
 /// A base pose from the files' form: position (m, inertial) and roll, pitch, yaw in degrees with
 /// R = Rz(yaw) Ry(pitch) Rx(roll). Case files, TRAJ.json and Python all read poses through it.
