@@ -3,13 +3,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <cstdlib>
 #include <sstream>
 
 namespace aerom::app {
-namespace fs = std::filesystem;
 
 static std::vector<std::string> splitCsvLine(const std::string& line) {
   std::vector<std::string> cells;

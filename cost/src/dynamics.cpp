@@ -239,11 +239,15 @@ std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTraject
 double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
                          const JointLimits& limits) {
   if (!limits.hasTorqueLimits()) return 0.0;
-  if (limits.torque_max.size() != model.nq())
-    throw std::invalid_argument("torqueLimitExcess: limits.torque_max must have the model's nq entries");
-  const std::vector<TorquePeak> peaks = torquePeaks(model, traj, mode);
+  return torqueLimitExcess(torquePeaks(model, traj, mode), limits);
+}
+
+double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits& limits) {
+  if (!limits.hasTorqueLimits()) return 0.0;
+  if (limits.torque_max.size() != static_cast<Eigen::Index>(peaks.size()))
+    throw std::invalid_argument("torqueLimitExcess: limits.torque_max must have one entry per joint");
   double excess = 0;
-  for (int i = 0; i < model.nq(); ++i) excess += std::max(0.0, peaks[i].peak_abs - limits.torque_max[i]);
+  for (size_t i = 0; i < peaks.size(); ++i) excess += std::max(0.0, peaks[i].peak_abs - limits.torque_max[i]);
   return excess;
 }
 

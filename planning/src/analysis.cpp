@@ -72,16 +72,14 @@ nlohmann::json jointTorquesJson(const RobotModel& model, const BezierTrajectory<
       {"energy_balance_max_relative", balance}};
   if (limits.hasTorqueLimits()) {
     nlohmann::json limit = nlohmann::json::array(), margin = nlohmann::json::array();
-    bool respected = true;
     for (int i = 0; i < n; ++i) {
       const bool limited = std::isfinite(limits.torque_max[i]);
       limit.push_back(limited ? nlohmann::json(limits.torque_max[i]) : nlohmann::json(nullptr));
       margin.push_back(limited ? nlohmann::json(limits.torque_max[i] - exact_peak[i]) : nlohmann::json(nullptr));
-      respected = respected && (!limited || exact_peak[i] <= limits.torque_max[i]);
     }
     out["limit_Nm"] = limit;
     out["margin_Nm"] = margin;
-    out["respected"] = respected;
+    out["respected"] = torqueLimitExcess(exact, limits) == 0;
   }
   return out;
 }
@@ -229,7 +227,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   traj.evaluate(p.T, &qT, &qdT, &qddT);
   const LimitMargins margins = exactLimitMargins(traj, p.limits);
   const std::vector<TorquePeak> torque_peaks = torquePeaks(model, traj, p.mode);
-  const bool respected = margins.respected() && torqueLimitExcess(model, traj, p.mode, p.limits) == 0;
+  const bool respected = margins.respected() && torqueLimitExcess(torque_peaks, p.limits) == 0;
   const nlohmann::json refine_json = c.options.refine.enabled ? refineJson(c, r.refine, p) : nlohmann::json(nullptr);
   const BasePose<double>& xf = sol.pose.back();
   nlohmann::json summary = {

@@ -517,19 +517,17 @@ class CaseParser {
                            {"atol", is.atol}, {"quadrature_panels", quad.panels}, {"quadrature_points", quad.points}};
   }
 
-  // The search's algorithm name: the case's, or the --algorithm override (checked against the same names).
-  std::string searchAlgorithmName(Fields& s) const {
+  // The search's algorithm: the case's, or the --algorithm override (refused by the registry,
+  // naming its names, as the case's field is).
+  const SearchAlgorithmEntry& searchAlgorithmEntry(Fields& s) const {
     const auto& names = searchAlgorithmNames();
-    std::string algo = s.choice("algorithm", "hpso", std::set<std::string>(names.begin(), names.end()));
-    if (overrides_.algorithm) {
-      algo = *overrides_.algorithm;
-      if (std::find(names.begin(), names.end(), algo) == names.end()) {
-        std::string all;
-        for (const auto& a : names) all += (all.empty() ? "" : ", ") + a;
-        throw InputError("--algorithm: search algorithm '" + algo + "' is not one of " + all);
-      }
+    const std::string algo = s.choice("algorithm", "hpso", std::set<std::string>(names.begin(), names.end()));
+    if (!overrides_.algorithm) return searchAlgorithm(algo);
+    try {
+      return searchAlgorithm(*overrides_.algorithm);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--algorithm: ") + e.what());
     }
-    return algo;
   }
 
   // The algorithm's own settings (the registry's, search.hpp): a key of another algorithm is
@@ -564,7 +562,7 @@ class CaseParser {
   // The search. Defaults: HpsoOptions' and SearchCommon's own.
   void readSearch() {
     Fields s = top_.optionalSub("search");
-    const SearchAlgorithmEntry& algo = searchAlgorithm(searchAlgorithmName(s));
+    const SearchAlgorithmEntry& algo = searchAlgorithmEntry(s);
     // Population and iterations: HpsoOptions' defaults for every algorithm. The general
     // formulation's search is a screening of the initial swarm (one iteration): its refine's
     // multi-start finds the optimum, and longer searches did not lower it on any example

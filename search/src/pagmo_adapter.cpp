@@ -1,5 +1,5 @@
 // pagmo2 baselines behind the aerom search interface (compiled when pagmo is found).
-#include <cmath>
+#include <algorithm>
 #include <stdexcept>
 
 #include "aerom/search.hpp"

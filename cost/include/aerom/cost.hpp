@@ -168,9 +168,11 @@ struct TorquePeak {
 constexpr int kTorquePeakSamples = 256;
 std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode);
 
-/// Sum over joints of max(0, peak |tau_i| - torque_max_i) (N m); 0 without torque limits.
+/// Sum over joints of max(0, peak |tau_i| - torque_max_i) (N m); 0 without torque limits. The
+/// second form takes peaks already computed (torquePeaks).
 double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
                          const JointLimits& limits);
+double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits& limits);
 
 /// All terms on the fixed-step path (problem.integrator.kind a fixed-step method: rk4, lie, magnus4, magnus6). Templated:
 /// S = double or ceres::Jet; `model` is problem.model() cast to S.
