@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math brent_find_minima (header-only): torque extrema (cost/dynamics.hpp)
+find_package(fcl 0.7 REQUIRED)  # signed distances of the collision checks (collision/)
 find_package(Pagmo QUIET)  # optional: the pagmo-* search algorithms
 
 # Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom
@@ -37,8 +38,10 @@ if(AEROM_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Data flows one way: kinematics -> integrators -> cost -> search -> refine -> planning -> apps, python.
+# Data flows one way: kinematics -> collision -> integrators -> cost -> search -> refine -> planning
+# -> apps, python.
 add_subdirectory(kinematics)
+add_subdirectory(collision)
 add_subdirectory(integrators)
 add_subdirectory(cost)
 add_subdirectory(search)
@@ -53,12 +56,12 @@ if(AEROM_FUZZ)
 endif()
 
 # Install and export: find_package(aerom 0.1 REQUIRED) then target_link_libraries(app aerom::planning).
-install(TARGETS aerom_kinematics aerom_integrators aerom_cost aerom_search aerom_refine aerom_planning
+install(TARGETS aerom_kinematics aerom_collision aerom_integrators aerom_cost aerom_search aerom_refine aerom_planning
   EXPORT aeromTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(layer kinematics integrators cost search refine planning)
+foreach(layer kinematics collision integrators cost search refine planning)
   install(DIRECTORY ${layer}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(TARGETS aerom RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

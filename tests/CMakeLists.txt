@@ -13,6 +13,7 @@ function(aerom_test name)
 endfunction()
 
 aerom_test(test_kinematics aerom::kinematics Ceres::ceres)
+aerom_test(test_collision aerom::collision)
 aerom_test(test_integrators aerom::integrators Ceres::ceres)
 aerom_test(test_cli aerom::kinematics nlohmann_json::nlohmann_json)
 aerom_test(test_cost aerom::cost)

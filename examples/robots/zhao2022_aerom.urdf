@@ -37,53 +37,90 @@
       <mass value="80"/>
       <inertia ixx="44" ixy="0.3" ixz="0.4" iyy="43" iyz="0.3" izz="26"/>
     </inertial>
-    <!-- Drawing only (docs/robot.md, "Drawing"): a quadrotor body, four rotor arms on the
-         diagonals and their rotor discs. The inertial data above is Table 2's, not these shapes'. -->
+    <!-- Drawing and collision geometry (docs/robot.md, "Drawing", docs/collision.md): a quadrotor
+         body, four rotor arms on the diagonals and their rotor discs; each <collision> repeats its
+         <visual>. The inertial data above is Table 2's, not these shapes'. -->
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.60 0.60 0.25"/></geometry>
       <material name="uav_body"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.60 0.60 0.25"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.388909 0.388909 0.08" rpy="0 1.5707963267948966 0.7853981633974483"/>
       <geometry><cylinder radius="0.03" length="0.90"/></geometry>
       <material name="uav_body"/>
     </visual>
+    <collision>
+      <origin xyz="0.388909 0.388909 0.08" rpy="0 1.5707963267948966 0.7853981633974483"/>
+      <geometry><cylinder radius="0.03" length="0.90"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.707107 0.707107 0.14" rpy="0 0 0"/>
       <geometry><cylinder radius="0.32" length="0.02"/></geometry>
       <material name="rotor"/>
     </visual>
+    <collision>
+      <origin xyz="0.707107 0.707107 0.14" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.32" length="0.02"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.388909 0.388909 0.08" rpy="0 1.5707963267948966 2.3561944901923448"/>
       <geometry><cylinder radius="0.03" length="0.90"/></geometry>
       <material name="uav_body"/>
     </visual>
+    <collision>
+      <origin xyz="-0.388909 0.388909 0.08" rpy="0 1.5707963267948966 2.3561944901923448"/>
+      <geometry><cylinder radius="0.03" length="0.90"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.707107 0.707107 0.14" rpy="0 0 0"/>
       <geometry><cylinder radius="0.32" length="0.02"/></geometry>
       <material name="rotor"/>
     </visual>
+    <collision>
+      <origin xyz="-0.707107 0.707107 0.14" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.32" length="0.02"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.388909 -0.388909 0.08" rpy="0 1.5707963267948966 3.9269908169872414"/>
       <geometry><cylinder radius="0.03" length="0.90"/></geometry>
       <material name="uav_body"/>
     </visual>
+    <collision>
+      <origin xyz="-0.388909 -0.388909 0.08" rpy="0 1.5707963267948966 3.9269908169872414"/>
+      <geometry><cylinder radius="0.03" length="0.90"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.707107 -0.707107 0.14" rpy="0 0 0"/>
       <geometry><cylinder radius="0.32" length="0.02"/></geometry>
       <material name="rotor"/>
     </visual>
+    <collision>
+      <origin xyz="-0.707107 -0.707107 0.14" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.32" length="0.02"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.388909 -0.388909 0.08" rpy="0 1.5707963267948966 5.4977871437821380"/>
       <geometry><cylinder radius="0.03" length="0.90"/></geometry>
       <material name="uav_body"/>
     </visual>
+    <collision>
+      <origin xyz="0.388909 -0.388909 0.08" rpy="0 1.5707963267948966 5.4977871437821380"/>
+      <geometry><cylinder radius="0.03" length="0.90"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.707107 -0.707107 0.14" rpy="0 0 0"/>
       <geometry><cylinder radius="0.32" length="0.02"/></geometry>
       <material name="rotor"/>
     </visual>
+    <collision>
+      <origin xyz="0.707107 -0.707107 0.14" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.32" length="0.02"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint1" type="revolute">
@@ -104,11 +141,19 @@
       <geometry><cylinder radius="0.045" length="0.2"/></geometry>
       <material name="arm_orange"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.2"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.05625"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05625"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint2" type="revolute">
@@ -129,11 +174,19 @@
       <geometry><cylinder radius="0.04" length="0.38"/></geometry>
       <material name="arm_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0.19 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.38"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.05"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint3" type="revolute">
@@ -154,11 +207,19 @@
       <geometry><cylinder radius="0.035" length="0.25"/></geometry>
       <material name="arm_orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.125 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.035" length="0.25"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.04375"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04375"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint4" type="revolute">
@@ -179,11 +240,19 @@
       <geometry><cylinder radius="0.035" length="0.32"/></geometry>
       <material name="arm_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.16" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.32"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.04375"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.04375"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint5" type="revolute">
@@ -204,11 +273,19 @@
       <geometry><cylinder radius="0.03" length="0.25"/></geometry>
       <material name="arm_orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.125 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.03" length="0.25"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.0375"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.0375"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint6" type="revolute">
@@ -229,11 +306,19 @@
       <geometry><cylinder radius="0.03" length="0.4"/></geometry>
       <material name="arm_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.4"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.0375"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.0375"/></geometry>
+    </collision>
   </link>
 
   <!-- Tool tip: the end of link 6, the paper's Sigma_e (parallel to Sigma_6). -->
@@ -243,11 +328,15 @@
     <origin xyz="0 0 0.40" rpy="0 0 0"/>
   </joint>
   <link name="tool0">
-    <!-- A gripper at the tool tip (drawing only; tool0 is massless). -->
+    <!-- A gripper at the tool tip (drawn and collision-checked; tool0 is massless). -->
     <visual>
       <origin xyz="0 0 -0.03" rpy="0 0 0"/>
       <geometry><box size="0.10 0.10 0.06"/></geometry>
       <material name="joint"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+      <geometry><box size="0.10 0.10 0.06"/></geometry>
+    </collision>
   </link>
 </robot>

@@ -66,6 +66,10 @@ class UrdfPrescan {
         if (const auto* o = v->FirstChildElement("origin")) vectorAttributes(o, where + ": visual: origin");
         if (const auto* m = v->FirstChildElement("material")) colour(m, where + ": visual: material");
       }
+      for (const auto* c = l->FirstChildElement("collision"); c; c = c->NextSiblingElement("collision")) {
+        once(c, where + ": collision", {"origin", "geometry"});
+        if (const auto* o = c->FirstChildElement("origin")) vectorAttributes(o, where + ": collision: origin");
+      }
     }
     for (const auto* m = robot->FirstChildElement("material"); m; m = m->NextSiblingElement("material"))
       colour(m, "material '" + name(m) + "'");
@@ -222,6 +226,7 @@ class Builder {
     for (auto& f : frames) out.frames.push_back(f.first);
     next.body_to_joint.t -= c0;
     for (auto& v : out.visuals) v.placement.t -= c0;  // all of them the base's so far
+    for (auto& c : out.collisions) c.placement.t -= c0;
 
     std::vector<std::pair<std::string, Placement<double>>> last_frames;
     while (next.joint) {
@@ -284,6 +289,7 @@ class Builder {
            "composed over the fixed joints to it, its placement is not finite: a placement too large");
     checkScale(out.model);
     out.visuals = withStandIns(out.model, std::move(out.visuals));
+    out.collisions = withStandIns(out.model, std::move(out.collisions));
     return out;
   }
 
@@ -342,6 +348,8 @@ class Builder {
                       std::vector<std::pair<std::string, Placement<double>>>& frames, LoadedRobot& out) {
     frames.emplace_back(link->name, T);
     for (const auto& v : link->visual_array) out.visuals.push_back(visualShape(*link, *v, T, body));
+    for (const auto& c : link->collision_array)
+      out.collisions.push_back(geometryShape(*link, c->geometry, c->origin, T, body, "link '" + link->name + "': collision"));
     if (link->inertial) {
       checkInertial(*link, out);
       const auto& in = *link->inertial;
@@ -374,42 +382,7 @@ class Builder {
   // One URDF <visual> of `link` (placed at T in the frame of `body`) as a BodyShape.
   BodyShape visualShape(const urdf::Link& link, const urdf::Visual& v, const Placement<double>& T, int body) const {
     const std::string where = "link '" + link.name + "': visual";
-    if (!v.geometry) fail(where, "geometry: missing");
-    if (!finitePose(v.origin)) fail(where, "origin: non-finite value");
-    BodyShape s;
-    s.body = body;
-    s.link = link.name;
-    s.placement = T * toPlacement(v.origin);
-    const auto positive = [&](double x, const char* field) {
-      if (!(x > 0) || !std::isfinite(x)) fail(where, std::string("geometry: ") + field + " must be finite and > 0 (got " + fmt(x) + ")");
-      return x;
-    };
-    switch (v.geometry->type) {
-      case urdf::Geometry::BOX: {
-        const auto& b = static_cast<const urdf::Box&>(*v.geometry);
-        s.kind = BodyShape::Kind::Box;
-        s.size = Vec3<double>(positive(b.dim.x, "box size"), positive(b.dim.y, "box size"), positive(b.dim.z, "box size"));
-        break;
-      }
-      case urdf::Geometry::CYLINDER: {
-        const auto& c = static_cast<const urdf::Cylinder&>(*v.geometry);
-        s.kind = BodyShape::Kind::Cylinder;
-        s.radius = positive(c.radius, "cylinder radius");
-        s.length = positive(c.length, "cylinder length");
-        break;
-      }
-      case urdf::Geometry::SPHERE:
-        s.kind = BodyShape::Kind::Sphere;
-        s.radius = positive(static_cast<const urdf::Sphere&>(*v.geometry).radius, "sphere radius");
-        break;
-      case urdf::Geometry::MESH: {
-        const auto& m = static_cast<const urdf::Mesh&>(*v.geometry);
-        s.kind = BodyShape::Kind::Mesh;
-        s.size = Vec3<double>(positive(m.scale.x, "mesh scale"), positive(m.scale.y, "mesh scale"), positive(m.scale.z, "mesh scale"));
-        s.mesh = meshPath(m.filename, where);
-        break;
-      }
-    }
+    BodyShape s = geometryShape(link, v.geometry, v.origin, T, body, where);
     if (v.material) {
       const auto& c = v.material->color;
       const Eigen::Vector4d rgba(c.r, c.g, c.b, c.a);
@@ -417,6 +390,48 @@ class Builder {
         fail(where, "material color: rgba must be 4 numbers in [0, 1]");
       // urdfdom leaves a material given by texture only at its cleared colour (0, 0, 0, 1).
       s.rgba = rgba;
+    }
+    return s;
+  }
+
+  // The geometry of one <visual> or <collision> of `link` (placed at T in the frame of `body`).
+  BodyShape geometryShape(const urdf::Link& link, const urdf::GeometrySharedPtr& geometry, const urdf::Pose& origin,
+                          const Placement<double>& T, int body, const std::string& where) const {
+    if (!geometry) fail(where, "geometry: missing");
+    if (!finitePose(origin)) fail(where, "origin: non-finite value");
+    BodyShape s;
+    s.body = body;
+    s.link = link.name;
+    s.placement = T * toPlacement(origin);
+    const auto positive = [&](double x, const char* field) {
+      if (!(x > 0) || !std::isfinite(x)) fail(where, std::string("geometry: ") + field + " must be finite and > 0 (got " + fmt(x) + ")");
+      return x;
+    };
+    switch (geometry->type) {
+      case urdf::Geometry::BOX: {
+        const auto& b = static_cast<const urdf::Box&>(*geometry);
+        s.kind = BodyShape::Kind::Box;
+        s.size = Vec3<double>(positive(b.dim.x, "box size"), positive(b.dim.y, "box size"), positive(b.dim.z, "box size"));
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(*geometry);
+        s.kind = BodyShape::Kind::Cylinder;
+        s.radius = positive(c.radius, "cylinder radius");
+        s.length = positive(c.length, "cylinder length");
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        s.kind = BodyShape::Kind::Sphere;
+        s.radius = positive(static_cast<const urdf::Sphere&>(*geometry).radius, "sphere radius");
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*geometry);
+        s.kind = BodyShape::Kind::Mesh;
+        s.size = Vec3<double>(positive(m.scale.x, "mesh scale"), positive(m.scale.y, "mesh scale"), positive(m.scale.z, "mesh scale"));
+        s.mesh = meshPath(m.filename, where);
+        break;
+      }
     }
     return s;
   }

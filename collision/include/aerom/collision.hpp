@@ -1,0 +1,135 @@
+// aerom/collision.hpp: signed distances between the robot's bodies, and between the robot and
+// obstacles, with their gradients (FCL 0.7).
+//
+// Distance. For two convex shapes a and b, d(a, b) is the gap between them when apart (> 0) and
+// minus the penetration depth when they overlap (< 0), both from FCL (GJK solver of libccd):
+//  - apart: fcl::distance, closed forms for sphere-sphere, sphere-box, sphere-capsule,
+//    sphere-cylinder and capsule-capsule, GJK otherwise; the nearest points p_a on a, p_b on b;
+//  - overlapping: fcl::collide's contact (closed forms, ODE's box-box, libccd's MPR otherwise):
+//    its depth, normal and point (p_a = p_b). MPR's depth is an estimate of the smallest
+//    separating translation, not always that translation, which is all an overlap needs here:
+//    a continuous measure that grows as the shapes separate. Every check "d >= margin > 0" is
+//    decided on exact gaps. (FCL 0.7's own signed-distance query runs libccd's EPA on every pair
+//    and can abort on an assertion for overlapping boxes and cylinders.)
+// With
+//     n = sign(d) (p_b - p_a) / |p_b - p_a|,
+// the unit normal from a towards b (in an overlap, the contact normal), moving a's point by dp_a and b's by dp_b changes d by
+//     dd = n . (dp_b - dp_a)                                                         (first order)
+// wherever the nearest points are unique (almost everywhere along a motion).
+//
+// Frames. A self pair (two bodies of the robot) depends on q only: it is computed in the base
+// frame B (robot_model.hpp), from each shape's placement T_B,body(q) * placement. A pair of a robot
+// shape a and an obstacle b (placed in the inertial frame I) is computed in I, with the base pose
+// T_I,B = (R, p_B) given.
+//
+// Gradients (DistanceGradient), with J_x(p) the 3 x n Jacobian of a point p fixed on body x, in B,
+// base fixed: column j = k_j x (p - p_j) for the joints j before body x (kinematics.hpp; the base
+// has none):
+//   self pair:      dd/dq = n^T (J_b(p_b) - J_a(p_a)), both in B;
+//   obstacle pair:  p_a,I = p_B + R p_a,B, the obstacle fixed, so with a right perturbation
+//                   R -> R Exp(dtheta):
+//                   dd/dq = -n_I^T R J_a(p_a,B),  dd/dtheta = n_I^T R [p_a,B]x,  dd/dp_B = -n_I^T.
+//
+// Pairs (CollisionModel::pairs): every two shapes on bodies that are not adjacent (body i and body
+// i + 1 share joint i + 1, which keeps them in contact by design; the base is body 0), and every
+// robot shape with every obstacle. planning/ removes the pairs a case ignores.
+//
+// Culling. Each shape has a bounding sphere about its placement origin; where the spheres are
+// farther apart than `exact_below`, the lower bound |c_a - c_b| - r_a - r_b is reported instead
+// of FCL's distance (PairDistance::bound_only; d >= the bound), which is exact for every question
+// "is d >= margin" with margin <= exact_below and saves the GJK call.
+//
+// Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp). A mesh is refused
+// (std::invalid_argument naming the link): its convex hull is not computed yet.
+//
+// Ownership: a CollisionModel is constant once built and shared by all threads (its FCL geometries
+// are immutable); each thread has its own CollisionData.
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "aerom/kinematics.hpp"
+
+namespace aerom {
+
+/// A fixed obstacle: shape.placement is its pose in the inertial frame; shape.body is -1.
+struct Obstacle {
+  std::string name;
+  BodyShape shape;
+};
+
+struct CollisionPair {
+  int shape_a = 0;        // robot shape index
+  int shape_b = 0;        // robot shape index, or obstacle index when `obstacle`
+  bool obstacle = false;
+  int body_a = 0, body_b = 0;  // bodies (0 = base); body_b = -1 for an obstacle
+  std::string name;       // "link2:cylinder#0 / base_link:box#0", "link6:sphere#1 / obstacle 'shelf'"
+};
+
+class CollisionModel {
+ public:
+  /// Shapes of the robot (LoadedRobot::collisions) and obstacles; throws std::invalid_argument for
+  /// a mesh, a shape on a body the model does not have, or a size that is not finite and > 0.
+  CollisionModel(const RobotModel& model, std::vector<BodyShape> shapes, std::vector<Obstacle> obstacles = {});
+
+  const std::vector<BodyShape>& shapes() const { return shapes_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  const std::vector<CollisionPair>& pairs() const { return pairs_; }
+  bool hasObstaclePairs() const;
+  /// The same model with only the pairs whose `keep` entry is true (geometries shared).
+  CollisionModel restricted(const std::vector<bool>& keep) const;
+
+  // Internal: FCL geometries and bounding radii, one per shape then one per obstacle.
+  struct Geometry;
+  const std::vector<std::shared_ptr<const Geometry>>& geometries() const { return geometries_; }
+
+ private:
+  std::vector<BodyShape> shapes_;
+  std::vector<Obstacle> obstacles_;
+  std::vector<CollisionPair> pairs_;
+  std::vector<std::shared_ptr<const Geometry>> geometries_;
+};
+
+/// One pair's distance (m) and witness points, in B for a self pair and in I for an obstacle pair.
+struct PairDistance {
+  double distance = std::numeric_limits<double>::infinity();
+  Vec3<double> point_a = Vec3<double>::Zero(), point_b = Vec3<double>::Zero();
+  Vec3<double> normal = Vec3<double>::Zero();  // n above; zero when bound_only or undefined
+  bool bound_only = false;                     // the bounding-sphere lower bound, not FCL's value
+};
+
+/// Per-thread workspace.
+struct CollisionData {
+  CollisionData(const RobotModel& model, const CollisionModel& collision);
+  KinematicsData kinematics;
+  std::vector<Placement<double>> shape_in_base;  // T_B,shape for every robot shape
+  std::vector<PairDistance> pairs;               // one per CollisionModel::pairs()
+};
+
+/// Distances of every pair at joint angles q (rad) and base pose T_I,B (R, p_B) (used by obstacle
+/// pairs only). `exact_below` (m): see Culling above. Runs forwardKinematics(q).
+void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
+                      const VecX<double>& q, const Placement<double>& base_pose,
+                      double exact_below = std::numeric_limits<double>::infinity());
+
+/// The smallest distance in data.pairs (inf without pairs) and its pair index (-1 without pairs).
+std::pair<double, int> minimumDistance(const CollisionData& data);
+
+struct DistanceGradient {
+  Eigen::RowVectorXd dq;                                        // 1 x n
+  Eigen::RowVector3d dtheta = Eigen::RowVector3d::Zero();       // obstacle pairs: base attitude
+  Eigen::RowVector3d dposition = Eigen::RowVector3d::Zero();    // obstacle pairs: base position
+};
+
+/// The gradient of pair `pair`'s distance (header comment). Requires computeDistances at the same q
+/// and base pose, with that pair computed exactly (not bound_only); throws std::invalid_argument
+/// otherwise.
+DistanceGradient distanceGradient(const RobotModel& model, const CollisionModel& collision, const CollisionData& data,
+                                  int pair, const Placement<double>& base_pose);
+
+}  // namespace aerom

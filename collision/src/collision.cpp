@@ -1,0 +1,222 @@
+// Signed distances with FCL 0.7 (see aerom/collision.hpp).
+#include "aerom/collision.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+namespace aerom {
+
+struct CollisionModel::Geometry {
+  std::shared_ptr<fcl::CollisionGeometryd> shape;
+  double bounding_radius = 0;  // about the shape's placement origin
+};
+
+namespace {
+
+std::string bodyName(const RobotModel& model, int body) {
+  return body == 0 ? model.base_link : model.joints[body - 1].child_link;
+}
+
+std::shared_ptr<const CollisionModel::Geometry> makeGeometry(const BodyShape& s, const std::string& where) {
+  const auto positive = [&](double x, const char* field) {
+    if (!(x > 0) || !std::isfinite(x))
+      throw std::invalid_argument(where + ": " + field + " must be finite and > 0");
+    return x;
+  };
+  auto g = std::make_shared<CollisionModel::Geometry>();
+  switch (s.kind) {
+    case BodyShape::Kind::Box:
+      g->shape = std::make_shared<fcl::Boxd>(positive(s.size.x(), "box size"), positive(s.size.y(), "box size"),
+                                             positive(s.size.z(), "box size"));
+      g->bounding_radius = 0.5 * s.size.norm();
+      break;
+    case BodyShape::Kind::Cylinder:
+      g->shape = std::make_shared<fcl::Cylinderd>(positive(s.radius, "cylinder radius"), positive(s.length, "cylinder length"));
+      g->bounding_radius = std::hypot(s.radius, 0.5 * s.length);
+      break;
+    case BodyShape::Kind::Capsule:
+      g->shape = std::make_shared<fcl::Capsuled>(positive(s.radius, "capsule radius"), positive(s.length, "capsule length"));
+      g->bounding_radius = s.radius + 0.5 * s.length;
+      break;
+    case BodyShape::Kind::Sphere:
+      g->shape = std::make_shared<fcl::Sphered>(positive(s.radius, "sphere radius"));
+      g->bounding_radius = s.radius;
+      break;
+    case BodyShape::Kind::Mesh:
+      throw std::invalid_argument(where + ": a mesh ('" + s.mesh +
+                                  "') cannot take part in distance checks yet (its convex hull is not computed): "
+                                  "give the link primitive <collision> shapes (box, cylinder, sphere)");
+  }
+  return g;
+}
+
+fcl::Transform3d toFcl(const Placement<double>& T) {
+  fcl::Transform3d out = fcl::Transform3d::Identity();
+  out.linear() = T.R;
+  out.translation() = T.t;
+  return out;
+}
+
+// The signed distance of two placed shapes, in the frame both placements are given in. FCL 0.7's
+// own signed-distance query (GJK then libccd's EPA for every pair) can abort on an assertion in
+// EPA for overlapping boxes and cylinders, and its witness points are only as good as GJK's
+// tolerance; so the gap comes from the unsigned query (closed forms for sphere-sphere,
+// sphere-box, sphere-capsule, sphere-cylinder and capsule-capsule, GJK otherwise) and an overlap
+// from the collision query's contact (closed forms, ODE's box-box, libccd's MPR otherwise).
+PairDistance fclDistance(const CollisionModel::Geometry& a, const Placement<double>& Ta,
+                         const CollisionModel::Geometry& b, const Placement<double>& Tb) {
+  const fcl::Transform3d fa = toFcl(Ta), fb = toFcl(Tb);
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = true;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-10;  // m: GJK's convergence, far below any margin
+  fcl::DistanceResultd result;
+  fcl::distance(a.shape.get(), fa, b.shape.get(), fb, request, result);
+  PairDistance d;
+  if (result.min_distance > 0) {
+    d.distance = result.min_distance;
+    d.point_a = result.nearest_points[0];
+    d.point_b = result.nearest_points[1];
+    d.normal = (d.point_b - d.point_a) / (d.point_b - d.point_a).norm();
+    return d;
+  }
+  fcl::CollisionRequestd contact_request(1, true);
+  contact_request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd contact;
+  fcl::collide(a.shape.get(), fa, b.shape.get(), fb, contact_request, contact);
+  d.distance = 0;  // touching: the unsigned query's 0 with no overlap found
+  if (contact.numContacts() > 0) {
+    const fcl::Contactd& c = contact.getContact(0);
+    d.distance = -c.penetration_depth;
+    d.point_a = d.point_b = c.pos;
+    d.normal = c.normal.normalized();  // FCL: from the first shape towards the second
+  }
+  return d;
+}
+
+}  // namespace
+
+CollisionModel::CollisionModel(const RobotModel& model, std::vector<BodyShape> shapes, std::vector<Obstacle> obstacles)
+    : shapes_(std::move(shapes)), obstacles_(std::move(obstacles)) {
+  const int n = model.nq();
+  std::vector<std::string> label(shapes_.size());
+  std::vector<int> per_body(n + 1, 0);
+  for (size_t i = 0; i < shapes_.size(); ++i) {
+    const BodyShape& s = shapes_[i];
+    if (s.body < 0 || s.body > n)
+      throw std::invalid_argument("collision shape " + std::to_string(i) + ": body " + std::to_string(s.body) +
+                                  " is not one of the robot's 0.." + std::to_string(n));
+    const std::string owner = s.link.empty() ? bodyName(model, s.body) : s.link;
+    label[i] = owner + ":" + shapeKindName(s.kind) + "#" + std::to_string(per_body[s.body]++);
+    geometries_.push_back(makeGeometry(s, "collision shape '" + label[i] + "'"));
+  }
+  for (const Obstacle& o : obstacles_)
+    geometries_.push_back(makeGeometry(o.shape, "obstacle '" + o.name + "'"));
+  for (size_t i = 0; i < shapes_.size(); ++i)
+    for (size_t j = i + 1; j < shapes_.size(); ++j) {
+      int a = static_cast<int>(i), b = static_cast<int>(j);
+      if (std::abs(shapes_[a].body - shapes_[b].body) < 2) continue;  // same or adjacent bodies
+      if (shapes_[a].body > shapes_[b].body) std::swap(a, b);          // the body nearer the base first
+      pairs_.push_back({a, b, false, shapes_[a].body, shapes_[b].body, label[a] + " / " + label[b]});
+    }
+  for (size_t i = 0; i < shapes_.size(); ++i)
+    for (size_t k = 0; k < obstacles_.size(); ++k)
+      pairs_.push_back({static_cast<int>(i), static_cast<int>(k), true, shapes_[i].body, -1,
+                        label[i] + " / obstacle '" + obstacles_[k].name + "'"});
+}
+
+bool CollisionModel::hasObstaclePairs() const {
+  for (const auto& p : pairs_)
+    if (p.obstacle) return true;
+  return false;
+}
+
+CollisionModel CollisionModel::restricted(const std::vector<bool>& keep) const {
+  if (keep.size() != pairs_.size())
+    throw std::invalid_argument("CollisionModel::restricted: one entry per pair expected");
+  CollisionModel out = *this;
+  out.pairs_.clear();
+  for (size_t i = 0; i < pairs_.size(); ++i)
+    if (keep[i]) out.pairs_.push_back(pairs_[i]);
+  return out;
+}
+
+CollisionData::CollisionData(const RobotModel& model, const CollisionModel& collision)
+    : kinematics(model), shape_in_base(collision.shapes().size()), pairs(collision.pairs().size()) {}
+
+void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
+                      const VecX<double>& q, const Placement<double>& base_pose, double exact_below) {
+  if (data.shape_in_base.size() != collision.shapes().size() || data.pairs.size() != collision.pairs().size())
+    throw std::invalid_argument("computeDistances: the data was not built for this collision model");
+  forwardKinematics(model, data.kinematics, q);
+  const auto& shapes = collision.shapes();
+  for (size_t i = 0; i < shapes.size(); ++i)
+    data.shape_in_base[i] = data.kinematics.link[shapes[i].body] * shapes[i].placement;
+  const auto& geometry = collision.geometries();
+  const size_t robot_shapes = shapes.size();
+  for (size_t k = 0; k < collision.pairs().size(); ++k) {
+    const CollisionPair& p = collision.pairs()[k];
+    const CollisionModel::Geometry& ga = *geometry[p.shape_a];
+    const CollisionModel::Geometry& gb = *geometry[p.obstacle ? robot_shapes + p.shape_b : p.shape_b];
+    const Placement<double> Ta = p.obstacle ? base_pose * data.shape_in_base[p.shape_a] : data.shape_in_base[p.shape_a];
+    const Placement<double>& Tb =
+        p.obstacle ? collision.obstacles()[p.shape_b].shape.placement : data.shape_in_base[p.shape_b];
+    const double bound = (Ta.t - Tb.t).norm() - ga.bounding_radius - gb.bounding_radius;
+    if (bound > exact_below) {
+      data.pairs[k] = PairDistance{};
+      data.pairs[k].distance = bound;
+      data.pairs[k].bound_only = true;
+      continue;
+    }
+    data.pairs[k] = fclDistance(ga, Ta, gb, Tb);
+  }
+}
+
+std::pair<double, int> minimumDistance(const CollisionData& data) {
+  std::pair<double, int> best{std::numeric_limits<double>::infinity(), -1};
+  for (size_t k = 0; k < data.pairs.size(); ++k)
+    if (data.pairs[k].distance < best.first) best = {data.pairs[k].distance, static_cast<int>(k)};
+  return best;
+}
+
+namespace {
+
+// n^T J_x(p): the distance's rate along each joint for a point p (in B) fixed on body x.
+Eigen::RowVectorXd pointRate(const KinematicsData& kin, int body, const Vec3<double>& p, const Vec3<double>& n_B) {
+  Eigen::RowVectorXd out = Eigen::RowVectorXd::Zero(kin.axis.cols());
+  for (int j = 0; j < body; ++j)
+    out(j) = n_B.dot(Vec3<double>(kin.axis.col(j)).cross(p - kin.joint_origin.col(j)));
+  return out;
+}
+
+}  // namespace
+
+DistanceGradient distanceGradient(const RobotModel& model, const CollisionModel& collision, const CollisionData& data,
+                                  int pair, const Placement<double>& base_pose) {
+  if (pair < 0 || pair >= static_cast<int>(collision.pairs().size()) || pair >= static_cast<int>(data.pairs.size()))
+    throw std::invalid_argument("distanceGradient: no pair " + std::to_string(pair));
+  const CollisionPair& p = collision.pairs()[pair];
+  const PairDistance& d = data.pairs[pair];
+  if (d.bound_only) throw std::invalid_argument("distanceGradient: pair '" + p.name + "' was only bounded, not computed");
+  DistanceGradient g;
+  g.dq = Eigen::RowVectorXd::Zero(model.nq());
+  if (!p.obstacle) {
+    g.dq = pointRate(data.kinematics, p.body_b, d.point_b, d.normal) - pointRate(data.kinematics, p.body_a, d.point_a, d.normal);
+    return g;
+  }
+  const Vec3<double> n_B = base_pose.R.transpose() * d.normal;
+  const Vec3<double> a_B = base_pose.inverse().act(d.point_a);
+  g.dq = -pointRate(data.kinematics, p.body_a, a_B, n_B);
+  g.dtheta = n_B.transpose() * skew<double>(a_B);
+  g.dposition = -d.normal.transpose();
+  return g;
+}
+
+}  // namespace aerom

@@ -1,0 +1,274 @@
+// Signed distances (FCL) against closed forms, their gradients against central differences, the
+// pair list, and the URDF's <collision> shapes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "aerom/collision.hpp"
+#include "test_support.hpp"
+
+namespace aerom {
+namespace {
+
+// A base and two links turning about z, each link a unit-length bar along x; no geometry, so the
+// shapes are what each test gives.
+const char* kThreeBodyUrdf = R"(<robot name="three">
+  <link name="b"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial></link>
+  <joint name="j1" type="continuous"><parent link="b"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>
+  <link name="l2"><inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+</robot>)";
+
+BodyShape sphereAt(int body, const Vec3<double>& c, double r) {
+  BodyShape s;
+  s.kind = BodyShape::Kind::Sphere;
+  s.body = body;
+  s.radius = r;
+  s.placement.t = c;
+  return s;
+}
+
+Obstacle obstacle(const std::string& name, BodyShape s) {
+  s.body = -1;
+  return Obstacle{name, std::move(s)};
+}
+
+// The distance of the only pair of a model with one robot shape on the base and one obstacle,
+// the base at the identity.
+PairDistance onePair(const RobotModel& m, const BodyShape& robot_shape, const BodyShape& other) {
+  CollisionModel cm(m, {robot_shape}, {obstacle("o", other)});
+  EXPECT_EQ(cm.pairs().size(), 1u);
+  CollisionData data(m, cm);
+  computeDistances(m, cm, data, VecX<double>::Zero(m.nq()), Placement<double>::Identity());
+  return data.pairs[0];
+}
+
+// FCL's tolerance: GJK/EPA converge to the request's distance_tolerance (1e-9 m); 1e-7 m leaves
+// room for the polytope's last step (EPA refines a polytope, not the exact surface).
+constexpr double kFclTol = 1e-7;
+
+TEST(Collision, SphereSphereApartAndOverlapping) {
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  const PairDistance apart = onePair(m, sphereAt(0, {0, 0, 0}, 0.3), sphereAt(-1, {1, 0.5, 0}, 0.2));
+  EXPECT_NEAR(apart.distance, std::hypot(1.0, 0.5) - 0.5, kFclTol);
+  EXPECT_NEAR((apart.point_a - Vec3<double>(1, 0.5, 0).normalized() * 0.3).norm(), 0, 1e-6);
+  const PairDistance overlap = onePair(m, sphereAt(0, {0, 0, 0}, 0.3), sphereAt(-1, {0.4, 0, 0}, 0.2));
+  EXPECT_NEAR(overlap.distance, -0.1, kFclTol);
+  EXPECT_NEAR((overlap.normal - Vec3<double>::UnitX()).norm(), 0, 1e-6);  // from a towards b
+}
+
+TEST(Collision, BoxAndCapsuleAgainstClosedForms) {
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.size = Vec3<double>(0.6, 0.4, 0.2);
+  // A sphere over the box's +x face, and one off its corner region (the nearest point is a corner).
+  EXPECT_NEAR(onePair(m, box, sphereAt(-1, {0.8, 0.1, 0.05}, 0.1)).distance, 0.8 - 0.3 - 0.1, kFclTol);
+  EXPECT_NEAR(onePair(m, box, sphereAt(-1, {0.5, 0.4, 0.3}, 0.1)).distance,
+              Vec3<double>(0.2, 0.2, 0.2).norm() - 0.1, kFclTol);
+  // Two crossed capsules, 0.5 m apart along z: the segments' distance minus both radii.
+  BodyShape cap;
+  cap.kind = BodyShape::Kind::Capsule;
+  cap.radius = 0.05;
+  cap.length = 1.0;
+  BodyShape crossed = cap;
+  crossed.placement.t = Vec3<double>(0, 0, 0.5);
+  crossed.placement.R = Eigen::AngleAxisd(M_PI / 2, Vec3<double>::UnitX()).toRotationMatrix();
+  cap.placement.R = Eigen::AngleAxisd(M_PI / 2, Vec3<double>::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(onePair(m, cap, crossed).distance, 0.5 - 0.1, kFclTol);
+  // A box and a box apart along y, rotated 90 deg about y (their y extents are unchanged).
+  BodyShape far = box;
+  far.placement.t = Vec3<double>(0.1, 1.0, 0);
+  far.placement.R = Eigen::AngleAxisd(M_PI / 2, Vec3<double>::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(onePair(m, box, far).distance, 1.0 - 0.2 - 0.2, kFclTol);
+  // A cylinder (z axis) and a sphere beside its side.
+  BodyShape cyl;
+  cyl.kind = BodyShape::Kind::Cylinder;
+  cyl.radius = 0.1;
+  cyl.length = 0.8;
+  EXPECT_NEAR(onePair(m, cyl, sphereAt(-1, {0.3, 0.3, 0.2}, 0.05)).distance, std::hypot(0.3, 0.3) - 0.15, kFclTol);
+}
+
+TEST(Collision, PairsSkipAdjacentBodiesAndCoverObstacles) {
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  CollisionModel cm(m, {sphereAt(0, {0, 0, 0}, 0.1), sphereAt(1, {0.5, 0, 0}, 0.1), sphereAt(2, {0.5, 0, 0}, 0.1),
+                        sphereAt(2, {1, 0, 0}, 0.1)},
+                    {obstacle("wall", sphereAt(-1, {3, 0, 0}, 0.5))});
+  // Base-l2 twice (two shapes on l2), then each of the four shapes with the obstacle.
+  ASSERT_EQ(cm.pairs().size(), 6u);
+  EXPECT_EQ(cm.pairs()[0].name, "b:sphere#0 / l2:sphere#0");
+  EXPECT_EQ(cm.pairs()[1].name, "b:sphere#0 / l2:sphere#1");
+  for (int k = 2; k < 6; ++k) EXPECT_TRUE(cm.pairs()[k].obstacle);
+  EXPECT_EQ(cm.pairs()[5].name, "l2:sphere#1 / obstacle 'wall'");
+  const CollisionModel only_first = cm.restricted({true, false, false, false, false, false});
+  ASSERT_EQ(only_first.pairs().size(), 1u);
+  // A mesh is refused, naming the shape.
+  BodyShape mesh;
+  mesh.kind = BodyShape::Kind::Mesh;
+  mesh.body = 1;
+  mesh.mesh = "arm.stl";
+  try {
+    CollisionModel bad(m, {mesh});
+    FAIL() << "a mesh was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("l1:mesh#0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Collision, CullingGivesALowerBound) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  const RobotModel& m = robot.model;
+  CollisionModel cm(m, robot.collisions, {obstacle("ball", sphereAt(-1, {0.6, 0.2, -1.0}, 0.15))});
+  CollisionData exact(m, cm), culled(m, cm);
+  std::mt19937 rng(3);
+  Placement<double> base;
+  base.t = Vec3<double>(0.01, -0.02, 0.03);
+  int bounded = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const VecX<double> q = test::randomVector(rng, m.nq(), -2.5, 2.5);
+    computeDistances(m, cm, exact, q, base);
+    computeDistances(m, cm, culled, q, base, 0.05);
+    for (size_t k = 0; k < cm.pairs().size(); ++k) {
+      ASSERT_FALSE(exact.pairs[k].bound_only);
+      if (culled.pairs[k].bound_only) {
+        ++bounded;
+        EXPECT_GT(culled.pairs[k].distance, 0.05);
+        EXPECT_LE(culled.pairs[k].distance, exact.pairs[k].distance + kFclTol) << cm.pairs()[k].name;
+      } else {
+        EXPECT_EQ(culled.pairs[k].distance, exact.pairs[k].distance);
+      }
+    }
+  }
+  EXPECT_GT(bounded, 0);
+}
+
+// d(q, base) along each joint, each attitude direction and each position direction by central
+// differences, on separated pairs (an overlap's depth is an estimate: collision.hpp). Step 1e-6:
+// the distances converge to ~1e-10 m, so a difference quotient is good to ~1e-4 per rad or m.
+// Where a sphere or two capsules meet, FCL's closed forms give exact witness points: 1e-4. Between
+// boxes and cylinders the witness points are GJK's last simplex, exact in distance but free to
+// slide along a nearly parallel feature (an edge along a face: many nearest points, one
+// distance), which moves the rate by the slide times the rotation's lever arm: measured up to
+// 1.2e-3 m per rad on this robot (rates up to about 1 m per rad); 1e-2 allows it.
+TEST(Collision, GradientsMatchCentralDifferences) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  const RobotModel& m = robot.model;
+  const int n = m.nq();
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.size = Vec3<double>(0.3, 0.5, 0.2);
+  box.placement.t = Vec3<double>(0.9, 0.1, -1.1);
+  box.placement.R = Eigen::AngleAxisd(0.4, Vec3<double>(1, 2, 3).normalized()).toRotationMatrix();
+  CollisionModel cm(m, robot.collisions, {obstacle("box", box), obstacle("ball", sphereAt(-1, {0.5, -0.4, -0.9}, 0.1))});
+  CollisionData data(m, cm), probe(m, cm);
+  std::mt19937 rng(11);
+  const double h = 1e-6;
+  const auto closedForm = [&](const CollisionPair& p) {
+    const auto kind = [&](int shape, bool obstacle) {
+      return obstacle ? cm.obstacles()[shape].shape.kind : cm.shapes()[shape].kind;
+    };
+    const auto ka = kind(p.shape_a, false), kb = kind(p.shape_b, p.obstacle);
+    using K = BodyShape::Kind;
+    return ka == K::Sphere || kb == K::Sphere || (ka == K::Capsule && kb == K::Capsule);
+  };
+  int checked = 0;
+  double worst_closed = 0, worst_gjk = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const VecX<double> q = test::randomVector(rng, n, -2.0, 2.0);
+    Placement<double> base;
+    base.R = Eigen::AngleAxisd(0.2 * trial, Vec3<double>(0.3, -1, 0.5).normalized()).toRotationMatrix();
+    base.t = Vec3<double>(0.05, -0.1, 0.02 * trial);
+    computeDistances(m, cm, data, q, base);
+    for (size_t k = 0; k < cm.pairs().size(); ++k) {
+      if (data.pairs[k].distance < 1e-3) continue;  // overlapping or touching
+      const DistanceGradient g = distanceGradient(m, cm, data, static_cast<int>(k), base);
+      const auto at = [&](const VecX<double>& qq, const Placement<double>& bb) {
+        computeDistances(m, cm, probe, qq, bb);
+        return probe.pairs[k].distance;
+      };
+      double worst = 0;
+      for (int j = 0; j < n; ++j) {
+        VecX<double> qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        worst = std::max(worst, std::abs(g.dq[j] - (at(qp, base) - at(qm, base)) / (2 * h)));
+      }
+      for (int a = 0; a < 3; ++a) {
+        Placement<double> bp = base, bm = base;
+        bp.R = base.R * Eigen::AngleAxisd(h, Vec3<double>::Unit(a)).toRotationMatrix();
+        bm.R = base.R * Eigen::AngleAxisd(-h, Vec3<double>::Unit(a)).toRotationMatrix();
+        worst = std::max(worst, std::abs(g.dtheta[a] - (at(q, bp) - at(q, bm)) / (2 * h)));
+        bp = base;
+        bm = base;
+        bp.t[a] += h;
+        bm.t[a] -= h;
+        worst = std::max(worst, std::abs(g.dposition[a] - (at(q, bp) - at(q, bm)) / (2 * h)));
+      }
+      const bool closed = closedForm(cm.pairs()[k]);
+      EXPECT_LT(worst, closed ? 1e-4 : 1e-2) << cm.pairs()[k].name;
+      (closed ? worst_closed : worst_gjk) = std::max(closed ? worst_closed : worst_gjk, worst);
+      ++checked;
+    }
+  }
+  std::printf("gradient vs central differences: %d pairs, worst %.2e (closed forms), %.2e (GJK)\n", checked,
+              worst_closed, worst_gjk);
+  EXPECT_GT(checked, 100);
+}
+
+// An overlap's gradient points out of it: moving along +dd/dq by a small step raises the distance.
+TEST(Collision, OverlapGradientPointsOut) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  const RobotModel& m = robot.model;
+  CollisionModel cm(m, robot.collisions);
+  CollisionData data(m, cm), probe(m, cm);
+  std::mt19937 rng(5);
+  int overlaps = 0, improved = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const VecX<double> q = test::randomVector(rng, m.nq(), -2.5, 2.5);
+    computeDistances(m, cm, data, q, Placement<double>::Identity());
+    for (size_t k = 0; k < cm.pairs().size(); ++k) {
+      if (!(data.pairs[k].distance < -1e-3)) continue;
+      const DistanceGradient g = distanceGradient(m, cm, data, static_cast<int>(k), Placement<double>::Identity());
+      if (g.dq.norm() == 0) continue;
+      ++overlaps;
+      computeDistances(m, cm, probe, VecX<double>(q + 1e-3 * g.dq.transpose() / g.dq.norm()), Placement<double>::Identity());
+      if (probe.pairs[k].distance > data.pairs[k].distance) ++improved;
+    }
+  }
+  std::printf("overlap gradients: %d of %d raise the distance\n", improved, overlaps);
+  EXPECT_GT(overlaps, 10);
+  EXPECT_GE(improved, 0.9 * overlaps);
+}
+
+TEST(UrdfLoader, CollisionShapesAndStandIns) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  // The example repeats every <visual> as a <collision>: the same shapes, placements and bodies.
+  ASSERT_EQ(robot.collisions.size(), robot.visuals.size());
+  for (size_t i = 0; i < robot.collisions.size(); ++i) {
+    const BodyShape &c = robot.collisions[i], &v = robot.visuals[i];
+    EXPECT_EQ(c.body, v.body);
+    EXPECT_EQ(c.kind, v.kind);
+    EXPECT_EQ((c.placement.t - v.placement.t).norm(), 0.0);
+    EXPECT_EQ((c.placement.R - v.placement.R).norm(), 0.0);
+    EXPECT_FALSE(c.stand_in);
+  }
+  // Without <collision>, every body gets the drawing's stand-in.
+  const LoadedRobot bare = loadRobotUrdfString(kThreeBodyUrdf, "three");
+  ASSERT_EQ(bare.collisions.size(), 3u);
+  for (const auto& c : bare.collisions) EXPECT_TRUE(c.stand_in);
+  // A bad collision size is refused, naming the link.
+  const std::string bad = std::string(kThreeBodyUrdf).replace(
+      std::string(kThreeBodyUrdf).find("</link>"), 7,
+      R"(<collision><geometry><sphere radius="-1"/></geometry></collision></link>)");
+  try {
+    loadRobotUrdfString(bad, "bad.urdf");
+    FAIL() << "a negative radius was accepted";
+  } catch (const RobotLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("link 'b': collision: geometry: sphere radius"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace aerom
