@@ -312,3 +312,56 @@ TEST(Planning, PlanOutputFeedsSimulateAndCost) {
 
 }  // namespace
 }  // namespace aerom
+
+namespace aerom {
+namespace {
+
+// The smallest distance of a plan's pairs at 1 ms, measured apart from the report: the base pose
+// from its own CVODE run at rtol 1e-12 at every sample, every pair whose bounding spheres come
+// within 0.1 m computed by FCL (the others are farther than any margin here).
+double denseMinimumDistance(const PlanningProblem& p, const BezierTrajectory<double>& traj) {
+  const int samples = static_cast<int>(std::lround(p.T / 1e-3)) + 1;
+  std::vector<double> times(samples);
+  for (int k = 0; k < samples; ++k) times[k] = p.T * k / (samples - 1);
+  IntegratorSettings cvode;
+  cvode.kind = IntegratorKind::CvodeAdams;
+  cvode.rtol = 1e-12;
+  cvode.atol = 1e-14;
+  cvode.max_steps = 1000000;
+  const BasePoseSolution sol = integrateBasePose(p.model(), traj, p.mode, p.base_initial, cvode, times);
+  CollisionData data(p.model(), *p.collision);
+  Eigen::VectorXd q(p.model().nq());
+  double best = HUGE_VAL;
+  for (int k = 0; k < samples; ++k) {
+    traj.evaluate(times[k], &q);
+    const BasePose<double>& pose = sol.pose[k];
+    computeDistances(p.model(), *p.collision, data, q,
+                     Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position}, 0.1);
+    best = std::min(best, minimumDistance(data).first);
+  }
+  return best;
+}
+
+TEST(Planning, CollisionExampleKeepsItsMarginAtDenseSampling) {
+  const PlanningCase c = loadPlanningCase(test::sourcePath("examples/case5-collision.yaml"));
+  ASSERT_TRUE(c.refine_problem.collision);
+  const PlanReport report = planCase(c);
+  const nlohmann::json& col = report.summary["collision"];
+  const double margin = col["margin_m"];
+  // The straight line carries the gripper into the post; the plan keeps the margin everywhere.
+  EXPECT_LT(col["straight_line"]["distance_m"].get<double>(), 0.0);
+  EXPECT_EQ(col["straight_line"]["pair"], "tool0:box#2 / obstacle 'post'");
+  const double reported = col["minimum"]["distance_m"];
+  const double dense = denseMinimumDistance(c.refine_problem, report.trajectory);
+  std::printf("case5-collision: straight line %.6g m, plan %.9g m (report), %.9g m (dense check), margin %g m\n",
+              col["straight_line"]["distance_m"].get<double>(), reported, dense, margin);
+  EXPECT_GE(dense, margin);
+  EXPECT_TRUE(col["respected"].get<bool>());
+  // The two samplings and base integrations agree to the integration's tolerance times a lever arm.
+  EXPECT_NEAR(reported, dense, 1e-8);
+  ASSERT_TRUE(report.figures.clearance_m);
+  EXPECT_EQ(*report.figures.clearance_m, reported);
+}
+
+}  // namespace
+}  // namespace aerom

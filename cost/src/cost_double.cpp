@@ -95,6 +95,7 @@ void PlanningProblem::validate() const {
   need(limits.q_min.size() == n && limits.q_max.size() == n, "limits.q: one per joint");
   need(limits.qdot_max.size() == n && limits.qddot_max.size() == n, "limits.qdot/qddot: one per joint");
   need(limits.torque_max.size() == 0 || limits.torque_max.size() == n, "limits.torque_max: empty or one per joint");
+  need(!collision || (collision_margin > 0 && std::isfinite(collision_margin)), "collision margin: must be finite and > 0");
   for (int i = 0; i < n; ++i) {
     need(limits.q_min[i] < limits.q_max[i], "limits.q: min must be below max for joint " + std::to_string(i + 1));
     need(limits.qdot_max[i] > 0, "limits.qdot_max: must be > 0");
@@ -203,7 +204,38 @@ Fitness evaluateFitness(const PlanningProblem& problem, const FitnessSettings& s
                    s.w_base_position * t.base_error.head<3>().norm();
   if (problem.ee_desired)
     f.violation += s.w_ee_angle * t.ee_error.tail<3>().norm() * kDegPerRad + s.w_ee_position * t.ee_error.head<3>().norm();
+  if (problem.collision && s.w_collision > 0) {
+    std::vector<double> nodes, weights;
+    gaussLegendreNodes(problem.T, problem.quadrature, nodes, weights);
+    std::vector<BasePose<double>> poses = t.node_poses;
+    if (poses.size() != nodes.size() && problem.collision->hasObstaclePairs())  // the CVODE path keeps no nodes
+      poses = integrateBasePose(problem.model(), traj, problem.mode, problem.base_initial, problem.integrator, nodes).pose;
+    poses.resize(nodes.size(), problem.base_initial);  // self pairs do not read them
+    const Clearance c = minimumClearance(problem, traj, nodes, poses, problem.collision_margin);
+    f.violation += s.w_collision * std::max(0.0, problem.collision_margin - c.distance);
+  }
   return f;
+}
+
+Placement<double> basePlacement(const BasePose<double>& pose) {
+  return Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
+}
+
+Clearance minimumClearance(const PlanningProblem& p, const BezierTrajectory<double>& traj, const std::vector<double>& times,
+                           const std::vector<BasePose<double>>& poses, double exact_below) {
+  Clearance best;
+  if (!p.collision) return best;
+  if (poses.size() != times.size()) throw std::invalid_argument("minimumClearance: one base pose per time");
+  CollisionData data(p.model(), *p.collision);  // small beside the distance queries
+  VecX<double> q(p.model().nq());
+  for (size_t k = 0; k < times.size(); ++k) {
+    traj.evaluate(times[k], &q);
+    // A pair whose bound exceeds the best distance so far cannot be the minimum.
+    computeDistances(p.model(), *p.collision, data, q, basePlacement(poses[k]), std::min(exact_below, best.distance));
+    const auto [d, pair] = minimumDistance(data);
+    if (d < best.distance) best = Clearance{d, pair, times[k]};
+  }
+  return best;
 }
 
 }  // namespace aerom

@@ -112,7 +112,85 @@ class Tangent {
   KinematicsData data_;
 };
 
+// The base attitude along the Magnus6 steps and Theta = d theta / dx (3 x nx, right
+// perturbations R Exp(dtheta)), propagated step by step (cost.hpp, evaluateCostJacobians):
+//     R_{k+1} = R_k Exp(psi_k),   Theta_{k+1} = Exp(psi_k)^T Theta_k + J_r(psi_k) dpsi_k/dx.
+class AttitudeTangent {
+ public:
+  AttitudeTangent(const PlanningProblem& p, Tangent& tangent)
+      : attitude(p.base_initial.attitude), Theta(Eigen::MatrixXd::Zero(3, p.decisionSize())), tangent_(tangent) {}
+
+  void step(double t, double h) {
+    constexpr double c = detail::kMagnus6Node;
+    const Vec3<double> A1 = -tangent_.twist(t + (0.5 - c) * h, G1_), A2 = -tangent_.twist(t + 0.5 * h, G2_),
+                       A3 = -tangent_.twist(t + (0.5 + c) * h, G3_);
+    Vec3<OmegaJet> a1, a2, a3;
+    for (int r = 0; r < 3; ++r) {
+      a1[r] = OmegaJet(A1[r], r);
+      a2[r] = OmegaJet(A2[r], 3 + r);
+      a3[r] = OmegaJet(A3[r], 6 + r);
+    }
+    const Vec3<OmegaJet> om = detail::magnus6Omega(a1, a2, a3, h);
+    Eigen::Matrix<double, 3, 9> dOm;
+    Vec3<double> omega;
+    for (int r = 0; r < 3; ++r) {
+      omega[r] = om[r].a;
+      for (int k = 0; k < 9; ++k) dOm(r, k) = om[r].v[k];
+    }
+    // psi = -Omega(A), A_g = -w_g: dpsi/dx = sum_g dOmega/dA_g G_g.
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> Dpsi =
+        dOm.leftCols<3>() * G1_ + dOm.middleCols<3>(3) * G2_ + dOm.rightCols<3>() * G3_;
+    const Vec3<double> psi = -omega;
+    const Eigen::Quaterniond E = detail::quaternionExp(psi);
+    Theta = E.toRotationMatrix().transpose() * Theta + rightJacobian(psi) * Dpsi;
+    attitude = attitude * E;
+  }
+
+  Eigen::Quaterniond attitude;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Theta;
+
+ private:
+  Tangent& tangent_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> G1_, G2_, G3_;
+};
+
 }  // namespace
+
+std::vector<BasePoseJacobian> basePoseJacobians(const PlanningProblem& p, const double* x, const std::vector<double>& times) {
+  if (!costJacobiansAvailable(p))
+    throw std::invalid_argument("basePoseJacobians: needs the magnus6 integrator");
+  const int nx = p.decisionSize();
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x), p.T);
+  Tangent tangent(p, traj);
+  AttitudeTangent state(p, tangent);
+  const bool moving = p.mode != BaseMode::Fixed;
+  Vec3<double> rg = p.base_initial.position;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Drho;
+  if (moving) rg += p.base_initial.attitude.normalized().toRotationMatrix() * tangent.systemCom(0.0, Drho);
+  std::vector<BasePoseJacobian> out;
+  out.reserve(times.size());
+  detail::forEachStepThrough(
+      times, p.T / p.integrator.steps,
+      [&](double t, double h) {
+        if (moving) state.step(t, h);
+      },
+      [&](size_t k) {
+        BasePoseJacobian j;
+        j.pose.attitude = state.attitude;
+        const Mat3<double> R = state.attitude.normalized().toRotationMatrix();
+        if (!moving) {
+          j.pose.position = p.base_initial.position;
+          j.attitude = j.position = Eigen::MatrixXd::Zero(3, nx);
+        } else {
+          const Vec3<double> rho = tangent.systemCom(times[k], Drho);
+          j.pose.position = rg - R * rho;  // the CoM invariant (closedFormPosition)
+          j.attitude = state.Theta;
+          j.position = R * skew<double>(rho) * state.Theta - R * Drho;
+        }
+        out.push_back(std::move(j));
+      });
+  return out;
+}
 
 bool costJacobiansAvailable(const PlanningProblem& p) {
   return p.integrator.kind == IntegratorKind::Magnus6;
@@ -141,40 +219,13 @@ CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   const bool moving = p.mode != BaseMode::Fixed;
 
   // State: the pose (as magnus6Step computes it) and Theta = d theta / dx.
-  Eigen::Quaterniond attitude = p.base_initial.attitude;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> Theta = Eigen::MatrixXd::Zero(3, nx);
-  Vec3<double> rg = Vec3<double>::Zero();
-  if (moving) {
-    Eigen::Matrix<double, 3, Eigen::Dynamic> unused;
-    rg = p.base_initial.position + p.base_initial.attitude.normalized().toRotationMatrix() * tangent.systemCom(0.0, unused);
-  }
-  Eigen::Matrix<double, 3, Eigen::Dynamic> G1, G2, G3, Drho;
+  AttitudeTangent state(p, tangent);
+  const Eigen::Quaterniond& attitude = state.attitude;
+  const Eigen::Matrix<double, 3, Eigen::Dynamic>& Theta = state.Theta;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Drho;
   double grad6[6];
   const auto step = [&](double t, double h) {
-    if (!moving) return;
-    constexpr double c = detail::kMagnus6Node;
-    const Vec3<double> A1 = -tangent.twist(t + (0.5 - c) * h, G1), A2 = -tangent.twist(t + 0.5 * h, G2),
-                       A3 = -tangent.twist(t + (0.5 + c) * h, G3);
-    Vec3<OmegaJet> a1, a2, a3;
-    for (int r = 0; r < 3; ++r) {
-      a1[r] = OmegaJet(A1[r], r);
-      a2[r] = OmegaJet(A2[r], 3 + r);
-      a3[r] = OmegaJet(A3[r], 6 + r);
-    }
-    const Vec3<OmegaJet> om = detail::magnus6Omega(a1, a2, a3, h);
-    Eigen::Matrix<double, 3, 9> dOm;
-    Vec3<double> omega;
-    for (int r = 0; r < 3; ++r) {
-      omega[r] = om[r].a;
-      for (int k = 0; k < 9; ++k) dOm(r, k) = om[r].v[k];
-    }
-    // psi = -Omega(A), A_g = -w_g: dpsi/dx = sum_g dOmega/dA_g G_g.
-    const Eigen::Matrix<double, 3, Eigen::Dynamic> Dpsi =
-        dOm.leftCols<3>() * G1 + dOm.middleCols<3>(3) * G2 + dOm.rightCols<3>() * G3;
-    const Vec3<double> psi = -omega;
-    const Eigen::Quaterniond E = detail::quaternionExp(psi);
-    Theta = E.toRotationMatrix().transpose() * Theta + rightJacobian(psi) * Dpsi;
-    attitude = attitude * E;
+    if (moving) state.step(t, h);
   };
   // Pose error [p - p_a; log(R_a^T R)] derivative at time t for the current state.
   const auto poseErrorJacobian = [&](double t, const Vec3<double>& rot_error, const Mat3<double>& R) {

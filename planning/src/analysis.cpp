@@ -200,6 +200,33 @@ nlohmann::json refineJson(const PlanningCase& c, const RefineResult& refine, con
 
 }  // namespace
 
+// The collision check of a plan (docs/collision.md): the smallest distance of the case's pairs at
+// kCollisionCheckStep sampling, the base pose from the reference integration (CVODE Adams, rtol
+// 1e-12) at every sample; the same for the straight line, the planner's starting point.
+constexpr double kCollisionCheckStep = 1e-3;  // s
+constexpr int kMaxCollisionSamples = 200001;  // beyond T = 200 s the step grows
+
+std::vector<double> collisionCheckTimes(double T) {
+  const int samples = static_cast<int>(std::min<double>(kMaxCollisionSamples, std::ceil(T / kCollisionCheckStep) + 1));
+  std::vector<double> times(samples);
+  for (int k = 0; k < samples; ++k) times[k] = k + 1 == samples ? T : T * k / (samples - 1);
+  return times;
+}
+
+Clearance denseClearance(const PlanningProblem& p, const Eigen::VectorXd& x) {
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+  const std::vector<double> times = collisionCheckTimes(p.T);
+  std::vector<BasePose<double>> poses(times.size(), p.base_initial);
+  if (p.collision->hasObstaclePairs() && p.mode == BaseMode::Free)
+    poses = integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times).pose;
+  return minimumClearance(p, traj, times, poses);
+}
+
+nlohmann::json clearanceJson(const PlanningProblem& p, const Clearance& c) {
+  return {{"distance_m", c.distance}, {"pair", c.pair >= 0 ? nlohmann::json(p.collision->pairs()[c.pair].name) : nlohmann::json(nullptr)},
+          {"time_s", c.time}};
+}
+
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds) {
   // The refine's discretization of the final solve (the accuracy check may have refined it).
   PlanningProblem p = c.refine_problem;
@@ -266,6 +293,17 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
       {"wall_time_s", {{"search", r.search_seconds}, {"refine", r.refine_seconds}, {"total", wall_seconds}}}};
 
   PlanFigures fig = figuresOf(c, r, reference_terms, xf, respected, wall_seconds);
+  if (p.collision) {
+    const Clearance plan = denseClearance(p, r.x), straight = denseClearance(p, p.formulation.straightLineDecision());
+    fig.clearance_m = plan.distance;
+    summary["collision"] = {{"margin_m", p.collision_margin},
+                            {"pairs", p.collision->pairs().size()},
+                            {"check", {{"step_s", collisionCheckTimes(p.T)[1]},
+                                       {"base_pose", "cvode-adams, rtol 1e-12"}}},
+                            {"minimum", clearanceJson(p, plan)},
+                            {"straight_line", clearanceJson(p, straight)},
+                            {"respected", plan.distance >= p.collision_margin}};
+  }
   if (c.end_effector) {
     fig.end_effector = endEffectorFinal(model, *c.end_effector, qT, xf);
     nlohmann::json e = c.echo["end_effector"];  // the target as read, then where the plan ends
@@ -332,6 +370,11 @@ std::string PlanReport::brief() const {
   std::string out = f.case_name + head + f.stop_reason + dq + nlohmann::json{rpy.x(), rpy.y(), rpy.z()}.dump() +
                     " deg, limits " + (f.limits_respected ? "respected" : "VIOLATED");
   if (f.refined) out += ", " + f.refine_verdict + " (winner: " + f.refine_winner + ")";
+  if (f.clearance_m) {
+    char clearance[64];
+    std::snprintf(clearance, sizeof clearance, ", clearance %.4g m", *f.clearance_m);
+    out += clearance;
+  }
   if (f.end_effector) {
     char ee[160];
     std::snprintf(ee, sizeof ee, ", end effector %.3g m / %.3g deg from the target", f.end_effector->position_error_m,

@@ -212,6 +212,7 @@ class CaseParser {
     readEndEffectorTarget();
     readCost();
     readConstraints();
+    readCollision();
     readIntegrator();
     readSearch();
     readRefine();
@@ -259,6 +260,7 @@ class CaseParser {
                            : loadRobotUrdfString(overrides_.robot_urdf, robot_path_, load_options);
       robot_ = std::make_shared<const RobotModel>(std::move(lr.model));
       robot_warnings_ = lr.warnings;
+      collision_shapes_ = std::move(lr.collisions);
     } catch (const RobotLoadError& e) {
       throw InputError(path_ + ": " + (ee_ && !ee_->frame.empty() ? "end_effector.frame" : "robot") + ": " + e.what());
     }
@@ -487,13 +489,168 @@ class CaseParser {
       fs.w_limits = k.number("w_limits", fs.w_limits);
       fs.w_ee_angle = k.number("w_ee_angle", fs.w_ee_angle);
       fs.w_ee_position = k.number("w_ee_position", fs.w_ee_position);
-      for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position})
+      fs.w_collision = k.number("w_collision", fs.w_collision);
+      for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position,
+                       fs.w_collision})
         if (w < 0) k.fail("", "weights must be >= 0");
+      if (k.has("collision")) collision_.emplace(k.sub("collision"));
     }
     echo_["constraints"] = {{"scheme", order_.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},
                             {"w_dq_per_deg", fs.w_dq}, {"w_base_angle_per_deg", fs.w_base_angle},
                             {"w_base_position_per_m", fs.w_base_position}, {"w_limits", fs.w_limits},
-                            {"w_ee_angle_per_deg", fs.w_ee_angle}, {"w_ee_position_per_m", fs.w_ee_position}};
+                            {"w_ee_angle_per_deg", fs.w_ee_angle}, {"w_ee_position_per_m", fs.w_ee_position},
+                            {"w_collision_per_m", fs.w_collision}};
+  }
+
+  // constraints.collision and obstacles (docs/collision.md): the pairs whose distance the plan
+  // keeps at least margin_m, over the whole motion.
+  void readCollision() {
+    if (!collision_) {
+      if (top_.has("obstacles")) top_.fail("obstacles", "obstacles need constraints.collision (its margin_m)");
+      return;
+    }
+    Fields& c = *collision_;
+    const double margin = c.number("margin_m", problem_->collision_margin);
+    if (!(margin > 0) || margin > 1.0) c.fail("margin_m", "must be in (0, 1] m");
+    std::vector<Obstacle> obstacles = readObstacles();
+    std::unique_ptr<CollisionModel> model;
+    try {
+      model = std::make_unique<CollisionModel>(*robot_, collision_shapes_, obstacles);
+    } catch (const std::invalid_argument& e) {
+      top_.fail("robot", std::string("collision geometry: ") + e.what());
+    }
+    // Pairs the case ignores, by body: [[link, link], ...] (a body is named by its URDF link).
+    std::set<std::pair<int, int>> ignored_bodies;
+    nlohmann::json ignore_echo = nlohmann::json::array();
+    if (c.has("ignore")) {
+      const YAML::Node list = c.node("ignore");
+      if (!list.IsSequence()) c.fail("ignore", "expected a list of [link, link] pairs");
+      for (size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "item " + std::to_string(i);
+        if (!list[i].IsSequence() || list[i].size() != 2 || !list[i][0].IsScalar() || !list[i][1].IsScalar())
+          c.fail("ignore", where + ": expected [link, link]");
+        const int a = bodyIndex(c, list[i][0].as<std::string>(), where), b = bodyIndex(c, list[i][1].as<std::string>(), where);
+        ignored_bodies.insert({std::min(a, b), std::max(a, b)});
+        ignore_echo.push_back({list[i][0].as<std::string>(), list[i][1].as<std::string>()});
+      }
+    }
+    // Self pairs that overlap at the start are the geometry's own overlaps (a shape reaching over
+    // a joint, such as the stand-ins of links around a zero-length one): they are left out and
+    // listed. A pair within the margin but apart at the start, an obstacle within it, or a self
+    // pair within it at a fixed end makes every plan infeasible: refused, naming the pair.
+    CollisionData data(*robot_, *model);
+    computeDistances(*robot_, *model, data, q0_, basePlacement(problem_->base_initial));
+    std::vector<bool> keep(model->pairs().size(), true);
+    nlohmann::json at_start = nlohmann::json::array();
+    for (size_t k = 0; k < keep.size(); ++k) {
+      const CollisionPair& pr = model->pairs()[k];
+      const double d = data.pairs[k].distance;
+      if (!pr.obstacle && ignored_bodies.count({pr.body_a, pr.body_b})) {
+        keep[k] = false;
+      } else if (d < margin) {
+        char text[64];
+        std::snprintf(text, sizeof text, "%.6g m", d);
+        if (pr.obstacle || d >= 0)
+          top_.fail("q0_deg", "the start puts " + pr.name + " at " + text +
+                                  ", within constraints.collision.margin_m: lower the margin" +
+                                  (pr.obstacle ? std::string(" or move the obstacle")
+                                               : " or add the two bodies to constraints.collision.ignore"));
+        keep[k] = false;
+        at_start.push_back(pr.name);
+      }
+    }
+    CollisionModel kept = model->restricted(keep);
+    if (!free_end_ && !kept.pairs().empty()) {
+      CollisionData end(*robot_, kept);
+      computeDistances(*robot_, kept, end, qf_, basePlacement(problem_->base_initial));
+      for (size_t k = 0; k < kept.pairs().size(); ++k)
+        if (!kept.pairs()[k].obstacle && end.pairs[k].distance < margin) {
+          char d[64];
+          std::snprintf(d, sizeof d, "%.6g m", end.pairs[k].distance);
+          top_.fail("qf_deg", "the end puts " + kept.pairs()[k].name + " at " + d +
+                                  ", within constraints.collision.margin_m (and not at the start: add the bodies to "
+                                  "constraints.collision.ignore if they may touch)");
+        }
+    }
+    nlohmann::json pair_names = nlohmann::json::array();
+    for (const auto& pr : kept.pairs()) pair_names.push_back(pr.name);
+    problem_->collision = std::make_shared<const CollisionModel>(std::move(kept));
+    problem_->collision_margin = margin;
+    echo_["constraints"]["collision"] = {{"margin_m", margin}, {"ignore", ignore_echo},
+                                         {"overlapping_at_start", at_start}, {"pairs", pair_names}};
+    collision_->finish();
+  }
+
+  // A body by its URDF link name (the base link or a moving link).
+  int bodyIndex(Fields& f, const std::string& name, const std::string& where) const {
+    if (name == robot_->base_link) return 0;
+    std::string all = robot_->base_link;
+    for (int i = 0; i < n_; ++i) {
+      if (robot_->joints[i].child_link == name) return i + 1;
+      all += ", " + robot_->joints[i].child_link;
+    }
+    f.fail("ignore", where + ": '" + name + "' is not a body of the robot (" + all + ")");
+  }
+
+  // obstacles: [{name, box: {size_m, position_m, rpy_deg}}, {sphere: {radius_m, position_m}},
+  // {cylinder: {radius_m, length_m, position_m, rpy_deg}}], inertial frame.
+  std::vector<Obstacle> readObstacles() {
+    std::vector<Obstacle> out;
+    nlohmann::json echo = nlohmann::json::array();
+    if (!top_.has("obstacles")) {
+      echo_["obstacles"] = echo;
+      return out;
+    }
+    const YAML::Node list = top_.node("obstacles");
+    if (!list.IsSequence()) top_.fail("obstacles", "expected a list");
+    constexpr double kMaxSize = 1e4;  // m: beyond it a size is a typo, and FCL's arithmetic loses its digits
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string where = "obstacles[" + std::to_string(i) + "]";
+      if (!list[i].IsMap()) top_.fail("obstacles", "item " + std::to_string(i) + ": expected a mapping");
+      Fields f(list[i], path_, where);
+      Obstacle o;
+      o.name = f.text("name", "obstacle " + std::to_string(i + 1));
+      o.shape.body = -1;
+      const int kinds = f.has("box") + f.has("sphere") + f.has("cylinder");
+      if (kinds != 1) f.fail("", "give exactly one of box, sphere, cylinder");
+      const std::string kind = f.has("box") ? "box" : f.has("sphere") ? "sphere" : "cylinder";
+      Fields g = f.sub(kind);
+      const auto size = [&](const std::string& key) {
+        const double v = g.number(key);
+        if (!(v > 0 && v <= kMaxSize)) g.fail(key, "must be in (0, 1e4] m");
+        return v;
+      };
+      nlohmann::json e = {{"name", o.name}};
+      if (kind == "box") {
+        o.shape.kind = BodyShape::Kind::Box;
+        const Eigen::VectorXd edges = g.vector("size_m", 3);
+        for (int k = 0; k < 3; ++k)
+          if (!(edges[k] > 0 && edges[k] <= kMaxSize)) g.fail("size_m", "every edge must be in (0, 1e4] m");
+        o.shape.size = edges;
+        e["box"] = {{"size_m", toStd(edges)}};
+      } else if (kind == "sphere") {
+        o.shape.kind = BodyShape::Kind::Sphere;
+        o.shape.radius = size("radius_m");
+        e["sphere"] = {{"radius_m", o.shape.radius}};
+      } else {
+        o.shape.kind = BodyShape::Kind::Cylinder;
+        o.shape.radius = size("radius_m");
+        o.shape.length = size("length_m");
+        e["cylinder"] = {{"radius_m", o.shape.radius}, {"length_m", o.shape.length}};
+      }
+      const Eigen::VectorXd position = g.vector("position_m", 3);
+      if (position.cwiseAbs().maxCoeff() > kMaxSize) g.fail("position_m", "beyond 1e4 m");
+      const Eigen::VectorXd rpy = kind != "sphere" && g.has("rpy_deg") ? g.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
+      o.shape.placement = basePlacement(basePoseFromRpyDeg(position, rpy));
+      e[kind]["position_m"] = toStd(position);
+      if (kind != "sphere") e[kind]["rpy_deg"] = toStd(rpy);
+      g.finish();
+      f.finish();
+      echo.push_back(e);
+      out.push_back(std::move(o));
+    }
+    echo_["obstacles"] = echo;
+    return out;
   }
 
   // The integrator and quadrature of the search problem. Defaults: PlanningProblem's own (the
@@ -679,6 +836,8 @@ class CaseParser {
   const CaseOverrides& overrides_;
   Fields top_;
   std::optional<Fields> eef_, tr_;  // sections that live to the end (finished before the result is built)
+  std::optional<Fields> collision_;  // constraints.collision, read after the base
+  std::vector<BodyShape> collision_shapes_;
   std::string name_, robot_path_, mode_, form_ = "paper";
   std::shared_ptr<const RobotModel> robot_;
   std::vector<std::string> robot_warnings_;

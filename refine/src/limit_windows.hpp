@@ -58,7 +58,7 @@ class LimitWindows final : public WindowRows {
   }
 
   // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
-  std::vector<double> tolerances() const {
+  std::vector<double> tolerances() const override {
     std::vector<double> tol;
     for (const LimitCurve& c : curves_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * bounds(c).scale);
     return tol;

@@ -2,6 +2,7 @@
 
 #include "aerom/search/parallel.hpp"
 #include "limit_windows.hpp"
+#include "collision_windows.hpp"
 #include "torque_windows.hpp"
 
 #include <ceres/ceres.h>
@@ -19,7 +20,9 @@ namespace {
 
 using detail::LimitKind;
 using detail::LimitWindows;
+using detail::CollisionWindows;
 using detail::TorqueWindows;
+using detail::WindowRows;
 
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
@@ -152,11 +155,14 @@ class NlpSolver {
   enum class Mode { Objective, ClosestApproach };
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
-  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits, const TorqueWindows& torques,
-                     const SearchBounds& box) {
+  // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
+  nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits,
+                     const std::vector<const WindowRows*>& path_rows, const SearchBounds& box) {
     mode_ = mode;
     limits_ = &limits;
-    torques_ = &torques;
+    path_rows_.clear();
+    for (const WindowRows* rows : path_rows)
+      if (rows->size() > 0) path_rows_.push_back({this, rows});
     const bool epigraph = mode == Mode::Objective && nodes_ > 0;
     const int nz = nx_ + (epigraph ? 1 : 0);
     std::unique_ptr<std::remove_pointer_t<nlopt_opt>, decltype(&nlopt_destroy)> opt(
@@ -192,11 +198,11 @@ class NlpSolver {
                                              tol.data()),
             "add_inequality_mconstraint");
     }
-    if (torques.size() > 0) {
-      const std::vector<double> tol = torques.tolerances();
-      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(torques.size()), &NlpSolver::constraint<&NlpSolver::torquesImpl>,
-                                             this, tol.data()),
-            "add_inequality_mconstraint (torque)");
+    for (PathRows& rows : path_rows_) {
+      const std::vector<double> tol = rows.rows->tolerances();
+      check(nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(rows.rows->size()), &NlpSolver::pathConstraint,
+                                             &rows, tol.data()),
+            "add_inequality_mconstraint (path rows)");
     }
     if (epigraph) {
       const std::vector<double> tol(nodes_, 0.0);
@@ -294,7 +300,8 @@ class NlpSolver {
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
     viol = std::max(viol, limits_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
-    viol = std::max(viol, torques_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
+    for (const PathRows& rows : path_rows_)
+      viol = std::max(viol, rows.rows->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
@@ -311,8 +318,18 @@ class NlpSolver {
   void limitsImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
   }
-  void torquesImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
-    torques_->evaluate(z, result, grad, static_cast<int>(n));
+  struct PathRows {
+    NlpSolver* solver;
+    const WindowRows* rows;
+  };
+  static void pathConstraint(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
+    const auto* self = static_cast<PathRows*>(data);
+    try {
+      self->rows->evaluate(z, result, grad, static_cast<int>(n));
+    } catch (...) {
+      std::fill(result, result + m, 0.0);
+      self->solver->fail();
+    }
   }
   void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
     const RefineFunctions& v = atZ(z, grad != nullptr);
@@ -333,7 +350,7 @@ class NlpSolver {
   bool tangent_;
   Mode mode_ = Mode::Objective;
   const LimitWindows* limits_ = nullptr;
-  const TorqueWindows* torques_ = nullptr;
+  std::vector<PathRows> path_rows_;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
@@ -344,13 +361,23 @@ class NlpSolver {
 };
 
 
+// How far the path constraints beyond the joint limits are exceeded at their extrema: the
+// torques' (torqueLimitExcess, N m) plus the collision margin's shortfall at the distance's
+// windowed minima (m; CollisionWindows without tightening). 0: all hold.
+double pathExcess(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
+                  const Eigen::VectorXd& x) {
+  double excess = torqueLimitExcess(p.model(), traj, p.mode, p.limits);
+  if (p.collision) excess += std::max(0.0, CollisionWindows(p, limitWindowCount(o, p.formulation), 0.0).maxExcess(x));
+  return excess;
+}
+
 // Objective, |h|, exact limits and the search violation of a candidate.
 void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
   const Fitness f = evaluateFitness(p, fitness, c.x.data());
   c.gamma = f.objective;
   c.violation = f.violation;
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
-  c.limit_violation = exactLimitViolation(traj, p.limits) + torqueLimitExcess(p.model(), traj, p.mode, p.limits);
+  c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -381,6 +408,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   const int windows = limitWindowCount(o, p.formulation);
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
   const TorqueWindows torques(p, windows, o.limit_tightening);
+  const CollisionWindows collisions(p, windows, o.limit_tightening);
   const int m = constraintSize(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
@@ -390,7 +418,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   auto run = [&](NlpSolver::Mode mode) {
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       const Eigen::VectorXd before = c.x;
-      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, torques, box));
+      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, {&torques, &collisions}, box));
       ++c.solves;
       // SLSQP ended with the equalities far from met: they are out of reach from here (the
       // linearized constraints are inconsistent), and more rounds only repeat that; the closest
@@ -398,7 +426,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       if (mode == NlpSolver::Mode::Objective && h_norm() > kNearFeasible) break;
       const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
       const LimitMargins lm = exactLimitMargins(traj, p.limits);
-      if (lm.respected() && torqueLimitExcess(p.model(), traj, p.mode, p.limits) == 0) break;
+      if (lm.respected() && pathExcess(p, o, traj, c.x) == 0) break;
       int added = 0;
       for (const auto& j : lm.joints)
         if ((j.margin_q_low < 0 || j.margin_q_high < 0) && !limits.has(j.joint, LimitKind::Q)) {
@@ -420,7 +448,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     extra_evaluations += projected.evaluations;
     c.history = std::move(projected.history);  // its evaluations happened, kept or not
     const BezierTrajectory<double> traj(p.formulation.controlPoints(projected.x.data()), p.T);
-    if (exactLimitViolation(traj, p.limits) == 0 && torqueLimitExcess(p.model(), traj, p.mode, p.limits) == 0 &&
+    if (exactLimitViolation(traj, p.limits) == 0 && pathExcess(p, o, traj, projected.x) == 0 &&
         refineConstraints(p, o, projected.x).norm() < h_solved) {
       c.x = projected.x;
       c.status += " + PROJECTED";

@@ -35,7 +35,7 @@ class TorqueWindows final : public WindowRows {
 
   // Rows: per limited joint (ascending), per window, the upper side, then the lower one.
   int size() const override { return 2 * windows_ * static_cast<int>(joints_.size()); }
-  std::vector<double> tolerances() const {
+  std::vector<double> tolerances() const override {
     std::vector<double> tol;
     for (int i : joints_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * p_.limits.torque_max[i]);
     return tol;

@@ -1,5 +1,6 @@
 #pragma once
-// What the refine's window constraints share (limit_windows.hpp, torque_windows.hpp): rows
+// What the refine's window constraints share (limit_windows.hpp, torque_windows.hpp,
+// collision_windows.hpp): rows
 // g(x) <= 0 with their Jacobian, computed together at one x and cached, since NLopt asks for the
 // values and the rows at the same point and the progress record for the values again. Private to
 // aerom::refine. The PlanningProblem is borrowed: it must outlive the rows.
@@ -14,6 +15,8 @@ class WindowRows {
  public:
   virtual ~WindowRows() = default;
   virtual int size() const = 0;
+  // NLopt's tolerance per row (a row may exceed its tightened bound by up to this).
+  virtual std::vector<double> tolerances() const = 0;
   int windows() const { return windows_; }
 
   // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the

@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "aerom/collision.hpp"
 #include "aerom/cost/dynamics.hpp"
 #include "aerom/integrators.hpp"
 
@@ -109,6 +110,10 @@ struct PlanningProblem {
   JointLimits limits;
   IntegratorSettings integrator;              // kind, CVODE tolerances; fixed-step: max step T / steps
   QuadratureSettings quadrature;
+  // Collision avoidance (aerom/collision.hpp): every pair of `collision` keeps its signed distance
+  // >= collision_margin (m, > 0) over the whole motion. Null: no collision constraint.
+  std::shared_ptr<const CollisionModel> collision;
+  double collision_margin = 0.02;
 
   int decisionSize() const { return formulation.decisionSize(); }
   /// Checks sizes and values; throws std::invalid_argument naming the field.
@@ -174,6 +179,23 @@ double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>
                          const JointLimits& limits);
 double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits& limits);
 
+/// The smallest signed distance of the problem's collision pairs over the given times, with the
+/// base pose at each (inertial; used by obstacle pairs only), and where it is. Exact (FCL's value)
+/// whenever it is below `exact_below` (m); beyond it, it may be a pair's bounding-sphere bound
+/// (collision.hpp), which still decides every comparison with a margin <= exact_below. Pairs
+/// whose bound exceeds the smallest exact distance found so far are not computed (they cannot be
+/// the minimum). Without a collision model: distance +inf, pair -1.
+struct Clearance {
+  double distance = std::numeric_limits<double>::infinity();  // m
+  int pair = -1;                                               // index into collision->pairs()
+  double time = 0;                                             // s
+};
+Clearance minimumClearance(const PlanningProblem& problem, const BezierTrajectory<double>& trajectory,
+                           const std::vector<double>& times, const std::vector<BasePose<double>>& poses,
+                           double exact_below = std::numeric_limits<double>::infinity());
+/// T_I,B as a Placement (R from the normalized attitude).
+Placement<double> basePlacement(const BasePose<double>& pose);
+
 /// All terms on the fixed-step path (problem.integrator.kind a fixed-step method: rk4, lie, magnus4, magnus6). Templated:
 /// S = double or ceres::Jet; `model` is problem.model() cast to S.
 template <typename S>
@@ -213,6 +235,18 @@ struct CostJacobians {
 };
 CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x);
 bool costJacobiansAvailable(const PlanningProblem& problem);
+
+/// The base pose at each of the increasing `times` in [0, T] by the same Magnus6 steps (landing on
+/// every time, steps of at most T / integrator.steps), with its derivatives with respect to x:
+/// `attitude` = Theta (3 x nx, right perturbations R Exp(dtheta)) and `position` = d p_B / dx
+/// (3 x nx, inertial) from the CoM invariant p_B = r_g - R rho_g(q), as evaluateCostJacobians.
+/// Requires problem.integrator.kind == Magnus6 (throws std::invalid_argument).
+struct BasePoseJacobian {
+  BasePose<double> pose;
+  Eigen::MatrixXd attitude, position;
+};
+std::vector<BasePoseJacobian> basePoseJacobians(const PlanningProblem& problem, const double* x,
+                                                const std::vector<double>& times);
 
 // ---- Ceres functors: one parameter block, the decision vector (size problem.decisionSize()). ----
 // Use with ceres::DynamicAutoDiffCostFunction<F, 4>; makeCostFunction below does the wiring.
@@ -312,8 +346,9 @@ struct FitnessSettings {
   // Violation v = w_dq ||dq||_deg + w_base_angle ||dchi_b attitude||_deg + w_base_position ||dchi_b position||_m
   //             + w_ee_angle ||dchi_e attitude||_deg + w_ee_position ||dchi_e position||_m
   //             + w_limits (sum of the exceedances of the exact extrema, exactLimitViolation)
+  //             + w_collision max(0, margin - the smallest distance at the quadrature nodes) (m)
   double w_dq = 100.0, w_base_angle = 100.0, w_base_position = 100.0;
-  double w_ee_angle = 0.0, w_ee_position = 0.0, w_limits = 1000.0;
+  double w_ee_angle = 0.0, w_ee_position = 0.0, w_limits = 1000.0, w_collision = 1000.0;
 };
 
 struct Fitness {

@@ -1,0 +1,180 @@
+#pragma once
+// The refine's collision constraint d(t) >= margin at the distance's minima, as constraints that
+// follow the iterate: CollisionWindows. Private to aerom::refine (refine.cpp); tests/test_refine.cpp
+// checks its rows against dense samples and its gradients against central differences.
+//
+// As TorqueWindows does for the torques: t in [0, T] is cut into equal windows, and per group and
+// window there is one row
+//     g = bound - min_window d_group(t; x),   bound = margin (1 + tightening),
+// where a group is a pair of bodies (the smallest distance of their shapes' pairs) or a body and
+// an obstacle, so that the rows do not grow with the number of shapes. The window's minimum comes
+// from kSamplesPerWindow + 1 samples, then Brent (Boost) on the best sample's bracket. At the
+// minimizer t* the gradient is -dd/dx (Danskin), from the nearest points (collision.hpp):
+//   self pair:      dd/dx = dd/dq W0(u*), the decision basis of q at u* = t*/T;
+//   obstacle pair:  dd/dx = dd/dq W0(u*) + dd/dtheta Theta(t*) + dd/dp_B dp_B/dx(t*), the base
+//                   pose's derivatives from basePoseJacobians (cost.hpp, Magnus6).
+// The base pose of obstacle pairs at a sample comes from the problem's fixed-step integrator
+// landing on every sample, and between samples from one step of it from the sample before.
+// A group whose samples all stay beyond kFarFactor * bound is far from binding: it is not polished,
+// its row is bound - (that bounding distance), negative, with a zero gradient (inactive in SLSQP's
+// QP), which keeps an evaluation's cost to the groups that matter.
+// The PlanningProblem is borrowed: it must outlive the CollisionWindows.
+#include <boost/math/tools/minima.hpp>
+
+#include <map>
+
+#include "window_rows.hpp"
+
+namespace aerom::detail {
+
+class CollisionWindows final : public WindowRows {
+ public:
+  static constexpr int kSamplesPerWindow = 8;
+  static constexpr double kFarFactor = 3.0;
+
+  CollisionWindows(const PlanningProblem& p, int windows, double tightening) : WindowRows(p, windows, tightening) {
+    if (!p.collision) return;
+    std::map<std::pair<int, int>, int> index;  // (body a, body b or -1 - obstacle) -> group
+    const auto& pairs = p.collision->pairs();
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const std::pair<int, int> key{pairs[k].body_a, pairs[k].obstacle ? -1 - pairs[k].shape_b : pairs[k].body_b};
+      const auto [it, added] = index.emplace(key, static_cast<int>(groups_.size()));
+      if (added) groups_.push_back({});
+      groups_[it->second].pairs.push_back(static_cast<int>(k));
+      groups_[it->second].obstacle = pairs[k].obstacle;
+      obstacles_ = obstacles_ || pairs[k].obstacle;
+    }
+  }
+
+  // Rows: per group (in the order of their first pair), per window.
+  int size() const override { return windows_ * static_cast<int>(groups_.size()); }
+  std::vector<double> tolerances() const override {
+    return std::vector<double>(size(), 0.5 * tightening_ * p_.collision_margin);
+  }
+
+ private:
+  struct Group {
+    std::vector<int> pairs;
+    bool obstacle = false;
+  };
+
+  double bound() const { return p_.collision_margin * (1 + tightening_); }
+
+  // Distances of every pair at t, with the base pose (R, p_B).
+  void distancesAt(const BezierTrajectory<double>& traj, double t, const BasePose<double>& pose, CollisionData& data) const {
+    VecX<double> q(p_.model().nq());
+    traj.evaluate(t, &q);
+    computeDistances(p_.model(), *p_.collision, data, q, basePlacement(pose), kFarFactor * bound());
+  }
+  static double groupDistance(const Group& g, const CollisionData& data, int* which = nullptr) {
+    double best = HUGE_VAL;
+    for (int k : g.pairs)
+      if (data.pairs[k].distance < best) {
+        best = data.pairs[k].distance;
+        if (which) *which = k;
+      }
+    return best;
+  }
+
+  void compute(const double* x, double* g, double* J) const override {
+    const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint(), n = p_.model().nq();
+    const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
+    const int samples = windows_ * kSamplesPerWindow;
+    std::vector<double> times(samples + 1);
+    for (int k = 0; k <= samples; ++k) times[k] = k == samples ? p_.T : p_.T * k / samples;
+    BaseTwistSignal<double> twist(p_.model(), traj, p_.mode);
+    const bool moving = obstacles_ && p_.mode != BaseMode::Fixed;
+    std::vector<BasePose<double>> poses(times.size(), p_.base_initial);
+    Vec3<double> rg = Vec3<double>::Zero();
+    if (moving) {
+      poses = integrateFixedStepThrough(twist, p_.base_initial, p_.integrator.kind, times, p_.T / p_.integrator.steps);
+      rg = systemCom(twist, 0.0, p_.base_initial);
+    }
+    // The pose at any t: one step from the sample at or before it.
+    const auto poseAt = [&](double t) {
+      const int k = std::clamp(static_cast<int>(std::floor(t / p_.T * samples)), 0, samples);
+      BasePose<double> pose = poses[k];
+      if (moving && t > times[k]) fixedStep(twist, p_.integrator.kind, times[k], t - times[k], rg, pose);
+      return pose;
+    };
+    CollisionData data(p_.model(), *p_.collision);
+    const int groups = static_cast<int>(groups_.size());
+    std::vector<double> best((groups) * windows_, HUGE_VAL);
+    std::vector<int> best_sample(best.size(), 0);
+    for (int k = 0; k <= samples; ++k) {
+      distancesAt(traj, times[k], poses[k], data);
+      const int w_lo = std::max(0, (k - 1) / kSamplesPerWindow), w_hi = std::min(windows_ - 1, k / kSamplesPerWindow);
+      for (int gi = 0; gi < groups; ++gi) {
+        const double d = groupDistance(groups_[gi], data);
+        for (int w = w_lo; w <= w_hi; ++w)  // a window's end sample belongs to both windows it joins
+          if (d < best[gi * windows_ + w]) {
+            best[gi * windows_ + w] = d;
+            best_sample[gi * windows_ + w] = k;
+          }
+      }
+    }
+    struct Minimum {
+      int row, pair;
+      double t;
+    };
+    std::vector<Minimum> polished;
+    const int bits = std::numeric_limits<double>::digits / 2;
+    for (int gi = 0; gi < groups; ++gi)
+      for (int w = 0; w < windows_; ++w) {
+        const int row = gi * windows_ + w;
+        g[row] = bound() - best[row];
+        if (best[row] > kFarFactor * bound()) continue;  // far from binding: no gradient
+        const int k = best_sample[row];
+        const double a = times[std::max(k - 1, w * kSamplesPerWindow)],
+                     b = times[std::min(k + 1, (w + 1) * kSamplesPerWindow)];
+        std::uintmax_t iterations = 60;
+        const auto r = boost::math::tools::brent_find_minima(
+            [&](double t) {
+              distancesAt(traj, t, poseAt(t), data);
+              return groupDistance(groups_[gi], data);
+            },
+            a, b, bits, iterations);
+        const double t = r.second < best[row] ? r.first : times[k];
+        distancesAt(traj, t, poseAt(t), data);
+        int pair = -1;
+        best[row] = groupDistance(groups_[gi], data, &pair);
+        g[row] = bound() - best[row];
+        if (pair >= 0 && !data.pairs[pair].bound_only) polished.push_back({row, pair, t});
+      }
+    // Gradients at the minimizers; obstacle rows need the base pose's derivatives there.
+    std::vector<double> obstacle_times;
+    for (const Minimum& m : polished)
+      if (p_.collision->pairs()[m.pair].obstacle) obstacle_times.push_back(m.t);
+    std::sort(obstacle_times.begin(), obstacle_times.end());
+    obstacle_times.erase(std::unique(obstacle_times.begin(), obstacle_times.end()), obstacle_times.end());
+    const std::vector<BasePoseJacobian> base =
+        obstacle_times.empty() || !costJacobiansAvailable(p_) ? std::vector<BasePoseJacobian>{}
+                                                              : basePoseJacobians(p_, x, obstacle_times);
+    for (const Minimum& m : polished) {
+      const bool obstacle = p_.collision->pairs()[m.pair].obstacle;
+      BasePose<double> pose = poseAt(m.t);
+      const BasePoseJacobian* bj = nullptr;
+      if (obstacle && !base.empty()) {
+        const size_t at = std::lower_bound(obstacle_times.begin(), obstacle_times.end(), m.t) - obstacle_times.begin();
+        bj = &base[at];
+        pose = bj->pose;
+      }
+      distancesAt(traj, m.t, pose, data);
+      if (data.pairs[m.pair].bound_only) continue;
+      const DistanceGradient dg = distanceGradient(p_.model(), *p_.collision, data, m.pair, basePlacement(pose));
+      const DecisionBasis b0 = p_.formulation.basis(p_.T, 0, std::clamp(m.t / p_.T, 0.0, 1.0));
+      double* row = J + static_cast<size_t>(m.row) * nx;
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < per; ++k) row[j * per + k] = -dg.dq[j] * b0.w[k];
+      if (bj) {
+        const Eigen::RowVectorXd base_part = dg.dtheta * bj->attitude + dg.dposition * bj->position;
+        for (int d = 0; d < nx; ++d) row[d] -= base_part[d];
+      }
+    }
+  }
+
+  std::vector<Group> groups_;
+  bool obstacles_ = false;
+};
+
+}  // namespace aerom::detail
