@@ -3,10 +3,13 @@
 //   case3-general: degree 8 (18 variables), refine.steps 36, final-attitude constraint
 //   case2-general: degree 12 (42 variables), refine.steps 12
 // and the motor torques (cost/dynamics.hpp) on the paper robot: one inverse dynamics, its Jacobians,
-// and the refine's torque rows of case2-general at 0.3 N m (case6-torque) with their gradients.
+// and the refine's torque rows of case2-general at 0.3 N m (case6-torque) with their gradients;
+// the collision distances (FCL) of one configuration and the refine's collision rows of
+// case5-collision (margin 2 cm, the post) with their gradients, without and with the post.
 //   build/bench/bench_refine [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include "../refine/src/collision_windows.hpp"
 #include "../refine/src/torque_windows.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/refine.hpp"
@@ -100,6 +103,48 @@ void BM_TorqueSamples(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(torqueRanges(robot(), traj, BaseMode::Free, 0.0, s.problem.T, 1000, never));
   state.counters["per_point_us"] = benchmark::Counter(1001.0 * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+// case5-collision's collision model: the example robot's shapes, and with `post` its obstacle.
+std::shared_ptr<const CollisionModel> case5Collision(bool post) {
+  const LoadedRobot r = loadRobotUrdfFile(std::string(AEROM_SOURCE_DIR) + "/examples/robots/zhao2022_aerom.urdf");
+  std::vector<Obstacle> obstacles;
+  if (post) {
+    Obstacle o{"post", {}};
+    o.shape.kind = BodyShape::Kind::Sphere;
+    o.shape.body = -1;
+    o.shape.radius = 0.06;
+    o.shape.placement.t = Vec3<double>(0.97, -0.044, -1.015);
+    obstacles.push_back(o);
+  }
+  return std::make_shared<const CollisionModel>(robot(), r.collisions, obstacles);
+}
+// All pairs of one configuration, exactly (no culling), and culled at 6 cm (the refine's reach).
+void BM_CollisionDistances(benchmark::State& state) {
+  const auto cm = case5Collision(true);
+  CollisionData data(robot(), *cm);
+  const VecX<double> q = VecX<double>::LinSpaced(6, -0.5, 0.7);
+  const double exact_below = state.range(0) ? 0.06 : HUGE_VAL;
+  for (auto _ : state) {
+    computeDistances(robot(), *cm, data, q, Placement<double>::Identity(), exact_below);
+    benchmark::DoNotOptimize(data.pairs.data());
+  }
+  state.counters["pairs"] = static_cast<double>(cm->pairs().size());
+}
+void BM_CollisionRows(benchmark::State& state) {
+  Setup s = makeCase(false);
+  s.problem.collision = case5Collision(state.range(0) == 1);
+  const int windows = limitWindowCount(s.options, s.problem.formulation);
+  std::vector<double> g, J;
+  Eigen::VectorXd x = s.x;
+  for (auto _ : state) {
+    const detail::CollisionWindows cw(s.problem, windows, s.options.limit_tightening);  // no cache between iterations
+    g.resize(cw.size());
+    J.resize(static_cast<size_t>(cw.size()) * x.size());
+    cw.evaluate(x.data(), g.data(), J.data(), static_cast<int>(x.size()));
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK(BM_CollisionDistances)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CollisionRows)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TorqueSamples)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointTorques)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_JointTorqueJacobians)->Unit(benchmark::kMicrosecond);

@@ -43,6 +43,7 @@ struct PyRobot {
   std::shared_ptr<const RobotModel> model;
   std::vector<std::string> warnings;
   std::vector<BodyShape> visuals;  // as loaded; stand-ins only for a robot that came without them
+  std::vector<BodyShape> collisions;  // the same for the <collision> shapes
   // What it was made from (the pickled state): the URDF text, its source name, the load options
   // and the edits since. Empty text: a robot that cannot be rebuilt (none the bindings hand out).
   std::string urdf_text, source;
@@ -57,6 +58,7 @@ PyRobot robotFromText(std::string text, const std::string& source, const RobotLo
   out.model = std::make_shared<const RobotModel>(std::move(r.model));
   out.warnings = std::move(r.warnings);
   out.visuals = std::move(r.visuals);
+  out.collisions = std::move(r.collisions);
   out.urdf_text = std::move(text);
   out.source = source;
   out.options = o;
@@ -120,6 +122,26 @@ Eigen::Matrix4d homogeneous(const Placement<double>& T) {
   H.topLeftCorner<3, 3>() = T.R;
   H.topRightCorner<3, 1>() = T.t;
   return H;
+}
+
+// One configuration's pair distances as a dict: names, distances (m), nearest points (n x 3).
+py::dict distancesDict(const CollisionModel& cm, const CollisionData& data) {
+  const Eigen::Index n = static_cast<Eigen::Index>(data.pairs.size());
+  std::vector<std::string> names;
+  Eigen::VectorXd d(n);
+  Eigen::MatrixXd a(n, 3), b(n, 3);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    names.push_back(cm.pairs()[k].name);
+    d[k] = data.pairs[k].distance;
+    a.row(k) = data.pairs[k].point_a.transpose();
+    b.row(k) = data.pairs[k].point_b.transpose();
+  }
+  py::dict out;
+  out["pairs"] = names;
+  out["distance"] = d;
+  out["point_a"] = a;
+  out["point_b"] = b;
+  return out;
 }
 
 py::dict shapeDict(const BodyShape& s) {
@@ -282,7 +304,9 @@ py::object pythonCase(PlanningCase c, const std::string& yaml, const std::string
   robot.options.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
   robot.model = c.robot;
   robot.warnings = c.robot_warnings;
-  robot.visuals = loadRobotUrdfString(urdf, c.robot_path, robot.options).visuals;
+  LoadedRobot shapes = loadRobotUrdfString(urdf, c.robot_path, robot.options);
+  robot.visuals = std::move(shapes.visuals);
+  robot.collisions = std::move(shapes.collisions);
   robot.urdf_text = urdf;
   robot.source = c.robot_path;
   py::tuple state = py::make_tuple(1, yaml, c.source, base_dir, o.robot_path, o.threads ? py::cast(*o.threads) : py::none(),
@@ -383,6 +407,26 @@ PYBIND11_MODULE(_core, m) {
           },
           "The drawing: one dict per shape (kind, body 0..n, link, placement 4x4 in the body frame, size, radius, "
           "length, mesh, rgba, stand_in), from the URDF's <visual> elements and stand-ins (geometry.hpp)")
+      .def_property_readonly(
+          "collisions",
+          [](const PyRobot& r) {
+            py::list out;
+            for (const auto& s : r.collisions) out.append(shapeDict(s));
+            return out;
+          },
+          "The solid: one dict per shape, as `visuals`, from the URDF's <collision> elements and stand-ins")
+      .def(
+          "distances",
+          [](const PyRobot& r, const Eigen::VectorXd& q) {
+            needSize(q, r.m().nq(), "q");
+            const CollisionModel cm(r.m(), r.collisions);
+            CollisionData data(r.m(), cm);
+            computeDistances(r.m(), cm, data, q, Placement<double>::Identity());
+            return distancesDict(cm, data);
+          },
+          py::arg("q"),
+          "Signed distances (m) of every pair of non-adjacent bodies' collision shapes at q (collision.hpp, FCL): "
+          "{pairs (names), distance, point_a, point_b (nearest points, base frame B)}")
       .def(
           "forward_kinematics",
           [](const PyRobot& r, const Eigen::VectorXd& q) {
@@ -636,9 +680,50 @@ PYBIND11_MODULE(_core, m) {
         r.model = c.robot;
         r.warnings = c.robot_warnings;
         r.visuals = withStandIns(*c.robot, {});
+        r.collisions = r.visuals;
         return py::cast(r);
       })
       .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })
+      .def_property_readonly(
+          "collision_pairs",
+          [](const PlanningCase& c) {
+            std::vector<std::string> names;
+            if (c.refine_problem.collision)
+              for (const auto& pr : c.refine_problem.collision->pairs()) names.push_back(pr.name);
+            return names;
+          },
+          "The pairs constraints.collision keeps apart (empty without it)")
+      .def(
+          "distances",
+          [](const PlanningCase& c, const Eigen::VectorXd& x, const std::vector<double>& samples) {
+            const PlanningProblem& p = c.refine_problem;
+            if (!p.collision) throw py::value_error("distances: the case has no constraints.collision");
+            needSize(x, p.decisionSize(), "x");
+            const std::vector<double> times = sampleTimes("distances", samples, p.T);
+            const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+            const BasePoseSolution sol =
+                integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times);
+            CollisionData data(p.model(), *p.collision);
+            Eigen::MatrixXd d(times.size(), p.collision->pairs().size());
+            Eigen::VectorXd q(p.model().nq());
+            for (size_t k = 0; k < times.size(); ++k) {
+              traj.evaluate(times[k], &q);
+              computeDistances(p.model(), *p.collision, data, q, basePlacement(sol.pose[k]));
+              for (size_t j = 0; j < data.pairs.size(); ++j) d(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) = data.pairs[j].distance;
+            }
+            py::dict out;
+            out["t"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size())));
+            std::vector<std::string> names;
+            for (const auto& pr : p.collision->pairs()) names.push_back(pr.name);
+            out["pairs"] = names;
+            out["distance"] = finiteResult(d, "distances");
+            out["margin_m"] = p.collision_margin;
+            return out;
+          },
+          py::arg("x"), py::arg("samples") = std::vector<double>{},
+          "Signed distances (m) of the case's collision pairs along the motion of decision vector x, at `samples` (s; "
+          "default 201, uniform), the base pose from the reference integration (CVODE Adams, rtol 1e-12): "
+          "{t, pairs, distance (samples x pairs), margin_m}")
       .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })
       .def_property_readonly("decision_size", [](const PlanningCase& c) { return c.refine_problem.decisionSize(); })
       .def("straight_line", [](const PlanningCase& c) { return c.refine_problem.formulation.straightLineDecision(); },

@@ -303,4 +303,30 @@ with _tempfile.TemporaryDirectory() as tmp:
     except ValueError as e:
         check("is not an aerom output folder" in str(e) and os.listdir(tmp) == ["notes.txt"], f"plan(out=) refused: {e}")
 
+# Collision geometry and distances (docs/collision.md).
+solids = robot.collisions
+check(len(solids) == len(shapes) and all(a["kind"] == b["kind"] and np.array_equal(a["placement"], b["placement"])
+                                         for a, b in zip(solids, shapes)),
+      "the example robot's <collision> shapes repeat its visuals")
+dist = robot.distances(np.zeros(6))
+check(len(dist["pairs"]) == len(dist["distance"]) == dist["point_a"].shape[0] and dist["point_b"].shape[1] == 3,
+      "Robot.distances: one distance and two nearest points per pair")
+check(not any(n.startswith("base_link") and "link1:" in n for n in dist["pairs"]), "no pair of adjacent bodies")
+gaps = dist["distance"] > 0
+check(np.allclose(np.linalg.norm(dist["point_b"] - dist["point_a"], axis=1)[gaps], dist["distance"][gaps], atol=1e-9),
+      "the nearest points are the distance apart")
+c5 = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case5-collision.yaml"))
+check(len(c5.collision_pairs) > 100 and any("obstacle 'post'" in n for n in c5.collision_pairs),
+      "Case.collision_pairs: the robot's pairs and the post")
+along = c5.distances(c5.straight_line(), samples=list(np.linspace(0, c5.T, 401)))
+worst = np.unravel_index(np.argmin(along["distance"]), along["distance"].shape)
+check(along["distance"].shape == (401, len(c5.collision_pairs)) and along["margin_m"] == 0.02, "Case.distances shape")
+check(along["distance"][worst] < 0 and along["pairs"][worst[1]] == "tool0:box#2 / obstacle 'post'",
+      "the straight line carries the gripper into the post (%.4f m)" % along["distance"][worst])
+try:
+    case.distances(case.straight_line())
+    check(False, "distances without constraints.collision is refused")
+except ValueError as e:
+    check("constraints.collision" in str(e), "the refusal names constraints.collision")
+
 sys.exit(tally())

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "aerom/collision.hpp"
 #include "aerom/kinematics.hpp"
 #include "commands.hpp"
 #include "io.hpp"
@@ -11,6 +12,31 @@
 namespace aerom::app {
 namespace {
 
+
+// The collision shapes and the pairs a collision constraint checks (docs/collision.md), each with
+// its signed distance at q = 0.
+void printCollisionPairs(std::ostream& o, const LoadedRobot& loaded) {
+  const RobotModel& m = loaded.model;
+  std::vector<int> stand_ins;
+  for (const auto& s : loaded.collisions)
+    if (s.stand_in) stand_ins.push_back(s.body);
+  o << "  collision: " << loaded.collisions.size() - stand_ins.size() << " <collision> shape(s)";
+  if (!stand_ins.empty()) {
+    o << ", stand-ins for body";
+    for (int b : stand_ins) o << ' ' << b;
+    o << " (no <collision>)";
+  }
+  try {
+    const CollisionModel cm(m, loaded.collisions);
+    CollisionData data(m, cm);
+    computeDistances(m, cm, data, VecX<double>::Zero(m.nq()), Placement<double>::Identity());
+    o << "; " << cm.pairs().size() << " pairs of non-adjacent bodies, signed distance at q = 0:\n";
+    for (size_t k = 0; k < cm.pairs().size(); ++k)
+      o << "    " << cm.pairs()[k].name << "  " << data.pairs[k].distance << " m\n";
+  } catch (const std::invalid_argument& e) {
+    o << "; no distance checks: " << e.what() << "\n";
+  }
+}
 
 void printRobot(const std::string& file, bool strict, const std::string& ee) {
   RobotLoadOptions opt;
@@ -49,6 +75,7 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
     o << " (no <visual>)";
   }
   o << "\n";
+  printCollisionPairs(o, loaded);
   const auto& T = m.link_to_end_effector;
   o << "  end effector: '" << m.end_effector_frame << "' at (" << T.t.x() << ", " << T.t.y() << ", " << T.t.z()
     << ") m in the last link frame\n";

@@ -152,7 +152,8 @@ CollisionData::CollisionData(const RobotModel& model, const CollisionModel& coll
     : kinematics(model), shape_in_base(collision.shapes().size()), pairs(collision.pairs().size()) {}
 
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
-                      const VecX<double>& q, const Placement<double>& base_pose, double exact_below) {
+                      const VecX<double>& q, const Placement<double>& base_pose, double exact_below,
+                      const std::vector<int>* only) {
   if (data.shape_in_base.size() != collision.shapes().size() || data.pairs.size() != collision.pairs().size())
     throw std::invalid_argument("computeDistances: the data was not built for this collision model");
   forwardKinematics(model, data.kinematics, q);
@@ -161,7 +162,10 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
     data.shape_in_base[i] = data.kinematics.link[shapes[i].body] * shapes[i].placement;
   const auto& geometry = collision.geometries();
   const size_t robot_shapes = shapes.size();
-  for (size_t k = 0; k < collision.pairs().size(); ++k) {
+  const size_t count = only ? only->size() : collision.pairs().size();
+  for (size_t i = 0; i < count; ++i) {
+    const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
+    if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
     const CollisionPair& p = collision.pairs()[k];
     const CollisionModel::Geometry& ga = *geometry[p.shape_a];
     const CollisionModel::Geometry& gb = *geometry[p.obstacle ? robot_shapes + p.shape_b : p.shape_b];

@@ -60,11 +60,13 @@ class CollisionWindows final : public WindowRows {
 
   double bound() const { return p_.collision_margin * (1 + tightening_); }
 
-  // Distances of every pair at t, with the base pose (R, p_B).
-  void distancesAt(const BezierTrajectory<double>& traj, double t, const BasePose<double>& pose, CollisionData& data) const {
+  // Distances of every pair at t (or of one group's), with the base pose (R, p_B).
+  void distancesAt(const BezierTrajectory<double>& traj, double t, const BasePose<double>& pose, CollisionData& data,
+                   const Group* group = nullptr) const {
     VecX<double> q(p_.model().nq());
     traj.evaluate(t, &q);
-    computeDistances(p_.model(), *p_.collision, data, q, basePlacement(pose), kFarFactor * bound());
+    computeDistances(p_.model(), *p_.collision, data, q, basePlacement(pose), kFarFactor * bound(),
+                     group ? &group->pairs : nullptr);
   }
   static double groupDistance(const Group& g, const CollisionData& data, int* which = nullptr) {
     double best = HUGE_VAL;
@@ -130,12 +132,12 @@ class CollisionWindows final : public WindowRows {
         std::uintmax_t iterations = 60;
         const auto r = boost::math::tools::brent_find_minima(
             [&](double t) {
-              distancesAt(traj, t, poseAt(t), data);
+              distancesAt(traj, t, poseAt(t), data, &groups_[gi]);
               return groupDistance(groups_[gi], data);
             },
             a, b, bits, iterations);
         const double t = r.second < best[row] ? r.first : times[k];
-        distancesAt(traj, t, poseAt(t), data);
+        distancesAt(traj, t, poseAt(t), data, &groups_[gi]);
         int pair = -1;
         best[row] = groupDistance(groups_[gi], data, &pair);
         g[row] = bound() - best[row];
@@ -159,7 +161,10 @@ class CollisionWindows final : public WindowRows {
         bj = &base[at];
         pose = bj->pose;
       }
-      distancesAt(traj, m.t, pose, data);
+      const std::vector<int> one{m.pair};
+      VecX<double> q(n);
+      traj.evaluate(m.t, &q);
+      computeDistances(p_.model(), *p_.collision, data, q, basePlacement(pose), kFarFactor * bound(), &one);
       if (data.pairs[m.pair].bound_only) continue;
       const DistanceGradient dg = distanceGradient(p_.model(), *p_.collision, data, m.pair, basePlacement(pose));
       const DecisionBasis b0 = p_.formulation.basis(p_.T, 0, std::clamp(m.t / p_.T, 0.0, 1.0));

@@ -112,10 +112,12 @@ struct CollisionData {
 };
 
 /// Distances of every pair at joint angles q (rad) and base pose T_I,B (R, p_B) (used by obstacle
-/// pairs only). `exact_below` (m): see Culling above. Runs forwardKinematics(q).
+/// pairs only). `exact_below` (m): see Culling above. `only` (optional): the pair indices to
+/// compute; the other entries of data.pairs are left as they were. Runs forwardKinematics(q).
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
                       const VecX<double>& q, const Placement<double>& base_pose,
-                      double exact_below = std::numeric_limits<double>::infinity());
+                      double exact_below = std::numeric_limits<double>::infinity(),
+                      const std::vector<int>* only = nullptr);
 
 /// The smallest distance in data.pairs (inf without pairs) and its pair index (-1 without pairs).
 std::pair<double, int> minimumDistance(const CollisionData& data);
