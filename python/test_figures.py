@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Every figure of scripts/plot_case.py, on plans of the nine examples (what scripts/run-cases.sh
+"""Every figure of scripts/plot_case.py, on plans of the eleven examples (what scripts/run-cases.sh
 draws), read at a glance:
   - no two tick labels of a y axis alike (a log axis over a flat curve labelled all six 8.0396e2);
   - no legend box over a plotted point (of any axes of the figure);
@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.join(SRC, "scripts"))
 import plot_case  # noqa: E402
 
 CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
-         "case4-ee-general", "case6-torque"]
+         "case4-ee-general", "case5-collision", "case6-torque"]
 sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
 from checks import check, tally  # noqa: E402
 

@@ -102,6 +102,23 @@ def binary_stl(path, triangles):
             f.write(struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *v) for v in tri) + b"\0\0")
 
 
+def test_obstacles():
+    """Obstacles of summary.json's inputs as drawn: sizes and placements in the inertial frame."""
+    inputs = {"obstacles": [{"name": "ball", "sphere": {"radius_m": 0.1, "position_m": [1, 2, 3]}},
+                            {"name": "shelf", "box": {"size_m": [0.2, 0.4, 0.6], "position_m": [0, 0, -1],
+                                                      "rpy_deg": [0, 0, 90]}}]}
+    shapes = view.obstacle_shapes(inputs)
+    check([s["name"] for s in shapes] == ["ball", "shelf"] and shapes[0]["kind"] == "sphere", "obstacle_shapes")
+    tris, colours = view.obstacle_triangles({"obstacles": shapes}, 20)
+    pts = tris.reshape(-1, 3)
+    near_ball = pts[np.linalg.norm(pts - [1, 2, 3], axis=1) < 0.5]
+    check(np.abs(np.linalg.norm(near_ball - [1, 2, 3], axis=1) - 0.1).max() < 1e-12, "sphere vertices on its radius")
+    shelf = pts[np.linalg.norm(pts - [0, 0, -1], axis=1) < 1.0]
+    # Turned 90 deg about z: the 0.2 m edge along y, the 0.4 m edge along x.
+    check(np.allclose(shelf.max(axis=0) - shelf.min(axis=0), [0.4, 0.2, 0.6], atol=1e-12), "box edges after rpy")
+    check(len(colours) == len(tris), "one colour per triangle")
+
+
 def test_geometry(work):
     # A robot without <visual>: stand-ins for every body, each a closed mesh of the stated size.
     bare = aerom.Robot(os.path.join(SRC, "tests", "data", "extreme_mass_ratio.urdf"))
@@ -211,6 +228,22 @@ def test_page(plan, work):
         # From the page's own request on (the browser's start-up tab loads its chrome:// parts before).
         ours = requests[requests.index(page):] if page in requests else requests
         check(ours == [page], f"no network request besides the page itself ({ours})")
+        # The same plan with an obstacle added to its inputs: the page draws it where the case puts it.
+        posted = os.path.join(work, "with-obstacle")
+        shutil.copytree(plan, posted)
+        summary = json.load(open(os.path.join(posted, "summary.json")))
+        summary["inputs"]["obstacles"] = [{"name": "post", "box": {"size_m": [0.1, 0.2, 0.3], "position_m": [1.0, 0.5, -1.0],
+                                                                   "rpy_deg": [0, 0, 30]}}]
+        with open(os.path.join(posted, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        view.write_page(view.load_plan(posted), posted)
+        driver.get("file://" + os.path.abspath(os.path.join(posted, "view.html")))
+        drawn = driver.execute_script("return window.aerom.obstacles()")
+        check(len(drawn) == 1 and drawn[0]["name"] == "obstacle post" and
+              np.abs(np.array(drawn[0]["centre"]) - [1.0, 0.5, -1.0]).max() < 1e-6,
+              f"the page draws the obstacle at its position ({drawn})")
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        check(not errors, f"no console error with an obstacle ({errors})")
     finally:
         driver.quit()
 
@@ -226,6 +259,7 @@ def main():
             return 1
         test_snapshots_and_video(plan)
         test_geometry(work)
+        test_obstacles()
         test_page(plan, work)
     finally:
         shutil.rmtree(work, ignore_errors=True)

@@ -204,8 +204,37 @@ def load_plan(directory, robot_file=None):
         targets.append({"kind": "base_attitude", "rpy_deg": base["desired"]["rpy_deg"],
                         "position_m": base["desired"]["position_m"] if base.get("constrain_position") else None})
     return {"directory": directory, "summary": summary, "trajectory": trajectory, "table": table,
-            "robot": robot, "q": q, "targets": targets,
+            "robot": robot, "q": q, "targets": targets, "obstacles": obstacle_shapes(inputs),
             "name": summary.get("case", os.path.basename(os.path.normpath(directory)))}
+
+
+def obstacle_shapes(inputs):
+    """The case's obstacles (summary.json's inputs.obstacles) as shape dicts (as Robot.visuals, with
+    the placement in the inertial frame)."""
+    out = []
+    for o in inputs.get("obstacles") or []:
+        kind = next(k for k in ("box", "sphere", "cylinder") if k in o)
+        g = o[kind]
+        T = np.eye(4)
+        T[:3, :3] = rotation_from_rpy_deg(g.get("rpy_deg", [0, 0, 0]))
+        T[:3, 3] = g["position_m"]
+        out.append({"kind": kind, "name": o["name"], "placement": T, "size": g.get("size_m", [0, 0, 0]),
+                    "radius": g.get("radius_m", 0.0), "length": g.get("length_m", 0.0),
+                    "rgba": [0.80, 0.20, 0.20, 0.35]})
+    return out
+
+
+def obstacle_triangles(scene, segments):
+    """Every obstacle as triangles in the inertial frame: (triangles (m, 3, 3), colours (m, 4))."""
+    tris, colours = [], []
+    for o in scene["obstacles"]:
+        v, f = shape_mesh(o, segments=segments)
+        T = o["placement"]
+        tris.append((v @ T[:3, :3].T + T[:3, 3])[f])
+        colours.append(np.tile(o["rgba"], (len(f), 1)))
+    if not tris:
+        return np.zeros((0, 3, 3)), np.zeros((0, 4))
+    return np.concatenate(tris), np.concatenate(colours)
 
 
 def base_placements(scene):
@@ -328,6 +357,12 @@ def snapshot_figure(scene, instants=8):
         tris, colours = world_triangles(scene, k, meshes, alpha=alpha, base_alpha=0.45)
         ax.add_collection3d(Poly3DCollection(tris, facecolors=colours, edgecolors="none", gid=f"robot_{k}", zorder=1))
         points.append(tris.reshape(-1, 3))
+    obstacle_tris, obstacle_colours = obstacle_triangles(scene, 20)
+    if len(obstacle_tris):
+        ax.add_collection3d(Poly3DCollection(obstacle_tris, facecolors=obstacle_colours, edgecolors="none",
+                                             gid="obstacles", zorder=1))
+        points.append(obstacle_tris.reshape(-1, 3))
+        ax.plot([], [], color=(0.8, 0.2, 0.2), lw=6, alpha=0.35, label="obstacles")
     centre, half = _scene_scale(np.vstack(points))
     length = 0.25 * half
     for j, k in enumerate(samples):
@@ -393,6 +428,9 @@ def write_video(scene, directory, fps=12, max_video_s=6.0):
     ax.plot(ee[:, 0], ee[:, 1], ee[:, 2], color="0.5", lw=0.8)
     for target in scene["targets"]:
         _draw_target(ax, target, scene, 0.25 * half)
+    obstacle_tris, obstacle_colours = obstacle_triangles(scene, 12)
+    if len(obstacle_tris):
+        ax.add_collection3d(Poly3DCollection(obstacle_tris, facecolors=obstacle_colours, edgecolors="none", zorder=1))
     robot = Poly3DCollection(np.zeros((0, 3, 3)), edgecolors="none", zorder=1)
     ax.add_collection3d(robot)
     triad = [ax.plot([], [], [], color=c, lw=1.5, zorder=5)[0] for c in ("tab:red", "tab:green", "tab:blue")]
@@ -462,6 +500,9 @@ def page_data(scene):
         "targets": [{"kind": t["kind"], "position_m": t["position_m"],
                      "R": rotation_from_rpy_deg(t["rpy_deg"]).tolist() if t["rpy_deg"] is not None else None}
                     for t in scene["targets"]],
+        "obstacles": [{"name": o["name"], "placement": np.asarray(o["placement"]).tolist(), "rgba": o["rgba"],
+                       "vertices": np.round(shape_mesh(o, segments=24)[0], 6).ravel().tolist(),
+                       "faces": shape_mesh(o, segments=24)[1].ravel().tolist()} for o in scene["obstacles"]],
         "subtitle": attitude_error_text(scene["summary"]),
     }
 
