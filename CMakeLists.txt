@@ -25,6 +25,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math brent_find_minima (header-only): torque extrema (cost/dynamics.hpp)
 find_package(fcl 0.7 REQUIRED)  # signed distances of the collision checks (collision/)
+find_package(assimp REQUIRED)   # collision meshes read for their convex hull (collision/)
+find_package(Qhull REQUIRED)    # the convex hull of a collision mesh (collision/)
 find_package(Pagmo QUIET)  # optional: the pagmo-* search algorithms
 
 # Warnings and code-generation options of aerom's own targets. -fno-math-errno: nothing in aerom

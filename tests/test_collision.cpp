@@ -2,7 +2,10 @@
 // pair list, and the URDF's <collision> shapes.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <random>
 
 #include "aerom/collision.hpp"
@@ -104,17 +107,72 @@ TEST(Collision, PairsSkipAdjacentBodiesAndCoverObstacles) {
   EXPECT_EQ(cm.pairs()[5].name, "l2:sphere#1 / obstacle 'wall'");
   const CollisionModel only_first = cm.restricted({true, false, false, false, false, false});
   ASSERT_EQ(only_first.pairs().size(), 1u);
-  // A mesh is refused, naming the shape.
+  // A mesh that cannot be read is refused, naming the shape and the file.
   BodyShape mesh;
   mesh.kind = BodyShape::Kind::Mesh;
   mesh.body = 1;
-  mesh.mesh = "arm.stl";
+  mesh.mesh = "/nonexistent/arm.stl";
+  mesh.size = Vec3<double>::Ones();
   try {
     CollisionModel bad(m, {mesh});
-    FAIL() << "a mesh was accepted";
+    FAIL() << "a missing mesh was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("l1:mesh#0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/arm.stl"), std::string::npos) << e.what();
   }
+}
+
+// A binary STL of triangles (float coordinates).
+void writeStl(const std::string& path, const std::vector<std::array<Vec3<double>, 3>>& triangles) {
+  std::ofstream out(path, std::ios::binary);
+  const char header[80] = "aerom test mesh";
+  out.write(header, 80);
+  const std::uint32_t count = static_cast<std::uint32_t>(triangles.size());
+  out.write(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& t : triangles) {
+    float v[12] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) v[3 + 3 * k + c] = static_cast<float>(t[k][c]);
+    out.write(reinterpret_cast<const char*>(v), sizeof v);
+    const std::uint16_t attributes = 0;
+    out.write(reinterpret_cast<const char*>(&attributes), 2);
+  }
+}
+
+// A unit cube's 12 triangles, with a dent: a pyramid pushed into its +x face (the mesh is not
+// convex; its hull is the cube).
+std::vector<std::array<Vec3<double>, 3>> dentedCube() {
+  std::vector<std::array<Vec3<double>, 3>> t;
+  const auto c = [](int i) { return Vec3<double>(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5); };
+  const int faces[5][4] = {{0, 2, 6, 4}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};  // all but +x
+  for (const auto& f : faces) {
+    t.push_back({c(f[0]), c(f[1]), c(f[2])});
+    t.push_back({c(f[0]), c(f[2]), c(f[3])});
+  }
+  const Vec3<double> dent(0.1, 0, 0);  // inside the cube
+  const int px[4] = {1, 5, 7, 3};
+  for (int k = 0; k < 4; ++k) t.push_back({c(px[k]), c(px[(k + 1) % 4]), dent});
+  return t;
+}
+
+TEST(Collision, MeshesTakePartThroughTheirConvexHull) {
+  const std::string path = ::testing::TempDir() + "/aerom_dented_cube.stl";
+  writeStl(path, dentedCube());
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  BodyShape mesh;
+  mesh.kind = BodyShape::Kind::Mesh;
+  mesh.mesh = path;
+  mesh.size = Vec3<double>(0.6, 0.4, 0.2);  // the URDF scale: a 0.6 x 0.4 x 0.2 box
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.size = mesh.size;
+  // Beside the dented face (+x), over a face, and off a corner: as far as from the box itself.
+  for (const Vec3<double>& c : {Vec3<double>(0.8, 0.05, 0.0), Vec3<double>(0.1, 0.0, 0.5), Vec3<double>(0.5, 0.4, 0.3)}) {
+    const double expected = onePair(m, box, sphereAt(-1, c, 0.1)).distance;
+    EXPECT_NEAR(onePair(m, mesh, sphereAt(-1, c, 0.1)).distance, expected, kFclTol) << c.transpose();
+  }
+  // An overlap is found too.
+  EXPECT_LT(onePair(m, mesh, sphereAt(-1, Vec3<double>(0.3, 0, 0), 0.1)).distance, 0.0);
 }
 
 TEST(Collision, CullingGivesALowerBound) {

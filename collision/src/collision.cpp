@@ -2,9 +2,19 @@
 #include "aerom/collision.hpp"
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
+#include <libqhullcpp/Qhull.h>
+#include <libqhullcpp/QhullError.h>
+#include <libqhullcpp/QhullFacetList.h>
+#include <libqhullcpp/QhullVertexSet.h>
+#include <map>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -22,6 +32,69 @@ namespace {
 
 std::string bodyName(const RobotModel& model, int body) {
   return body == 0 ? model.base_link : model.joints[body - 1].child_link;
+}
+
+// Every vertex of a mesh file (any format Assimp reads: STL, OBJ, COLLADA, ...), with the node
+// transforms of its scene (as ROS's viewers apply them), times the URDF scale: in the shape frame.
+std::vector<Vec3<double>> meshVertices(const BodyShape& s, const std::string& where) {
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(s.mesh, aiProcess_JoinIdenticalVertices);
+  if (!scene || !scene->mRootNode)
+    throw std::invalid_argument(where + ": mesh '" + s.mesh + "': " + importer.GetErrorString());
+  std::vector<Vec3<double>> out;
+  const std::function<void(const aiNode*, const aiMatrix4x4&)> walk = [&](const aiNode* node, const aiMatrix4x4& parent) {
+    const aiMatrix4x4 T = parent * node->mTransformation;
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D p = T * mesh->mVertices[v];
+        out.emplace_back(p.x * s.size.x(), p.y * s.size.y(), p.z * s.size.z());
+      }
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) walk(node->mChildren[c], T);
+  };
+  walk(scene->mRootNode, aiMatrix4x4());
+  for (const auto& v : out)
+    if (!v.allFinite()) throw std::invalid_argument(where + ": mesh '" + s.mesh + "': a vertex is not finite");
+  if (out.size() < 4) throw std::invalid_argument(where + ": mesh '" + s.mesh + "': fewer than 4 vertices");
+  return out;
+}
+
+// The convex hull of a mesh's vertices (Qhull, triangulated) as FCL's Convex: its vertices and
+// its triangles, counter-clockwise seen from outside as fcl::Convex requires.
+std::shared_ptr<fcl::Convexd> meshHull(const BodyShape& s, const std::string& where, double* bounding_radius) {
+  const std::vector<Vec3<double>> points = meshVertices(s, where);
+  std::vector<double> coordinates;
+  for (const auto& p : points) coordinates.insert(coordinates.end(), {p.x(), p.y(), p.z()});
+  orgQhull::Qhull hull;
+  try {
+    hull.runQhull("", 3, static_cast<int>(points.size()), coordinates.data(), "Qt");
+  } catch (const orgQhull::QhullError& e) {
+    throw std::invalid_argument(where + ": mesh '" + s.mesh + "': no convex hull (a flat or degenerate mesh?): " + e.what());
+  }
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  auto faces = std::make_shared<std::vector<int>>();
+  std::map<int, int> index;  // Qhull point id -> hull vertex
+  const auto vertexOf = [&](const orgQhull::QhullVertex& v) {
+    const int id = v.point().id();
+    const auto [it, added] = index.emplace(id, static_cast<int>(vertices->size()));
+    if (added) vertices->push_back(points[id]);
+    return it->second;
+  };
+  int count = 0;
+  for (const orgQhull::QhullFacet& f : hull.facetList()) {
+    std::vector<int> tri;
+    for (const orgQhull::QhullVertex& v : f.vertices()) tri.push_back(vertexOf(v));
+    if (tri.size() != 3) throw std::invalid_argument(where + ": mesh '" + s.mesh + "': a hull facet is not a triangle");
+    const Vec3<double> outward(f.hyperplane().coordinates()[0], f.hyperplane().coordinates()[1], f.hyperplane().coordinates()[2]);
+    const Vec3<double> n = ((*vertices)[tri[1]] - (*vertices)[tri[0]]).cross((*vertices)[tri[2]] - (*vertices)[tri[0]]);
+    if (n.dot(outward) < 0) std::swap(tri[1], tri[2]);
+    faces->insert(faces->end(), {3, tri[0], tri[1], tri[2]});
+    ++count;
+  }
+  *bounding_radius = 0;
+  for (const auto& v : *vertices) *bounding_radius = std::max(*bounding_radius, v.norm());
+  return std::make_shared<fcl::Convexd>(vertices, count, faces, true);
 }
 
 std::shared_ptr<const CollisionModel::Geometry> makeGeometry(const BodyShape& s, const std::string& where) {
@@ -50,9 +123,8 @@ std::shared_ptr<const CollisionModel::Geometry> makeGeometry(const BodyShape& s,
       g->bounding_radius = s.radius;
       break;
     case BodyShape::Kind::Mesh:
-      throw std::invalid_argument(where + ": a mesh ('" + s.mesh +
-                                  "') cannot take part in distance checks yet (its convex hull is not computed): "
-                                  "give the link primitive <collision> shapes (box, cylinder, sphere)");
+      g->shape = meshHull(s, where, &g->bounding_radius);
+      break;
   }
   return g;
 }

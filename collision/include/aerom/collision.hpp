@@ -39,8 +39,10 @@
 // of FCL's distance (PairDistance::bound_only; d >= the bound), which is exact for every question
 // "is d >= margin" with margin <= exact_below and saves the GJK call.
 //
-// Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp). A mesh is refused
-// (std::invalid_argument naming the link): its convex hull is not computed yet.
+// Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp), and a mesh through
+// its convex hull: the file read by Assimp (STL, OBJ, COLLADA, ...; node transforms applied, the
+// URDF scale), the hull by Qhull, the distance to it by FCL's Convex. A mesh that cannot be read or
+// has no hull of volume is refused (std::invalid_argument naming the shape and the file).
 //
 // Ownership: a CollisionModel is constant once built and shared by all threads (its FCL geometries
 // are immutable); each thread has its own CollisionData.
@@ -74,7 +76,8 @@ struct CollisionPair {
 class CollisionModel {
  public:
   /// Shapes of the robot (LoadedRobot::collisions) and obstacles; throws std::invalid_argument for
-  /// a mesh, a shape on a body the model does not have, or a size that is not finite and > 0.
+  /// a mesh that cannot be read or hulled, a shape on a body the model does not have, or a size
+  /// that is not finite and > 0.
   CollisionModel(const RobotModel& model, std::vector<BodyShape> shapes, std::vector<Obstacle> obstacles = {});
 
   const std::vector<BodyShape>& shapes() const { return shapes_; }
