@@ -3,8 +3,9 @@
 # whole ctest suite in it, the Python tests included. The same build serves scripts/fuzz.sh, so CI
 # compiles aerom with sanitizers once. Left out: install_consumer (it installs aerom and compiles
 # a consumer against it; nothing sanitizer-specific) and the slowest plans under the sanitizers,
-# which run the same code as the others (about 100 s, 44 s and 39 s of the job's 230 s of tests:
-# the two end-effector plans of test_planning, which the fast Refine tests cover, and plot_case).
+# which run the same code as the others (about 100 s, 44 s, 39 s and 200 s of the job's tests:
+# the two end-effector plans of test_planning, which the fast Refine tests cover, plot_case, and
+# the collision example's plan, whose code the Collision and Refine.CollisionWindow... tests run).
 #   scripts/test-sanitizers.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -16,7 +17,7 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|plot_case"
+slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|Planning.CollisionExampleKeepsItsMarginAtDenseSampling|plot_case"
 ctest --output-on-failure -j "$jobs" -E "python_|install_consumer|$slow"
 # The Python module is instrumented, the interpreter is not: the ASan runtime is preloaded (it has
 # to come first), Python's own allocator is set aside so ASan sees every allocation, and leak

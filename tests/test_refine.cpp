@@ -2,6 +2,8 @@
 // conditions, and bad case files.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -10,6 +12,7 @@
 
 #include "aerom/refine.hpp"
 #include "../refine/src/limit_windows.hpp"
+#include "../refine/src/collision_windows.hpp"
 #include "../refine/src/torque_windows.hpp"
 #include "test_support.hpp"
 
@@ -533,6 +536,85 @@ TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
   expectRowGradients(tw, x, J, [&](int k, double) {
     return 1e-6 * Eigen::Map<const Eigen::VectorXd>(J.data() + static_cast<size_t>(k) * nx, nx).norm() + 1e-12;
   });
+}
+
+TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
+  // case2-general's problem, the example robot's shapes and a ball where the perturbed straight
+  // line passes the gripper close by; no tightening: g = margin - the window's smallest distance.
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  PlanningProblem p = case2General(robot.model);
+  p.T = 10.0;
+  Eigen::VectorXd x = p.formulation.straightLineDecision();
+  for (int d = 0; d < x.size(); ++d) x[d] += 0.05 * std::sin(1.3 * d + 0.4);
+  Obstacle ball{"ball", {}};
+  ball.shape.kind = BodyShape::Kind::Sphere;
+  ball.shape.body = -1;
+  ball.shape.radius = 0.06;
+  ball.shape.placement.t = Vec3<double>(0.97, -0.044, -1.06);
+  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ball});
+  p.collision_margin = 0.15;  // wide, so that many rows are polished
+  const int windows = 4;
+  const detail::CollisionWindows cw(p, windows, 0.0);
+  const int rows = cw.size(), nx = p.decisionSize();
+  std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx);
+  cw.evaluate(x.data(), g.data(), J.data(), nx);
+  // Per group (the rows' order: groups by their first pair) and window, the smallest distance at
+  // 500 samples per window, with the base pose from CVODE at rtol 1e-12.
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+  std::vector<double> times;
+  for (int k = 0; k <= 500 * windows; ++k) times.push_back(p.T * k / (500.0 * windows));
+  const BasePoseSolution sol = integrateBasePose(robot.model, traj, p.mode, p.base_initial, referenceIntegratorSettings(), times);
+  std::map<std::pair<int, int>, int> group_of;
+  std::vector<int> group(p.collision->pairs().size());
+  for (size_t k = 0; k < group.size(); ++k) {
+    const CollisionPair& pr = p.collision->pairs()[k];
+    const auto key = std::make_pair(pr.body_a, pr.obstacle ? -1 - pr.shape_b : pr.body_b);
+    group[k] = group_of.emplace(key, static_cast<int>(group_of.size())).first->second;
+  }
+  ASSERT_EQ(rows, windows * static_cast<int>(group_of.size()));
+  std::vector<double> dense(rows, HUGE_VAL);
+  CollisionData data(robot.model, *p.collision);
+  VecX<double> q(6);
+  for (size_t k = 0; k < times.size(); ++k) {
+    traj.evaluate(times[k], &q);
+    computeDistances(robot.model, *p.collision, data, q, basePlacement(sol.pose[k]));
+    for (int w = 0; w < windows; ++w) {
+      if (times[k] < p.T * w / windows || times[k] > p.T * (w + 1) / windows) continue;
+      for (size_t j = 0; j < group.size(); ++j)
+        dense[group[j] * windows + w] = std::min(dense[group[j] * windows + w], data.pairs[j].distance);
+    }
+  }
+  std::vector<bool> obstacle_group(group_of.size());
+  for (const auto& [key, index] : group_of) obstacle_group[index] = key.second < 0;
+  int polished = 0, polished_obstacle = 0;
+  for (int r = 0; r < rows; ++r) {
+    const double row_min = p.collision_margin - g[r];
+    if (dense[r] > detail::CollisionWindows::kFarFactor * p.collision_margin) {
+      EXPECT_LE(row_min, dense[r] + 1e-9) << "row " << r;  // a far row: a lower bound
+      continue;
+    }
+    ++polished;
+    if (obstacle_group[r / windows]) ++polished_obstacle;
+    // Brent's minimum is at most the dense samples' (to GJK's 1e-10 m and the Magnus6 base pose's
+    // error, about 1e-9 m here), and above it by at most the samples' spacing squared times the
+    // curvature (2.5 ms apart: well below 1e-6 m).
+    EXPECT_LE(row_min, dense[r] + 1e-8) << "row " << r;
+    EXPECT_GE(row_min, dense[r] - 1e-6) << "row " << r;
+  }
+  EXPECT_GE(polished, 8);
+  EXPECT_GE(polished_obstacle, 1);  // the base pose's derivatives are in the check
+  // Gradients: central differences (h = 1e-6) of the rows. The row value is a minimum over time
+  // and pairs: smooth where the minimizer is unique. Brent places t* to about 1e-8 relative (the
+  // value's noise is d'' dt^2, negligible); what dominates is GJK's witness points on boxes and
+  // cylinders (test_collision.cpp: up to 1.2e-3 m per rad), times the decision basis (<= 1).
+  // A far row's value is a bounding-sphere bound with, by design, no gradient: not compared.
+  int checked = 0;
+  expectRowGradients(cw, x, J, [&](int k, double) {
+    if (p.collision_margin - g[k] > detail::CollisionWindows::kFarFactor * p.collision_margin) return HUGE_VAL;
+    ++checked;
+    return 2e-3 + 1e-6 * Eigen::Map<const Eigen::VectorXd>(J.data() + static_cast<size_t>(k) * nx, nx).norm();
+  });
+  EXPECT_GT(checked, 0);
 }
 
 TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {

@@ -47,6 +47,7 @@ class UrdfPrescan {
       throw RobotLoadError(source_ + ": not a valid URDF: not valid XML: " + (doc.ErrorStr() ? doc.ErrorStr() : "parse error"));
     const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
     if (!robot) throw RobotLoadError(source_ + ": not a valid URDF: no <robot> element");
+    noPercentSigns(robot, "robot");
     std::set<std::string> links, joints;
     std::map<std::string, std::string> parent_joint;  // child link -> the joint it hangs from
     for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
@@ -95,6 +96,19 @@ class UrdfPrescan {
  private:
   [[noreturn]] void fail(const std::string& where, const std::string& why) const {
     throw RobotLoadError(source_ + ": " + where + ": " + why);
+  }
+  // urdfdom 3.0 (Debian's) logs some rejected attribute values through console_bridge as the
+  // printf format itself: a '%' in one (`<box size="0.6%0n6 ...">`, found by fuzz_urdf) made it
+  // read or write through garbage pointers. No URDF attribute needs a '%'.
+  void noPercentSigns(const tinyxml2::XMLElement* e, const std::string& where) const {
+    for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
+      if (std::strchr(a->Value(), '%'))
+        fail(where + " <" + e->Name() + ">", std::string(a->Name()) + " '" + a->Value() +
+                                                 "': contains '%', which no URDF value has (urdfdom would take it for a printf format)");
+    for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      const char* n = c->Attribute("name");
+      noPercentSigns(c, n && !std::strchr(n, '%') ? std::string(c->Name()) + " '" + n + "'" : where);
+    }
   }
   static std::string name(const tinyxml2::XMLElement* e) { return e->Attribute("name") ? e->Attribute("name") : ""; }
   static std::string attribute(const tinyxml2::XMLElement* e, const char* a) {
