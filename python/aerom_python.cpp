@@ -680,7 +680,7 @@ PYBIND11_MODULE(_core, m) {
         r.model = c.robot;
         r.warnings = c.robot_warnings;
         r.visuals = withStandIns(*c.robot, {});
-        r.collisions = r.visuals;
+        r.collisions = withStandIns(*c.robot, {}, /*base_box=*/false);
         return py::cast(r);
       })
       .def_property_readonly("inputs", [](const PlanningCase& c) { return toPython(c.echo); })

@@ -312,10 +312,15 @@ TEST(UrdfLoader, CollisionShapesAndStandIns) {
     EXPECT_EQ((c.placement.R - v.placement.R).norm(), 0.0);
     EXPECT_FALSE(c.stand_in);
   }
-  // Without <collision>, every body gets the drawing's stand-in.
+  // Without <collision>, every link gets the drawing's capsule; the base no solid.
   const LoadedRobot bare = loadRobotUrdfString(kThreeBodyUrdf, "three");
-  ASSERT_EQ(bare.collisions.size(), 3u);
-  for (const auto& c : bare.collisions) EXPECT_TRUE(c.stand_in);
+  ASSERT_EQ(bare.collisions.size(), 2u);
+  for (const auto& c : bare.collisions) {
+    EXPECT_TRUE(c.stand_in);
+    EXPECT_GE(c.body, 1);
+  }
+  EXPECT_EQ(bare.collisions[0].kind, BodyShape::Kind::Capsule);  // l1: from joint 1 to joint 2
+  EXPECT_EQ(bare.collisions[1].kind, BodyShape::Kind::Sphere);   // l2: its end effector is its joint
   // A bad collision size is refused, naming the link.
   const std::string bad = std::string(kThreeBodyUrdf).replace(
       std::string(kThreeBodyUrdf).find("</link>"), 7,

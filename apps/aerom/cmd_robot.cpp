@@ -18,14 +18,18 @@ namespace {
 void printCollisionPairs(std::ostream& o, const LoadedRobot& loaded) {
   const RobotModel& m = loaded.model;
   std::vector<int> stand_ins;
-  for (const auto& s : loaded.collisions)
+  bool base_solid = false;
+  for (const auto& s : loaded.collisions) {
     if (s.stand_in) stand_ins.push_back(s.body);
+    base_solid = base_solid || s.body == 0;
+  }
   o << "  collision: " << loaded.collisions.size() - stand_ins.size() << " <collision> shape(s)";
   if (!stand_ins.empty()) {
-    o << ", stand-ins for body";
+    o << ", capsule stand-ins for body";
     for (int b : stand_ins) o << ' ' << b;
     o << " (no <collision>)";
   }
+  if (!base_solid) o << ", the base has none (not checked)";
   try {
     const CollisionModel cm(m, loaded.collisions);
     CollisionData data(m, cm);

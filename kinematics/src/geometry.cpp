@@ -67,12 +67,12 @@ BodyShape capsule(int body, const Vec3<double>& from, const Vec3<double>& to, do
 
 }  // namespace
 
-std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes) {
+std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes, bool base_box) {
   const int n = model.nq();
   std::vector<bool> drawn(n + 1, false);
   for (const auto& s : shapes)
     if (s.body >= 0 && s.body <= n) drawn[s.body] = true;
-  if (!drawn[0]) shapes.push_back(inertiaBox(model.base));
+  if (!drawn[0] && base_box) shapes.push_back(inertiaBox(model.base));
   const double radius = 0.025 * reachBound(model);
   for (int i = 1; i <= n; ++i) {
     if (drawn[i]) continue;

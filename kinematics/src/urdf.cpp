@@ -303,7 +303,7 @@ class Builder {
            "composed over the fixed joints to it, its placement is not finite: a placement too large");
     checkScale(out.model);
     out.visuals = withStandIns(out.model, std::move(out.visuals));
-    out.collisions = withStandIns(out.model, std::move(out.collisions));
+    out.collisions = withStandIns(out.model, std::move(out.collisions), /*base_box=*/false);
     return out;
   }
 

@@ -46,7 +46,9 @@ struct BodyShape {
 /// "box", "cylinder", "capsule", "sphere", "mesh".
 const char* shapeKindName(BodyShape::Kind kind);
 
-/// `shapes` with a stand-in added for every body of `model` that has none (see the header comment).
-std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes);
+/// `shapes` with a stand-in added for every body of `model` that has none (see the header comment);
+/// with `base_box` false, for the links only (the collision geometry: the inertia box of a UAV,
+/// whose inertia its rotors and arms dominate, is no proxy for its solid).
+std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes, bool base_box = true);
 
 }  // namespace aerom

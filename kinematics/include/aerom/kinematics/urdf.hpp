@@ -16,8 +16,9 @@
 //    LoadedRobot::visuals, attached to the body its link is merged into, with a stand-in for a body
 //    that has none (geometry.hpp). Mesh files are named, not read.
 //  - Collision: every <collision> (box, cylinder, sphere, mesh; origin) goes to
-//    LoadedRobot::collisions the same way, with the same stand-ins for a body that has none, so that
-//    every body takes part in the distance checks (aerom/collision.hpp) of any robot file.
+//    LoadedRobot::collisions the same way, with the drawing's capsule for a link that has none, so
+//    that every link takes part in the distance checks (aerom/collision.hpp) of any robot file; a
+//    base without <collision> has no solid (its inertia box is no proxy for a UAV's).
 //
 // Validation (every message names the file, the link and the values):
 //  - errors: unreadable file, malformed XML, no revolute joint, branching, unsupported joint type,
@@ -55,7 +56,7 @@ struct LoadedRobot {
   std::vector<std::string> warnings;  // physical-plausibility findings, each naming link and values
   std::vector<std::string> frames;    // every link or merged frame name, in chain order
   std::vector<BodyShape> visuals;     // the drawing: <visual> shapes and stand-ins (geometry.hpp)
-  std::vector<BodyShape> collisions;  // the solid: <collision> shapes and stand-ins (geometry.hpp)
+  std::vector<BodyShape> collisions;  // the solid: <collision> shapes and link stand-ins (geometry.hpp)
 };
 
 LoadedRobot loadRobotUrdfFile(const std::string& path, const RobotLoadOptions& options = {});
