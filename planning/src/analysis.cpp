@@ -296,6 +296,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   if (p.collision) {
     const Clearance plan = denseClearance(p, r.x), straight = denseClearance(p, p.formulation.straightLineDecision());
     fig.clearance_m = plan.distance;
+    fig.collision_margin_m = p.collision_margin;
     summary["collision"] = {{"margin_m", p.collision_margin},
                             {"pairs", p.collision->pairs().size()},
                             {"check", {{"step_s", collisionCheckTimes(p.T)[1]},
@@ -371,8 +372,9 @@ std::string PlanReport::brief() const {
                     " deg, limits " + (f.limits_respected ? "respected" : "VIOLATED");
   if (f.refined) out += ", " + f.refine_verdict + " (winner: " + f.refine_winner + ")";
   if (f.clearance_m) {
-    char clearance[64];
-    std::snprintf(clearance, sizeof clearance, ", clearance %.4g m", *f.clearance_m);
+    char clearance[96];
+    std::snprintf(clearance, sizeof clearance, ", clearance %.4g m%s", *f.clearance_m,
+                  *f.clearance_m >= f.collision_margin_m ? "" : " (below the collision margin)");
     out += clearance;
   }
   if (f.end_effector) {

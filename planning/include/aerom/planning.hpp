@@ -138,6 +138,7 @@ struct PlanFigures {
   std::optional<EndEffectorFinal> naive_end_effector;      // end_effector.naive.final
   double wall_seconds = 0;                                 // wall_time_s.total
   std::optional<double> clearance_m;                       // collision.minimum.distance_m (with a collision constraint)
+  double collision_margin_m = 0;                           // collision.margin_m
 };
 
 /// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples),
