@@ -78,21 +78,27 @@ void BM_JointTorqueJacobians(benchmark::State& state) {
                      qdd = VecX<double>::LinSpaced(6, -0.1, 0.1);
   for (auto _ : state) benchmark::DoNotOptimize(jointTorqueJacobians(robot(), q, qd, qdd));
 }
+// One evaluation of a refine row set (values and gradients) at the set-up's x, built anew each
+// iteration so that no cache carries over.
+template <typename Rows>
+void timeRows(benchmark::State& state, const Setup& s) {
+  const int windows = limitWindowCount(s.options, s.problem.formulation);
+  std::vector<double> g, J;
+  const Eigen::VectorXd& x = s.x;
+  for (auto _ : state) {
+    const Rows rows(s.problem, windows, s.options.limit_tightening);
+    g.resize(rows.size());
+    J.resize(static_cast<size_t>(rows.size()) * x.size());
+    rows.evaluate(x.data(), g.data(), J.data(), static_cast<int>(x.size()));
+    benchmark::DoNotOptimize(g.data());
+  }
+}
 void BM_TorqueRows(benchmark::State& state) {
   Setup s = makeCase(false);
   s.problem.limits.qdot_max = Eigen::VectorXd::Constant(6, 10 * kRadPerDeg);
   s.problem.limits.qddot_max = Eigen::VectorXd::Constant(6, 5 * kRadPerDeg);
   s.problem.limits.torque_max = Eigen::VectorXd::Constant(6, 0.3);
-  const int windows = limitWindowCount(s.options, s.problem.formulation);
-  std::vector<double> g, J;
-  Eigen::VectorXd x = s.x;
-  for (auto _ : state) {
-    const detail::TorqueWindows tw(s.problem, windows, s.options.limit_tightening);  // no cache between iterations
-    g.resize(tw.size());
-    J.resize(static_cast<size_t>(tw.size()) * x.size());
-    tw.evaluate(x.data(), g.data(), J.data(), static_cast<int>(x.size()));
-    benchmark::DoNotOptimize(g.data());
-  }
+  timeRows<detail::TorqueWindows>(state, s);
 }
 // The torques alone, per time point: 1000 samples of torqueRanges with no polishing (one
 // kinematics workspace, no energy), divided by the samples in the report.
@@ -132,16 +138,7 @@ void BM_CollisionDistances(benchmark::State& state) {
 void BM_CollisionRows(benchmark::State& state) {
   Setup s = makeCase(false);
   s.problem.collision = case5Collision(state.range(0) == 1);
-  const int windows = limitWindowCount(s.options, s.problem.formulation);
-  std::vector<double> g, J;
-  Eigen::VectorXd x = s.x;
-  for (auto _ : state) {
-    const detail::CollisionWindows cw(s.problem, windows, s.options.limit_tightening);  // no cache between iterations
-    g.resize(cw.size());
-    J.resize(static_cast<size_t>(cw.size()) * x.size());
-    cw.evaluate(x.data(), g.data(), J.data(), static_cast<int>(x.size()));
-    benchmark::DoNotOptimize(g.data());
-  }
+  timeRows<detail::CollisionWindows>(state, s);
 }
 BENCHMARK(BM_CollisionDistances)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CollisionRows)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
