@@ -26,6 +26,10 @@ namespace aerom {
 struct CollisionModel::Geometry {
   std::shared_ptr<fcl::CollisionGeometryd> shape;
   double bounding_radius = 0;  // about the shape's placement origin
+  // A capsule that contains the shape (its axis along `capsule_axis` of the shape frame): a
+  // tighter bound than the sphere for long shapes, by FCL's closed form. Null for a sphere or mesh.
+  std::shared_ptr<fcl::Capsuled> capsule;
+  Mat3<double> capsule_axes = Mat3<double>::Identity();  // capsule frame in the shape frame
 };
 
 namespace {
@@ -105,18 +109,29 @@ std::shared_ptr<const CollisionModel::Geometry> makeGeometry(const BodyShape& s,
   };
   auto g = std::make_shared<CollisionModel::Geometry>();
   switch (s.kind) {
-    case BodyShape::Kind::Box:
+    case BodyShape::Kind::Box: {
       g->shape = std::make_shared<fcl::Boxd>(positive(s.size.x(), "box size"), positive(s.size.y(), "box size"),
                                              positive(s.size.z(), "box size"));
       g->bounding_radius = 0.5 * s.size.norm();
+      // Along the longest edge: radius the half-diagonal across it, length that edge.
+      int k = 0;
+      s.size.maxCoeff(&k);
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      g->capsule = std::make_shared<fcl::Capsuled>(0.5 * std::hypot(s.size[i], s.size[j]), s.size[k]);
+      g->capsule_axes.col(0) = Vec3<double>::Unit(i);
+      g->capsule_axes.col(1) = Vec3<double>::Unit(j);
+      g->capsule_axes.col(2) = Vec3<double>::Unit(k);
       break;
+    }
     case BodyShape::Kind::Cylinder:
       g->shape = std::make_shared<fcl::Cylinderd>(positive(s.radius, "cylinder radius"), positive(s.length, "cylinder length"));
       g->bounding_radius = std::hypot(s.radius, 0.5 * s.length);
+      g->capsule = std::make_shared<fcl::Capsuled>(s.radius, s.length);
       break;
     case BodyShape::Kind::Capsule:
       g->shape = std::make_shared<fcl::Capsuled>(positive(s.radius, "capsule radius"), positive(s.length, "capsule length"));
       g->bounding_radius = s.radius + 0.5 * s.length;
+      g->capsule = std::static_pointer_cast<fcl::Capsuled>(g->shape);
       break;
     case BodyShape::Kind::Sphere:
       g->shape = std::make_shared<fcl::Sphered>(positive(s.radius, "sphere radius"));
@@ -171,6 +186,23 @@ PairDistance fclDistance(const CollisionModel::Geometry& a, const Placement<doub
     d.normal = c.normal.normalized();  // FCL: from the first shape towards the second
   }
   return d;
+}
+
+// A lower bound of the distance from the shapes' enclosing capsules (a sphere: itself), by FCL's
+// closed forms; 0 where they overlap (the bound says nothing then).
+double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& Ta, const CollisionModel::Geometry& b,
+                    const Placement<double>& Tb) {
+  const auto enclosing = [](const CollisionModel::Geometry& g, const Placement<double>& T) {
+    return std::make_pair(g.capsule ? static_cast<const fcl::CollisionGeometryd*>(g.capsule.get()) : g.shape.get(),
+                          toFcl(Placement<double>{T.R * g.capsule_axes, T.t}));
+  };
+  const auto [sa, fa] = enclosing(a, Ta);
+  const auto [sb, fb] = enclosing(b, Tb);
+  fcl::DistanceRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::DistanceResultd result;
+  fcl::distance(sa, fa, sb, fb, request, result);
+  return std::max(0.0, result.min_distance);
 }
 
 }  // namespace
@@ -244,7 +276,9 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
     const Placement<double> Ta = p.obstacle ? base_pose * data.shape_in_base[p.shape_a] : data.shape_in_base[p.shape_a];
     const Placement<double>& Tb =
         p.obstacle ? collision.obstacles()[p.shape_b].shape.placement : data.shape_in_base[p.shape_b];
-    const double bound = (Ta.t - Tb.t).norm() - ga.bounding_radius - gb.bounding_radius;
+    double bound = (Ta.t - Tb.t).norm() - ga.bounding_radius - gb.bounding_radius;
+    if (bound <= exact_below && std::isfinite(exact_below) && (ga.capsule || gb.capsule))
+      bound = std::max(bound, capsuleBound(ga, Ta, gb, Tb));
     if (bound > exact_below) {
       data.pairs[k] = PairDistance{};
       data.pairs[k].distance = bound;

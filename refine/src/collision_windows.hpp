@@ -99,6 +99,8 @@ class CollisionWindows final : public WindowRows {
       if (moving && t > times[k]) fixedStep(twist, p_.integrator.kind, times[k], t - times[k], rg, pose);
       return pose;
     };
+    // Self pairs do not depend on the base pose: only obstacle groups integrate to their times.
+    const auto poseOf = [&](const Group& g, double t) { return g.obstacle ? poseAt(t) : p_.base_initial; };
     CollisionData data(p_.model(), *p_.collision);
     const int groups = static_cast<int>(groups_.size());
     std::vector<double> best((groups) * windows_, HUGE_VAL);
@@ -132,12 +134,12 @@ class CollisionWindows final : public WindowRows {
         std::uintmax_t iterations = 60;
         const auto r = boost::math::tools::brent_find_minima(
             [&](double t) {
-              distancesAt(traj, t, poseAt(t), data, &groups_[gi]);
+              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
               return groupDistance(groups_[gi], data);
             },
             a, b, bits, iterations);
         const double t = r.second < best[row] ? r.first : times[k];
-        distancesAt(traj, t, poseAt(t), data, &groups_[gi]);
+        distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
         int pair = -1;
         best[row] = groupDistance(groups_[gi], data, &pair);
         g[row] = bound() - best[row];
