@@ -353,6 +353,10 @@ TEST(Planning, CollisionExampleKeepsItsMarginAtDenseSampling) {
   EXPECT_EQ(col["straight_line"]["pair"], "tool0:box#2 / obstacle 'post'");
   const double reported = col["minimum"]["distance_m"];
   const double dense = denseMinimumDistance(c.refine_problem, report.trajectory);
+  const BezierTrajectory<double> straight(
+      c.refine_problem.formulation.controlPoints(c.refine_problem.formulation.straightLineDecision().data()),
+      c.refine_problem.T);
+  EXPECT_NEAR(col["straight_line"]["distance_m"].get<double>(), denseMinimumDistance(c.refine_problem, straight), 1e-8);
   std::printf("case5-collision: straight line %.6g m, plan %.9g m (report), %.9g m (dense check), margin %g m\n",
               col["straight_line"]["distance_m"].get<double>(), reported, dense, margin);
   EXPECT_GE(dense, margin);

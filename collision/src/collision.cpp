@@ -2,6 +2,7 @@
 #include "aerom/collision.hpp"
 
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <stdexcept>
 
@@ -189,7 +190,7 @@ PairDistance fclDistance(const CollisionModel::Geometry& a, const Placement<doub
 }
 
 // A lower bound of the distance from the shapes' enclosing capsules (a sphere: itself), by FCL's
-// closed forms; 0 where they overlap (the bound says nothing then).
+// closed forms; -inf where they overlap (the shapes may then overlap by any depth).
 double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& Ta, const CollisionModel::Geometry& b,
                     const Placement<double>& Tb) {
   const auto enclosing = [](const CollisionModel::Geometry& g, const Placement<double>& T) {
@@ -202,7 +203,7 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
   request.gjk_solver_type = fcl::GST_LIBCCD;
   fcl::DistanceResultd result;
   fcl::distance(sa, fa, sb, fb, request, result);
-  return std::max(0.0, result.min_distance);
+  return result.min_distance > 0 ? result.min_distance : -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
