@@ -34,10 +34,12 @@
 // i + 1 share joint i + 1, which keeps them in contact by design; the base is body 0), and every
 // robot shape with every obstacle. planning/ removes the pairs a case ignores.
 //
-// Culling. Each shape has a bounding sphere about its placement origin; where the spheres are
-// farther apart than `exact_below`, the lower bound |c_a - c_b| - r_a - r_b is reported instead
-// of FCL's distance (PairDistance::bound_only; d >= the bound), which is exact for every question
-// "is d >= margin" with margin <= exact_below and saves the GJK call.
+// Culling. Each shape has a bounding sphere about its placement origin, and (boxes, cylinders,
+// capsules) an enclosing capsule (a box's along its longest edge). Where the spheres are farther
+// apart than `exact_below`, the lower bound |c_a - c_b| - r_a - r_b is reported instead of FCL's
+// distance; else where the capsules are (their distance by FCL's closed form), that distance
+// (PairDistance::bound_only; d >= the bound). It decides every question "is d >= margin" with
+// margin <= exact_below exactly, and saves the GJK call.
 //
 // Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp), and a mesh through
 // its convex hull: the file read by Assimp (STL, OBJ, COLLADA, ...; node transforms applied, the
