@@ -99,13 +99,15 @@ std::shared_ptr<fcl::Convexd> meshHull(const BodyShape& s, const std::string& wh
   }
   *bounding_radius = 0;
   for (const auto& v : *vertices) *bounding_radius = std::max(*bounding_radius, v.norm());
+  if (!(*bounding_radius <= kMaxShapeSize))
+    throw std::invalid_argument(where + ": mesh '" + s.mesh + "': reaches beyond 1e4 m from its origin (scale?)");
   return std::make_shared<fcl::Convexd>(vertices, count, faces, true);
 }
 
 std::shared_ptr<const CollisionModel::Geometry> makeGeometry(const BodyShape& s, const std::string& where) {
   const auto positive = [&](double x, const char* field) {
-    if (!(x > 0) || !std::isfinite(x))
-      throw std::invalid_argument(where + ": " + field + " must be finite and > 0");
+    if (!(x >= kMinShapeSize && x <= kMaxShapeSize))
+      throw std::invalid_argument(where + ": " + field + " must be in [1e-6, 1e4] m (got " + std::to_string(x) + ")");
     return x;
   };
   auto g = std::make_shared<CollisionModel::Geometry>();

@@ -603,7 +603,6 @@ class CaseParser {
     }
     const YAML::Node list = top_.node("obstacles");
     if (!list.IsSequence()) top_.fail("obstacles", "expected a list");
-    constexpr double kMaxSize = 1e4;  // m: beyond it a size is a typo, and FCL's arithmetic loses its digits
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string where = "obstacles[" + std::to_string(i) + "]";
       if (!list[i].IsMap()) top_.fail("obstacles", "item " + std::to_string(i) + ": expected a mapping");
@@ -617,7 +616,7 @@ class CaseParser {
       Fields g = f.sub(kind);
       const auto size = [&](const std::string& key) {
         const double v = g.number(key);
-        if (!(v > 0 && v <= kMaxSize)) g.fail(key, "must be in (0, 1e4] m");
+        if (!(v >= kMinShapeSize && v <= kMaxShapeSize)) g.fail(key, "must be in [1e-6, 1e4] m");
         return v;
       };
       nlohmann::json e = {{"name", o.name}};
@@ -625,7 +624,7 @@ class CaseParser {
         o.shape.kind = BodyShape::Kind::Box;
         const Eigen::VectorXd edges = g.vector("size_m", 3);
         for (int k = 0; k < 3; ++k)
-          if (!(edges[k] > 0 && edges[k] <= kMaxSize)) g.fail("size_m", "every edge must be in (0, 1e4] m");
+          if (!(edges[k] >= kMinShapeSize && edges[k] <= kMaxShapeSize)) g.fail("size_m", "every edge must be in [1e-6, 1e4] m");
         o.shape.size = edges;
         e["box"] = {{"size_m", toStd(edges)}};
       } else if (kind == "sphere") {
@@ -639,7 +638,7 @@ class CaseParser {
         e["cylinder"] = {{"radius_m", o.shape.radius}, {"length_m", o.shape.length}};
       }
       const Eigen::VectorXd position = g.vector("position_m", 3);
-      if (position.cwiseAbs().maxCoeff() > kMaxSize) g.fail("position_m", "beyond 1e4 m");
+      if (position.cwiseAbs().maxCoeff() > kMaxShapeSize) g.fail("position_m", "beyond 1e4 m");
       const Eigen::VectorXd rpy = kind != "sphere" && g.has("rpy_deg") ? g.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
       o.shape.placement = basePlacement(basePoseFromRpyDeg(position, rpy));
       e[kind]["position_m"] = toStd(position);

@@ -61,6 +61,10 @@
 
 namespace aerom {
 
+/// The sizes a collision shape may have (m): FCL's GJK and EPA lose their digits far from the metre
+/// scale, below a micrometre or beyond 10 km.
+constexpr double kMinShapeSize = 1e-6, kMaxShapeSize = 1e4;
+
 /// A fixed obstacle: shape.placement is its pose in the inertial frame; shape.body is -1.
 struct Obstacle {
   std::string name;
@@ -79,7 +83,7 @@ class CollisionModel {
  public:
   /// Shapes of the robot (LoadedRobot::collisions) and obstacles; throws std::invalid_argument for
   /// a mesh that cannot be read or hulled, a shape on a body the model does not have, or a size
-  /// that is not finite and > 0.
+  /// outside [1e-6, 1e4] m.
   CollisionModel(const RobotModel& model, std::vector<BodyShape> shapes, std::vector<Obstacle> obstacles = {});
 
   const std::vector<BodyShape>& shapes() const { return shapes_; }
