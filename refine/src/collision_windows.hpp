@@ -12,7 +12,9 @@
 // minimizer t* the gradient is -dd/dx (Danskin), from the nearest points (collision.hpp):
 //   self pair:      dd/dx = dd/dq W0(u*), the decision basis of q at u* = t*/T;
 //   obstacle pair:  dd/dx = dd/dq W0(u*) + dd/dtheta Theta(t*) + dd/dp_B dp_B/dx(t*), the base
-//                   pose's derivatives from basePoseJacobians (cost.hpp, Magnus6).
+//                   pose's derivatives from basePoseJacobians (cost.hpp, Magnus6). With another
+//                   fixed-step method (a case whose integrator is rk4, lie or magnus4) they are
+//                   left out: the row keeps its exact value, its gradient holds the base still.
 // The base pose of obstacle pairs at a sample comes from the problem's fixed-step integrator
 // landing on every sample, and between samples from one step of it from the sample before.
 // A group whose samples all stay beyond kFarFactor * bound is far from binding: it is not polished,
