@@ -213,9 +213,8 @@ std::vector<double> collisionCheckTimes(double T) {
   return times;
 }
 
-Clearance denseClearance(const PlanningProblem& p, const Eigen::VectorXd& x) {
+Clearance denseClearance(const PlanningProblem& p, const Eigen::VectorXd& x, const std::vector<double>& times) {
   const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
-  const std::vector<double> times = collisionCheckTimes(p.T);
   std::vector<BasePose<double>> poses(times.size(), p.base_initial);
   if (p.collision->hasObstaclePairs() && p.mode == BaseMode::Free)
     poses = integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times).pose;
@@ -294,12 +293,14 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 
   PlanFigures fig = figuresOf(c, r, reference_terms, xf, respected, wall_seconds);
   if (p.collision) {
-    const Clearance plan = denseClearance(p, r.x), straight = denseClearance(p, p.formulation.straightLineDecision());
+    const std::vector<double> times = collisionCheckTimes(p.T);
+    const Clearance plan = denseClearance(p, r.x, times),
+                    straight = denseClearance(p, p.formulation.straightLineDecision(), times);
     fig.clearance_m = plan.distance;
     fig.collision_margin_m = p.collision_margin;
     summary["collision"] = {{"margin_m", p.collision_margin},
                             {"pairs", p.collision->pairs().size()},
-                            {"check", {{"step_s", collisionCheckTimes(p.T)[1]},
+                            {"check", {{"step_s", times[1]},
                                        {"base_pose", "cvode-adams, rtol 1e-12"}}},
                             {"minimum", clearanceJson(p, plan)},
                             {"straight_line", clearanceJson(p, straight)},

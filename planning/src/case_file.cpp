@@ -251,7 +251,7 @@ class CaseParser {
                        : k == "position" ? EndEffectorTarget::Constrain::Position
                                          : EndEffectorTarget::Constrain::Pose;
       const BasePose<double> pose = readTarget(eef_->sub("target"), ee_->constrain == EndEffectorTarget::Constrain::Pose);
-      ee_->target = Placement<double>{pose.attitude.normalized().toRotationMatrix(), pose.position};
+      ee_->target = basePlacement(pose);
     }
     free_end_ = ee_ && ee_->constrain != EndEffectorTarget::Constrain::None;
     try {
@@ -519,21 +519,8 @@ class CaseParser {
     } catch (const std::invalid_argument& e) {
       top_.fail("robot", std::string("collision geometry: ") + e.what());
     }
-    // Pairs the case ignores, by body: [[link, link], ...] (a body is named by its URDF link).
-    std::set<std::pair<int, int>> ignored_bodies;
     nlohmann::json ignore_echo = nlohmann::json::array();
-    if (c.has("ignore")) {
-      const YAML::Node list = c.node("ignore");
-      if (!list.IsSequence()) c.fail("ignore", "expected a list of [link, link] pairs");
-      for (size_t i = 0; i < list.size(); ++i) {
-        const std::string where = "item " + std::to_string(i);
-        if (!list[i].IsSequence() || list[i].size() != 2 || !list[i][0].IsScalar() || !list[i][1].IsScalar())
-          c.fail("ignore", where + ": expected [link, link]");
-        const int a = bodyIndex(c, list[i][0].as<std::string>(), where), b = bodyIndex(c, list[i][1].as<std::string>(), where);
-        ignored_bodies.insert({std::min(a, b), std::max(a, b)});
-        ignore_echo.push_back({list[i][0].as<std::string>(), list[i][1].as<std::string>()});
-      }
-    }
+    const std::set<std::pair<int, int>> ignored_bodies = readIgnoredBodies(c, ignore_echo);
     // Self pairs that overlap at the start are the geometry's own overlaps (a shape reaching over
     // a joint, such as the stand-ins of links around a zero-length one): they are left out and
     // listed. A pair within the margin but apart at the start, an obstacle within it, or a self
@@ -548,10 +535,8 @@ class CaseParser {
       if (!pr.obstacle && ignored_bodies.count({pr.body_a, pr.body_b})) {
         keep[k] = false;
       } else if (d < margin) {
-        char text[64];
-        std::snprintf(text, sizeof text, "%.6g m", d);
         if (pr.obstacle || d >= 0)
-          top_.fail("q0_deg", "the start puts " + pr.name + " at " + text +
+          top_.fail("q0_deg", "the start puts " + pr.name + " at " + metres(d) +
                                   ", within constraints.collision.margin_m: lower the margin" +
                                   (pr.obstacle ? std::string(" or move the obstacle")
                                                : " or add the two bodies to constraints.collision.ignore"));
@@ -564,13 +549,10 @@ class CaseParser {
       CollisionData end(*robot_, kept);
       computeDistances(*robot_, kept, end, qf_, basePlacement(problem_->base_initial));
       for (size_t k = 0; k < kept.pairs().size(); ++k)
-        if (!kept.pairs()[k].obstacle && end.pairs[k].distance < margin) {
-          char d[64];
-          std::snprintf(d, sizeof d, "%.6g m", end.pairs[k].distance);
-          top_.fail("qf_deg", "the end puts " + kept.pairs()[k].name + " at " + d +
+        if (!kept.pairs()[k].obstacle && end.pairs[k].distance < margin)
+          top_.fail("qf_deg", "the end puts " + kept.pairs()[k].name + " at " + metres(end.pairs[k].distance) +
                                   ", within constraints.collision.margin_m (and not at the start: add the bodies to "
                                   "constraints.collision.ignore if they may touch)");
-        }
     }
     nlohmann::json pair_names = nlohmann::json::array();
     for (const auto& pr : kept.pairs()) pair_names.push_back(pr.name);
@@ -579,6 +561,30 @@ class CaseParser {
     echo_["constraints"]["collision"] = {{"margin_m", margin}, {"ignore", ignore_echo},
                                          {"overlapping_at_start", at_start}, {"pairs", pair_names}};
     collision_->finish();
+  }
+
+  // constraints.collision.ignore: [[link, link], ...], body pairs (a body named by its URDF link),
+  // each as (lower, higher) body index; `echo` gets them as written.
+  std::set<std::pair<int, int>> readIgnoredBodies(Fields& c, nlohmann::json& echo) const {
+    std::set<std::pair<int, int>> out;
+    if (!c.has("ignore")) return out;
+    const YAML::Node list = c.node("ignore");
+    if (!list.IsSequence()) c.fail("ignore", "expected a list of [link, link] pairs");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string where = "item " + std::to_string(i);
+      if (!list[i].IsSequence() || list[i].size() != 2 || !list[i][0].IsScalar() || !list[i][1].IsScalar())
+        c.fail("ignore", where + ": expected [link, link]");
+      const int a = bodyIndex(c, list[i][0].as<std::string>(), where), b = bodyIndex(c, list[i][1].as<std::string>(), where);
+      out.insert({std::min(a, b), std::max(a, b)});
+      echo.push_back({list[i][0].as<std::string>(), list[i][1].as<std::string>()});
+    }
+    return out;
+  }
+
+  static std::string metres(double d) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.6g m", d);
+    return text;
   }
 
   // A body by its URDF link name (the base link or a moving link).

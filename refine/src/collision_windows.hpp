@@ -158,12 +158,15 @@ class CollisionWindows final : public WindowRows {
                                                               : basePoseJacobians(p_, x, obstacle_times);
     for (const Minimum& m : polished) {
       const bool obstacle = p_.collision->pairs()[m.pair].obstacle;
-      BasePose<double> pose = poseAt(m.t);
+      // Self pairs ignore the pose; an obstacle row takes it from its derivatives' integration.
+      BasePose<double> pose = p_.base_initial;
       const BasePoseJacobian* bj = nullptr;
       if (obstacle && !base.empty()) {
         const size_t at = std::lower_bound(obstacle_times.begin(), obstacle_times.end(), m.t) - obstacle_times.begin();
         bj = &base[at];
         pose = bj->pose;
+      } else if (obstacle) {
+        pose = poseAt(m.t);
       }
       const std::vector<int> one{m.pair};
       VecX<double> q(n);
