@@ -32,27 +32,26 @@ import chain_robot  # noqa: E402
 
 def run(label, case):
     t0 = time.perf_counter()
-    s = case.plan()
+    s = case.plan().summary
     wall = time.perf_counter() - t0
-    r = s.get("refine", {})
-    cands = [c for c in r.get("candidates", []) if c.get("refined")]
+    r = s.refine
+    cands = [c for c in r.candidates if c.refined] if r else []
     # Every solve of every refined start ended on NLopt's tolerances, none at max_evaluations.
-    converged = all("MAXEVAL" not in c["status"] for c in cands) if cands else None
-    best = r.get("best", {})
+    converged = all("MAXEVAL" not in c.status for c in cands) if cands else None
     # Gamma by the reference integration (summary.json cost); the peak objective as refined.
-    objective = s["cost"]["total"] if s["inputs"]["refine"]["objective"] == "cost" else best["objective"]
-    timing = s["wall_time_s"]
+    objective = s.cost.total if not r or r.objective == "cost" else r.best.objective
+    timing = s.wall_time_s
     row = {
         "label": label,
-        "wall_s": timing["total"],
-        "search_s": timing["search"],
-        "refine_s": timing["refine"],
+        "wall_s": timing.total,
+        "search_s": timing.search,
+        "refine_s": timing.refine,
         "call_s": wall,
-        "evals_best": best.get("evaluations", 0),
-        "evals_all": sum(c["evaluations"] for c in cands),
+        "evals_best": r.best.evaluations if r else 0,
+        "evals_all": sum(c.evaluations for c in cands),
         "converged": converged,
         "objective": objective,
-        "verdict": r.get("verdict", ""),
+        "verdict": r.verdict if r else "",
     }
     print(f"| {label} | {row['wall_s']:.3f} | {row['search_s']:.3f} | {row['refine_s']:.3f} | {row['evals_best']} | {row['evals_all']} | "
           f"{'yes' if converged else ('-' if converged is None else 'no')} | {objective:.6g} | {row['verdict']} |",

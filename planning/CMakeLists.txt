@@ -1,5 +1,5 @@
 # The planning layer: case files, the plan report, trajectory files (aerom/planning.hpp).
-add_library(aerom_planning src/case_file.cpp src/analysis.cpp src/end_effector.cpp src/reports.cpp src/trajectory_file.cpp src/output_dir.cpp)
+add_library(aerom_planning src/case_file.cpp src/analysis.cpp src/plan_report.cpp src/end_effector.cpp src/reports.cpp src/trajectory_file.cpp src/output_dir.cpp)
 add_library(aerom::planning ALIAS aerom_planning)
 target_include_directories(aerom_planning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

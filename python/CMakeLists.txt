@@ -10,7 +10,7 @@ endif()
 # The package `aerom`: the compiled bindings (aerom._core, re-exported by aerom/__init__.py) and
 # the pure-Python modules beside them (aerom.sweep). Laid out in the build tree as installed, so
 # PYTHONPATH=build/python imports the same package.
-pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp)
+pybind11_add_module(aerom_python NO_EXTRAS aerom_python.cpp plan_report_bindings.cpp)
 set_target_properties(aerom_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/aerom)
 target_link_libraries(aerom_python PRIVATE aerom::planning aerom_warnings)
 set(AEROM_PYTHON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/aerom/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/aerom/sweep.py

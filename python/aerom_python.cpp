@@ -8,7 +8,7 @@
 //   t, pose, stats = aerom.simulate(robot, control_points, T, integrator="magnus6", steps=12,
 //                                   base_position_m=[0, 0, 0], base_rpy_deg=[-5, 5, -5])
 //   case = aerom.load_case("examples/case3-general.yaml")
-//   report = case.plan()                       # dict: summary.json's content, plus the trajectory
+//   report = case.plan()                       # PlanReport: report.summary.cost.gamma1, report.write(DIR)
 //   terms = case.cost(case.straight_line())    # dict: Gamma_1, Gamma_2, dq, base error, ...
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
@@ -25,9 +25,13 @@
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
 #include "aerom/planning/output_dir.hpp"
+#include "bindings.hpp"
 
 namespace py = pybind11;
 using namespace aerom;
+using aerom::python::poseRows;
+using aerom::python::timeVector;
+using aerom::python::toPython;
 
 namespace {
 
@@ -175,26 +179,10 @@ Matrix finiteResult(Matrix m, const char* what) {
   return m;
 }
 
-py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
-
 BasePose<double> poseFrom(const Eigen::VectorXd& position_m, const Eigen::VectorXd& rpy_deg) {
   needSize(position_m, 3, "base_position_m");
   needSize(rpy_deg, 3, "base_rpy_deg");
   return basePoseFromRpyDeg(position_m, rpy_deg);
-}
-
-// Rows t: [qw qx qy qz px py pz].
-Eigen::MatrixXd poseRows(const BasePoseSolution& sol) {
-  Eigen::MatrixXd pose(sol.time.size(), 7);
-  for (size_t k = 0; k < sol.time.size(); ++k) {
-    const auto& x = sol.pose[k];
-    pose.row(k) << x.attitude.w(), x.attitude.x(), x.attitude.y(), x.attitude.z(), x.position.transpose();
-  }
-  return pose;
-}
-
-Eigen::VectorXd timeVector(const BasePoseSolution& sol) {
-  return Eigen::Map<const Eigen::VectorXd>(sol.time.data(), static_cast<Eigen::Index>(sol.time.size()));
 }
 
 // A number argument in [lo, hi] (finite): ValueError naming the function and the argument.
@@ -669,6 +657,7 @@ PYBIND11_MODULE(_core, m) {
       "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
       "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");
 
+  python::bindPlanReport(m);
   py::class_<PlanningCase>(m, "Case", py::dynamic_attr())
       .def(py::pickle(&caseState, &caseFromState))
       .def_readonly("name", &PlanningCase::name)
@@ -758,42 +747,17 @@ PYBIND11_MODULE(_core, m) {
           [](const PlanningCase& c, const Eigen::VectorXd& x) {
             needSize(x, c.refine_problem.decisionSize(), "x");
             const CostTerms<double> t = evaluateCostTerms(c.refine_problem, x.data());
-            return toPython(costTermsJson(t, c.refine_problem));
+            return costReport(t, c.refine_problem);
           },
           py::arg("x"), "The cost terms of a decision vector (the refine's discretization), as `aerom cost` prints")
       .def(
           "plan",
-          [](const PlanningCase& c, std::optional<std::string> out) {
-            if (out) OutputDir(*out).check();  // a refused folder is said before the plan, as by `aerom plan`
-            PlanReport r = [&] {
-              py::gil_scoped_release release;
-              PlanReport report = planCase(c);
-              if (out) writePlanFolder(c, report, *out);
-              return report;
-            }();
-            py::dict d = toPython(r.summary);
-            d["control_points"] = r.trajectory.controlPoints();
-            d["t"] = timeVector(r.solution);
-            d["pose"] = poseRows(r.solution);
-            py::list search_log, refine_log;
-            for (const auto& h : r.convergence)
-              search_log.append(py::dict(py::arg("iteration") = h.iteration, py::arg("best") = h.best,
-                                         py::arg("mean") = h.mean, py::arg("diversity") = h.diversity,
-                                         py::arg("evaluations") = h.evaluations));
-            for (const auto& h : r.refine_convergence)
-              refine_log.append(py::dict(py::arg("evaluation") = h.evaluation, py::arg("phase") = h.phase,
-                                         py::arg("objective") = h.objective,
-                                         py::arg("constraint_violation") = h.constraint_violation));
-            d["convergence"] = search_log;
-            d["refine_convergence"] = refine_log;
-            return d;
+          [](const PlanningCase& c) {
+            py::gil_scoped_release release;
+            return python::PlanResultForPython{c, planCase(c)};
           },
-          py::arg("out") = py::none(),
-          "Search, then refine; the summary (as summary.json) plus control_points, the CVODE-integrated "
-          "t and pose[qw qx qy qz px py pz], and the logs as convergence.csv and refine_convergence.csv "
-          "hold them (convergence, refine_convergence: lists of dicts). With `out`, the plan folder is "
-          "written too, file for file as `aerom plan CASE --out OUT` writes it (scripts/plot_case.py, "
-          "view_case.py read it)")
+          "Search, then refine: an aerom.PlanReport (its summary is summary.json as typed fields; write(DIR) "
+          "writes the plan folder as `aerom plan` does)")
       .def(
           "with_robot",
           [](const py::object& self, const PyRobot& r) {

@@ -86,7 +86,7 @@ def start_slow_study(work, name, case, address, rows, wait_rows):
 def plan_gamma(case):
     """A user's own function, mapped over pickled cases."""
     report = case.plan()
-    return case.name, report["cost"]["total"]
+    return case.name, report.summary.cost.total
 
 
 def main():

@@ -57,7 +57,7 @@ base_case = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "exampl
 for c in (base_case, base_case.with_robot(edited_robot)):
     c2 = pickle.loads(pickle.dumps(c))
     x = c.straight_line()
-    check(c2.cost(x) == c.cost(x) and c2.source == c.source and c2.inputs == c.inputs,
+    check(c2.cost(x).to_json() == c.cost(x).to_json() and c2.source == c.source and c2.inputs == c.inputs,
           f"a pickled case plans the same problem ({c.source})")
 
 rng = np.random.default_rng(1)
@@ -165,24 +165,35 @@ refine: {{candidates: 1, steps: 30, quadrature_panels: 6}}
 case = aerom.parse_case(case_text, "py-small.yaml")
 check(case.name == "py-small" and case.decision_size == 6, "parse_case")
 terms = case.cost(case.straight_line())
-check(terms["gamma1"] > 0 and terms["gamma2"] > 0 and len(terms["dq_deg"]) == 6, "Case.cost terms")
+check(terms.gamma1 > 0 and terms.gamma2 > 0 and len(terms.dq_deg) == 6, "Case.cost terms")
+check(terms.to_json()["gamma1"] == terms.gamma1 and terms.to_json()["dq_deg"] == terms.dq_deg, "Case.cost as JSON")
 report = case.plan()
-check(report["limits"]["respected"] and report["case"] == "py-small", "Case.plan summary")
-check(report["control_points"].shape == (6, 6) and report["pose"].shape == (401, 7), "Case.plan trajectory")
-check(len(report["convergence"]) == report["search"]["iterations"] + 1, "search log: iteration 0 and one per iteration")
-best = report["refine"]["best"]
+summary = report.summary
+check(summary.limits.respected and summary.case_name == "py-small", "Case.plan summary")
+check(report.control_points.shape == (6, 6) and report.pose.shape == (401, 7) and report.t.shape == (401,),
+      "Case.plan trajectory")
+check(len(report.convergence) == summary.search.iterations + 1, "search log: iteration 0 and one per iteration")
+# The typed summary is summary.json's content, field for field (to_json is generated from it).
+sj = summary.to_json()
+check(sj["cost"]["total"] == summary.cost.total and sj["search"]["evaluations"] == summary.search.evaluations and
+      sj["limits"]["joints"][0]["margin_qdot_deg_s"] == summary.limits.joints[0].margin_qdot_deg_s and
+      sj["refine"]["best"]["start"] == summary.refine.best.label and sj["inputs"] == summary.inputs and
+      sj["base_final"] == summary.base_final and sj["wall_time_s"]["total"] == summary.wall_time_s.total,
+      "PlanSummary.to_json() is its fields")
+check(summary.brief().startswith("py-small: Gamma = "), "PlanSummary.brief: " + summary.brief())
+best = summary.refine.best
 # A case with an edited robot names the edit in its errors (the case file alone was blamed).
 heavy = case.with_robot(robot.with_body(6, mass=robot.body(6)["mass"] * 2))
 check(heavy.source == "py-small.yaml (robot from Case.with_robot)", "with_robot names the edit: " + heavy.source)
 
 # One record per NLP evaluation; a Gauss-Newton projection (the paper formulation's refine) records
 # its iterates only, not its backtracking trials (refine.hpp, RefinedCandidate::history).
-projected_only = best["status"] == "PROJECTED"
-check(not best["refined"] or
-      (1 <= len(report["refine_convergence"]) <= best["evaluations"] if projected_only
-       else len(report["refine_convergence"]) == best["evaluations"]),
+projected_only = best.status == "PROJECTED"
+check(not best.refined or
+      (1 <= len(report.refine_convergence) <= best.evaluations if projected_only
+       else len(report.refine_convergence) == best.evaluations),
       "refine log: one record per evaluation (per iterate for a projection) of the winner")
-check(all(r["phase"] in ("solve", "closest approach", "projection") for r in report["refine_convergence"]),
+check(all(r["phase"] in ("solve", "closest approach", "projection") for r in report.refine_convergence),
       "refine log phases")
 # Payload on the last link: a heavier hand turns the base more for the same joint path.
 finals = []
@@ -263,13 +274,13 @@ if aerom_exe:
                 check(False, "simulate refuses trajectory with control_points")
             except ValueError as e:
                 check("give it alone" in str(e), str(e))
-            # Case.plan(out=) writes the folder aerom plan writes, file for file (the timings aside).
+            # PlanReport.write writes the folder aerom plan writes, file for file (the timings aside).
             pyout = os.path.join(tmp, name + "-python")
-            aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml")).plan(out=pyout)
-            check(sorted(os.listdir(pyout)) == sorted(os.listdir(out)), f"{name}: plan(out=) writes the CLI's files")
+            aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml")).plan().write(pyout)
+            check(sorted(os.listdir(pyout)) == sorted(os.listdir(out)), f"{name}: write() writes the CLI's files")
             for f in ("trajectory.csv", "trajectory.json", "convergence.csv", "refine_convergence.csv"):
                 check(open(os.path.join(pyout, f), "rb").read() == open(os.path.join(out, f), "rb").read(),
-                      f"{name}: plan(out=)'s {f} is the CLI's, byte for byte")
+                      f"{name}: write()'s {f} is the CLI's, byte for byte")
 
             def untimed(d):
                 d = dict(d)
@@ -279,7 +290,7 @@ if aerom_exe:
                 d["refine"]["best"] = {k: v for k, v in d["refine"]["best"].items() if k != "seconds"}
                 return d
             check(untimed(_json.load(open(os.path.join(pyout, "summary.json")))) == untimed(summary),
-                  f"{name}: plan(out=)'s summary.json is the CLI's but for the timings")
+                  f"{name}: write()'s summary.json is the CLI's but for the timings")
             # The torques of the written trajectory: trajectory.csv's tau columns (the same
             # computation, %.17g in the file), and summary.json's exact peaks, bit for bit.
             csv = np.genfromtxt(os.path.join(out, "trajectory.csv"), delimiter=",", names=True)
@@ -293,15 +304,16 @@ if aerom_exe:
             check(all(p >= np.abs(tau_csv[:, i]).max() for i, p in enumerate(jt["exact_peak_abs_Nm"])),
                   f"{name}: the exact peaks are not below any sample")
 
-# A folder that is not an aerom output is refused before planning, and left as it was.
+# A folder that is not an aerom output is refused, and left as it was.
+case1_report = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case1.yaml")).plan()
 with _tempfile.TemporaryDirectory() as tmp:
     keep = os.path.join(tmp, "notes.txt")
     open(keep, "w").write("mine\n")
     try:
-        aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case1.yaml")).plan(out=tmp)
-        check(False, "plan(out=) refuses a folder that is not an aerom output")
+        case1_report.write(tmp)
+        check(False, "write() refuses a folder that is not an aerom output")
     except ValueError as e:
-        check("is not an aerom output folder" in str(e) and os.listdir(tmp) == ["notes.txt"], f"plan(out=) refused: {e}")
+        check("is not an aerom output folder" in str(e) and os.listdir(tmp) == ["notes.txt"], f"write() refused: {e}")
 
 # Collision geometry and distances (docs/collision.md).
 solids = robot.collisions

@@ -33,10 +33,10 @@ def main():
     for d in a.degrees:
         spec["trajectory"]["degree"] = d
         case = aerom.parse_case(yaml.safe_dump(spec), f"{a.case} (degree {d})", base_dir)
-        r = case.plan()
-        print(f"| {d} | {case.decision_size} | {r['cost']['gamma1']:.4f} | {r['cost']['total']:.4f} | "
-              f"{'respected' if r['limits']['respected'] else 'VIOLATED'} | {r['refine']['verdict']} | "
-              f"{r['wall_time_s']['total']:.2f} |", flush=True)
+        s = case.plan().summary
+        print(f"| {d} | {case.decision_size} | {s.cost.gamma1:.4f} | {s.cost.total:.4f} | "
+              f"{'respected' if s.limits.respected else 'VIOLATED'} | {s.refine.verdict} | "
+              f"{s.wall_time_s.total:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ def final_angle_and_gradient(case_path, threads):
     case = aerom.load_case(case_path, threads=threads)
     report = case.plan()
     robot = case.robot
-    s = aerom.sensitivity(robot, report["control_points"], case.T, wrt="inertia", rtol=1e-12, atol=1e-14)
+    s = aerom.sensitivity(robot, report.control_points, case.T, wrt="inertia", rtol=1e-12, atol=1e-14)
     r = s["values"][3:6]
     theta = float(np.linalg.norm(r))
     grad = (r @ s["jacobian"][3:6, :]) / theta  # d|r|/dp
@@ -173,7 +173,7 @@ def main():
     # The paper formulation's plan does not depend on the search here (x = q^f): every row's x is
     # the full case's.
     full = aerom.load_case(os.path.join(ROOT, "examples", "case2.yaml"), threads=2).plan()
-    same = all(np.array_equal(np.array(json.loads(x)), full["control_points"].ravel()) for x in ok.x)
+    same = all(np.array_equal(np.array(json.loads(x)), full.control_points.ravel()) for x in ok.x)
     lines.append(f"- payload sweep: {len(ok)} plans; final attitude {ok.final_attitude_deg.iloc[0]:.4g} deg at 0 kg, "
                  f"{ok.final_attitude_deg.iloc[-1]:.4g} deg at 5 kg; every row's plan equals the full case 2 plan "
                  f"(10 search iterations instead of 300): {'yes' if same else 'NO'}")

@@ -155,8 +155,9 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
     ASSERT_TRUE(c.end_effector);
     EXPECT_TRUE(c.refine_problem.formulation.freeEnd());
     const PlanReport r = planCase(c);
-    const auto& s = r.summary;
-    ASSERT_EQ(s["refine"]["verdict"], "reached") << form;
+    const PlanSummary& s = r.summary;
+    ASSERT_TRUE(s.refine && s.end_effector && s.end_effector->naive) << form;
+    ASSERT_EQ(s.refine->verdict, "reached") << form;
     // Independently: CVODE Adams (rtol 1e-12) on the reported trajectory, then forward kinematics
     // at q(T) on the integrated base pose; it must agree with the summary and meet the target to
     // the integration error (Magnus6 on 40+ steps of the refine vs CVODE: ~1e-10 here).
@@ -172,34 +173,29 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
     forwardKinematics(*c.robot, data, qT);
     const Mat3<double> Rb = sol.pose.back().attitude.normalized().toRotationMatrix();
     const Vec3<double> pe = sol.pose.back().position + Rb * data.end_effector.t;
-    const auto& fin = s["end_effector"]["final"];
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(fin["position_m"][i].get<double>(), pe[i], 1e-12) << form;
+    const EndEffectorFinal& fin = s.end_effector->final;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(fin.position_m[i], pe[i], 1e-12) << form;
     EXPECT_LT((pe - c.end_effector->target.t).norm(), 1e-8) << form;
     const double att = logSO3<double>(Mat3<double>(c.end_effector->target.R.transpose() * Rb * data.end_effector.R)).norm();
     EXPECT_LT(att, 1e-8) << form;
     // The equalities on the refine's own discretization: to the stated tolerance.
-    EXPECT_LE(s["refine"]["best"]["constraint_norm"].get<double>(), c.options.refine.constraint_tolerance) << form;
-    EXPECT_TRUE(s["limits"]["respected"].get<bool>()) << form;
+    EXPECT_LE(s.refine->best.constraint_norm, c.options.refine.constraint_tolerance) << form;
+    EXPECT_TRUE(s.limits.respected) << form;
     // The naive baseline misses by the base drift (centimetres here), the plan does not.
-    const double naive = s["end_effector"]["naive"]["final"]["position_error_m"].get<double>();
+    const double naive = s.end_effector->naive->final.position_error_m;
     EXPECT_GT(naive, 1e-3) << form;
-    EXPECT_LT(s["end_effector"]["naive_ik_residual"].get<double>(), 1e-9);  // reachable on a fixed base
-    // The typed figures are what summary.json says (brief() and the naive baseline read them).
-    const PlanFigures& f = r.figures;
-    EXPECT_EQ(f.case_name, s["case"].get<std::string>());
-    EXPECT_EQ(f.cost_total, s["cost"]["total"].get<double>());
-    EXPECT_EQ(f.gamma1, s["cost"]["gamma1"].get<double>());
-    EXPECT_EQ(f.search_iterations, s["search"]["iterations"].get<int>());
-    EXPECT_EQ(f.stop_reason, s["search"]["stop_reason"].get<std::string>());
-    for (int i = 0; i < 3; ++i) EXPECT_EQ(f.base_final_rpy_deg[i], s["base_final"]["rpy_deg"][i].get<double>());
-    EXPECT_EQ(f.limits_respected, s["limits"]["respected"].get<bool>());
-    EXPECT_EQ(f.refine_verdict, s["refine"]["verdict"].get<std::string>());
-    EXPECT_EQ(f.refine_winner, s["refine"]["winner"].get<std::string>());
-    ASSERT_TRUE(f.end_effector && f.naive_end_effector);
-    EXPECT_EQ(f.end_effector->toJson(), fin);
-    EXPECT_EQ(f.naive_end_effector->position_error_m, naive);
-    EXPECT_EQ(f.wall_seconds, s["wall_time_s"]["total"].get<double>());
-    EXPECT_NE(r.brief().find("naive baseline: "), std::string::npos) << r.brief();
+    EXPECT_LT(s.end_effector->target["naive_ik_residual"].get<double>(), 1e-9);  // reachable on a fixed base
+    // summary.json is generated from the typed report, under the keys docs/file-formats.md names.
+    const nlohmann::json j = s.toJson();
+    EXPECT_EQ(j["case"].get<std::string>(), s.case_name);
+    EXPECT_EQ(j["cost"]["total"].get<double>(), s.cost.total);
+    EXPECT_EQ(j["cost"]["integrator"]["method"], "cvode-adams");
+    EXPECT_EQ(j["refine"]["verdict"].get<std::string>(), s.refine->verdict);
+    EXPECT_EQ(j["end_effector"]["final"], fin.toJson());
+    EXPECT_EQ(j["end_effector"]["naive"]["final"]["position_error_m"].get<double>(), naive);
+    EXPECT_EQ(j["end_effector"]["frame"], s.end_effector->target["frame"]);
+    EXPECT_EQ(j["wall_time_s"]["total"].get<double>(), s.wall_time_s.total);
+    EXPECT_NE(s.brief().find("naive baseline: "), std::string::npos) << s.brief();
   }
 }
 
@@ -207,9 +203,10 @@ TEST(Planning, EndEffectorTargetOutOfReachIsReportedWithTheClosestApproach) {
   // 5 m away: no joint path of this arm gets there.
   const PlanningCase c = parsePlanningCase(endEffectorCase("paper", "{position_m: [5, 0, 0], rpy_deg: [0, 0, 0]}"), "ee.yaml", "/");
   const PlanReport r = planCase(c);
-  EXPECT_EQ(r.summary["refine"]["verdict"], "not reached within the limits");
-  EXPECT_TRUE(r.summary["refine"]["best"]["closest_approach"].get<bool>());
-  EXPECT_GT(r.summary["end_effector"]["final"]["position_error_m"].get<double>(), 1.0);
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  EXPECT_EQ(r.summary.refine->verdict, "not reached within the limits");
+  EXPECT_TRUE(r.summary.refine->best.closest_approach);
+  EXPECT_GT(r.summary.end_effector->final.position_error_m, 1.0);
 }
 
 TEST(Planning, BadEndEffectorFieldsNameTheField) {
@@ -234,10 +231,10 @@ TEST(Planning, BadEndEffectorFieldsNameTheField) {
 TEST(Planning, PlanReportAndTrajectoryJsonRoundTrip) {
   const PlanningCase c = parsePlanningCase(smallCase(), "small.yaml", "/");
   const PlanReport r = planCase(c);
-  EXPECT_EQ(r.summary["case"], "small");
-  EXPECT_TRUE(r.summary["limits"]["respected"].get<bool>());
+  EXPECT_EQ(r.summary.case_name, "small");
+  EXPECT_TRUE(r.summary.limits.respected);
   EXPECT_EQ(r.solution.time.size(), 401u);
-  EXPECT_NE(r.brief().find("small: Gamma = "), std::string::npos);
+  EXPECT_NE(r.summary.brief().find("small: Gamma = "), std::string::npos);
   // trajectory.json carries the plan bit for bit (17 significant digits).
   BasePose<double> start;
   start.position = Vec3<double>(0.1, -0.2, 0.3);
@@ -272,10 +269,14 @@ TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {
   const PlanningCase c = parsePlanningCase(text, "continuous.yaml", "/");
   const PlanReport r = planCase(c);
   fs::remove_all(dir);
-  EXPECT_TRUE(r.summary["limits"]["respected"].get<bool>());
-  for (const auto& j : r.summary["limits"]["joints"]) EXPECT_TRUE(j["margin_q_deg"].is_null()) << j.dump();
-  EXPECT_TRUE(r.summary["inputs"]["limits"]["q_min_deg"][0].is_null());
-  EXPECT_TRUE(r.summary["refine"]["best"]["refined"].get<bool>());
+  EXPECT_TRUE(r.summary.limits.respected);
+  for (const auto& j : r.summary.limits.joints) {
+    EXPECT_FALSE(j.margin_q_deg) << j.toJson().dump();
+    EXPECT_TRUE(j.toJson()["margin_q_deg"].is_null());  // null in summary.json: no position limit
+  }
+  EXPECT_TRUE(r.summary.inputs["limits"]["q_min_deg"][0].is_null());
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_TRUE(r.summary.refine->best.refined);
 }
 
 TEST(Planning, AnIntegratorFailureNamesTheCaseFile) {
@@ -346,25 +347,23 @@ TEST(Planning, CollisionExampleKeepsItsMarginAtDenseSampling) {
   const PlanningCase c = loadPlanningCase(test::sourcePath("examples/case5-collision.yaml"));
   ASSERT_TRUE(c.refine_problem.collision);
   const PlanReport report = planCase(c);
-  const nlohmann::json& col = report.summary["collision"];
-  const double margin = col["margin_m"];
+  ASSERT_TRUE(report.summary.collision);
+  const CollisionReport& col = *report.summary.collision;
   // The straight line carries the gripper into the post; the plan keeps the margin everywhere.
-  EXPECT_LT(col["straight_line"]["distance_m"].get<double>(), 0.0);
-  EXPECT_EQ(col["straight_line"]["pair"], "tool0:box#2 / obstacle 'post'");
-  const double reported = col["minimum"]["distance_m"];
+  EXPECT_LT(col.straight_line.distance_m, 0.0);
+  EXPECT_EQ(col.straight_line.pair, "tool0:box#2 / obstacle 'post'");
+  const double reported = col.minimum.distance_m;
   const double dense = denseMinimumDistance(c.refine_problem, report.trajectory);
   const BezierTrajectory<double> straight(
       c.refine_problem.formulation.controlPoints(c.refine_problem.formulation.straightLineDecision().data()),
       c.refine_problem.T);
-  EXPECT_NEAR(col["straight_line"]["distance_m"].get<double>(), denseMinimumDistance(c.refine_problem, straight), 1e-8);
+  EXPECT_NEAR(col.straight_line.distance_m, denseMinimumDistance(c.refine_problem, straight), 1e-8);
   std::printf("case5-collision: straight line %.6g m, plan %.9g m (report), %.9g m (dense check), margin %g m\n",
-              col["straight_line"]["distance_m"].get<double>(), reported, dense, margin);
-  EXPECT_GE(dense, margin);
-  EXPECT_TRUE(col["respected"].get<bool>());
+              col.straight_line.distance_m, reported, dense, col.margin_m);
+  EXPECT_GE(dense, col.margin_m);
+  EXPECT_TRUE(col.respected);
   // The two samplings and base integrations agree to the integration's tolerance times a lever arm.
   EXPECT_NEAR(reported, dense, 1e-8);
-  ASSERT_TRUE(report.figures.clearance_m);
-  EXPECT_EQ(*report.figures.clearance_m, reported);
 }
 
 }  // namespace

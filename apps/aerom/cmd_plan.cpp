@@ -58,7 +58,7 @@ void planCommand(const PlanArgs& a) {
   if (!a.quiet && tty) std::fprintf(stderr, "\n");
 
   writePlanFolder(c, report, a.out);
-  std::printf("%s -> %s\n", report.brief().c_str(), a.out.c_str());
+  std::printf("%s -> %s\n", report.summary.brief().c_str(), a.out.c_str());
 }
 
 void costOf(const std::string& robot, const std::string& traj_path, const std::string& case_path) {

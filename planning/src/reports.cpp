@@ -82,7 +82,7 @@ double finiteForCsv(double v, const char* file, const char* column) {
 
 void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std::string& dir) {
   OutputDir out(dir);
-  out.add("summary.json", report.summary.dump(2) + "\n");
+  out.add("summary.json", report.summary.toJson().dump(2) + "\n");
   out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution, c.refine_problem.mode));
   out.add("trajectory.json", trajectoryFileJson(report.trajectory, c.refine_problem.base_initial, c.refine_problem.mode));
   out.add("convergence.csv", convergenceCsv(report.convergence));

@@ -329,25 +329,26 @@ def build_case(case_path, params, threads=1, fixed=None):
 
 
 def _outputs(report):
-    s = report
-    b = s["base_disturbance"]
-    d = s.get("base_final_to_desired")
-    ee = s.get("end_effector")
+    """The table's outputs of a plan, read from its typed summary (aerom.PlanSummary)."""
+    s = report.summary
+    b = s.base_disturbance
+    d = s.base_final_to_desired
+    ee = s.end_effector
     out = {
-        "search_objective": s["search"]["best_objective"], "search_violation": s["search"]["best_violation"],
-        "search_evaluations": s["search"]["evaluations"],
-        "gamma": s["cost"]["total"], "gamma1": s["cost"]["gamma1"], "gamma2": s["cost"]["gamma2"],
-        "gamma_refine_discretization": s["cost_refine_discretization"]["total"],
-        "final_attitude_deg": b["final_attitude_deg"], "peak_attitude_deg": b["peak_attitude_deg"],
-        "final_position_m": b["final_position_m"], "peak_position_m": b["peak_position_m"],
-        "attitude_error_to_desired_deg": d["attitude_error_deg"] if d else None,
-        "ee_position_error_m": ee["final"]["position_error_m"] if ee else None,
-        "ee_attitude_error_deg": ee["final"]["attitude_error_deg"] if ee else None,
-        "limits_respected": bool(s["limits"]["respected"]),
-        "verdict": s["refine"]["verdict"] if s.get("refine") else None,
-        "x": json.dumps([float(v) for v in report["control_points"].ravel()]),
-        "search_s": s["wall_time_s"]["search"], "refine_s": s["wall_time_s"]["refine"],
-        "wall_s": s["wall_time_s"]["total"],
+        "search_objective": s.search.best_objective, "search_violation": s.search.best_violation,
+        "search_evaluations": s.search.evaluations,
+        "gamma": s.cost.total, "gamma1": s.cost.gamma1, "gamma2": s.cost.gamma2,
+        "gamma_refine_discretization": s.cost_refine_discretization.total,
+        "final_attitude_deg": b.final_attitude_deg, "peak_attitude_deg": b.peak_attitude_deg,
+        "final_position_m": b.final_position_m, "peak_position_m": b.peak_position_m,
+        "attitude_error_to_desired_deg": d.attitude_error_deg if d else None,
+        "ee_position_error_m": ee.final.position_error_m if ee else None,
+        "ee_attitude_error_deg": ee.final.attitude_error_deg if ee else None,
+        "limits_respected": s.limits.respected,
+        "verdict": s.refine.verdict if s.refine else None,
+        "x": json.dumps([float(v) for v in report.control_points.ravel()]),
+        "search_s": s.wall_time_s.search, "refine_s": s.wall_time_s.refine,
+        "wall_s": s.wall_time_s.total,
     }
     for k, v in out.items():
         if isinstance(v, float) and not math.isfinite(v):

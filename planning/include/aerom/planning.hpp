@@ -7,7 +7,8 @@
 //    from the option structs themselves (RefineOptions, HpsoOptions, IntegratorSettings, ...),
 //    so each default lives in one place.
 //  - planCase / analyzePlan: search then refine, and the plan report (costs, peak and final base
-//    disturbance, exact limit margins, drift, timings) as JSON, with the reported trajectory
+//    disturbance, exact limit margins, drift, timings) as typed fields (PlanSummary,
+//    aerom/planning/plan_report.hpp) whose toJson() is summary.json, with the reported trajectory
 //    integrated by CVODE Adams at rtol 1e-12.
 //  - readTrajectoryFile / trajectoryFileJson: TRAJ.json (docs/file-formats.md), which `plan`
 //    writes as trajectory.json and `simulate`, `cost` and `sensitivity` read.
@@ -28,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "aerom/planning/plan_report.hpp"
 #include "aerom/refine.hpp"
 
 namespace aerom {
@@ -86,14 +88,8 @@ Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePo
                                            const JointLimits& limits, const Eigen::VectorXd& q_start,
                                            double* residual = nullptr);
 
-/// The end effector at the end of a plan, inertial, from q(T) and the base pose at T, and its
-/// errors to the target.
-struct EndEffectorFinal {
-  Vec3<double> position_m = Vec3<double>::Zero(), rpy_deg = Vec3<double>::Zero();
-  double position_error_m = 0, attitude_error_deg = 0;
-  /// {"position_m", "rpy_deg", "position_error_m", "attitude_error_deg"}
-  nlohmann::json toJson() const;
-};
+/// The end effector at the end of a plan (EndEffectorFinal, plan_report.hpp) from q(T) and the base
+/// pose at T.
 EndEffectorFinal endEffectorFinal(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
                                   const BasePose<double>& base_final);
 
@@ -122,36 +118,15 @@ PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& over
 PlanningCase parsePlanningCase(const std::string& yaml, const std::string& source_name,
                                const std::string& base_dir, const CaseOverrides& overrides = {});
 
-/// The plan's headline figures as typed fields, each also in summary.json under the key named:
-/// what brief() prints and the naive baseline reports are read from here, not back from the JSON.
-struct PlanFigures {
-  std::string case_name;                                   // case
-  double cost_total = 0, gamma1 = 0;                       // cost.total, cost.gamma1 (reference integration)
-  double dq_max_deg = 0;                                   // max_i |cost.dq_deg[i]|
-  int search_iterations = 0;                               // search.iterations
-  std::string stop_reason;                                 // search.stop_reason
-  Vec3<double> base_final_rpy_deg = Vec3<double>::Zero();  // base_final.rpy_deg
-  bool limits_respected = false;                           // limits.respected
-  bool refined = false;                                    // refine is not null
-  std::string refine_verdict, refine_winner;               // refine.verdict, refine.winner
-  std::optional<EndEffectorFinal> end_effector;            // end_effector.final
-  std::optional<EndEffectorFinal> naive_end_effector;      // end_effector.naive.final
-  double wall_seconds = 0;                                 // wall_time_s.total
-  std::optional<double> clearance_m;                       // collision.minimum.distance_m (with a collision constraint)
-  double collision_margin_m = 0;                           // collision.margin_m
-};
-
-/// The plan report: summary.json, the reported trajectory (CVODE Adams, rtol 1e-12, 401 samples),
-/// the search's per-iteration log and the winning refine candidate's per-evaluation log (empty
-/// when refine is off or the unrefined search point won).
+/// The plan report: the typed summary (summary.json, plan_report.hpp), the reported trajectory
+/// (CVODE Adams, rtol 1e-12, 401 samples), the search's per-iteration log and the winning refine
+/// candidate's per-evaluation log (empty when refine is off or the unrefined search point won).
 struct PlanReport {
-  PlanFigures figures;
-  nlohmann::json summary;
+  PlanSummary summary;
   BezierTrajectory<double> trajectory;
   BasePoseSolution solution;
   std::vector<IterationRecord> convergence;
   std::vector<RefineProgress> refine_convergence;
-  std::string brief() const;  // one line: Gamma, limits, verdict, wall time
 };
 
 /// Everything of a finished plan, measured again on the refine's discretization, plus the
@@ -164,14 +139,11 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 /// file (the integrator's own message names no input).
 PlanReport planCase(const PlanningCase& c);
 
-/// The plan folder, as `aerom plan --out DIR` and `Case.plan(out=DIR)` write it: summary.json,
+/// The plan folder, as `aerom plan --out DIR` and `PlanReport.write(DIR)` (Python) write it: summary.json,
 /// trajectory.csv, trajectory.json, convergence.csv and refine_convergence.csv (file-formats.md),
 /// as one atomic output set (aerom/planning/output_dir.hpp). `dir` is checked before anything is
 /// written (OutputDir::check; call it before planning to refuse a bad folder early).
 void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std::string& dir);
-
-/// The cost terms of a decision vector of the case (refine discretization), as JSON.
-nlohmann::json costTermsJson(const CostTerms<double>& terms, const PlanningProblem& problem);
 
 /// trajectory.csv: t,q1..qn,qd1..qdn,qdd1..qddn,px,py,pz,qw,qx,qy,qz,roll,pitch,yaw,ee_px,ee_py,ee_pz
 /// (s, rad, rad/s, rad/s^2, m, unit quaternion, deg with R = Rz(yaw) Ry(pitch) Rx(roll), m),

@@ -1,5 +1,5 @@
 // aerom/planning/output_dir.hpp: writing results so that a reader never sees half of them. Used by
-// every `aerom` command that writes files and by the Python module (Case.plan(out=...)).
+// every `aerom` command that writes files and by the Python module (PlanReport.write).
 // Errors are InputError (planning.hpp) naming the path and the reason.
 #pragma once
 
