@@ -187,8 +187,6 @@ std::vector<double> toStd(const Eigen::VectorXd& v) { return std::vector<double>
 // The refine's discretization by default (finer than the search's: the accuracy check raises it
 // where the reference integration disagrees).
 constexpr int kRefineSteps = 12, kRefineQuadraturePanels = 12;
-// The search's box around the straight line, by default (deg).
-constexpr double kSearchHalfWidthDeg = 30.0;
 // The search's penalty weights of a constrained end-effector target (per deg, per m).
 constexpr double kEndEffectorAngleWeight = 100.0, kEndEffectorPositionWeight = 1000.0;
 
@@ -294,7 +292,7 @@ class CaseParser {
     } else if (tr.has("degree") && tr.integer("degree", 5) != 5) {
       tr.fail("degree", "the paper formulation is degree 5");
     }
-    half_width_deg_ = tr.number("search_half_width_deg", kSearchHalfWidthDeg);
+    half_width_deg_ = tr.number("search_half_width_deg", kDefaultSearchHalfWidthDeg);
     if (!(half_width_deg_ > 0)) tr.fail("search_half_width_deg", "must be > 0");
     echo_["trajectory"] = {{"formulation", form_}, {"degree", degree_}, {"search_half_width_deg", half_width_deg_}};
     formulation_.emplace(makeFormulation(qf_));
@@ -849,7 +847,7 @@ class CaseParser {
   std::optional<EndEffectorTarget> ee_;
   bool free_end_ = false, qf_given_ = false, constrain_att_ = false, constrain_pos_ = false, has_epsilon_ = false;
   int n_ = 0, degree_ = 5;
-  double half_width_deg_ = kSearchHalfWidthDeg;
+  double half_width_deg_ = kDefaultSearchHalfWidthDeg;
   Eigen::VectorXd q0_, qf_;
   std::optional<BezierFormulation> formulation_;
   JointLimits limits_;

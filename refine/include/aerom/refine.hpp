@@ -219,10 +219,14 @@ RefineFunctions evaluateRefineFunctions(const PlanningProblem& problem, const Re
 /// squares on the interior points), s given on u in [0, 1] with s(0) = 0 and s(1) = 1.
 Eigen::VectorXd fitDecision(const BezierFormulation& formulation, const std::function<double(double)>& s);
 
+/// The search's box around the straight line by default, in degrees as the case file gives it
+/// (trajectory.search_half_width_deg).
+constexpr double kDefaultSearchHalfWidthDeg = 30.0;
+
 struct PlanOptions {
   SearchAlgorithm search = Hpso{};  // any algorithm behind search.hpp's one interface
   FitnessSettings fitness;
-  double search_half_width = 0.5;   // rad around the straight line
+  double search_half_width = kDefaultSearchHalfWidthDeg * kRadPerDeg;  // rad around the straight line
   bool seed_straight_line = true;   // put the straight line into the initial swarm
   RefineOptions refine;
 };
