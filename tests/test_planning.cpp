@@ -41,6 +41,75 @@ TEST(Planning, CaseFromTextTakesTheStructDefaults) {
   EXPECT_NEAR(c.search_problem.limits.qdot_max[0], 10 * M_PI / 180, 1e-16);
 }
 
+// A case with only its required fields takes every default from the option structs, and its
+// echo (summary.json inputs) says so: each default lives in one place, which the case file, the
+// CLI (whose plan has no defaults of its own) and Python (the same parser) share.
+TEST(Planning, MinimalCaseTakesAndEchoesEveryStructDefault) {
+  const std::string text = "robot: " + test::paperRobotPath() +
+                           "\nmode: free\nq0_deg: [5, -10, 10, 20, -10, -20]\nqf_deg: [-10, -20, 0, 0, 0, -40]\n"
+                           "T_s: 20\nlimits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 5}\n";
+  const PlanningCase c = parsePlanningCase(text, "minimal.yaml", "/");
+  const nlohmann::json& e = c.echo;
+  // The search problem: PlanningProblem's discretization, IntegratorSettings' CVODE tolerances.
+  const PlanningProblem plain(c.robot, c.search_problem.formulation, c.search_problem.T);
+  const IntegratorSettings integrator;
+  EXPECT_EQ(c.search_problem.integrator.kind, plain.integrator.kind);
+  EXPECT_EQ(c.search_problem.integrator.steps, plain.integrator.steps);
+  EXPECT_EQ(c.search_problem.quadrature.panels, plain.quadrature.panels);
+  EXPECT_EQ(c.search_problem.quadrature.points, plain.quadrature.points);
+  EXPECT_EQ(e["integrator"]["method"], integratorName(plain.integrator.kind));
+  EXPECT_EQ(e["integrator"]["steps"], plain.integrator.steps);
+  EXPECT_EQ(e["integrator"]["quadrature_panels"], plain.quadrature.panels);
+  EXPECT_EQ(e["integrator"]["rtol"], integrator.rtol);
+  EXPECT_EQ(e["integrator"]["atol"], integrator.atol);
+  // The search: HPSO with HpsoOptions' and SearchCommon's defaults (paper formulation).
+  const HpsoOptions hpso;
+  const SearchCommon common;
+  EXPECT_EQ(e["search"]["algorithm"], "hpso");
+  EXPECT_EQ(e["search"]["particles"], hpso.particles);
+  EXPECT_EQ(e["search"]["iterations"], hpso.iterations);
+  EXPECT_EQ(e["search"]["k_max"], common.k_max);
+  EXPECT_EQ(e["search"]["stall_tolerance"], common.stall_tolerance);
+  EXPECT_EQ(e["search"]["seed"], common.seed);
+  EXPECT_EQ(e["search"]["threads"], common.threads);
+  EXPECT_EQ(e["search"]["w0"], hpso.w0);
+  EXPECT_EQ(e["search"]["pm"], hpso.pm);
+  EXPECT_TRUE(e["search"]["epsilon"].is_null());
+  EXPECT_EQ(e["trajectory"]["search_half_width_deg"], kDefaultSearchHalfWidthDeg);
+  EXPECT_EQ(c.options.search_half_width, PlanOptions{}.search_half_width);
+  // The fitness: FitnessSettings' weights.
+  const FitnessSettings fitness;
+  EXPECT_EQ(c.options.fitness.w_dq, fitness.w_dq);
+  EXPECT_EQ(c.options.fitness.w_limits, fitness.w_limits);
+  EXPECT_EQ(c.options.fitness.w_collision, fitness.w_collision);
+  EXPECT_EQ(e["constraints"]["w_dq_per_deg"], fitness.w_dq);
+  EXPECT_EQ(e["constraints"]["w_limits"], fitness.w_limits);
+  // The refine: RefineOptions' own, field for field, in the options and in the echo.
+  const RefineOptions r;
+  const RefineOptions& got = c.options.refine;
+  EXPECT_EQ(got.candidates, r.candidates);
+  EXPECT_EQ(got.late_starts, r.late_starts);
+  EXPECT_EQ(got.random_starts, r.random_starts);
+  EXPECT_EQ(got.random_start_scale, r.random_start_scale);
+  EXPECT_EQ(got.max_evaluations, r.max_evaluations);
+  EXPECT_EQ(got.exchange_rounds, r.exchange_rounds);
+  EXPECT_EQ(got.limit_windows, r.limit_windows);
+  EXPECT_EQ(got.constraint_tolerance, r.constraint_tolerance);
+  EXPECT_EQ(got.accuracy_check, r.accuracy_check);
+  EXPECT_EQ(got.accuracy_tolerance, r.accuracy_tolerance);
+  EXPECT_EQ(got.accuracy_gamma_rtol, r.accuracy_gamma_rtol);
+  EXPECT_EQ(got.accuracy_rounds, r.accuracy_rounds);
+  const nlohmann::json want = {{"candidates", r.candidates},         {"late_starts", r.late_starts},
+                               {"random_starts", r.random_starts},   {"max_evaluations", r.max_evaluations},
+                               {"exchange_rounds", r.exchange_rounds}, {"limit_windows", r.limit_windows},
+                               {"accuracy_rounds", r.accuracy_rounds}, {"accuracy_check", r.accuracy_check}};
+  for (const auto& [k, v] : want.items()) EXPECT_EQ(e["refine"][k], v) << k;
+  EXPECT_EQ(e["refine"]["constraint_tolerance"], r.constraint_tolerance);
+  EXPECT_EQ(e["refine"]["accuracy_tolerance"], r.accuracy_tolerance);
+  EXPECT_EQ(e["refine"]["steps"], c.refine_problem.integrator.steps);
+  EXPECT_EQ(e["refine"]["quadrature_panels"], c.refine_problem.quadrature.panels);
+}
+
 TEST(Planning, OverridesReplaceTheCaseValues) {
   CaseOverrides o;
   o.threads = 3;
