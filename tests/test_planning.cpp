@@ -84,28 +84,22 @@ TEST(Planning, MinimalCaseTakesAndEchoesEveryStructDefault) {
   EXPECT_EQ(c.options.fitness.w_collision, fitness.w_collision);
   EXPECT_EQ(e["constraints"]["w_dq_per_deg"], fitness.w_dq);
   EXPECT_EQ(e["constraints"]["w_limits"], fitness.w_limits);
-  // The refine: RefineOptions' own, field for field, in the options and in the echo.
+  // The refine: RefineOptions' own, field for field (the echo is written from the options read).
   const RefineOptions r;
-  const RefineOptions& got = c.options.refine;
-  EXPECT_EQ(got.candidates, r.candidates);
-  EXPECT_EQ(got.late_starts, r.late_starts);
-  EXPECT_EQ(got.random_starts, r.random_starts);
-  EXPECT_EQ(got.random_start_scale, r.random_start_scale);
-  EXPECT_EQ(got.max_evaluations, r.max_evaluations);
-  EXPECT_EQ(got.exchange_rounds, r.exchange_rounds);
-  EXPECT_EQ(got.limit_windows, r.limit_windows);
-  EXPECT_EQ(got.constraint_tolerance, r.constraint_tolerance);
-  EXPECT_EQ(got.accuracy_check, r.accuracy_check);
-  EXPECT_EQ(got.accuracy_tolerance, r.accuracy_tolerance);
-  EXPECT_EQ(got.accuracy_gamma_rtol, r.accuracy_gamma_rtol);
-  EXPECT_EQ(got.accuracy_rounds, r.accuracy_rounds);
-  const nlohmann::json want = {{"candidates", r.candidates},         {"late_starts", r.late_starts},
-                               {"random_starts", r.random_starts},   {"max_evaluations", r.max_evaluations},
-                               {"exchange_rounds", r.exchange_rounds}, {"limit_windows", r.limit_windows},
-                               {"accuracy_rounds", r.accuracy_rounds}, {"accuracy_check", r.accuracy_check}};
+  const nlohmann::json want = {{"candidates", r.candidates},
+                               {"late_starts", r.late_starts},
+                               {"random_starts", r.random_starts},
+                               {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
+                               {"max_evaluations", r.max_evaluations},
+                               {"exchange_rounds", r.exchange_rounds},
+                               {"limit_windows", r.limit_windows},
+                               {"constraint_tolerance", r.constraint_tolerance},
+                               {"accuracy_check", r.accuracy_check},
+                               {"accuracy_tolerance", r.accuracy_tolerance},
+                               {"accuracy_gamma_rtol", r.accuracy_gamma_rtol},
+                               {"accuracy_rounds", r.accuracy_rounds}};
   for (const auto& [k, v] : want.items()) EXPECT_EQ(e["refine"][k], v) << k;
-  EXPECT_EQ(e["refine"]["constraint_tolerance"], r.constraint_tolerance);
-  EXPECT_EQ(e["refine"]["accuracy_tolerance"], r.accuracy_tolerance);
+  EXPECT_EQ(c.options.refine.random_start_scale, r.random_start_scale);
   EXPECT_EQ(e["refine"]["steps"], c.refine_problem.integrator.steps);
   EXPECT_EQ(e["refine"]["quadrature_panels"], c.refine_problem.quadrature.panels);
 }
