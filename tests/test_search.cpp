@@ -1,6 +1,7 @@
 // Tests of aerom::search: HPSO schedules, the paper-literal defect, stopping, determinism, bounds.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <thread>
 
 #include <atomic>
@@ -201,7 +202,7 @@ TEST(Search, PagmoKeepsTheSharedLogAndStoppingRulesWithoutALock) {
   // stopping rules (epsilon here) applied between generations, the top-k archive, and two
   // concurrent runs giving the bits of a lone one (pagmo prints nothing, so nothing is locked).
   if (!pagmoAvailable()) GTEST_SKIP() << "built without pagmo";
-  for (const std::string name : {"pso", "sga", "de", "sade", "cmaes"}) {
+  for (const std::string name : {"pso", "pso-gen", "sga", "de", "sade", "cmaes"}) {
     PagmoOptions o;
     o.algorithm = name;
     o.population = 30;
@@ -238,6 +239,42 @@ TEST(Search, PagmoKeepsTheSharedLogAndStoppingRulesWithoutALock) {
   const SearchResult rt = runPagmo(sphere(3), box(3, -1, 1), t);
   ASSERT_EQ(rt.warnings.size(), 1u);
   EXPECT_NE(rt.warnings[0].find("search.threads = 2 is not used"), std::string::npos) << rt.warnings[0];
+}
+
+TEST(Search, PagmoPsoGenUsesTheThreadsWithTheSameBits) {
+  // pagmo's pso_gen hands each swarm to the tracker as one batch (a pagmo bfe): evaluated on the
+  // shared threads, scores by index, so two threads give one thread's bits, and no warning.
+  if (!pagmoAvailable()) GTEST_SKIP() << "built without pagmo";
+  PagmoOptions o;
+  o.algorithm = "pso-gen";
+  o.population = 20;
+  o.evaluations = 20 * 31;
+  o.common.k_max = 1000000;
+  std::atomic<int> concurrent{0}, most{0};
+  // The objective notes how many evaluations run at once (a batch on two threads overlaps).
+  const Objective plain = sphere(4);
+  const Objective f = [&](const double* x, int thread) {
+    const int now = ++concurrent;
+    int seen = most.load();
+    while (now > seen && !most.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    --concurrent;
+    return plain(x, thread);
+  };
+  const SearchResult one = runPagmo(f, box(4, -5, 5), o);
+  EXPECT_EQ(most.load(), 1);
+  o.common.threads = 2;
+  most = 0;
+  const SearchResult two = runPagmo(f, box(4, -5, 5), o);
+  EXPECT_EQ(most.load(), 2);
+  EXPECT_TRUE(two.warnings.empty());
+  EXPECT_EQ(one.best.x, two.best.x);
+  EXPECT_EQ(one.evaluations, two.evaluations);
+  ASSERT_EQ(one.history.size(), two.history.size());
+  for (size_t k = 0; k < one.history.size(); ++k) EXPECT_EQ(one.history[k].best, two.history[k].best) << k;
+  // It optimizes: 30 generations take the best an order of magnitude below the first one's (4.0 to 0.055).
+  EXPECT_LT(two.history.back().best, 0.1 * two.history.front().best) << two.history.front().best;
 }
 
 TEST(Search, EveryAlgorithmRunsBehindOneInterface) {

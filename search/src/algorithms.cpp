@@ -421,7 +421,7 @@ std::vector<SearchAlgorithmEntry> makeRegistry() {
                  o.generations = iterations;
                  return validated<Ga>(o);
                }});
-  for (const char* algorithm : {"pso", "sga", "de", "sade", "cmaes"})
+  for (const char* algorithm : {"pso", "pso-gen", "sga", "de", "sade", "cmaes"})
     r.push_back({std::string("pagmo-") + algorithm, {},
                  [algorithm](const SearchCommon& common, int population, int iterations, const AlgorithmSettings&) {
                    PagmoOptions o;

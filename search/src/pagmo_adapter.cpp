@@ -10,8 +10,10 @@
 #include <pagmo/algorithms/cmaes.hpp>
 #include <pagmo/algorithms/de.hpp>
 #include <pagmo/algorithms/pso.hpp>
+#include <pagmo/algorithms/pso_gen.hpp>
 #include <pagmo/algorithms/sade.hpp>
 #include <pagmo/algorithms/sga.hpp>
+#include <pagmo/bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #endif
@@ -36,21 +38,27 @@ struct PagmoProblem {
     search_detail::Tracker* tracker = nullptr;
     int population = 0, generations = 0, generation = 0;
     std::vector<Score> current;  // the scores of the generation being evaluated
+
+    // Counts one evaluated point; at the end of a generation records it and applies the
+    // stopping rules (true: stop).
+    bool counted(const Score& s) {
+      current.push_back(s);
+      if (tracker->evaluations() > population && static_cast<int>(current.size()) == population) {
+        ++generation;
+        const bool stop = tracker->endIteration(generation, current, generations);
+        current.clear();
+        return stop && generation < generations;
+      }
+      if (tracker->evaluations() == population) current.clear();  // the initial population: no generation yet
+      return false;
+    }
   };
   State* state = nullptr;
   const SearchBounds* bounds = nullptr;
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
     State& st = *state;
     const Score s = st.tracker->evaluate({Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()))})[0];
-    st.current.push_back(s);
-    if (st.tracker->evaluations() > st.population && static_cast<int>(st.current.size()) == st.population) {
-      ++st.generation;
-      const bool stop = st.tracker->endIteration(st.generation, st.current, st.generations);
-      st.current.clear();
-      if (stop && st.generation < st.generations) throw StopSearch{};
-    } else if (st.tracker->evaluations() == st.population) {
-      st.current.clear();  // the initial population: no generation yet
-    }
+    if (st.counted(s)) throw StopSearch{};
     return {st.tracker->order().key(s)};
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
@@ -59,16 +67,46 @@ struct PagmoProblem {
   }
 };
 
+// pagmo's batch fitness evaluation (a user-defined bfe) through the Tracker, which evaluates the
+// batch on its thread pool (common.threads) and returns the scores by index: deterministic
+// whatever the thread count. pso_gen evaluates each generation's swarm in one call.
+struct TrackerBatchEvaluator {
+  pagmo::vector_double operator()(const pagmo::problem& prob, const pagmo::vector_double& dvs) const {
+    PagmoProblem::State& st = *prob.extract<PagmoProblem>()->state;
+    const size_t dim = prob.get_nx(), count = dvs.size() / dim;
+    std::vector<Eigen::VectorXd> x(count);
+    for (size_t i = 0; i < count; ++i)
+      x[i] = Eigen::Map<const Eigen::VectorXd>(dvs.data() + i * dim, static_cast<Eigen::Index>(dim));
+    const std::vector<Score> scores = st.tracker->evaluate(x);
+    pagmo::vector_double out(count);
+    bool stop = false;
+    for (size_t i = 0; i < count; ++i) {
+      stop = st.counted(scores[i]) || stop;
+      out[i] = st.tracker->order().key(scores[i]);
+    }
+    if (stop) throw StopSearch{};
+    return out;
+  }
+  std::string get_name() const { return "aerom Tracker batch evaluation"; }
+};
+
 // The named algorithm with aerom's settings for the whole budget. Verbosity 0: pagmo prints
 // nothing (its log goes to std::cout, which is process-wide), so nothing has to be silenced and
 // concurrent pagmo searches do not wait for each other; the log is the Tracker's.
 pagmo::algorithm makeAlgorithm(const std::string& name, unsigned gens, unsigned seed) {
   if (name == "pso") return pagmo::algorithm(pagmo::pso(gens, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed));
+  if (name == "pso-gen") {
+    // The generational PSO: the same coefficients, the swarm evaluated as one batch (on
+    // common.threads, through TrackerBatchEvaluator).
+    pagmo::pso_gen a(gens, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, seed);
+    a.set_bfe(pagmo::bfe(TrackerBatchEvaluator{}));
+    return pagmo::algorithm(a);
+  }
   if (name == "sga") return pagmo::algorithm(pagmo::sga(gens, 0.9, 15.0, 0.02, 20.0, 2u, "sbx", "polynomial", "tournament", seed));
   if (name == "de") return pagmo::algorithm(pagmo::de(gens, 0.8, 0.9, 2u, 1e-30, 1e-30, seed));
   if (name == "sade") return pagmo::algorithm(pagmo::sade(gens, 2u, 1u, 1e-30, 1e-30, false, seed));
   if (name == "cmaes") return pagmo::algorithm(pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-30, 1e-30, false, true, seed));
-  throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, sga, de, sade, cmaes)");
+  throw std::invalid_argument("unknown pagmo algorithm '" + name + "' (pso, pso-gen, sga, de, sade, cmaes)");
 }
 
 }  // namespace
@@ -85,12 +123,14 @@ SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const Pagm
   const unsigned seed = static_cast<unsigned>(common.seed);
   pagmo::algorithm algo = makeAlgorithm(o.algorithm, gens, seed);
   search_detail::Tracker tracker(f, bounds, common);
-  if (common.threads > 1)
+  if (common.threads > 1 && o.algorithm != "pso-gen")
     tracker.warnings.push_back("pagmo-" + o.algorithm + " evaluates one point at a time (pagmo 2.18 has no batch " +
-                               "evaluation for it): search.threads = " + std::to_string(common.threads) + " is not used");
+                               "evaluation for it; pagmo-pso-gen has): search.threads = " + std::to_string(common.threads) + " is not used");
   PagmoProblem::State state{&tracker, population, static_cast<int>(gens), 0, {}};
   pagmo::problem prob(PagmoProblem{&state, &bounds});
-  pagmo::population pop(prob, static_cast<pagmo::population::size_type>(population), seed);
+  const auto size = static_cast<pagmo::population::size_type>(population);
+  pagmo::population pop = o.algorithm == "pso-gen" ? pagmo::population(prob, pagmo::bfe(TrackerBatchEvaluator{}), size, seed)
+                                                   : pagmo::population(prob, size, seed);
   for (size_t i = 0; i < o.initial.size() && i < pop.size(); ++i) {
     if (o.initial[i].size() != bounds.dimension()) throw std::invalid_argument("pagmo: an initial point has the wrong size");
     const Eigen::VectorXd x = o.initial[i].cwiseMax(bounds.lower).cwiseMin(bounds.upper);

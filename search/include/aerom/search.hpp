@@ -173,15 +173,16 @@ struct GaOptions {
 };
 SearchResult runGa(const Objective& f, const SearchBounds& bounds, const GaOptions& options);
 
-/// pagmo2 algorithms on the same problem (pso, sga, de, sade, cmaes), generations from the
+/// pagmo2 algorithms on the same problem (pso, pso-gen, sga, de, sade, cmaes), generations from the
 /// evaluation budget; `initial` points replace the first members of pagmo's random population.
 /// Every point is evaluated through the shared tracker: one history record per generation and the
 /// shared stopping rules between generations (SearchCommon), pagmo silent (verbosity 0, no lock).
-/// common.threads is not used (pagmo 2.18 has no batch evaluation for these algorithms; a warning
-/// says so). Throws std::runtime_error if aerom was built without pagmo.
+/// pso-gen (pagmo's generational PSO, pso's coefficients) evaluates each swarm as one batch
+/// through a pagmo bfe on common.threads; the others evaluate one point at a time (pagmo 2.18 has
+/// no batch evaluation for them) and warn when common.threads > 1. Throws std::runtime_error if aerom was built without pagmo.
 struct PagmoOptions {
   SearchCommon common;
-  std::string algorithm = "cmaes";     // pso | sga | de | sade | cmaes
+  std::string algorithm = "cmaes";     // pso | pso-gen | sga | de | sade | cmaes
   int population = 30;                 // >= 7 (de and sade need it)
   long evaluations = 9000;             // budget: generations = (evaluations - population) / population
   std::vector<Eigen::VectorXd> initial;
@@ -287,7 +288,7 @@ struct SearchAlgorithmEntry {
 };
 
 /// The registry, in a fixed order: hpso (with its coefficients w0, wf, c10, c1f, c20, c2f, pc, pm
-/// and paper_literal), pso, ga, and pagmo-pso, pagmo-sga, pagmo-de, pagmo-sade, pagmo-cmaes where
+/// and paper_literal), pso, ga, and pagmo-pso, pagmo-pso-gen, pagmo-sga, pagmo-de, pagmo-sade, pagmo-cmaes where
 /// aerom was built with pagmo2 (their entries exist either way; running one without it throws).
 const std::vector<SearchAlgorithmEntry>& searchAlgorithms();
 /// The entry of `name`; throws std::invalid_argument naming the registered names.
