@@ -79,7 +79,7 @@ void bench(const BenchArgs& a) {
   const Objective f = [&tf, dim](const double* x, int) { return Score{tf.f(x, dim), 0.0}; };
   nlohmann::json out = nlohmann::json::array();
   if (!a.json)
-    std::printf("%-12s %-11s %4s %7s %5s %12s %12s %12s %12s\n", "algorithm", "function", "dim", "evals", "seeds",
+    std::printf("%-13s %-11s %4s %7s %5s %12s %12s %12s %12s\n", "algorithm", "function", "dim", "evals", "seeds",
                 "median", "min", "max", "evals/s");
   for (const auto& algo : a.algorithms) {
     std::vector<double> err;
@@ -101,7 +101,7 @@ void bench(const BenchArgs& a) {
                      {"seeds", a.seeds}, {"threads", a.threads}, {"median", median}, {"min", sorted.front()},
                      {"max", sorted.back()}, {"evaluations_per_second", rate}, {"errors", err}});
     else
-      std::printf("%-12s %-11s %4d %7ld %5d %12.4e %12.4e %12.4e %12.4g\n", algo.c_str(), a.function.c_str(), a.dim,
+      std::printf("%-13s %-11s %4d %7ld %5d %12.4e %12.4e %12.4e %12.4g\n", algo.c_str(), a.function.c_str(), a.dim,
                   a.evals, a.seeds, median, sorted.front(), sorted.back(), rate);
   }
   if (a.json) std::cout << out.dump(2) << "\n";
@@ -116,11 +116,20 @@ void registerSearchBenchCommand(CLI::App& app) {
       ->check(CLI::IsMember({"sphere", "rosenbrock", "rastrigin", "ackley", "griewank", "schwefel"}));
   c->add_option("--dim", a.dim, "dimension");
   c->add_option("--evals", a.evals, "evaluation budget per run");
+  // The registry's names, and the two PSO inertia variants this benchmark adds after pso.
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const std::string& n : searchAlgorithmNames()) {
+      out.push_back(n);
+      if (n == "pso") out.insert(out.end(), {"pso-constant", "pso-linear"});
+    }
+    return out;
+  }();
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : " | ") + n;
   c->add_option("--algorithm", a.algorithms,
-                "hpso | pso (Clerc constriction) | pso-constant | pso-linear | ga | pagmo-pso | pagmo-sga | pagmo-de | "
-                "pagmo-sade | pagmo-cmaes (repeatable)")
-      ->check(CLI::IsMember({"hpso", "pso", "pso-constant", "pso-linear", "ga", "pagmo-pso", "pagmo-sga", "pagmo-de",
-                             "pagmo-sade", "pagmo-cmaes"}));
+                list + " (repeatable; pso: Clerc constriction, pso-constant and pso-linear: inertia weights)")
+      ->check(CLI::IsMember(names));
   c->add_option("--seeds", a.seeds, "runs (seeds 1000, 1001, ...)");
   c->add_option("--threads", a.threads, "evaluation threads")->check(CLI::PositiveNumber);
   c->add_flag("--json", a.json, "print JSON instead of a table");
