@@ -75,14 +75,15 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   const Eigen::VectorXd x = p.formulation.decisionFromControlPoints(tf.trajectory.controlPoints());
   if ((p.formulation.controlPoints(x.data()) - tf.trajectory.controlPoints()).cwiseAbs().maxCoeff() > 0)
     throw InputError(traj_path + ": control_points: not of the case's formulation (pinned points differ from q0/qf)");
-  const CostTerms<double> t = evaluateCostTerms(p, x.data());
+  const CostReport t = costReport(evaluateCostTerms(p, x.data()), p);
   const Fitness f = evaluateFitness(p, c.options.fitness, x.data());
-  std::printf("Gamma_1     %.12g\nGamma_2     %.12g\nGamma       %.12g   (norm: %s)\n", t.gamma1, t.gamma2,
-              t.objective(), normName(p.norm).c_str());
+  std::printf("Gamma_1     %.12g\nGamma_2     %.12g\nGamma       %.12g   (norm: %s)\n", t.gamma1, t.gamma2, t.total,
+              t.norm.c_str());
   std::printf("dq (deg)   ");
-  for (int i = 0; i < t.dq.size(); ++i) std::printf(" %.6g", t.dq[i] * kDegPerRad);
-  std::printf("\ndchi_b      position (m) %.6g %.6g %.6g, attitude (deg) %.6g %.6g %.6g\n", t.base_error[0],
-              t.base_error[1], t.base_error[2], t.base_error[3] * kDegPerRad, t.base_error[4] * kDegPerRad, t.base_error[5] * kDegPerRad);
+  for (double d : t.dq_deg) std::printf(" %.6g", d);
+  const Vec3<double>&pos = t.base_error_position_m, &att = t.base_error_attitude_deg;
+  std::printf("\ndchi_b      position (m) %.6g %.6g %.6g, attitude (deg) %.6g %.6g %.6g\n", pos[0], pos[1], pos[2], att[0],
+              att[1], att[2]);
   // The limits as `plan` decides them: at the exact extrema (the hull of the control points is
   // only a certificate, far above the curve on reshaped paths).
   const LimitMargins lm = exactLimitMargins(BezierTrajectory<double>(p.formulation.controlPoints(x.data()), p.T), p.limits);
