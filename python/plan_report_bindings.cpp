@@ -167,7 +167,9 @@ void bindMoreSections(py::module_& m) {
       .def_readonly("limits_respected", &NaiveBaselineReport::limits_respected)
       .def_readonly("wall_time_s", &NaiveBaselineReport::wall_time_s);
   py::class_<EndEffectorReport>(m, "EndEffectorReport", "The end-effector target, where the plan ends, the baseline")
-      .def_property_readonly("target", [](const EndEffectorReport& e) { return toPython(e.target); })
+      .def_property_readonly(
+          "target", [](const EndEffectorReport& e) { return toPython(e.target); },
+          "The case's end_effector section as used (a dict: frame, target, constrain, ...)")
       .def_readonly("final", &EndEffectorReport::final)
       .def_readonly("ee_error_position_m", &EndEffectorReport::ee_error_position_m)
       .def_readonly("ee_error_attitude_deg", &EndEffectorReport::ee_error_attitude_deg)
@@ -181,7 +183,9 @@ void bindMoreSections(py::module_& m) {
 void bindSummary(py::module_& m) {
   py::class_<PlanSummary>(m, "PlanSummary", "summary.json as typed fields (aerom/planning/plan_report.hpp)")
       .def_readonly("case_name", &PlanSummary::case_name)
-      .def_property_readonly("inputs", [](const PlanSummary& s) { return toPython(s.inputs); })
+      .def_property_readonly(
+          "inputs", [](const PlanSummary& s) { return toPython(s.inputs); },
+          "The case as used, defaults filled in (a dict, as summary.json's inputs)")
       .def_readonly("T_s", &PlanSummary::T_s)
       .def_readonly("degree", &PlanSummary::degree)
       .def_readonly("formulation", &PlanSummary::formulation)
@@ -190,7 +194,9 @@ void bindSummary(py::module_& m) {
       .def_readonly("dq_deg", &PlanSummary::dq_deg)
       .def_readonly("qdot_final_deg_s", &PlanSummary::qdot_final_deg_s)
       .def_readonly("qddot_final_deg_s2", &PlanSummary::qddot_final_deg_s2)
-      .def_property_readonly("base_final", [](const PlanSummary& s) { return toPython(poseJson(s.base_final)); })
+      .def_property_readonly(
+          "base_final", [](const PlanSummary& s) { return toPython(poseJson(s.base_final)); },
+          "The final base pose, inertial: dict(position_m, quaternion_wxyz, rpy_deg, rotation_vector_rad)")
       .def_readonly("base_disturbance", &PlanSummary::base_disturbance)
       .def_readonly("base_final_to_desired", &PlanSummary::base_final_to_desired)
       .def_readonly("cost", &PlanSummary::cost)

@@ -177,7 +177,8 @@ struct PlanSummary {
   int degree = 0;
   std::string formulation;          // "paper" | "general"
   Eigen::MatrixXd control_points_rad;  // one row per joint
-  std::vector<double> q_final_deg, dq_deg, qdot_final_deg_s, qddot_final_deg_s2;
+  std::vector<double> q_final_deg, qdot_final_deg_s, qddot_final_deg_s2;  // at t = T
+  std::vector<double> dq_deg;       // q(T) - q^f, as cost_refine_discretization.dq_deg
   BasePose<double> base_final;      // poseJson
   BaseDisturbance base_disturbance;
   std::optional<BaseToDesired> base_final_to_desired;
