@@ -128,6 +128,7 @@ TEST(Cost, WeightsAndUnits) {
   const auto f = BezierFormulation::paper(c, c);
   PlanningProblem p(robot(), f, 1.0);
   p.mode = BaseMode::Fixed;
+  p.quadrature.panels = 10;  // the tolerances below were measured at 10 panels of 3 points
   Eigen::VectorXd ref = c;
   ref[2] -= 0.5 * kRadPerDeg;
   p.q_reference = ref;

@@ -73,11 +73,12 @@ PlanningProblem::PlanningProblem(std::shared_ptr<const RobotModel> m, BezierForm
   }
   limits.qdot_max = Eigen::VectorXd::Constant(n, 0.5);
   limits.qddot_max = Eigen::VectorXd::Constant(n, 0.5);
-  // The planner's discretization (the defaults of case files, docs/case-files.md): Magnus6, sixth
-  // order, at 12 steps, and 10 Gauss-Legendre panels of 3 points.
+  // The search's discretization (the defaults of case files, docs/case-files.md): Magnus6, sixth
+  // order, at 12 steps, and 5 Gauss-Legendre panels of 3 points: the coarsest that keeps every
+  // node interval below T/12, so that the steps land on the nodes without extra steps.
   integrator.kind = IntegratorKind::Magnus6;
   integrator.steps = 12;
-  quadrature.panels = 10;
+  quadrature.panels = 5;
   quadrature.points = 3;
 }
 

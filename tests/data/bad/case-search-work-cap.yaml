@@ -5,3 +5,4 @@ qf_deg: [-10, -20, 0, 0, 0, -40]
 T_s: 20
 limits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 5}
 search: {particles: 100000, iterations: 300, threads: 2}
+integrator: {quadrature_panels: 10}   # the product is over the cap with these nodes
