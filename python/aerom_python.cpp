@@ -9,7 +9,7 @@
 //                                   base_position_m=[0, 0, 0], base_rpy_deg=[-5, 5, -5])
 //   case = aerom.load_case("examples/case3-general.yaml")
 //   report = case.plan()                       # PlanReport: report.summary.cost.gamma1, report.write(DIR)
-//   terms = case.cost(case.straight_line())    # dict: Gamma_1, Gamma_2, dq, base error, ...
+//   terms = case.cost(case.straight_line())    # CostReport: terms.gamma1, terms.dq_deg, ...
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
 #include <cmath>
@@ -24,7 +24,6 @@
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
-#include "aerom/planning/output_dir.hpp"
 #include "bindings.hpp"
 
 namespace py = pybind11;

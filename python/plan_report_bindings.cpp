@@ -7,7 +7,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include "aerom/planning/output_dir.hpp"
 
 namespace py = pybind11;
 

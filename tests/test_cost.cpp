@@ -4,6 +4,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <memory>
 
 #include "aerom/cost.hpp"
@@ -128,17 +129,20 @@ TEST(Cost, WeightsAndUnits) {
   const auto f = BezierFormulation::paper(c, c);
   PlanningProblem p(robot(), f, 1.0);
   p.mode = BaseMode::Fixed;
-  p.quadrature.panels = 10;  // the tolerances below were measured at 10 panels of 3 points
   Eigen::VectorXd ref = c;
   ref[2] -= 0.5 * kRadPerDeg;
   p.q_reference = ref;
   p.gamma1_weight = 0;
   const Eigen::VectorXd x = c;
   const double expected = (M_PI / 360) / std::sin(M_PI / 360);
-  // Constant integrand: Gauss-Legendre is exact up to the rounding of its weights' sum (~1e-16).
-  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected, 1e-14);
+  // Constant integrand: Gauss-Legendre is exact but for rounding, and the rounding is that of the
+  // deviation d = q(t) - q_ref at each node. q(t) sums the Bernstein basis of the quintic, whose
+  // sum is 1 within 2 (m + 1) eps, times c = 30 deg; d = 0.5 deg keeps that absolute error, so its
+  // relative error is 2 (m + 1) eps |c| / |d| (60 |c| / |d|: about 1.6e-13), twice that squared.
+  const double d_rel = 2 * (5 + 1) * std::numeric_limits<double>::epsilon() * c[2] / (0.5 * kRadPerDeg);
+  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected, d_rel * expected);
   p.norm = NormKind::Squared;
-  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected * expected, 1e-14);
+  EXPECT_NEAR(evaluateCostTerms(p, x.data()).gamma2, expected * expected, 2 * d_rel * expected * expected);
   // M1: weight 1 on position (m), 1/sin(pi/360) on attitude (rad), as the paper's [E3 O3; O3 E3/sin].
   EXPECT_EQ(p.M1.head<3>(), Eigen::Vector3d::Ones());
   EXPECT_NEAR(p.M1[3], 114.59301348013, 1e-9);

@@ -115,8 +115,8 @@ RefineReport refineReport(const PlanningCase& c, const RefineResult& refine, con
 }
 
 SearchReport searchReport(const PlanningCase& c, const SearchResult& s) {
-  return {c.echo["search"]["algorithm"].get<std::string>(), s.iterations, stopReasonName(s.reason), s.evaluations,
-          s.best.score.value, s.best.score.violation, s.warnings};
+  return {c.options.search.name(), s.iterations, stopReasonName(s.reason), s.evaluations, s.best.score.value,
+          s.best.score.violation, s.warnings};
 }
 
 // The collision check of a plan (docs/collision.md): the smallest distance of the case's pairs at

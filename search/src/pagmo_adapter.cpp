@@ -90,6 +90,9 @@ struct TrackerBatchEvaluator {
   std::string get_name() const { return "aerom Tracker batch evaluation"; }
 };
 
+// The one pagmo algorithm of these with batch evaluation (a pagmo bfe) in pagmo 2.18.
+bool evaluatesInBatches(const std::string& name) { return name == "pso-gen"; }
+
 // The named algorithm with aerom's settings for the whole budget. Verbosity 0: pagmo prints
 // nothing (its log goes to std::cout, which is process-wide), so nothing has to be silenced and
 // concurrent pagmo searches do not wait for each other; the log is the Tracker's.
@@ -123,14 +126,15 @@ SearchResult runPagmo(const Objective& f, const SearchBounds& bounds, const Pagm
   const unsigned seed = static_cast<unsigned>(common.seed);
   pagmo::algorithm algo = makeAlgorithm(o.algorithm, gens, seed);
   search_detail::Tracker tracker(f, bounds, common);
-  if (common.threads > 1 && o.algorithm != "pso-gen")
+  const bool batches = evaluatesInBatches(o.algorithm);
+  if (common.threads > 1 && !batches)
     tracker.warnings.push_back("pagmo-" + o.algorithm + " evaluates one point at a time (pagmo 2.18 has no batch " +
                                "evaluation for it; pagmo-pso-gen has): search.threads = " + std::to_string(common.threads) + " is not used");
   PagmoProblem::State state{&tracker, population, static_cast<int>(gens), 0, {}};
   pagmo::problem prob(PagmoProblem{&state, &bounds});
   const auto size = static_cast<pagmo::population::size_type>(population);
-  pagmo::population pop = o.algorithm == "pso-gen" ? pagmo::population(prob, pagmo::bfe(TrackerBatchEvaluator{}), size, seed)
-                                                   : pagmo::population(prob, size, seed);
+  pagmo::population pop = batches ? pagmo::population(prob, pagmo::bfe(TrackerBatchEvaluator{}), size, seed)
+                                  : pagmo::population(prob, size, seed);
   for (size_t i = 0; i < o.initial.size() && i < pop.size(); ++i) {
     if (o.initial[i].size() != bounds.dimension()) throw std::invalid_argument("pagmo: an initial point has the wrong size");
     const Eigen::VectorXd x = o.initial[i].cwiseMax(bounds.lower).cwiseMin(bounds.upper);
