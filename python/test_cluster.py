@@ -72,11 +72,12 @@ def sweep_cli(spec, out, address, extra=()):
 
 
 def start_slow_study(work, name, case, address, rows, wait_rows):
-    """A payload study of `rows` rows of about 0.15 s each, started in the background on the cluster;
-    returns once `wait_rows` rows are in its table: (DIR, its log, the process)."""
+    """A payload study of `rows` rows of about 0.15 s each (a 30 x 100 search of case 2), started in
+    the background on the cluster; returns once `wait_rows` rows are in its table: (DIR, its log,
+    the process)."""
     spec, out, log = (os.path.join(work, name + ext) for ext in (".yaml", "", ".log"))
     with open(spec, "w") as f:
-        f.write(f"case: {case}\nset: {{search.particles: 10, search.iterations: 40}}\n"
+        f.write(f"case: {case}\nset: {{search.particles: 30, search.iterations: 100, search.k_max: 1000}}\n"
                 f"axes:\n  payload_kg: {{linspace: [0, 5, {rows}]}}\n")
     process = start(sweep_cli(spec, out, address), log=open(log, "w"))
     wait_for(lambda: results_lines(out) >= wait_rows, 120, f"{wait_rows} rows of {name}")
@@ -139,7 +140,10 @@ def main():
         # 2b. A worker without aerom that joins mid-study gets no row, and the study says so.
         late_dir, late_log, running = start_slow_study(work, "late", case, address, rows=80, wait_rows=1)
         late_bad = start_worker(address, work, "late-bad", with_aerom=False)
+        client.wait_for_workers(3, timeout=60)
+        rows_at_join = results_lines(late_dir)
         running.wait(timeout=300)
+        check(rows_at_join < 80, f"the late worker joined mid-study ({rows_at_join} of 80 rows done then)")
         with open(late_log) as f:
             log = f.read()
         table = sweep.read_results(late_dir)

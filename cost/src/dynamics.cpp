@@ -65,12 +65,11 @@ TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, c
     for (int b = 0; b <= n; ++b) {
       const S mass = b == 0 ? m.base.mass : m.links[b - 1].mass;
       const Vec3<S> rho = d.com.col(b);
-      const Mat3<S> rx = skew<S>(rho);
       F += mass_accel[b];
       N += rho.cross(mass_accel[b]) + momentum_rate[b];
       M += mass;
       c += mass * rho;
-      Hw += d.inertia[b] - mass * rx * rx;
+      Hw += d.inertia[b] - scaledSkewSquared<S>(mass, rho);
     }
     const Mat3<S> cx = skew<S>(c);
     const Mat3<S> I_sys = Hw + cx * cx / M;

@@ -37,6 +37,7 @@
 #pragma once
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -92,6 +93,50 @@ struct KinematicsDataTpl {
 
 using KinematicsData = KinematicsDataTpl<double>;
 
+namespace detail {
+
+/// The index k of a coordinate axis (axis = +-e_k exactly), or -1 for a general axis.
+inline int coordinateAxisIndex(const Vec3<double>& axis) {
+  if (axis.x() == 0.0 && axis.y() == 0.0) return 2;
+  if (axis.y() == 0.0 && axis.z() == 0.0) return 0;
+  if (axis.z() == 0.0 && axis.x() == 0.0) return 1;
+  return -1;
+}
+
+/// R_child = R_joint * Rot(axis, angle) and the joint axis in the parent's axes, R_joint * axis.
+/// Rot is Rodrigues' matrix (rotationAboutAxis) either way. For a coordinate axis e_k (most
+/// URDF joints), Rot's row and column k are zero off the diagonal, exactly; the product then
+/// skips those terms, which leaves every sum unchanged (adding exact zeros is exact) at 12
+/// multiplications instead of 27, and R_joint * axis is column k of R_joint times +-1.
+template <typename S, typename OutAxis>
+void rotateAboutJointAxis(const Mat3<S>& R_joint, const Vec3<double>& axis, const S& angle, Mat3<S>& R_child,
+                          OutAxis&& axis_out) {
+  const Mat3<S> rot = rotationAboutAxis<S, double>(axis, angle);
+  const int k = coordinateAxisIndex(axis);
+  if (k < 0) {
+    R_child.noalias() = R_joint * rot;
+    axis_out = R_joint * axis.template cast<S>();
+    return;
+  }
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  const int lo = std::min(a, b), hi = std::max(a, b);  // the dense product's order of terms
+  R_child.col(k) = R_joint.col(k) * rot(k, k);
+  R_child.col(a) = R_joint.col(lo) * rot(lo, a) + R_joint.col(hi) * rot(hi, a);
+  R_child.col(b) = R_joint.col(lo) * rot(lo, b) + R_joint.col(hi) * rot(hi, b);
+  axis_out = R_joint.col(k) * S(axis[k]);
+}
+
+/// R I R^T, summed in the order Eigen's expression (R * I) * R^T sums (its 3-term coefficient
+/// sums associate as a0 + (a1 + a2)), without the per-coefficient calls that expression compiles to.
+template <typename S>
+void rotateInertia(const Mat3<S>& R, const Mat3<S>& I, Mat3<S>& out) {
+  const Mat3<S> RI = R * I;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) out(i, j) = RI(i, 0) * R(j, 0) + (RI(i, 1) * R(j, 1) + RI(i, 2) * R(j, 2));
+}
+
+}  // namespace detail
+
 /// Placements, axes, CoMs and inertias of every body for joint angles q (rad).
 template <typename S, typename Q>
 void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
@@ -107,14 +152,14 @@ void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
   for (int i = 0; i < n; ++i) {
     const auto& joint = model.joints[i];
     const Placement<S> joint_frame = data.link[i] * joint.parent_to_joint;
-    data.link[i + 1] = joint_frame * Placement<S>{rotationAboutAxis<S, double>(joint.axis, S(q[i])),
-                                                  Vec3<S>::Zero()};
-    data.axis.col(i) = joint_frame.R * joint.axis.template cast<S>();
+    Placement<S>& link = data.link[i + 1];
+    link.t = joint_frame.t;
+    detail::rotateAboutJointAxis(joint_frame.R, joint.axis, S(q[i]), link.R, data.axis.col(i));
     data.joint_origin.col(i) = joint_frame.t;
     const auto& body = model.links[i];
     const Placement<S>& T = data.link[i + 1];
     data.com.col(i + 1) = T.act(body.com);
-    data.inertia[i + 1] = T.R * body.inertia * T.R.transpose();
+    detail::rotateInertia(T.R, body.inertia, data.inertia[i + 1]);
     mass += body.mass;
     first_moment += body.mass * data.com.col(i + 1);
   }
@@ -146,8 +191,7 @@ void computeMomentumMatrices(const RobotModelTpl<S>& model, KinematicsDataTpl<S>
   for (int i = 1; i <= n; ++i) {
     const S m = model.links[i - 1].mass;
     const Vec3<S> rho = data.com.col(i);
-    const Mat3<S> rx = skew<S>(rho);
-    Hw += data.inertia[i] - m * rx * rx;
+    Hw += data.inertia[i] - scaledSkewSquared<S>(m, rho);
     for (int k = 0; k < i; ++k) {
       const Vec3<S> jt = data.axis.col(k).cross(Vec3<S>(rho - data.joint_origin.col(k)));
       data.Hbm.template block<3, 1>(0, k) += m * jt;
@@ -179,7 +223,7 @@ BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
   Vec3<S> P = Vec3<S>::Zero(), L = Vec3<S>::Zero();
   Mat3<S> I_sys = data.inertia[0];
   const Vec3<S> rho_g = data.system_com;
-  I_sys -= model.base.mass * skew<S>(Vec3<S>(-rho_g)) * skew<S>(Vec3<S>(-rho_g));
+  I_sys -= scaledSkewSquared<S>(model.base.mass, Vec3<S>(-rho_g));
   for (int i = 0; i < n; ++i) {
     const Vec3<S> p = data.joint_origin.col(i);
     v_origin += w.cross(Vec3<S>(p - p_prev));
@@ -190,8 +234,7 @@ BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
     const S m = model.links[i].mass;
     P += m * v_com;
     L += data.inertia[i + 1] * w + m * rho.cross(v_com);
-    const Mat3<S> dx = skew<S>(Vec3<S>(rho - rho_g));
-    I_sys += data.inertia[i + 1] - m * dx * dx;
+    I_sys += data.inertia[i + 1] - scaledSkewSquared<S>(m, Vec3<S>(rho - rho_g));
   }
   const Vec3<S> rhs = rho_g.cross(P) - L;
   twist.angular = I_sys.inverse() * rhs;

@@ -44,6 +44,23 @@ Mat3<S> skew(const Vec3<S>& a) {
   return m;
 }
 
+/// m [a]x [a]x, the parallel-axis term of an inertia (m [a]x^2 = m (a a^T - |a|^2 E)), written out:
+/// each off-diagonal entry of the product has one nonzero term, (m a_j) a_i, and each diagonal
+/// entry two, so this is exactly what the dense product (m * skew(a)) * skew(a) computes, at 12
+/// multiplications instead of 36.
+template <typename S>
+Mat3<S> scaledSkewSquared(const S& m, const Vec3<S>& a) {
+  const Vec3<S> ma = m * a;
+  Mat3<S> r;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      if (i != j) r(i, j) = ma[j] * a[i];
+  r(0, 0) = -(ma[2] * a[2]) - ma[1] * a[1];
+  r(1, 1) = -(ma[2] * a[2]) - ma[0] * a[0];
+  r(2, 2) = -(ma[1] * a[1]) - ma[0] * a[0];
+  return r;
+}
+
 /// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula).
 template <typename S, typename A>
 Mat3<S> rotationAboutAxis(const Eigen::Matrix<A, 3, 1>& axis, const S& angle) {
