@@ -302,6 +302,36 @@ TEST(UrdfLoader, BadInputsGiveClearErrors) {
   expectLoadError(limits, "limit");
 }
 
+TEST(Kinematics, CoordinateAxisJointsMatchTheGeneralRotation) {
+  // forwardKinematics multiplies by a coordinate axis' rotation through its zero pattern and by any
+  // other axis densely. Tilting each axis by 1e-200 (still unit in double) takes the dense path for
+  // the same joint: the two agree to rounding, and the coordinate path is taken only for +-e_k.
+  const RobotModel m = paperRobot();
+  RobotModel tilted = m;
+  for (auto& joint : tilted.joints) {
+    ASSERT_GE(detail::coordinateAxisIndex(joint.axis), 0);
+    joint.axis[(detail::coordinateAxisIndex(joint.axis) + 1) % 3] = 1e-200;
+    ASSERT_EQ(detail::coordinateAxisIndex(joint.axis), -1);
+  }
+  EXPECT_EQ(detail::coordinateAxisIndex(Vec3<double>(0, 0, -1)), 2);
+  EXPECT_EQ(detail::coordinateAxisIndex(Vec3<double>(0, 0.6, 0.8)), -1);
+  KinematicsData d(m), dt(tilted);
+  const double eps = std::numeric_limits<double>::epsilon();  // entries of R and of the inertias <= 1
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -3, 3), qd = randomVector(rng, 6, -1, 1);
+    const BaseTwist<double> a = baseTwist(m, d, q, qd), b = baseTwist(tilted, dt, q, qd);
+    for (int i = 0; i <= 6; ++i) {
+      EXPECT_LT((d.link[i].R - dt.link[i].R).cwiseAbs().maxCoeff(), 8 * eps) << "link " << i;
+      EXPECT_LT((d.link[i].t - dt.link[i].t).cwiseAbs().maxCoeff(), 8 * eps) << "link " << i;
+      EXPECT_LT((d.inertia[i] - dt.inertia[i]).cwiseAbs().maxCoeff(), 8 * eps) << "link " << i;
+    }
+    EXPECT_LT((d.axis - dt.axis).cwiseAbs().maxCoeff(), 8 * eps);
+    EXPECT_LT((a.angular - b.angular).norm(), 1e-14 * (1 + a.angular.norm()));
+    EXPECT_LT((a.linear - b.linear).norm(), 1e-14 * (1 + a.linear.norm()));
+  }
+}
+
 TEST(Kinematics, BodyJacobiansMatchFiniteDifferences) {
   const RobotModel m = paperRobot();
   KinematicsData d(m), dp(m), dm(m);
