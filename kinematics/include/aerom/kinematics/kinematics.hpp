@@ -65,6 +65,8 @@ struct KinematicsDataTpl {
         inertia(nq + 1),
         Hbm(6, nq),
         dtwist_dq(6, nq),
+        joint_twist_angular(nq + 1),
+        joint_twist_linear(nq + 1),
         Jm(6, nq),
         Jg(6, nq) {}
   template <typename M>
@@ -84,6 +86,7 @@ struct KinematicsDataTpl {
   Mat6X<S> Hbm;
   // computeBaseTwistDerivative: rows [v_0; w_0], columns q_j
   Mat6X<S> dtwist_dq;
+  std::vector<Vec3<S>> joint_twist_angular, joint_twist_linear;  // its workspace (n + 1 bodies)
   // computeEndEffectorJacobians
   Mat6<S> Jb = Mat6<S>::Zero();
   Mat6X<S> Jm;
@@ -252,10 +255,13 @@ void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl
   data.dtwist_dq.setZero();
   if (mode == BaseMode::Fixed) return;
   const Eigen::PartialPivLU<Mat6<S>> lu(data.Hb);
-  Eigen::Matrix<S, 6, 1> xi = -lu.solve(Mat6X<S>(data.Hbm) * qdot.template cast<S>());
+  Eigen::Matrix<S, 6, 1> xi = -lu.solve(data.Hbm * qdot.template cast<S>());
   const Vec3<S> v0 = xi.template head<3>(), w0 = xi.template tail<3>();
   // Joint-induced twists of each body b = 1..n: (w[b], s[b]).
-  std::vector<Vec3<S>> w(n + 1, Vec3<S>::Zero()), sv(n + 1, Vec3<S>::Zero());
+  std::vector<Vec3<S>>& w = data.joint_twist_angular;
+  std::vector<Vec3<S>>& sv = data.joint_twist_linear;
+  w[0].setZero();
+  sv[0].setZero();
   for (int b = 1; b <= n; ++b) {
     const Vec3<S> a = data.axis.col(b - 1), p = data.joint_origin.col(b - 1);
     w[b] = w[b - 1] + a * S(qdot[b - 1]);
