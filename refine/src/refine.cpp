@@ -505,25 +505,31 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
     std::vector<RefineProgress> one{pr};
     appendHistory(c, one);
   };
-  for (int it = 0; it < 30; ++it) {
-    const double* params[] = {c.x.data()};
-    double* jac[] = {J.data()};
-    if (!cf->Evaluate(params, r.data(), jac)) throw std::runtime_error("refine: projection: evaluation failed");
+  // r holds h(x) and the objective at the current x: from the first evaluation, then from the line
+  // search's accepted point, so the Jacobian (the costly part) is computed only where a step follows.
+  const auto evaluate = [&](const Eigen::VectorXd& x, Eigen::VectorXd& values, double* jacobian) {
+    const double* params[] = {x.data()};
+    double* jac[] = {jacobian};
+    if (!cf->Evaluate(params, values.data(), jacobian ? jac : nullptr))
+      throw std::runtime_error("refine: projection: evaluation failed");
     ++c.evaluations;
+  };
+  evaluate(c.x, r, nullptr);
+  for (int it = 0; it < 30; ++it) {
     record(r);
     const Eigen::VectorXd h = r.head(m);
     if (h.norm() == 0) return;
+    evaluate(c.x, r, J.data());
     const Eigen::VectorXd step = -J.topRows(m).completeOrthogonalDecomposition().solve(h);
     bool improved = false;
     for (double a = 1.0; a > 1e-6 && !improved; a *= 0.5) {
       Eigen::VectorXd next = c.x + a * step;
       for (int d = 0; d < next.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
       Eigen::VectorXd rn(m + 1);
-      const double* pn[] = {next.data()};
-      if (!cf->Evaluate(pn, rn.data(), nullptr)) throw std::runtime_error("refine: projection: evaluation failed");
-      ++c.evaluations;
+      evaluate(next, rn, nullptr);
       if (rn.head(m).norm() < h.norm()) {
         c.x = next;
+        r = rn;
         improved = true;
       }
     }
