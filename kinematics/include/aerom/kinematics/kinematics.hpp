@@ -134,8 +134,8 @@ void rotateAboutJointAxis(const Mat3<S>& R_joint, const Vec3<double>& axis, cons
 template <typename S>
 void rotateInertia(const Mat3<S>& R, const Mat3<S>& I, Mat3<S>& out) {
   const Mat3<S> RI = R * I;
-  for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 3; ++i) out(i, j) = RI(i, 0) * R(j, 0) + (RI(i, 1) * R(j, 1) + RI(i, 2) * R(j, 2));
+  for (int j = 0; j < 3; ++j)  // column by column, so that Eigen vectorizes each sum in this order
+    out.col(j) = RI.col(0) * R(j, 0) + (RI.col(1) * R(j, 1) + RI.col(2) * R(j, 2));
 }
 
 }  // namespace detail

@@ -52,12 +52,9 @@ template <typename S>
 Mat3<S> scaledSkewSquared(const S& m, const Vec3<S>& a) {
   const Vec3<S> ma = m * a;
   Mat3<S> r;
-  for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 3; ++i)
-      if (i != j) r(i, j) = ma[j] * a[i];
-  r(0, 0) = -(ma[2] * a[2]) - ma[1] * a[1];
-  r(1, 1) = -(ma[2] * a[2]) - ma[0] * a[0];
-  r(2, 2) = -(ma[1] * a[1]) - ma[0] * a[0];
+  r << -(ma[2] * a[2]) - ma[1] * a[1], ma[1] * a[0], ma[2] * a[0],  //
+      ma[0] * a[1], -(ma[2] * a[2]) - ma[0] * a[0], ma[2] * a[1],     //
+      ma[0] * a[2], ma[1] * a[2], -(ma[1] * a[1]) - ma[0] * a[0];
   return r;
 }
 
