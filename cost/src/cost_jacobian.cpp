@@ -57,10 +57,12 @@ template <typename Derived>
 Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic> timesBasis(const Eigen::MatrixBase<Derived>& W,
                                                                             const BezierFormulation& f, double T,
                                                                             int derivative, double t) {
-  const DecisionBasis b = f.basis(T, derivative, t / T);
-  const int n = f.joints(), per = static_cast<int>(b.w.size());
+  double w[kMaxBezierDegree + 1];
+  f.basisWeights(T, derivative, t / T, w);
+  const int n = f.joints(), per = f.pointsPerJoint();
+  const Eigen::Map<const Eigen::RowVectorXd> weights(w, per);
   Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic> out(W.rows(), f.decisionSize());
-  for (int i = 0; i < n; ++i) out.middleCols(i * per, per).noalias() = W.col(i) * b.w.transpose();
+  for (int i = 0; i < n; ++i) out.middleCols(i * per, per).noalias() = W.col(i) * weights;
   return out;
 }
 

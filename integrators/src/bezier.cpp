@@ -135,14 +135,15 @@ BezierFormulation BezierFormulation::general(Eigen::VectorXd q0, Eigen::VectorXd
   return f;
 }
 
-DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const {
+namespace {
+
+// The weights of the control points P_0 .. P_m in q^(derivative)(u) (Eq. 27).
+void controlPointWeights(int m, double T, int derivative, double u, double* w) {
   if (derivative < 0 || derivative > 2) throw std::invalid_argument("BezierFormulation::basis: derivative must be 0, 1 or 2");
   if (!(T > 0)) throw std::invalid_argument("BezierFormulation::basis: T must be > 0");
-  const int m = degree_, n = joints();
   u = std::clamp(u, 0.0, 1.0);
-  // Weights of the control points P_j in q^(d)(u) (Eq. 27), then split into free and pinned.
   double b[kMaxBezierDegree + 1];
-  double w[kMaxBezierDegree + 1] = {};
+  for (int j = 0; j <= m; ++j) w[j] = 0.0;
   if (derivative == 0) {
     detail::bernsteinBasis(m, u, b);
     for (int j = 0; j <= m; ++j) w[j] = b[j];
@@ -161,20 +162,41 @@ DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const
       w[j + 2] += s * b[j];
     }
   }
-  const bool paper = kind_ == Kind::Paper;
+}
+
+}  // namespace
+
+int BezierFormulation::decisionSlot(int j) const {
+  // The slot of P_j in a joint's decision block, or -1 where P_j is pinned.
+  const int m = degree_;
+  return kind_ == Kind::Paper ? (j >= 3 ? 0 : -1)
+                              : (j >= 3 && j <= m - 3) ? j - 3 : (free_end_ && j >= m - 2) ? m - 5 : -1;
+}
+
+void BezierFormulation::slotWeights(const double* w, double* out) const {
   const int per = pointsPerJoint();
+  for (int k = 0; k < per; ++k) out[k] = 0.0;
+  for (int j = 0; j <= degree_; ++j)
+    if (const int slot = decisionSlot(j); slot >= 0) out[slot] += w[j];
+}
+
+void BezierFormulation::basisWeights(double T, int derivative, double u, double* out) const {
+  double w[kMaxBezierDegree + 1];
+  controlPointWeights(degree_, T, derivative, u, w);
+  slotWeights(w, out);
+}
+
+DecisionBasis BezierFormulation::basis(double T, int derivative, double u) const {
+  const int m = degree_, n = joints();
+  double w[kMaxBezierDegree + 1];
+  controlPointWeights(m, T, derivative, u, w);
   DecisionBasis out;
-  out.w = Eigen::VectorXd::Zero(per);
+  out.w = Eigen::VectorXd(pointsPerJoint());
+  slotWeights(w, out.w.data());
   out.c = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j <= m; ++j) {
-    // The slot of P_j in a joint's decision block, or -1 where P_j is pinned.
-    const int slot = paper ? (j >= 3 ? 0 : -1)
-                           : (j >= 3 && j <= m - 3) ? j - 3 : (free_end_ && j >= m - 2) ? m - 5 : -1;
-    if (slot >= 0)
-      out.w[slot] += w[j];
-    else
+  for (int j = 0; j <= m; ++j)
+    if (decisionSlot(j) < 0)
       for (int i = 0; i < n; ++i) out.c[i] += w[j] * (j < 3 ? q0_[i] : qf_[i]);
-  }
   return out;
 }
 

@@ -240,6 +240,9 @@ class BezierFormulation {
   }
   /// The linear map x -> q^(derivative)(u) of a curve of duration T (see DecisionBasis).
   DecisionBasis basis(double T, int derivative, double u) const;
+  /// DecisionBasis::w alone, into w[0 .. pointsPerJoint()), without allocating (the tangent
+  /// propagation needs it at every Gauss point, and not the pinned points' part c).
+  void basisWeights(double T, int derivative, double u, double* w) const;
   /// Inverse of controlPoints on curves of this formulation (throws on a degree mismatch).
   Eigen::VectorXd decisionFromControlPoints(const Eigen::MatrixXd& P) const;
   /// The straight line in joint space, q0 + (qf - q0) s(u) with s the quintic smoothstep, written
@@ -248,6 +251,8 @@ class BezierFormulation {
   Eigen::VectorXd straightLineDecision() const;
 
  private:
+  int decisionSlot(int j) const;                       // P_j's slot in a joint's block, -1: pinned
+  void slotWeights(const double* w, double* out) const;  // control-point weights -> DecisionBasis::w
   BezierFormulation(Kind k, Eigen::VectorXd q0, Eigen::VectorXd qf, int degree);
   Kind kind_;
   Eigen::VectorXd q0_, qf_;
