@@ -89,7 +89,7 @@ class Tangent {
     forwardKinematics(p_.model(), data_, q_);
     computeMomentumMatrices(p_.model(), data_);
     computeBaseTwistDerivative(p_.model(), data_, qd_, p_.mode);
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> map = -data_.Hb.partialPivLu().solve(data_.Hbm);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> map = -data_.Hb_lu.solve(data_.Hbm);
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wqd = map.bottomRows<3>();
     const Eigen::Matrix<double, 3, Eigen::Dynamic> Wq = data_.dtwist_dq.bottomRows<3>();
     G = timesBasis(Wq, p_.formulation, p_.T, 0, t) + timesBasis(Wqd, p_.formulation, p_.T, 1, t);

@@ -86,6 +86,7 @@ struct KinematicsDataTpl {
   Mat6X<S> Hbm;
   // computeBaseTwistDerivative: rows [v_0; w_0], columns q_j
   Mat6X<S> dtwist_dq;
+  Eigen::PartialPivLU<Mat6<S>> Hb_lu;  // the LU of H_b it solves with (callers may solve with it too)
   std::vector<Vec3<S>> joint_twist_angular, joint_twist_linear;  // its workspace (n + 1 bodies)
   // computeEndEffectorJacobians
   Mat6<S> Jb = Mat6<S>::Zero();
@@ -245,8 +246,9 @@ BaseTwist<S> baseTwist(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
   return twist;
 }
 
-/// d[v_0; w_0]/dq at fixed qdot (see the header comment), into data.dtwist_dq; zero for
-/// BaseMode::Fixed. Requires forwardKinematics(q) and computeMomentumMatrices at the same q.
+/// d[v_0; w_0]/dq at fixed qdot (see the header comment), into data.dtwist_dq, and the LU of H_b
+/// into data.Hb_lu; dtwist_dq zero (and Hb_lu untouched) for BaseMode::Fixed. Requires
+/// forwardKinematics(q) and computeMomentumMatrices at the same q.
 template <typename S, typename QD>
 void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
                                 const Eigen::MatrixBase<QD>& qdot, BaseMode mode = BaseMode::Free) {
@@ -254,7 +256,8 @@ void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl
   if (qdot.size() != n) throw std::invalid_argument("computeBaseTwistDerivative: qdot must have nq entries");
   data.dtwist_dq.setZero();
   if (mode == BaseMode::Fixed) return;
-  const Eigen::PartialPivLU<Mat6<S>> lu(data.Hb);
+  data.Hb_lu.compute(data.Hb);
+  const Eigen::PartialPivLU<Mat6<S>>& lu = data.Hb_lu;
   Eigen::Matrix<S, 6, 1> xi = -lu.solve(data.Hbm * qdot.template cast<S>());
   const Vec3<S> v0 = xi.template head<3>(), w0 = xi.template tail<3>();
   // Joint-induced twists of each body b = 1..n: (w[b], s[b]).
