@@ -139,6 +139,17 @@ void rotateInertia(const Mat3<S>& R, const Mat3<S>& I, Mat3<S>& out) {
     out.col(j) = RI.col(0) * R(j, 0) + (RI.col(1) * R(j, 1) + RI.col(2) * R(j, 2));
 }
 
+/// [a]x I - I [a]x (how an inertia changes as its body turns about a), by cross products: column j
+/// of [a]x I is a x I_:j and row i of I [a]x is I_i: x a, each entry the same two products the
+/// dense products sum (the third term is an exact zero), so the same bits at fewer operations.
+template <typename S>
+Mat3<S> skewCommutator(const Vec3<S>& a, const Mat3<S>& I) {
+  Mat3<S> c;
+  for (int j = 0; j < 3; ++j) c.col(j) = a.cross(Vec3<S>(I.col(j)));
+  for (int i = 0; i < 3; ++i) c.row(i) -= Vec3<S>(I.row(i).transpose()).cross(a).transpose();
+  return c;
+}
+
 }  // namespace detail
 
 /// Placements, axes, CoMs and inertias of every body for joint angles q (rad).
@@ -273,7 +284,6 @@ void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl
   for (int j = 0; j < n; ++j) {
     const Vec3<S> a = data.axis.col(j), p = data.joint_origin.col(j);
     const Vec3<S> pa = p.cross(a);
-    const Mat3<S> ax = skew<S>(a);
     Vec3<S> dP = Vec3<S>::Zero(), dL = Vec3<S>::Zero();
     for (int b = j + 1; b <= n; ++b) {
       const S m = model.links[b - 1].mass;
@@ -289,7 +299,7 @@ void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl
       const Vec3<S> dV = w0.cross(drho) + dv;
       const Vec3<S> omega = w0 + w[b];
       dP += m * dV;
-      dL += (ax * I - I * ax) * omega + I * dw + m * (drho.cross(V) + rho.cross(dV));
+      dL += detail::skewCommutator(a, I) * omega + I * dw + m * (drho.cross(V) + rho.cross(dV));
     }
     Eigen::Matrix<S, 6, 1> dh;
     dh << dP, dL;
