@@ -130,7 +130,7 @@ void rotateAboutJointAxis(const Mat3<S>& R_joint, const Vec3<double>& axis, cons
   axis_out = R_joint.col(k) * S(axis[k]);
 }
 
-/// R I R^T, summed in the order Eigen's expression (R * I) * R^T sums (its 3-term coefficient
+/// R I R^T, summed in the order Eigen 3.4's expression (R * I) * R^T sums (its 3-term coefficient
 /// sums associate as a0 + (a1 + a2)), without the per-coefficient calls that expression compiles to.
 template <typename S>
 void rotateInertia(const Mat3<S>& R, const Mat3<S>& I, Mat3<S>& out) {
