@@ -12,7 +12,9 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
 Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
 ended on NLopt's tolerances, none at max_evaluations), the objective (Gamma by the reference
 integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
-Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12]
+Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12] [--starts]
+(--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
+winner's time excludes the accuracy check's continuation, which runs after the starts)
 Environment: AEROM_PYTHON_DIR (default build/python) picks the module, so two builds can be
 compared in one run of this script (the README names the commits).
 """
@@ -30,7 +32,7 @@ import aerom  # noqa: E402
 import chain_robot  # noqa: E402
 
 
-def run(label, case):
+def run(label, case, starts=False):
     t0 = time.perf_counter()
     s = case.plan().summary
     wall = time.perf_counter() - t0
@@ -56,6 +58,9 @@ def run(label, case):
     print(f"| {label} | {row['wall_s']:.3f} | {row['search_s']:.3f} | {row['refine_s']:.3f} | {row['evals_best']} | {row['evals_all']} | "
           f"{'yes' if converged else ('-' if converged is None else 'no')} | {objective:.6g} | {row['verdict']} |",
           flush=True)
+    if starts:
+        for c in cands:
+            print(f"  start {c.label}: {c.evaluations} evaluations, {c.seconds:.3f} s, {c.status}", flush=True)
     return row
 
 
@@ -83,6 +88,7 @@ def main():
     ap.add_argument("--only", choices=["chains", "degrees", "threads", "examples"], action="append")
     ap.add_argument("--joints", type=int, nargs="+", default=[3, 6, 12, 24, 48])
     ap.add_argument("--degrees", type=int, nargs="+", default=[8, 10, 12, 16, 20, 24])
+    ap.add_argument("--starts", action="store_true", help="print every refined start after its row")
     args = ap.parse_args()
     only = set(args.only or ["chains", "degrees", "threads", "examples"])
     print(f"aerom module: {aerom.__file__}")
@@ -91,22 +97,22 @@ def main():
         if "chains" in only:
             header("Chains (degree 12, 2 threads)")
             for n in args.joints:
-                run(f"chain n={n}", chain_case(n, tmp=tmp))
+                run(f"chain n={n}", chain_case(n, tmp=tmp), args.starts)
         if "degrees" in only:
             header("case2-general against the degree (2 threads)")
             for m in args.degrees:
-                run(f"case2-general degree {m}", with_degree(case2g, m))
+                run(f"case2-general degree {m}", with_degree(case2g, m), args.starts)
         if "threads" in only:
             header("Threads")
             for t in (1, 2):
-                run(f"case2-general, {t} thread(s)", aerom.load_case(case2g, threads=t))
+                run(f"case2-general, {t} thread(s)", aerom.load_case(case2g, threads=t), args.starts)
             for t in (1, 2):
-                run(f"chain n=12, {t} thread(s)", chain_case(12, threads=t, tmp=tmp))
+                run(f"chain n=12, {t} thread(s)", chain_case(12, threads=t, tmp=tmp), args.starts)
         if "examples" in only:
             header("Example cases (as shipped)")
             for name in sorted(os.listdir(os.path.join(ROOT, "examples"))):
                 if name.endswith(".yaml") and not name.startswith("_"):
-                    run(name[:-5], aerom.load_case(os.path.join(ROOT, "examples", name)))
+                    run(name[:-5], aerom.load_case(os.path.join(ROOT, "examples", name)), args.starts)
 
 
 if __name__ == "__main__":

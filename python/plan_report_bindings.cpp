@@ -7,7 +7,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-
 namespace py = pybind11;
 
 namespace aerom {

@@ -72,9 +72,9 @@ def sweep_cli(spec, out, address, extra=()):
 
 
 def start_slow_study(work, name, case, address, rows, wait_rows):
-    """A payload study of `rows` rows of about 0.15 s each (a 30 x 100 search of case 2), started in
-    the background on the cluster; returns once `wait_rows` rows are in its table: (DIR, its log,
-    the process)."""
+    """A payload study of `rows` rows (a 30 x 100 search of case 2, 3030 evaluations: about 0.06 s
+    for one Case.plan() on 2 threads here), started in the background on the cluster; returns once
+    `wait_rows` rows are in its table: (DIR, its log, the process)."""
     spec, out, log = (os.path.join(work, name + ext) for ext in (".yaml", "", ".log"))
     with open(spec, "w") as f:
         f.write(f"case: {case}\nset: {{search.particles: 30, search.iterations: 100, search.k_max: 1000}}\n"
