@@ -110,7 +110,10 @@ void bindSections(py::module_& m) {
       .def_readonly("panels", &AccuracyCheck::panels)
       .def_readonly("objective_discrete", &AccuracyCheck::objective_discrete)
       .def_readonly("objective_reference", &AccuracyCheck::objective_reference)
-      .def_readonly("constraint_norm_reference", &AccuracyCheck::constraint_norm_reference);
+      .def_readonly("constraint_norm_reference", &AccuracyCheck::constraint_norm_reference)
+      .def_readonly("windows", &AccuracyCheck::windows)
+      .def_readonly("clearance_reference", &AccuracyCheck::clearance_reference,
+                    "m, at 1 ms with the reference base pose; inf without a collision constraint");
   py::class_<RefineReport>(m, "RefineReport", "The refine stage: verdict, winner, every candidate")
       .def_readonly("solver", &RefineReport::solver)
       .def_readonly("objective", &RefineReport::objective)

@@ -429,5 +429,27 @@ TEST(Planning, CollisionExampleKeepsItsMarginAtDenseSampling) {
   EXPECT_NEAR(reported, dense, 1e-8);
 }
 
+TEST(Planning, CollisionAccuracyCheckRefinesTheWindowsUntilTheDenseCheckHolds) {
+  // case5-collision from the straight line alone: the solve hugs the post over a second or
+  // more, and its rows (one minimum per window and pair group) let the distance dip below the
+  // margin between them (0.0199204 m at 1 ms with 6 windows, t = 16.86 s, gripper / post). The
+  // accuracy check measures the plan at 1 ms, doubles the
+  // windows and continues; the plan then keeps the margin at this test's own dense sampling.
+  PlanningCase c = loadPlanningCase(test::sourcePath("examples/case5-collision.yaml"));
+  c.options.refine.candidates = 0;
+  const PlanReport report = planCase(c);
+  ASSERT_TRUE(report.summary.refine && report.summary.collision);
+  const RefineReport& r = *report.summary.refine;
+  EXPECT_EQ(r.winner, "straight line");
+  ASSERT_TRUE(r.best.feasible) << r.best.status;
+  EXPECT_TRUE(r.accuracy.passed);
+  EXPECT_GT(r.accuracy.windows, limitWindowCount(c.options.refine, c.refine_problem.formulation));
+  const double dense = denseMinimumDistance(c.refine_problem, report.trajectory);
+  std::printf("straight line start: %d windows after %d rounds, plan %.9g m (dense check), margin %g m\n",
+              r.accuracy.windows, r.accuracy.rounds, dense, c.refine_problem.collision_margin);
+  EXPECT_GE(dense, c.refine_problem.collision_margin);
+  EXPECT_NEAR(r.accuracy.clearance_reference, dense, 1e-8);
+}
+
 }  // namespace
 }  // namespace aerom

@@ -239,4 +239,23 @@ Clearance minimumClearance(const PlanningProblem& p, const BezierTrajectory<doub
   return best;
 }
 
+std::vector<double> referenceClearanceTimes(double T) {
+  const int samples = static_cast<int>(
+      std::min<double>(kMaxReferenceClearanceSamples, std::ceil(T / kReferenceClearanceStep) + 1));
+  std::vector<double> times(samples);
+  for (int k = 0; k < samples; ++k) times[k] = k + 1 == samples ? T : T * k / (samples - 1);
+  return times;
+}
+
+Clearance referenceClearance(const PlanningProblem& p, const Eigen::VectorXd& x) {
+  if (!p.collision) return {};
+  if (x.size() != p.decisionSize()) throw std::invalid_argument("referenceClearance: x has the wrong size");
+  const std::vector<double> times = referenceClearanceTimes(p.T);
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+  std::vector<BasePose<double>> poses(times.size(), p.base_initial);
+  if (p.collision->hasObstaclePairs() && p.mode == BaseMode::Free)
+    poses = integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times).pose;
+  return minimumClearance(p, traj, times, poses);
+}
+
 }  // namespace aerom

@@ -119,36 +119,20 @@ SearchReport searchReport(const PlanningCase& c, const SearchResult& s) {
           s.best.score.violation, s.warnings};
 }
 
-// The collision check of a plan (docs/collision.md): the smallest distance of the case's pairs at
-// kCollisionCheckStep sampling, the base pose from the reference integration (CVODE Adams, rtol
-// 1e-12) at every sample; the same for the straight line, the planner's starting point.
-constexpr double kCollisionCheckStep = 1e-3;  // s
-constexpr int kMaxCollisionSamples = 200001;  // beyond T = 200 s the step grows
-
-std::vector<double> collisionCheckTimes(double T) {
-  const int samples = static_cast<int>(std::min<double>(kMaxCollisionSamples, std::ceil(T / kCollisionCheckStep) + 1));
-  std::vector<double> times(samples);
-  for (int k = 0; k < samples; ++k) times[k] = k + 1 == samples ? T : T * k / (samples - 1);
-  return times;
-}
-
-ClearanceReport denseClearance(const PlanningProblem& p, const Eigen::VectorXd& x, const std::vector<double>& times) {
-  const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
-  std::vector<BasePose<double>> poses(times.size(), p.base_initial);
-  if (p.collision->hasObstaclePairs() && p.mode == BaseMode::Free)
-    poses = integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times).pose;
-  const Clearance c = minimumClearance(p, traj, times, poses);
+// The collision check of a plan and of the straight line, the planner's starting point
+// (referenceClearance: 1 ms, the base pose from the reference integration).
+ClearanceReport clearanceReport(const PlanningProblem& p, const Eigen::VectorXd& x) {
+  const Clearance c = referenceClearance(p, x);
   return {c.distance, c.pair >= 0 ? std::optional<std::string>(p.collision->pairs()[c.pair].name) : std::nullopt, c.time};
 }
 
 CollisionReport collisionReport(const PlanningProblem& p, const Eigen::VectorXd& x) {
-  const std::vector<double> times = collisionCheckTimes(p.T);
   CollisionReport out;
   out.margin_m = p.collision_margin;
   out.pairs = p.collision->pairs().size();
-  out.check_step_s = times[1];
-  out.minimum = denseClearance(p, x, times);
-  out.straight_line = denseClearance(p, p.formulation.straightLineDecision(), times);
+  out.check_step_s = referenceClearanceTimes(p.T)[1];
+  out.minimum = clearanceReport(p, x);
+  out.straight_line = clearanceReport(p, p.formulation.straightLineDecision());
   out.respected = out.minimum.distance_m >= p.collision_margin;
   return out;
 }

@@ -70,7 +70,9 @@ nlohmann::json refineJson(const RefineReport& r) {
                              {"quadrature_panels", a.panels}, {"objective_discrete", a.objective_discrete},
                              {"objective_reference", a.objective_reference},
                              {"constraint_norm_reference", a.constraint_norm_reference},
+                             {"windows", a.windows},
                              {"reference", "cvode-adams rtol 1e-12"}};
+  if (a.checked && std::isfinite(a.clearance_reference)) out["accuracy_check"]["clearance_reference_m"] = a.clearance_reference;
   return out;
 }
 

@@ -105,19 +105,10 @@ class CollisionWindows final : public WindowRows {
     const auto poseOf = [&](const Group& g, double t) { return g.obstacle ? poseAt(t) : p_.base_initial; };
     CollisionData data(p_.model(), *p_.collision);
     const int groups = static_cast<int>(groups_.size());
-    std::vector<double> best((groups) * windows_, HUGE_VAL);
-    std::vector<int> best_sample(best.size(), 0);
+    std::vector<double> sampled(static_cast<size_t>(groups) * (samples + 1));  // group-major
     for (int k = 0; k <= samples; ++k) {
       distancesAt(traj, times[k], poses[k], data);
-      const int w_lo = std::max(0, (k - 1) / kSamplesPerWindow), w_hi = std::min(windows_ - 1, k / kSamplesPerWindow);
-      for (int gi = 0; gi < groups; ++gi) {
-        const double d = groupDistance(groups_[gi], data);
-        for (int w = w_lo; w <= w_hi; ++w)  // a window's end sample belongs to both windows it joins
-          if (d < best[gi * windows_ + w]) {
-            best[gi * windows_ + w] = d;
-            best_sample[gi * windows_ + w] = k;
-          }
-      }
+      for (int gi = 0; gi < groups; ++gi) sampled[static_cast<size_t>(gi) * (samples + 1) + k] = groupDistance(groups_[gi], data);
     }
     struct Minimum {
       int row, pair;
@@ -125,28 +116,45 @@ class CollisionWindows final : public WindowRows {
     };
     std::vector<Minimum> polished;
     const int bits = std::numeric_limits<double>::digits / 2;
-    for (int gi = 0; gi < groups; ++gi)
+    for (int gi = 0; gi < groups; ++gi) {
+      const double* d = sampled.data() + static_cast<size_t>(gi) * (samples + 1);
       for (int w = 0; w < windows_; ++w) {
-        const int row = gi * windows_ + w;
-        g[row] = bound() - best[row];
-        if (best[row] > kFarFactor * bound()) continue;  // far from binding: no gradient
-        const int k = best_sample[row];
-        const double a = times[std::max(k - 1, w * kSamplesPerWindow)],
-                     b = times[std::min(k + 1, (w + 1) * kSamplesPerWindow)];
-        std::uintmax_t iterations = 60;
-        const auto r = boost::math::tools::brent_find_minima(
-            [&](double t) {
-              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-              return groupDistance(groups_[gi], data);
-            },
-            a, b, bits, iterations);
-        const double t = r.second < best[row] ? r.first : times[k];
-        distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-        int pair = -1;
-        best[row] = groupDistance(groups_[gi], data, &pair);
-        g[row] = bound() - best[row];
-        if (pair >= 0 && !data.pairs[pair].bound_only) polished.push_back({row, pair, t});
+        const int row = gi * windows_ + w, k0 = w * kSamplesPerWindow, k1 = (w + 1) * kSamplesPerWindow;
+        // The window's minimum is at one of the samples' local minima (within the window), or
+        // between it and a neighbour: every one within reach of the bound is polished, since
+        // the smallest sample need not be next to the smallest distance (a dip of another part
+        // of the motion between two samples), and the row is the least of them. A row that
+        // switched between the minima by which sample happened to be lower would jump.
+        double best = HUGE_VAL, best_t = times[k0];
+        for (int k = k0; k <= k1; ++k) best = std::min(best, d[k]);
+        g[row] = bound() - best;
+        if (best > kFarFactor * bound()) continue;  // far from binding: no gradient
+        best = HUGE_VAL;
+        int best_pair = -1;
+        for (int k = k0; k <= k1; ++k) {
+          if ((k > k0 && d[k - 1] < d[k]) || (k < k1 && d[k + 1] < d[k]) || d[k] > kFarFactor * bound()) continue;
+          std::uintmax_t iterations = 60;
+          const auto r = boost::math::tools::brent_find_minima(
+              [&](double t) {
+                distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+                return groupDistance(groups_[gi], data);
+              },
+              times[std::max(k - 1, k0)], times[std::min(k + 1, k1)], bits, iterations);
+          const double t = r.second < d[k] ? r.first : times[k];
+          distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+          int pair = -1;
+          const double value = groupDistance(groups_[gi], data, &pair);
+          if (value < best && pair >= 0 && !data.pairs[pair].bound_only) {
+            best = value;
+            best_t = t;
+            best_pair = pair;
+          }
+        }
+        if (best_pair < 0) continue;  // every minimum a bound only: the sampled row, no gradient
+        g[row] = bound() - best;
+        polished.push_back({row, best_pair, best_t});
       }
+    }
     // Gradients at the minimizers; obstacle rows need the base pose's derivatives there.
     std::vector<double> obstacle_times;
     for (const Minimum& m : polished)

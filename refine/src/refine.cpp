@@ -594,38 +594,52 @@ std::pair<double, double> referenceMeasure(const PlanningProblem& p, const Refin
 // RefineOptions::accuracy_check: measure the best by the reference integration; while it
 // disagrees with the refine's discretization, double the steps and panels and continue the
 // solve from the best (a continuation: the limits are exact whatever the discretization, so only
-// the integrated terms move). The paper formulation's projection (x fixed by dq = 0) is measured
-// only: there is nothing to continue.
+// the integrated terms move). With a collision constraint the best is also measured at 1 ms;
+// while a distance there is below the margin, the windows are doubled and the solve continues
+// likewise. The paper formulation's projection (x fixed by dq = 0) is measured only: there is
+// nothing to continue.
 AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
                              const SearchBounds& box, RefinedCandidate& best) {
   AccuracyCheck a;
   a.checked = true;
   PlanningProblem current = p;
+  RefineOptions current_options = o;
   for (;;) {
     a.steps = current.integrator.steps;
     a.panels = current.quadrature.panels;
-    a.objective_discrete = refineObjective(current, o, best.x);
-    const auto [objective, h] = referenceMeasure(current, o, best.x);
+    a.windows = limitWindowCount(current_options, current.formulation);
+    a.objective_discrete = refineObjective(current, current_options, best.x);
+    const auto [objective, h] = referenceMeasure(current, current_options, best.x);
     a.objective_reference = objective;
     a.constraint_norm_reference = h;
     const bool h_ok = !best.feasible || h <= o.accuracy_tolerance;
     const bool gamma_ok = peakObjective(o) ||
                           std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
-    a.passed = h_ok && gamma_ok;
-    const long next_steps = 2L * current.integrator.steps, next_panels = 2L * current.quadrature.panels;
+    a.clearance_reference = referenceClearance(current, best.x).distance;
+    const bool clearance_ok = !best.feasible || !(a.clearance_reference < current.collision_margin);
+    a.passed = h_ok && gamma_ok && clearance_ok;
+    const bool refine_integration = !(h_ok && gamma_ok), refine_windows = !clearance_ok;
+    const long next_steps = (refine_integration ? 2L : 1L) * current.integrator.steps,
+               next_panels = (refine_integration ? 2L : 1L) * current.quadrature.panels,
+               next_windows = (refine_windows ? 2L : 1L) * a.windows;
     if (a.passed || a.rounds >= o.accuracy_rounds || !best.refined || fixedByEndPoint(p) ||
-        next_steps > kMaxFixedSteps || next_panels > kMaxFixedSteps)
+        next_steps > kMaxFixedSteps || next_panels > kMaxFixedSteps || next_windows > kMaxLimitWindows)
       return a;
     current.integrator.steps = static_cast<int>(next_steps);
     current.quadrature.panels = static_cast<int>(next_panels);
+    current_options.limit_windows = static_cast<int>(next_windows);
     ++a.rounds;
     RefinedCandidate c = best;
     const int evaluations = c.evaluations;
     const std::string status = c.status;
-    refineGeneral(current, o, box, 0, 1, c);
+    refineGeneral(current, current_options, box, 0, 1, c);
     c.evaluations += evaluations;
-    c.status = status + ", then " + c.status + " at " + std::to_string(a.steps * 2) + " steps";
-    measure(current, fitness, o, c);
+    c.status = status + ", then " + c.status + " at " + std::to_string(next_steps) + " steps";
+    if (refine_windows) c.status += ", " + std::to_string(next_windows) + " windows";
+    measure(current, fitness, current_options, c);
+    // A continuation that lost feasibility (SLSQP stalled on the finer rows) keeps the plan it
+    // started from, measured as it is.
+    if (best.feasible && !c.feasible) return a;
     best = std::move(c);
   }
 }
@@ -644,7 +658,8 @@ bool RefineOptions::IsValid(std::string* error) const {
     return fail("refine.random_start_scale: must be finite and >= 0");
   if (max_evaluations < 1) return fail("refine.max_evaluations: must be >= 1");
   if (exchange_rounds < 0) return fail("refine.exchange_rounds: must be >= 0");
-  if (limit_windows < 0 || limit_windows > 1000) return fail("refine.limit_windows: must be in [0, 1000] (0: automatic)");
+  if (limit_windows < 0 || limit_windows > kMaxLimitWindows)
+    return fail("refine.limit_windows: must be in [0, " + std::to_string(kMaxLimitWindows) + "] (0: automatic)");
   if (!(constraint_tolerance > 0) || !std::isfinite(constraint_tolerance))
     return fail("refine.constraint_tolerance: must be finite and > 0");
   if (!(xtol_rel >= 0) || !(ftol_rel >= 0) || !std::isfinite(xtol_rel) || !std::isfinite(ftol_rel))

@@ -193,6 +193,16 @@ struct Clearance {
 Clearance minimumClearance(const PlanningProblem& problem, const BezierTrajectory<double>& trajectory,
                            const std::vector<double>& times, const std::vector<BasePose<double>>& poses,
                            double exact_below = std::numeric_limits<double>::infinity());
+/// The independent collision check of a plan (docs/collision.md): minimumClearance at
+/// referenceClearanceTimes(T), every kReferenceClearanceStep (1 ms; at most
+/// kMaxReferenceClearanceSamples samples, beyond T = 200 s the step grows), with the base pose
+/// from the reference integration (referenceIntegratorSettings: CVODE Adams, rtol 1e-12) at every
+/// sample (the initial pose where no pair depends on it: no obstacle, or a fixed base). The
+/// refine's accuracy check and the plan report both use it.
+constexpr double kReferenceClearanceStep = 1e-3;        // s
+constexpr int kMaxReferenceClearanceSamples = 200001;
+std::vector<double> referenceClearanceTimes(double T);
+Clearance referenceClearance(const PlanningProblem& problem, const Eigen::VectorXd& x);
 /// T_I,B as a Placement (R from the normalized attitude).
 Placement<double> basePlacement(const BasePose<double>& pose);
 

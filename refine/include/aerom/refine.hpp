@@ -117,6 +117,10 @@ struct RefineOptions {
   // differs from the refine's by more than accuracy_gamma_rtol relative, the integrator steps and
   // the quadrature panels are doubled and the solve continues from that candidate, at most
   // accuracy_rounds times. "reached" needs the reference |h| within accuracy_tolerance.
+  // With a collision constraint, a feasible best is also checked at 1 ms (referenceClearance):
+  // where a distance falls below the margin between the windows' minima (the solve's rows hold
+  // one minimum per window and pair group), the windows are doubled and the solve continues, in
+  // the same rounds.
   bool accuracy_check = true;
   double accuracy_tolerance = 1e-10;   // rad, m: 5.7e-9 deg
   double accuracy_gamma_rtol = 1e-4;
@@ -126,6 +130,9 @@ struct RefineOptions {
   /// Ceres-style: false with a reason naming the field when an option is out of range.
   bool IsValid(std::string* error) const;
 };
+
+/// The most windows a solve uses (refine.limit_windows, and the accuracy check's doublings).
+constexpr int kMaxLimitWindows = 1000;
 
 /// The windows per limited curve that a solve uses: options.limit_windows, or max(4, degree / 2)
 /// for 0 (automatic). The limit rows are at most 2 x windows x 3 x joints (two sides, q, qdot and
@@ -166,6 +173,10 @@ struct AccuracyCheck {
   double objective_discrete = 0;      // Gamma in that discretization
   double objective_reference = 0;     // Gamma by the reference integration (CVODE quadrature)
   double constraint_norm_reference = 0;  // |h| by the reference integration
+  int windows = 0;                    // the limit, torque and collision windows of the final solve
+  // With a collision constraint: the smallest distance at 1 ms with the reference base pose
+  // (referenceClearance, m); +inf without one.
+  double clearance_reference = std::numeric_limits<double>::infinity();
 };
 
 struct RefineResult {
