@@ -195,14 +195,14 @@ std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTraje
     return torqueTerms(model, d, q, qd, qdd, mode).tau;
   };
   std::vector<TorqueRange> out(n);
-  std::vector<int> k_lo(n, 0), k_hi(n, 0);
   const double h = (t1 - t0) / samples;
   const auto timeOf = [&](int k) { return k == samples ? t1 : t0 + k * h; };
+  Eigen::MatrixXd tau(n, samples + 1);  // column k: the sample at timeOf(k)
   for (int k = 0; k <= samples; ++k) {
-    const VecX<double> tau = torquesAt(timeOf(k));
+    tau.col(k) = torquesAt(timeOf(k));
     for (int i = 0; i < n; ++i) {
-      if (k == 0 || tau[i] < out[i].lo) out[i].lo = tau[i], out[i].t_lo = timeOf(k), k_lo[i] = k;
-      if (k == 0 || tau[i] > out[i].hi) out[i].hi = tau[i], out[i].t_hi = timeOf(k), k_hi[i] = k;
+      if (k == 0 || tau(i, k) < out[i].lo) out[i].lo = tau(i, k), out[i].t_lo = timeOf(k);
+      if (k == 0 || tau(i, k) > out[i].hi) out[i].hi = tau(i, k), out[i].t_hi = timeOf(k);
     }
   }
   const int bits = std::numeric_limits<double>::digits / 2;
@@ -211,15 +211,23 @@ std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTraje
       double& best = side > 0 ? out[i].hi : out[i].lo;
       double& when = side > 0 ? out[i].t_hi : out[i].t_lo;
       if (!polish_above.empty() && std::abs(best) < polish_above[i]) continue;
-      const int k = side > 0 ? k_hi[i] : k_lo[i];
-      const double a = timeOf(std::max(k - 1, 0)), b = timeOf(std::min(k + 1, samples));
-      std::uintmax_t iterations = 100;
-      const auto r = boost::math::tools::brent_find_minima([&](double t) { return -side * torquesAt(t)[i]; }, a, b,
-                                                           bits, iterations);
-      // r.second = -side tau_i(t*): keep t* where it beats the best sample on this side.
-      if (-r.second > side * best) {
-        best = -side * r.second;
-        when = r.first;
+      // Every sample that is a local extremum of the samples on this side is polished, not only
+      // the best: the best sample need not be beside the extremum (a sharper peak between two
+      // samples elsewhere), and an extremum that followed whichever sample happened to be higher
+      // would jump between peaks.
+      const auto s = [&](int k) { return side * tau(i, k); };
+      for (int k = 0; k <= samples; ++k) {
+        if ((k > 0 && s(k - 1) > s(k)) || (k < samples && s(k + 1) > s(k))) continue;
+        if (!polish_above.empty() && std::abs(tau(i, k)) < polish_above[i]) continue;
+        std::uintmax_t iterations = 100;
+        const auto r = boost::math::tools::brent_find_minima([&](double t) { return -side * torquesAt(t)[i]; },
+                                                             timeOf(std::max(k - 1, 0)), timeOf(std::min(k + 1, samples)),
+                                                             bits, iterations);
+        // r.second = -side tau_i(t*): keep t* where it beats the best on this side so far.
+        if (-r.second > side * best) {
+          best = -side * r.second;
+          when = r.first;
+        }
       }
     }
   }

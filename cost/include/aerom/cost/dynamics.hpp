@@ -30,8 +30,8 @@
 // the closed-form rates above, so the balance checks them.
 //
 // Extrema over time (torqueRanges): tau_i(t) of a Bezier motion is smooth but not a polynomial, so
-// its extrema over [t0, t1] are found by sampling and then polishing the best sample's bracket
-// with Brent's method (Boost.Math brent_find_minima, to half the double mantissa in t, which puts
+// its extrema over [t0, t1] are found by sampling and then polishing the bracket of every sample
+// that is a local extremum of the samples with Brent's method (Boost.Math brent_find_minima, to half the double mantissa in t, which puts
 // the value at a smooth extremum within rounding of the true one); the reported extremum is never
 // below any sample. The refine's torque limits and the report use it.
 //
@@ -74,9 +74,10 @@ struct TorqueRange {
 };
 
 /// Per joint, min and max of tau_i(t) over t in [t0, t1] (0 <= t0 < t1 <= T): `samples` + 1
-/// equally spaced samples (>= 2), then Brent on the bracket of the best sample of each side whose
-/// |value| is at least polish_above[i] (N m; empty: every side is polished). An unpolished side
-/// is the best sample: cheap where the value is far from any limit it is compared with.
+/// equally spaced samples (>= 2), then Brent on the bracket of every sample that is a local
+/// extremum of the samples on its side with |value| at least polish_above[i] (N m; empty: every
+/// one is polished), the best of them kept. An unpolished side is the best sample: cheap where
+/// the value is far from any limit it is compared with.
 std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                       BaseMode mode, double t0, double t1, int samples,
                                       const std::vector<double>& polish_above = {});
