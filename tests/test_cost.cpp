@@ -414,3 +414,59 @@ TEST(JointTorques, RangesAreTheExtremaOfDenseSamples) {
 
 }  // namespace
 }  // namespace aerom
+
+#include "aerom/cost/sampled_minimum.hpp"
+
+namespace aerom {
+namespace {
+
+TEST(SampledMinimum, PolishesEveryLocalMinimumOfTheSamplesNotOnlyTheSmallest) {
+  // A broad dip at 0.3 (depth 0.5) and a deeper, narrower one at 0.77 (depth 0.8, width 0.04)
+  // that the samples every 0.1 see only through the sample at 0.8 (0.543, above 0.3's 0.5). The
+  // least polished minimum is the narrow dip's (0.198 at 0.76995: the broad dip's tail lowers and
+  // shifts it); the broad dip is visited too. Against a scan every 1e-5: never above it by more
+  // than Brent's placement costs (t to 1.5e-8: f'' dt^2 / 2 = 1e-13 with f'' = 1000 here), never
+  // below it by more than the scan's own miss (f'' (5e-6)^2 / 2 = 1.25e-8).
+  const auto f = [](double t) {
+    return 1.0 - 0.5 * std::exp(-std::pow((t - 0.3) / 0.2, 2)) - 0.8 * std::exp(-std::pow((t - 0.77) / 0.04, 2));
+  };
+  std::vector<double> times, values;
+  for (int k = 0; k <= 10; ++k) {
+    times.push_back(0.1 * k);
+    values.push_back(f(times.back()));
+  }
+  ASSERT_LT(values[3], values[8]);  // the smallest sample is the broad dip's
+  std::vector<std::pair<double, double>> visited;
+  polishSampledMinima(times.data(), values.data(), 0, 10, 100, f, [](int) { return true; },
+                      [&](double t, double v) { visited.emplace_back(t, v); });
+  ASSERT_EQ(visited.size(), 2u);  // the samples at 0.3 and 0.8, in order
+  EXPECT_NEAR(visited[0].first, 0.3, 1e-6);
+  EXPECT_NEAR(visited[1].first, 0.77, 1e-4);
+  const double least = std::min(visited[0].second, visited[1].second);
+  double dense = HUGE_VAL;
+  for (int k = 0; k <= 100000; ++k) dense = std::min(dense, f(1e-5 * k));
+  EXPECT_LE(least, dense + 1e-12);
+  EXPECT_GE(least, dense - 1.25e-8);
+  EXPECT_LT(least, 0.2);
+  // Asked to polish only where a sample is within reach (here: below 0.52), the narrow dip is
+  // left out: what the callers do with minima far from their bounds.
+  visited.clear();
+  polishSampledMinima(times.data(), values.data(), 0, 10, 100, f, [&](int k) { return values[k] < 0.52; },
+                      [&](double t, double v) { visited.emplace_back(t, v); });
+  ASSERT_EQ(visited.size(), 1u);
+  EXPECT_NEAR(visited[0].first, 0.3, 1e-6);
+  // Within a sub-interval [0.6, 0.8] (samples 0.947, 0.953, 0.543) both edge samples are minima
+  // (their inside neighbour is higher): 0.6 stays itself (f rises from it), and the bracket of
+  // 0.8, clipped to [0.7, 0.8], holds the narrow dip.
+  visited.clear();
+  polishSampledMinima(times.data(), values.data(), 6, 8, 100, f, [](int) { return true; },
+                      [&](double t, double v) { visited.emplace_back(t, v); });
+  ASSERT_EQ(visited.size(), 2u);
+  EXPECT_EQ(visited[0].first, 0.6000000000000001);
+  EXPECT_EQ(visited[0].second, values[6]);
+  EXPECT_LE(visited[1].second, dense + 1e-12);
+  EXPECT_GE(visited[1].second, dense - 1.25e-8);
+}
+
+}  // namespace
+}  // namespace aerom

@@ -1,8 +1,8 @@
 #include "aerom/cost/dynamics.hpp"
 
 #include "aerom/cost.hpp"
+#include "aerom/cost/sampled_minimum.hpp"
 
-#include <boost/math/tools/minima.hpp>
 #include <ceres/jet.h>
 
 #include <algorithm>
@@ -205,30 +205,24 @@ std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTraje
       if (k == 0 || tau(i, k) > out[i].hi) out[i].hi = tau(i, k), out[i].t_hi = timeOf(k);
     }
   }
-  const int bits = std::numeric_limits<double>::digits / 2;
+  std::vector<double> times(samples + 1), values(samples + 1);
+  for (int k = 0; k <= samples; ++k) times[k] = timeOf(k);
   for (int i = 0; i < n; ++i) {
     for (const double side : {1.0, -1.0}) {
       double& best = side > 0 ? out[i].hi : out[i].lo;
       double& when = side > 0 ? out[i].t_hi : out[i].t_lo;
       if (!polish_above.empty() && std::abs(best) < polish_above[i]) continue;
-      // Every sample that is a local extremum of the samples on this side is polished, not only
-      // the best: the best sample need not be beside the extremum (a sharper peak between two
-      // samples elsewhere), and an extremum that followed whichever sample happened to be higher
-      // would jump between peaks.
-      const auto s = [&](int k) { return side * tau(i, k); };
-      for (int k = 0; k <= samples; ++k) {
-        if ((k > 0 && s(k - 1) > s(k)) || (k < samples && s(k + 1) > s(k))) continue;
-        if (!polish_above.empty() && std::abs(tau(i, k)) < polish_above[i]) continue;
-        std::uintmax_t iterations = 100;
-        const auto r = boost::math::tools::brent_find_minima([&](double t) { return -side * torquesAt(t)[i]; },
-                                                             timeOf(std::max(k - 1, 0)), timeOf(std::min(k + 1, samples)),
-                                                             bits, iterations);
-        // r.second = -side tau_i(t*): keep t* where it beats the best on this side so far.
-        if (-r.second > side * best) {
-          best = -side * r.second;
-          when = r.first;
-        }
-      }
+      // The side's extrema are the minima of -side tau_i (sampled_minimum.hpp).
+      for (int k = 0; k <= samples; ++k) values[k] = -side * tau(i, k);
+      polishSampledMinima(
+          times.data(), values.data(), 0, samples, 100, [&](double t) { return -side * torquesAt(t)[i]; },
+          [&](int k) { return polish_above.empty() || std::abs(tau(i, k)) >= polish_above[i]; },
+          [&](double t, double value) {
+            if (-value > side * best) {
+              best = -side * value;
+              when = t;
+            }
+          });
     }
   }
   return out;

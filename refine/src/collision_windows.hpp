@@ -8,7 +8,8 @@
 //     g = bound - min_window d_group(t; x),   bound = margin (1 + tightening),
 // where a group is a pair of bodies (the smallest distance of their shapes' pairs) or a body and
 // an obstacle, so that the rows do not grow with the number of shapes. The window's minimum comes
-// from kSamplesPerWindow + 1 samples, then Brent (Boost) on the best sample's bracket. At the
+// from kSamplesPerWindow + 1 samples, then Brent on every local minimum of the samples within
+// reach (polishSampledMinima, cost/sampled_minimum.hpp), the least kept. At the
 // minimizer t* the gradient is -dd/dx (Danskin), from the nearest points (collision.hpp):
 //   self pair:      dd/dx = dd/dq W0(u*), the decision basis of q at u* = t*/T;
 //   obstacle pair:  dd/dx = dd/dq W0(u*) + dd/dtheta Theta(t*) + dd/dp_B dp_B/dx(t*), the base
@@ -21,7 +22,7 @@
 // its row is bound - (that bounding distance), negative, with a zero gradient (inactive in SLSQP's
 // QP), which keeps an evaluation's cost to the groups that matter.
 // The PlanningProblem is borrowed: it must outlive the CollisionWindows.
-#include <boost/math/tools/minima.hpp>
+#include "aerom/cost/sampled_minimum.hpp"
 
 #include <map>
 
@@ -115,41 +116,36 @@ class CollisionWindows final : public WindowRows {
       double t;
     };
     std::vector<Minimum> polished;
-    const int bits = std::numeric_limits<double>::digits / 2;
     for (int gi = 0; gi < groups; ++gi) {
       const double* d = sampled.data() + static_cast<size_t>(gi) * (samples + 1);
       for (int w = 0; w < windows_; ++w) {
         const int row = gi * windows_ + w, k0 = w * kSamplesPerWindow, k1 = (w + 1) * kSamplesPerWindow;
-        // The window's minimum is at one of the samples' local minima (within the window), or
-        // between it and a neighbour: every one within reach of the bound is polished, since
-        // the smallest sample need not be next to the smallest distance (a dip of another part
-        // of the motion between two samples), and the row is the least of them. A row that
-        // switched between the minima by which sample happened to be lower would jump.
+        // The row is the least of the window's polished minima, every sample that is a local
+        // minimum of the samples within reach of the bound (sampled_minimum.hpp).
         double best = HUGE_VAL, best_t = times[k0];
         for (int k = k0; k <= k1; ++k) best = std::min(best, d[k]);
         g[row] = bound() - best;
         if (best > kFarFactor * bound()) continue;  // far from binding: no gradient
         best = HUGE_VAL;
         int best_pair = -1;
-        for (int k = k0; k <= k1; ++k) {
-          if ((k > k0 && d[k - 1] < d[k]) || (k < k1 && d[k + 1] < d[k]) || d[k] > kFarFactor * bound()) continue;
-          std::uintmax_t iterations = 60;
-          const auto r = boost::math::tools::brent_find_minima(
-              [&](double t) {
-                distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-                return groupDistance(groups_[gi], data);
-              },
-              times[std::max(k - 1, k0)], times[std::min(k + 1, k1)], bits, iterations);
-          const double t = r.second < d[k] ? r.first : times[k];
-          distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-          int pair = -1;
-          const double value = groupDistance(groups_[gi], data, &pair);
-          if (value < best && pair >= 0 && !data.pairs[pair].bound_only) {
-            best = value;
-            best_t = t;
-            best_pair = pair;
-          }
-        }
+        polishSampledMinima(
+            times.data(), d, k0, k1, 60,
+            [&](double t) {
+              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+              return groupDistance(groups_[gi], data);
+            },
+            [&](int k) { return d[k] <= kFarFactor * bound(); },
+            [&](double t, double) {
+              // The pair at t, and its exact distance (a bound-only pair cannot hold the row).
+              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+              int pair = -1;
+              const double value = groupDistance(groups_[gi], data, &pair);
+              if (value < best && pair >= 0 && !data.pairs[pair].bound_only) {
+                best = value;
+                best_t = t;
+                best_pair = pair;
+              }
+            });
         if (best_pair < 0) continue;  // every minimum a bound only: the sampled row, no gradient
         g[row] = bound() - best;
         polished.push_back({row, best_pair, best_t});

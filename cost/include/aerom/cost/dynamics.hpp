@@ -31,9 +31,9 @@
 //
 // Extrema over time (torqueRanges): tau_i(t) of a Bezier motion is smooth but not a polynomial, so
 // its extrema over [t0, t1] are found by sampling and then polishing the bracket of every sample
-// that is a local extremum of the samples with Brent's method (Boost.Math brent_find_minima, to half the double mantissa in t, which puts
-// the value at a smooth extremum within rounding of the true one); the reported extremum is never
-// below any sample. The refine's torque limits and the report use it.
+// that is a local extremum of the samples with Brent's method (polishSampledMinima,
+// cost/sampled_minimum.hpp); the reported extremum is never below any sample. The refine's torque
+// limits and the report use it.
 //
 // Units: N m (revolute joints), W, J, s. Owns nothing; the model is read by const reference.
 #pragma once
