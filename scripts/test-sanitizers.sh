@@ -5,7 +5,10 @@
 # a consumer against it; nothing sanitizer-specific) and the slowest plans under the sanitizers,
 # which run the same code as the others (about 100 s, 44 s, 39 s and 200 s of the job's tests:
 # the two end-effector plans of test_planning, which the fast Refine tests cover, plot_case, and
-# the collision example's plan, whose code the Collision and Refine.CollisionWindow... tests run).
+# the collision example's plan, whose code the Collision and Refine.CollisionWindow... tests run;
+# the collision accuracy check's plan, twice as long as the example's (4.6 s against 2.3 s without
+# sanitizers), goes with it: its rows are those tests', its continuation the other accuracy-check
+# tests').
 #   scripts/test-sanitizers.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,7 +20,7 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|Planning.CollisionExampleKeepsItsMarginAtDenseSampling|plot_case"
+slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|Planning.Collision(ExampleKeepsItsMarginAtDenseSampling|AccuracyCheckRefinesTheWindowsUntilTheDenseCheckHolds)|plot_case"
 ctest --output-on-failure -j "$jobs" -E "python_|install_consumer|$slow"
 # The Python module is instrumented, the interpreter is not: the ASan runtime is preloaded (it has
 # to come first), Python's own allocator is set aside so ASan sees every allocation, and leak
