@@ -616,13 +616,15 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     const bool gamma_ok = peakObjective(o) ||
                           std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
     a.clearance_reference = referenceClearance(current, best.x).distance;
-    const bool clearance_ok = !best.feasible || !(a.clearance_reference < current.collision_margin);
+    // The clearance counts for every best; finer windows are tried for a feasible one only (an
+    // infeasible best is reported as such, and more rows would not make it feasible).
+    const bool clearance_ok = !(a.clearance_reference < current.collision_margin);
     a.passed = h_ok && gamma_ok && clearance_ok;
-    const bool refine_integration = !(h_ok && gamma_ok), refine_windows = !clearance_ok;
+    const bool refine_integration = !(h_ok && gamma_ok), refine_windows = !clearance_ok && best.feasible;
     const long next_steps = (refine_integration ? 2L : 1L) * current.integrator.steps,
                next_panels = (refine_integration ? 2L : 1L) * current.quadrature.panels,
                next_windows = (refine_windows ? 2L : 1L) * a.windows;
-    if (a.passed || a.rounds >= o.accuracy_rounds || !best.refined || fixedByEndPoint(p) ||
+    if (!(refine_integration || refine_windows) || a.rounds >= o.accuracy_rounds || !best.refined || fixedByEndPoint(p) ||
         next_steps > kMaxFixedSteps || next_panels > kMaxFixedSteps || next_windows > kMaxLimitWindows)
       return a;
     current.integrator.steps = static_cast<int>(next_steps);

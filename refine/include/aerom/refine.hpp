@@ -167,7 +167,8 @@ struct RefinedCandidate {
 /// solved at in the end (RefineOptions::accuracy_check).
 struct AccuracyCheck {
   bool checked = false;               // false: accuracy_check off, or the refine disabled
-  bool passed = false;                // |h| (a reached candidate) and Gamma within the tolerances
+  bool passed = false;                // |h| (a reached candidate) and Gamma within the tolerances,
+                                      // and the clearance at least the margin (with collisions)
   int rounds = 0;                     // doublings of the discretization (each a continued solve)
   int steps = 0, panels = 0;          // the refine discretization of the final solve
   double objective_discrete = 0;      // Gamma in that discretization
