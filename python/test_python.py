@@ -181,6 +181,10 @@ check(sj["cost"]["total"] == summary.cost.total and sj["search"]["evaluations"] 
       sj["base_final"] == summary.base_final and sj["wall_time_s"]["total"] == summary.wall_time_s.total,
       "PlanSummary.to_json() is its fields")
 check(summary.brief().startswith("py-small: Gamma = "), "PlanSummary.brief: " + summary.brief())
+acc = summary.refine.accuracy
+check(acc.windows == sj["refine"]["accuracy_check"]["windows"] and acc.windows >= 4 and
+      acc.clearance_reference == float("inf") and "clearance_reference_m" not in sj["refine"]["accuracy_check"],
+      "AccuracyCheck: windows, and no clearance without constraints.collision")
 best = summary.refine.best
 # A case with an edited robot names the edit in its errors (the case file alone was blamed).
 heavy = case.with_robot(robot.with_body(6, mass=robot.body(6)["mass"] * 2))
