@@ -491,6 +491,52 @@ TEST(Refine, OneAndTwoThreadsGiveTheSameBits) {
   EXPECT_EQ(a.best.x, b.best.x);
 }
 
+TEST(Refine, TheWinnersContinuationIsTheSameOnAnyThreadCount) {
+  // The accuracy check continues the winner; with threads to spare, a thread whose start is done
+  // continues the best start so far while the others run, and the others' continuations are
+  // cancelled once every start is in (refineCandidates). Four starts on 1, 2 and 3 threads, a
+  // problem whose check must continue (a 3 kg base at 4 steps): the same bits every time.
+  RobotModel m = test::paperRobot();
+  m.base.mass = 3.0;
+  m.base.inertia *= 3.0 / 80.0;
+  PlanningProblem p = case3General(m, 30, 20);
+  p.integrator.steps = 4;
+  p.quadrature.panels = 4;
+  RefineOptions o = fewStarts();
+  o.constrain_base_attitude = true;
+  // The first start is an optimum of the coarse discretization (an unchecked refine's): it ends
+  // first and wins, so its continuation runs while the others are refined.
+  RefineOptions unchecked = o;
+  unchecked.accuracy_check = false;
+  const Eigen::VectorXd coarse_optimum =
+      refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, unchecked).best.x;
+  o.candidates = 1;
+  const std::vector<Eigen::VectorXd> starts = {coarse_optimum};
+  const RefineResult a = refineCandidates(p, FitnessSettings{}, starts, o);
+  ASSERT_GT(a.accuracy.rounds, 0);
+  ASSERT_GE(a.all.size(), 4u);
+  for (const int threads : {2, 3}) {
+    o.threads = threads;
+    const RefineResult b = refineCandidates(p, FitnessSettings{}, starts, o);
+    EXPECT_EQ(a.best.label, b.best.label) << threads << " threads";
+    EXPECT_EQ(a.best.x, b.best.x) << threads << " threads";
+    EXPECT_EQ(a.best.status, b.best.status);
+    EXPECT_EQ(a.best.evaluations, b.best.evaluations);
+    EXPECT_EQ(a.best.history.size(), b.best.history.size());
+    EXPECT_EQ(a.accuracy.rounds, b.accuracy.rounds);
+    EXPECT_EQ(a.accuracy.steps, b.accuracy.steps);
+    EXPECT_EQ(a.accuracy.objective_discrete, b.accuracy.objective_discrete);
+    EXPECT_EQ(a.accuracy.objective_reference, b.accuracy.objective_reference);
+    EXPECT_EQ(a.accuracy.constraint_norm_reference, b.accuracy.constraint_norm_reference);
+    ASSERT_EQ(a.all.size(), b.all.size());
+    for (size_t k = 0; k < a.all.size(); ++k) {
+      EXPECT_EQ(a.all[k].x, b.all[k].x) << a.all[k].label << ", " << threads << " threads";
+      EXPECT_EQ(a.all[k].status, b.all[k].status) << a.all[k].label;
+    }
+    EXPECT_EQ(a.verdict, b.verdict);
+  }
+}
+
 TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
   // Every row polished (a limit far below the torques), no tightening: g = extremum - limit.
   const RobotModel m = test::paperRobot();

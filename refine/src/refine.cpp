@@ -8,7 +8,10 @@
 #include <ceres/ceres.h>
 #include <nlopt.h>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cmath>
 #include <exception>
 #include <memory>
@@ -147,10 +150,13 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
 
 class NlpSolver {
  public:
-  NlpSolver(const PlanningProblem& p, const RefineOptions& o, int candidate, int candidates)
+  // cancel (may be null): once true, every solve stops at its next evaluation (FORCED_STOP); the
+  // caller discards what it then returns (a speculative continuation that lost, below).
+  NlpSolver(const PlanningProblem& p, const RefineOptions& o, int candidate, int candidates,
+            const std::atomic<bool>* cancel = nullptr)
       : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(constraintSize(p, o)),
         nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
-        candidates_(candidates), tangent_(costJacobiansAvailable(p)) {}
+        candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {}
 
   enum class Mode { Objective, ClosestApproach };
 
@@ -213,6 +219,7 @@ class NlpSolver {
     check(nlopt_set_ftol_rel(opt.get(), o_.ftol_rel), "set_ftol_rel");
     check(nlopt_set_maxeval(opt.get(), o_.max_evaluations), "set_maxeval");
     double f = 0;
+    if (cancelled()) return NLOPT_FORCED_STOP;
     const nlopt_result r = nlopt_optimize(opt.get(), z.data(), &f);
     if (error_) std::rethrow_exception(error_);
     // NLopt returns the best point it saw; on failure codes z is the last iterate: both are
@@ -270,7 +277,9 @@ class NlpSolver {
       self->fail();
     }
   }
+  bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
   double objectiveImpl(unsigned n, const double* z, double* grad) {
+    if (cancelled()) nlopt_force_stop(opt_);
     const RefineFunctions& v = atZ(z, grad != nullptr);
     ++evals_in_solve_;
     double f;
@@ -348,6 +357,7 @@ class NlpSolver {
   std::unique_ptr<ceres::CostFunction> cf_;
   int m_, nodes_, nx_, candidate_, candidates_;
   bool tangent_;
+  const std::atomic<bool>* cancel_;
   Mode mode_ = Mode::Objective;
   const LimitWindows* limits_ = nullptr;
   std::vector<PathRows> path_rows_;
@@ -403,8 +413,8 @@ void appendHistory(RefinedCandidate& c, std::vector<RefineProgress>& records) {
 
 // The general formulation: SLSQP with exchange steps; closest approach when h cannot be met.
 void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
-                   RefinedCandidate& c) {
-  NlpSolver solver(p, o, index, count);
+                   RefinedCandidate& c, const std::atomic<bool>* cancel = nullptr) {
+  NlpSolver solver(p, o, index, count, cancel);
   const int windows = limitWindowCount(o, p.formulation);
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
   const TorqueWindows torques(p, windows, o.limit_tightening);
@@ -599,7 +609,7 @@ std::pair<double, double> referenceMeasure(const PlanningProblem& p, const Refin
 // likewise. The paper formulation's projection (x fixed by dq = 0) is measured only: there is
 // nothing to continue.
 AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
-                             const SearchBounds& box, RefinedCandidate& best) {
+                             const SearchBounds& box, RefinedCandidate& best, const std::atomic<bool>* cancel = nullptr) {
   AccuracyCheck a;
   a.checked = true;
   PlanningProblem current = p;
@@ -634,7 +644,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     RefinedCandidate c = best;
     const int evaluations = c.evaluations;
     const std::string status = c.status;
-    refineGeneral(current, current_options, box, 0, 1, c);
+    refineGeneral(current, current_options, box, 0, 1, c, cancel);
     c.evaluations += evaluations;
     c.status = status + ", then " + c.status + " at " + std::to_string(next_steps) + " steps";
     if (refine_windows) c.status += ", " + std::to_string(next_windows) + " windows";
@@ -782,40 +792,114 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   RefineResult res;
   res.equality_constraints = constraintSize(problem, o);
   const int count = static_cast<int>(starts.size());
-  std::vector<RefinedCandidate> refined(count);
-  ThreadPool pool(std::min(o.threads, count));
-  pool.parallelFor(count, [&](int i, int) {
-    const auto t0 = Clock::now();
-    RefinedCandidate c;
-    c.label = starts[i].label;
-    c.start = c.x = starts[i].x;
-    c.refined = true;
-    for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
-    if (fixedByEndPoint(problem))
-      projectOntoConstraints(problem, o, box, c);
-    else
-      refineGeneral(problem, o, box, i, count, c);
-    measure(problem, fitness, o, c);
-    c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    refined[i] = std::move(c);
-  });
-  res.all = std::move(refined);
+  std::vector<RefinedCandidate> refined(count), unrefined;
   for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {
     RefinedCandidate c;
     c.label = "search #" + std::to_string(k + 1) + " (unrefined)";
     c.start = c.x = search_starts[k];
     c.status = "UNREFINED";
     measure(problem, fitness, o, c);
-    res.all.push_back(c);
+    unrefined.push_back(c);
   }
   auto key = [&](const RefinedCandidate& c) {
     return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
                            c.objective);
   };
-  const auto winner = std::min_element(res.all.begin(), res.all.end(),
-                                       [&](const RefinedCandidate& a, const RefinedCandidate& b) { return key(a) < key(b); });
+  // The winner: the least key, the first of equals, over the refined starts, then the unrefined.
+  const auto candidateAt = [&](int k) -> const RefinedCandidate& { return k < count ? refined[k] : unrefined[k - count]; };
+  const auto winnerIndex = [&] {
+    int w = 0;
+    for (int k = 1; k < count + static_cast<int>(unrefined.size()); ++k)
+      if (key(candidateAt(k)) < key(candidateAt(w))) w = k;
+    return w;
+  };
+  // The starts run in parallel. A thread with no start left, while others still run, continues
+  // the best start finished so far through the accuracy check (speculatively: it is the winner's
+  // continuation only if that start wins); once every start is in, the continuations of the
+  // others are cancelled. The winner's continuation is the same computation from the same
+  // candidate whichever thread ran it and whenever, so the plan does not depend on the threads.
+  struct Continuation {
+    RefinedCandidate candidate;
+    AccuracyCheck check;
+    std::exception_ptr error;
+    std::atomic<bool> cancel{false};
+  };
+  std::vector<std::unique_ptr<Continuation>> continuation(count);  // the slots: guarded by `mutex`
+  std::vector<std::exception_ptr> failed(count);
+  std::vector<char> finished(count, 0);
+  int finished_count = 0;
+  bool any_failed = false;
+  std::atomic<int> next_start{0};
+  std::mutex mutex;
+  std::condition_variable changed;
+  const bool speculate = o.accuracy_check && !fixedByEndPoint(problem);
+  const int threads = std::min(o.threads, count);
+  ThreadPool pool(threads);
+  pool.parallelFor(threads, [&](int, int) {
+    for (int i; (i = next_start.fetch_add(1)) < count;) {
+      try {
+        const auto t0 = Clock::now();
+        RefinedCandidate c;
+        c.label = starts[i].label;
+        c.start = c.x = starts[i].x;
+        c.refined = true;
+        for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
+        if (fixedByEndPoint(problem))
+          projectOntoConstraints(problem, o, box, c);
+        else
+          refineGeneral(problem, o, box, i, count, c);
+        measure(problem, fitness, o, c);
+        c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        refined[i] = std::move(c);
+      } catch (...) {
+        failed[i] = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      finished[i] = 1;
+      any_failed = any_failed || failed[i];
+      if (++finished_count == count) {
+        const int w = any_failed ? -1 : winnerIndex();
+        for (int k = 0; k < count; ++k)
+          if (continuation[k] && k != w) continuation[k]->cancel = true;
+      }
+      changed.notify_all();
+    }
+    if (!speculate) return;
+    std::unique_lock<std::mutex> lock(mutex);
+    while (finished_count < count && !any_failed) {
+      int pick = -1;
+      for (int k = 0; k < count; ++k)
+        if (finished[k] && (pick < 0 || key(refined[k]) < key(refined[pick]))) pick = k;
+      if (pick < 0 || continuation[pick]) {
+        changed.wait(lock);
+        continue;
+      }
+      continuation[pick] = std::make_unique<Continuation>();
+      Continuation& cont = *continuation[pick];
+      cont.candidate = refined[pick];
+      lock.unlock();
+      try {
+        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, &cont.cancel);
+      } catch (...) {
+        cont.error = std::current_exception();
+      }
+      lock.lock();
+    }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);  // the lowest failing start's, as ThreadPool does
+  const int w = winnerIndex();
+  res.all = std::move(refined);
+  res.all.insert(res.all.end(), unrefined.begin(), unrefined.end());
+  const auto winner = res.all.begin() + w;
   if (o.accuracy_check) {
-    res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner);  // continues the winner in place
+    if (w < count && continuation[w]) {
+      if (continuation[w]->error) std::rethrow_exception(continuation[w]->error);
+      res.accuracy = continuation[w]->check;
+      *winner = std::move(continuation[w]->candidate);
+    } else {
+      res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner);  // continues the winner in place
+    }
   }
   res.best = *winner;
   const RefinedCandidate& b = res.best;
