@@ -400,21 +400,34 @@ TEST(Refine, ReorientationIsReachedToTheTolerance) {
   EXPECT_LE(std::abs(r.accuracy.objective_discrete - t.objective()), o.accuracy_gamma_rtol * t.objective());
 }
 
+// The paper robot on a 3 kg base (its inertia scaled with the mass): it turns more, so that 4
+// Magnus6 steps leave the re-orientation and Gamma visibly off the reference.
+RobotModel lightBaseRobot() {
+  RobotModel m = test::paperRobot();
+  m.base.mass = 3.0;
+  m.base.inertia *= 3.0 / 80.0;
+  return m;
+}
+PlanningProblem coarseLightBaseReorientation(const RobotModel& light) {
+  PlanningProblem p = case3General(light, 30, 20);
+  p.integrator.steps = 4;
+  p.quadrature.panels = 4;
+  return p;
+}
+// Its plan from the straight line with the accuracy check off: the coarse discretization's optimum.
+RefineResult uncheckedFromTheStraightLine(const PlanningProblem& p, RefineOptions o) {
+  o.accuracy_check = false;
+  return refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+}
+
 TEST(Refine, AccuracyCheckRaisesTheDiscretizationUntilTheReferenceAgrees) {
   // A light (3 kg) base turns more, so 4 Magnus6 steps leave the re-orientation and Gamma visibly
   // off the reference: the check must refine the discretization and continue, and say so.
-  const RobotModel heavy = test::paperRobot();
-  RobotModel m = heavy;
-  m.base.mass = 3.0;
-  m.base.inertia *= 3.0 / 80.0;
-  PlanningProblem p = case3General(m, 30, 20);
-  p.integrator.steps = 4;
-  p.quadrature.panels = 4;
+  const RobotModel m = lightBaseRobot();
+  const PlanningProblem p = coarseLightBaseReorientation(m);
   RefineOptions o = fewStarts();
   o.constrain_base_attitude = true;
-  RefineOptions unchecked = o;
-  unchecked.accuracy_check = false;
-  const RefineResult coarse = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, unchecked);
+  const RefineResult coarse = uncheckedFromTheStraightLine(p, o);
   PlanningProblem reference = p;
   reference.integrator = referenceIntegratorSettings();
   const CostTerms<double> before = evaluateCostTerms(reference, coarse.best.x.data());
@@ -496,20 +509,13 @@ TEST(Refine, TheWinnersContinuationIsTheSameOnAnyThreadCount) {
   // continues the best start so far while the others run, and the others' continuations are
   // cancelled once every start is in (refineCandidates). Four starts on 1, 2 and 3 threads, a
   // problem whose check must continue (a 3 kg base at 4 steps): the same bits every time.
-  RobotModel m = test::paperRobot();
-  m.base.mass = 3.0;
-  m.base.inertia *= 3.0 / 80.0;
-  PlanningProblem p = case3General(m, 30, 20);
-  p.integrator.steps = 4;
-  p.quadrature.panels = 4;
+  const RobotModel m = lightBaseRobot();
+  const PlanningProblem p = coarseLightBaseReorientation(m);
   RefineOptions o = fewStarts();
   o.constrain_base_attitude = true;
   // The first start is an optimum of the coarse discretization (an unchecked refine's): it ends
   // first and wins, so its continuation runs while the others are refined.
-  RefineOptions unchecked = o;
-  unchecked.accuracy_check = false;
-  const Eigen::VectorXd coarse_optimum =
-      refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, unchecked).best.x;
+  const Eigen::VectorXd coarse_optimum = uncheckedFromTheStraightLine(p, o).best.x;
   o.candidates = 1;
   const std::vector<Eigen::VectorXd> starts = {coarse_optimum};
   const RefineResult a = refineCandidates(p, FitnessSettings{}, starts, o);
