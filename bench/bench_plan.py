@@ -14,7 +14,8 @@ ended on NLopt's tolerances, none at max_evaluations), the objective (Gamma by t
 integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
 Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12] [--starts]
 (--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
-winner's time excludes the accuracy check's continuation, which runs after the starts)
+winner's time excludes the accuracy check's continuation, which runs after its start, alongside
+the starts still running or after them: docs/refine.md)
 Environment: AEROM_PYTHON_DIR (default build/python) picks the module, so two builds can be
 compared in one run of this script (the README names the commits).
 """
