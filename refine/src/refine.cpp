@@ -242,6 +242,7 @@ class NlpSolver {
   }
   int evaluations() const { return evaluations_; }
   std::vector<RefineProgress>& history() { return history_; }
+  bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
  private:
   static void check(nlopt_result r, const char* what) {
@@ -277,7 +278,6 @@ class NlpSolver {
       self->fail();
     }
   }
-  bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
   double objectiveImpl(unsigned n, const double* z, double* grad) {
     if (cancelled()) nlopt_force_stop(opt_);
     const RefineFunctions& v = atZ(z, grad != nullptr);
@@ -430,6 +430,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       const Eigen::VectorXd before = c.x;
       c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, {&torques, &collisions}, box));
       ++c.solves;
+      if (solver.cancelled()) break;
       // SLSQP ended with the equalities far from met: they are out of reach from here (the
       // linearized constraints are inconsistent), and more rounds only repeat that; the closest
       // approach follows.
@@ -449,6 +450,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   };
   int extra_evaluations = 0;
   run(NlpSolver::Mode::Objective);
+  if (solver.cancelled()) return;  // the caller drops c
   const double h_solved = h_norm();
   if (h_solved > o.constraint_tolerance && h_solved < kNearFeasible) {
     // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
@@ -615,6 +617,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
   PlanningProblem current = p;
   RefineOptions current_options = o;
   for (;;) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) return a;  // the caller drops a and best
     a.steps = current.integrator.steps;
     a.panels = current.quadrature.panels;
     a.windows = limitWindowCount(current_options, current.formulation);
@@ -866,13 +869,20 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     }
     if (!speculate) return;
     std::unique_lock<std::mutex> lock(mutex);
-    while (finished_count < count && !any_failed) {
+    while (!any_failed) {
       int pick = -1;
-      for (int k = 0; k < count; ++k)
-        if (finished[k] && (pick < 0 || key(refined[k]) < key(refined[pick]))) pick = k;
-      if (pick < 0 || continuation[pick]) {
-        changed.wait(lock);
-        continue;
+      if (finished_count == count) {
+        // Every start is in: the first thread here continues the winner, unless that is running
+        // or done already (or the winner is an unrefined search point: continued after the pool).
+        pick = winnerIndex();
+        if (pick >= count || continuation[pick]) break;
+      } else {
+        for (int k = 0; k < count; ++k)
+          if (finished[k] && (pick < 0 || key(refined[k]) < key(refined[pick]))) pick = k;
+        if (pick < 0 || continuation[pick]) {
+          changed.wait(lock);
+          continue;
+        }
       }
       continuation[pick] = std::make_unique<Continuation>();
       Continuation& cont = *continuation[pick];
