@@ -611,7 +611,8 @@ std::pair<double, double> referenceMeasure(const PlanningProblem& p, const Refin
 // likewise. The paper formulation's projection (x fixed by dq = 0) is measured only: there is
 // nothing to continue.
 AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
-                             const SearchBounds& box, RefinedCandidate& best, const std::atomic<bool>* cancel = nullptr) {
+                             const SearchBounds& box, RefinedCandidate& best, int index, int count,
+                             const std::atomic<bool>* cancel = nullptr) {
   AccuracyCheck a;
   a.checked = true;
   PlanningProblem current = p;
@@ -647,7 +648,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     RefinedCandidate c = best;
     const int evaluations = c.evaluations;
     const std::string status = c.status;
-    refineGeneral(current, current_options, box, 0, 1, c, cancel);
+    refineGeneral(current, current_options, box, index, count, c, cancel);
     c.evaluations += evaluations;
     c.status = status + ", then " + c.status + " at " + std::to_string(next_steps) + " steps";
     if (refine_windows) c.status += ", " + std::to_string(next_windows) + " windows";
@@ -889,7 +890,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
       cont.candidate = refined[pick];
       lock.unlock();
       try {
-        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, &cont.cancel);
+        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, pick, count, &cont.cancel);
       } catch (...) {
         cont.error = std::current_exception();
       }
@@ -908,7 +909,8 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
       res.accuracy = continuation[w]->check;
       *winner = std::move(continuation[w]->candidate);
     } else {
-      res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner);  // continues the winner in place
+      // continues the winner in place (an unrefined search point is measured only)
+      res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner, std::min(w, count - 1), count);
     }
   }
   res.best = *winner;
