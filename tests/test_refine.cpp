@@ -504,6 +504,27 @@ TEST(Refine, OneAndTwoThreadsGiveTheSameBits) {
   EXPECT_EQ(a.best.x, b.best.x);
 }
 
+TEST(Refine, AnErrorInOneStartReachesTheCallerOnAnyThreadCount) {
+  // An exception inside a start's solve (here from the progress callback, inside NLopt's
+  // callbacks) stops that start, cancels any continuation under way, and is rethrown by
+  // refineCandidates once the threads are done: never lost, never escaping a worker thread.
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p = case2General(m);
+  RefineOptions o = fewStarts();
+  o.progress = [](const RefineProgress& r) {
+    if (r.candidate == 1 && r.evaluation == 7) throw std::runtime_error("start 2 stops at evaluation 7");
+  };
+  for (const int threads : {1, 2, 3}) {
+    o.threads = threads;
+    try {
+      refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+      ADD_FAILURE() << threads << " threads: no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "start 2 stops at evaluation 7") << threads << " threads";
+    }
+  }
+}
+
 TEST(Refine, TheWinnersContinuationIsTheSameOnAnyThreadCount) {
   // The accuracy check continues the winner; with threads to spare, a thread whose start is done
   // continues the best start so far while the others run, and the others' continuations are

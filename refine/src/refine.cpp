@@ -861,7 +861,8 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
       const std::lock_guard<std::mutex> lock(mutex);
       finished[i] = 1;
       any_failed = any_failed || failed[i];
-      if (++finished_count == count) {
+      // A failed start ends the refine (its error is rethrown): every continuation is cancelled.
+      if (++finished_count == count || any_failed) {
         const int w = any_failed ? -1 : winnerIndex();
         for (int k = 0; k < count; ++k)
           if (continuation[k] && k != w) continuation[k]->cancel = true;
