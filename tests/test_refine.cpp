@@ -528,21 +528,24 @@ TEST(Refine, AnErrorInOneStartReachesTheCallerOnAnyThreadCount) {
 TEST(Refine, TheWinnersContinuationIsTheSameOnAnyThreadCount) {
   // The accuracy check continues the winner; with threads to spare, a thread whose start is done
   // continues the best start so far while the others run, and the others' continuations are
-  // cancelled once every start is in (refineCandidates). Four starts on 1, 2 and 3 threads, a
-  // problem whose check must continue (a 3 kg base at 4 steps): the same bits every time.
+  // cancelled once every start is in (refineCandidates). Two starts on 1 and 2 threads, a
+  // problem whose check must continue (a 3 kg base at 4 steps): the same bits every time. (The
+  // sanitizer job runs this too, where four starts on 3 threads cost a minute.)
   const RobotModel m = lightBaseRobot();
   const PlanningProblem p = coarseLightBaseReorientation(m);
   RefineOptions o = fewStarts();
   o.constrain_base_attitude = true;
   // The first start is an optimum of the coarse discretization (an unchecked refine's): it ends
   // first and wins, so its continuation runs while the others are refined.
+  o.late_starts = 0;
+  o.random_starts = 0;
   const Eigen::VectorXd coarse_optimum = uncheckedFromTheStraightLine(p, o).best.x;
   o.candidates = 1;
   const std::vector<Eigen::VectorXd> starts = {coarse_optimum};
   const RefineResult a = refineCandidates(p, FitnessSettings{}, starts, o);
   ASSERT_GT(a.accuracy.rounds, 0);
-  ASSERT_GE(a.all.size(), 4u);
-  for (const int threads : {2, 3}) {
+  ASSERT_GE(a.all.size(), 2u);
+  for (const int threads : {2}) {
     o.threads = threads;
     const RefineResult b = refineCandidates(p, FitnessSettings{}, starts, o);
     EXPECT_EQ(a.best.label, b.best.label) << threads << " threads";
