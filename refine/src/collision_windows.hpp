@@ -122,11 +122,10 @@ class CollisionWindows final : public WindowRows {
         const int row = gi * windows_ + w, k0 = w * kSamplesPerWindow, k1 = (w + 1) * kSamplesPerWindow;
         // The row is the least of the window's polished minima, every sample that is a local
         // minimum of the samples within reach of the bound (sampled_minimum.hpp).
-        double best = HUGE_VAL, best_t = times[k0];
-        for (int k = k0; k <= k1; ++k) best = std::min(best, d[k]);
-        g[row] = bound() - best;
-        if (best > kFarFactor * bound()) continue;  // far from binding: no gradient
-        best = HUGE_VAL;
+        const double sampled_min = *std::min_element(d + k0, d + k1 + 1);
+        g[row] = bound() - sampled_min;
+        if (sampled_min > kFarFactor * bound()) continue;  // far from binding: no gradient
+        double best = HUGE_VAL, best_t = 0;
         int best_pair = -1;
         polishSampledMinima(
             times.data(), d, k0, k1, 60,

@@ -164,6 +164,7 @@ class NlpSolver {
   // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
   nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits,
                      const std::vector<const WindowRows*>& path_rows, const SearchBounds& box) {
+    if (cancelled()) return NLOPT_FORCED_STOP;
     mode_ = mode;
     limits_ = &limits;
     path_rows_.clear();
@@ -219,7 +220,6 @@ class NlpSolver {
     check(nlopt_set_ftol_rel(opt.get(), o_.ftol_rel), "set_ftol_rel");
     check(nlopt_set_maxeval(opt.get(), o_.max_evaluations), "set_maxeval");
     double f = 0;
-    if (cancelled()) return NLOPT_FORCED_STOP;
     const nlopt_result r = nlopt_optimize(opt.get(), z.data(), &f);
     if (error_) std::rethrow_exception(error_);
     // NLopt returns the best point it saw; on failure codes z is the last iterate: both are
