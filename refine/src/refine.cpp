@@ -483,65 +483,47 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   c.limit_rows = limits.size();
 }
 
-// h(x), then the objective (the last output: recorded, not projected), for the Gauss-Newton
-// projection.
-struct ConstraintResidual : CostFunctorBase {
-  ConstraintResidual(const PlanningProblem& p, const RefineOptions& o) : CostFunctorBase(p), o_(o) {}
-  template <typename T>
-  bool operator()(T const* const* x, T* h) const {
-    const CostTerms<T> t = terms(x);
-    constraints(problem_, o_, t, h);
-    h[constraintSize(problem_, o_)] = t.objective();
-    return true;
-  }
-  const RefineOptions& o_;
-};
-
-// Gauss-Newton with minimum-norm steps onto h(x) = 0 (backtracking), to rounding level.
+// Gauss-Newton with minimum-norm steps onto h(x) = 0 (backtracking), to rounding level. The NLP's
+// own functions (rows [Gamma, h, ...]) and Jacobian, as the SLSQP solve evaluates them: the tangent
+// propagation where available, Jets otherwise.
 void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,
                             RefinedCandidate& c) {
   const int m = constraintSize(p, o);
   c.status = "PROJECTED";
   if (m == 0) return;
-  auto* cf = new ceres::DynamicAutoDiffCostFunction<ConstraintResidual, 4>(new ConstraintResidual(p, o));
-  cf->AddParameterBlock(static_cast<int>(c.x.size()));
-  cf->SetNumResiduals(m + 1);
-  std::unique_ptr<ceres::CostFunction> owner(cf);
-  Eigen::VectorXd r(m + 1);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(m + 1, c.x.size());
-  auto record = [&](const Eigen::VectorXd& values) {
+  const std::unique_ptr<ceres::CostFunction> cf = nlpCostFunction(p, o);
+  const bool tangent = costJacobiansAvailable(p);
+  auto record = [&](const RefineFunctions& f) {
     RefineProgress pr;
     pr.phase = "projection";
-    pr.objective = peakObjective(o) ? refineObjective(p, o, c.x) : values[m];
-    pr.constraint_violation = values.head(m).norm();
+    pr.objective = peakObjective(o) ? refineObjective(p, o, c.x) : f.values[0];
+    pr.constraint_violation = f.values.segment(1, m).norm();
     std::vector<RefineProgress> one{pr};
     appendHistory(c, one);
   };
-  // r holds h(x) and the objective at the current x: from the first evaluation, then from the line
-  // search's accepted point, so the Jacobian (the costly part) is computed only where a step follows.
-  const auto evaluate = [&](const Eigen::VectorXd& x, Eigen::VectorXd& values, double* jacobian) {
-    const double* params[] = {x.data()};
-    double* jac[] = {jacobian};
-    if (!cf->Evaluate(params, values.data(), jacobian ? jac : nullptr))
-      throw std::runtime_error("refine: projection: evaluation failed");
+  // r holds the functions at the current x: from the first evaluation, then from the line search's
+  // accepted point, so the Jacobian (the costly part) is computed only where a step follows.
+  const auto evaluate = [&](const Eigen::VectorXd& x, bool jacobian) {
     ++c.evaluations;
+    RefineFunctions f = tangent && jacobian ? tangentFunctions(p, o, x) : evaluateFunctions(*cf, x, jacobian);
+    checkFinite(f);
+    return f;
   };
-  evaluate(c.x, r, nullptr);
+  RefineFunctions r = evaluate(c.x, false);
   for (int it = 0; it < 30; ++it) {
     record(r);
-    const Eigen::VectorXd h = r.head(m);
+    const Eigen::VectorXd h = r.values.segment(1, m);
     if (h.norm() == 0) return;
-    evaluate(c.x, r, J.data());
-    const Eigen::VectorXd step = -J.topRows(m).completeOrthogonalDecomposition().solve(h);
+    const RefineFunctions f = evaluate(c.x, true);
+    const Eigen::VectorXd step = -f.jacobian.middleRows(1, m).completeOrthogonalDecomposition().solve(h);
     bool improved = false;
     for (double a = 1.0; a > 1e-6 && !improved; a *= 0.5) {
       Eigen::VectorXd next = c.x + a * step;
       for (int d = 0; d < next.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
-      Eigen::VectorXd rn(m + 1);
-      evaluate(next, rn, nullptr);
-      if (rn.head(m).norm() < h.norm()) {
+      RefineFunctions rn = evaluate(next, false);
+      if (rn.values.segment(1, m).norm() < h.norm()) {
         c.x = next;
-        r = rn;
+        r = std::move(rn);
         improved = true;
       }
     }
