@@ -332,6 +332,33 @@ TEST(Kinematics, CoordinateAxisJointsMatchTheGeneralRotation) {
   }
 }
 
+TEST(Kinematics, BodyPlacementsAreForwardKinematicsWithoutTheInertias) {
+  // The base position (CoM invariant) and the end-effector pose use bodyPlacements: the same
+  // placements, axes, origins and CoMs as forwardKinematics, bit for bit, and the inertias untouched.
+  const RobotModel m = paperRobot();
+  KinematicsData full(m), part(m);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX<double> q = randomVector(rng, 6, -3, 3);
+    forwardKinematics(m, full, q);
+    for (auto& I : part.inertia) I.setConstant(-7.0);  // a value forwardKinematics never writes
+    bodyPlacements(m, part, q);
+    for (int i = 0; i <= 6; ++i) {
+      EXPECT_EQ(part.link[i].R, full.link[i].R) << "link " << i;
+      EXPECT_EQ(part.link[i].t, full.link[i].t) << "link " << i;
+      EXPECT_TRUE((part.inertia[i].array() == -7.0).all()) << "inertia " << i << " was written";
+    }
+    EXPECT_EQ(part.axis, full.axis);
+    EXPECT_EQ(part.joint_origin, full.joint_origin);
+    EXPECT_EQ(part.com, full.com);
+    EXPECT_EQ(part.system_com, full.system_com);
+    EXPECT_EQ(part.total_mass, full.total_mass);
+    EXPECT_EQ(part.end_effector.R, full.end_effector.R);
+    EXPECT_EQ(part.end_effector.t, full.end_effector.t);
+  }
+  EXPECT_THROW(bodyPlacements(m, part, VecX<double>::Zero(5)), std::invalid_argument);
+}
+
 TEST(Kinematics, BodyJacobiansMatchFiniteDifferences) {
   const RobotModel m = paperRobot();
   KinematicsData d(m), dp(m), dm(m);

@@ -48,7 +48,7 @@ void endTerms(const PlanningProblem& pr, const RobotModelTpl<S>& model, Kinemati
                                pr.base_desired->attitude.normalized().toRotationMatrix());
   out.ee_error.setZero();
   if (pr.ee_desired) {
-    forwardKinematics(model, data, q);
+    bodyPlacements(model, data, q);  // the end effector's placement; no inertias needed
     const Mat3<S> Rb = final_pose.attitude.normalized().toRotationMatrix();
     const Vec3<S> pe = final_pose.position + Rb * data.end_effector.t;
     const Mat3<S> Re = Rb * data.end_effector.R;

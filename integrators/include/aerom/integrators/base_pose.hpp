@@ -134,11 +134,12 @@ class BaseTwistSignal {
     traj_.evaluate(t, &q_, &qd_);
     return baseTwist(model_, data_, q_, qd_, mode_);
   }
-  /// forwardKinematics at q(t), in the signal's workspace (no allocation); not a twist evaluation.
-  const KinematicsDataTpl<S>& kinematicsAt(double t) {
+  /// The system CoM rho_g in B at q(t) (bodyPlacements, in the signal's workspace, no allocation);
+  /// not a twist evaluation.
+  const Vec3<S>& systemComAt(double t) {
     traj_.evaluate(t, &q_);
-    forwardKinematics(model_, data_, q_);
-    return data_;
+    bodyPlacements(model_, data_, q_);
+    return data_.system_com;
   }
   long evaluations() const { return evaluations_; }
   const RobotModelTpl<S>& model() const { return model_; }
@@ -258,7 +259,7 @@ void rkmk4Step(BaseTwistSignal<S>& twist, double t, double h, BasePose<S>& x) {
 /// Position at time t from the fixed system CoM rg: p = rg - R rho_g(q(t)) (Magnus methods).
 template <typename S>
 void closedFormPosition(BaseTwistSignal<S>& twist, double t, const Vec3<S>& rg, BasePose<S>& x) {
-  x.position = rg - x.attitude.toRotationMatrix() * twist.kinematicsAt(t).system_com;
+  x.position = rg - x.attitude.toRotationMatrix() * twist.systemComAt(t);
 }
 
 /// One Magnus4 step (see the header comment); `rg` is the fixed system CoM (inertial).
@@ -324,7 +325,7 @@ void magnus6Step(BaseTwistSignal<S>& twist, double t, double h, const Vec3<S>& r
 /// The fixed system CoM for a base pose at time t (inertial frame).
 template <typename S>
 Vec3<S> systemCom(BaseTwistSignal<S>& twist, double t, const BasePose<S>& x) {
-  return x.position + x.attitude.normalized().toRotationMatrix() * twist.kinematicsAt(t).system_com;
+  return x.position + x.attitude.normalized().toRotationMatrix() * twist.systemComAt(t);
 }
 
 inline bool isFixedStep(IntegratorKind k) { return k != IntegratorKind::CvodeAdams && k != IntegratorKind::CvodeBdf; }

@@ -3,7 +3,7 @@
 // What it computes, all in the base frame B (origin at the base CoM; see robot_model.hpp):
 //  - forwardKinematics: every link placement T_B,i, joint axes k_i, joint origins p_i, body CoMs
 //    rho_i, body inertias I_i (about their CoM, in B axes), the system CoM rho_g, the end-effector
-//    placement T_B,e.
+//    placement T_B,e; bodyPlacements: the same without the inertias.
 //  - computeMomentumMatrices: with M the total mass and J_Ti, J_Ri the linear/angular Jacobians of
 //    body i's CoM with the base fixed, the total momentum about the base CoM, in B, is
 //        [P; L] = H_b [v_0; w_0] + H_bm qdot,
@@ -39,6 +39,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "aerom/kinematics/robot_model.hpp"
@@ -152,16 +153,17 @@ Mat3<S> skewCommutator(const Vec3<S>& a, const Mat3<S>& I) {
 
 }  // namespace detail
 
-/// Placements, axes, CoMs and inertias of every body for joint angles q (rad).
-template <typename S, typename Q>
-void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
-                       const Eigen::MatrixBase<Q>& q) {
+namespace detail {
+/// forwardKinematics' recursion; the body inertias only when kInertias (bodyPlacements leaves them).
+template <bool kInertias, typename S, typename Q>
+void placeBodies(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data, const Eigen::MatrixBase<Q>& q,
+                 const char* caller) {
   const int n = model.nq();
   if (q.size() != n || static_cast<int>(data.link.size()) != n + 1)
-    throw std::invalid_argument("forwardKinematics: q and the data must have the model's nq joints");
+    throw std::invalid_argument(std::string(caller) + ": q and the data must have the model's nq joints");
   data.link[0] = Placement<S>::Identity();
   data.com.col(0).setZero();
-  data.inertia[0] = model.base.inertia;
+  if constexpr (kInertias) data.inertia[0] = model.base.inertia;
   S mass = model.base.mass;
   Vec3<S> first_moment = Vec3<S>::Zero();
   for (int i = 0; i < n; ++i) {
@@ -169,18 +171,34 @@ void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data
     const Placement<S> joint_frame = data.link[i] * joint.parent_to_joint;
     Placement<S>& link = data.link[i + 1];
     link.t = joint_frame.t;
-    detail::rotateAboutJointAxis(joint_frame.R, joint.axis, S(q[i]), link.R, data.axis.col(i));
+    rotateAboutJointAxis(joint_frame.R, joint.axis, S(q[i]), link.R, data.axis.col(i));
     data.joint_origin.col(i) = joint_frame.t;
     const auto& body = model.links[i];
     const Placement<S>& T = data.link[i + 1];
     data.com.col(i + 1) = T.act(body.com);
-    detail::rotateInertia(T.R, body.inertia, data.inertia[i + 1]);
+    if constexpr (kInertias) rotateInertia(T.R, body.inertia, data.inertia[i + 1]);
     mass += body.mass;
     first_moment += body.mass * data.com.col(i + 1);
   }
   data.total_mass = mass;
   data.system_com = first_moment / mass;
   data.end_effector = data.link[n] * model.link_to_end_effector;
+}
+}  // namespace detail
+
+/// Placements, axes, CoMs and inertias of every body for joint angles q (rad).
+template <typename S, typename Q>
+void forwardKinematics(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data,
+                       const Eigen::MatrixBase<Q>& q) {
+  detail::placeBodies<true>(model, data, q, "forwardKinematics");
+}
+
+/// forwardKinematics without the body inertias (data.inertia is left as it was): the placements,
+/// axes, joint origins, CoMs, the system CoM rho_g and the end effector, the same numbers at about
+/// 4/5 of the work (for the base position from the CoM invariant and the end-effector pose).
+template <typename S, typename Q>
+void bodyPlacements(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data, const Eigen::MatrixBase<Q>& q) {
+  detail::placeBodies<false>(model, data, q, "bodyPlacements");
 }
 
 /// J_Ti (3 x n) and J_Ri (3 x n) of body i (0 = base, whose Jacobians are zero), base fixed.
