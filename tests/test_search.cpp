@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "aerom/search.hpp"
 #include "aerom/search/parallel.hpp"
@@ -320,6 +321,29 @@ TEST(ThreadPool, AnExceptionInAWorkerReachesTheCallerLowestIndexFirst) {
     pool.parallelFor(5, [&](int, int) { ++again; });
     EXPECT_EQ(again.load(), 5);
   }
+}
+
+TEST(ThreadPool, EveryIndexRunsOnceWhetherTheWorkersPollOrSleep) {
+  // A worker out of work polls for a while, then sleeps on the condition variable: batches that
+  // follow at once find it polling, batches after a pause (longer than the poll) must wake it.
+  // A lost wake-up hangs here (ctest's timeout); a batch seen twice or not at all fails the counts.
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    for (int batch = 0; batch < 300; ++batch) {
+      if (batch % 60 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      const int n = batch % 9;
+      std::vector<std::atomic<int>> hits(n);
+      std::atomic<bool> thread_in_range{true};
+      pool.parallelFor(n, [&](int i, int thread) {
+        ++hits[i];
+        if (thread < 0 || thread >= threads) thread_in_range = false;
+      });
+      for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "batch " << batch << ", index " << i;
+      ASSERT_TRUE(thread_in_range.load());
+    }
+  }  // destroyed right after a batch: the workers are polling, and must stop
+  ThreadPool idle(2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));  // destroyed while its worker sleeps
 }
 
 TEST(Hpso, AnObjectiveThatThrowsOnAWorkerThreadIsAnError) {
