@@ -323,10 +323,10 @@ TEST(ThreadPool, AnExceptionInAWorkerReachesTheCallerLowestIndexFirst) {
   }
 }
 
-TEST(ThreadPool, EveryIndexRunsOnceWhetherTheWorkersPollOrSleep) {
-  // A worker out of work polls for a while, then sleeps on the condition variable: batches that
-  // follow at once find it polling, batches after a pause (longer than the poll) must wake it.
-  // A lost wake-up hangs here (ctest's timeout); a batch seen twice or not at all fails the counts.
+TEST(ThreadPool, EveryIndexRunsOnceInBatchesBackToBackOrAfterAPause) {
+  // Batches that follow at once may find a worker still finishing the last one; batches after a
+  // pause find it asleep on the condition variable. A lost wake-up hangs here (ctest's timeout);
+  // an index run twice or not at all fails the counts.
   for (int threads : {2, 3}) {
     ThreadPool pool(threads);
     for (int batch = 0; batch < 300; ++batch) {
@@ -341,7 +341,7 @@ TEST(ThreadPool, EveryIndexRunsOnceWhetherTheWorkersPollOrSleep) {
       for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "batch " << batch << ", index " << i;
       ASSERT_TRUE(thread_in_range.load());
     }
-  }  // destroyed right after a batch: the workers are polling, and must stop
+  }  // destroyed right after a batch
   ThreadPool idle(2);
   std::this_thread::sleep_for(std::chrono::milliseconds(2));  // destroyed while its worker sleeps
 }

@@ -1,9 +1,7 @@
 #include "engine.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 namespace aerom {
 
@@ -43,34 +41,6 @@ std::string stopReasonName(StopReason r) {
   return "?";
 }
 
-namespace {
-// How long a thread that has run out of work polls before it sleeps on the condition variable.
-// The search hands out one batch per generation, and between batches the caller's own bookkeeping
-// takes microseconds: a worker that went to sleep costs a futex wake-up (tens of microseconds on
-// a virtual machine) per batch, on a batch of ~0.5 ms. Polling for up to this long (OpenMP runtimes
-// do the same, GOMP_SPINCOUNT) keeps that off the critical path; an idle pool sleeps after it.
-constexpr auto kPollBeforeSleep = std::chrono::microseconds(200);
-
-void relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#else
-  std::this_thread::yield();
-#endif
-}
-
-// Polls done() for up to kPollBeforeSleep; true when it became true.
-template <typename Done>
-bool pollFor(Done&& done) {
-  const auto until = std::chrono::steady_clock::now() + kPollBeforeSleep;
-  for (int k = 0;; ++k) {
-    if (done()) return true;
-    relax();
-    if ((k & 63) == 63 && std::chrono::steady_clock::now() >= until) return false;
-  }
-}
-}  // namespace
-
 ThreadPool::ThreadPool(int threads) {
   for (int t = 1; t < std::max(1, threads); ++t) workers_.emplace_back([this, t] { work(t); });
 }
@@ -78,7 +48,7 @@ ThreadPool::ThreadPool(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stop_.store(true, std::memory_order_release);
+    stop_ = true;
   }
   start_.notify_all();
   for (auto& w : workers_) w.join();
@@ -101,18 +71,16 @@ void ThreadPool::run(int thread) {
 void ThreadPool::work(int thread) {
   long seen = 0;
   for (;;) {
-    // generation_ and stop_ change under the mutex; the poll only decides when to take it.
-    pollFor([&] { return generation_.load(std::memory_order_acquire) != seen || stop_.load(std::memory_order_acquire); });
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_.wait(lock, [&] { return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_relaxed) != seen; });
-      if (stop_.load(std::memory_order_relaxed)) return;
-      seen = generation_.load(std::memory_order_relaxed);
+      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
     }
     run(thread);
-    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      std::lock_guard<std::mutex> lock(mutex_);  // so that the caller cannot miss the notification
-      done_.notify_all();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--busy_ == 0) done_.notify_all();
     }
   }
 }
@@ -123,18 +91,17 @@ void ThreadPool::parallelFor(int n, const std::function<void(int, int)>& fn) {
     job_ = &fn;
     n_ = n;
     next_ = 0;
-    busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    busy_ = static_cast<int>(workers_.size());
     error_index_ = -1;
     error_ = nullptr;
-    generation_.fetch_add(1, std::memory_order_release);
+    ++generation_;
   }
   if (!workers_.empty()) start_.notify_all();
   run(0);
-  if (!workers_.empty()) pollFor([&] { return busy_.load(std::memory_order_acquire) == 0; });
   std::exception_ptr error;
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return busy_.load(std::memory_order_acquire) == 0; });
+    done_.wait(lock, [&] { return busy_ == 0; });
     error = error_;
     error_ = nullptr;
   }

@@ -5,7 +5,6 @@
 // one thread and callers store results by index, so the outcome does not depend on the thread
 // count. An exception thrown by fn is carried to the caller: every index still runs (the pool
 // drains), then the exception of the lowest failing index is rethrown, for any thread count.
-// A thread out of work polls for up to 200 us before it sleeps (engine.cpp says why).
 // Random streams: a splitmix64-seeded 64-bit Mersenne Twister per (seed, stream), and uniforms and
 // normals computed by aerom itself, so the same numbers come out with every standard library.
 #pragma once
@@ -41,9 +40,9 @@ class ThreadPool {
   const std::function<void(int, int)>* job_ = nullptr;
   int n_ = 0;
   std::atomic<int> next_{0};
-  std::atomic<int> busy_{0};          // workers still in the current batch
-  std::atomic<long> generation_{0};   // batches started (written under mutex_, polled without it)
-  std::atomic<bool> stop_{false};     // written under mutex_, polled without it
+  int busy_ = 0;
+  long generation_ = 0;
+  bool stop_ = false;
   int error_index_ = -1;
   std::exception_ptr error_;
 };
