@@ -74,11 +74,15 @@ PlanningProblem::PlanningProblem(std::shared_ptr<const RobotModel> m, BezierForm
   limits.qdot_max = Eigen::VectorXd::Constant(n, 0.5);
   limits.qddot_max = Eigen::VectorXd::Constant(n, 0.5);
   // The search's discretization (the defaults of case files, docs/case-files.md): Magnus6, sixth
-  // order, at 12 steps, and 5 Gauss-Legendre panels of 3 points: the coarsest that keeps every
-  // node interval below T/12, so that the steps land on the nodes without extra steps.
+  // order, landing on Gauss-Legendre panels of 3 points, with steps no longer than the widest node
+  // interval so that the steps land on the nodes without extra steps. The general formulation: 12
+  // steps and 5 panels, the coarsest that keeps every node interval below T/12. The paper
+  // formulation's quintic motions (Eq. 28) make smoother integrands: 6 steps and 3 panels (10
+  // Magnus6 steps per evaluation instead of 16) rank its candidates to 1e-6 .. 3e-5 relative.
   integrator.kind = IntegratorKind::Magnus6;
-  integrator.steps = 12;
-  quadrature.panels = 5;
+  const bool paper = formulation.kind() == BezierFormulation::Kind::Paper;
+  integrator.steps = paper ? 6 : 12;
+  quadrature.panels = paper ? 3 : 5;
   quadrature.points = 3;
 }
 

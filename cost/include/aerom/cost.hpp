@@ -108,6 +108,7 @@ struct PlanningProblem {
   NormKind norm = NormKind::Paper;
   double smooth_eps = 1e-6;
   JointLimits limits;
+  // Default (the constructor): Magnus6 on 5 panels at 12 steps, the paper formulation 3 panels at 6.
   IntegratorSettings integrator;              // kind, CVODE tolerances; fixed-step: max step T / steps
   QuadratureSettings quadrature;
   // Collision avoidance (aerom/collision.hpp): every pair of `collision` keeps its signed distance
