@@ -39,17 +39,22 @@ BernsteinMax bernsteinMax(const double* c, int deg, double floor) {
   stack[0].a = 0;
   stack[0].w = 1;
   while (size > 0) {
-    const Piece p = stack[--size];
+    Piece& p = stack[size - 1];
     const double hull = *std::max_element(p.c, p.c + deg + 1);
-    if (hull <= std::max(best.value, floor) + tol || p.w < 1e-15) continue;
-    Piece l, r;
+    if (hull <= std::max(best.value, floor) + tol || p.w < 1e-15) {
+      --size;
+      continue;
+    }
+    // Split in place: the right half replaces the piece and the left half goes on top, so the
+    // left is searched first (deCasteljauHalves reads its input before it writes the halves).
+    const double a = p.a, half = 0.5 * p.w;
+    Piece& r = p;
+    Piece& l = stack[size++];
     deCasteljauHalves(p.c, deg, l.c, r.c);
-    l.a = p.a;
-    r.a = p.a + 0.5 * p.w;
-    l.w = r.w = 0.5 * p.w;
+    l.a = a;
+    r.a = a + half;
+    l.w = r.w = half;
     if (l.c[deg] > best.value) best = {l.c[deg], r.a};  // the curve's value at the midpoint
-    stack[size++] = r;
-    stack[size++] = l;
   }
   return best;
 }
