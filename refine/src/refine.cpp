@@ -502,10 +502,13 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
     appendHistory(c, one);
   };
   // r holds the functions at the current x: from the first evaluation, then from the line search's
-  // accepted point, so the Jacobian (the costly part) is computed only where a step follows.
+  // accepted point, so the Jacobian (the costly part) is computed only where a step follows. A
+  // step is taken only from finite functions and Jacobian (checkFinite, as SLSQP's evaluations); a
+  // trial point whose h is not finite fails the comparison and is not taken.
   const auto evaluate = [&](const Eigen::VectorXd& x, bool jacobian) {
     ++c.evaluations;
-    RefineFunctions f = tangent && jacobian ? tangentFunctions(p, o, x) : evaluateFunctions(*cf, x, jacobian);
+    if (!jacobian) return evaluateFunctions(*cf, x, false);
+    RefineFunctions f = tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*cf, x, true);
     checkFinite(f);
     return f;
   };
