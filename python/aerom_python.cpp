@@ -419,7 +419,7 @@ PYBIND11_MODULE(_core, m) {
           [](const PyRobot& r, const Eigen::VectorXd& q) {
             needSize(q, r.m().nq(), "q");
             KinematicsData d(r.m());
-            forwardKinematics(r.m(), d, q);
+            bodyPlacements(r.m(), d, q);  // the placements only (no inertias needed)
             std::vector<Eigen::Matrix4d> bodies;
             for (const auto& T : d.link) bodies.push_back(homogeneous(T));
             return py::make_tuple(bodies, homogeneous(d.end_effector));
