@@ -145,6 +145,8 @@ class BaseTwistSignal {
   const RobotModelTpl<S>& model() const { return model_; }
   const BezierTrajectory<S>& trajectory() const { return traj_; }
   BaseMode mode() const { return mode_; }
+  /// The workspace: placements of the last call, inertias of the last twist evaluation
+  /// (systemComAt, through bodyPlacements, leaves them).
   KinematicsDataTpl<S>& data() { return data_; }
 
  private:
