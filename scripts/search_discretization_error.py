@@ -13,7 +13,6 @@ joints swinging 90-150 deg in T = 4 s; and case3 with those swings.
 Usage: scripts/search_discretization_error.py
 """
 import os
-import re
 import sys
 import tempfile
 
@@ -30,29 +29,19 @@ SWING_Q0 = [-60, -40, 60, -80, 50, -90]
 SWING_QF = [60, 50, -70, 80, -60, 90]
 
 
-def light_base_urdf(directory):
-    """The example robot with a 3 kg base: where the base turns most."""
-    with open(os.path.join(ROOT, "examples", "robots", "zhao2022_aerom.urdf")) as f:
-        text = f.read()
-    base = re.search(r'<link name="base_link">.*?</inertial>', text, re.S)
-    inertial = re.sub(r'<mass value="[^"]*"/>', '<mass value="3"/>', base.group(0))
-    inertial = re.sub(r"<inertia [^>]*/>", '<inertia ixx="0.05" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/>', inertial)
-    path = os.path.join(directory, "light_base.urdf")
-    with open(path, "w") as f:
-        f.write(text[: base.start()] + inertial + text[base.end():])
-    return path
-
-
-def load(example, steps, panels, directory, **changes):
+def load(example, steps, panels, directory, robot=None, **changes):
+    """The example with `changes` to its fields and the refine's discretization set (Case.cost
+    evaluates there); `robot` (an aerom.Robot) replaces its robot (Case.with_robot)."""
     with open(os.path.join(ROOT, "examples", example + ".yaml")) as f:
         d = yaml.safe_load(f)
-    d["robot"] = changes.pop("robot", os.path.join(ROOT, "examples", d["robot"]))
+    d["robot"] = os.path.join(ROOT, "examples", d["robot"])
     d.update(changes)
     d.setdefault("refine", {}).update({"steps": steps, "quadrature_panels": panels})
     path = os.path.join(directory, "case.yaml")
     with open(path, "w") as f:
         yaml.safe_dump(d, f)
-    return aerom.load_case(path)
+    case = aerom.load_case(path)
+    return case.with_robot(robot) if robot is not None else case
 
 
 def gamma(case, x):
@@ -62,8 +51,10 @@ def gamma(case, x):
 
 def main():
     rng = np.random.default_rng(1)
+    # The example robot with a 3 kg base: where the base turns most.
+    light = aerom.Robot(os.path.join(ROOT, "examples", "robots", "zhao2022_aerom.urdf")).with_body(
+        0, mass=3.0, inertia=[[0.05, 0, 0], [0, 0.05, 0], [0, 0, 0.09]])
     with tempfile.TemporaryDirectory() as tmp:
-        light = light_base_urdf(tmp)
         motions = [
             ("case2", "case2", {}),
             ("case3", "case3", {}),

@@ -78,7 +78,7 @@ PlanningProblem::PlanningProblem(std::shared_ptr<const RobotModel> m, BezierForm
   // interval so that the steps land on the nodes without extra steps. The general formulation: 12
   // steps and 5 panels, the coarsest that keeps every node interval below T/12. The paper
   // formulation's quintic motions (Eq. 28) make smoother integrands: 6 steps and 3 panels (10
-  // Magnus6 steps per evaluation instead of 16) rank its candidates to 1e-6 .. 3e-5 relative.
+  // Magnus6 steps per evaluation instead of 16) rank its candidates to 9e-8 .. 3e-5 relative.
   integrator.kind = IntegratorKind::Magnus6;
   const bool paper = formulation.kind() == BezierFormulation::Kind::Paper;
   integrator.steps = paper ? 6 : 12;

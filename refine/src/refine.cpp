@@ -146,6 +146,14 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
   return out;
 }
 
+// The NLP functions at x, their Jacobian too when asked: by the tangent propagation where
+// `tangent` (costJacobiansAvailable), else by the Jets of `cf` (nlpCostFunction); the values alone
+// always by cf in double. Unchecked: the callers decide what must be finite.
+RefineFunctions nlpFunctions(const PlanningProblem& p, const RefineOptions& o, const ceres::CostFunction& cf,
+                             bool tangent, const Eigen::VectorXd& x, bool jacobian) {
+  return tangent && jacobian ? tangentFunctions(p, o, x) : evaluateFunctions(cf, x, jacobian);
+}
+
 // ---- One start through SLSQP ----
 
 class NlpSolver {
@@ -232,7 +240,7 @@ class NlpSolver {
 
   const RefineFunctions& at(const Eigen::VectorXd& x, bool jacobian) {
     if (!(cached_ && x.size() == cached_x_.size() && x == cached_x_ && (has_jacobian_ || !jacobian))) {
-      cached_f_ = tangent_ && jacobian ? tangentFunctions(p_, o_, x) : evaluateFunctions(*cf_, x, jacobian);
+      cached_f_ = nlpFunctions(p_, o_, *cf_, tangent_, x, jacobian);
       checkFinite(cached_f_);
       cached_x_ = x;
       cached_ = true;
@@ -507,9 +515,8 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
   // trial point whose h is not finite fails the comparison and is not taken.
   const auto evaluate = [&](const Eigen::VectorXd& x, bool jacobian) {
     ++c.evaluations;
-    if (!jacobian) return evaluateFunctions(*cf, x, false);
-    RefineFunctions f = tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*cf, x, true);
-    checkFinite(f);
+    RefineFunctions f = nlpFunctions(p, o, *cf, tangent, x, jacobian);
+    if (jacobian) checkFinite(f);
     return f;
   };
   RefineFunctions r = evaluate(c.x, false);
@@ -709,7 +716,7 @@ RefineFunctions evaluateRefineFunctions(const PlanningProblem& p, const RefineOp
     throw std::invalid_argument("evaluateRefineFunctions: x has " + std::to_string(x.size()) + " entries, expected " +
                                 std::to_string(p.decisionSize()));
   const bool tangent = how == RefineDerivatives::Tangent || (how == RefineDerivatives::Automatic && costJacobiansAvailable(p));
-  RefineFunctions f = tangent ? tangentFunctions(p, o, x) : evaluateFunctions(*nlpCostFunction(p, o), x, true);
+  RefineFunctions f = nlpFunctions(p, o, *nlpCostFunction(p, o), tangent, x, true);
   checkFinite(f);
   return f;
 }

@@ -151,9 +151,6 @@ Mat3<S> skewCommutator(const Vec3<S>& a, const Mat3<S>& I) {
   return c;
 }
 
-}  // namespace detail
-
-namespace detail {
 /// forwardKinematics' recursion; the body inertias only when kInertias (bodyPlacements leaves them).
 template <bool kInertias, typename S, typename Q>
 void placeBodies(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data, const Eigen::MatrixBase<Q>& q,
