@@ -86,6 +86,34 @@ TEST(Cost, GeneralFormulationPinsTheEndExactly) {
   EXPECT_EQ(evaluateCostTerms(p, x.data()).dq, Eigen::VectorXd::Zero(6));
 }
 
+
+TEST(Cost, JacobiansFromTermsAlreadyComputedAreTheSameBits) {
+  // evaluateCostJacobians given the terms at x (what SLSQP's line search already evaluated) must
+  // be the very computation without them: the refine's path through NLopt depends on every bit.
+  const auto f = BezierFormulation::general(deg({1, 2, 3, 4, 5, 6}), deg({6, 5, 4, 3, 2, 1}), 8);
+  PlanningProblem p = case3Problem(f, NormKind::Paper);
+  p.gamma2_weight = 0.5;
+  ASSERT_TRUE(costJacobiansAvailable(p));
+  std::mt19937 rng(5);
+  const Eigen::VectorXd x = test::randomVector(rng, f.decisionSize(), -0.5, 0.5);
+  const CostJacobians fresh = evaluateCostJacobians(p, x.data());
+  const CostJacobians kept = evaluateCostJacobians(p, x.data(), evaluateCostTerms<double>(p, p.model(), x.data()));
+  EXPECT_EQ(kept.terms.objective(), fresh.terms.objective());
+  EXPECT_EQ(kept.terms.base_error, fresh.terms.base_error);
+  EXPECT_EQ(kept.terms.ee_error, fresh.terms.ee_error);
+  EXPECT_EQ(kept.objective, fresh.objective);
+  EXPECT_EQ(kept.base_error, fresh.base_error);
+  EXPECT_EQ(kept.ee_error, fresh.ee_error);
+  ASSERT_EQ(kept.node_rotation_jacobian.size(), fresh.node_rotation_jacobian.size());
+  for (size_t k = 0; k < kept.node_rotation_jacobian.size(); ++k)
+    EXPECT_EQ(kept.node_rotation_jacobian[k], fresh.node_rotation_jacobian[k]) << "node " << k;
+  EXPECT_GT(fresh.objective.norm(), 0.0);
+  // Terms of another discretization (another node count) are refused, not silently used.
+  PlanningProblem coarse = p;
+  coarse.quadrature.panels = 4;
+  EXPECT_THROW(evaluateCostJacobians(p, x.data(), evaluateCostTerms<double>(coarse, p.model(), x.data())),
+               std::invalid_argument);
+}
 TEST(Cost, PaperNormAtZeroDeviationHasNoNanJacobian) {
   // q0 = qf and x = q0: the arm does not move, the base stays at its reference (case 2 starts here
   // at t = 0): every integrand is exactly zero, where ||.|| has no derivative.

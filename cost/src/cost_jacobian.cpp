@@ -201,9 +201,17 @@ bool costJacobiansAvailable(const PlanningProblem& p) {
 CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
   if (!costJacobiansAvailable(p))
     throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator");
+  return evaluateCostJacobians(p, x, evaluateCostTerms<double>(p, p.model(), x));
+}
+
+CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x, CostTerms<double> terms_at_x) {
+  if (!costJacobiansAvailable(p))
+    throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator");
+  if (terms_at_x.node_poses.size() != static_cast<size_t>(p.quadrature.panels * p.quadrature.points))
+    throw std::invalid_argument("evaluateCostJacobians: terms_at_x must hold one pose per quadrature node");
   const int n = p.model().nq(), nx = p.decisionSize();
   CostJacobians out;
-  out.terms = evaluateCostTerms<double>(p, p.model(), x);
+  out.terms = std::move(terms_at_x);
   const BezierTrajectory<double> traj(p.formulation.controlPoints(x), p.T);
   Tangent tangent(p, traj);
   std::vector<double> nodes, weights;

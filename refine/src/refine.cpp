@@ -15,6 +15,7 @@
 #include <cmath>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <cstdio>
 #include <tuple>
 
@@ -81,17 +82,22 @@ void nodeAttitudes(const PlanningProblem& p, const CostTerms<S>& t, S* out) {
   }
 }
 
-// The NLP's smooth functions in one pass: [Gamma, h, node attitudes^2 (PeakAttitude only)].
+// The NLP's smooth functions from the cost terms: [Gamma, h, node attitudes^2 (PeakAttitude only)].
+template <typename S>
+void nlpValues(const PlanningProblem& p, const RefineOptions& o, const CostTerms<S>& t, S* r) {
+  r[0] = t.objective();
+  constraints(p, o, t, r + 1);
+  if (peakObjective(o)) nodeAttitudes(p, t, r + 1 + constraintSize(p, o));
+}
+
+// The same in one pass from x, for Ceres' Jets.
 struct NlpFunctor : CostFunctorBase {
   NlpFunctor(const PlanningProblem& p, const RefineOptions& o)
       : CostFunctorBase(p), o_(o), m_(constraintSize(p, o)), nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
   int outputs() const { return 1 + m_ + nodes_; }
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
-    const CostTerms<T> t = terms(x);
-    r[0] = t.objective();
-    constraints(problem_, o_, t, r + 1);
-    if (nodes_ > 0) nodeAttitudes(problem_, t, r + 1 + m_);
+    nlpValues(problem_, o_, terms(x), r);
     return true;
   }
   const RefineOptions& o_;
@@ -124,9 +130,11 @@ const RefineFunctions& checkFinite(const RefineFunctions& f) {
   return f;
 }
 
-// The NLP functions from the tangent propagation (cost.hpp): the same rows as NlpFunctor.
-RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
-  const CostJacobians cj = evaluateCostJacobians(p, x.data());
+// The NLP functions from the tangent propagation (cost.hpp): the same rows as NlpFunctor, from the
+// cost terms at x (evaluateCostTerms in double).
+RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x,
+                                 CostTerms<double> terms_at_x) {
+  const CostJacobians cj = evaluateCostJacobians(p, x.data(), std::move(terms_at_x));
   const int m = constraintSize(p, o), nodes = peakObjective(o) ? nodeCount(p) : 0, nx = p.decisionSize();
   RefineFunctions out;
   out.values.resize(1 + m + nodes);
@@ -148,10 +156,29 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
 
 // The NLP functions at x, their Jacobian too when asked: by the tangent propagation where
 // `tangent` (costJacobiansAvailable), else by the Jets of `cf` (nlpCostFunction); the values alone
-// always by cf in double. Unchecked: the callers decide what must be finite.
+// in double (the same numbers either way: NlpFunctor runs nlpValues on evaluateCostTerms<double>).
+// `terms` (tangent only; may be null): the cost terms at x kept from a values-only call, which a
+// Jacobian call at the same x then takes instead of computing them again (NLopt's SLSQP evaluates
+// each line-search point for its values first and asks for the Jacobian at the one it accepts).
+// Unchecked: the callers decide what must be finite.
 RefineFunctions nlpFunctions(const PlanningProblem& p, const RefineOptions& o, const ceres::CostFunction& cf,
-                             bool tangent, const Eigen::VectorXd& x, bool jacobian) {
-  return tangent && jacobian ? tangentFunctions(p, o, x) : evaluateFunctions(cf, x, jacobian);
+                             bool tangent, const Eigen::VectorXd& x, bool jacobian,
+                             std::optional<CostTerms<double>>* terms = nullptr) {
+  if (!tangent) return evaluateFunctions(cf, x, jacobian);
+  if (jacobian) {
+    if (terms && *terms) {
+      CostTerms<double> t = std::move(**terms);
+      terms->reset();
+      return tangentFunctions(p, o, x, std::move(t));
+    }
+    return tangentFunctions(p, o, x, evaluateCostTerms<double>(p, p.model(), x.data()));
+  }
+  CostTerms<double> t = evaluateCostTerms<double>(p, p.model(), x.data());
+  RefineFunctions out;
+  out.values.resize(cf.num_residuals());
+  nlpValues(p, o, t, out.values.data());
+  if (terms) *terms = std::move(t);
+  return out;
 }
 
 // ---- One start through SLSQP ----
@@ -239,8 +266,10 @@ class NlpSolver {
   }
 
   const RefineFunctions& at(const Eigen::VectorXd& x, bool jacobian) {
-    if (!(cached_ && x.size() == cached_x_.size() && x == cached_x_ && (has_jacobian_ || !jacobian))) {
-      cached_f_ = nlpFunctions(p_, o_, *cf_, tangent_, x, jacobian);
+    const bool same_x = cached_ && x.size() == cached_x_.size() && x == cached_x_;
+    if (!(same_x && (has_jacobian_ || !jacobian))) {
+      if (!same_x) cached_terms_.reset();
+      cached_f_ = nlpFunctions(p_, o_, *cf_, tangent_, x, jacobian, &cached_terms_);
       checkFinite(cached_f_);
       cached_x_ = x;
       cached_ = true;
@@ -372,6 +401,7 @@ class NlpSolver {
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
+  std::optional<CostTerms<double>> cached_terms_;  // the cost terms at cached_x_ until a Jacobian there takes them
   int evaluations_ = 0, evals_in_solve_ = 0;
   std::vector<RefineProgress> history_;
   std::exception_ptr error_;
@@ -512,28 +542,32 @@ void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, co
   // r holds the functions at the current x: from the first evaluation, then from the line search's
   // accepted point, so the Jacobian (the costly part) is computed only where a step follows. A
   // step is taken only from finite functions and Jacobian (checkFinite, as SLSQP's evaluations); a
-  // trial point whose h is not finite fails the comparison and is not taken.
-  const auto evaluate = [&](const Eigen::VectorXd& x, bool jacobian) {
+  // trial point whose h is not finite fails the comparison and is not taken. `terms` keeps the
+  // cost terms of r's evaluation for the Jacobian at the same point (nlpFunctions).
+  const auto evaluate = [&](const Eigen::VectorXd& x, bool jacobian, std::optional<CostTerms<double>>* terms) {
     ++c.evaluations;
-    RefineFunctions f = nlpFunctions(p, o, *cf, tangent, x, jacobian);
+    RefineFunctions f = nlpFunctions(p, o, *cf, tangent, x, jacobian, terms);
     if (jacobian) checkFinite(f);
     return f;
   };
-  RefineFunctions r = evaluate(c.x, false);
+  std::optional<CostTerms<double>> terms;
+  RefineFunctions r = evaluate(c.x, false, &terms);
   for (int it = 0; it < 30; ++it) {
     record(r);
     const Eigen::VectorXd h = r.values.segment(1, m);
     if (h.norm() == 0) return;
-    const RefineFunctions f = evaluate(c.x, true);
+    const RefineFunctions f = evaluate(c.x, true, &terms);
     const Eigen::VectorXd step = -f.jacobian.middleRows(1, m).completeOrthogonalDecomposition().solve(h);
     bool improved = false;
     for (double a = 1.0; a > 1e-6 && !improved; a *= 0.5) {
       Eigen::VectorXd next = c.x + a * step;
       for (int d = 0; d < next.size(); ++d) next[d] = std::clamp(next[d], box.lower[d], box.upper[d]);
-      RefineFunctions rn = evaluate(next, false);
+      std::optional<CostTerms<double>> trial_terms;
+      RefineFunctions rn = evaluate(next, false, &trial_terms);
       if (rn.values.segment(1, m).norm() < h.norm()) {
         c.x = next;
         r = std::move(rn);
+        terms = std::move(trial_terms);
         improved = true;
       }
     }

@@ -245,6 +245,11 @@ struct CostJacobians {
   std::vector<Eigen::MatrixXd> node_rotation_jacobian;  // 3 x nx each
 };
 CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x);
+/// The same, given the terms at x that evaluateCostTerms<double>(problem, problem.model(), x) returned
+/// (an optimizer that evaluated x for its values first, as SLSQP's line search does): they become
+/// CostJacobians::terms and are not computed again, which saves a plain evaluation per Jacobian.
+/// Only their node count is checked (std::invalid_argument): terms of another x give a wrong result.
+CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x, CostTerms<double> terms_at_x);
 bool costJacobiansAvailable(const PlanningProblem& problem);
 
 /// The base pose at each of the increasing `times` in [0, T] by the same Magnus6 steps (landing on
