@@ -10,7 +10,7 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
   threads  case2-general and the 12-link chain on 1 and 2 threads (search and refine)
   examples every examples/*.yaml as shipped
 Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
-ended on NLopt's tolerances, none at max_evaluations), the objective (Gamma by the reference
+ended on NLopt's tolerances, none at max_evaluations or stopped as cycling), the objective (Gamma by the reference
 integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
 Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12] [--starts]
 (--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
@@ -40,7 +40,7 @@ def run(label, case, starts=False):
     r = s.refine
     cands = [c for c in r.candidates if c.refined] if r else []
     # Every solve of every refined start ended on NLopt's tolerances, none at max_evaluations.
-    converged = all("MAXEVAL" not in c.status for c in cands) if cands else None
+    converged = all("MAXEVAL" not in c.status and "CYCLING" not in c.status for c in cands) if cands else None
     # Gamma by the reference integration (summary.json cost); the peak objective as refined.
     objective = s.cost.total if not r or r.objective == "cost" else r.best.objective
     timing = s.wall_time_s

@@ -129,6 +129,14 @@ TEST_F(CliTest, RobotSummaryAndStrictMode) {
   EXPECT_NE(ok.output.find("total mass: 90.6 kg"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("end effector: 'tool0'"), std::string::npos);
   EXPECT_NE(ok.output.find("3 warning(s)"), std::string::npos);
+  EXPECT_NE(ok.output.find("joints: 6 revolute\n"), std::string::npos) << ok.output;
+  // A continuous joint is counted as such, not as a revolute one.
+  std::string urdf = read(kRobot);
+  const std::string revolute = "type=\"revolute\"";
+  urdf.replace(urdf.find(revolute), revolute.size(), "type=\"continuous\"");
+  const auto one_continuous = runAerom("robot " + write("continuous.urdf", urdf));
+  EXPECT_EQ(one_continuous.exit_code, 0) << one_continuous.output;
+  EXPECT_NE(one_continuous.output.find("joints: 5 revolute, 1 continuous\n"), std::string::npos) << one_continuous.output;
   const auto strict = runAerom("robot --strict " + kRobot);
   EXPECT_NE(strict.exit_code, 0);
   EXPECT_NE(strict.output.find("triangle inequality"), std::string::npos) << strict.output;

@@ -13,6 +13,7 @@
 #include "aerom/refine.hpp"
 #include "../refine/src/limit_windows.hpp"
 #include "../refine/src/collision_windows.hpp"
+#include "../refine/src/cycle_watch.hpp"
 #include "../refine/src/torque_windows.hpp"
 #include "test_support.hpp"
 
@@ -733,6 +734,41 @@ TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
     }
   }
   EXPECT_GE(active, 1);
+}
+
+TEST(Refine, CycleWatchSeesTwoIteratesAlternatingAndNothingElse) {
+  using detail::CycleWatch;
+  // What SLSQP did on a 7-joint case with torque, collision and end-effector rows: two iterates
+  // 6e-5 apart in objective, each evaluation back at the one before last to ~1e-10 relative.
+  CycleWatch alternating;
+  int fired_at = -1;
+  for (int k = 0; k < 200 && fired_at < 0; ++k)
+    if (alternating.add((k % 2 ? 119.4605561 : 119.4531630) + 1e-8 * std::sin(k))) fired_at = k;
+  EXPECT_EQ(fired_at, 2 + CycleWatch::kEvaluations - 1);  // from the third evaluation on, 50 in a row
+  // A converging solve: the steps shrink, and f_{k-2} is farther from f_k than f_{k-1} is.
+  CycleWatch converging;
+  bool fired = false;
+  for (int k = 0; k < 2000; ++k) fired = fired || converging.add(14.28 + std::pow(0.9, k));
+  EXPECT_FALSE(fired);
+  // Converged: every evaluation the same point, no step.
+  CycleWatch converged;
+  for (int k = 0; k < 2000; ++k) fired = fired || converged.add(14.28);
+  EXPECT_FALSE(fired);
+  // Damped oscillation about the optimum (a line search overshooting by less each time): f_{k-2}
+  // is not within 1e-4 of the step of f_k.
+  CycleWatch damped;
+  for (int k = 0; k < 2000; ++k) fired = fired || damped.add(14.28 + (k % 2 ? 1 : 2) * std::pow(0.99, k));
+  EXPECT_FALSE(fired);
+  // One evaluation that breaks the alternation starts the count again; reset() forgets the rest.
+  CycleWatch broken;
+  for (int k = 0; k < 2 + CycleWatch::kEvaluations - 1; ++k) EXPECT_FALSE(broken.add(k % 2 ? 2.0 : 1.0));
+  EXPECT_FALSE(broken.add(1.5));  // the last was 1.0: now 1.0 and 1.5 alternate
+  for (int k = 0; k < CycleWatch::kEvaluations - 1; ++k) EXPECT_FALSE(broken.add(k % 2 ? 1.5 : 1.0));
+  EXPECT_TRUE(broken.add(1.5));
+  broken.reset();
+  for (int k = 0; k < 2 + CycleWatch::kEvaluations - 1; ++k) EXPECT_FALSE(broken.add(k % 2 ? 2.0 : 1.0));
+  EXPECT_TRUE(broken.add(2.0));
+  EXPECT_FALSE(fired);
 }
 
 TEST(Refine, OptionsValidateThemselves) {

@@ -1,4 +1,5 @@
 // `aerom robot` and `aerom base-twist`.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -51,7 +52,13 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
   std::ostringstream o;
   o << std::setprecision(6);
   o << "robot " << m.name << " (" << file << ")\n";
-  o << "  bodies: " << m.nq() + 1 << " (base + " << m.nq() << " links), joints: " << m.nq() << " revolute\n";
+  // A continuous joint is loaded as a revolute one whose limits are -inf and +inf (urdf.hpp).
+  const auto continuous = std::count_if(m.joints.begin(), m.joints.end(), [](const auto& j) {
+    return std::isinf(j.lower) && std::isinf(j.upper);
+  });
+  o << "  bodies: " << m.nq() + 1 << " (base + " << m.nq() << " links), joints: " << m.nq() - continuous << " revolute";
+  if (continuous > 0) o << ", " << continuous << " continuous";
+  o << "\n";
   o << "  total mass: " << m.totalMass() << " kg\n";
   o << "  body 0 (base '" << m.base_link << "'): mass " << m.base.mass << " kg, inertia diag ("
     << m.base.inertia(0, 0) << ", " << m.base.inertia(1, 1) << ", " << m.base.inertia(2, 2)

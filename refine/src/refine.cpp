@@ -4,6 +4,7 @@
 #include "limit_windows.hpp"
 #include "collision_windows.hpp"
 #include "torque_windows.hpp"
+#include "cycle_watch.hpp"
 
 #include <ceres/ceres.h>
 #include <nlopt.h>
@@ -212,6 +213,8 @@ class NlpSolver {
     if (!opt) throw std::runtime_error("refine: nlopt_create(SLSQP) failed");
     opt_ = opt.get();
     error_ = nullptr;
+    cycling_ = false;
+    cycle_watch_.reset();
     std::vector<double> z(nz), lb(nz), ub(nz);
     for (int d = 0; d < nx_; ++d) {
       z[d] = std::clamp(x[d], box.lower[d], box.upper[d]);
@@ -278,6 +281,9 @@ class NlpSolver {
     return cached_f_;
   }
   int evaluations() const { return evaluations_; }
+  // The last solve was stopped as cycling (CycleWatch; it returned NLOPT_FORCED_STOP, x at NLopt's
+  // best point so far).
+  bool cycling() const { return cycling_; }
   std::vector<RefineProgress>& history() { return history_; }
   bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
@@ -351,6 +357,10 @@ class NlpSolver {
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
+    if (cycle_watch_.add(f) && !cycling_) {
+      cycling_ = true;
+      nlopt_force_stop(opt_);
+    }
     return f;
   }
   void equalitiesImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
@@ -406,6 +416,8 @@ class NlpSolver {
   std::vector<RefineProgress> history_;
   std::exception_ptr error_;
   nlopt_opt opt_ = nullptr;
+  bool cycling_ = false;
+  detail::CycleWatch cycle_watch_;
 };
 
 
@@ -462,13 +474,18 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
   // tightening). Rounds after the first: a position limit the start was far from and the solve
   // crossed gets its curve; a solve that stopped with a constraint still violated (SLSQP 2.7 may
-  // stop on ftol/xtol at an infeasible iterate) goes on from there, unless it did not move.
+  // stop on ftol/xtol at an infeasible iterate) goes on from there, unless it did not move, or
+  // unless this round and the one before both ran into max_evaluations or were stopped as
+  // cycling (CycleWatch): further rounds only repeat that.
   auto run = [&](NlpSolver::Mode mode) {
+    bool capped_before = false;
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       const Eigen::VectorXd before = c.x;
-      c.status = nlopt_result_to_string(solver.solve(c.x, mode, limits, {&torques, &collisions}, box));
+      const nlopt_result status = solver.solve(c.x, mode, limits, {&torques, &collisions}, box);
+      c.status = solver.cycling() ? "CYCLING" : nlopt_result_to_string(status);
       ++c.solves;
       if (solver.cancelled()) break;
+      const bool capped = status == NLOPT_MAXEVAL_REACHED || solver.cycling();
       // SLSQP ended with the equalities far from met: they are out of reach from here (the
       // linearized constraints are inconsistent), and more rounds only repeat that; the closest
       // approach follows.
@@ -482,7 +499,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
           limits.add(j.joint, LimitKind::Q);
           ++added;
         }
-      if (added == 0 && c.x == before) break;
+      if (added == 0 && (c.x == before || (capped && capped_before))) break;
+      capped_before = capped;
     }
     appendHistory(c, solver.history());
   };
