@@ -32,6 +32,12 @@ using detail::WindowRows;
 // |h| (rad, m) below which the equalities count as within reach of a projection or a re-solve.
 constexpr double kNearFeasible = 1e-4;
 
+// A re-solve round (refineGeneral) that leaves the excess over the limits and path rows above this
+// factor of the round before's, and the objective not lower by kRoundObjectiveRtol relative, made
+// no progress: the rounds end.
+constexpr double kRoundExcessFactor = 0.99;
+constexpr double kRoundObjectiveRtol = 1e-9;
+
 using Clock = std::chrono::steady_clock;
 
 bool paperFormulation(const PlanningProblem& p) { return p.formulation.kind() == BezierFormulation::Kind::Paper; }
@@ -474,11 +480,14 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
   // tightening). Rounds after the first: a position limit the start was far from and the solve
   // crossed gets its curve; a solve that stopped with a constraint still violated (SLSQP 2.7 may
-  // stop on ftol/xtol at an infeasible iterate) goes on from there, unless it did not move, or
+  // stop on ftol/xtol at an infeasible iterate) goes on from there, unless it did not move,
   // unless this round and the one before both ran into max_evaluations or were stopped as
-  // cycling (CycleWatch): further rounds only repeat that.
+  // cycling (CycleWatch), or unless this round improved on the one before neither the excess over
+  // the limits and path rows (by kRoundExcessFactor) nor the objective: further rounds only
+  // repeat that.
   auto run = [&](NlpSolver::Mode mode) {
     bool capped_before = false;
+    double excess_before = HUGE_VAL, objective_before = HUGE_VAL;
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       const Eigen::VectorXd before = c.x;
       const nlopt_result status = solver.solve(c.x, mode, limits, {&torques, &collisions}, box);
@@ -492,14 +501,22 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       if (mode == NlpSolver::Mode::Objective && h_norm() > kNearFeasible) break;
       const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
       const LimitMargins lm = exactLimitMargins(traj, p.limits);
-      if (lm.respected() && pathExcess(p, o, traj, c.x) == 0) break;
+      const double path_excess = pathExcess(p, o, traj, c.x);
+      if (lm.respected() && path_excess == 0) break;
+      // What this round left: the exact limits' and path rows' excess, and the solve's objective.
+      const double excess = lm.violation + path_excess;
+      const double objective = mode == NlpSolver::Mode::Objective ? refineObjective(p, o, c.x) : h_norm();
+      const bool stalled = round > 0 && excess > kRoundExcessFactor * excess_before &&
+                           objective >= objective_before - kRoundObjectiveRtol * std::abs(objective_before);
+      excess_before = excess;
+      objective_before = objective;
       int added = 0;
       for (const auto& j : lm.joints)
         if ((j.margin_q_low < 0 || j.margin_q_high < 0) && !limits.has(j.joint, LimitKind::Q)) {
           limits.add(j.joint, LimitKind::Q);
           ++added;
         }
-      if (added == 0 && (c.x == before || (capped && capped_before))) break;
+      if (added == 0 && (c.x == before || (capped && capped_before) || stalled)) break;
       capped_before = capped;
     }
     appendHistory(c, solver.history());
