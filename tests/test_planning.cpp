@@ -262,6 +262,34 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
   }
 }
 
+TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
+  std::string text = endEffectorCase();
+  const std::string key = "  constrain: pose\n";
+  text.replace(text.find(key), key.size(), key + "  naive_baseline: false\n");
+  const PlanningCase c = parsePlanningCase(text, "ee.yaml", "/");
+  ASSERT_TRUE(c.end_effector);
+  EXPECT_FALSE(c.end_effector->naive_baseline);
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  EXPECT_FALSE(r.summary.end_effector->naive);  // no second plan
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  EXPECT_EQ(r.summary.toJson()["end_effector"].count("naive"), 0u);
+  EXPECT_EQ(r.summary.brief().find("naive baseline"), std::string::npos) << r.summary.brief();
+  EXPECT_FALSE(r.summary.end_effector->target["naive_baseline"].get<bool>());
+  // The default plans it, and says so in the echo.
+  EXPECT_TRUE(parsePlanningCase(endEffectorCase(), "ee.yaml", "/").end_effector->naive_baseline);
+  // Asked for where there is no plan to a target to compare with: refused, naming the field.
+  std::string none = endEffectorCase();
+  none.replace(none.find(key), key.size(), "  constrain: none\n  naive_baseline: true\n");
+  none.replace(none.find("mode: free"), 10, "mode: free\nqf_deg: [-10, -20, 0, 0, 0, -40]");
+  try {
+    parsePlanningCase(none, "ee.yaml", "/");
+    ADD_FAILURE() << "naive_baseline: true with constrain: none was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("end_effector.naive_baseline"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Planning, EndEffectorTargetOutOfReachIsReportedWithTheClosestApproach) {
   // 5 m away: no joint path of this arm gets there.
   const PlanningCase c = parsePlanningCase(endEffectorCase("paper", "{position_m: [5, 0, 0], rpy_deg: [0, 0, 0]}"), "ee.yaml", "/");

@@ -215,7 +215,7 @@ static PlanReport planCaseUnchecked(const PlanningCase& c) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = plan(c.search_problem, c.refine_problem, c.options);
   PlanReport report = analyzePlan(c, r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  if (c.end_effector && c.end_effector->constrain != EndEffectorTarget::Constrain::None) {
+  if (c.end_effector && c.end_effector->constrain != EndEffectorTarget::Constrain::None && c.end_effector->naive_baseline) {
     // The naive baseline: fixed-base inverse kinematics of the target as q^f, the same planner,
     // and the end effector measured after the real free-floating motion.
     const PlanningCase naive = naiveBaselineCase(c);

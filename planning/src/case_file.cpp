@@ -250,6 +250,9 @@ class CaseParser {
                                          : EndEffectorTarget::Constrain::Pose;
       const BasePose<double> pose = readTarget(eef_->sub("target"), ee_->constrain == EndEffectorTarget::Constrain::Pose);
       ee_->target = basePlacement(pose);
+      ee_->naive_baseline = eef_->boolean("naive_baseline", true);
+      if (ee_->naive_baseline && ee_->constrain == EndEffectorTarget::Constrain::None && eef_->has("naive_baseline"))
+        eef_->fail("naive_baseline", "true needs constrain: position or pose (the baseline is a plan to the target)");
     }
     free_end_ = ee_ && ee_->constrain != EndEffectorTarget::Constrain::None;
     try {
@@ -448,6 +451,7 @@ class CaseParser {
                              {"target", {{"position_m", {ee_->target.t[0], ee_->target.t[1], ee_->target.t[2]}},
                                          {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
                              {"constrain", constrainName(ee_->constrain)},
+                             {"naive_baseline", ee_->naive_baseline && ee_->constrain != EndEffectorTarget::Constrain::None},
                              {"qf_guess", qf_given_ ? "qf_deg" : "fixed-base inverse kinematics"},
                              {"naive_qf_deg", toStd(ee_->naive_qf / kRadPerDeg)},
                              {"naive_ik_residual", ee_->naive_ik_residual}};

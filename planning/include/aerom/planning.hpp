@@ -70,6 +70,9 @@ struct EndEffectorTarget {
   std::string frame;                  // the robot's end-effector frame (a link or fixed frame)
   Placement<double> target;           // inertial: R (attitude), t (position, m)
   Constrain constrain = Constrain::Pose;
+  // Plan the naive baseline too (planCase; summary.end_effector.naive): a second plan of the case
+  // to naive_qf, which a parameter study may not need (case file: end_effector.naive_baseline).
+  bool naive_baseline = true;
   // The naive baseline's end: fixed-base inverse kinematics of the target (the base held at its
   // initial pose), and its residual (m, plus rad for a pose) - the free end's initial guess too
   // unless the case gives qf_deg.
@@ -134,7 +137,8 @@ struct PlanReport {
 PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_seconds);
 
 /// plan(search_problem, refine_problem, options), then analyzePlan; for an end-effector case
-/// with a constrained target also the naive baseline (naiveBaselineCase), reported in
+/// with a constrained target and end_effector.naive_baseline (the default) also the naive
+/// baseline (naiveBaselineCase), reported in
 /// summary.end_effector.naive. An integrator failure comes back as InputError naming the case
 /// file (the integrator's own message names no input).
 PlanReport planCase(const PlanningCase& c);
