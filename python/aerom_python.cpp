@@ -362,6 +362,11 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false, py::arg("end_effector") = "",
            "Load a URDF; `end_effector` names the end-effector link or fixed frame (default: the chain's tip)")
       .def(py::pickle(&robotState, &robotFromState))
+      .def("__repr__",
+           [](const PyRobot& r) {
+             return "<aerom.Robot '" + r.m().name + "': " + std::to_string(r.m().nq()) + " joints, " +
+                    py::str(py::float_(r.m().totalMass())).cast<std::string>() + " kg>";
+           })
       .def_property_readonly("name", [](const PyRobot& r) { return r.m().name; })
       .def_property_readonly("end_effector_frame", [](const PyRobot& r) { return r.m().end_effector_frame; })
       .def_property_readonly(
@@ -659,6 +664,11 @@ PYBIND11_MODULE(_core, m) {
   python::bindPlanReport(m);
   py::class_<PlanningCase>(m, "Case", py::dynamic_attr())
       .def(py::pickle(&caseState, &caseFromState))
+      .def("__repr__",
+           [](const PlanningCase& c) {
+             return "<aerom.Case '" + c.name + "' (" + c.source + "): " + std::to_string(c.robot->nq()) +
+                    " joints, " + std::to_string(c.refine_problem.decisionSize()) + " decision variables>";
+           })
       .def_readonly("name", &PlanningCase::name)
       .def_readonly("source", &PlanningCase::source)
       .def_property_readonly("robot", [](const py::object& self) -> py::object {

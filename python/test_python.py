@@ -17,6 +17,7 @@ robot = aerom.Robot(ROBOT)
 check(robot.nq == 6, "6 joints")
 check(abs(robot.total_mass - 90.6) < 1e-12, "total mass 90.6 kg")
 check(len(robot.warnings) == 3, "three triangle-inequality warnings")
+check(repr(robot) == f"<aerom.Robot '{robot.name}': 6 joints, 90.6 kg>", f"Robot's repr names it: {robot!r}")
 try:
     aerom.Robot(ROBOT, strict=True)
     check(False, "strict mode refuses the paper's inertias")
@@ -54,6 +55,8 @@ again = pickle.loads(pickle.dumps(edited_robot))
 check(all(np.array_equal(again.body(i)["inertia"], edited_robot.body(i)["inertia"]) and
           again.body(i)["mass"] == edited_robot.body(i)["mass"] for i in range(7)), "a pickled robot keeps its edits")
 base_case = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case2.yaml"), seed=7)
+check(repr(base_case).startswith("<aerom.Case 'case2' (") and "6 joints, 6 decision variables" in repr(base_case),
+      f"Case's repr names it: {base_case!r}")
 for c in (base_case, base_case.with_robot(edited_robot)):
     c2 = pickle.loads(pickle.dumps(c))
     x = c.straight_line()
