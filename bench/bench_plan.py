@@ -9,10 +9,12 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
   degrees  case2-general at degrees 8..24 (--degrees)
   threads  case2-general and the 12-link chain on 1 and 2 threads (search and refine)
   examples every examples/*.yaml as shipped
+  others   bench/quad7/*.yaml: a robot and cases the planner was not tuned on (a 3 kg quadrotor with
+           a 7-joint arm; docs/refine.md)
 Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
 ended on NLopt's tolerances, none at max_evaluations or stopped as cycling), the objective (Gamma by the reference
 integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
-Usage: bench/bench_plan.py [--only chains|degrees|threads|examples] [--joints 3 6 12] [--starts]
+Usage: bench/bench_plan.py [--only chains|degrees|threads|examples|others] [--joints 3 6 12] [--starts]
 (--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
 winner's time excludes the accuracy check's continuation, which runs after its start, alongside
 the starts still running or after them: docs/refine.md)
@@ -86,12 +88,12 @@ def with_degree(path, degree):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", choices=["chains", "degrees", "threads", "examples"], action="append")
+    ap.add_argument("--only", choices=["chains", "degrees", "threads", "examples", "others"], action="append")
     ap.add_argument("--joints", type=int, nargs="+", default=[3, 6, 12, 24, 48])
     ap.add_argument("--degrees", type=int, nargs="+", default=[8, 10, 12, 16, 20, 24])
     ap.add_argument("--starts", action="store_true", help="print every refined start after its row")
     args = ap.parse_args()
-    only = set(args.only or ["chains", "degrees", "threads", "examples"])
+    only = set(args.only or ["chains", "degrees", "threads", "examples", "others"])
     print(f"aerom module: {aerom.__file__}")
     case2g = os.path.join(ROOT, "examples", "case2-general.yaml")
     with tempfile.TemporaryDirectory() as tmp:
@@ -114,6 +116,12 @@ def main():
             for name in sorted(os.listdir(os.path.join(ROOT, "examples"))):
                 if name.endswith(".yaml") and not name.startswith("_"):
                     run(name[:-5], aerom.load_case(os.path.join(ROOT, "examples", name)), args.starts)
+        if "others" in only:
+            header("A robot the planner was not tuned on (bench/quad7, as shipped)")
+            quad7 = os.path.join(ROOT, "bench", "quad7")
+            for name in sorted(os.listdir(quad7)):
+                if name.endswith(".yaml"):
+                    run(name[:-5], aerom.load_case(os.path.join(quad7, name)), args.starts)
 
 
 if __name__ == "__main__":
