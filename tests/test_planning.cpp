@@ -262,6 +262,44 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
   }
 }
 
+TEST(Planning, InverseKinematicsReturnsTheAnglesNearestTheStart) {
+  // bench/quad7's pose out of reach, within joint 6's +-720 deg: the least-squares solve, pulled
+  // towards the unreachable pose, turns joint 6 more than a full turn from the start (-441.6 deg
+  // from 0). The same pose 360 deg back is what a motion from q0 should aim at.
+  const RobotModel m = loadRobotUrdfFile(test::sourcePath("bench/quad7/quad7.urdf")).model;
+  constexpr double kPi = EIGEN_PI;
+  JointLimits limits;
+  limits.q_min.resize(7);
+  limits.q_max.resize(7);
+  for (int i = 0; i < 7; ++i) {
+    limits.q_min[i] = (i == 5 ? -720 : -90) * kRadPerDeg;
+    limits.q_max[i] = (i == 5 ? 720 : 90) * kRadPerDeg;
+  }
+  Placement<double> target;
+  target.t = Vec3<double>(0.9, 0.4, -0.3);
+  target.R = rotationFromRpy<double>(Vec3<double>(180, 0, 45) * kRadPerDeg);
+  const Eigen::VectorXd q0 = test::deg({0, 20, -10, 30, 10, 0, -20});
+  double residual = 0;
+  const Eigen::VectorXd q = fixedBaseInverseKinematics(m, BasePose<double>{}, target, true, limits, q0, &residual);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_GE(q[i], limits.q_min[i]);
+    EXPECT_LE(q[i], limits.q_max[i]);
+    // Nearest the start: no whole turn back towards q0 stays within the limits.
+    if (std::abs(q[i] - q0[i]) > kPi)
+      EXPECT_TRUE(q[i] - 2 * kPi * std::copysign(1.0, q[i] - q0[i]) < limits.q_min[i] ||
+                  q[i] - 2 * kPi * std::copysign(1.0, q[i] - q0[i]) > limits.q_max[i]) << "joint " << i;
+  }
+  EXPECT_LT(std::abs(q[5] - q0[5]), kPi);
+  // The residual reported is the one of the angles returned (forward kinematics on a fixed base).
+  KinematicsData data(m);
+  forwardKinematics(m, data, q);
+  Eigen::Matrix<double, 6, 1> r;
+  r.head<3>() = data.end_effector.t - target.t;
+  r.tail<3>() = logSO3<double>(Mat3<double>(target.R.transpose() * data.end_effector.R));
+  EXPECT_NEAR(residual, r.norm(), 1e-12);
+  EXPECT_GT(residual, 0.5);  // out of reach indeed
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

@@ -89,6 +89,30 @@ Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePo
       best = q;
     }
   }
+  // The equivalent angle nearest the start, within the limits.
+  constexpr double kTurn = 2 * EIGEN_PI;
+  bool turned = false;
+  for (int i = 0; i < n; ++i) {
+    const double turns = std::round((best[i] - q_start[i]) / kTurn);
+    if (turns == 0) continue;
+    for (const double k : {turns, turns - 1, turns + 1}) {
+      const double wrapped = best[i] - k * kTurn;
+      if (wrapped >= limits.q_min[i] && wrapped <= limits.q_max[i] &&
+          std::abs(wrapped - q_start[i]) < std::abs(best[i] - q_start[i])) {
+        best[i] = wrapped;
+        turned = true;
+        break;
+      }
+    }
+  }
+  if (turned && std::isfinite(best_norm)) {
+    // The residual of the angles returned: the same pose, to rounding.
+    const FixedBaseEndEffectorResidual r(model, base, target, with_attitude);
+    double res[6];
+    const double* params[] = {best.data()};
+    r(params, res);
+    best_norm = Eigen::Map<const Eigen::VectorXd>(res, residuals).norm();
+  }
   if (residual) *residual = best_norm;
   return best;
 }

@@ -84,8 +84,10 @@ std::string constrainName(EndEffectorTarget::Constrain c);  // "none" | "positio
 /// Fixed-base inverse kinematics: q within [q_min, q_max] that puts the end effector of `model`
 /// at `target` (inertial) with the base held at `base`: Ceres least squares on the position (m)
 /// and, with `with_attitude`, the attitude log(R_t^T R_e) (rad), from `q_start` and 8 seeded
-/// perturbations of it (sigma 0.5 rad); the smallest residual wins. `residual` (optional) gets
-/// its norm.
+/// perturbations of it (sigma 0.5 rad); the smallest residual wins. Each joint of it is then turned
+/// by the multiple of 2 pi that brings it nearest q_start within its limits (the same pose: a
+/// joint of a range wider than 2 pi, a continuous one, could otherwise end turns away from
+/// where the motion starts). `residual` (optional) gets its norm.
 Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePose<double>& base,
                                            const Placement<double>& target, bool with_attitude,
                                            const JointLimits& limits, const Eigen::VectorXd& q_start,
