@@ -166,7 +166,8 @@ RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& 
 // in double (the same numbers either way: NlpFunctor runs nlpValues on evaluateCostTerms<double>).
 // `terms` (tangent only; may be null): the cost terms at x kept from a values-only call, which a
 // Jacobian call at the same x then takes instead of computing them again (NLopt's SLSQP evaluates
-// each line-search point for its values first and asks for the Jacobian at the one it accepts).
+// a point its line search backtracked to for its values alone, and asks for the Jacobian there once
+// it accepts it; a full step it evaluates with its gradient at once).
 // Unchecked: the callers decide what must be finite.
 RefineFunctions nlpFunctions(const PlanningProblem& p, const RefineOptions& o, const ceres::CostFunction& cf,
                              bool tangent, const Eigen::VectorXd& x, bool jacobian,
