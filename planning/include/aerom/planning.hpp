@@ -140,9 +140,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
 
 /// plan(search_problem, refine_problem, options), then analyzePlan; for an end-effector case
 /// with a constrained target and end_effector.naive_baseline (the default) also the naive
-/// baseline (naiveBaselineCase), reported in
-/// summary.end_effector.naive. An integrator failure comes back as InputError naming the case
-/// file (the integrator's own message names no input).
+/// baseline (naiveBaselineCase), reported in summary.end_effector.naive. An integrator failure
+/// comes back as InputError naming the case file (the integrator's own message names no input).
 PlanReport planCase(const PlanningCase& c);
 
 /// The plan folder, as `aerom plan --out DIR` and `PlanReport.write(DIR)` (Python) write it: summary.json,
