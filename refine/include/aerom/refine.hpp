@@ -146,7 +146,8 @@ struct RefinedCandidate {
   std::string label;                   // "search #1", "straight line", "late u=0.33", "random #1"
   Eigen::VectorXd start, x;
   bool refined = false;                // false: the start itself, measured (it competes too)
-  std::string status;                  // NLopt status of the last solve ("XTOL_REACHED", ...)
+  std::string status;                  // NLopt status of the last solve ("XTOL_REACHED", ...), or
+                                       // "CYCLING" (stopped by the refine: docs/refine.md, "Solver")
   int evaluations = 0;                 // NLP evaluations (all solves)
   int solves = 0;                      // SLSQP runs (exchange rounds and closest approach included)
   int limit_rows = 0;                  // limit constraints (window maxima, two sides) at the end
