@@ -9,8 +9,8 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
   degrees  case2-general at degrees 8..24 (--degrees)
   threads  case2-general and the 12-link chain on 1 and 2 threads (search and refine)
   examples every examples/*.yaml as shipped
-  others   bench/quad7/*.yaml: a robot and cases the planner was not tuned on (a 3 kg quadrotor with
-           a 7-joint arm; docs/refine.md)
+  others   bench/quad7's quad7-ee and quad7-far: a robot and cases the planner was not tuned on (a
+           3 kg quadrotor with a 7-joint arm; docs/refine.md)
 Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
 ended on NLopt's tolerances, none at max_evaluations or stopped as cycling), the objective (Gamma by the reference
 integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
@@ -119,9 +119,8 @@ def main():
         if "others" in only:
             header("A robot the planner was not tuned on (bench/quad7, as shipped)")
             quad7 = os.path.join(ROOT, "bench", "quad7")
-            for name in sorted(os.listdir(quad7)):
-                if name.endswith(".yaml"):
-                    run(name[:-5], aerom.load_case(os.path.join(quad7, name)), args.starts)
+            for name in ("quad7-ee", "quad7-far"):  # quad7-torque takes 43 s: its own command
+                run(name, aerom.load_case(os.path.join(quad7, name + ".yaml")), args.starts)
 
 
 if __name__ == "__main__":

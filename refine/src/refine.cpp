@@ -37,6 +37,10 @@ constexpr double kNearFeasible = 1e-4;
 // no progress: the rounds end.
 constexpr double kRoundExcessFactor = 0.99;
 constexpr double kRoundObjectiveRtol = 1e-9;
+// Nor does a round start once the rounds of this run (the objective, or the closest approach) have
+// used kRunEvaluationsFactor times max_evaluations: SLSQP then crawls, each round a little further
+// (docs/refine.md).
+constexpr int kRunEvaluationsFactor = 3;
 
 using Clock = std::chrono::steady_clock;
 
@@ -485,10 +489,11 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   // unless this round and the one before both ran into max_evaluations or were stopped as
   // cycling (CycleWatch), or unless this round improved on the one before neither the excess over
   // the limits and path rows (by kRoundExcessFactor) nor the objective: further rounds only
-  // repeat that.
+  // repeat that. The rounds of one run stop after kRunEvaluationsFactor x max_evaluations.
   auto run = [&](NlpSolver::Mode mode) {
     bool capped_before = false;
     double excess_before = HUGE_VAL, objective_before = HUGE_VAL;
+    const int evaluations_before = solver.evaluations();
     for (int round = 0; round <= o.exchange_rounds; ++round) {
       const Eigen::VectorXd before = c.x;
       const nlopt_result status = solver.solve(c.x, mode, limits, {&torques, &collisions}, box);
@@ -517,7 +522,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
           limits.add(j.joint, LimitKind::Q);
           ++added;
         }
-      if (added == 0 && (c.x == before || (capped && capped_before) || stalled)) break;
+      const bool spent = solver.evaluations() - evaluations_before >= kRunEvaluationsFactor * o.max_evaluations;
+      if (added == 0 && (c.x == before || (capped && capped_before) || stalled || spent)) break;
       capped_before = capped;
     }
     appendHistory(c, solver.history());
