@@ -1,6 +1,6 @@
 # quad7.urdf asked for quad7-ee's end-effector position with 1 mN m torque limits on every joint
 # (no collision rows): out of reach within them. Every start ends in a long closest approach,
-# 1700-3700 evaluations at about 4.5 ms each (the torque rows): 43 s on 2 threads, "not reached
+# 1700-3700 evaluations at about 4 ms each (the torque rows): 35 s on 2 threads, "not reached
 # within the limits" (docs/refine.md, "Solver": the rounds' budget). Not among bench_plan.py's rows
 # for that reason.
 # `build/apps/aerom plan bench/quad7/quad7-torque.yaml --out out/quad7-torque`

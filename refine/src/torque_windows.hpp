@@ -50,6 +50,17 @@ class TorqueWindows final : public WindowRows {
     const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
     VecX<double> q(n), qd(n), qdd(n);
     const int limited = static_cast<int>(joints_.size());
+    // Every joint's torque Jacobians at one time serve every row whose extremum is there (a window's
+    // end is often the extremum of several joints, and of the windows on both sides of it).
+    std::vector<std::pair<double, JointTorqueJacobians>> at_time;
+    at_time.reserve(static_cast<size_t>(2 * limited * windows_));  // at most one per row: references stay valid
+    const auto jacobiansAt = [&](double t) -> const JointTorqueJacobians& {
+      for (const auto& [time, jt] : at_time)
+        if (time == t) return jt;
+      traj.evaluate(t, &q, &qd, &qdd);
+      at_time.emplace_back(t, jointTorqueJacobians(p_.model(), q, qd, qdd, p_.mode));
+      return at_time.back().second;
+    };
     for (int w = 0; w < windows_; ++w) {
       const double t0 = p_.T * w / windows_, t1 = w + 1 == windows_ ? p_.T : p_.T * (w + 1) / windows_;
       const std::vector<TorqueRange> r = torqueRanges(p_.model(), traj, p_.mode, t0, t1, kSamplesPerWindow, polish_above_);
@@ -60,8 +71,7 @@ class TorqueWindows final : public WindowRows {
           const double value = s > 0 ? r[i].hi : r[i].lo, t = s > 0 ? r[i].t_hi : r[i].t_lo;
           g[row] = s * value - bound(i);
           if (std::abs(value) < polish_above_[i]) continue;  // far from binding: no gradient
-          traj.evaluate(t, &q, &qd, &qdd);
-          const JointTorqueJacobians jt = jointTorqueJacobians(p_.model(), q, qd, qdd, p_.mode);
+          const JointTorqueJacobians& jt = jacobiansAt(t);
           const double u = std::clamp(t / p_.T, 0.0, 1.0);
           const DecisionBasis b0 = p_.formulation.basis(p_.T, 0, u), b1 = p_.formulation.basis(p_.T, 1, u),
                               b2 = p_.formulation.basis(p_.T, 2, u);
