@@ -11,9 +11,10 @@ Rows (each planned in this process, one after another, on an otherwise idle mach
   examples every examples/*.yaml as shipped
   others   bench/quad7's quad7-ee and quad7-far: a robot and cases the planner was not tuned on (a
            3 kg quadrotor with a 7-joint arm; docs/refine.md)
-Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations of the winner and of all starts, converged (every refined start
-ended on NLopt's tolerances, none at max_evaluations or stopped as cycling), the objective (Gamma by the reference
-integration, CVODE rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
+Columns: wall s (the plan: summary.json wall_time_s.total), search s, refine s, refine evaluations
+of the winner and of all starts, converged (every refined start ended on NLopt's tolerances, none
+at max_evaluations or stopped as cycling), the objective (Gamma by the reference integration, CVODE
+rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
 Usage: bench/bench_plan.py [--only chains|degrees|threads|examples|others] [--joints 3 6 12] [--starts]
 (--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
 winner's time excludes the accuracy check's continuation, which runs after its start, alongside
@@ -41,7 +42,8 @@ def run(label, case, starts=False):
     wall = time.perf_counter() - t0
     r = s.refine
     cands = [c for c in r.candidates if c.refined] if r else []
-    # Every solve of every refined start ended on NLopt's tolerances, none at max_evaluations.
+    # Every solve of every refined start ended on NLopt's tolerances, none at max_evaluations or
+    # stopped as cycling (docs/refine.md).
     converged = all("MAXEVAL" not in c.status and "CYCLING" not in c.status for c in cands) if cands else None
     # Gamma by the reference integration (summary.json cost); the peak objective as refined.
     objective = s.cost.total if not r or r.objective == "cost" else r.best.objective
@@ -119,7 +121,7 @@ def main():
         if "others" in only:
             header("A robot the planner was not tuned on (bench/quad7, as shipped)")
             quad7 = os.path.join(ROOT, "bench", "quad7")
-            for name in ("quad7-ee", "quad7-far"):  # quad7-torque takes 43 s: its own command
+            for name in ("quad7-ee", "quad7-far"):  # quad7-torque takes 35 s: its own command
                 run(name, aerom.load_case(os.path.join(quad7, name + ".yaml")), args.starts)
 
 

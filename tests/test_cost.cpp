@@ -86,7 +86,6 @@ TEST(Cost, GeneralFormulationPinsTheEndExactly) {
   EXPECT_EQ(evaluateCostTerms(p, x.data()).dq, Eigen::VectorXd::Zero(6));
 }
 
-
 TEST(Cost, JacobiansFromTermsAlreadyComputedAreTheSameBits) {
   // evaluateCostJacobians given the terms at x (what SLSQP's line search already evaluated) must
   // be the very computation without them: the refine's path through NLopt depends on every bit.
@@ -114,6 +113,7 @@ TEST(Cost, JacobiansFromTermsAlreadyComputedAreTheSameBits) {
   EXPECT_THROW(evaluateCostJacobians(p, x.data(), evaluateCostTerms<double>(coarse, p.model(), x.data())),
                std::invalid_argument);
 }
+
 TEST(Cost, PaperNormAtZeroDeviationHasNoNanJacobian) {
   // q0 = qf and x = q0: the arm does not move, the base stays at its reference (case 2 starts here
   // at t = 0): every integrand is exactly zero, where ||.|| has no derivative.

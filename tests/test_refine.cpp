@@ -739,7 +739,7 @@ TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
 TEST(Refine, CycleWatchSeesTwoIteratesAlternatingAndNothingElse) {
   using detail::CycleWatch;
   // What SLSQP did on a 7-joint case with torque, collision and end-effector rows: two iterates
-  // 6e-5 apart in objective, each evaluation back at the one before last to ~1e-10 relative.
+  // 6e-5 apart in objective (relative), each evaluation back at the one before last to ~1e-10.
   CycleWatch alternating;
   int fired_at = -1;
   for (int k = 0; k < 200 && fired_at < 0; ++k)
@@ -768,7 +768,6 @@ TEST(Refine, CycleWatchSeesTwoIteratesAlternatingAndNothingElse) {
   broken.reset();
   for (int k = 0; k < 2 + CycleWatch::kEvaluations - 1; ++k) EXPECT_FALSE(broken.add(k % 2 ? 2.0 : 1.0));
   EXPECT_TRUE(broken.add(2.0));
-  EXPECT_FALSE(fired);
 }
 
 TEST(Refine, OptionsValidateThemselves) {

@@ -325,8 +325,8 @@ TEST(ThreadPool, AnExceptionInAWorkerReachesTheCallerLowestIndexFirst) {
 
 TEST(ThreadPool, EveryIndexRunsOnceInBatchesBackToBackOrAfterAPause) {
   // Batches that follow at once may find a worker not yet back in its wait (it has reported the
-  // last batch done); batches after a pause find it asleep on the condition variable. A lost wake-up hangs here (ctest's timeout);
-  // an index run twice or not at all fails the counts.
+  // last batch done); batches after a pause find it asleep on the condition variable. A lost
+  // wake-up hangs here (ctest's timeout); an index run twice or not at all fails the counts.
   for (int threads : {2, 3}) {
     ThreadPool pool(threads);
     for (int batch = 0; batch < 300; ++batch) {

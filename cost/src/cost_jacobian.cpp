@@ -199,7 +199,7 @@ bool costJacobiansAvailable(const PlanningProblem& p) {
 }
 
 CostJacobians evaluateCostJacobians(const PlanningProblem& p, const double* x) {
-  if (!costJacobiansAvailable(p))
+  if (!costJacobiansAvailable(p))  // before the plain evaluation, which works on any fixed-step method
     throw std::invalid_argument("evaluateCostJacobians: needs the magnus6 integrator");
   return evaluateCostJacobians(p, x, evaluateCostTerms<double>(p, p.model(), x));
 }

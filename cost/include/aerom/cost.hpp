@@ -247,9 +247,9 @@ struct CostJacobians {
 CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x);
 /// The same, given the terms at x that evaluateCostTerms<double>(problem, problem.model(), x) returned
 /// (an optimizer that evaluated x for its values first, as SLSQP's line search does where it
-/// backtracks): they become
-/// CostJacobians::terms and are not computed again, which saves a plain evaluation per Jacobian.
-/// Only their node count is checked (std::invalid_argument): terms of another x give a wrong result.
+/// backtracks): they become CostJacobians::terms and are not computed again, which saves a plain
+/// evaluation per Jacobian. Only their node count is checked (std::invalid_argument): terms of
+/// another x give a wrong result.
 CostJacobians evaluateCostJacobians(const PlanningProblem& problem, const double* x, CostTerms<double> terms_at_x);
 bool costJacobiansAvailable(const PlanningProblem& problem);
 
