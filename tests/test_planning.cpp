@@ -300,6 +300,68 @@ TEST(Planning, InverseKinematicsReturnsTheAnglesNearestTheStart) {
   EXPECT_GT(residual, 0.5);  // out of reach indeed
 }
 
+TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
+  // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
+  // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is
+  // not finite (evaluations 128-155 of the straight line's solve). Those points are refused
+  // (SLSQP backtracks), not the end of the plan: before, the first ended it with "refine: the NLP
+  // functions or their Jacobian are not finite".
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [0, 10, 0]
+T_s: 5
+base:
+  desired: {position_m: [0, 0, 0], rpy_deg: [0, 0, 8]}
+  constrain_attitude: true
+limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
+trajectory: {formulation: general, degree: 10}
+cost: {gamma1: 1, gamma2: 0}
+integrator: {method: rk4}
+refine: {candidates: 0, late_starts: 0, random_starts: 0, accuracy_check: false, max_evaluations: 200}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-reorient.yaml", "/");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  const RefinedCandidate& best = r.summary.refine->best;
+  EXPECT_EQ(best.label, "straight line");
+  EXPECT_GT(best.evaluations, 155);  // it went on past the refused points
+  EXPECT_TRUE(best.feasible);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");  // in RK4's discretization (no accuracy check)
+  ASSERT_FALSE(r.refine_convergence.empty());
+  for (const RefineProgress& p : r.refine_convergence) {  // the refused points are not recorded
+    EXPECT_TRUE(std::isfinite(p.objective));
+    EXPECT_TRUE(std::isfinite(p.constraint_violation));
+  }
+}
+
+TEST(Planning, ACvodeSearchIsRefinedOnMagnus6AndReachesTheTarget) {
+  // The same re-orientation with the search on CVODE: the refine takes Magnus6 (exact tangent
+  // gradients, sixth order). On RK4, as before, four doublings of the steps left the plan 3.4e-10
+  // rad from the target by the reference integration, "not reached" with default settings.
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [0, 10, 0]
+T_s: 5
+base:
+  desired: {position_m: [0, 0, 0], rpy_deg: [0, 0, 8]}
+  constrain_attitude: true
+limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
+trajectory: {formulation: general, degree: 10}
+cost: {gamma1: 1, gamma2: 0}
+integrator: {method: cvode-adams}
+refine: {candidates: 0, late_starts: 0, random_starts: 0}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-reorient.yaml", "/");
+  EXPECT_EQ(c.search_problem.integrator.kind, IntegratorKind::CvodeAdams);
+  EXPECT_EQ(c.refine_problem.integrator.kind, IntegratorKind::Magnus6);
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  EXPECT_LE(r.summary.refine->accuracy.constraint_norm_reference, 1e-10);  // accuracy_tolerance, rad
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

@@ -781,8 +781,13 @@ class CaseParser {
 
   void readRefine() {
     refine_problem_ = std::make_unique<PlanningProblem>(*problem_);
-    // Refine differentiates through the templated fixed-step path: the case's method if it is one.
-    refine_problem_->integrator.kind = isFixedStep(problem_->integrator.kind) ? problem_->integrator.kind : IntegratorKind::Rk4;
+    // Refine differentiates through the templated fixed-step path: the case's method if it is one,
+    // else Magnus6 (a CVODE search), the planner's default, whose exact tangent gradients and sixth
+    // order the accuracy check relies on (RK4, before, took the Jets over x and a doubling of the
+    // steps bought 16x, not 64x: a re-orientation on a 2 kg hexacopter was still 3.4e-10 rad off
+    // after four doublings).
+    refine_problem_->integrator.kind =
+        isFixedStep(problem_->integrator.kind) ? problem_->integrator.kind : IntegratorKind::Magnus6;
     RefineOptions& r = options_.refine;
     Fields f = top_.optionalSub("refine");
     r.enabled = f.boolean("enabled", r.enabled);

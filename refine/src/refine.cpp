@@ -233,7 +233,7 @@ class NlpSolver {
       ub[d] = box.upper[d];
     }
     if (epigraph) {
-      const RefineFunctions& v = at(x, false);
+      const RefineFunctions& v = checkFinite(at(x, false));
       z[nx_] = 1.05 * v.values.tail(nodes_).maxCoeff() + 1e-12;
       lb[nx_] = 0;
       ub[nx_] = HUGE_VAL;
@@ -284,7 +284,6 @@ class NlpSolver {
     if (!(same_x && (has_jacobian_ || !jacobian))) {
       if (!same_x) cached_terms_.reset();
       cached_f_ = nlpFunctions(p_, o_, *cf_, tangent_, x, jacobian, &cached_terms_);
-      checkFinite(cached_f_);
       cached_x_ = x;
       cached_ = true;
       has_jacobian_ = jacobian;
@@ -335,9 +334,20 @@ class NlpSolver {
   double objectiveImpl(unsigned n, const double* z, double* grad) {
     if (cancelled()) nlopt_force_stop(opt_);
     const RefineFunctions& v = atZ(z, grad != nullptr);
+    if (grad) std::fill(grad, grad + n, 0.0);
+    if (!v.values.allFinite() || !v.jacobian.allFinite()) {
+      // A point where the functions or their Jacobian are not finite: a step far out (the general
+      // formulation has no box), where log(R_des^T R(T)) reaches pi and its derivative is
+      // singular, or products overflow. The start point itself is an error (checkFinite); any
+      // later one is refused: HUGE_VAL makes NLopt 2.7's SLSQP skip the constraints there, keep
+      // its best point, and shorten the step (its line search sees no decrease). Counted, not
+      // recorded (the history holds finite numbers only), not given to the CycleWatch.
+      if (evals_in_solve_ == 0) checkFinite(v);
+      ++evals_in_solve_;
+      return HUGE_VAL;
+    }
     ++evals_in_solve_;
     double f;
-    if (grad) std::fill(grad, grad + n, 0.0);
     if (mode_ == Mode::ClosestApproach) {
       const Eigen::VectorXd h = v.values.segment(1, m_) * kDegPerRad;
       f = h.squaredNorm();
@@ -374,8 +384,9 @@ class NlpSolver {
     }
     return f;
   }
+  // NLopt asks for the equalities and the peak rows only where the objective was finite.
   void equalitiesImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    const RefineFunctions& v = atZ(z, grad != nullptr);
+    const RefineFunctions& v = checkFinite(atZ(z, grad != nullptr));
     for (unsigned i = 0; i < m; ++i) {
       result[i] = v.values[1 + i];
       if (grad)
@@ -399,7 +410,7 @@ class NlpSolver {
     }
   }
   void peaksImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    const RefineFunctions& v = atZ(z, grad != nullptr);
+    const RefineFunctions& v = checkFinite(atZ(z, grad != nullptr));
     const int off = 1 + m_;
     for (unsigned k = 0; k < m; ++k) {
       result[k] = v.values[off + k] - z[nx_];
