@@ -362,6 +362,56 @@ refine: {candidates: 0, late_starts: 0, random_starts: 0}
   EXPECT_LE(r.summary.refine->accuracy.constraint_norm_reference, 1e-10);  // accuracy_tolerance, rad
 }
 
+TEST(Planning, ABasePositionTargetIsReachedOnItsSphereOnlyAndElseApproachedExactly) {
+  // Zero linear momentum keeps the system CoM r_g still, so p(T) = r_g - R(T) rho_g(q^f): a final
+  // base position can be reached only on the sphere of radius |rho_g(q^f)| about r_g, by turning
+  // R(T) (docs/model.md). Off it, the closest approach is the distance to the sphere.
+  const std::string robot = test::sourcePath("tests/data/hex3.urdf");
+  const auto caseWith = [&](const Vec3<double>& p) {
+    std::ostringstream t;
+    t.precision(17);
+    t << "robot: " << robot << R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 4
+base:
+  desired: {position_m: [)" << p.x() << ", " << p.y() << ", " << p.z() << R"(], rpy_deg: [0, 0, 0]}
+  constrain_position: true
+limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
+trajectory: {formulation: general, degree: 9}
+cost: {gamma1: 1, gamma2: 0}
+)";
+    return parsePlanningCase(t.str(), "hex3-base-position.yaml", "/");
+  };
+  const RobotModel m = loadRobotUrdfFile(robot).model;
+  const auto rho = [&](const Eigen::VectorXd& q) {
+    KinematicsData data(m);
+    forwardKinematics(m, data, q);
+    computeMomentumMatrices(m, data);
+    return Vec3<double>(data.system_com);
+  };
+  const Vec3<double> rg = rho(test::deg({0, 10, 0}));  // the base starts at the origin, unrotated
+  const Vec3<double> rho_f = rho(test::deg({40, -20, 30}));
+  const double radius = rho_f.norm();
+
+  const Vec3<double> off(0.003, 0, 0);  // 5.6 mm from the sphere
+  const double gap = std::abs((rg - off).norm() - radius);
+  ASSERT_GT(gap, 1e-3);
+  const PlanReport far = planCase(caseWith(off));
+  ASSERT_TRUE(far.summary.refine);
+  EXPECT_EQ(far.summary.refine->verdict, "not reached within the limits");
+  EXPECT_TRUE(far.summary.refine->best.closest_approach);
+  EXPECT_NEAR(far.summary.refine->accuracy.constraint_norm_reference, gap, 1e-10);  // m
+
+  // On the sphere, where the base ends turned by 5 deg about its x axis (the motion can turn it so).
+  const Vec3<double> on = rg - rotationFromRpy<double>(Vec3<double>(5, 0, 0) * kRadPerDeg) * rho_f;
+  const PlanReport near = planCase(caseWith(on));
+  ASSERT_TRUE(near.summary.refine);
+  EXPECT_EQ(near.summary.refine->verdict, "reached");
+  EXPECT_LE(near.summary.refine->accuracy.constraint_norm_reference, 1e-10);
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";
