@@ -460,6 +460,55 @@ TEST(Kinematics, BaseTwistEqualsMinusHbInverseHbm) {
   }
 }
 
+TEST(UrdfLoader, AMasslessLinkIsAcceptedWithAWarningAndAddsNothing) {
+  // tests/data/hex3.urdf with a massless link (no <inertial>) and a fourth joint about x between
+  // l2 and l3, at l3's origin: held at 0, that robot is hex3, so its momentum matrices and base
+  // twist are hex3's, and its fourth column is the wrist joint's alone.
+  std::ifstream in(test::sourcePath("tests/data/hex3.urdf"));
+  const std::string hex3((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string with_wrist = hex3;
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = with_wrist.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    with_wrist.replace(at, from.size(), to);
+  };
+  replace(R"(<link name="tip"/>)", R"(<link name="tip"/><link name="lw"/>)");
+  replace(R"(<parent link="l2"/><child link="l3"/>)", R"(<parent link="l2"/><child link="lw"/>)");
+  replace(R"(<joint name="jt")", R"(<joint name="jw" type="revolute"><parent link="lw"/><child link="l3"/>
+    <axis xyz="1 0 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint><joint name="jt")");
+  const LoadedRobot r3 = loadRobotUrdfString(hex3, "hex3.urdf");
+  const LoadedRobot r4 = loadRobotUrdfString(with_wrist, "hex4.urdf");
+  ASSERT_EQ(r4.model.nq(), 4);
+  EXPECT_EQ(r4.model.links[2].mass, 0.0);
+  ASSERT_EQ(r4.warnings.size(), r3.warnings.size() + 1);
+  EXPECT_NE(r4.warnings.back().find("link 'lw': massless"), std::string::npos) << r4.warnings.back();
+  RobotLoadOptions strict;
+  strict.strict = true;
+  EXPECT_THROW(loadRobotUrdfString(with_wrist, "hex4.urdf", strict), RobotLoadError);
+  // Inertia without mass stays refused.
+  std::string inertia_only = with_wrist;
+  inertia_only.replace(inertia_only.find(R"(<link name="lw"/>)"), 17, R"(<link name="lw"><inertial><mass value="0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)");
+  expectLoadError(inertia_only, "link 'lw': mass");
+
+  KinematicsData d3(r3.model), d4(r4.model);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX<double> q = randomVector(rng, 3, -1, 1), qd = randomVector(rng, 3, -1, 1);
+    VecX<double> q4(4), qd4(4);
+    q4 << q, 0.0;
+    qd4 << qd, 0.0;
+    const BaseTwist<double> t3 = baseTwist(r3.model, d3, q, qd), t4 = baseTwist(r4.model, d4, q4, qd4);
+    computeMomentumMatrices(r3.model, d3);
+    computeMomentumMatrices(r4.model, d4);
+    EXPECT_LT((d3.Hb - d4.Hb).norm(), 1e-15 * d3.Hb.norm());
+    EXPECT_LT((d3.Hbm - d4.Hbm.leftCols(3)).norm(), 1e-15 * d3.Hbm.norm());
+    EXPECT_LT((t3.angular - t4.angular).norm(), 1e-15 * t3.angular.norm() + 1e-18);
+    EXPECT_LT((t3.linear - t4.linear).norm(), 1e-15 * t3.linear.norm() + 1e-18);
+    EXPECT_GT(d4.Hbm.col(3).norm(), 0.0);  // the wrist joint turns l3
+  }
+}
+
 TEST(Kinematics, FixedBaseTwistIsZero) {
   const RobotModel m = paperRobot();
   KinematicsData d(m);

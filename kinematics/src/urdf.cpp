@@ -275,8 +275,17 @@ class Builder {
       next = collect(child, Placement<double>::Identity(), out.model.nq() + 1, agg, last_frames, out);
       BodyInertia<double> body = agg.body();
       checkMerged(body, child->name);
-      if (!(body.mass > 0))
-        fail("link '" + child->name + "'", "mass: a moving link must have mass > 0 (got " + fmt(body.mass) + ")");
+      // A massless moving link (no <inertial>, or mass 0 over it and its fixed links) moves what
+      // hangs from it and adds nothing: the momentum equations and the inverse dynamics take it as
+      // it is (nothing divides by a link's mass). Inertia without mass is no rigid body.
+      if (body.mass == 0 && body.inertia.isZero(0.0)) {
+        const std::string msg = "link '" + child->name + "': massless (no <inertial>, or mass 0): it moves the links after it and adds no inertia";
+        if (opt_.strict) fail("link '" + child->name + "'", "massless (--strict)");
+        out.warnings.push_back(src_ + ": " + msg);
+      } else if (!(body.mass > 0)) {
+        fail("link '" + child->name + "'", "mass: a moving link must have mass > 0, or no inertia at all (got mass " +
+                                               fmt(body.mass) + " with a non-zero inertia)");
+      }
       out.model.joints.push_back(rj);
       out.model.links.push_back(body);
       for (auto& f : last_frames) out.frames.push_back(f.first);

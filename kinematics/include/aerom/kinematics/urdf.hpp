@@ -23,12 +23,15 @@
 // Validation (every message names the file, the link and the values):
 //  - errors: unreadable file, malformed XML, no revolute joint, branching, unsupported joint type,
 //    a link that is the child of two joints (a loop), a link the joints do not connect to the root
-//    (its mass would be left out), a moving link or the base with mass <= 0, a non-finite number
+//    (its mass would be left out), the base with mass <= 0, a moving link with mass < 0 or with
+//    mass 0 and an inertia (a massless link, no <inertial> or mass 0 with no inertia over it and
+//    its fixed links, is accepted with a warning: it moves its successors and adds nothing), a non-finite number
 //    (given, or made by composing placements and merging fixed links), an inertia tensor that is
 //    not positive definite, a zero joint axis, a visual size that is not finite and > 0, a colour
 //    outside [0, 1], a mesh given by a package:// or other URI;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
-//    inequality (I1 + I2 >= I3), which no rigid body has. The paper's links 2, 4 and 5 do.
+//    inequality (I1 + I2 >= I3), which no rigid body has (the paper's links 2, 4 and 5 do); a
+//    massless moving link.
 #pragma once
 
 #include <stdexcept>
@@ -41,7 +44,7 @@
 namespace aerom {
 
 struct RobotLoadOptions {
-  bool strict = false;           // triangle-inequality violations become errors
+  bool strict = false;           // the warnings (triangle inequality, massless links) become errors
   std::string end_effector;      // link or frame name; empty = default (see above)
 };
 
