@@ -68,10 +68,12 @@ PyRobot robotFromText(std::string text, const std::string& source, const RobotLo
   return out;
 }
 
-PyRobot loadRobot(const std::string& path, bool strict, const std::string& end_effector) {
+PyRobot loadRobot(const std::string& path, bool strict, const std::string& end_effector,
+                  const std::vector<std::string>& lock_joints) {
   RobotLoadOptions o;
   o.strict = strict;
   o.end_effector = end_effector;
+  o.locked_joints = lock_joints;
   // As loadRobotUrdfFile: the file's text, named by its path (which also resolves mesh paths).
   std::string text;
   try {
@@ -98,14 +100,19 @@ py::tuple robotState(const PyRobot& r) {
                                 e.change.com ? py::cast(Eigen::Vector3d(*e.change.com)) : py::none(),
                                 e.change.inertia ? py::cast(Eigen::Matrix3d(*e.change.inertia)) : py::none()));
   }
-  return py::make_tuple(1, r.urdf_text, r.source, r.options.strict, r.options.end_effector, edits);
+  return py::make_tuple(2, r.urdf_text, r.source, r.options.strict, r.options.end_effector, edits,
+                        r.options.locked_joints);
 }
 
+// Version 2 added the locked joints; version 1 (none) still loads.
 PyRobot robotFromState(const py::tuple& t) {
-  if (t.size() != 6 || t[0].cast<int>() != 1) throw py::value_error("Robot: not a pickled aerom.Robot state");
+  const int version = t.size() > 0 ? t[0].cast<int>() : 0;
+  if (!((version == 1 && t.size() == 6) || (version == 2 && t.size() == 7)))
+    throw py::value_error("Robot: not a pickled aerom.Robot state");
   RobotLoadOptions o;
   o.strict = t[3].cast<bool>();
   o.end_effector = t[4].cast<std::string>();
+  if (version == 2) o.locked_joints = t[6].cast<std::vector<std::string>>();
   PyRobot r = robotFromText(t[1].cast<std::string>(), t[2].cast<std::string>(), o);
   for (const auto& item : t[5].cast<py::list>()) {
     const auto e = item.cast<py::tuple>();
@@ -289,6 +296,7 @@ py::object pythonCase(PlanningCase c, const std::string& yaml, const std::string
   const std::string urdf = o.robot_urdf.empty() ? readTextFile(c.robot_path) : o.robot_urdf;
   PyRobot robot;
   robot.options.end_effector = c.robot->end_effector_frame;  // the frame the case chose, or its default
+  robot.options.locked_joints = c.lock_joints;
   robot.model = c.robot;
   robot.warnings = c.robot_warnings;
   LoadedRobot shapes = loadRobotUrdfString(urdf, c.robot_path, robot.options);
@@ -360,7 +368,10 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<PyRobot>(m, "Robot")
       .def(py::init(&loadRobot), py::arg("urdf"), py::arg("strict") = false, py::arg("end_effector") = "",
-           "Load a URDF; `end_effector` names the end-effector link or fixed frame (default: the chain's tip)")
+           py::arg("lock_joints") = std::vector<std::string>{},
+           "Load a URDF; `end_effector` names the end-effector link or fixed frame (default: the chain's tip); "
+           "`lock_joints` names joints held fixed at zero (rotors, fingers: the joints off the arm)")
+      .def_property_readonly("lock_joints", [](const PyRobot& r) { return r.options.locked_joints; })
       .def(py::pickle(&robotState, &robotFromState))
       .def("__repr__",
            [](const PyRobot& r) {

@@ -63,6 +63,40 @@ for c in (base_case, base_case.with_robot(edited_robot)):
     check(c2.cost(x).to_json() == c.cost(x).to_json() and c2.source == c.source and c2.inputs == c.inputs,
           f"a pickled case plans the same problem ({c.source})")
 
+# Locked joints: a quadrotor with spinning rotors and a gripper (tests/data/quad_rotors_gripper.urdf).
+QUAD = os.path.join(os.environ["AEROM_SOURCE_DIR"], "tests", "data", "quad_rotors_gripper.urdf")
+OFF_ARM = [f"rotor_{k}_joint" for k in range(4)] + ["finger_left_joint", "finger_right_joint"]
+quad = aerom.Robot(QUAD, lock_joints=OFF_ARM)
+check(quad.nq == 2 and quad.lock_joints == OFF_ARM, f"locked rotors and fingers leave the 2-joint arm ({quad!r})")
+quad_again = pickle.loads(pickle.dumps(quad.with_payload(0.1)))
+check(quad_again.nq == 2 and quad_again.lock_joints == OFF_ARM and
+      abs(quad_again.total_mass - quad.total_mass - 0.1) < 1e-15, "a pickled robot keeps its locked joints")
+try:
+    aerom.Robot(QUAD)
+    check(False, "a robot whose rotors branch off the base is refused")
+except ValueError as e:
+    check("branching tree" in str(e) and "lock" in str(e), f"the branching error says what to do: {e}")
+try:
+    aerom.Robot(QUAD, lock_joints=OFF_ARM + ["rotor_9_joint"])
+    check(False, "an unknown locked joint is refused")
+except ValueError as e:
+    check("locked joint 'rotor_9_joint'" in str(e), f"the error names the joint: {e}")
+quad_case = aerom.parse_case(f"""robot: {QUAD}
+lock_joints: {OFF_ARM}
+mode: free
+q0_deg: [0, 30]
+qf_deg: [40, -20]
+T_s: 3
+limits: {{q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 90}}
+trajectory: {{formulation: general, degree: 8}}
+""", "quad.yaml")
+quad_case2 = pickle.loads(pickle.dumps(quad_case))
+x = quad_case.straight_line()
+check(quad_case2.cost(x).to_json() == quad_case.cost(x).to_json() and quad_case2.inputs["lock_joints"] == OFF_ARM,
+      "a case with locked joints pickles")
+check(quad_case.with_robot(quad.with_payload(0.2)).cost(x).gamma1 != quad_case.cost(x).gamma1,
+      "with_robot takes a robot with locked joints")
+
 rng = np.random.default_rng(1)
 q, qd = rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)
 w, v = robot.base_twist(q, qd)

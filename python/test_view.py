@@ -169,6 +169,10 @@ def test_geometry(work):
 
 
 def canvas_pixels(driver):
+    # After two animation frames: what the page drew for the last input (a slider move) is on the
+    # canvas by then, not only requested (read at once, the slider test saw 0 pixels change, 2 runs in 4).
+    driver.execute_async_script(
+        "const done = arguments[arguments.length - 1]; requestAnimationFrame(() => requestAnimationFrame(() => done()));")
     url = driver.execute_script("return document.querySelector('#scene canvas').toDataURL('image/png')")
     from PIL import Image
     img = Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB")

@@ -142,6 +142,38 @@ TEST_F(CliTest, RobotSummaryAndStrictMode) {
   EXPECT_NE(strict.output.find("triangle inequality"), std::string::npos) << strict.output;
 }
 
+TEST_F(CliTest, LockedJointsOnEveryCommandThatLoadsARobot) {
+  // tests/data/quad_rotors_gripper.urdf: rotors and fingers branch off the arm until locked.
+  const std::string quad = test::sourcePath("tests/data/quad_rotors_gripper.urdf");
+  std::string lock;
+  for (const char* j : {"rotor_0_joint", "rotor_1_joint", "rotor_2_joint", "rotor_3_joint", "finger_left_joint",
+                        "finger_right_joint"})
+    lock += std::string(" --lock ") + j;
+  const auto refused = runAerom("robot " + quad);
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("branching tree"), std::string::npos) << refused.output;
+  const auto ok = runAerom("robot " + quad + lock);
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("joints: 2 revolute\n"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("locked (fixed at 0): 'rotor_0_joint'"), std::string::npos) << ok.output;
+  const auto typo = runAerom("robot " + quad + lock + " --lock rotor_9_joint");
+  EXPECT_NE(typo.exit_code, 0);
+  EXPECT_NE(typo.output.find("locked joint 'rotor_9_joint': no joint of that name"), std::string::npos) << typo.output;
+  const std::string states = write("quad.csv", "q1,q2,qd1,qd2\n0.1,0.2,0.3,-0.4\n");
+  const auto twist = runAerom("base-twist --robot " + quad + lock + " --states " + states);
+  EXPECT_EQ(twist.exit_code, 0) << twist.output;
+  EXPECT_NE(twist.output.find("wx,wy,wz,vx,vy,vz\n"), std::string::npos) << twist.output;
+  const std::string traj = write("quad.json", R"({"T": 2, "degree": 5, "mode": "free",
+    "control_points": [[0, 0, 0, 0.5, 0.5, 0.5], [0, 0, 0, -0.5, -0.5, -0.5]]})");
+  const auto sim = runAerom("simulate --robot " + quad + lock + " --trajectory " + traj + " --integrator magnus6 --out " +
+                            (dir_ / "sim").string());
+  EXPECT_EQ(sim.exit_code, 0) << sim.output;
+  EXPECT_NE(read((dir_ / "sim" / "summary.json").string()).find("rotor_3_joint"), std::string::npos);
+  const auto sens = runAerom("sensitivity --robot " + quad + lock + " --trajectory " + traj + " --out " +
+                             (dir_ / "sens").string());
+  EXPECT_EQ(sens.exit_code, 0) << sens.output;
+}
+
 TEST_F(CliTest, BadRobotFilesExitNonZeroNamingTheFile) {
   const auto missing = runAerom("robot " + (dir_ / "none.urdf").string());
   EXPECT_NE(missing.exit_code, 0);

@@ -509,6 +509,75 @@ TEST(UrdfLoader, AMasslessLinkIsAcceptedWithAWarningAndAddsNothing) {
   }
 }
 
+TEST(UrdfLoader, LockedJointsAreFixedOnesAtZero) {
+  // A quadrotor as simulators describe it: four continuous rotor joints on the base, a 2-joint arm
+  // and two prismatic fingers (one a mimic). Locked, it is the same file with those joints fixed.
+  std::ifstream in(test::sourcePath("tests/data/quad_rotors_gripper.urdf"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::string> off_arm = {"rotor_0_joint", "rotor_1_joint", "rotor_2_joint",
+                                            "rotor_3_joint", "finger_left_joint", "finger_right_joint"};
+  RobotLoadOptions lock;
+  lock.locked_joints = off_arm;
+  const LoadedRobot locked = loadRobotUrdfString(text, "quad.urdf", lock);
+  std::string fixed = text;
+  for (const std::string kind : {R"(type="continuous")", R"(type="prismatic")"})
+    for (auto at = fixed.find(kind); at != std::string::npos; at = fixed.find(kind)) fixed.replace(at, kind.size(), R"(type="fixed")");
+  const std::string mimic = R"(<mimic joint="finger_left_joint"/>)";
+  fixed.erase(fixed.find(mimic), mimic.size());
+  const LoadedRobot reference = loadRobotUrdfString(fixed, "quad.urdf");
+  const RobotModel &a = locked.model, &b = reference.model;
+  ASSERT_EQ(a.nq(), 2);
+  ASSERT_EQ(b.nq(), 2);
+  EXPECT_EQ(a.base.mass, b.base.mass);
+  EXPECT_EQ(a.base.inertia, b.base.inertia);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.joints[i].name, b.joints[i].name);
+    EXPECT_EQ(a.joints[i].parent_to_joint.t, b.joints[i].parent_to_joint.t);
+    EXPECT_EQ(a.joints[i].parent_to_joint.R, b.joints[i].parent_to_joint.R);
+    EXPECT_EQ(a.links[i].mass, b.links[i].mass);
+    EXPECT_EQ(a.links[i].com, b.links[i].com);
+    EXPECT_EQ(a.links[i].inertia, b.links[i].inertia);
+  }
+  EXPECT_EQ(a.end_effector_frame, "tool0");
+  EXPECT_EQ(a.link_to_end_effector.t, b.link_to_end_effector.t);
+  EXPECT_EQ(locked.frames, reference.frames);
+  EXPECT_NEAR(a.totalMass(), 1.5 + 4 * 0.02 + 0.1 + 0.08 + 0.05 + 2 * 0.01, 1e-15);
+  EXPECT_EQ(locked.collisions.size(), reference.collisions.size());
+
+  // Unlocked, the rotors branch off the base: refused, saying what to do.
+  try {
+    loadRobotUrdfString(text, "bad.urdf");
+    ADD_FAILURE() << "a branching robot was accepted";
+  } catch (const RobotLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("branching tree"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lock"), std::string::npos) << e.what();
+  }
+  const auto refused = [&](std::vector<std::string> names, const std::string& fragment) {
+    RobotLoadOptions o;
+    o.locked_joints = std::move(names);
+    try {
+      loadRobotUrdfString(text, "bad.urdf", o);
+      ADD_FAILURE() << "expected an error mentioning '" << fragment << "'";
+    } catch (const RobotLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  std::vector<std::string> typo = off_arm;
+  typo[0] = "rotor0_joint";
+  refused(typo, "locked joint 'rotor0_joint': no joint of that name");
+  std::vector<std::string> twice = off_arm;
+  twice.push_back("rotor_1_joint");
+  refused(twice, "locked joint 'rotor_1_joint': named twice");
+  std::vector<std::string> fingers_free(off_arm.begin(), off_arm.begin() + 4);
+  refused(fingers_free, "joint 'finger_left_joint': type");  // prismatic, on the chain unless locked
+  // A mimic joint on the chain is no degree of freedom of its own.
+  std::ifstream hex(test::sourcePath("tests/data/hex3.urdf"));
+  std::string follows((std::istreambuf_iterator<char>(hex)), std::istreambuf_iterator<char>());
+  const std::string j2 = R"(<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>)";
+  follows.replace(follows.find(j2), j2.size(), j2 + R"(<mimic joint="j1"/>)");
+  expectLoadError(follows, "joint 'j2': mimic");
+}
+
 TEST(Kinematics, FixedBaseTwistIsZero) {
   const RobotModel m = paperRobot();
   KinematicsData d(m);

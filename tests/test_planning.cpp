@@ -412,6 +412,49 @@ cost: {gamma1: 1, gamma2: 0}
   EXPECT_LE(near.summary.refine->accuracy.constraint_norm_reference, 1e-10);
 }
 
+TEST(Planning, LockJointsLoadsARobotWithRotorsAndFingers) {
+  const std::string text = "robot: " + test::sourcePath("tests/data/quad_rotors_gripper.urdf") + R"(
+lock_joints: [rotor_0_joint, rotor_1_joint, rotor_2_joint, rotor_3_joint, finger_left_joint, finger_right_joint]
+mode: free
+q0_deg: [0, 30]
+qf_deg: [40, -20]
+T_s: 3
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 90}
+trajectory: {formulation: general, degree: 8}
+cost: {gamma1: 1, gamma2: 0}
+refine: {candidates: 1, late_starts: 0, random_starts: 0}
+)";
+  const PlanningCase c = parsePlanningCase(text, "quad.yaml", "/");
+  EXPECT_EQ(c.robot->nq(), 2);
+  ASSERT_EQ(c.lock_joints.size(), 6u);
+  EXPECT_EQ(c.echo["lock_joints"][5], "finger_right_joint");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "within the limits");
+  EXPECT_GT(r.summary.cost.gamma1, 0.0);
+  // A name that is no joint of the robot: the field is named.
+  std::string typo = text;
+  typo.replace(typo.find("rotor_3_joint"), 13, "rotor_4_joint");
+  try {
+    parsePlanningCase(typo, "quad.yaml", "/");
+    ADD_FAILURE() << "an unknown locked joint was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("quad.yaml: lock_joints: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'rotor_4_joint'"), std::string::npos) << e.what();
+  }
+  // Without it the rotors branch off the base: the robot is refused, and the message says what to do.
+  std::string unlocked = text;
+  unlocked.erase(unlocked.find("lock_joints:"), unlocked.find("mode:") - unlocked.find("lock_joints:"));
+  try {
+    parsePlanningCase(unlocked, "quad.yaml", "/");
+    ADD_FAILURE() << "a branching robot was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lock_joints"), std::string::npos) << e.what();
+  }
+  // Cases without the field echo an empty list.
+  EXPECT_TRUE(parsePlanningCase(smallCase(), "small.yaml", "/").echo["lock_joints"].empty());
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

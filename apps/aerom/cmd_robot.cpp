@@ -43,8 +43,8 @@ void printCollisionPairs(std::ostream& o, const LoadedRobot& loaded) {
   }
 }
 
-void printRobot(const std::string& file, bool strict, const std::string& ee) {
-  RobotLoadOptions opt;
+void printRobot(const std::string& file, bool strict, const std::string& ee, const std::vector<std::string>& lock) {
+  RobotLoadOptions opt = lockedOptions(lock);
   opt.strict = strict;
   opt.end_effector = ee;
   const LoadedRobot loaded = loadRobotUrdfFile(file, opt);
@@ -59,6 +59,11 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
   o << "  bodies: " << m.nq() + 1 << " (base + " << m.nq() << " links), joints: " << m.nq() - continuous << " revolute";
   if (continuous > 0) o << ", " << continuous << " continuous";
   o << "\n";
+  if (!lock.empty()) {
+    o << "  locked (fixed at 0):";
+    for (const auto& j : lock) o << " '" << j << "'";
+    o << "\n";
+  }
   o << "  total mass: " << m.totalMass() << " kg\n";
   o << "  body 0 (base '" << m.base_link << "'): mass " << m.base.mass << " kg, inertia diag ("
     << m.base.inertia(0, 0) << ", " << m.base.inertia(1, 1) << ", " << m.base.inertia(2, 2)
@@ -101,9 +106,9 @@ void printRobot(const std::string& file, bool strict, const std::string& ee) {
   std::cout << o.str();
 }
 
-void baseTwistBatch(const std::string& robot_file, const std::string& states_file, const std::string& out_file,
-                    bool fixed) {
-  const RobotModel m = loadRobotUrdfFile(robot_file).model;
+void baseTwistBatch(const std::string& robot_file, const std::vector<std::string>& lock, const std::string& states_file,
+                    const std::string& out_file, bool fixed) {
+  const RobotModel m = loadRobotUrdfFile(robot_file, lockedOptions(lock)).model;
   const int n = m.nq();
   const CsvTable in = readCsv(states_file);
   std::vector<std::string> expected;
@@ -141,22 +146,26 @@ void baseTwistBatch(const std::string& robot_file, const std::string& states_fil
 void registerRobotCommands(CLI::App& app) {
   auto* robot = app.add_subcommand("robot", "Load a URDF, print its summary and validation findings");
   static std::string file, ee;
+  static std::vector<std::string> lock;
   static bool strict = false;
   robot->add_option("file", file, "robot URDF")->required();
-  robot->add_flag("--strict", strict, "treat physical-plausibility warnings (triangle inequality) as errors");
+  addLockOption(robot, lock);
+  robot->add_flag("--strict", strict, "treat the warnings (triangle inequality, massless links) as errors");
   robot->add_option("--end-effector", ee, "end-effector link or frame (default: tip frame of the last link)");
-  robot->callback([] { printRobot(file, strict, ee); });
+  robot->callback([] { printRobot(file, strict, ee, lock); });
 
   auto* bt = app.add_subcommand("base-twist",
                                 "Base body twist from momentum conservation for a batch of joint states");
   static std::string robot_file, states, out;
+  static std::vector<std::string> bt_lock;
   static std::string mode = "free";
   bt->add_option("--robot", robot_file, "robot URDF")->required();
+  addLockOption(bt, bt_lock);
   bt->add_option("--states", states, "CSV with header q1..qn,qd1..qdn (rad, rad/s)")->required();
   bt->add_option("--out", out, "output CSV (default: standard output)");
   bt->add_option("--mode", mode, "free (momentum conserved) or fixed (base held, zero twist)")
       ->check(CLI::IsMember({"free", "fixed"}));
-  bt->callback([] { baseTwistBatch(robot_file, states, out, mode == "fixed"); });
+  bt->callback([] { baseTwistBatch(robot_file, bt_lock, states, out, mode == "fixed"); });
 }
 
 }  // namespace aerom::app

@@ -19,12 +19,13 @@ namespace {
 struct SensArgs {
   std::string robot, trajectory, wrt = sensitivityWrtNames()[0], integrator = integratorName(SensitivityRequest{}.cvode.kind), out,
               norm = "squared";
+  std::vector<std::string> lock;  // --lock
   double rtol = SensitivityRequest{}.cvode.rtol, atol = SensitivityRequest{}.cvode.atol, fd_step = 1e-3;
   double min_digits = 4;  // the check fails below this many significant digits
 };
 
 void sensitivity(const SensArgs& a) {
-  const RobotModel model = loadRobotUrdfFile(a.robot).model;
+  const RobotModel model = loadRobotUrdfFile(a.robot, lockedOptions(a.lock)).model;
   const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
   SensitivityRequest r;
   r.wrt = wrtFromName(a.wrt);
@@ -102,7 +103,7 @@ void sensitivity(const SensArgs& a) {
     }
     mat << '\n';
   }
-  nlohmann::json summary = {{"robot", a.robot}, {"trajectory", a.trajectory}, {"wrt", a.wrt},
+  nlohmann::json summary = {{"robot", a.robot}, {"lock_joints", a.lock}, {"trajectory", a.trajectory}, {"wrt", a.wrt},
                             {"integrator", a.integrator}, {"gamma1_norm", a.norm}, {"rtol", a.rtol}, {"atol", a.atol},
                             {"fd_relative_step", a.fd_step}, {"outputs", s.outputs}, {"parameters", s.parameters},
                             {"values", std::vector<double>(s.values.data(), s.values.data() + 7)},
@@ -137,6 +138,7 @@ void registerSensitivityCommand(CLI::App& app) {
   auto* c = app.add_subcommand("sensitivity",
                                "CVODES forward sensitivities of the final base pose and Gamma_1, vs finite differences");
   c->add_option("--robot", a.robot, "robot URDF")->required();
+  addLockOption(c, a.lock);
   c->add_option("--trajectory", a.trajectory, "TRAJ.json")->required();
   c->add_option("--wrt", a.wrt, "control-points | inertia (each body's mass and principal moments)")
       ->check(CLI::IsMember(sensitivityWrtNames()));

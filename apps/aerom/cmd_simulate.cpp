@@ -15,6 +15,7 @@ namespace {
 // Defaults: IntegratorSettings' (integrators/base_pose.hpp) and kSimulateSamples, as in Python.
 struct SimulateArgs {
   std::string robot, trajectory, integrator = integratorName(IntegratorSettings{}.kind), mode, out;
+  std::vector<std::string> lock;  // --lock
   double rtol = IntegratorSettings{}.rtol, atol = IntegratorSettings{}.atol;
   int steps = IntegratorSettings{}.steps;
   long max_steps = IntegratorSettings{}.max_steps;
@@ -23,7 +24,7 @@ struct SimulateArgs {
 };
 
 void simulate(const SimulateArgs& a) {
-  const RobotModel model = loadRobotUrdfFile(a.robot).model;
+  const RobotModel model = loadRobotUrdfFile(a.robot, lockedOptions(a.lock)).model;
   const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
   IntegratorSettings s;
   s.kind = integratorFromName(a.integrator);
@@ -71,6 +72,7 @@ void simulate(const SimulateArgs& a) {
 
   nlohmann::json summary = {
       {"robot", a.robot},
+      {"lock_joints", a.lock},
       {"trajectory", a.trajectory},
       {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
       {"integrator", integratorName(s.kind)},
@@ -113,6 +115,7 @@ void registerSimulateCommand(CLI::App& app) {
   static SimulateArgs a;
   auto* c = app.add_subcommand("simulate", "Integrate the base pose along a Bezier joint trajectory");
   c->add_option("--robot", a.robot, "robot URDF")->required();
+  addLockOption(c, a.lock);
   c->add_option("--trajectory", a.trajectory, "TRAJ.json (docs/file-formats.md)")->required();
   c->add_option("--integrator", a.integrator, "one of the integrators (docs/model.md)")
       ->check(CLI::IsMember(integratorNames()));

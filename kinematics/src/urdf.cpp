@@ -219,6 +219,10 @@ class Builder {
 
   LoadedRobot build(const urdf::ModelInterface& urdf) {
     urdf_ = &urdf;
+    for (const std::string& name : opt_.locked_joints) {
+      if (!urdf.getJoint(name)) fail("locked joint '" + name + "'", "no joint of that name in the robot");
+      if (!locked_.insert(name).second) fail("locked joint '" + name + "'", "named twice");
+    }
     LoadedRobot out;
     out.model.name = urdf.getName();
     urdf::LinkConstSharedPtr root = urdf.getRoot();
@@ -386,17 +390,24 @@ class Builder {
       if (!finitePose(j->parent_to_joint_origin_transform))
         fail("joint '" + j->name + "'", "origin: non-finite value");
       const Placement<double> Tj = T * toPlacement(j->parent_to_joint_origin_transform);
-      if (j->type == urdf::Joint::FIXED) {
+      // A locked joint (RobotLoadOptions::locked_joints) is a fixed one at its zero position: its
+      // origin alone places the child, of whatever type it is.
+      if (j->type == urdf::Joint::FIXED || locked(j->name)) {
         MovingJoint sub = collect(urdf_->getLink(j->child_link_name), Tj, body, agg, frames, out);
         if (sub.joint) {
           if (next.joint) branching(link->name, next.joint->name, sub.joint->name);
           next = sub;
         }
       } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
+        if (j->mimic)
+          fail("joint '" + j->name + "'", "mimic: a joint that follows another is not a degree of freedom of its own; "
+                                          "lock it (RobotLoadOptions::locked_joints, `lock_joints` in a case file)");
         if (next.joint) branching(link->name, next.joint->name, j->name);
         next = MovingJoint{j, Tj};
       } else {
-        fail("joint '" + j->name + "'", "type: only revolute, continuous and fixed joints are supported");
+        fail("joint '" + j->name + "'", "type: only revolute, continuous and fixed joints are supported (a joint off "
+                                        "the arm, such as a gripper finger's, can be locked: RobotLoadOptions::locked_joints, "
+                                        "`lock_joints` in a case file)");
       }
     }
     return next;
@@ -471,9 +482,13 @@ class Builder {
     return (std::filesystem::path(src_).parent_path() / p).lexically_normal().string();
   }
 
+  bool locked(const std::string& joint) const { return locked_.count(joint) > 0; }
+
   [[noreturn]] void branching(const std::string& link, const std::string& a, const std::string& b) const {
     fail("link '" + link + "'", "branching tree: moving joints '" + a + "' and '" + b +
-                                    "' both continue the chain; aerom needs one serial arm");
+                                    "' both continue the chain; aerom needs one serial arm: lock the joints off "
+                                    "the arm, such as rotors' and fingers' (RobotLoadOptions::locked_joints, "
+                                    "`lock_joints` in a case file, `--lock` on the command line)");
   }
 
   void chooseEndEffector(LoadedRobot& out, const std::vector<std::pair<std::string, Placement<double>>>& last_frames) {
@@ -499,6 +514,7 @@ class Builder {
 
   std::string src_;
   RobotLoadOptions opt_;
+  std::set<std::string> locked_;  // opt_.locked_joints, checked
 };
 
 }  // namespace

@@ -237,6 +237,19 @@ class CaseParser {
     robot_path_ = overrides_.robot_path.empty() ? rp.lexically_normal().string() : overrides_.robot_path;
     eef_.emplace(top_.optionalSub("end_effector"));  // checks its keys when parsing ends, like top
     RobotLoadOptions load_options;
+    // lock_joints: [name, ...], URDF joints held fixed at zero (rotors, fingers: urdf.hpp).
+    nlohmann::json lock_echo = nlohmann::json::array();
+    if (top_.has("lock_joints")) {
+      const YAML::Node list = top_.node("lock_joints");
+      if (!list.IsSequence()) top_.fail("lock_joints", "expected a list of joint names");
+      for (size_t i = 0; i < list.size(); ++i) {
+        if (!list[i].IsScalar() || list[i].as<std::string>().empty())
+          top_.fail("lock_joints", "item " + std::to_string(i) + ": expected a joint name");
+        load_options.locked_joints.push_back(list[i].as<std::string>());
+        lock_joints_.push_back(list[i].as<std::string>());
+        lock_echo.push_back(list[i].as<std::string>());
+      }
+    }
     if (top_.has("end_effector")) {
       ee_.emplace();
       if (eef_->has("frame")) {
@@ -263,10 +276,15 @@ class CaseParser {
       robot_warnings_ = lr.warnings;
       collision_shapes_ = std::move(lr.collisions);
     } catch (const RobotLoadError& e) {
-      throw InputError(path_ + ": " + (ee_ && !ee_->frame.empty() ? "end_effector.frame" : "robot") + ": " + e.what());
+      const std::string what = e.what();
+      const char* field = what.find("locked joint '") != std::string::npos ? "lock_joints"
+                          : ee_ && !ee_->frame.empty()                    ? "end_effector.frame"
+                                                                          : "robot";
+      throw InputError(path_ + ": " + field + ": " + what);
     }
     if (ee_) ee_->frame = robot_->end_effector_frame;
     echo_["robot"] = robot_rel;
+    echo_["lock_joints"] = lock_echo;
     n_ = robot_->nq();
   }
 
@@ -839,7 +857,7 @@ class CaseParser {
     tr_->finish();
     eef_->finish();
     top_.finish();
-    return PlanningCase{path_, name_, robot_path_, robot_, robot_warnings_, std::move(*problem_),
+    return PlanningCase{path_, name_, robot_path_, lock_joints_, robot_, robot_warnings_, std::move(*problem_),
                         std::move(*refine_problem_), std::move(options_), std::move(echo_), std::move(ee_)};
   }
 
@@ -852,7 +870,7 @@ class CaseParser {
   std::vector<BodyShape> collision_shapes_;
   std::string name_, robot_path_, mode_, form_ = "paper";
   std::shared_ptr<const RobotModel> robot_;
-  std::vector<std::string> robot_warnings_;
+  std::vector<std::string> robot_warnings_, lock_joints_;
   std::optional<EndEffectorTarget> ee_;
   bool free_end_ = false, qf_given_ = false, constrain_att_ = false, constrain_pos_ = false, has_epsilon_ = false;
   int n_ = 0, degree_ = 5;

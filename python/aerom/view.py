@@ -182,7 +182,8 @@ def load_plan(directory, robot_file=None):
         raise ViewError(f"{os.path.join(directory, 'summary.json')}: robot_file: missing (a plan written before "
                         "aerom recorded it); pass the URDF with --robot")
     try:
-        robot = aerom.Robot(urdf, end_effector=summary.get("end_effector_frame", ""))
+        robot = aerom.Robot(urdf, end_effector=summary.get("end_effector_frame", ""),
+                            lock_joints=summary.get("inputs", {}).get("lock_joints", []))
     except ValueError as e:
         raise ViewError(f"robot: {e}")
     n = robot.nq

@@ -103,6 +103,7 @@ struct PlanningCase {
   std::string source;       // the file path, or the source name given to parsePlanningCase
   std::string name;         // `name` (default: the file's stem)
   std::string robot_path;   // the URDF, resolved against the case file's folder
+  std::vector<std::string> lock_joints;  // `lock_joints`: URDF joints held fixed (RobotLoadOptions::locked_joints)
   std::shared_ptr<const RobotModel> robot;
   std::vector<std::string> robot_warnings;
   PlanningProblem search_problem;  // the search's discretization

@@ -4,9 +4,10 @@
 //  - The root link is the UAV base (body 0). Its <inertial> origin may be offset and rotated: the
 //    base frame B is the root link frame translated to the base CoM (axes unchanged); every
 //    placement is re-expressed accordingly.
-//  - From the root, one serial chain of revolute (or continuous) joints. Fixed joints are merged
-//    into their parent (mass, CoM and inertia combined by the parallel-axis theorem; their frames
-//    kept as named frames). Any other joint type, or a link with two children that both lead to
+//  - From the root, one serial chain of revolute (or continuous) joints. Fixed joints, and the
+//    joints RobotLoadOptions::locked_joints names (at their zero position), are merged into their
+//    parent (mass, CoM and inertia combined by the parallel-axis theorem; their frames kept as named
+//    frames). Any other joint type, a mimic joint, or a link with two children that both lead to
 //    moving joints (a branching tree), is an error.
 //  - End effector: LoadOptions::end_effector names a moving link or a merged fixed frame on the
 //    last moving link. Default: the leaf of the fixed-joint chain hanging from the last moving
@@ -46,6 +47,11 @@ namespace aerom {
 struct RobotLoadOptions {
   bool strict = false;           // the warnings (triangle inequality, massless links) become errors
   std::string end_effector;      // link or frame name; empty = default (see above)
+  // Joints held fixed at their zero position (any type: the joint's origin alone places its
+  // child, merged like a fixed joint's): the joints off the arm, such as a multirotor's spinning
+  // rotors or a gripper's fingers, so that the rest is one serial chain. Each name must be a joint
+  // of the robot, once.
+  std::vector<std::string> locked_joints;
 };
 
 /// A URDF that cannot be turned into a valid model. what() names the file, field and reason.
