@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "aerom/kinematics.hpp"
 #include "test_support.hpp"
@@ -243,8 +246,28 @@ TEST(UrdfLoader, BadVisualsAreRefused) {
   expectRefused(R"(<visual><geometry><box size="0 1 1"/></geometry></visual>)", "box size must be finite and > 0");
   expectRefused(R"(<visual><geometry><cylinder radius="-1" length="1"/></geometry></visual>)", "cylinder radius");
   expectRefused(R"(<visual><geometry><sphere radius="0"/></geometry></visual>)", "sphere radius");
-  expectRefused(R"(<visual><geometry><mesh filename="package://robot/body.stl"/></geometry></visual>)",
+  expectRefused(R"(<visual><geometry><mesh filename="http://example.org/body.stl"/></geometry></visual>)",
                 "only file paths");
+  // package:// through ROS_PACKAGE_PATH: found in an entry that holds the package or is it.
+  const std::string package_mesh = R"(<visual><geometry><mesh filename="package://uav_description/meshes/body.stl"/></geometry></visual>)";
+  const char* saved = std::getenv("ROS_PACKAGE_PATH");
+  const std::string saved_value = saved ? saved : "";
+  unsetenv("ROS_PACKAGE_PATH");
+  expectRefused(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH (unset)");
+  const std::filesystem::path ws = std::filesystem::temp_directory_path() / ("aerom_pkg_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(ws / "src" / "uav_description" / "meshes");
+  setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (ws / "src").string()).c_str(), 1);
+  EXPECT_EQ(loadRobotUrdfString(with_visual(package_mesh), "uav.urdf").visuals[0].mesh,
+            (ws / "src" / "uav_description" / "meshes" / "body.stl").string());
+  setenv("ROS_PACKAGE_PATH", (ws / "src" / "uav_description").string().c_str(), 1);
+  EXPECT_EQ(loadRobotUrdfString(with_visual(package_mesh), "uav.urdf").visuals[0].mesh,
+            (ws / "src" / "uav_description" / "meshes" / "body.stl").string());
+  setenv("ROS_PACKAGE_PATH", (ws / "elsewhere").string().c_str(), 1);
+  expectRefused(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH ('");
+  expectRefused(R"(<visual><geometry><mesh filename="package://uav_description"/></geometry></visual>)",
+                "expected package://PACKAGE/PATH");
+  std::filesystem::remove_all(ws);
+  if (saved) setenv("ROS_PACKAGE_PATH", saved_value.c_str(), 1); else unsetenv("ROS_PACKAGE_PATH");
   expectRefused(R"(<visual><origin xyz="0 0 nan"/><geometry><sphere radius="1"/></geometry></visual>)",
                 "origin: xyz '0 0 nan': 'nan' is not a finite number");
   expectRefused(R"(<visual><geometry><sphere radius="1"/></geometry><geometry><sphere radius="2"/></geometry></visual>)",

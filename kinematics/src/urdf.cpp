@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -470,16 +471,42 @@ class Builder {
     return s;
   }
 
-  // A mesh file name as given (file:// or a path relative to the URDF's folder), as a path.
+  // A mesh file name as given (file://, package:// or a path relative to the URDF's folder), as a
+  // path.
   std::string meshPath(std::string name, const std::string& where) const {
     if (name.empty()) fail(where, "mesh filename: empty");
-    const std::string file_scheme = "file://";
+    const std::string file_scheme = "file://", package_scheme = "package://";
     if (name.rfind(file_scheme, 0) == 0) name = name.substr(file_scheme.size());
+    if (name.rfind(package_scheme, 0) == 0) return packagePath(name, name.substr(package_scheme.size()), where);
     if (name.find("://") != std::string::npos)
-      fail(where, "mesh filename '" + name + "': only file paths (absolute, relative to the URDF, or file://) are supported, not package:// or other URIs");
+      fail(where, "mesh filename '" + name + "': only file paths (absolute, relative to the URDF, file:// or package://) are supported, not other URIs");
     const std::filesystem::path p(name);
     if (p.is_absolute()) return p.string();
     return (std::filesystem::path(src_).parent_path() / p).lexically_normal().string();
+  }
+
+  // package://PKG/REST as ROS resolves it, without ROS: the folder PKG found through
+  // ROS_PACKAGE_PATH (':'-separated), each entry either that package's own folder (named PKG) or a
+  // folder holding it (ENTRY/PKG), the first that exists; ROS's recursive crawl below the entries is
+  // not done.
+  std::string packagePath(const std::string& uri, const std::string& rest, const std::string& where) const {
+    const auto slash = rest.find('/');
+    const std::string package = rest.substr(0, slash), inside = slash == std::string::npos ? "" : rest.substr(slash + 1);
+    if (package.empty() || inside.empty()) fail(where, "mesh filename '" + uri + "': expected package://PACKAGE/PATH");
+    const char* env = std::getenv("ROS_PACKAGE_PATH");
+    const std::string search = env ? env : "";
+    for (size_t begin = 0; begin <= search.size();) {
+      const size_t end = std::min(search.find(':', begin), search.size());
+      const std::filesystem::path entry(search.substr(begin, end - begin));
+      begin = end + 1;
+      if (entry.empty()) continue;
+      const std::filesystem::path folder = entry.filename() == package ? entry : entry / package;
+      std::error_code ec;
+      if (std::filesystem::is_directory(folder, ec)) return (folder / inside).lexically_normal().string();
+    }
+    fail(where, "mesh filename '" + uri + "': package '" + package + "' is in no folder of ROS_PACKAGE_PATH (" +
+                    (env ? "'" + search + "'" : std::string("unset")) +
+                    "): set it to the folder holding the package, or give the mesh as a file path");
   }
 
   bool locked(const std::string& joint) const { return locked_.count(joint) > 0; }

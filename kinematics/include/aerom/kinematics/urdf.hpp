@@ -29,7 +29,8 @@
 //    its fixed links, is accepted with a warning: it moves its successors and adds nothing), a non-finite number
 //    (given, or made by composing placements and merging fixed links), an inertia tensor that is
 //    not positive definite, a zero joint axis, a visual size that is not finite and > 0, a colour
-//    outside [0, 1], a mesh given by a package:// or other URI;
+//    outside [0, 1], a mesh given by a URI other than file:// or package:// (resolved through
+//    ROS_PACKAGE_PATH: each entry the package's folder or one holding it), or a package found in none;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
 //    inequality (I1 + I2 >= I3), which no rigid body has (the paper's links 2, 4 and 5 do); a
 //    massless moving link.
