@@ -82,7 +82,7 @@ TEST_F(PlanCli, BadCaseFilesNameTheFieldAndLeaveNothing) {
       {"T_s: 20", "T_s: 0", "T_s: must be > 0"},
       {"T_s: 20", "T_s: -1", "T_s: must be > 0"},
       {"T_s: 20", "T_s: twenty", "T_s: expected a number"},
-      {"q0_deg: [5, -10, 10, 20, -10, -20]", "q0_deg: [5, -10, 10, 20, -10, 175]", "q0_deg: joint 6 outside the limits"},
+      {"q0_deg: [5, -10, 10, 20, -10, -20]", "q0_deg: [5, -10, 10, 20, -10, 175]", "q0_deg: joint 6: 175 deg outside the limits [-170, 170] deg"},
       {"q0_deg: [5, -10, 10, 20, -10, -20]", "q0_deg: [5, -10, 10]", "q0_deg: expected a list of 6 numbers"},
       {"  particles: 6", "  particles: six", "search.particles: expected an integer"},
       {"  particles: 6", "  particle: 6", "search.particle: unknown key"},

@@ -346,9 +346,15 @@ class CaseParser {
       if (!(limits_.q_min[i] < limits_.q_max[i])) lim.fail("q_deg", "min must be below max" + j);
       if (!(limits_.qdot_max[i] > 0)) lim.fail("qdot_max_deg_s", "must be > 0" + j);
       if (!(limits_.qddot_max[i] > 0)) lim.fail("qddot_max_deg_s2", "must be > 0" + j);
-      if (q0_[i] < limits_.q_min[i] || q0_[i] > limits_.q_max[i]) top_.fail("q0_deg", "joint " + std::to_string(i + 1) + " outside the limits");
-      if (qf_given_ && (qf_[i] < limits_.q_min[i] || qf_[i] > limits_.q_max[i]))
-        top_.fail("qf_deg", "joint " + std::to_string(i + 1) + " outside the limits");
+      // The values to 12 digits, which show what decides (a limit of 1.5 rad is 85.9436692696 deg).
+      const auto outside = [&](double q) {
+        char text[160];
+        std::snprintf(text, sizeof text, "joint %d: %.12g deg outside the limits [%.12g, %.12g] deg", i + 1,
+                      q * kDegPerRad, limits_.q_min[i] * kDegPerRad, limits_.q_max[i] * kDegPerRad);
+        return std::string(text);
+      };
+      if (q0_[i] < limits_.q_min[i] || q0_[i] > limits_.q_max[i]) top_.fail("q0_deg", outside(q0_[i]));
+      if (qf_given_ && (qf_[i] < limits_.q_min[i] || qf_[i] > limits_.q_max[i])) top_.fail("qf_deg", outside(qf_[i]));
     }
     // A continuous joint has no position limit, a joint may have no torque limit: null in the echo
     // (JSON has no infinity).
