@@ -455,6 +455,23 @@ refine: {candidates: 1, late_starts: 0, random_starts: 0}
   EXPECT_TRUE(parsePlanningCase(smallCase(), "small.yaml", "/").echo["lock_joints"].empty());
 }
 
+TEST(Planning, Eq20WithoutAMotionIsRefusedNamingTheField) {
+  // q^f = q0: Eq. 20 gives 0 s (paper formulation), or 1e-8 s or so where the general
+  // formulation's straight line, fitted to the degree, moves by rounding (the plan then failed in
+  // the integration, "sample times must increase strictly").
+  for (const std::string formulation : {"paper", "general"}) {
+    std::string text = replaced(smallCase(), "qf_deg: [-10, -20, 0, 0, 0, -40]", "qf_deg: [5, -10, 10, 20, -10, -20]");
+    text = replaced(text, "T_s: 20", "T_s: eq20\ntrajectory: {formulation: " + formulation +
+                                         (formulation == "general" ? ", degree: 10}" : "}"));
+    try {
+      parsePlanningCase(text, "still.yaml", "/");
+      ADD_FAILURE() << formulation << ": eq20 without a motion was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("still.yaml: T_s: eq20 gives T = "), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

@@ -406,7 +406,13 @@ class CaseParser {
       const Eigen::VectorXd x = formulation_->straightLineDecision();
       T = minimumDuration(BezierTrajectory<double>(formulation_->controlPoints(x.data()), 1.0), limits_.qdot_max,
                           limits_.qddot_max);
-      if (!(T > 0)) top_.fail("T_s", "eq20 gives T = 0 (q0 = qf); give T_s explicitly");
+      // q0 = qf gives 0, or a rounding-level time where a straight line fitted to the degree
+      // moves by 1e-17 rad: either is no maneuver time.
+      if (!(T >= kMinManeuverTime))
+        top_.fail("T_s", "eq20 gives T = " + formatDouble(T) + " s, below " + formatDouble(kMinManeuverTime) +
+                             " s (q0_deg and qf_deg equal, or nearly): give T_s in seconds");
+      if (!(T <= kMaxManeuverTime))
+        top_.fail("T_s", "eq20 gives T = " + formatDouble(T) + " s, above " + formatDouble(kMaxManeuverTime) + " s");
     } else {
       T = top_.number("T_s");
       if (!(T > 0)) top_.fail("T_s", "must be > 0");
