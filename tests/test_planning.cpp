@@ -300,13 +300,10 @@ TEST(Planning, InverseKinematicsReturnsTheAnglesNearestTheStart) {
   EXPECT_GT(residual, 0.5);  // out of reach indeed
 }
 
-TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
-  // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
-  // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is
-  // not finite (evaluations 128-155 of the straight line's solve). Those points are refused
-  // (SLSQP backtracks), not the end of the plan: before, the first ended it with "refine: the NLP
-  // functions or their Jacobian are not finite".
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+// An 8 deg yaw re-orientation (q^f = q0) on tests/data/hex3.urdf, a robot aerom was not tuned on;
+// the tests add the integrator and the refine's settings.
+std::string hex3Reorientation() {
+  return "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
 mode: free
 q0_deg: [0, 10, 0]
 qf_deg: [0, 10, 0]
@@ -317,7 +314,16 @@ base:
 limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
 trajectory: {formulation: general, degree: 10}
 cost: {gamma1: 1, gamma2: 0}
-integrator: {method: rk4}
+)";
+}
+
+TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
+  // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
+  // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is
+  // not finite (evaluations 128-155 of the straight line's solve). Those points are refused
+  // (SLSQP backtracks), not the end of the plan: before, the first ended it with "refine: the NLP
+  // functions or their Jacobian are not finite".
+  const std::string text = hex3Reorientation() + R"(integrator: {method: rk4}
 refine: {candidates: 0, late_starts: 0, random_starts: 0, accuracy_check: false, max_evaluations: 200}
 )";
   const PlanningCase c = parsePlanningCase(text, "hex3-reorient.yaml", "/");
@@ -339,18 +345,7 @@ TEST(Planning, ACvodeSearchIsRefinedOnMagnus6AndReachesTheTarget) {
   // The same re-orientation with the search on CVODE: the refine takes Magnus6 (exact tangent
   // gradients, sixth order). On RK4, as before, four doublings of the steps left the plan 3.4e-10
   // rad from the target by the reference integration, "not reached" with default settings.
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [0, 10, 0]
-qf_deg: [0, 10, 0]
-T_s: 5
-base:
-  desired: {position_m: [0, 0, 0], rpy_deg: [0, 0, 8]}
-  constrain_attitude: true
-limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
-trajectory: {formulation: general, degree: 10}
-cost: {gamma1: 1, gamma2: 0}
-integrator: {method: cvode-adams}
+  const std::string text = hex3Reorientation() + R"(integrator: {method: cvode-adams}
 refine: {candidates: 0, late_starts: 0, random_starts: 0}
 )";
   const PlanningCase c = parsePlanningCase(text, "hex3-reorient.yaml", "/");
