@@ -467,6 +467,33 @@ TEST(Planning, Eq20WithoutAMotionIsRefusedNamingTheField) {
   }
 }
 
+TEST(Planning, APeakAttitudePlanIsCheckedAgainstTheReferencePeak) {
+  // refine.objective: peak_attitude minimizes the peak over the quadrature nodes. The accuracy
+  // check measures the peak at 1 ms samples of the reference integration and refines the nodes
+  // until the two agree to accuracy_gamma_rtol; before, it compared nothing (its reference was
+  // Gamma, 20.75, beside a node peak of 4.6734 deg; the report's 401 samples see 4.6792).
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [-60, 20, 30]
+qf_deg: [60, -30, 40]
+T_s: 3
+limits: {q_deg: robot, qdot_max_deg_s: 150, qddot_max_deg_s2: 300}
+trajectory: {formulation: general, degree: 8}
+cost: {gamma1: 1, gamma2: 0}
+refine: {objective: peak_attitude, candidates: 1, late_starts: 0, random_starts: 1}
+)";
+  const PlanReport r = planCase(parsePlanningCase(text, "hex3-peak.yaml", "/"));
+  ASSERT_TRUE(r.summary.refine);
+  const AccuracyCheck& a = r.summary.refine->accuracy;
+  EXPECT_TRUE(a.passed);
+  EXPECT_GT(a.rounds, 0);  // 12 panels miss the peak by more than 1e-4
+  EXPECT_LE(std::abs(a.objective_discrete - a.objective_reference), 1e-4 * a.objective_reference);
+  EXPECT_EQ(r.summary.refine->best.objective, a.objective_discrete);
+  // The report's own integration (CVODE, 401 samples) sees the same peak.
+  const double report_peak = r.summary.base_disturbance.peak_attitude_deg;
+  EXPECT_NEAR(a.objective_reference, report_peak, 1e-4 * report_peak);
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

@@ -672,14 +672,27 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
   return starts;
 }
 
-// Gamma and |h| of x by the reference integration (CVODE, the plan report's).
+// The refine objective and |h| of x by the reference integration (CVODE, the plan report's):
+// Gamma by its error-controlled quadrature; the peak attitude (PeakAttitude, deg) over samples
+// every kReferenceClearanceStep (1 ms: referenceClearanceTimes), where the refine's own is over
+// the quadrature nodes only.
 std::pair<double, double> referenceMeasure(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
   PlanningProblem reference = p;
   reference.integrator = referenceIntegratorSettings();
   const CostTerms<double> t = evaluateCostTerms(reference, x.data());
   Eigen::VectorXd h(constraintSize(p, o));
   if (h.size() > 0) constraints(p, o, t, h.data());
-  return {t.objective(), h.norm()};
+  if (!peakObjective(o)) return {t.objective(), h.norm()};
+  double peak = 0;
+  if (p.mode != BaseMode::Fixed) {
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+    const std::vector<double> times = referenceClearanceTimes(p.T);
+    const BasePoseSolution s = integrateBasePose(p.model(), traj, p.mode, p.base_initial, reference.integrator, times);
+    const Mat3<double> R0T = p.base_initial.attitude.normalized().toRotationMatrix().transpose();
+    for (const BasePose<double>& pose : s.pose)
+      peak = std::max(peak, logSO3<double>(Mat3<double>(R0T * pose.attitude.normalized().toRotationMatrix())).norm());
+  }
+  return {kDegPerRad * peak, h.norm()};
 }
 
 // RefineOptions::accuracy_check: measure the best by the reference integration; while it
@@ -706,8 +719,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     a.objective_reference = objective;
     a.constraint_norm_reference = h;
     const bool h_ok = !best.feasible || h <= o.accuracy_tolerance;
-    const bool gamma_ok = peakObjective(o) ||
-                          std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
+    const bool gamma_ok = std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
     a.clearance_reference = referenceClearance(current, best.x).distance;
     // The clearance counts for every best; finer windows are tried for a feasible one only (an
     // infeasible best is reported as such, and more rows would not make it feasible).

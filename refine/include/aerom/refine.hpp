@@ -113,8 +113,9 @@ struct RefineOptions {
   bool constrain_end_effector_attitude = false;  // h includes log(R_e,des^T R_e(T)) (rad)
   // The accuracy check (docs/refine.md): the best candidate is measured by the reference
   // integration (referenceIntegratorSettings: CVODE Adams, rtol 1e-12). Where its |h| exceeds
-  // accuracy_tolerance (a candidate that met h = 0 in the refine's discretization) or its Gamma
-  // differs from the refine's by more than accuracy_gamma_rtol relative, the integrator steps and
+  // accuracy_tolerance (a candidate that met h = 0 in the refine's discretization) or its objective
+  // differs from the refine's by more than accuracy_gamma_rtol relative (Gamma; with PeakAttitude
+  // the peak at 1 ms samples against the one over the nodes), the integrator steps and
   // the quadrature panels are doubled and the solve continues from that candidate, at most
   // accuracy_rounds times. "reached" needs the reference |h| within accuracy_tolerance.
   // With a collision constraint, a feasible best is also checked at 1 ms (referenceClearance):
@@ -172,8 +173,10 @@ struct AccuracyCheck {
                                       // and the clearance at least the margin (with collisions)
   int rounds = 0;                     // doublings of the discretization (each a continued solve)
   int steps = 0, panels = 0;          // the refine discretization of the final solve
-  double objective_discrete = 0;      // Gamma in that discretization
-  double objective_reference = 0;     // Gamma by the reference integration (CVODE quadrature)
+  double objective_discrete = 0;      // the refine objective in that discretization: Gamma, or
+                                      // (PeakAttitude) the peak attitude over its nodes, deg
+  double objective_reference = 0;     // the same by the reference integration: Gamma by CVODE
+                                      // quadrature, or the peak attitude at 1 ms samples, deg
   double constraint_norm_reference = 0;  // |h| by the reference integration
   int windows = 0;                    // the limit, torque and collision windows of the final solve
   // With a collision constraint: the smallest distance at 1 ms with the reference base pose
