@@ -209,6 +209,7 @@ void bindSummary(py::module_& m) {
       .def_readonly("report_integration", &PlanSummary::report_integration)
       .def_readonly("joint_torques", &PlanSummary::joint_torques)
       .def_readonly("robot_warnings", &PlanSummary::robot_warnings)
+      .def_readonly("case_warnings", &PlanSummary::case_warnings)
       .def_readonly("robot_file", &PlanSummary::robot_file)
       .def_readonly("end_effector_frame", &PlanSummary::end_effector_frame)
       .def_readonly("wall_time_s", &PlanSummary::wall_time_s)

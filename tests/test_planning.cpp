@@ -494,6 +494,40 @@ refine: {objective: peak_attitude, candidates: 1, late_starts: 0, random_starts:
   EXPECT_NEAR(a.objective_reference, report_peak, 1e-4 * report_peak);
 }
 
+TEST(Planning, ATimeShorterThanTheLimitsAllowIsSaid) {
+  // Joint 1 moves 70 deg within 60 deg/s and 90 deg/s^2, at rest at both ends: bang-coast-bang
+  // takes 70/60 + 60/90 s (the coast is reached, 70 >= 60^2/90), and no motion takes less.
+  const auto caseWith = [](double T) {
+    return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [-30, 10, 20]
+qf_deg: [40, -20, -30]
+T_s: )" + std::to_string(T) + R"(
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 90}
+trajectory: {formulation: general, degree: 8}
+refine: {candidates: 1, late_starts: 0, random_starts: 0}
+)",
+                             "short.yaml", "/");
+  };
+  int joint = -1;
+  const double least = minimumRestToRestTime(test::deg({-30, 10, 20}), test::deg({40, -20, -30}),
+                                             test::deg({60, 60, 60}), test::deg({90, 90, 90}), &joint);
+  EXPECT_NEAR(least, 70.0 / 60 + 60.0 / 90, 1e-15);
+  EXPECT_EQ(joint, 0);
+  // Short of the coast (|dq| < v^2 / a): 2 sqrt(|dq| / a).
+  EXPECT_NEAR(minimumRestToRestTime(test::deg({0}), test::deg({10}), test::deg({60}), test::deg({90})),
+              2 * std::sqrt(10.0 / 90), 1e-15);
+  const PlanningCase short_case = caseWith(0.5);
+  ASSERT_EQ(short_case.case_warnings.size(), 1u);
+  EXPECT_NE(short_case.case_warnings[0].find("short.yaml: T_s: 0.5 s is shorter than the 1.83333"), std::string::npos)
+      << short_case.case_warnings[0];
+  const PlanReport r = planCase(short_case);
+  EXPECT_FALSE(r.summary.limits.respected);  // as it must be: no plan of 0.5 s can
+  EXPECT_EQ(r.summary.toJson()["case_warnings"].size(), 1u);
+  EXPECT_TRUE(caseWith(least * 1.001).case_warnings.empty());
+  EXPECT_TRUE(parsePlanningCase(smallCase(), "small.yaml", "/").case_warnings.empty());
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

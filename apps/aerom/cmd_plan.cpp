@@ -32,7 +32,8 @@ void planCommand(const PlanArgs& a) {
   OutputDir(a.out).check();  // a refused --out is said before the plan, not after it
   PlanningCase c = loadPlanningCase(a.case_path, ov);
   if (!a.quiet)
-    for (const auto& w : c.robot_warnings) std::cerr << "warning: " << w << "\n";
+    for (const auto& ws : {&c.robot_warnings, &c.case_warnings})
+      for (const auto& w : *ws) std::cerr << "warning: " << w << "\n";
   const auto t0 = std::chrono::steady_clock::now();
   // Progress on stderr: one rewritten line on a terminal, plain newline-terminated lines otherwise
   // (a log file gets a line every 25 search iterations and every 25 refine evaluations).

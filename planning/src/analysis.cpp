@@ -196,6 +196,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
                           drift.quaternion_norm_drift};
   s.joint_torques = jointTorqueReport(model, traj, p.mode, samples, torque_peaks, p.limits);
   s.robot_warnings = c.robot_warnings;
+  s.case_warnings = c.case_warnings;
   s.robot_file = std::filesystem::absolute(c.robot_path).lexically_normal().string();
   s.end_effector_frame = model.end_effector_frame;
   s.wall_time_s = {r.search_seconds, r.refine_seconds, wall_seconds};

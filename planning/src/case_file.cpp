@@ -420,6 +420,15 @@ class CaseParser {
         top_.fail("T_s", "must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s");
     }
     echo_["T_s"] = T;
+    if (qf_given_) {
+      int joint = 0;
+      const double least = minimumRestToRestTime(q0_, qf_, limits_.qdot_max, limits_.qddot_max, &joint);
+      if (T < least * (1 - 1e-12))
+        case_warnings_.push_back(path_ + ": T_s: " + formatDouble(T) + " s is shorter than the " + formatDouble(least) +
+                                 " s any motion from q0_deg to qf_deg within limits.qdot_max_deg_s and "
+                                 "qddot_max_deg_s2 needs (joint " + std::to_string(joint + 1) +
+                                 ", at rest at both ends): the plan cannot respect the limits");
+    }
     problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);
     problem_->mode = mode_ == "free" ? BaseMode::Free : BaseMode::Fixed;
     problem_->limits = limits_;
@@ -869,7 +878,7 @@ class CaseParser {
     tr_->finish();
     eef_->finish();
     top_.finish();
-    return PlanningCase{path_, name_, robot_path_, lock_joints_, robot_, robot_warnings_, std::move(*problem_),
+    return PlanningCase{path_, name_, robot_path_, lock_joints_, robot_, robot_warnings_, case_warnings_, std::move(*problem_),
                         std::move(*refine_problem_), std::move(options_), std::move(echo_), std::move(ee_)};
   }
 
@@ -882,7 +891,7 @@ class CaseParser {
   std::vector<BodyShape> collision_shapes_;
   std::string name_, robot_path_, mode_, form_ = "paper";
   std::shared_ptr<const RobotModel> robot_;
-  std::vector<std::string> robot_warnings_, lock_joints_;
+  std::vector<std::string> robot_warnings_, lock_joints_, case_warnings_;
   std::optional<EndEffectorTarget> ee_;
   bool free_end_ = false, qf_given_ = false, constrain_att_ = false, constrain_pos_ = false, has_epsilon_ = false;
   int n_ = 0, degree_ = 5;
@@ -914,6 +923,26 @@ PlanningCase parsePlanningCase(const std::string& yaml, const std::string& sourc
     throw InputError(source_name + ": not valid YAML: " + e.what());
   }
   return parseCase(root, source_name, base_dir, overrides);
+}
+
+double minimumRestToRestTime(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, const Eigen::VectorXd& qdot_max,
+                             const Eigen::VectorXd& qddot_max, int* joint) {
+  const Eigen::Index n = q0.size();
+  if (qf.size() != n || qdot_max.size() != n || qddot_max.size() != n)
+    throw std::invalid_argument("minimumRestToRestTime: q0, qf and the limits need one entry per joint");
+  double least = 0;
+  if (joint) *joint = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(qdot_max[i] > 0) || !(qddot_max[i] > 0))
+      throw std::invalid_argument("minimumRestToRestTime: limits must be > 0 (joint " + std::to_string(i + 1) + ")");
+    const double d = std::abs(qf[i] - q0[i]), v = qdot_max[i], a = qddot_max[i];
+    const double t = d >= v * v / a ? d / v + v / a : 2 * std::sqrt(d / a);
+    if (t > least) {
+      least = t;
+      if (joint) *joint = static_cast<int>(i);
+    }
+  }
+  return least;
 }
 
 PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& overrides) {

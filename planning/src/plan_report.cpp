@@ -230,6 +230,7 @@ nlohmann::json PlanSummary::toJson() const {
       {"report_integration", reportIntegrationJson(report_integration)},
       {"joint_torques", jointTorquesJson(joint_torques)},
       {"robot_warnings", robot_warnings},
+      {"case_warnings", case_warnings},
       {"robot_file", robot_file},
       {"end_effector_frame", end_effector_frame},
       {"wall_time_s", {{"search", wall_time_s.search}, {"refine", wall_time_s.refine}, {"total", wall_time_s.total}}}};

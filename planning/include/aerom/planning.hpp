@@ -106,12 +106,23 @@ struct PlanningCase {
   std::vector<std::string> lock_joints;  // `lock_joints`: URDF joints held fixed (RobotLoadOptions::locked_joints)
   std::shared_ptr<const RobotModel> robot;
   std::vector<std::string> robot_warnings;
+  // Findings about the case itself, each naming the file and field: a T_s shorter than any motion
+  // within the limits needs (minimumRestToRestTime).
+  std::vector<std::string> case_warnings;
   PlanningProblem search_problem;  // the search's discretization
   PlanningProblem refine_problem;  // the refine's (finer), also used for the reports
   PlanOptions options;
   nlohmann::json echo;      // every input as used (defaults filled in), for the report
   std::optional<EndEffectorTarget> end_effector;
 };
+
+/// The least time in which joint motions from q0 to qf, at rest at both ends (the Bezier
+/// formulations pin qdot and qddot to 0 there), can keep |qdot| <= qdot_max and |qddot| <= qddot_max
+/// (rad, rad/s, rad/s^2): per joint the bang-coast-bang time, |dq| / v + v / a where
+/// |dq| >= v^2 / a, else 2 sqrt(|dq| / a) (the time-optimal profile of a double integrator); the
+/// largest over the joints, with its index in `joint`. No motion of a shorter T respects the limits.
+double minimumRestToRestTime(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, const Eigen::VectorXd& qdot_max,
+                             const Eigen::VectorXd& qddot_max, int* joint = nullptr);
 
 /// The naive baseline of an end-effector case: the same case planned to the fixed-base inverse
 /// kinematics of the target as q^f (end fixed, the target only measured).

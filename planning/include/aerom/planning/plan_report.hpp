@@ -190,6 +190,7 @@ struct PlanSummary {
   ReportIntegration report_integration;
   JointTorqueReport joint_torques;
   std::vector<std::string> robot_warnings;
+  std::vector<std::string> case_warnings;  // PlanningCase::case_warnings
   std::string robot_file, end_effector_frame;  // what a viewer needs to draw the plan
   WallTimes wall_time_s;
   std::optional<CollisionReport> collision;
