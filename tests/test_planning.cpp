@@ -320,9 +320,9 @@ cost: {gamma1: 1, gamma2: 0}
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is
-  // not finite (evaluations 128-155 of the straight line's solve). Those points are refused
-  // (SLSQP backtracks), not the end of the plan: before, the first ended it with "refine: the NLP
-  // functions or their Jacobian are not finite".
+  // not finite (evaluations 128-155 of the straight line's solve, counted by a print made by
+  // hand). Those points are refused (SLSQP backtracks), not the end of the plan: before, the first
+  // ended it with "refine: the NLP functions or their Jacobian are not finite".
   const std::string text = hex3Reorientation() + R"(integrator: {method: rk4}
 refine: {candidates: 0, late_starts: 0, random_starts: 0, accuracy_check: false, max_evaluations: 200}
 )";

@@ -1,7 +1,9 @@
 #include "aerom/integrators/bezier.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 namespace aerom {
@@ -100,6 +102,26 @@ double minimumDuration(const BezierTrajectory<double>& curve, const Eigen::Vecto
     T = std::max(T, std::sqrt(b.qddot.absMax() / qddot_max[i]));
   }
   return T;
+}
+
+double minimumRestToRestTime(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, const Eigen::VectorXd& qdot_max,
+                             const Eigen::VectorXd& qddot_max, int* joint) {
+  const Eigen::Index n = q0.size();
+  if (qf.size() != n || qdot_max.size() != n || qddot_max.size() != n)
+    throw std::invalid_argument("minimumRestToRestTime: q0, qf and the limits need one entry per joint");
+  double least = 0;
+  if (joint) *joint = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(qdot_max[i] > 0) || !(qddot_max[i] > 0))
+      throw std::invalid_argument("minimumRestToRestTime: limits must be > 0 (joint " + std::to_string(i + 1) + ")");
+    const double d = std::abs(qf[i] - q0[i]), v = qdot_max[i], a = qddot_max[i];
+    const double t = d >= v * v / a ? d / v + v / a : 2 * std::sqrt(d / a);
+    if (t > least) {
+      least = t;
+      if (joint) *joint = static_cast<int>(i);
+    }
+  }
+  return least;
 }
 
 Eigen::MatrixXd elevateDegree(const Eigen::MatrixXd& P, int new_degree) {

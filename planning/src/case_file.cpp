@@ -238,18 +238,16 @@ class CaseParser {
     eef_.emplace(top_.optionalSub("end_effector"));  // checks its keys when parsing ends, like top
     RobotLoadOptions load_options;
     // lock_joints: [name, ...], URDF joints held fixed at zero (rotors, fingers: urdf.hpp).
-    nlohmann::json lock_echo = nlohmann::json::array();
     if (top_.has("lock_joints")) {
       const YAML::Node list = top_.node("lock_joints");
       if (!list.IsSequence()) top_.fail("lock_joints", "expected a list of joint names");
       for (size_t i = 0; i < list.size(); ++i) {
         if (!list[i].IsScalar() || list[i].as<std::string>().empty())
           top_.fail("lock_joints", "item " + std::to_string(i) + ": expected a joint name");
-        load_options.locked_joints.push_back(list[i].as<std::string>());
         lock_joints_.push_back(list[i].as<std::string>());
-        lock_echo.push_back(list[i].as<std::string>());
       }
     }
+    load_options.locked_joints = lock_joints_;
     if (top_.has("end_effector")) {
       ee_.emplace();
       if (eef_->has("frame")) {
@@ -284,7 +282,7 @@ class CaseParser {
     }
     if (ee_) ee_->frame = robot_->end_effector_frame;
     echo_["robot"] = robot_rel;
-    echo_["lock_joints"] = lock_echo;
+    echo_["lock_joints"] = nlohmann::json(lock_joints_);
     n_ = robot_->nq();
   }
 
@@ -400,24 +398,24 @@ class CaseParser {
   // Eq. 20). Then the search's problem, which the later sections fill.
   void readDuration() {
     double T;
-    if (top_.isText("T_s")) {
+    const bool eq20 = top_.isText("T_s");
+    if (eq20) {
       if (top_.text("T_s") != "eq20") top_.fail("T_s", "expected a number of seconds or 'eq20'");
       if (!qf_given_) top_.fail("T_s", "eq20 needs qf_deg (the straight line's end)");
       const Eigen::VectorXd x = formulation_->straightLineDecision();
       T = minimumDuration(BezierTrajectory<double>(formulation_->controlPoints(x.data()), 1.0), limits_.qdot_max,
                           limits_.qddot_max);
-      // q0 = qf gives 0, or a rounding-level time where a straight line fitted to the degree
-      // moves by 1e-17 rad: either is no maneuver time.
-      if (!(T >= kMinManeuverTime))
-        top_.fail("T_s", "eq20 gives T = " + formatDouble(T) + " s, below " + formatDouble(kMinManeuverTime) +
-                             " s (q0_deg and qf_deg equal, or nearly): give T_s in seconds");
-      if (!(T <= kMaxManeuverTime))
-        top_.fail("T_s", "eq20 gives T = " + formatDouble(T) + " s, above " + formatDouble(kMaxManeuverTime) + " s");
     } else {
       T = top_.number("T_s");
       if (!(T > 0)) top_.fail("T_s", "must be > 0");
-      if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
-        top_.fail("T_s", "must be in [" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s");
+    }
+    // One range for both. eq20 with q0 = qf gives 0, or a rounding-level time where a straight
+    // line fitted to the degree moves by 1e-17 rad.
+    if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime)) {
+      const std::string range = "[" + formatDouble(kMinManeuverTime) + ", " + formatDouble(kMaxManeuverTime) + "] s";
+      top_.fail("T_s", eq20 ? "eq20 gives T = " + formatDouble(T) + " s, outside " + range +
+                                  " (q0_deg and qf_deg equal, or nearly?): give T_s in seconds"
+                            : "must be in " + range);
     }
     echo_["T_s"] = T;
     if (qf_given_) {
@@ -923,26 +921,6 @@ PlanningCase parsePlanningCase(const std::string& yaml, const std::string& sourc
     throw InputError(source_name + ": not valid YAML: " + e.what());
   }
   return parseCase(root, source_name, base_dir, overrides);
-}
-
-double minimumRestToRestTime(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, const Eigen::VectorXd& qdot_max,
-                             const Eigen::VectorXd& qddot_max, int* joint) {
-  const Eigen::Index n = q0.size();
-  if (qf.size() != n || qdot_max.size() != n || qddot_max.size() != n)
-    throw std::invalid_argument("minimumRestToRestTime: q0, qf and the limits need one entry per joint");
-  double least = 0;
-  if (joint) *joint = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(qdot_max[i] > 0) || !(qddot_max[i] > 0))
-      throw std::invalid_argument("minimumRestToRestTime: limits must be > 0 (joint " + std::to_string(i + 1) + ")");
-    const double d = std::abs(qf[i] - q0[i]), v = qdot_max[i], a = qddot_max[i];
-    const double t = d >= v * v / a ? d / v + v / a : 2 * std::sqrt(d / a);
-    if (t > least) {
-      least = t;
-      if (joint) *joint = static_cast<int>(i);
-    }
-  }
-  return least;
 }
 
 PlanningCase loadPlanningCase(const std::string& path, const CaseOverrides& overrides) {

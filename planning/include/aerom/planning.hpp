@@ -116,14 +116,6 @@ struct PlanningCase {
   std::optional<EndEffectorTarget> end_effector;
 };
 
-/// The least time in which joint motions from q0 to qf, at rest at both ends (the Bezier
-/// formulations pin qdot and qddot to 0 there), can keep |qdot| <= qdot_max and |qddot| <= qddot_max
-/// (rad, rad/s, rad/s^2): per joint the bang-coast-bang time, |dq| / v + v / a where
-/// |dq| >= v^2 / a, else 2 sqrt(|dq| / a) (the time-optimal profile of a double integrator); the
-/// largest over the joints, with its index in `joint`. No motion of a shorter T respects the limits.
-double minimumRestToRestTime(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, const Eigen::VectorXd& qdot_max,
-                             const Eigen::VectorXd& qddot_max, int* joint = nullptr);
-
 /// The naive baseline of an end-effector case: the same case planned to the fixed-base inverse
 /// kinematics of the target as q^f (end fixed, the target only measured).
 PlanningCase naiveBaselineCase(const PlanningCase& c);
