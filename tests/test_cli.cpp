@@ -130,6 +130,16 @@ TEST_F(CliTest, RobotSummaryAndStrictMode) {
   EXPECT_NE(ok.output.find("end effector: 'tool0'"), std::string::npos);
   EXPECT_NE(ok.output.find("3 warning(s)"), std::string::npos);
   EXPECT_NE(ok.output.find("joints: 6 revolute\n"), std::string::npos) << ok.output;
+  // The whole inertia tensor: the example base has products of inertia (the URDF's ixy, ixz, iyz),
+  // which a diagonal alone hid.
+  EXPECT_NE(ok.output.find("mass 80 kg, inertia (ixx, iyy, izz; ixy, ixz, iyz) (44, 43, 26; 0.3, 0.4, 0.3) kg m^2"),
+            std::string::npos)
+      << ok.output;
+  // link1's URDF tensor (5.2e-3, 7.6e-3, 3.5e-3; 1.9e-5, 2.3e-4, 2.8e-5) in its inertial frame,
+  // turned into the link axes by the inertial origin's roll of 90 deg.
+  EXPECT_NE(ok.output.find("(0.0052, 0.0035, 0.0076; -0.00023, 1.9e-05, -2.8e-05) kg m^2 about its CoM, link axes"),
+            std::string::npos)
+      << ok.output;
   // A continuous joint is counted as such, not as a revolute one.
   std::string urdf = read(kRobot);
   const std::string revolute = "type=\"revolute\"";

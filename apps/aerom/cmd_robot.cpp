@@ -65,14 +65,21 @@ void printRobot(const std::string& file, bool strict, const std::string& ee, con
     o << "\n";
   }
   o << "  total mass: " << m.totalMass() << " kg\n";
-  o << "  body 0 (base '" << m.base_link << "'): mass " << m.base.mass << " kg, inertia diag ("
-    << m.base.inertia(0, 0) << ", " << m.base.inertia(1, 1) << ", " << m.base.inertia(2, 2)
-    << ") kg m^2 about its CoM (base frame origin)\n";
+  // The whole tensor: a base whose URDF inertia has products (or an inertial rpy, or fixed links
+  // merged into it) is not diagonal in the base axes.
+  const auto inertia = [](const Mat3<double>& I) {
+    std::ostringstream s;
+    s << "inertia (ixx, iyy, izz; ixy, ixz, iyz) (" << I(0, 0) << ", " << I(1, 1) << ", " << I(2, 2) << "; " << I(0, 1)
+      << ", " << I(0, 2) << ", " << I(1, 2) << ") kg m^2 about its CoM";
+    return s.str();
+  };
+  o << "  body 0 (base '" << m.base_link << "'): mass " << m.base.mass << " kg, " << inertia(m.base.inertia)
+    << " (the base frame's origin), base axes\n";
   for (int i = 0; i < m.nq(); ++i) {
     const auto& j = m.joints[i];
     const auto& b = m.links[i];
     o << "  body " << i + 1 << " ('" << j.child_link << "'): mass " << b.mass << " kg, CoM (" << b.com.x() << ", "
-      << b.com.y() << ", " << b.com.z() << ") m in link frame\n";
+      << b.com.y() << ", " << b.com.z() << ") m in link frame, " << inertia(b.inertia) << ", link axes\n";
     o << "    joint '" << j.name << "': axis (" << j.axis.x() << ", " << j.axis.y() << ", " << j.axis.z()
       << "), limits [" << j.lower * kDegPerRad << ", " << j.upper * kDegPerRad << "] deg";
     if (j.velocity_limit > 0) o << ", velocity " << j.velocity_limit << " rad/s";
