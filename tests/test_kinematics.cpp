@@ -532,6 +532,60 @@ TEST(UrdfLoader, AMasslessLinkIsAcceptedWithAWarningAndAddsNothing) {
   }
 }
 
+TEST(UrdfLoader, AFloatingJointFromABareRootIsTheBasesOwnFreedom) {
+  // A simulator's file: a bare "world" link and a floating joint to the UAV body. aerom models the
+  // base's six degrees of freedom itself, so the body is the base and the model is the file's
+  // without the two, bit for bit (the joint's origin, a starting pose, is dropped).
+  std::ifstream in(test::sourcePath("tests/data/hex3.urdf"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string world = R"(<link name="world"/>
+    <joint name="world_to_body" type="floating"><parent link="world"/><child link="body"/>
+      <origin xyz="1 2 3" rpy="0.1 0.2 0.3"/></joint>)";
+  std::string floating = text;
+  floating.insert(floating.find("<link name=\"body\">"), world);
+  const LoadedRobot a = loadRobotUrdfString(floating, "floating.urdf");
+  const LoadedRobot b = loadRobotUrdfString(text, "hex3.urdf");
+  ASSERT_EQ(a.model.nq(), 3);
+  EXPECT_EQ(a.model.base_link, "body");
+  EXPECT_EQ(a.model.base.mass, b.model.base.mass);
+  EXPECT_EQ(a.model.base.inertia, b.model.base.inertia);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.model.joints[i].parent_to_joint.t, b.model.joints[i].parent_to_joint.t);
+    EXPECT_EQ(a.model.joints[i].parent_to_joint.R, b.model.joints[i].parent_to_joint.R);
+    EXPECT_EQ(a.model.joints[i].axis, b.model.joints[i].axis);
+    EXPECT_EQ(a.model.links[i].inertia, b.model.links[i].inertia);
+  }
+  EXPECT_EQ(a.frames, b.frames);
+  ASSERT_EQ(a.warnings.size(), b.warnings.size() + 1);
+  EXPECT_NE(a.warnings.back().find("joint 'world_to_body': floating, from the bare root link 'world'"), std::string::npos)
+      << a.warnings.back();
+  const auto refused = [](const std::string& urdf, const RobotLoadOptions& o, const std::string& fragment) {
+    try {
+      loadRobotUrdfString(urdf, "bad.urdf", o);
+      ADD_FAILURE() << "expected an error mentioning '" << fragment << "'";
+    } catch (const RobotLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  RobotLoadOptions strict;
+  strict.strict = true;
+  refused(floating, strict, "joint 'world_to_body': floating, from the bare root link 'world'");
+  // Locked, it is a fixed joint: the root is merged into the base, the joint's origin kept.
+  RobotLoadOptions lock;
+  lock.locked_joints = {"world_to_body"};
+  const LoadedRobot locked = loadRobotUrdfString(floating, "floating.urdf", lock);
+  EXPECT_EQ(locked.model.base_link, "world");
+  EXPECT_EQ(locked.model.base.mass, b.model.base.mass);
+  // A root that is not bare (a shape on it), and a floating joint on the chain, are refused.
+  std::string shaped = floating;
+  shaped.replace(shaped.find(R"(<link name="world"/>)"), 20,
+                 R"(<link name="world"><visual><geometry><sphere radius="1"/></geometry></visual></link>)");
+  refused(shaped, {}, "joint 'world_to_body': type: floating: the one floating joint aerom takes is the base's own");
+  std::string on_chain = text;
+  on_chain.replace(on_chain.find(R"(<joint name="j2" type="revolute">)"), 33, R"(<joint name="j2" type="floating">)");
+  refused(on_chain, {}, "joint 'j2': type: floating");
+}
+
 TEST(UrdfLoader, LockedJointsAreFixedOnesAtZero) {
   // A quadrotor as simulators describe it: four continuous rotor joints on the base, a 2-joint arm
   // and two prismatic fingers (one a mimic). Locked, it is the same file with those joints fixed.

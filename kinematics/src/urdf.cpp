@@ -228,6 +228,20 @@ class Builder {
     out.model.name = urdf.getName();
     urdf::LinkConstSharedPtr root = urdf.getRoot();
     if (!root) fail("robot", "has no root link");
+    // A floating joint from a bare root link (a "world" with nothing else on it, as files written
+    // for a simulator have) is the base's own six degrees of freedom, which aerom models itself:
+    // its child is the base, and the joint's origin is no more than a starting pose (the case
+    // file gives that).
+    // (Locked, it is a fixed joint like any other: the root is merged into the base.)
+    if (const urdf::JointConstSharedPtr j = rootFloatingJoint(*root); j && !locked(j->name)) {
+      const std::string msg = "floating, from the bare root link '" + root->name +
+                              "': the base's own freedom, which aerom models; the base is its child '" +
+                              j->child_link_name + "' (the root and the joint's origin are dropped)";
+      if (opt_.strict) fail("joint '" + j->name + "'", msg + " (--strict: remove the two, or lock the joint)");
+      out.warnings.push_back(src_ + ": joint '" + j->name + "': " + msg);
+      root = urdf.getLink(j->child_link_name);
+      dropped_root_ = j->parent_link_name;
+    }
     out.model.base_link = root->name;
 
     // Body 0: the root link and everything fixed to it.
@@ -299,10 +313,10 @@ class Builder {
     // urdfdom finds the root among the links without a parent joint. Links that hang only from
     // each other (a loop apart from the tree) have one each, so it passes them over, and the walk
     // from the root never meets them: their mass would be left out without a word.
-    if (out.frames.size() != urdf.links_.size()) {
+    if (out.frames.size() + (dropped_root_.empty() ? 0 : 1) != urdf.links_.size()) {
       const std::set<std::string> reached(out.frames.begin(), out.frames.end());
       for (const auto& [name, link] : urdf.links_)
-        if (!reached.count(name))
+        if (!reached.count(name) && name != dropped_root_)
           fail("link '" + name + "'", "not connected to the root link '" + root->name +
                                           "' by the joints (it is in, or hangs from, a loop of links apart from the tree)");
     }
@@ -323,6 +337,16 @@ class Builder {
 
  private:
   const urdf::ModelInterface* urdf_ = nullptr;
+  std::string dropped_root_;  // the bare root link above a floating joint, if any (rootFloatingJoint)
+
+  // The floating joint of a root link with nothing else: no mass, no shapes, that joint its only
+  // one. Null if the root is not such a link.
+  static urdf::JointConstSharedPtr rootFloatingJoint(const urdf::Link& root) {
+    if (root.child_joints.size() != 1 || root.child_joints[0]->type != urdf::Joint::FLOATING) return nullptr;
+    if ((root.inertial && root.inertial->mass != 0) || !root.visual_array.empty() || !root.collision_array.empty())
+      return nullptr;
+    return root.child_joints[0];
+  }
 
   [[noreturn]] void fail(const std::string& where, const std::string& why) const {
     throw RobotLoadError(src_ + ": " + where + ": " + why);
@@ -406,6 +430,9 @@ class Builder {
         if (next.joint) branching(link->name, next.joint->name, j->name);
         next = MovingJoint{j, Tj};
       } else {
+        if (j->type == urdf::Joint::FLOATING)
+          fail("joint '" + j->name + "'", "type: floating: the one floating joint aerom takes is the base's own, from a bare "
+                                          "root link (no mass, no shapes, no other joint) to the base");
         fail("joint '" + j->name + "'", "type: only revolute, continuous and fixed joints are supported (a joint off "
                                         "the arm, such as a gripper finger's, can be locked: RobotLoadOptions::locked_joints, "
                                         "`lock_joints` in a case file)");

@@ -4,6 +4,9 @@
 //  - The root link is the UAV base (body 0). Its <inertial> origin may be offset and rotated: the
 //    base frame B is the root link frame translated to the base CoM (axes unchanged); every
 //    placement is re-expressed accordingly.
+//  - A floating joint from a bare root link (no mass, no shapes, no other joint: the "world" of
+//    a simulator's file) is the base's own freedom: its child is taken as the root, and the bare
+//    link and the joint's origin are dropped (a warning). Locked, it is a fixed joint instead.
 //  - From the root, one serial chain of revolute (or continuous) joints. Fixed joints, and the
 //    joints RobotLoadOptions::locked_joints names (at their zero position), are merged into their
 //    parent (mass, CoM and inertia combined by the parallel-axis theorem; their frames kept as named
@@ -33,7 +36,7 @@
 //    ROS_PACKAGE_PATH: each entry the package's folder or one holding it), or a package found in none;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
 //    inequality (I1 + I2 >= I3), which no rigid body has (the paper's links 2, 4 and 5 do); a
-//    massless moving link.
+//    massless moving link; a floating joint from a bare root, dropped.
 #pragma once
 
 #include <stdexcept>
