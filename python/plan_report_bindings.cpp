@@ -97,6 +97,8 @@ void bindSections(py::module_& m) {
       .def_readonly("constraint_norm", &RefinedCandidate::constraint_norm)
       .def_readonly("objective", &RefinedCandidate::objective)
       .def_readonly("gamma", &RefinedCandidate::gamma)
+      .def_readonly("steps", &RefinedCandidate::steps)
+      .def_readonly("panels", &RefinedCandidate::panels)
       .def_readonly("violation", &RefinedCandidate::violation)
       .def_readonly("limit_violation", &RefinedCandidate::limit_violation)
       .def_readonly("feasible", &RefinedCandidate::feasible)

@@ -223,6 +223,9 @@ check(acc.windows == sj["refine"]["accuracy_check"]["windows"] and acc.windows >
       acc.clearance_reference == float("inf") and "clearance_reference_m" not in sj["refine"]["accuracy_check"],
       "AccuracyCheck: windows, and no clearance without constraints.collision")
 best = summary.refine.best
+check(best.steps == acc.steps and best.panels == acc.panels and
+      [c.steps for c in summary.refine.candidates] == [c["steps"] for c in sj["refine"]["candidates"]],
+      "RefinedCandidate.steps/panels: the winner's are the accuracy check's, as in summary.json")
 # A case with an edited robot names the edit in its errors (the case file alone was blamed).
 heavy = case.with_robot(robot.with_body(6, mass=robot.body(6)["mass"] * 2))
 check(heavy.source == "py-small.yaml (robot from Case.with_robot)", "with_robot names the edit: " + heavy.source)

@@ -285,9 +285,10 @@ TEST(Planning, InverseKinematicsReturnsTheAnglesNearestTheStart) {
     EXPECT_GE(q[i], limits.q_min[i]);
     EXPECT_LE(q[i], limits.q_max[i]);
     // Nearest the start: no whole turn back towards q0 stays within the limits.
-    if (std::abs(q[i] - q0[i]) > kPi)
+    if (std::abs(q[i] - q0[i]) > kPi) {
       EXPECT_TRUE(q[i] - 2 * kPi * std::copysign(1.0, q[i] - q0[i]) < limits.q_min[i] ||
                   q[i] - 2 * kPi * std::copysign(1.0, q[i] - q0[i]) > limits.q_max[i]) << "joint " << i;
+    }
   }
   EXPECT_LT(std::abs(q[5] - q0[5]), kPi);
   // The residual reported is the one of the angles returned (forward kinematics on a fixed base).

@@ -436,6 +436,13 @@ TEST(Refine, AccuracyCheckRaisesTheDiscretizationUntilTheReferenceAgrees) {
   const RefineResult r = refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
   EXPECT_GT(r.accuracy.rounds, 0);
   EXPECT_GT(r.accuracy.steps, p.integrator.steps);
+  // Each candidate says the discretization its objective is measured in: the winner's is the
+  // continuation's, the others' the refine's own (so the list compares only at equal steps).
+  EXPECT_EQ(r.best.steps, r.accuracy.steps);
+  EXPECT_EQ(r.best.panels, r.accuracy.panels);
+  EXPECT_NEAR(r.best.objective, r.accuracy.objective_discrete, 1e-12 * r.best.objective);
+  for (const RefinedCandidate& c : r.all)
+    if (c.label != r.best.label) EXPECT_EQ(c.steps, p.integrator.steps) << c.label;
   const CostTerms<double> after = evaluateCostTerms(reference, r.best.x.data());
   EXPECT_TRUE(r.reached) << r.verdict;
   EXPECT_LE(after.base_error.tail<3>().norm(), o.accuracy_tolerance);

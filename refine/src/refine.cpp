@@ -458,6 +458,8 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
   const Fitness f = evaluateFitness(p, fitness, c.x.data());
   c.gamma = f.objective;
   c.violation = f.violation;
+  c.steps = p.integrator.steps;
+  c.panels = p.quadrature.panels;
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
   c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
   c.constraint_norm = refineConstraints(p, o, c.x).norm();

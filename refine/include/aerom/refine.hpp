@@ -156,6 +156,9 @@ struct RefinedCandidate {
   double constraint_norm = 0;          // |h(x)|
   double objective = 0;                // the refine objective (Cost: Gamma; PeakAttitude: deg)
   double gamma = 0;                    // Gamma in the problem's norm
+  int steps = 0, panels = 0;           // the discretization objective and gamma are measured in
+                                       // (the refine's; finer for a candidate the accuracy check
+                                       // continued, so candidates compare only at equal steps)
   double violation = 0;                // the search fitness' violation of x
   double limit_violation = 0;          // exact extrema over the true limits, summed, plus the torque
                                        // peaks over torque_max (N m) (0 = respected)
