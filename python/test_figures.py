@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Every figure of scripts/plot_case.py, on plans of the eleven examples (what scripts/run-cases.sh
-draws), read at a glance:
+draws) and of a one-joint arm (tests/data/case-one-joint.yaml), read at a glance:
   - no two tick labels of a y axis alike (a log axis over a flat curve labelled all six 8.0396e2);
   - no legend box over a plotted point (of any axes of the figure);
   - every legend entry drawn in the figure with the same colour, line style and marker (limit
@@ -24,8 +24,11 @@ SRC = os.environ["AEROM_SOURCE_DIR"]
 sys.path.insert(0, os.path.join(SRC, "scripts"))
 import plot_case  # noqa: E402
 
-CASES = ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
-         "case4-ee-general", "case5-collision", "case6-torque"]
+CASES = [(c, os.path.join(SRC, "examples", c + ".yaml"))
+         for c in ["case1", "case2", "case3", "case2-general", "case3-general", "case2-zero", "case3-slow", "case4-ee",
+                   "case4-ee-general", "case5-collision", "case6-torque"]]
+# The least arm: its joint figures have one panel (a second, empty one failed to draw).
+CASES.append(("one-joint", os.path.join(SRC, "tests", "data", "case-one-joint.yaml")))
 sys.path.append(os.path.dirname(os.path.abspath(__file__)))  # checks.py, after the build's aerom
 from checks import check, tally  # noqa: E402
 
@@ -75,9 +78,9 @@ def main():
     aerom = sys.argv[1]
     work = tempfile.mkdtemp(prefix="aerom-figures-")
     try:
-        for case in CASES:
+        for case, path in CASES:
             out = os.path.join(work, case)
-            r = subprocess.run([aerom, "plan", os.path.join(SRC, "examples", case + ".yaml"), "--out", out, "--quiet"],
+            r = subprocess.run([aerom, "plan", path, "--out", out, "--quiet"],
                                capture_output=True, text=True)
             if r.returncode != 0:
                 check(False, f"{case}: plan failed: {r.stderr}")
@@ -88,6 +91,9 @@ def main():
                   f"{case}: the figures {stems}")
             for stem, fig in figures:
                 check_figure(case, stem, fig)
+                if case == "one-joint" and stem.startswith("joint_"):
+                    titles = [ax.get_title().split("\n")[0] for ax in fig.axes]
+                    check(titles == ["(a) joint 1"], f"{case}: {stem} panels {titles}")
                 if case == "case6-torque" and stem == "joint_torques":
                     # The torque limits are drawn: +-0.3 N m as horizontal lines in every panel.
                     for ax in fig.axes:

@@ -133,9 +133,10 @@ def limit_lines(ax, data_lo, data_hi, limits, unit, always):
 
 
 def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always_draw_limits):
-    halves = [list(range(0, (n + 1) // 2)), list(range((n + 1) // 2, n))]
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
-    for ax, part, letter in zip(axes, halves, "ab"):
+    # Two panels of about half the joints each; one for a one-joint arm.
+    halves = [h for h in (list(range(0, (n + 1) // 2)), list(range((n + 1) // 2, n))) if h]
+    fig, axes = plt.subplots(1, len(halves), figsize=(13 if len(halves) == 2 else 7, 4.2), squeeze=False)
+    for ax, part, letter in zip(axes[0], halves, "ab"):
         lo, hi, lims = math.inf, -math.inf, []
         for k, i in enumerate(part):
             y = tr[f"{prefix}{i + 1}"] * scale
@@ -145,7 +146,8 @@ def joint_figure(t, tr, prefix, n, scale, ylabel, title, limits_of, unit, always
                 llo, lhi = limits_of(i)
                 lims.append((f"joint {i + 1}", llo, lhi))
         note = limit_lines(ax, lo, hi, lims, unit, always_draw_limits) if lims else ""
-        ax.set_title(f"({letter}) joints {part[0] + 1}-{part[-1] + 1}" + (f"\n{note}" if note else ""), fontsize=9)
+        joints = f"joints {part[0] + 1}-{part[-1] + 1}" if len(part) > 1 else f"joint {part[0] + 1}"
+        ax.set_title(f"({letter}) {joints}" + (f"\n{note}" if note else ""), fontsize=9)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)

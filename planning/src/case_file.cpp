@@ -584,7 +584,17 @@ class CaseParser {
       }
     }
     CollisionModel kept = model->restricted(keep);
-    if (!free_end_ && !kept.pairs().empty()) {
+    // Nothing to keep apart (a short arm whose bodies are all neighbours, say): the constraint
+    // would check nothing, and its report would have no minimum to give.
+    if (kept.pairs().empty()) {
+      const size_t ignored = static_cast<size_t>(std::count(keep.begin(), keep.end(), false)) - at_start.size();
+      top_.fail("constraints.collision",
+                "no pair to keep apart: of the robot's " + std::to_string(model->pairs().size()) +
+                    " pairs of non-adjacent bodies, " + std::to_string(ignored) + " ignored and " +
+                    std::to_string(at_start.size()) + " overlapping at the start, and no obstacles; "
+                    "remove constraints.collision, or add obstacles");
+    }
+    if (!free_end_) {
       CollisionData end(*robot_, kept);
       computeDistances(*robot_, kept, end, qf_, basePlacement(problem_->base_initial));
       for (size_t k = 0; k < kept.pairs().size(); ++k)
