@@ -764,12 +764,20 @@ PYBIND11_MODULE(_core, m) {
           "with a free end the last points are decisions too)")
       .def(
           "cost",
-          [](const PlanningCase& c, const Eigen::VectorXd& x) {
+          [](const PlanningCase& c, const Eigen::VectorXd& x, const std::string& integration) {
             needSize(x, c.refine_problem.decisionSize(), "x");
-            const CostTerms<double> t = evaluateCostTerms(c.refine_problem, x.data());
-            return costReport(t, c.refine_problem);
+            CostIntegration which;
+            try {
+              which = costIntegrationFromName(integration);
+            } catch (const std::invalid_argument& e) {
+              throw py::value_error(std::string("cost: integration: ") + e.what());
+            }
+            return caseCost(c, x, which);
           },
-          py::arg("x"), "The cost terms of a decision vector (the refine's discretization), as `aerom cost` prints")
+          py::arg("x"), py::arg("integration") = "reference",
+          "The cost terms of a decision vector, as `aerom cost` prints them: integration 'reference' (CVODE "
+          "Adams at rtol 1e-12, a plan's `cost`), 'refine' (the case's refine discretization) or 'search'; "
+          "the report's `integrator` names it")
       .def(
           "plan",
           [](const PlanningCase& c) {

@@ -207,6 +207,17 @@ check(terms.to_json()["gamma1"] == terms.gamma1 and terms.to_json()["dq_deg"] ==
 report = case.plan()
 summary = report.summary
 check(summary.limits.respected and summary.case_name == "py-small", "Case.plan summary")
+# Case.cost measures as the report does (the reference integration by default), and says so.
+planned = case.decision(report.control_points)
+check(case.cost(planned).total == summary.cost.total and case.cost(planned).integrator.method == "cvode-adams" and
+      case.cost(planned, integration="refine").integrator.method == "magnus6" and
+      case.cost(planned, integration="search").integrator.quadrature_panels is not None,
+      "Case.cost: the reference integration by default, the refine's and the search's on request")
+try:
+    case.cost(planned, integration="cvode")
+    check(False, "Case.cost refuses an unknown integration")
+except ValueError as e:
+    check("reference, refine, search" in str(e), "Case.cost names the integrations: " + str(e))
 check(report.control_points.shape == (6, 6) and report.pose.shape == (401, 7) and report.t.shape == (401,),
       "Case.plan trajectory")
 check(len(report.convergence) == summary.search.iterations + 1, "search log: iteration 0 and one per iteration")

@@ -45,7 +45,7 @@ def load(example, steps, panels, directory, robot=None, **changes):
 
 
 def gamma(case, x):
-    c = case.cost(x).to_json()
+    c = case.cost(x, integration="refine").to_json()  # the case's own steps and panels
     return c["gamma1"] + c["gamma2"]
 
 

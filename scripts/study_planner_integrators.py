@@ -73,12 +73,12 @@ def main():
             # end's points included, which slicing the interior would miss).
             return judge.decision(np.array(json.loads(x_json)).reshape(robot.nq, m + 1))
 
-        g_ref = judge.cost(decision(ref.x)).total
+        g_ref = judge.cost(decision(ref.x), integration="refine").total  # the judge's Magnus6 at 48 steps
         for _, r in df.iterrows():
             if r.status != "ok":
                 lines.append(f"| {case} | {r['integrator.method']} | {r['refine.steps']} | failed: {r.error} |||||")
                 continue
-            g_judged = judge.cost(decision(r.x)).total
+            g_judged = judge.cost(decision(r.x), integration="refine").total
             # Its own setting: the refine's discretization (summary.json cost_refine_discretization).
             e_cost = r.gamma_refine_discretization - g_judged
             gap = g_judged - g_ref

@@ -663,9 +663,31 @@ TEST(Planning, PlanOutputFeedsSimulateAndCost) {
                                 (dir / "sim").string());
   EXPECT_EQ(s.exit_code, 0) << s.output;
   EXPECT_TRUE(fs::exists(dir / "sim" / "trajectory.csv"));
+  // `aerom cost` measures the plan as the report does (the reference integration, by default) and
+  // says so; its refine and search discretizations give the report's other two costs.
+  std::ifstream summary_file(dir / "plan" / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  const auto gammaLine = [](double v) {
+    char line[64];
+    std::snprintf(line, sizeof line, "Gamma       %.12g", v);
+    return std::string(line);
+  };
   const auto k = test::runAerom("cost --trajectory " + traj + " --case " + case_file.string());
   EXPECT_EQ(k.exit_code, 0) << k.output;
-  EXPECT_NE(k.output.find("Gamma_1"), std::string::npos) << k.output;
+  EXPECT_NE(k.output.find("integration cvode-adams, rtol 1e-12, atol 1e-14 (reference)\n"), std::string::npos) << k.output;
+  EXPECT_NE(k.output.find(gammaLine(summary["cost"]["total"].get<double>())), std::string::npos) << k.output;
+  const auto refine = test::runAerom("cost --trajectory " + traj + " --case " + case_file.string() + " --integration refine");
+  EXPECT_EQ(refine.exit_code, 0) << refine.output;
+  const nlohmann::json& used = summary["cost_refine_discretization"]["integrator"];
+  ASSERT_EQ(summary["refine"]["accuracy_check"]["rounds"].get<int>(), 0) << "the plan was continued at finer steps";
+  EXPECT_NE(refine.output.find("integration magnus6, " + std::to_string(used["steps"].get<int>()) + " steps"),
+            std::string::npos)
+      << refine.output;
+  EXPECT_NE(refine.output.find(gammaLine(summary["cost_refine_discretization"]["total"].get<double>())), std::string::npos)
+      << refine.output;
+  const auto bad = test::runAerom("cost --trajectory " + traj + " --case " + case_file.string() + " --integration cvode");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--integration"), std::string::npos) << bad.output;
   fs::remove_all(dir);
 }
 

@@ -62,7 +62,8 @@ void planCommand(const PlanArgs& a) {
   std::printf("%s -> %s\n", report.summary.brief().c_str(), a.out.c_str());
 }
 
-void costOf(const std::string& robot, const std::string& traj_path, const std::string& case_path) {
+void costOf(const std::string& robot, const std::string& traj_path, const std::string& case_path,
+            CostIntegration integration) {
   CaseOverrides ov;
   ov.robot_path = robot;
   const PlanningCase c = loadPlanningCase(case_path, ov);
@@ -76,8 +77,18 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   const Eigen::VectorXd x = p.formulation.decisionFromControlPoints(tf.trajectory.controlPoints());
   if ((p.formulation.controlPoints(x.data()) - tf.trajectory.controlPoints()).cwiseAbs().maxCoeff() > 0)
     throw InputError(traj_path + ": control_points: not of the case's formulation (pinned points differ from q0/qf)");
-  const CostReport t = costReport(evaluateCostTerms(p, x.data()), p);
-  const Fitness f = evaluateFitness(p, c.options.fitness, x.data());
+  const CostReport t = caseCost(c, x, integration);
+  const Fitness f = evaluateFitness(costProblem(c, integration), c.options.fitness, x.data());
+  std::string used = t.integrator->method;
+  if (t.integrator->rtol) {
+    char tolerances[64];
+    std::snprintf(tolerances, sizeof tolerances, ", rtol %g, atol %g", *t.integrator->rtol, *t.integrator->atol);
+    used += tolerances;
+  }
+  if (t.integrator->steps)
+    used += ", " + std::to_string(*t.integrator->steps) + " steps, " + std::to_string(*t.integrator->quadrature_panels) +
+            " quadrature panels";
+  std::printf("integration %s (%s)\n", used.c_str(), costIntegrationName(integration).c_str());
   std::printf("Gamma_1     %.12g\nGamma_2     %.12g\nGamma       %.12g   (norm: %s)\n", t.gamma1, t.gamma2, t.total,
               t.norm.c_str());
   std::printf("dq (deg)   ");
@@ -121,12 +132,17 @@ void registerPlanCommands(CLI::App& app) {
   c->add_option("--algorithm", a.algorithm, "override search.algorithm (" + algorithms + "; default: the case's)");
   c->callback([] { planCommand(a); });
 
-  static std::string robot, traj, case_path;
+  static std::string robot, traj, case_path, integration = "reference";
   auto* k = app.add_subcommand("cost", "Print each cost term of a trajectory under a case's definitions");
   k->add_option("--robot", robot, "robot URDF (default: the case's)");
   k->add_option("--trajectory", traj, "TRAJ.json")->required();
   k->add_option("--case", case_path, "case file (YAML)")->required();
-  k->callback([] { costOf(robot, traj, case_path); });
+  k->add_option("--integration", integration,
+                "reference: CVODE Adams at rtol 1e-12, a plan's `cost`; refine: the case's refine discretization; "
+                "search: the search's (planning.hpp, CostIntegration)")
+      ->check(CLI::IsMember({"reference", "refine", "search"}))
+      ->capture_default_str();
+  k->callback([] { costOf(robot, traj, case_path, costIntegrationFromName(integration)); });
 }
 
 }  // namespace aerom::app

@@ -9,6 +9,14 @@
 namespace aerom {
 namespace {
 
+// What measured a problem's cost terms: CVODE's tolerances, or a fixed-step method's steps and
+// the quadrature's panels.
+IntegrationUsed integrationUsed(const PlanningProblem& p) {
+  if (isFixedStep(p.integrator.kind))
+    return {integratorName(p.integrator.kind), {}, {}, p.integrator.steps, p.quadrature.panels};
+  return {integratorName(p.integrator.kind), p.integrator.rtol, p.integrator.atol, {}, {}};
+}
+
 // The joint torques over the report's samples (cost/dynamics.hpp): each joint's peak |tau| and
 // when, and the energy balance |tau . qdot - dK/dt| at its worst, relative to sum |tau_i qdot_i|.
 // The exact peaks (torquePeaks: samples polished by Brent) and, with torque limits, each joint's
@@ -181,9 +189,8 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   s.base_final = sol.pose.back();
   s.base_disturbance = baseDisturbance(sol, p.base_initial);
   if (p.base_desired) s.base_final_to_desired = baseToDesired(s.base_final, *p.base_desired);
-  s.cost = costReport(evaluateCostTerms(reference, r.x.data()), p, IntegrationUsed{"cvode-adams", fine.rtol, fine.atol, {}, {}});
-  s.cost_refine_discretization =
-      costReport(terms, p, IntegrationUsed{integratorName(p.integrator.kind), {}, {}, p.integrator.steps, p.quadrature.panels});
+  s.cost = costReport(evaluateCostTerms(reference, r.x.data()), p, integrationUsed(reference));
+  s.cost_refine_discretization = costReport(terms, p, integrationUsed(p));
   s.cost_search_discretization = costReport(evaluateCostTerms(c.search_problem, r.search.best.x.data()), c.search_problem);
   s.dq_deg = s.cost_refine_discretization.dq_deg;
   const LimitMargins margins = exactLimitMargins(traj, p.limits);
@@ -244,6 +251,36 @@ PlanReport planCase(const PlanningCase& c) {
                      ": a weight (cost.gamma1, gamma2, M1, M2, constraints.w_dq, w_base_angle, w_base_position, "
                      "w_ee_angle, w_ee_position, w_limits) or the robot's masses and inertias too large for doubles?");
   }
+}
+
+CostIntegration costIntegrationFromName(const std::string& name) {
+  if (name == "reference") return CostIntegration::Reference;
+  if (name == "refine") return CostIntegration::Refine;
+  if (name == "search") return CostIntegration::Search;
+  throw std::invalid_argument("unknown cost integration '" + name + "' (reference, refine, search)");
+}
+
+std::string costIntegrationName(CostIntegration which) {
+  switch (which) {
+    case CostIntegration::Reference: return "reference";
+    case CostIntegration::Refine: return "refine";
+    case CostIntegration::Search: return "search";
+  }
+  return "?";
+}
+
+PlanningProblem costProblem(const PlanningCase& c, CostIntegration which) {
+  PlanningProblem p = which == CostIntegration::Search ? c.search_problem : c.refine_problem;
+  if (which == CostIntegration::Reference) p.integrator = referenceIntegratorSettings();
+  return p;
+}
+
+CostReport caseCost(const PlanningCase& c, const Eigen::VectorXd& x, CostIntegration which) {
+  if (x.size() != c.refine_problem.decisionSize())
+    throw std::invalid_argument("caseCost: x has " + std::to_string(x.size()) + " entries, the case's decision " +
+                                std::to_string(c.refine_problem.decisionSize()));
+  const PlanningProblem p = costProblem(c, which);
+  return costReport(evaluateCostTerms(p, x.data()), p, integrationUsed(p));
 }
 
 }  // namespace aerom

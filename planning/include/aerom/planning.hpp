@@ -116,6 +116,24 @@ struct PlanningCase {
   std::optional<EndEffectorTarget> end_effector;
 };
 
+/// Which integration `caseCost` measures a decision vector with:
+///  - Reference: CVODE Adams at rtol 1e-12, atol 1e-14 (referenceIntegratorSettings), the
+///    quadrature error-controlled: the plan report's `cost` (the default of `aerom cost` and
+///    `Case.cost`);
+///  - Refine: the case's refine discretization (`refine.steps`, `quadrature_panels`; not the finer
+///    one the accuracy check may have continued a plan at: that plan's `cost_refine_discretization`);
+///  - Search: the search's (`integrator`, the search's quadrature).
+enum class CostIntegration { Reference, Refine, Search };
+CostIntegration costIntegrationFromName(const std::string& name);  // "reference" | "refine" | "search"
+std::string costIntegrationName(CostIntegration which);
+
+/// The case's problem with the integration `which` (the search's or the refine's, the latter on
+/// the reference integrator for Reference).
+PlanningProblem costProblem(const PlanningCase& c, CostIntegration which);
+/// The cost terms of a decision vector of the case (Eq. 21-26), measured by `which`; the report
+/// names the integration (CostReport::integrator). `aerom cost` and `Case.cost` print this.
+CostReport caseCost(const PlanningCase& c, const Eigen::VectorXd& x, CostIntegration which = CostIntegration::Reference);
+
 /// The naive baseline of an end-effector case: the same case planned to the fixed-base inverse
 /// kinematics of the target as q^f (end fixed, the target only measured).
 PlanningCase naiveBaselineCase(const PlanningCase& c);
