@@ -226,6 +226,7 @@ TEST(UrdfLoader, BaseStandInIsTheBoxOfTheBaseInertia) {
   const Mat3<double> I = box->placement.R * moments.asDiagonal() * box->placement.R.transpose();
   EXPECT_LT((I - r.model.base.inertia).norm(), 1e-13 * r.model.base.inertia.norm());
   EXPECT_NEAR(box->placement.R.determinant(), 1.0, 1e-14);
+  EXPECT_LT(box->rgba[3], 0.5) << "the inertia box is drawn translucent: the arm moves inside it";
 }
 
 TEST(UrdfLoader, BadVisualsAreRefused) {

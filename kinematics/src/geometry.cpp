@@ -38,7 +38,9 @@ BodyShape inertiaBox(const BodyInertia<double>& base) {
   box.body = 0;
   box.placement.R = axes;
   box.size = edge;
-  box.rgba = Eigen::Vector4d(0.45, 0.47, 0.50, 1.0);
+  // Translucent: a UAV's inertia comes from its rotors and arms, so the box of its inertia is far
+  // larger than its body, and an opaque one hides the arm that moves inside it.
+  box.rgba = Eigen::Vector4d(0.45, 0.47, 0.50, 0.3);
   box.stand_in = true;
   return box;
 }
