@@ -392,12 +392,15 @@ PYBIND11_MODULE(_core, m) {
               d["axis"] = Eigen::Vector3d(j.axis);
               d["lower"] = j.lower;
               d["upper"] = j.upper;
+              d["velocity_limit"] = j.velocity_limit;
+              d["effort_limit"] = j.effort_limit;
               out.append(d);
             }
             return out;
           },
           "Joint i+1 of the chain: its frame in the previous body's frame at q = 0 (4x4; the base's is in frame B), "
-          "its unit axis in its own frame, its limits (rad)")
+          "its unit axis in its own frame, its limits (rad), the URDF's velocity (rad/s) and effort (N m) limits "
+          "(0: none given)")
       .def_property_readonly("end_effector_placement",
                              [](const PyRobot& r) { return homogeneous(r.m().link_to_end_effector); },
                              "The end-effector frame in the last link's frame (4x4)")

@@ -529,6 +529,46 @@ refine: {candidates: 1, late_starts: 0, random_starts: 0}
   EXPECT_TRUE(parsePlanningCase(smallCase(), "small.yaml", "/").case_warnings.empty());
 }
 
+TEST(Planning, RobotLimitsAreTheUrdfVelocityAndEffort) {
+  // `robot` takes each joint's <limit velocity> (rad/s) and <limit effort> (N m): hex3's are 2 and
+  // 5 for every joint.
+  const std::string hex3 = test::sourcePath("tests/data/hex3.urdf");
+  const auto caseOn = [](const std::string& robot, const std::string& dir) {
+    return parsePlanningCase("robot: " + robot + R"(
+mode: free
+q0_deg: [-30, 10, 20]
+qf_deg: [40, -20, -30]
+T_s: 5
+limits: {q_deg: robot, qdot_max_deg_s: robot, qddot_max_deg_s2: 90, torque_max_Nm: robot}
+trajectory: {formulation: general, degree: 8}
+)",
+                             "robot-limits.yaml", dir);
+  };
+  const PlanningCase c = caseOn(hex3, "/");
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(c.refine_problem.limits.qdot_max[i], 2.0);
+    EXPECT_EQ(c.refine_problem.limits.torque_max[i], 5.0);
+  }
+  EXPECT_EQ(c.echo["limits"]["torque_max_Nm"], nlohmann::json({5.0, 5.0, 5.0}));
+  // A joint without a rating is named.
+  std::ifstream in(hex3);
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string j2 = R"(upper="1.5" effort="5")";
+  urdf.replace(urdf.find(j2), j2.size(), R"(upper="1.5" effort="0")");
+  const fs::path dir = fs::temp_directory_path() / ("aerom_robot_limits_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "no_effort.urdf") << urdf;
+  try {
+    caseOn("no_effort.urdf", dir.string());
+    ADD_FAILURE() << "a joint without an effort limit was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("limits.torque_max_Nm: robot: joint 'j2' (joint 2) has no <limit effort>"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

@@ -83,6 +83,7 @@ void printRobot(const std::string& file, bool strict, const std::string& ee, con
     o << "    joint '" << j.name << "': axis (" << j.axis.x() << ", " << j.axis.y() << ", " << j.axis.z()
       << "), limits [" << j.lower * kDegPerRad << ", " << j.upper * kDegPerRad << "] deg";
     if (j.velocity_limit > 0) o << ", velocity " << j.velocity_limit << " rad/s";
+    if (j.effort_limit > 0) o << ", effort " << j.effort_limit << " N m";
     o << "\n";
   }
   o << "  frames:";

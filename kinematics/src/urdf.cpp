@@ -276,17 +276,23 @@ class Builder {
         if (!j.limits) fail("joint '" + j.name + "'", "limit: a revolute joint needs <limit>");
         rj.lower = j.limits->lower;
         rj.upper = j.limits->upper;
-        rj.velocity_limit = j.limits->velocity;
-        if (!std::isfinite(rj.lower) || !std::isfinite(rj.upper) || !std::isfinite(rj.velocity_limit))
-          fail("joint '" + j.name + "'", "limit: non-finite value");
+        if (!std::isfinite(rj.lower) || !std::isfinite(rj.upper)) fail("joint '" + j.name + "'", "limit: non-finite value");
         if (!(rj.lower < rj.upper))
           fail("joint '" + j.name + "'", "limit: lower (" + fmt(rj.lower) + ") must be below upper (" +
                                               fmt(rj.upper) + ")");
-        if (rj.velocity_limit < 0) fail("joint '" + j.name + "'", "limit velocity: must be >= 0");
       } else {  // continuous
         rj.lower = -std::numeric_limits<double>::infinity();
         rj.upper = std::numeric_limits<double>::infinity();
-        rj.velocity_limit = j.limits ? j.limits->velocity : 0.0;
+      }
+      // The motor's ratings, a continuous joint's too (limits.qdot_max_deg_s and torque_max_Nm:
+      // robot in a case file).
+      if (j.limits) {
+        rj.velocity_limit = j.limits->velocity;
+        rj.effort_limit = j.limits->effort;
+        if (!std::isfinite(rj.velocity_limit) || !(rj.velocity_limit >= 0))
+          fail("joint '" + j.name + "'", "limit velocity: must be a finite number >= 0 (got " + fmt(rj.velocity_limit) + ")");
+        if (!std::isfinite(rj.effort_limit) || !(rj.effort_limit >= 0))
+          fail("joint '" + j.name + "'", "limit effort: must be a finite number >= 0 (got " + fmt(rj.effort_limit) + ")");
       }
       urdf::LinkConstSharedPtr child = urdf_->getLink(j.child_link_name);
       Aggregate agg;

@@ -337,7 +337,8 @@ class CaseParser {
     } else if (lim.has("q_deg") && lim.text("q_deg") != "robot") {
       lim.fail("q_deg", "expected 'robot' or {min: [...], max: [...]}");
     }
-    limits_.qdot_max = lim.numberOrVector("qdot_max_deg_s", n_) * kRadPerDeg;
+    limits_.qdot_max = lim.isText("qdot_max_deg_s") ? urdfRatings(lim, "qdot_max_deg_s", "velocity")
+                                                     : Eigen::VectorXd(lim.numberOrVector("qdot_max_deg_s", n_) * kRadPerDeg);
     limits_.qddot_max = lim.numberOrVector("qddot_max_deg_s2", n_) * kRadPerDeg;
     for (int i = 0; i < n_; ++i) {
       const std::string j = " (joint " + std::to_string(i + 1) + ")";
@@ -370,9 +371,25 @@ class CaseParser {
     }
   }
 
+  // `robot` for limits.qdot_max_deg_s or torque_max_Nm: each joint's URDF <limit velocity>
+  // (rad/s) or <limit effort> (N m), which must be given (> 0) for every joint.
+  Eigen::VectorXd urdfRatings(Fields& lim, const char* field, const std::string& attribute) {
+    if (lim.text(field) != "robot") lim.fail(field, "expected 'robot', a number or a list of " + std::to_string(n_));
+    Eigen::VectorXd v(n_);
+    for (int i = 0; i < n_; ++i) {
+      const RevoluteJoint<double>& j = robot_->joints[i];
+      v[i] = attribute == "velocity" ? j.velocity_limit : j.effort_limit;
+      if (!(v[i] > 0))
+        lim.fail(field, "robot: joint '" + j.name + "' (joint " + std::to_string(i + 1) + ") has no <limit " + attribute +
+                            "> in the URDF (0 or none): give the limits as numbers");
+    }
+    return v;
+  }
+
   // limits.torque_max_Nm: one number for every joint or a list of n, each > 0 (N m), null for a
   // joint without a limit.
   Eigen::VectorXd readTorqueLimits(Fields& lim) {
+    if (lim.isText("torque_max_Nm")) return urdfRatings(lim, "torque_max_Nm", "effort");
     const YAML::Node v = lim.node("torque_max_Nm");
     if (v.IsScalar()) {
       const double t = lim.number("torque_max_Nm");

@@ -47,12 +47,13 @@ struct RevoluteJoint {
   Placement<S> parent_to_joint;          // joint frame in the parent link's frame at q = 0
   Vec3<double> axis = Vec3<double>::UnitZ();  // unit, in the joint (= child link) frame
   double lower = -M_PI, upper = M_PI;    // rad
-  double velocity_limit = 0;             // rad/s, 0 = none given
+  double velocity_limit = 0;             // rad/s, 0 = none given (URDF <limit velocity>)
+  double effort_limit = 0;               // N m, 0 = none given (URDF <limit effort>)
   std::string name, child_link;
 
   template <typename T>
   RevoluteJoint<T> cast() const {
-    return RevoluteJoint<T>{parent_to_joint.template cast<T>(), axis, lower, upper, velocity_limit,
+    return RevoluteJoint<T>{parent_to_joint.template cast<T>(), axis, lower, upper, velocity_limit, effort_limit,
                             name, child_link};
   }
 };
