@@ -569,6 +569,51 @@ trajectory: {formulation: general, degree: 8}
   fs::remove_all(dir);
 }
 
+TEST(Planning, TheRefineStartsFromGivenTrajectories) {
+  // An earlier plan's trajectory.json as the only start (refine.starts) wins and ends at that
+  // plan's optimum: both are measured by CVODE at optima of discretizations that the accuracy
+  // check holds within accuracy_gamma_rtol of it. Files of another T or motion are refused.
+  const fs::path dir = fs::temp_directory_path() / ("aerom_given_starts_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string general = replaced(smallCase(), "refine:\n  candidates: 1\n",
+                                       "trajectory: {formulation: general, degree: 8}\ncost: {gamma1: 1, gamma2: 0}\n"
+                                       "refine:\n  candidates: 1\n"
+                                       "  late_starts: 0\n  random_starts: 0\n");
+  std::ofstream(dir / "first.yaml") << general;
+  const PlanningCase first = loadPlanningCase((dir / "first.yaml").string());
+  const PlanReport r1 = planCase(first);
+  writePlanFolder(first, r1, (dir / "first").string());
+  const std::string again = replaced(general, "refine:\n  candidates: 1\n",
+                                     "refine:\n  candidates: 0\n  straight_line: false\n  starts: [first/trajectory.json]\n");
+  std::ofstream(dir / "again.yaml") << again;
+  const PlanningCase c = loadPlanningCase((dir / "again.yaml").string());
+  ASSERT_EQ(c.options.refine.given_starts.size(), 1u);
+  EXPECT_EQ(c.echo["refine"]["starts"], nlohmann::json({"first/trajectory.json"}));
+  const PlanReport r2 = planCase(c);
+  ASSERT_TRUE(r2.summary.refine);
+  EXPECT_EQ(r2.summary.refine->winner, "given first/trajectory.json");
+  EXPECT_TRUE(r2.summary.limits.respected);
+  const double g1 = r1.summary.cost.total, g2 = r2.summary.cost.total;
+  EXPECT_NEAR(g2, g1, 2 * c.options.refine.accuracy_gamma_rtol * g1);
+  const auto refused = [&](const std::string& text, const std::string& fragment) {
+    std::ofstream(dir / "bad.yaml") << text;
+    try {
+      loadPlanningCase((dir / "bad.yaml").string());
+      ADD_FAILURE() << "expected an error mentioning '" << fragment << "'";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  refused(replaced(again, "T_s: 20", "T_s: 21"), "bad.yaml: refine.starts: item 0: " + (dir / "first" / "trajectory.json").string() +
+                                                    ": T 20 s, the case's T_s is 21");
+  refused(replaced(again, "qf_deg: [-10, -20, 0, 0, 0, -40]", "qf_deg: [-10, -20, 0, 0, 0, -41]"),
+          "trajectory.json: not of the case's formulation");
+  refused(replaced(again, "starts: [first/trajectory.json]", "starts: first/trajectory.json"), "refine.starts: expected a list");
+  refused(replaced(again, "starts: [first/trajectory.json]", "starts: [first/none.json]"), "refine.starts: item 0: ");
+  fs::remove_all(dir);
+}
+
 TEST(Planning, TheNaiveBaselineCanBeLeftOut) {
   std::string text = endEffectorCase();
   const std::string key = "  constrain: pose\n";

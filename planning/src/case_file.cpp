@@ -829,6 +829,7 @@ class CaseParser {
   void checkRefineWorkCap(Fields& f, const RefineOptions& r) const {
     // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
     const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
+                          static_cast<double>(r.given_starts.size()) +
                           (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
     // A limit row costs about half a segment per evaluation (its window maximum and its share of
     // SLSQP's QP: 1 us per row at 42 variables, measured with limit_windows 6, 100 and 500 on
@@ -869,6 +870,7 @@ class CaseParser {
     r.accuracy_tolerance = f.number("accuracy_tolerance", r.accuracy_tolerance);
     r.accuracy_gamma_rtol = f.number("accuracy_gamma_rtol", r.accuracy_gamma_rtol);
     r.accuracy_rounds = static_cast<int>(f.integer("accuracy_rounds", r.accuracy_rounds));  // range: IsValid
+    const nlohmann::json starts_echo = readGivenStarts(f, r);
     r.seed = common_.seed;
     r.threads = static_cast<int>(f.integer("threads", common_.threads));
     if (overrides_.threads) r.threads = *overrides_.threads;
@@ -891,6 +893,46 @@ class CaseParser {
                        {"accuracy_rounds", r.accuracy_rounds}, {"threads", r.threads},
                        {"steps", refine_problem_->integrator.steps},
                        {"quadrature_panels", refine_problem_->quadrature.panels}};
+    if (f.has("starts")) echo_["refine"]["starts"] = starts_echo;
+  }
+
+  // refine.starts: [TRAJ.json, ...], trajectory files (an earlier plan's trajectory.json, another
+  // planner's) refined as starts beside the others, each of the case's formulation: its joints,
+  // degree and T, and the points the formulation pins (q0, and q^f with a fixed end) exactly.
+  nlohmann::json readGivenStarts(Fields& f, RefineOptions& r) {
+    nlohmann::json echo = nlohmann::json::array();
+    if (!f.has("starts")) return echo;
+    const YAML::Node list = f.node("starts");
+    if (!list.IsSequence()) f.fail("starts", "expected a list of trajectory files (TRAJ.json, docs/file-formats.md)");
+    const BezierFormulation& form = refine_problem_->formulation;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string item = "item " + std::to_string(i) + ": ";
+      if (!list[i].IsScalar() || list[i].as<std::string>().empty()) f.fail("starts", item + "expected a trajectory file");
+      const std::string given = list[i].as<std::string>();
+      std::filesystem::path tp(given);
+      if (tp.is_relative()) tp = std::filesystem::path(base_dir_) / tp;
+      const std::string path = tp.lexically_normal().string();
+      std::optional<TrajectoryFile> tf;
+      try {
+        tf = readTrajectoryFile(path, n_);
+      } catch (const InputError& e) {
+        f.fail("starts", item + e.what());
+      }
+      const BezierTrajectory<double>& traj = tf->trajectory;
+      if (traj.degree() != form.degree())
+        f.fail("starts", item + path + ": degree " + std::to_string(traj.degree()) + ", the case's trajectory has " +
+                             std::to_string(form.degree()));
+      if (std::abs(traj.duration() - refine_problem_->T) > 1e-12 * refine_problem_->T)
+        f.fail("starts", item + path + ": T " + formatDouble(traj.duration()) + " s, the case's T_s is " +
+                             formatDouble(refine_problem_->T));
+      const Eigen::VectorXd x = form.decisionFromControlPoints(traj.controlPoints());
+      if ((form.controlPoints(x.data()) - traj.controlPoints()).cwiseAbs().maxCoeff() > 0)
+        f.fail("starts", item + path + ": not of the case's formulation (its pinned control points differ from q0_deg" +
+                             std::string(free_end_ ? "" : " or qf_deg") + ")");
+      r.given_starts.push_back({"given " + given, x});
+      echo.push_back(given);
+    }
+    return echo;
   }
 
   PlanningCase build() {

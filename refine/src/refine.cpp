@@ -655,7 +655,19 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
     if (add("search #" + std::to_string(k + 1), search_starts[k])) ++taken;
   }
   if (o.straight_line) add("straight line", line);
-  if (paperFormulation(p)) return starts;  // x = q(T): no path shape to vary
+  // The caller's starts, last (with none, the starts are what they were without the option).
+  const auto addGiven = [&] {
+    for (const RefineOptions::GivenStart& g : o.given_starts) {
+      if (g.x.size() != p.decisionSize() || !g.x.allFinite())
+        throw std::invalid_argument("refine: given start '" + g.label + "': expected " + std::to_string(p.decisionSize()) +
+                                    " finite decision values, got " + std::to_string(g.x.size()));
+      add(g.label, g.x);
+    }
+  };
+  if (paperFormulation(p)) {  // x = q(T): no path shape to vary
+    addGiven();
+    return starts;
+  }
   for (int k = 1; k <= o.late_starts; ++k) {
     const double a = static_cast<double>(k) / (o.late_starts + 1);
     char label[32];
@@ -671,6 +683,7 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
     for (int d = 0; d < x.size(); ++d) x[d] += o.random_start_scale * standardNormal(rng);
     add("random #" + std::to_string(k), x);
   }
+  addGiven();
   return starts;
 }
 

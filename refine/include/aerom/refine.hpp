@@ -95,6 +95,13 @@ struct RefineOptions {
   int late_starts = 2;                 // postponed straight lines: motion starts at u = k/(late+1)
   int random_starts = 2;               // straight line + N(0, random_start_scale^2) on each interior point
   double random_start_scale = 0.2;     // rad
+  // Starts the caller gives (an earlier plan's trajectory, another planner's), each a decision
+  // vector of the problem's formulation, refined after the others under its own label.
+  struct GivenStart {
+    std::string label;
+    Eigen::VectorXd x;
+  };
+  std::vector<GivenStart> given_starts;
   std::uint64_t seed = 1;              // random starts
   int max_evaluations = 1000;          // SLSQP evaluations per solve (a cap: solves end on ftol/xtol)
   int exchange_rounds = 8;             // re-solves after the first (a position limit crossed, a stop
