@@ -231,8 +231,7 @@ class Builder {
     // A floating joint from a bare root link (a "world" with nothing else on it, as files written
     // for a simulator have) is the base's own six degrees of freedom, which aerom models itself:
     // its child is the base, and the joint's origin is no more than a starting pose (the case
-    // file gives that).
-    // (Locked, it is a fixed joint like any other: the root is merged into the base.)
+    // file gives that). Locked, it is a fixed joint like any other, merging the root into the base.
     if (const urdf::JointConstSharedPtr j = rootFloatingJoint(*root); j && !locked(j->name)) {
       const std::string msg = "floating, from the bare root link '" + root->name +
                               "': the base's own freedom, which aerom models; the base is its child '" +

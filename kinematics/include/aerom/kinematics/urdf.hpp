@@ -31,7 +31,8 @@
 //    mass 0 and an inertia (a massless link, no <inertial> or mass 0 with no inertia over it and
 //    its fixed links, is accepted with a warning: it moves its successors and adds nothing), a non-finite number
 //    (given, or made by composing placements and merging fixed links), an inertia tensor that is
-//    not positive definite, a zero joint axis, a visual size that is not finite and > 0, a colour
+//    not positive definite, a zero joint axis, a joint's velocity or effort limit negative or not
+//    finite (both are kept: RevoluteJoint::velocity_limit, effort_limit), a visual size that is not finite and > 0, a colour
 //    outside [0, 1], a mesh given by a URI other than file:// or package:// (resolved through
 //    ROS_PACKAGE_PATH: each entry the package's folder or one holding it), or a package found in none;
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
