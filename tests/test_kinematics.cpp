@@ -229,6 +229,37 @@ TEST(UrdfLoader, BaseStandInIsTheBoxOfTheBaseInertia) {
   EXPECT_LT(box->rgba[3], 0.5) << "the inertia box is drawn translucent: the arm moves inside it";
 }
 
+TEST(UrdfLoader, ABodyWithoutVisualsIsDrawnAsItsCollisionShapes) {
+  // hex3 has <collision> shapes and no <visual>: it is drawn as what the distance checks see, each
+  // shape where its collision twin is, in the stand-ins' colours. A link with neither gets the
+  // capsule stand-in (no link name).
+  std::ifstream in(test::sourcePath("tests/data/hex3.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const LoadedRobot r = loadRobotUrdfString(text, "hex3.urdf");
+  ASSERT_EQ(r.visuals.size(), r.collisions.size());
+  for (size_t k = 0; k < r.visuals.size(); ++k) {
+    const BodyShape &v = r.visuals[k], &c = r.collisions[k];
+    EXPECT_TRUE(v.stand_in);
+    EXPECT_EQ(v.link, c.link);
+    EXPECT_EQ(v.body, c.body);
+    EXPECT_EQ(v.kind, c.kind);
+    EXPECT_EQ(v.placement.t, c.placement.t);
+    EXPECT_EQ(v.placement.R, c.placement.R);
+    EXPECT_EQ(v.size, c.size);
+    EXPECT_EQ(v.radius, c.radius);
+    EXPECT_EQ(v.rgba[3], 1.0);
+  }
+  const std::string l3 = R"(<collision><origin xyz="0.08 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>)";
+  text.erase(text.find(l3), l3.size());
+  const LoadedRobot bare = loadRobotUrdfString(text, "hex3.urdf");
+  const BodyShape& last = bare.visuals.back();
+  EXPECT_EQ(last.body, 3);
+  EXPECT_EQ(last.kind, BodyShape::Kind::Capsule);
+  EXPECT_TRUE(last.link.empty());
+  // The example robot has its own visuals: none is a stand-in.
+  for (const BodyShape& v : loadRobotUrdfFile(test::paperRobotPath()).visuals) EXPECT_FALSE(v.stand_in);
+}
+
 TEST(UrdfLoader, BadVisualsAreRefused) {
   const auto with_visual = [](const std::string& visual) {
     std::string xml = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");

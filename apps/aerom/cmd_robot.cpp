@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "aerom/collision.hpp"
@@ -89,15 +90,25 @@ void printRobot(const std::string& file, bool strict, const std::string& ee, con
   o << "  frames:";
   for (const auto& f : loaded.frames) o << ' ' << f;
   o << "\n";
-  std::vector<int> stand_ins;
-  for (const auto& s : loaded.visuals)
-    if (s.stand_in) stand_ins.push_back(s.body);
-  o << "  drawing: " << loaded.visuals.size() - stand_ins.size() << " <visual> shape(s)";
+  // The bodies drawn without a <visual>: as their <collision> shapes (link named), or a stand-in.
+  std::set<int> from_collision, stand_ins;
+  size_t own = 0;
+  for (const auto& s : loaded.visuals) {
+    if (!s.stand_in)
+      ++own;
+    else
+      (s.link.empty() ? stand_ins : from_collision).insert(s.body);
+  }
+  o << "  drawing: " << own << " <visual> shape(s)";
+  if (!from_collision.empty()) {
+    o << ", drawn as their <collision> shapes: body";
+    for (int b : from_collision) o << ' ' << b;
+  }
   if (!stand_ins.empty()) {
     o << ", stand-ins for body";
     for (int b : stand_ins) o << ' ' << b;
-    o << " (no <visual>)";
   }
+  if (!stand_ins.empty() || !from_collision.empty()) o << " (no <visual>)";
   o << "\n";
   printCollisionPairs(o, loaded);
   const auto& T = m.link_to_end_effector;

@@ -20,6 +20,13 @@ const char* shapeKindName(BodyShape::Kind kind) {
 
 namespace {
 
+// The colour of a body drawn without a <visual>: the base grey, the links orange and blue in turn
+// (alternating colours tell neighbouring links apart).
+Eigen::Vector4d standInColour(int body) {
+  if (body == 0) return Eigen::Vector4d(0.45, 0.47, 0.50, 1.0);
+  return body % 2 ? Eigen::Vector4d(0.85, 0.45, 0.15, 1.0) : Eigen::Vector4d(0.20, 0.45, 0.80, 1.0);
+}
+
 // The box whose inertia the base has, about the base's principal axes (header comment).
 BodyShape inertiaBox(const BodyInertia<double>& base) {
   Eigen::SelfAdjointEigenSolver<Mat3<double>> eig(base.inertia);
@@ -40,7 +47,8 @@ BodyShape inertiaBox(const BodyInertia<double>& base) {
   box.size = edge;
   // Translucent: a UAV's inertia comes from its rotors and arms, so the box of its inertia is far
   // larger than its body, and an opaque one hides the arm that moves inside it.
-  box.rgba = Eigen::Vector4d(0.45, 0.47, 0.50, 0.3);
+  box.rgba = standInColour(0);
+  box.rgba[3] = 0.3;
   box.stand_in = true;
   return box;
 }
@@ -51,8 +59,7 @@ BodyShape capsule(int body, const Vec3<double>& from, const Vec3<double>& to, do
   c.body = body;
   c.radius = radius;
   c.stand_in = true;
-  // Alternating colours tell neighbouring links apart.
-  c.rgba = body % 2 ? Eigen::Vector4d(0.85, 0.45, 0.15, 1.0) : Eigen::Vector4d(0.20, 0.45, 0.80, 1.0);
+  c.rgba = standInColour(body);
   const Vec3<double> d = to - from;
   const double length = d.norm();
   c.placement.t = 0.5 * (from + to);
@@ -82,6 +89,22 @@ std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodySha
     shapes.push_back(capsule(i, Vec3<double>::Zero(), to, radius));
   }
   return shapes;
+}
+
+std::vector<BodyShape> withCollisionShapesDrawn(const RobotModel& model, std::vector<BodyShape> visuals,
+                                                const std::vector<BodyShape>& collisions) {
+  const int n = model.nq();
+  std::vector<bool> drawn(n + 1, false);
+  for (const auto& s : visuals)
+    if (s.body >= 0 && s.body <= n) drawn[s.body] = true;
+  for (const auto& c : collisions) {
+    if (c.body < 0 || c.body > n || drawn[c.body] || c.stand_in) continue;
+    BodyShape s = c;
+    s.stand_in = true;
+    s.rgba = standInColour(c.body);
+    visuals.push_back(std::move(s));
+  }
+  return visuals;
 }
 
 }  // namespace aerom

@@ -335,7 +335,7 @@ class Builder {
       fail("end effector '" + out.model.end_effector_frame + "'",
            "composed over the fixed joints to it, its placement is not finite: a placement too large");
     checkScale(out.model);
-    out.visuals = withStandIns(out.model, std::move(out.visuals));
+    out.visuals = withStandIns(out.model, withCollisionShapesDrawn(out.model, std::move(out.visuals), out.collisions));
     out.collisions = withStandIns(out.model, std::move(out.collisions), /*base_box=*/false);
     return out;
   }

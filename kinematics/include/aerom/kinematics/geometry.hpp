@@ -12,7 +12,9 @@
 //
 // Where they come from (loadRobotUrdf*, urdf.hpp): every URDF <visual> of a link, and of the links
 // fixed to it (merged into the body as their inertia is); a URDF `material` gives the colour. A
-// body with no <visual> gets a stand-in (`stand_in` true), so that any robot file can be drawn:
+// body with no <visual> is drawn as its <collision> shapes (`stand_in` true, `link` kept: what the
+// distance checks see), in the stand-ins' colours; a body with neither gets a stand-in
+// (`stand_in` true, `link` empty), so that any robot file can be drawn:
 //   - a link: a capsule from its joint to the next joint (the last link: to the end effector), of
 //     radius 2.5 % of the robot's reach bound (a sphere when the two points coincide);
 //   - the base: the box whose inertia the base has. A uniform box of mass m and edges a, b, c has
@@ -50,5 +52,10 @@ const char* shapeKindName(BodyShape::Kind kind);
 /// with `base_box` false, for the links only (the collision geometry: the inertia box of a UAV,
 /// whose inertia its rotors and arms dominate, is no proxy for its solid).
 std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodyShape> shapes, bool base_box = true);
+
+/// `visuals` with, for every body of `model` that has none, copies of its shapes in `collisions`
+/// (URDF <collision> shapes, not stand-ins), marked `stand_in`, in the stand-ins' colours.
+std::vector<BodyShape> withCollisionShapesDrawn(const RobotModel& model, std::vector<BodyShape> visuals,
+                                                const std::vector<BodyShape>& collisions);
 
 }  // namespace aerom

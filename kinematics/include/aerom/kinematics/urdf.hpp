@@ -17,8 +17,9 @@
 //    link (its "tip" frame, e.g. `tool0`), or the last link's own frame if it has no fixed child.
 //
 //  - Drawing: every <visual> (box, cylinder, sphere, mesh; origin; material colour) goes to
-//    LoadedRobot::visuals, attached to the body its link is merged into, with a stand-in for a body
-//    that has none (geometry.hpp). Mesh files are named, not read.
+//    LoadedRobot::visuals, attached to the body its link is merged into; a body that has none is
+//    drawn as its <collision> shapes, or else as a stand-in (geometry.hpp). Mesh files are named,
+//    not read.
 //  - Collision: every <collision> (box, cylinder, sphere, mesh; origin) goes to
 //    LoadedRobot::collisions the same way, with the drawing's capsule for a link that has none, so
 //    that every link takes part in the distance checks (aerom/collision.hpp) of any robot file; a
