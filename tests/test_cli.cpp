@@ -68,9 +68,29 @@ TEST_F(CliTest, CorpusIsRefusedWithTheFieldAndNoOutput) {
     const std::string want = "aerom: error: " + file + ": " + line.substr(t2 + 1);
     EXPECT_NE(r.output.find(want), std::string::npos) << cmd << "\nwant: " << want << "\ngot:  " << r.output;
     EXPECT_FALSE(fs::exists(out)) << cmd << ": wrote " << out;
+    // `aerom check` refuses a bad case as plan does, with the same message; except where plan
+    // finds the fault by evaluating the cost (a weight that overflows), which check does not do.
+    if (cmd.rfind("plan ", 0) == 0 && line.substr(0, t1) != "case-weight-overflow.yaml") {
+      const auto checked = runAerom("check " + file);
+      EXPECT_NE(checked.exit_code, 0) << "check " << file;
+      EXPECT_NE(checked.output.find(want), std::string::npos) << "check " << file << "\ngot: " << checked.output;
+    }
     ++files;
   }
   EXPECT_GE(files, 16);
+}
+
+TEST_F(CliTest, CheckPrintsTheInputsAsUsedAndPlansNothing) {
+  const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case4-ee-general.yaml").string();
+  const auto r = runAerom("check " + c);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(c + ": ok: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("general formulation of degree 10, 36 decision variables, T 20 s, 6 equality"), std::string::npos)
+      << r.output;
+  // The inputs as used, as plan's summary.json holds them.
+  const nlohmann::json echo = nlohmann::json::parse(r.output.substr(r.output.find("\n{") + 1));
+  EXPECT_EQ(echo["trajectory"]["degree"], 10);
+  EXPECT_EQ(echo["refine"]["accuracy_rounds"], 4);
 }
 
 TEST_F(CliTest, SymlinkedOutIsRefusedAndItsTargetKept) {

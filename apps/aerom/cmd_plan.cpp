@@ -112,6 +112,23 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   std::printf("fitness     objective %.12g, violation %.12g\n", f.objective, f.violation);
 }
 
+// `aerom check`: the case read and checked as `plan` reads it (every field, the robot, the
+// limits at q0 and q^f, the collision pairs, refine.starts), nothing planned, nothing written.
+void checkCase(const std::string& case_path, const std::string& robot) {
+  CaseOverrides ov;
+  ov.robot_path = robot;
+  const PlanningCase c = loadPlanningCase(case_path, ov);
+  const PlanningProblem& p = c.refine_problem;
+  std::printf("%s: ok: %s (%d joints), %s formulation of degree %d, %d decision variables, T %g s, %zu equality "
+              "constraint(s) in the refine\n",
+              c.source.c_str(), c.robot_path.c_str(), c.robot->nq(),
+              p.formulation.kind() == BezierFormulation::Kind::Paper ? "paper" : "general", p.formulation.degree(),
+              p.decisionSize(), p.T, static_cast<size_t>(refineConstraints(p, c.options.refine, p.formulation.straightLineDecision()).size()));
+  for (const auto& ws : {&c.robot_warnings, &c.case_warnings})
+    for (const auto& w : *ws) std::printf("warning: %s\n", w.c_str());
+  std::printf("%s\n", c.echo.dump(2).c_str());  // the inputs as used: summary.json's `inputs`
+}
+
 }  // namespace
 
 void registerPlanCommands(CLI::App& app) {
@@ -143,6 +160,12 @@ void registerPlanCommands(CLI::App& app) {
       ->check(CLI::IsMember({"reference", "refine", "search"}))
       ->capture_default_str();
   k->callback([] { costOf(robot, traj, case_path, costIntegrationFromName(integration)); });
+
+  static std::string check_case, check_robot;
+  auto* ch = app.add_subcommand("check", "Read and check a case file as plan does, print the inputs as used; plan nothing");
+  ch->add_option("case", check_case, "case file (YAML, docs/case-files.md)")->required();
+  ch->add_option("--robot", check_robot, "robot URDF (default: the case's)");
+  ch->callback([] { checkCase(check_case, check_robot); });
 }
 
 }  // namespace aerom::app

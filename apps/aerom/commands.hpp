@@ -7,6 +7,6 @@ namespace aerom::app {
 void registerRobotCommands(CLI::App& app);     // robot, base-twist
 void registerSimulateCommand(CLI::App& app);   // simulate
 void registerSearchBenchCommand(CLI::App& app);  // search-bench
-void registerPlanCommands(CLI::App& app);        // plan, cost
+void registerPlanCommands(CLI::App& app);        // plan, cost, check
 void registerSensitivityCommand(CLI::App& app);  // sensitivity
 }  // namespace aerom::app
