@@ -441,8 +441,13 @@ TEST(Refine, AccuracyCheckRaisesTheDiscretizationUntilTheReferenceAgrees) {
   EXPECT_EQ(r.best.steps, r.accuracy.steps);
   EXPECT_EQ(r.best.panels, r.accuracy.panels);
   EXPECT_NEAR(r.best.objective, r.accuracy.objective_discrete, 1e-12 * r.best.objective);
-  for (const RefinedCandidate& c : r.all)
-    if (c.label != r.best.label) EXPECT_EQ(c.steps, p.integrator.steps) << c.label;
+  int others = 0;
+  for (const RefinedCandidate& c : r.all) {
+    if (c.label == r.best.label) continue;
+    EXPECT_EQ(c.steps, p.integrator.steps) << c.label;
+    ++others;
+  }
+  EXPECT_GE(others, 2);  // the late and random starts and the unrefined search point, less the winner
   const CostTerms<double> after = evaluateCostTerms(reference, r.best.x.data());
   EXPECT_TRUE(r.reached) << r.verdict;
   EXPECT_LE(after.base_error.tail<3>().norm(), o.accuracy_tolerance);

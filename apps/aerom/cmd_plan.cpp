@@ -67,16 +67,9 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   CaseOverrides ov;
   ov.robot_path = robot;
   const PlanningCase c = loadPlanningCase(case_path, ov);
-  const TrajectoryFile tf = readTrajectoryFile(traj_path, c.robot->nq());
   const PlanningProblem& p = c.refine_problem;
-  if (tf.trajectory.degree() != p.formulation.degree())
-    throw InputError(traj_path + ": degree: " + std::to_string(tf.trajectory.degree()) + ", the case's formulation has " +
-                     std::to_string(p.formulation.degree()));
-  if (std::abs(tf.trajectory.duration() - p.T) > 1e-12 * p.T)
-    throw InputError(traj_path + ": T: " + std::to_string(tf.trajectory.duration()) + " s, the case has " + std::to_string(p.T));
-  const Eigen::VectorXd x = p.formulation.decisionFromControlPoints(tf.trajectory.controlPoints());
-  if ((p.formulation.controlPoints(x.data()) - tf.trajectory.controlPoints()).cwiseAbs().maxCoeff() > 0)
-    throw InputError(traj_path + ": control_points: not of the case's formulation (pinned points differ from q0/qf)");
+  const Eigen::VectorXd x =
+      caseDecisionOf(readTrajectoryFile(traj_path, c.robot->nq()).trajectory, p.formulation, p.T, traj_path);
   const CostReport t = caseCost(c, x, integration);
   const Fitness f = evaluateFitness(costProblem(c, integration), c.options.fitness, x.data());
   std::string used = t.integrator->method;
@@ -119,11 +112,11 @@ void checkCase(const std::string& case_path, const std::string& robot) {
   ov.robot_path = robot;
   const PlanningCase c = loadPlanningCase(case_path, ov);
   const PlanningProblem& p = c.refine_problem;
-  std::printf("%s: ok: %s (%d joints), %s formulation of degree %d, %d decision variables, T %g s, %zu equality "
+  std::printf("%s: ok: %s (%d joints), %s formulation of degree %d, %d decision variables, T %g s, %d equality "
               "constraint(s) in the refine\n",
               c.source.c_str(), c.robot_path.c_str(), c.robot->nq(),
-              p.formulation.kind() == BezierFormulation::Kind::Paper ? "paper" : "general", p.formulation.degree(),
-              p.decisionSize(), p.T, static_cast<size_t>(refineConstraints(p, c.options.refine, p.formulation.straightLineDecision()).size()));
+              c.echo["trajectory"]["formulation"].get<std::string>().c_str(), p.formulation.degree(), p.decisionSize(), p.T,
+              refineConstraintCount(p, c.options.refine));
   for (const auto& ws : {&c.robot_warnings, &c.case_warnings})
     for (const auto& w : *ws) std::printf("warning: %s\n", w.c_str());
   std::printf("%s\n", c.echo.dump(2).c_str());  // the inputs as used: summary.json's `inputs`

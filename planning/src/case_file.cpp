@@ -904,7 +904,6 @@ class CaseParser {
     if (!f.has("starts")) return echo;
     const YAML::Node list = f.node("starts");
     if (!list.IsSequence()) f.fail("starts", "expected a list of trajectory files (TRAJ.json, docs/file-formats.md)");
-    const BezierFormulation& form = refine_problem_->formulation;
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string item = "item " + std::to_string(i) + ": ";
       if (!list[i].IsScalar() || list[i].as<std::string>().empty()) f.fail("starts", item + "expected a trajectory file");
@@ -912,23 +911,12 @@ class CaseParser {
       std::filesystem::path tp(given);
       if (tp.is_relative()) tp = std::filesystem::path(base_dir_) / tp;
       const std::string path = tp.lexically_normal().string();
-      std::optional<TrajectoryFile> tf;
+      Eigen::VectorXd x;
       try {
-        tf = readTrajectoryFile(path, n_);
+        x = caseDecisionOf(readTrajectoryFile(path, n_).trajectory, refine_problem_->formulation, refine_problem_->T, path);
       } catch (const InputError& e) {
         f.fail("starts", item + e.what());
       }
-      const BezierTrajectory<double>& traj = tf->trajectory;
-      if (traj.degree() != form.degree())
-        f.fail("starts", item + path + ": degree " + std::to_string(traj.degree()) + ", the case's trajectory has " +
-                             std::to_string(form.degree()));
-      if (std::abs(traj.duration() - refine_problem_->T) > 1e-12 * refine_problem_->T)
-        f.fail("starts", item + path + ": T " + formatDouble(traj.duration()) + " s, the case's T_s is " +
-                             formatDouble(refine_problem_->T));
-      const Eigen::VectorXd x = form.decisionFromControlPoints(traj.controlPoints());
-      if ((form.controlPoints(x.data()) - traj.controlPoints()).cwiseAbs().maxCoeff() > 0)
-        f.fail("starts", item + path + ": not of the case's formulation (its pinned control points differ from q0_deg" +
-                             std::string(free_end_ ? "" : " or qf_deg") + ")");
       r.given_starts.push_back({"given " + given, x});
       echo.push_back(given);
     }

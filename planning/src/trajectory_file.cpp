@@ -25,6 +25,20 @@ Vec3<double> vec3(const json& v, const std::string& path, const std::string& fie
 
 }  // namespace
 
+Eigen::VectorXd caseDecisionOf(const BezierTrajectory<double>& traj, const BezierFormulation& f, double T,
+                               const std::string& source) {
+  if (traj.degree() != f.degree())
+    throw InputError(source + ": degree " + std::to_string(traj.degree()) + ", the case's trajectory has " +
+                     std::to_string(f.degree()));
+  if (std::abs(traj.duration() - T) > 1e-12 * T)
+    throw InputError(source + ": T " + formatDouble(traj.duration()) + " s, the case's T_s is " + formatDouble(T));
+  const Eigen::VectorXd x = f.decisionFromControlPoints(traj.controlPoints());
+  if ((f.controlPoints(x.data()) - traj.controlPoints()).cwiseAbs().maxCoeff() > 0)
+    throw InputError(source + ": not of the case's formulation (its pinned control points differ from q0_deg" +
+                     std::string(f.freeEnd() ? "" : " or qf_deg") + ")");
+  return x;
+}
+
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints) {
   return parseTrajectoryJson(readTextFile(path), path, joints);
 }

@@ -48,11 +48,6 @@ bool paperFormulation(const PlanningProblem& p) { return p.formulation.kind() ==
 // The paper formulation with q^f given: dq = 0 fixes every variable (a projection, no NLP).
 bool fixedByEndPoint(const PlanningProblem& p) { return paperFormulation(p) && !p.formulation.freeEnd(); }
 
-int constraintSize(const PlanningProblem& p, const RefineOptions& o) {
-  return (fixedByEndPoint(p) ? p.model().nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
-         (o.constrain_base_position ? 3 : 0) + (o.constrain_end_effector_position ? 3 : 0) +
-         (o.constrain_end_effector_attitude ? 3 : 0);
-}
 
 bool peakObjective(const RefineOptions& o) { return o.objective == RefineOptions::Objective::PeakAttitude; }
 
@@ -98,13 +93,13 @@ template <typename S>
 void nlpValues(const PlanningProblem& p, const RefineOptions& o, const CostTerms<S>& t, S* r) {
   r[0] = t.objective();
   constraints(p, o, t, r + 1);
-  if (peakObjective(o)) nodeAttitudes(p, t, r + 1 + constraintSize(p, o));
+  if (peakObjective(o)) nodeAttitudes(p, t, r + 1 + refineConstraintCount(p, o));
 }
 
 // The same in one pass from x, for Ceres' Jets.
 struct NlpFunctor : CostFunctorBase {
   NlpFunctor(const PlanningProblem& p, const RefineOptions& o)
-      : CostFunctorBase(p), o_(o), m_(constraintSize(p, o)), nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
+      : CostFunctorBase(p), o_(o), m_(refineConstraintCount(p, o)), nodes_(peakObjective(o) ? nodeCount(p) : 0) {}
   int outputs() const { return 1 + m_ + nodes_; }
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
@@ -146,7 +141,7 @@ const RefineFunctions& checkFinite(const RefineFunctions& f) {
 RefineFunctions tangentFunctions(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x,
                                  CostTerms<double> terms_at_x) {
   const CostJacobians cj = evaluateCostJacobians(p, x.data(), std::move(terms_at_x));
-  const int m = constraintSize(p, o), nodes = peakObjective(o) ? nodeCount(p) : 0, nx = p.decisionSize();
+  const int m = refineConstraintCount(p, o), nodes = peakObjective(o) ? nodeCount(p) : 0, nx = p.decisionSize();
   RefineFunctions out;
   out.values.resize(1 + m + nodes);
   out.jacobian.resize(1 + m + nodes, nx);
@@ -201,7 +196,7 @@ class NlpSolver {
   // caller discards what it then returns (a speculative continuation that lost, below).
   NlpSolver(const PlanningProblem& p, const RefineOptions& o, int candidate, int candidates,
             const std::atomic<bool>* cancel = nullptr)
-      : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(constraintSize(p, o)),
+      : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(refineConstraintCount(p, o)),
         nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
         candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {}
 
@@ -493,7 +488,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
   const TorqueWindows torques(p, windows, o.limit_tightening);
   const CollisionWindows collisions(p, windows, o.limit_tightening);
-  const int m = constraintSize(p, o);
+  const int m = refineConstraintCount(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
   // tightening). Rounds after the first: a position limit the start was far from and the solve
@@ -581,7 +576,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
 // propagation where available, Jets otherwise.
 void projectOntoConstraints(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box,
                             RefinedCandidate& c) {
-  const int m = constraintSize(p, o);
+  const int m = refineConstraintCount(p, o);
   c.status = "PROJECTED";
   if (m == 0) return;
   const std::unique_ptr<ceres::CostFunction> cf = nlpCostFunction(p, o);
@@ -695,7 +690,7 @@ std::pair<double, double> referenceMeasure(const PlanningProblem& p, const Refin
   PlanningProblem reference = p;
   reference.integrator = referenceIntegratorSettings();
   const CostTerms<double> t = evaluateCostTerms(reference, x.data());
-  Eigen::VectorXd h(constraintSize(p, o));
+  Eigen::VectorXd h(refineConstraintCount(p, o));
   if (h.size() > 0) constraints(p, o, t, h.data());
   if (!peakObjective(o)) return {t.objective(), h.norm()};
   double peak = 0;
@@ -768,6 +763,12 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
 
 }  // namespace
 
+int refineConstraintCount(const PlanningProblem& p, const RefineOptions& o) {
+  return (fixedByEndPoint(p) ? p.model().nq() : 0) + (o.constrain_base_attitude ? 3 : 0) +
+         (o.constrain_base_position ? 3 : 0) + (o.constrain_end_effector_position ? 3 : 0) +
+         (o.constrain_end_effector_attitude ? 3 : 0);
+}
+
 bool RefineOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error) *error = why;
@@ -811,7 +812,7 @@ RefineOptions::Objective objectiveFromName(const std::string& name) {
 }
 
 Eigen::VectorXd refineConstraints(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {
-  Eigen::VectorXd h(constraintSize(p, o));
+  Eigen::VectorXd h(refineConstraintCount(p, o));
   if (h.size() > 0) constraints(p, o, evaluateCostTerms(p, x.data()), h.data());
   return h;
 }
@@ -900,7 +901,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
                                ? decisionBounds(problem, std::numeric_limits<double>::infinity())
                                : SearchBounds{Eigen::VectorXd::Constant(nx, -HUGE_VAL), Eigen::VectorXd::Constant(nx, HUGE_VAL)};
   RefineResult res;
-  res.equality_constraints = constraintSize(problem, o);
+  res.equality_constraints = refineConstraintCount(problem, o);
   const int count = static_cast<int>(starts.size());
   std::vector<RefinedCandidate> refined(count), unrefined;
   for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {

@@ -207,6 +207,11 @@ struct TrajectoryFile {
 /// Parses and validates; every error names the file and the field. `joints` is the robot's count.
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints);
 TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& source_name, int joints);
+/// The decision vector of `trajectory` in a case's formulation `f` over the case's `T`: refused
+/// (InputError, naming `source`) unless it has f's degree, the duration T and f's pinned control
+/// points (q0, and q^f with a fixed end) exactly. `aerom cost` and `refine.starts` take files so.
+Eigen::VectorXd caseDecisionOf(const BezierTrajectory<double>& trajectory, const BezierFormulation& f, double T,
+                               const std::string& source);
 /// The TRAJ.json text of a trajectory and initial pose (what `plan` writes as trajectory.json).
 std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial,
                                BaseMode mode);

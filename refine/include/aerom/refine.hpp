@@ -220,6 +220,8 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
 /// (finite, lower < upper: what a search needs).
 SearchBounds decisionBounds(const PlanningProblem& problem, double half_width);
 
+/// How many equality constraints h(x) the refine imposes (the size of refineConstraints).
+int refineConstraintCount(const PlanningProblem& problem, const RefineOptions& options);
 /// The equality constraints h(x) of the refine (empty when there are none): dq in the paper
 /// formulation, then the final base attitude and position when constrained.
 Eigen::VectorXd refineConstraints(const PlanningProblem& problem, const RefineOptions& options,
