@@ -8,3 +8,5 @@ target_compile_definitions(bench_search PRIVATE AEROM_SOURCE_DIR="${PROJECT_SOUR
 add_executable(bench_refine bench_refine.cpp)
 target_link_libraries(bench_refine PRIVATE aerom::refine aerom::kinematics benchmark::benchmark aerom_warnings)
 target_compile_definitions(bench_refine PRIVATE AEROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(bench_fcl_certificate bench_fcl_certificate.cpp)
+target_link_libraries(bench_fcl_certificate PRIVATE fcl aerom_warnings)

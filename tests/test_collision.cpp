@@ -94,6 +94,52 @@ TEST(Collision, BoxAndCapsuleAgainstClosedForms) {
   EXPECT_NEAR(onePair(m, cyl, sphereAt(-1, {0.3, 0.3, 0.2}, 0.05)).distance, std::hypot(0.3, 0.3) - 0.15, kFclTol);
 }
 
+// GJK (libccd in FCL 0.7) stops early where faces are parallel: two unit boxes 3 m apart along y
+// measured 3.1623 m (FCL issue 508), coaxial cylinders end to end sqrt(d^2 + (r_a + r_b)^2), and
+// axis-aligned boxes up to metres too far. The distance is certified against the slab bound along
+// its normal (collision.cpp), within 1e-8 m.
+TEST(Collision, ParallelFacesAreMeasuredExactly) {
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  constexpr double kCertificate = 1e-8;  // m, collision.cpp's kDistanceCertificate
+  BodyShape unit;
+  unit.kind = BodyShape::Kind::Box;
+  unit.size = Vec3<double>(1, 1, 1);
+  BodyShape apart = unit;
+  apart.placement.t = Vec3<double>(0, 4, 0);
+  EXPECT_NEAR(onePair(m, unit, apart).distance, 3.0, kCertificate);
+  apart.placement.t = Vec3<double>(0, 0, 4);
+  EXPECT_NEAR(onePair(m, unit, apart).distance, 3.0, kCertificate);
+  BodyShape lower, upper;
+  lower.kind = upper.kind = BodyShape::Kind::Cylinder;
+  lower.radius = 0.04;
+  lower.length = 0.16;
+  upper.radius = 0.03;
+  upper.length = 0.12;
+  upper.placement.t = Vec3<double>(0, 0, 0.08 + 0.30 + 0.06);
+  EXPECT_NEAR(onePair(m, lower, upper).distance, 0.30, kCertificate);
+  // Boxes in axis-aligned placements (turned by multiples of 90 deg, centres on a coarse grid),
+  // against the closed form: the norm of the per-axis gaps of their axis-aligned extents.
+  std::mt19937 rng(7);
+  const std::array<Vec3<double>, 3> sizes{Vec3<double>(0.3, 0.2, 0.1), Vec3<double>(1, 1, 1), Vec3<double>(0.05, 0.6, 0.2)};
+  int checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    BodyShape a = unit, b = unit;
+    a.size = sizes[rng() % 3];
+    b.size = sizes[rng() % 3];
+    for (int axis = 0; axis < 3; ++axis)
+      b.placement.R = b.placement.R * Eigen::AngleAxisd((rng() % 4) * M_PI / 2, Vec3<double>::Unit(axis)).toRotationMatrix();
+    for (int axis = 0; axis < 3; ++axis) b.placement.t(axis) = 0.25 * (static_cast<int>(rng() % 17) - 8);
+    const Vec3<double> half_b = (b.placement.R.cwiseAbs() * b.size) / 2;
+    Vec3<double> gaps;
+    for (int axis = 0; axis < 3; ++axis)
+      gaps(axis) = std::max(0.0, std::abs(b.placement.t(axis)) - a.size(axis) / 2 - half_b(axis));
+    if (!(gaps.norm() > 1e-3)) continue;  // overlapping or touching: an overlap's depth is MPR's estimate
+    EXPECT_NEAR(onePair(m, a, b).distance, gaps.norm(), kCertificate) << "trial " << trial;
+    ++checked;
+  }
+  EXPECT_GT(checked, 200);
+}
+
 TEST(Collision, PairsSkipAdjacentBodiesAndCoverObstacles) {
   const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
   CollisionModel cm(m, {sphereAt(0, {0, 0, 0}, 0.1), sphereAt(1, {0.5, 0, 0}, 0.1), sphereAt(2, {0.5, 0, 0}, 0.1),

@@ -21,6 +21,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+#include <fcl/narrowphase/detail/convexity_based_algorithm/minkowski_diff.h>
 
 namespace aerom {
 
@@ -154,27 +155,97 @@ fcl::Transform3d toFcl(const Placement<double>& T) {
   return out;
 }
 
+// Max over shape s (placed at T) of n . x, at the support point FCL's GJK uses (n a unit vector in
+// the frame of T).
+Vec3<double> supportPoint(const fcl::CollisionGeometryd& shape, const fcl::Transform3d& T, const Vec3<double>& n) {
+  const Vec3<double> local = T.linear().transpose() * n;
+  return T * fcl::detail::getSupport<double>(static_cast<const fcl::ShapeBased*>(&shape), local);
+}
+
+// The gap between a and b along the unit direction n from a towards b: min over b of n . x minus
+// max over a of n . x. A lower bound of their distance for every n (the slab between the two
+// support planes separates them), equal to it at the true normal.
+double slabGap(const fcl::CollisionGeometryd& a, const fcl::Transform3d& fa, const fcl::CollisionGeometryd& b,
+               const fcl::Transform3d& fb, const Vec3<double>& n) {
+  return n.dot(supportPoint(b, fb, -n)) - n.dot(supportPoint(a, fa, n));
+}
+
+// A distance GJK found for two separated shapes, with its certificate: `distance` is |p_b - p_a| for
+// points on the shapes as given (for a query on a turned b, its point carried back onto b) and `gap`
+// the slab lower bound along their normal, so the true distance lies in [gap, distance].
+struct GjkDistance {
+  bool apart = false;
+  double distance = 0, gap = -std::numeric_limits<double>::infinity();
+  Vec3<double> point_a, point_b, normal;
+};
+
+GjkDistance gjkDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d& fa, const fcl::CollisionGeometryd& b,
+                        const fcl::Transform3d& fb, const fcl::Transform3d& fb_query, fcl::GJKSolverType solver) {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = true;
+  request.gjk_solver_type = solver;
+  request.distance_tolerance = 1e-10;  // m: GJK's convergence, far below any margin
+  fcl::DistanceResultd result;
+  fcl::distance(&a, fa, &b, fb_query, request, result);
+  GjkDistance d;
+  if (!(result.min_distance > 0) || !std::isfinite(result.min_distance)) return d;
+  const bool turned = &fb_query != &fb;
+  d.point_a = result.nearest_points[0];
+  d.point_b = turned ? fb * (fb_query.inverse() * result.nearest_points[1]) : result.nearest_points[1];  // b as given
+  const Vec3<double> ab = d.point_b - d.point_a;
+  if (!(ab.norm() > 0)) return d;
+  d.apart = true;
+  d.distance = turned ? ab.norm() : result.min_distance;
+  d.normal = ab / ab.norm();
+  d.gap = slabGap(a, fa, b, fb, d.normal);
+  return d;
+}
+
+// The distance of two separated shapes, certified: GJK stops at a point whose distance may exceed
+// the true one, and FCL 0.7 with libccd does so by up to metres where faces are parallel: two axis-
+// aligned boxes 3 m apart along y measure 3.1623 m (FCL issue 508), coaxial cylinders end to end
+// sqrt(d^2 + (r_a + r_b)^2). A result counts only where the slab lower bound along its normal comes
+// within kDistanceCertificate of it. Else the same query is asked of FCL's other GJK solver
+// (GST_INDEP, which has failures of its own elsewhere), then of both with b turned by 1e-7 rad,
+// which breaks the alignment; the first certified answer is taken. If none certifies, the largest
+// lower bound is returned: conservative for every margin check. How often each is needed:
+// build/bench/bench_fcl_certificate (docs/collision.md).
+constexpr double kDistanceCertificate = 1e-8;  // m: GJK's own scatter on curved shapes is ~1e-9
+
+GjkDistance certifiedDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d& fa,
+                              const fcl::CollisionGeometryd& b, const fcl::Transform3d& fb) {
+  fcl::Transform3d turned = fb;
+  turned.linear() = fb.linear() * Eigen::AngleAxisd(1e-7, Vec3<double>(0.48, 0.6, 0.64)).toRotationMatrix();
+  GjkDistance best;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const bool perturbed = attempt >= 2;
+    const GjkDistance d =
+        gjkDistance(a, fa, b, fb, perturbed ? turned : fb, attempt % 2 == 0 ? fcl::GST_LIBCCD : fcl::GST_INDEP);
+    if (!d.apart) continue;
+    if (d.distance - d.gap <= kDistanceCertificate) return d;
+    if (!best.apart || d.gap > best.gap) best = d;
+  }
+  if (best.apart) best.distance = best.gap;
+  return best;
+}
+
 // The signed distance of two placed shapes, in the frame both placements are given in. FCL 0.7's
 // own signed-distance query (GJK then libccd's EPA for every pair) can abort on an assertion in
 // EPA for overlapping boxes and cylinders, and its witness points are only as good as GJK's
 // tolerance; so the gap comes from the unsigned query (closed forms for sphere-sphere,
-// sphere-box, sphere-capsule, sphere-cylinder and capsule-capsule, GJK otherwise) and an overlap
-// from the collision query's contact (closed forms, ODE's box-box, libccd's MPR otherwise).
+// sphere-box, sphere-capsule, sphere-cylinder and capsule-capsule, GJK otherwise, certified above)
+// and an overlap from the collision query's contact (closed forms, ODE's box-box, libccd's MPR
+// otherwise).
 PairDistance fclDistance(const CollisionModel::Geometry& a, const Placement<double>& Ta,
                          const CollisionModel::Geometry& b, const Placement<double>& Tb) {
   const fcl::Transform3d fa = toFcl(Ta), fb = toFcl(Tb);
-  fcl::DistanceRequestd request;
-  request.enable_nearest_points = true;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  request.distance_tolerance = 1e-10;  // m: GJK's convergence, far below any margin
-  fcl::DistanceResultd result;
-  fcl::distance(a.shape.get(), fa, b.shape.get(), fb, request, result);
+  const GjkDistance apart = certifiedDistance(*a.shape, fa, *b.shape, fb);
   PairDistance d;
-  if (result.min_distance > 0) {
-    d.distance = result.min_distance;
-    d.point_a = result.nearest_points[0];
-    d.point_b = result.nearest_points[1];
-    d.normal = (d.point_b - d.point_a) / (d.point_b - d.point_a).norm();
+  if (apart.apart && apart.distance > 0) {
+    d.distance = apart.distance;
+    d.point_a = apart.point_a;
+    d.point_b = apart.point_b;
+    d.normal = apart.normal;
     return d;
   }
   fcl::CollisionRequestd contact_request(1, true);
@@ -191,8 +262,9 @@ PairDistance fclDistance(const CollisionModel::Geometry& a, const Placement<doub
   return d;
 }
 
-// A lower bound of the distance from the shapes' enclosing capsules (a sphere: itself), by FCL's
-// closed forms; -inf where they overlap (the shapes may then overlap by any depth).
+// A lower bound of the distance from the shapes' enclosing capsules (a sphere: itself; a mesh: its
+// hull, certified as above), by FCL's closed forms; -inf where they overlap (the shapes may then
+// overlap by any depth).
 double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& Ta, const CollisionModel::Geometry& b,
                     const Placement<double>& Tb) {
   const auto enclosing = [](const CollisionModel::Geometry& g, const Placement<double>& T) {
@@ -201,11 +273,8 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
   };
   const auto [sa, fa] = enclosing(a, Ta);
   const auto [sb, fb] = enclosing(b, Tb);
-  fcl::DistanceRequestd request;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  fcl::DistanceResultd result;
-  fcl::distance(sa, fa, sb, fb, request, result);
-  return result.min_distance > 0 ? result.min_distance : -std::numeric_limits<double>::infinity();
+  const GjkDistance d = certifiedDistance(*sa, fa, *sb, fb);  // within kDistanceCertificate above the true one
+  return d.apart && d.distance > 0 ? d.distance : -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace

@@ -4,7 +4,10 @@
 // Distance. For two convex shapes a and b, d(a, b) is the gap between them when apart (> 0) and
 // minus the penetration depth when they overlap (< 0), both from FCL (GJK solver of libccd):
 //  - apart: fcl::distance, closed forms for sphere-sphere, sphere-box, sphere-capsule,
-//    sphere-cylinder and capsule-capsule, GJK otherwise; the nearest points p_a on a, p_b on b;
+//    sphere-cylinder and capsule-capsule, GJK otherwise; the nearest points p_a on a, p_b on b.
+//    A GJK gap counts once the slab lower bound along its normal is within 1e-8 m of it (libccd
+//    stops early where faces are parallel); else FCL's other solver, then both on b turned by
+//    1e-7 rad, are asked; with none certified, the largest lower bound (docs/collision.md);
 //  - overlapping: fcl::collide's contact (closed forms, ODE's box-box, libccd's MPR otherwise):
 //    its depth, normal and point (p_a = p_b). MPR's depth is an estimate of the smallest
 //    separating translation, not always that translation, which is all an overlap needs here:
