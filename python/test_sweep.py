@@ -2,6 +2,8 @@
 """Tests of aerom.sweep (run by ctest with PYTHONPATH set to the package's folder): a 2-worker
 LocalCluster study gives the table the in-process run gives, a rerun skips the done rows, a
 failing row is recorded with its error, and bad specs are refused naming the field."""
+import json
+import math
 import os
 import shutil
 import sys
@@ -67,6 +69,24 @@ axes:
         heavy = ok[ok.payload_kg == 3].final_attitude_deg.iloc[0]
         light = ok[ok.payload_kg == 0].final_attitude_deg.iloc[0]
         check(heavy > light, f"a 3 kg payload turns the base more: {heavy} vs {light}")
+        # Without collision constraints or torque limits those columns are empty; the torque peaks are there.
+        check(ok.clearance_m.isna().all() and ok.collision_respected.isna().all() and ok.torque_respected.isna().all(),
+              f"no clearance or torque verdict without their constraints: {ok[['clearance_m', 'torque_respected']]}")
+        peaks = [json.loads(v) for v in ok.peak_torque_Nm]
+        check(all(len(p) == 6 and all(math.isfinite(t) and t > 0 for t in p) for p in peaks), f"six torque peaks per row: {peaks}")
+        # A collision case with torque limits: the row carries the 1 ms check's clearance and the verdicts.
+        col_case = write(os.path.join(work, "col.yaml"), open(os.path.join(SRC, "examples", "case5-collision.yaml")).read()
+                         .replace("robot: robots/", f"robot: {SRC}/examples/robots/")
+                         .replace("  qddot_max_deg_s2: 5", "  qddot_max_deg_s2: 5\n  torque_max_Nm: 2"))
+        col_spec = write(os.path.join(work, "col-study.yaml"), f"case: {col_case}\naxes:\n  seed: [1]\n")
+        sweep.run_study(col_spec, os.path.join(work, "col"), in_process=True, progress=False)
+        col = sweep.read_results(os.path.join(work, "col"))
+        check(list(col.status) == ["ok"], f"the collision row plans: {list(col.error)}")
+        row = col.iloc[0]
+        check(row.clearance_m >= 0.02 and row.collision_respected and row.clearance_pair != "", f"clearance {row.clearance_m} "
+              f"({row.clearance_pair}), respected {row.collision_respected}")
+        check(bool(row.torque_respected) and max(json.loads(row.peak_torque_Nm)) <= 2.0,
+              f"torque limits respected: {row.peak_torque_Nm}")
         # Resume: a rerun runs nothing; --retry-failed runs the failed rows again (and they fail again).
         again = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)
         check(again["ran"] == 0, f"rerun runs nothing: {again}")

@@ -55,7 +55,11 @@ the reference integration, CVODE), gamma_refine_discretization (the same plan's 
 refine's own discretization), final_attitude_deg,
 peak_attitude_deg, final_position_m, peak_position_m (base disturbance from the initial pose),
 attitude_error_to_desired_deg (empty without a desired pose), ee_position_error_m and
-ee_attitude_error_deg (empty without an end-effector target), limits_respected, verdict, x (the
+ee_attitude_error_deg (empty without an end-effector target), limits_respected,
+peak_torque_Nm (each joint's exact peak |tau|, N m, JSON), torque_respected (empty without
+``limits.torque_max_Nm``), clearance_m, clearance_pair and collision_respected (the smallest
+distance of the 1 ms check, the pair, and whether it keeps the margin; empty without
+``constraints.collision``), verdict, x (the
 plan's control points, rad, joint-major: n rows of m + 1, flattened, JSON; Case.decision turns
 them back into the decision vector), search_s, refine_s, wall_s, worker.
 """
@@ -77,7 +81,8 @@ from . import _core
 OUTPUTS = ["search_objective", "search_violation", "search_evaluations", "gamma", "gamma1", "gamma2",
            "gamma_refine_discretization", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
            "peak_position_m", "attitude_error_to_desired_deg", "ee_position_error_m", "ee_attitude_error_deg",
-           "limits_respected", "verdict", "x", "search_s", "refine_s", "wall_s", "worker"]
+           "limits_respected", "peak_torque_Nm", "torque_respected", "clearance_m", "clearance_pair",
+           "collision_respected", "verdict", "x", "search_s", "refine_s", "wall_s", "worker"]
 # Columns that depend on the machine and the moment, not on the inputs.
 TIMING_COLUMNS = ["search_s", "refine_s", "wall_s", "worker"]
 BODY_FIELDS = ("mass_scale", "mass", "inertia_scale", "com_m")
@@ -345,6 +350,11 @@ def _outputs(report):
         "ee_position_error_m": ee.final.position_error_m if ee else None,
         "ee_attitude_error_deg": ee.final.attitude_error_deg if ee else None,
         "limits_respected": s.limits.respected,
+        "peak_torque_Nm": json.dumps([float(v) for v in s.joint_torques.exact_peak_abs_Nm]),
+        "torque_respected": s.joint_torques.respected,
+        "clearance_m": s.collision.minimum.distance_m if s.collision else None,
+        "clearance_pair": s.collision.minimum.pair if s.collision else None,
+        "collision_respected": s.collision.respected if s.collision else None,
         "verdict": s.refine.verdict if s.refine else None,
         "x": json.dumps([float(v) for v in report.control_points.ravel()]),
         "search_s": s.wall_time_s.search, "refine_s": s.wall_time_s.refine,
