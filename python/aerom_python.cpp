@@ -12,15 +12,18 @@
 //   terms = case.cost(case.straight_line())    # CostReport: terms.gamma1, terms.dq_deg, ...
 //   heavier = case.with_robot(robot.with_body(6, mass=5.0))   # parameter studies in-process
 //   s = aerom.sensitivity(robot, control_points, T, wrt="inertia")
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 
+#include "aerom/collision.hpp"
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
@@ -825,6 +828,22 @@ PYBIND11_MODULE(_core, m) {
       py::arg("yaml"), py::arg("source_name") = "<string>", py::arg("base_dir") = ".", py::arg("robot") = "",
       py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("algorithm") = py::none(),
       "Parse case YAML given as text (a relative robot path is taken from base_dir); the overrides as load_case");
+  m.def(
+      "mesh_triangles",
+      [](const std::string& path, const Eigen::Vector3d& scale) {
+        // std::invalid_argument (a file that cannot be read, no triangles) is pybind11's ValueError.
+        const std::vector<std::array<Vec3<double>, 3>> tris = readMeshTriangles(path, scale);
+        py::array_t<double> out({static_cast<py::ssize_t>(tris.size()), py::ssize_t{3}, py::ssize_t{3}});
+        auto a = out.mutable_unchecked<3>();
+        for (size_t k = 0; k < tris.size(); ++k)
+          for (int c = 0; c < 3; ++c)
+            for (int d = 0; d < 3; ++d) a(static_cast<py::ssize_t>(k), c, d) = tris[k][c][d];
+        return out;
+      },
+      py::arg("path"), py::arg("scale") = Eigen::Vector3d::Ones(),
+      "The triangles (k x 3 x 3, m) of a mesh file in its shape frame, as the collision hull reads it "
+      "(collision.hpp: Assimp, STL, OBJ, COLLADA, ...; node transforms applied, a COLLADA <up_axis> not), "
+      "each vertex times scale (the URDF's): what aerom.view draws");
   m.def(
       "read_trajectory",
       [](const std::string& path, int joints) {

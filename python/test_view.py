@@ -152,6 +152,28 @@ def test_geometry(work):
           "mesh path resolved against the URDF's folder")
     v, f = view.shape_mesh(mesh_shape[0])
     check(len(f) == 4 and np.abs(v.max(axis=0) - [0.5, 0.5, 2]).max() < 1e-7, "STL triangles read and scaled")
+    # A COLLADA mesh (Z_UP, in millimetres, as CAD exporters write it): in the file's own axes, the
+    # unit applied, as the collision hull reads it and as ROS draws it.
+    positions = " ".join(f"{x * 50} {y * 50} {z * 500}" for x in (-1, 1) for y in (-1, 1) for z in (-1, 1))
+    faces = "0 1 3 0 3 2 4 6 7 4 7 5 0 4 5 0 5 1 2 3 7 2 7 6 0 2 6 0 6 4 1 5 7 1 7 3"
+    with open(os.path.join(work, "meshes", "bar.dae"), "w") as f:
+        f.write(f"""<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="millimeter" meter="0.001"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="24">{positions}</float_array><technique_common>
+      <accessor source="#pa" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/>
+      <param name="Z" type="float"/></accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="12"><input semantic="VERTEX" source="#v" offset="0"/><p>{faces}</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene>
+  </library_visual_scenes><scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>""")
+    bar = dict(mesh_shape[0], mesh=os.path.join(work, "meshes", "bar.dae"), size=[1.0, 1.0, 1.0])
+    v, f = view.shape_mesh(bar)
+    check(len(f) == 12 and np.allclose(np.ptp(v, axis=0), [0.1, 0.1, 1.0], atol=1e-9),
+          f"COLLADA read in its own axes and unit: extents {np.ptp(v, axis=0)}")
     os.remove(os.path.join(work, "meshes", "tet.stl"))
     try:
         view.shape_mesh(mesh_shape[0])

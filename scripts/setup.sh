@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev libboost-dev libfcl-dev libassimp-dev libqhull-dev
   python3-numpy python3-matplotlib python3-pybind11 python3-dev
   python3-yaml python3-dask python3-distributed python3-pandas
-  libjs-three ffmpeg python3-stl chromium chromium-driver python3-selenium
+  libjs-three ffmpeg chromium chromium-driver python3-selenium
   clang
 )
 

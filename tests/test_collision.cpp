@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include "aerom/collision.hpp"
 #include "test_support.hpp"
@@ -219,6 +220,51 @@ TEST(Collision, MeshesTakePartThroughTheirConvexHull) {
   }
   // An overlap is found too.
   EXPECT_LT(onePair(m, mesh, sphereAt(-1, Vec3<double>(0.3, 0, 0), 0.1)).distance, 0.0);
+}
+
+// A COLLADA box of 0.1 x 0.1 x 1 m, long along the file's z, with the given <up_axis> and <unit>
+// (metres per file unit; the coordinates written in those units).
+void writeColladaBox(const std::string& path, const std::string& up_axis, double metres_per_unit) {
+  std::ostringstream pos, idx;
+  for (int x : {-1, 1})
+    for (int y : {-1, 1})
+      for (int z : {-1, 1}) pos << x * 0.05 / metres_per_unit << ' ' << y * 0.05 / metres_per_unit << ' ' << z * 0.5 / metres_per_unit << ' ';
+  for (int i : {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3}) idx << i << ' ';
+  std::ofstream f(path);
+  f << R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="u" meter=")" << metres_per_unit << R"("/><up_axis>)" << up_axis << R"(</up_axis></asset>
+  <library_geometries><geometry id="box"><mesh>
+    <source id="p"><float_array id="pa" count="24">)" << pos.str() << R"(</float_array>
+      <technique_common><accessor source="#pa" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="12"><input semantic="VERTEX" source="#v" offset="0"/><p>)" << idx.str() << R"(</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#box"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>)";
+}
+
+// A COLLADA mesh is taken in its file's coordinates, as ROS reads it (RViz drops the rotation Assimp
+// adds for <up_axis>, MoveIt's geometric_shapes clears it): a Z_UP file, what Blender and CAD
+// exporters write, is not turned by -90 deg about x. Its <unit> still scales it.
+TEST(Collision, ColladaMeshesKeepTheirFileAxesAndUnits) {
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.size = Vec3<double>(0.1, 0.1, 1.0);
+  const Vec3<double> above(0, 0, 0.8), beside(0, 0.4, 0);  // a sphere of 0.1 m at each
+  for (const auto& [up, unit] : {std::pair<std::string, double>{"Z_UP", 1.0}, {"Y_UP", 1.0}, {"Z_UP", 0.001}}) {
+    const std::string path = ::testing::TempDir() + "/aerom_box_" + up + "_" + std::to_string(unit) + ".dae";
+    writeColladaBox(path, up, unit);
+    BodyShape mesh;
+    mesh.kind = BodyShape::Kind::Mesh;
+    mesh.mesh = path;
+    mesh.size = Vec3<double>::Ones();
+    for (const Vec3<double>& c : {above, beside})
+      EXPECT_NEAR(onePair(m, mesh, sphereAt(-1, c, 0.1)).distance, onePair(m, box, sphereAt(-1, c, 0.1)).distance, kFclTol)
+          << up << ", " << unit << " m per unit, sphere at " << c.transpose();
+  }
 }
 
 TEST(Collision, CullingGivesALowerBound) {

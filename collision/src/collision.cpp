@@ -1,12 +1,14 @@
 // Signed distances with FCL 0.7 (see aerom/collision.hpp).
 #include "aerom/collision.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <functional>
 #include <stdexcept>
 
 #include <assimp/Importer.hpp>
+#include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fcl/geometry/shape/box.h>
@@ -40,26 +42,40 @@ std::string bodyName(const RobotModel& model, int body) {
   return body == 0 ? model.base_link : model.joints[body - 1].child_link;
 }
 
-// Every vertex of a mesh file (any format Assimp reads: STL, OBJ, COLLADA, ...), with the node
-// transforms of its scene (as ROS's viewers apply them), times the URDF scale: in the shape frame.
-std::vector<Vec3<double>> meshVertices(const BodyShape& s, const std::string& where) {
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(s.mesh, aiProcess_JoinIdenticalVertices);
-  if (!scene || !scene->mRootNode)
-    throw std::invalid_argument(where + ": mesh '" + s.mesh + "': " + importer.GetErrorString());
-  std::vector<Vec3<double>> out;
+// A mesh file's scene (any format Assimp reads: STL, OBJ, COLLADA, ...) as ROS reads it. A
+// COLLADA file's <up_axis> is not applied: Assimp would turn a Z_UP file (what Blender and CAD
+// exporters write) by -90 deg about x to make y up, and ROS takes mesh coordinates as they are
+// (RViz drops that rotation, MoveIt's geometric_shapes clears it); its <unit> still scales.
+const aiScene* importMesh(Assimp::Importer& importer, const std::string& path, unsigned flags, const std::string& where) {
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  const aiScene* scene = importer.ReadFile(path, flags);
+  if (!scene || !scene->mRootNode) throw std::invalid_argument(where + ": mesh '" + path + "': " + importer.GetErrorString());
+  return scene;
+}
+
+// Calls f(mesh, T) for every mesh of the scene, T its node's transform composed down from the root
+// (the node transforms ROS's viewers apply).
+void forEachMesh(const aiScene& scene, const std::function<void(const aiMesh&, const aiMatrix4x4&)>& f) {
   const std::function<void(const aiNode*, const aiMatrix4x4&)> walk = [&](const aiNode* node, const aiMatrix4x4& parent) {
     const aiMatrix4x4 T = parent * node->mTransformation;
-    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
-      const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
-      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-        const aiVector3D p = T * mesh->mVertices[v];
-        out.emplace_back(p.x * s.size.x(), p.y * s.size.y(), p.z * s.size.z());
-      }
-    }
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) f(*scene.mMeshes[node->mMeshes[m]], T);
     for (unsigned c = 0; c < node->mNumChildren; ++c) walk(node->mChildren[c], T);
   };
-  walk(scene->mRootNode, aiMatrix4x4());
+  walk(scene.mRootNode, aiMatrix4x4());
+}
+
+Vec3<double> scaled(const aiVector3D& p, const Vec3<double>& scale) {
+  return Vec3<double>(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+}
+
+// Every vertex of a mesh file, times the URDF scale: in the shape frame.
+std::vector<Vec3<double>> meshVertices(const BodyShape& s, const std::string& where) {
+  Assimp::Importer importer;
+  const aiScene* scene = importMesh(importer, s.mesh, aiProcess_JoinIdenticalVertices, where);
+  std::vector<Vec3<double>> out;
+  forEachMesh(*scene, [&](const aiMesh& mesh, const aiMatrix4x4& T) {
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) out.push_back(scaled(T * mesh.mVertices[v], s.size));
+  });
   for (const auto& v : out)
     if (!v.allFinite()) throw std::invalid_argument(where + ": mesh '" + s.mesh + "': a vertex is not finite");
   if (out.size() < 4) throw std::invalid_argument(where + ": mesh '" + s.mesh + "': fewer than 4 vertices");
@@ -278,6 +294,28 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
 }
 
 }  // namespace
+
+std::vector<std::array<Vec3<double>, 3>> readMeshTriangles(const std::string& path, const Vec3<double>& scale) {
+  const std::string where = "mesh '" + path + "'";
+  if (!scale.allFinite() || !(scale.array() > 0).all()) throw std::invalid_argument(where + ": scale must be 3 positive numbers");
+  Assimp::Importer importer;
+  const aiScene* scene = importMesh(importer, path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices, "readMeshTriangles");
+  std::vector<std::array<Vec3<double>, 3>> out;
+  forEachMesh(*scene, [&](const aiMesh& mesh, const aiMatrix4x4& T) {
+    for (unsigned k = 0; k < mesh.mNumFaces; ++k) {
+      const aiFace& face = mesh.mFaces[k];
+      if (face.mNumIndices != 3) continue;  // points and lines draw nothing
+      std::array<Vec3<double>, 3> tri;
+      for (int c = 0; c < 3; ++c) tri[c] = scaled(T * mesh.mVertices[face.mIndices[c]], scale);
+      out.push_back(tri);
+    }
+  });
+  for (const auto& tri : out)
+    for (const auto& v : tri)
+      if (!v.allFinite()) throw std::invalid_argument(where + ": a vertex is not finite");
+  if (out.empty()) throw std::invalid_argument(where + ": no triangles");
+  return out;
+}
 
 CollisionModel::CollisionModel(const RobotModel& model, std::vector<BodyShape> shapes, std::vector<Obstacle> obstacles)
     : shapes_(std::move(shapes)), obstacles_(std::move(obstacles)) {

@@ -32,6 +32,8 @@ import tempfile
 
 import numpy as np
 
+from . import _core
+
 DEG = 180.0 / math.pi
 THREE_DIR = os.environ.get("AEROM_THREE_DIR", "/usr/share/javascript/three")
 TEMPLATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "view_template.html")
@@ -85,20 +87,16 @@ def _hemisphere_profile(r, z0, sign, rings):
     return [(r * math.cos(t) if k < rings else 0.0, z0 + sign * r * math.sin(t)) for k, t in enumerate(a)]
 
 
-def _read_stl(path, scale):
-    try:
-        from stl import mesh as stl_mesh  # Debian python3-stl
-    except ImportError as e:
-        raise ViewError(f"{path}: reading an STL mesh needs Debian's python3-stl ({e})")
+def _read_mesh(path, scale):
+    # The C++ reader (collision.hpp readMeshTriangles, Assimp): what the distance checks hull, any
+    # format Assimp reads (STL, OBJ, COLLADA with its unit and without its up-axis turn, as ROS).
     if not os.path.isfile(path):
-        raise ViewError(f"{path}: mesh file not found (a <visual> mesh of the robot)")
+        raise ViewError(f"{path}: mesh file not found (a mesh of the robot)")
     try:
-        triangles = stl_mesh.Mesh.from_file(path).vectors.astype(float)
-    except Exception as e:  # numpy-stl raises several types for a bad file
-        raise ViewError(f"{path}: not a readable STL mesh: {e}")
-    if triangles.size == 0 or not np.isfinite(triangles).all():
-        raise ViewError(f"{path}: STL mesh with no triangles or non-finite vertices")
-    verts = triangles.reshape(-1, 3) * np.asarray(scale, dtype=float)
+        triangles = _core.mesh_triangles(path, [float(s) for s in scale])
+    except ValueError as e:
+        raise ViewError(f"{path}: not a readable mesh: {e}")
+    verts = np.asarray(triangles, dtype=float).reshape(-1, 3)
     return verts, np.arange(len(verts), dtype=np.int64).reshape(-1, 3)
 
 
@@ -119,7 +117,7 @@ def shape_mesh(shape, segments=20):
         prof = _hemisphere_profile(r, -h, -1, segments // 4)[::-1] + _hemisphere_profile(r, h, 1, segments // 4)
         return _lathe(prof, segments)
     if kind == "mesh":
-        return _read_stl(shape["mesh"], shape["size"])
+        return _read_mesh(shape["mesh"], shape["size"])
     raise ViewError(f"unknown shape kind '{kind}'")
 
 

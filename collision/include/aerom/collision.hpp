@@ -45,14 +45,15 @@
 // margin <= exact_below exactly, and saves the GJK call.
 //
 // Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp), and a mesh through
-// its convex hull: the file read by Assimp (STL, OBJ, COLLADA, ...; node transforms applied, the
-// URDF scale), the hull by Qhull, the distance to it by FCL's Convex. A mesh that cannot be read or
+// its convex hull: the file read by Assimp (STL, OBJ, COLLADA, ...; node transforms applied, a
+// COLLADA <up_axis> not (as ROS reads meshes), the URDF scale), the hull by Qhull, the distance to it by FCL's Convex. A mesh that cannot be read or
 // has no hull of volume is refused (std::invalid_argument naming the shape and the file).
 //
 // Ownership: a CollisionModel is constant once built and shared by all threads (its FCL geometries
 // are immutable); each thread has its own CollisionData.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -67,6 +68,12 @@ namespace aerom {
 /// The sizes a collision shape may have (m): FCL's GJK and EPA lose their digits far from the metre
 /// scale, below a micrometre or beyond 10 km.
 constexpr double kMinShapeSize = 1e-6, kMaxShapeSize = 1e4;
+
+/// The triangles of a mesh file in its shape frame (m), read as the collision hull's vertices are
+/// (Assimp; the scene's node transforms applied, a COLLADA <up_axis> not, its <unit> yes), each
+/// vertex times `scale` (the URDF's): what the views draw. Throws std::invalid_argument naming
+/// the file (unreadable, no triangles, a vertex not finite, a scale not positive).
+std::vector<std::array<Vec3<double>, 3>> readMeshTriangles(const std::string& path, const Vec3<double>& scale);
 
 /// A fixed obstacle: shape.placement is its pose in the inertial frame; shape.body is -1.
 struct Obstacle {
