@@ -267,6 +267,38 @@ TEST(Collision, ColladaMeshesKeepTheirFileAxesAndUnits) {
   }
 }
 
+// A negative URDF mesh scale mirrors the mesh (URDFs draw left and right parts from one file): the
+// distances are the mirror image's, and the drawn triangles still wind counter-clockwise from
+// outside.
+TEST(Collision, AMirroringMeshScaleMirrorsTheMesh) {
+  const std::string path = ::testing::TempDir() + "/aerom_tet.stl";
+  const Vec3<double> o(0, 0, 0), x(1, 0, 0), y(0, 1, 0), z(0, 0, 1);
+  writeStl(path, {{o, y, x}, {o, x, z}, {o, z, y}, {x, y, z}});  // outward: the corner tetrahedron
+  const std::string urdf = std::string(R"(<robot name="m"><link name="b"><inertial><mass value="5"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.8"/></inertial>
+      <collision><geometry><mesh filename=")") + path + R"(" scale="-0.5 1 1"/></geometry></collision></link>
+    <joint name="j1" type="continuous"><parent link="b"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+    <link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  </robot>)";
+  const LoadedRobot robot = loadRobotUrdfString(urdf, "mirrored");
+  ASSERT_FALSE(robot.collisions.empty());
+  ASSERT_EQ(robot.collisions[0].kind, BodyShape::Kind::Mesh);  // l1's stand-in follows
+  EXPECT_EQ(robot.collisions[0].size, Vec3<double>(-0.5, 1, 1));
+  // The mirrored tetrahedron spans x in [-0.5, 0]: a sphere at x = -1 is 0.4 m from it (0.9 m
+  // from the unmirrored one).
+  EXPECT_NEAR(onePair(robot.model, robot.collisions[0], sphereAt(-1, {-1, 0, 0}, 0.1)).distance, 0.4, kFclTol);
+  for (const Vec3<double>& scale : {Vec3<double>(0.5, 1, 1), Vec3<double>(-0.5, 1, 1), Vec3<double>(-1, -1, -1)}) {
+    const auto tris = readMeshTriangles(path, scale);
+    ASSERT_EQ(tris.size(), 4u);
+    Vec3<double> centre = Vec3<double>::Zero();
+    for (const auto& t : tris) centre += (t[0] + t[1] + t[2]) / 12.0;
+    for (const auto& t : tris)
+      EXPECT_GT((t[1] - t[0]).cross(t[2] - t[0]).dot((t[0] + t[1] + t[2]) / 3.0 - centre), 0.0)
+          << "scale " << scale.transpose() << ": a triangle winds inwards";
+  }
+  EXPECT_THROW(readMeshTriangles(path, Vec3<double>(0, 1, 1)), std::invalid_argument);
+}
+
 TEST(Collision, CullingGivesALowerBound) {
   const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
   const RobotModel& m = robot.model;

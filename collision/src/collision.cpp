@@ -297,7 +297,11 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
 
 std::vector<std::array<Vec3<double>, 3>> readMeshTriangles(const std::string& path, const Vec3<double>& scale) {
   const std::string where = "mesh '" + path + "'";
-  if (!scale.allFinite() || !(scale.array() > 0).all()) throw std::invalid_argument(where + ": scale must be 3 positive numbers");
+  if (!scale.allFinite() || !(scale.array() != 0).all())
+    throw std::invalid_argument(where + ": scale must be 3 finite nonzero numbers");
+  // A mirroring scale (an odd number of negative factors) turns the triangles inside out: their
+  // order is swapped back so that they still wind counter-clockwise seen from outside.
+  const bool mirrored = scale.prod() < 0;
   Assimp::Importer importer;
   const aiScene* scene = importMesh(importer, path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices, "readMeshTriangles");
   std::vector<std::array<Vec3<double>, 3>> out;
@@ -307,6 +311,7 @@ std::vector<std::array<Vec3<double>, 3>> readMeshTriangles(const std::string& pa
       if (face.mNumIndices != 3) continue;  // points and lines draw nothing
       std::array<Vec3<double>, 3> tri;
       for (int c = 0; c < 3; ++c) tri[c] = scaled(T * mesh.mVertices[face.mIndices[c]], scale);
+      if (mirrored) std::swap(tri[1], tri[2]);
       out.push_back(tri);
     }
   });

@@ -495,7 +495,13 @@ class Builder {
       case urdf::Geometry::MESH: {
         const auto& m = static_cast<const urdf::Mesh&>(*geometry);
         s.kind = BodyShape::Kind::Mesh;
-        s.size = Vec3<double>(positive(m.scale.x, "mesh scale"), positive(m.scale.y, "mesh scale"), positive(m.scale.z, "mesh scale"));
+        // A negative factor mirrors the mesh (URDFs draw left and right parts from one file so).
+        const auto factor = [&](double x) {
+          if (!(x != 0) || !std::isfinite(x))
+            fail(where, "geometry: mesh scale must be finite and nonzero (negative mirrors) (got " + fmt(x) + ")");
+          return x;
+        };
+        s.size = Vec3<double>(factor(m.scale.x), factor(m.scale.y), factor(m.scale.z));
         s.mesh = meshPath(m.filename, where);
         break;
       }

@@ -72,7 +72,8 @@ constexpr double kMinShapeSize = 1e-6, kMaxShapeSize = 1e4;
 /// The triangles of a mesh file in its shape frame (m), read as the collision hull's vertices are
 /// (Assimp; the scene's node transforms applied, a COLLADA <up_axis> not, its <unit> yes), each
 /// vertex times `scale` (the URDF's): what the views draw. Throws std::invalid_argument naming
-/// the file (unreadable, no triangles, a vertex not finite, a scale not positive).
+/// the file (unreadable, no triangles, a vertex not finite, a scale factor zero or not finite). A
+/// mirroring scale (a negative factor) keeps the triangles wound counter-clockwise from outside.
 std::vector<std::array<Vec3<double>, 3>> readMeshTriangles(const std::string& path, const Vec3<double>& scale);
 
 /// A fixed obstacle: shape.placement is its pose in the inertial frame; shape.body is -1.

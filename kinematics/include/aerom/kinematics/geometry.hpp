@@ -7,7 +7,8 @@
 //   - Cylinder: `radius`, `length` along the shape's z, centred on its origin (URDF convention).
 //   - Capsule:  a cylinder of `radius` and `length` with hemispherical caps at z = +-length/2.
 //   - Sphere:   `radius`.
-//   - Mesh:     `mesh` (the file, resolved against the URDF's folder), `size` = the URDF scale.
+//   - Mesh:     `mesh` (the file, resolved against the URDF's folder), `size` = the URDF scale
+//               (each factor nonzero; a negative one mirrors the mesh).
 // Colours are RGBA in [0, 1].
 //
 // Where they come from (loadRobotUrdf*, urdf.hpp): every URDF <visual> of a link, and of the links
