@@ -196,7 +196,8 @@ struct GjkDistance {
 };
 
 GjkDistance gjkDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d& fa, const fcl::CollisionGeometryd& b,
-                        const fcl::Transform3d& fb, const fcl::Transform3d& fb_query, fcl::GJKSolverType solver) {
+                        const fcl::Transform3d& fb, const fcl::Transform3d& fb_query, fcl::GJKSolverType solver,
+                        bool certify = true) {
   fcl::DistanceRequestd request;
   request.enable_nearest_points = true;
   request.gjk_solver_type = solver;
@@ -213,7 +214,7 @@ GjkDistance gjkDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d
   d.apart = true;
   d.distance = turned ? ab.norm() : result.min_distance;
   d.normal = ab / ab.norm();
-  d.gap = slabGap(a, fa, b, fb, d.normal);
+  if (certify) d.gap = slabGap(a, fa, b, fb, d.normal);
   return d;
 }
 
@@ -228,13 +229,32 @@ GjkDistance gjkDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d
 // build/bench/bench_fcl_certificate (docs/collision.md).
 constexpr double kDistanceCertificate = 1e-8;  // m: GJK's own scatter on curved shapes is ~1e-9
 
+// The pairs FCL 0.7's libccd solver measures in closed form, not by GJK: a sphere with a sphere, a
+// box, a capsule or a cylinder, and two capsules (gjk_solver_libccd-inl.h). They need no certificate.
+bool closedForm(const fcl::CollisionGeometryd& a, const fcl::CollisionGeometryd& b) {
+  const fcl::NODE_TYPE ta = a.getNodeType(), tb = b.getNodeType();
+  const auto curvedOrBox = [](fcl::NODE_TYPE t) {
+    return t == fcl::GEOM_SPHERE || t == fcl::GEOM_BOX || t == fcl::GEOM_CAPSULE || t == fcl::GEOM_CYLINDER;
+  };
+  return (ta == fcl::GEOM_SPHERE && curvedOrBox(tb)) || (tb == fcl::GEOM_SPHERE && curvedOrBox(ta)) ||
+         (ta == fcl::GEOM_CAPSULE && tb == fcl::GEOM_CAPSULE);
+}
+
 GjkDistance certifiedDistance(const fcl::CollisionGeometryd& a, const fcl::Transform3d& fa,
                               const fcl::CollisionGeometryd& b, const fcl::Transform3d& fb) {
-  fcl::Transform3d turned = fb;
-  turned.linear() = fb.linear() * Eigen::AngleAxisd(1e-7, Vec3<double>(0.48, 0.6, 0.64)).toRotationMatrix();
+  if (closedForm(a, b)) {
+    GjkDistance d = gjkDistance(a, fa, b, fb, fb, fcl::GST_LIBCCD, /*certify=*/false);
+    d.gap = d.distance;
+    return d;
+  }
+  fcl::Transform3d turned = fb;  // set before the first query that needs it (most never do)
   GjkDistance best;
   for (int attempt = 0; attempt < 4; ++attempt) {
     const bool perturbed = attempt >= 2;
+    if (attempt == 2) {
+      static const Mat3<double> kTurn = Eigen::AngleAxisd(1e-7, Vec3<double>(0.48, 0.6, 0.64)).toRotationMatrix();
+      turned.linear() = fb.linear() * kTurn;
+    }
     const GjkDistance d =
         gjkDistance(a, fa, b, fb, perturbed ? turned : fb, attempt % 2 == 0 ? fcl::GST_LIBCCD : fcl::GST_INDEP);
     if (!d.apart) continue;
@@ -289,6 +309,13 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
   };
   const auto [sa, fa] = enclosing(a, Ta);
   const auto [sb, fb] = enclosing(b, Tb);
+  if (closedForm(*sa, *sb)) {  // capsules and spheres: FCL's closed forms, no witness points needed
+    fcl::DistanceRequestd request;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::DistanceResultd result;
+    fcl::distance(sa, fa, sb, fb, request, result);
+    return result.min_distance > 0 ? result.min_distance : -std::numeric_limits<double>::infinity();
+  }
   const GjkDistance d = certifiedDistance(*sa, fa, *sb, fb);  // within kDistanceCertificate above the true one
   return d.apart && d.distance > 0 ? d.distance : -std::numeric_limits<double>::infinity();
 }
