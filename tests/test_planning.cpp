@@ -318,6 +318,31 @@ cost: {gamma1: 1, gamma2: 0}
 )";
 }
 
+TEST(Planning, AStillPlanPassesTheAccuracyCheckAtRoundOff) {
+  // q^f = q0 and no target: the plan keeps the base still, Gamma at round-off both ways (on a
+  // 7-joint arm, 6.5e-14 by CVODE and 1.1e-13 by the refine's discretization; here hex3). Compared
+  // relatively alone they never agreed: four doublings to 192 steps, and the check reported as not
+  // passed (this test fails so without the floor). The floor is what a pose off by
+  // accuracy_tolerance all along [0, T] makes of Gamma.
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [10, 20, -30]
+qf_deg: [10, 20, -30]
+T_s: 5
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
+trajectory: {formulation: general, degree: 8}
+refine: {candidates: 0, late_starts: 0, random_starts: 0}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-still.yaml", "/");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  const AccuracyCheck& a = r.summary.refine->accuracy;
+  EXPECT_LT(a.objective_reference, 1e-10);  // the base does not move
+  EXPECT_TRUE(a.passed);
+  EXPECT_EQ(a.rounds, 0);
+  EXPECT_EQ(a.steps, c.refine_problem.integrator.steps);
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

@@ -705,6 +705,18 @@ std::pair<double, double> referenceMeasure(const PlanningProblem& p, const Refin
   return {kDegPerRad * peak, h.norm()};
 }
 
+// The least objective difference the accuracy check compares relatively: what a base pose off by
+// accuracy_tolerance (rad, m) all along [0, T] changes Gamma by at most (||M (e + d)|| - ||M e||
+// <= max|M| |d|, with the joints' term likewise; with PeakAttitude, the tolerance in deg). Below
+// it the relative test could never hold: a plan that keeps the base still has Gamma at round-off
+// (6.5e-14 by CVODE, 1.1e-13 by the refine's discretization), and was doubled four times to 192
+// steps and reported as not passed.
+double objectiveFloor(const PlanningProblem& p, const RefineOptions& o) {
+  if (peakObjective(o)) return kDegPerRad * o.accuracy_tolerance;
+  const double joints = p.M2.size() > 0 ? p.gamma2_weight * p.M2.cwiseAbs().maxCoeff() : 0.0;
+  return p.T * (p.gamma1_weight * p.M1.cwiseAbs().maxCoeff() + joints) * o.accuracy_tolerance;
+}
+
 // RefineOptions::accuracy_check: measure the best by the reference integration; while it
 // disagrees with the refine's discretization, double the steps and panels and continue the
 // solve from the best (a continuation: the limits are exact whatever the discretization, so only
@@ -729,7 +741,8 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     a.objective_reference = objective;
     a.constraint_norm_reference = h;
     const bool h_ok = !best.feasible || h <= o.accuracy_tolerance;
-    const bool gamma_ok = std::abs(a.objective_discrete - objective) <= o.accuracy_gamma_rtol * std::abs(objective);
+    const bool gamma_ok = std::abs(a.objective_discrete - objective) <=
+                          o.accuracy_gamma_rtol * std::max(std::abs(objective), objectiveFloor(p, o));
     a.clearance_reference = referenceClearance(current, best.x).distance;
     // The clearance counts for every best; finer windows are tried for a feasible one only (an
     // infeasible best is reported as such, and more rows would not make it feasible).

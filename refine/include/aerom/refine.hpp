@@ -122,7 +122,9 @@ struct RefineOptions {
   // integration (referenceIntegratorSettings: CVODE Adams, rtol 1e-12). Where its |h| exceeds
   // accuracy_tolerance (a candidate that met h = 0 in the refine's discretization) or its objective
   // differs from the refine's by more than accuracy_gamma_rtol relative (Gamma; with PeakAttitude
-  // the peak at 1 ms samples against the one over the nodes), the integrator steps and
+  // the peak at 1 ms samples against the one over the nodes; relative to at least what a pose off
+  // by accuracy_tolerance all along [0, T] makes of it, T (g1 max|M1| + g2 max|M2|)
+  // accuracy_tolerance, so that an objective at round-off compares), the integrator steps and
   // the quadrature panels are doubled and the solve continues from that candidate, at most
   // accuracy_rounds times. "reached" needs the reference |h| within accuracy_tolerance.
   // With a collision constraint, a feasible best is also checked at 1 ms (referenceClearance):
