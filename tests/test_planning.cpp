@@ -343,6 +343,40 @@ refine: {candidates: 0, late_starts: 0, random_starts: 0}
   EXPECT_EQ(a.steps, c.refine_problem.integrator.steps);
 }
 
+TEST(Planning, AStartOnAPositionLimitIsRefinedWithinIt) {
+  // q0 on joint 2's upper position limit: the refine's bound, tightened by limit_tightening, lay
+  // past q0, where every x pins the curve, so no start could meet the first window's row: here
+  // all three starts ended infeasible (3642, 103 and 1594 evaluations) and the plan was the
+  // unrefined search's, Gamma 254.08. The first window's bound is relaxed to q0, with no
+  // tolerance beyond the true limit: every start ends feasible (Gamma 142.96; they run to the
+  // evaluation cap, the row's maximizer sitting on the pinned end, where its gradient vanishes).
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 60, 0]
+qf_deg: [30, 20, 10]
+T_s: 5
+limits:
+  q_deg: {min: [-100, -60, -100], max: [100, 60, 100]}
+  qdot_max_deg_s: 60
+  qddot_max_deg_s2: 60
+trajectory: {formulation: general, degree: 8}
+refine: {candidates: 0, late_starts: 0, random_starts: 2}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-at-limit.yaml", "/");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  int refined = 0;
+  for (const RefinedCandidate& cand : r.summary.refine->candidates) {
+    if (!cand.refined) continue;
+    ++refined;
+    EXPECT_TRUE(cand.feasible) << cand.label << ": " << cand.status;
+  }
+  EXPECT_EQ(refined, 3);
+  EXPECT_TRUE(r.summary.refine->best.refined) << r.summary.refine->winner;
+  EXPECT_TRUE(r.summary.limits.respected);
+  EXPECT_LE(r.summary.limits.joints[1].q_range_deg[1], 60.0);  // the exact peak, within the true limit
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

@@ -3,6 +3,8 @@
 // Bezier curves, as smooth constraints that follow the iterate: LimitWindows. Private to
 // aerom::refine (refine.cpp); tests/test_refine.cpp checks its rows against finite differences.
 // The PlanningProblem is borrowed: it must outlive the LimitWindows.
+#include <optional>
+
 #include "window_rows.hpp"
 
 namespace aerom::detail {
@@ -43,6 +45,12 @@ class LimitWindows final : public WindowRows {
       curves_.push_back({i, LimitKind::Qdot});
       curves_.push_back({i, LimitKind::Qddot});
     }
+    // The positions the curve is pinned to at u = 0 and u = 1 (q0, and q^f with a fixed end): a
+    // bound tightened past one of them could not be met by any x.
+    for (int end = 0; end < 2; ++end) {
+      const DecisionBasis b = p.formulation.basis(p.T, 0, end);
+      pinned_[end] = b.w.isZero(0) ? std::optional<Eigen::VectorXd>(b.c) : std::nullopt;
+    }
   }
 
   // Rows: per curve (in this order), per window w (u in [w, w + 1] / windows), the upper side,
@@ -57,28 +65,59 @@ class LimitWindows final : public WindowRows {
     invalidate();
   }
 
-  // Per row, the tightening in the row's units (limit_tightening times the limit or the range).
+  // Per row, half the tightening in the row's units (limit_tightening times the limit or the
+  // range), so that a row NLopt accepts holds the true limit; no more than the room left between
+  // the true limit and a bound relaxed to a pinned end (windowBounds).
   std::vector<double> tolerances() const override {
     std::vector<double> tol;
-    for (const LimitCurve& c : curves_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * bounds(c).scale);
+    for (const LimitCurve& c : curves_)
+      for (int w = 0; w < windows_; ++w) {
+        const Bounds bd = windowBounds(c, w);
+        tol.push_back(std::min(0.5 * tightening_ * bd.scale, bd.room_hi));
+        tol.push_back(std::min(0.5 * tightening_ * bd.scale, bd.room_lo));
+      }
     return tol;
   }
 
  private:
   // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position
   // limit, the velocity or acceleration limit).
+  // room_lo, room_hi: how far beyond lo and hi the true limits lie.
   struct Bounds {
-    double lo, hi, scale;
+    double lo, hi, scale, room_lo, room_hi;
   };
   Bounds bounds(const LimitCurve& c) const {
     const auto& L = p_.limits;
     const int i = c.joint;
     if (c.kind == LimitKind::Q) {
       const double span = L.q_max[i] - L.q_min[i];
-      return {L.q_min[i] + tightening_ * span, L.q_max[i] - tightening_ * span, span};
+      return {L.q_min[i] + tightening_ * span, L.q_max[i] - tightening_ * span, span, tightening_ * span, tightening_ * span};
     }
     const double lim = c.kind == LimitKind::Qdot ? L.qdot_max[i] : L.qddot_max[i];
-    return {-lim * (1 - tightening_), lim * (1 - tightening_), lim};
+    return {-lim * (1 - tightening_), lim * (1 - tightening_), lim, tightening_ * lim, tightening_ * lim};
+  }
+  // The bounds of one window: a position bound tightened past the value the curve is pinned to at
+  // an end of the window (q0 at u = 0, q^f at u = 1, within limit_tightening of a limit or on it)
+  // is relaxed to that value, which every x gives; before, no start could meet that window's row
+  // and every solve ran to its caps (q0 on a position limit: 7 of 8 starts infeasible after
+  // 3000-3500 evaluations each).
+  Bounds windowBounds(const LimitCurve& c, int w) const {
+    Bounds bd = bounds(c);
+    if (c.kind != LimitKind::Q) return bd;  // qdot and qddot are 0 at the pinned ends
+    const auto& L = p_.limits;
+    for (int end = 0; end < 2; ++end) {
+      if (!pinned_[end] || w != (end == 0 ? 0 : windows_ - 1)) continue;
+      const double v = (*pinned_[end])[c.joint];
+      if (v > bd.hi) {
+        bd.hi = v;
+        bd.room_hi = std::max(0.0, L.q_max[c.joint] - v);
+      }
+      if (v < bd.lo) {
+        bd.lo = v;
+        bd.room_lo = std::max(0.0, v - L.q_min[c.joint]);
+      }
+    }
+    return bd;
   }
 
   void compute(const double* x, double* g, double* J) const override {
@@ -90,8 +129,8 @@ class LimitWindows final : public WindowRows {
       const int d = static_cast<int>(curve.kind), i = curve.joint;
       const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
       const int deg = static_cast<int>(C.cols()) - 1;
-      const Bounds bd = bounds(curve);
       for (int w = 0; w < windows_; ++w) {
+        const Bounds bd = windowBounds(curve, w);
         const double a = static_cast<double>(w) / windows_, b = static_cast<double>(w + 1) / windows_;
         for (double s : {1.0, -1.0}) {
           for (int k = 0; k <= deg; ++k) coeffs[k] = s * C(i, k);
@@ -108,6 +147,7 @@ class LimitWindows final : public WindowRows {
   }
 
   std::vector<LimitCurve> curves_;
+  std::optional<Eigen::VectorXd> pinned_[2];  // the positions at u = 0 and u = 1, where pinned
 };
 
 }  // namespace aerom::detail
