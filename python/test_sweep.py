@@ -75,9 +75,19 @@ axes:
         peaks = [json.loads(v) for v in ok.peak_torque_Nm]
         check(all(len(p) == 6 and all(math.isfinite(t) and t > 0 for t in p) for p in peaks), f"six torque peaks per row: {peaks}")
         # A collision case with torque limits: the row carries the 1 ms check's clearance and the verdicts.
-        col_case = write(os.path.join(work, "col.yaml"), open(os.path.join(SRC, "examples", "case5-collision.yaml")).read()
-                         .replace("robot: robots/", f"robot: {SRC}/examples/robots/")
-                         .replace("  qddot_max_deg_s2: 5", "  qddot_max_deg_s2: 5\n  torque_max_Nm: 2"))
+        # (hex3, a 3-joint arm, whose straight line passes 9.6 mm from the ball: a light plan, also
+        # under the sanitizers.)
+        col_case = write(os.path.join(work, "col.yaml"), f"""robot: {SRC}/tests/data/hex3.urdf
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [60, 40, 30]
+T_s: 5
+limits: {{q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60, torque_max_Nm: 0.005}}
+trajectory: {{formulation: general, degree: 8}}
+constraints: {{collision: {{margin_m: 0.02}}}}
+obstacles: [{{sphere: {{radius_m: 0.09, position_m: [0.3, 0.15, -0.2]}}}}]
+refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
+""")
         col_spec = write(os.path.join(work, "col-study.yaml"), f"case: {col_case}\naxes:\n  seed: [1]\n")
         sweep.run_study(col_spec, os.path.join(work, "col"), in_process=True, progress=False)
         col = sweep.read_results(os.path.join(work, "col"))
@@ -85,7 +95,7 @@ axes:
         row = col.iloc[0]
         check(row.clearance_m >= 0.02 and row.collision_respected and row.clearance_pair != "", f"clearance {row.clearance_m} "
               f"({row.clearance_pair}), respected {row.collision_respected}")
-        check(bool(row.torque_respected) and max(json.loads(row.peak_torque_Nm)) <= 2.0,
+        check(bool(row.torque_respected) and max(json.loads(row.peak_torque_Nm)) <= 0.005,
               f"torque limits respected: {row.peak_torque_Nm}")
         # Resume: a rerun runs nothing; --retry-failed runs the failed rows again (and they fail again).
         again = sweep.run_study(spec, os.path.join(work, "b"), workers=2, progress=False)

@@ -257,7 +257,10 @@ GjkDistance certifiedDistance(const fcl::CollisionGeometryd& a, const fcl::Trans
     }
     const GjkDistance d =
         gjkDistance(a, fa, b, fb, perturbed ? turned : fb, attempt % 2 == 0 ? fcl::GST_LIBCCD : fcl::GST_INDEP);
-    if (!d.apart) continue;
+    if (!d.apart) {
+      if (attempt == 0) return d;  // overlapping or touching: fclDistance asks FCL's collision query
+      continue;
+    }
     if (d.distance - d.gap <= kDistanceCertificate) return d;
     if (!best.apart || d.gap > best.gap) best = d;
   }
