@@ -318,23 +318,27 @@ cost: {gamma1: 1, gamma2: 0}
 )";
 }
 
+// A 5 s general-formulation case (degree 8) of hex3 (tests/data: a 2 kg body, a 3-joint arm) with
+// the given fields, and its plan.
+std::pair<PlanningCase, PlanReport> planHex3(const std::string& fields) {
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") +
+                           "\nmode: free\nT_s: 5\ntrajectory: {formulation: general, degree: 8}\n" + fields;
+  PlanningCase c = parsePlanningCase(text, "hex3.yaml", "/");
+  PlanReport r = planCase(c);
+  return {std::move(c), std::move(r)};
+}
+
 TEST(Planning, AStillPlanPassesTheAccuracyCheckAtRoundOff) {
   // q^f = q0 and no target: the plan keeps the base still, Gamma at round-off both ways (on a
   // 7-joint arm, 6.5e-14 by CVODE and 1.1e-13 by the refine's discretization; here hex3). Compared
   // relatively alone they never agreed: four doublings to 192 steps, and the check reported as not
   // passed (this test fails so without the floor). The floor is what a pose off by
   // accuracy_tolerance all along [0, T] makes of Gamma.
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [10, 20, -30]
+  const auto [c, r] = planHex3(R"(q0_deg: [10, 20, -30]
 qf_deg: [10, 20, -30]
-T_s: 5
 limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
-trajectory: {formulation: general, degree: 8}
 refine: {candidates: 0, late_starts: 0, random_starts: 0}
-)";
-  const PlanningCase c = parsePlanningCase(text, "hex3-still.yaml", "/");
-  const PlanReport r = planCase(c);
+)");
   ASSERT_TRUE(r.summary.refine);
   const AccuracyCheck& a = r.summary.refine->accuracy;
   EXPECT_LT(a.objective_reference, 1e-10);  // the base does not move
@@ -350,20 +354,14 @@ TEST(Planning, AStartOnAPositionLimitIsRefinedWithinIt) {
   // unrefined search's, Gamma 254.08. The first window's bound is relaxed to q0, with no
   // tolerance beyond the true limit: every start ends feasible (Gamma 142.96; they run to the
   // evaluation cap, the row's maximizer sitting on the pinned end, where its gradient vanishes).
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [0, 60, 0]
+  const auto [c, r] = planHex3(R"(q0_deg: [0, 60, 0]
 qf_deg: [30, 20, 10]
-T_s: 5
 limits:
   q_deg: {min: [-100, -60, -100], max: [100, 60, 100]}
   qdot_max_deg_s: 60
   qddot_max_deg_s2: 60
-trajectory: {formulation: general, degree: 8}
 refine: {candidates: 0, late_starts: 0, random_starts: 2}
-)";
-  const PlanningCase c = parsePlanningCase(text, "hex3-at-limit.yaml", "/");
-  const PlanReport r = planCase(c);
+)");
   ASSERT_TRUE(r.summary.refine);
   int refined = 0;
   for (const RefinedCandidate& cand : r.summary.refine->candidates) {
