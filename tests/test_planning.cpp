@@ -352,8 +352,9 @@ TEST(Planning, AStartOnAPositionLimitIsRefinedWithinIt) {
   // past q0, where every x pins the curve, so no start could meet the first window's row: here
   // all three starts ended infeasible (3642, 103 and 1594 evaluations) and the plan was the
   // unrefined search's, Gamma 254.08. The first window's bound is relaxed to q0, with no
-  // tolerance beyond the true limit: every start ends feasible (Gamma 142.96; they run to the
-  // evaluation cap, the row's maximizer sitting on the pinned end, where its gradient vanishes).
+  // tolerance beyond the true limit, and its row is the divided one (limit_windows.hpp), whose
+  // gradient does not vanish at the pinned end: every start ends feasible on its tolerances
+  // (Gamma 142.957; with the relaxed bound alone they ran to the evaluation cap).
   const auto [c, r] = planHex3(R"(q0_deg: [0, 60, 0]
 qf_deg: [30, 20, 10]
 limits:
@@ -368,6 +369,7 @@ refine: {candidates: 0, late_starts: 0, random_starts: 2}
     if (!cand.refined) continue;
     ++refined;
     EXPECT_TRUE(cand.feasible) << cand.label << ": " << cand.status;
+    EXPECT_EQ(cand.status.find("MAXEVAL"), std::string::npos) << cand.label << ": " << cand.status;
   }
   EXPECT_EQ(refined, 3);
   EXPECT_TRUE(r.summary.refine->best.refined) << r.summary.refine->winner;

@@ -323,6 +323,56 @@ TEST(Refine, LimitWindowRowsAreTheWindowMaximaWithTheirGradients) {
   expectRowGradients(lw, x, J, [&](int, double jac) { return 1e-6 * (1 + std::abs(jac)); });
 }
 
+// Where q0 (or q^f) sits on a position limit, three pinned control points put the curve on the
+// bound with a triple root, and the end window's row is the divided one (limit_windows.hpp): max of
+// h = s (q - v) / u^3 over the window, times its width cubed. It is <= 0 exactly when the sampled
+// curve keeps to the bound there, and its gradient agrees with central differences; at the
+// pinned end it does not vanish (the undivided maximum's did, and SLSQP ran to its cap).
+TEST(Refine, DividedRowsAtALimitPinnedEndKeepTheCurveToTheBound) {
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m, 9);
+  // Joint 1's upper limit at q0 and joint 2's lower limit at q^f.
+  p.limits.q_max[0] = p.formulation.q0()[0];
+  p.limits.q_min[1] = p.formulation.qf()[1];
+  const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  for (double amplitude : {0.05, -0.05, 0.2}) {
+    Eigen::VectorXd x = line;
+    for (int d = 0; d < x.size(); ++d) x[d] += amplitude * std::sin(1.3 * d + 0.4);
+    detail::LimitWindows lw(p, x, 4, 1e-7);
+    if (!lw.has(0, detail::LimitKind::Q)) lw.add(0, detail::LimitKind::Q);
+    if (!lw.has(1, detail::LimitKind::Q)) lw.add(1, detail::LimitKind::Q);
+    const int rows = lw.size(), nx = p.decisionSize();
+    std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx);
+    lw.evaluate(x.data(), g.data(), J.data(), nx);
+    const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
+    int r = 0, divided = 0;
+    for (const detail::LimitCurve& curve : lw.curves()) {
+      for (int w = 0; w < lw.windows(); ++w, r += 2) {
+        if (curve.kind != detail::LimitKind::Q) continue;
+        const bool q0_row = curve.joint == 0 && w == 0, qf_row = curve.joint == 1 && w == lw.windows() - 1;
+        if (!q0_row && !qf_row) continue;
+        ++divided;
+        // The side on the limit: the upper one at q0 for joint 1, the lower one at q^f for joint 2.
+        const int row = q0_row ? r : r + 1;
+        double worst = -HUGE_VAL;
+        for (int k = 1; k <= 4000; ++k) {
+          const double u = (w + (q0_row ? k : k - 1) / 4000.0) / lw.windows();
+          Eigen::VectorXd q(m.nq());
+          c.evaluate(u * p.T, &q);
+          worst = std::max(worst, q0_row ? q[0] - p.limits.q_max[0] : p.limits.q_min[1] - q[1]);
+        }
+        EXPECT_EQ(worst > 1e-12, g[row] > 0) << "amplitude " << amplitude << " row " << row << ": curve " << worst
+                                              << " beyond, row " << g[row];
+        double slope = 0;
+        for (int d = 0; d < nx; ++d) slope += std::abs(J[static_cast<size_t>(row) * nx + d]);
+        EXPECT_GT(slope, 0.0) << "row " << row;
+      }
+    }
+    EXPECT_EQ(divided, 2);
+    expectRowGradients(lw, x, J, [&](int, double jac) { return 1e-6 * (1 + std::abs(jac)); });
+  }
+}
+
 TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {
   const RobotModel m = test::paperRobot();
   const PlanningProblem p = case3General(m, 30, 20);

@@ -3,6 +3,7 @@
 // Bezier curves, as smooth constraints that follow the iterate: LimitWindows. Private to
 // aerom::refine (refine.cpp); tests/test_refine.cpp checks its rows against finite differences.
 // The PlanningProblem is borrowed: it must outlive the LimitWindows.
+#include <cmath>
 #include <optional>
 
 #include "window_rows.hpp"
@@ -50,6 +51,24 @@ class LimitWindows final : public WindowRows {
     for (int end = 0; end < 2; ++end) {
       const DecisionBasis b = p.formulation.basis(p.T, 0, end);
       pinned_[end] = b.w.isZero(0) ? std::optional<Eigen::VectorXd>(b.c) : std::nullopt;
+    }
+    // d P_k / d x for one joint's slots (the same for every joint): control point k of joint 0 at
+    // each unit decision slot, less at zero. And whether the three control points at each end are
+    // pinned together (P0 = P1 = P2 = q0; P_{m-2} = P_{m-1} = P_m = q^f with a fixed end), which
+    // gives the curve a triple root there (divided rows, below).
+    const int per = p.formulation.pointsPerJoint();
+    const Eigen::MatrixXd P0 = p.formulation.controlPoints(Eigen::VectorXd::Zero(p.decisionSize()).eval().data());
+    const int m = static_cast<int>(P0.cols()) - 1;
+    dP_ = Eigen::MatrixXd::Zero(m + 1, per);
+    for (int slot = 0; slot < per; ++slot) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(p.decisionSize());
+      e[slot] = 1;
+      dP_.col(slot) = (p.formulation.controlPoints(e.data()).row(0) - P0.row(0)).transpose();
+    }
+    for (int end = 0; end < 2; ++end) {
+      const int k0 = end == 0 ? 0 : m - 2;
+      triple_[end] = pinned_[end] && m >= 6 && dP_.middleRows(k0, 3).isZero(0) &&
+                     (P0.middleCols(k0, 3).colwise() - P0.col(k0)).isZero(0);
     }
   }
 
@@ -101,8 +120,12 @@ class LimitWindows final : public WindowRows {
   // is relaxed to that value, which every x gives; before, no start could meet that window's row
   // and every solve ran to its caps (q0 on a position limit: 7 of 8 starts infeasible after
   // 3000-3500 evaluations each).
-  Bounds windowBounds(const LimitCurve& c, int w) const {
+  // divided_hi / divided_lo: that side's row is a divided one (the end's control points pinned
+  // together on the relaxed bound; `divided_end` 0 or 1).
+  Bounds windowBounds(const LimitCurve& c, int w, int* divided_end_hi = nullptr, int* divided_end_lo = nullptr) const {
     Bounds bd = bounds(c);
+    if (divided_end_hi) *divided_end_hi = -1;
+    if (divided_end_lo) *divided_end_lo = -1;
     if (c.kind != LimitKind::Q) return bd;  // qdot and qddot are 0 at the pinned ends
     const auto& L = p_.limits;
     for (int end = 0; end < 2; ++end) {
@@ -111,13 +134,54 @@ class LimitWindows final : public WindowRows {
       if (v > bd.hi) {
         bd.hi = v;
         bd.room_hi = std::max(0.0, L.q_max[c.joint] - v);
+        if (divided_end_hi && triple_[end]) *divided_end_hi = end;
       }
       if (v < bd.lo) {
         bd.lo = v;
         bd.room_lo = std::max(0.0, v - L.q_min[c.joint]);
+        if (divided_end_lo && triple_[end]) *divided_end_lo = end;
       }
     }
     return bd;
+  }
+
+  // The row of window [a, b] on side s (+1: q <= v, -1: q >= v) whose end (0: u = 0, 1: u = 1) is
+  // pinned on the bound v by three equal control points. There the curve's window maximum is v
+  // itself, at the pinned end, for every x that keeps the curve on the right side, and its
+  // gradient vanishes, so SLSQP, which sees a row at 0 with no slope, ran to its cap. The curve
+  // has a triple root at that end: s (q(u) - v) = u^3 h(u) (or (1 - u)^3 h(u)), h a polynomial
+  // of degree m - 3 whose Bernstein coefficients are s (P_{k+3} - v) C(m, k+3) / C(m-3, k) (or
+  // s (P_k - v) C(m, k) / C(m-3, k)). The row is max over the window of h times the window's
+  // width cubed: <= 0 exactly when the curve keeps to the bound there, and its gradient at the
+  // pinned end is that of h(0), a multiple of P3's (or P_{m-3}'s).
+  double dividedRow(const Eigen::MatrixXd& P, int i, int end, double s, double v, double a, double b, double* J_row) const {
+    const int m = static_cast<int>(P.cols()) - 1, n = m - 3, per = p_.formulation.pointsPerJoint();
+    double h[kMaxBezierDegree + 1], piece[kMaxBezierDegree + 1], ratio[kMaxBezierDegree + 1];
+    for (int k = 0; k <= n; ++k) {
+      const int j = end == 0 ? k + 3 : k;
+      ratio[k] = binomial(m, j) / binomial(n, k);
+      h[k] = s * (P(i, j) - v) * ratio[k];
+    }
+    bernsteinRestrict(h, n, a, b, piece);
+    const BernsteinMax mx = bernsteinMax(piece, n);
+    const double u = a + mx.u * (b - a), width3 = std::pow(b - a, 3);
+    // The Bernstein basis of degree n at u, for the gradient.
+    double basis[kMaxBezierDegree + 1];
+    for (int k = 0; k <= n; ++k) basis[k] = binomial(n, k) * std::pow(u, k) * std::pow(1 - u, n - k);
+    double value = 0;
+    for (int k = 0; k <= n; ++k) value += h[k] * basis[k];
+    for (int slot = 0; slot < per; ++slot) {
+      double g = 0;
+      for (int k = 0; k <= n; ++k) g += s * dP_(end == 0 ? k + 3 : k, slot) * ratio[k] * basis[k];
+      J_row[i * per + slot] = width3 * g;
+    }
+    return width3 * value;
+  }
+
+  static double binomial(int n, int k) {
+    double r = 1;
+    for (int j = 1; j <= k; ++j) r = r * (n - k + j) / j;
+    return r;
   }
 
   void compute(const double* x, double* g, double* J) const override {
@@ -130,9 +194,16 @@ class LimitWindows final : public WindowRows {
       const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
       const int deg = static_cast<int>(C.cols()) - 1;
       for (int w = 0; w < windows_; ++w) {
-        const Bounds bd = windowBounds(curve, w);
+        int divided_hi = -1, divided_lo = -1;
+        const Bounds bd = windowBounds(curve, w, &divided_hi, &divided_lo);
         const double a = static_cast<double>(w) / windows_, b = static_cast<double>(w + 1) / windows_;
         for (double s : {1.0, -1.0}) {
+          const int divided = s > 0 ? divided_hi : divided_lo;
+          if (divided >= 0) {
+            g[row] = dividedRow(traj.controlPoints(), i, divided, s, s > 0 ? bd.hi : bd.lo, a, b, J + static_cast<size_t>(row) * nx);
+            ++row;
+            continue;
+          }
           for (int k = 0; k <= deg; ++k) coeffs[k] = s * C(i, k);
           bernsteinRestrict(coeffs, deg, a, b, piece);
           const double u = a + bernsteinMax(piece, deg).u * (b - a);
@@ -148,6 +219,8 @@ class LimitWindows final : public WindowRows {
 
   std::vector<LimitCurve> curves_;
   std::optional<Eigen::VectorXd> pinned_[2];  // the positions at u = 0 and u = 1, where pinned
+  bool triple_[2] = {false, false};           // three control points pinned together at that end
+  Eigen::MatrixXd dP_;                        // d P_k / d (a joint's decision slots)
 };
 
 }  // namespace aerom::detail
