@@ -335,6 +335,7 @@ TEST(Refine, DividedRowsAtALimitPinnedEndKeepTheCurveToTheBound) {
   p.limits.q_max[0] = p.formulation.q0()[0];
   p.limits.q_min[1] = p.formulation.qf()[1];
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
+  int beyond = 0, within = 0;  // divided rows whose curve leaves the bound, and keeps to it
   for (double amplitude : {0.05, -0.05, 0.2}) {
     Eigen::VectorXd x = line;
     for (int d = 0; d < x.size(); ++d) x[d] += amplitude * std::sin(1.3 * d + 0.4);
@@ -363,6 +364,7 @@ TEST(Refine, DividedRowsAtALimitPinnedEndKeepTheCurveToTheBound) {
         }
         EXPECT_EQ(worst > 1e-12, g[row] > 0) << "amplitude " << amplitude << " row " << row << ": curve " << worst
                                               << " beyond, row " << g[row];
+        ++(worst > 1e-12 ? beyond : within);
         double slope = 0;
         for (int d = 0; d < nx; ++d) slope += std::abs(J[static_cast<size_t>(row) * nx + d]);
         EXPECT_GT(slope, 0.0) << "row " << row;
@@ -371,6 +373,8 @@ TEST(Refine, DividedRowsAtALimitPinnedEndKeepTheCurveToTheBound) {
     EXPECT_EQ(divided, 2);
     expectRowGradients(lw, x, J, [&](int, double jac) { return 1e-6 * (1 + std::abs(jac)); });
   }
+  EXPECT_GT(beyond, 0);  // both cases were met
+  EXPECT_GT(within, 0);
 }
 
 TEST(Refine, GradientsAreExactTangentJetsAndDifferencesAgree) {

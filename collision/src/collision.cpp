@@ -312,13 +312,6 @@ double capsuleBound(const CollisionModel::Geometry& a, const Placement<double>& 
   };
   const auto [sa, fa] = enclosing(a, Ta);
   const auto [sb, fb] = enclosing(b, Tb);
-  if (closedForm(*sa, *sb)) {  // capsules and spheres: FCL's closed forms, no witness points needed
-    fcl::DistanceRequestd request;
-    request.gjk_solver_type = fcl::GST_LIBCCD;
-    fcl::DistanceResultd result;
-    fcl::distance(sa, fa, sb, fb, request, result);
-    return result.min_distance > 0 ? result.min_distance : -std::numeric_limits<double>::infinity();
-  }
   const GjkDistance d = certifiedDistance(*sa, fa, *sb, fb);  // within kDistanceCertificate above the true one
   return d.apart && d.distance > 0 ? d.distance : -std::numeric_limits<double>::infinity();
 }

@@ -101,9 +101,12 @@ class LimitWindows final : public WindowRows {
  private:
   // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position
   // limit, the velocity or acceleration limit).
-  // room_lo, room_hi: how far beyond lo and hi the true limits lie.
+  // room_lo, room_hi: how far beyond lo and hi the true limits lie. divided_lo, divided_hi: the
+  // pinned end (0: u = 0, 1: u = 1) whose three equal control points sit on that relaxed bound,
+  // where that side's row is a divided one (dividedRow); -1 for a plain row.
   struct Bounds {
     double lo, hi, scale, room_lo, room_hi;
+    int divided_lo = -1, divided_hi = -1;
   };
   Bounds bounds(const LimitCurve& c) const {
     const auto& L = p_.limits;
@@ -120,12 +123,8 @@ class LimitWindows final : public WindowRows {
   // is relaxed to that value, which every x gives; before, no start could meet that window's row
   // and every solve ran to its caps (q0 on a position limit: 7 of 8 starts infeasible after
   // 3000-3500 evaluations each).
-  // divided_hi / divided_lo: that side's row is a divided one (the end's control points pinned
-  // together on the relaxed bound; `divided_end` 0 or 1).
-  Bounds windowBounds(const LimitCurve& c, int w, int* divided_end_hi = nullptr, int* divided_end_lo = nullptr) const {
+  Bounds windowBounds(const LimitCurve& c, int w) const {
     Bounds bd = bounds(c);
-    if (divided_end_hi) *divided_end_hi = -1;
-    if (divided_end_lo) *divided_end_lo = -1;
     if (c.kind != LimitKind::Q) return bd;  // qdot and qddot are 0 at the pinned ends
     const auto& L = p_.limits;
     for (int end = 0; end < 2; ++end) {
@@ -134,12 +133,12 @@ class LimitWindows final : public WindowRows {
       if (v > bd.hi) {
         bd.hi = v;
         bd.room_hi = std::max(0.0, L.q_max[c.joint] - v);
-        if (divided_end_hi && triple_[end]) *divided_end_hi = end;
+        if (triple_[end]) bd.divided_hi = end;
       }
       if (v < bd.lo) {
         bd.lo = v;
         bd.room_lo = std::max(0.0, v - L.q_min[c.joint]);
-        if (divided_end_lo && triple_[end]) *divided_end_lo = end;
+        if (triple_[end]) bd.divided_lo = end;
       }
     }
     return bd;
@@ -165,17 +164,14 @@ class LimitWindows final : public WindowRows {
     bernsteinRestrict(h, n, a, b, piece);
     const BernsteinMax mx = bernsteinMax(piece, n);
     const double u = a + mx.u * (b - a), width3 = std::pow(b - a, 3);
-    // The Bernstein basis of degree n at u, for the gradient.
-    double basis[kMaxBezierDegree + 1];
-    for (int k = 0; k <= n; ++k) basis[k] = binomial(n, k) * std::pow(u, k) * std::pow(1 - u, n - k);
-    double value = 0;
-    for (int k = 0; k <= n; ++k) value += h[k] * basis[k];
+    double basis[kMaxBezierDegree + 1];  // of degree n at the maximizer, for the gradient
+    bernsteinBasis(n, u, basis);
     for (int slot = 0; slot < per; ++slot) {
       double g = 0;
       for (int k = 0; k <= n; ++k) g += s * dP_(end == 0 ? k + 3 : k, slot) * ratio[k] * basis[k];
       J_row[i * per + slot] = width3 * g;
     }
-    return width3 * value;
+    return width3 * mx.value;
   }
 
   static double binomial(int n, int k) {
@@ -194,11 +190,10 @@ class LimitWindows final : public WindowRows {
       const auto& C = d == 0 ? traj.controlPoints() : d == 1 ? traj.firstDifferences() : traj.secondDifferences();
       const int deg = static_cast<int>(C.cols()) - 1;
       for (int w = 0; w < windows_; ++w) {
-        int divided_hi = -1, divided_lo = -1;
-        const Bounds bd = windowBounds(curve, w, &divided_hi, &divided_lo);
+        const Bounds bd = windowBounds(curve, w);
         const double a = static_cast<double>(w) / windows_, b = static_cast<double>(w + 1) / windows_;
         for (double s : {1.0, -1.0}) {
-          const int divided = s > 0 ? divided_hi : divided_lo;
+          const int divided = s > 0 ? bd.divided_hi : bd.divided_lo;
           if (divided >= 0) {
             g[row] = dividedRow(traj.controlPoints(), i, divided, s, s > 0 ? bd.hi : bd.lo, a, b, J + static_cast<size_t>(row) * nx);
             ++row;
