@@ -29,3 +29,9 @@ set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
 # scripts/plot_case.py on a fixed-base and a free-base plan (matplotlib from Debian).
 add_test(NAME plot_case COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plot_case_test.sh $<TARGET_FILE:aerom> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_case PROPERTIES TIMEOUT 120)
+
+# The written trajectory of a robot unlike the examples against this script's own URDF reading:
+# momentum, end effector and torques (numpy from Debian).
+add_test(NAME independent_physics COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent_physics.py
+         $<TARGET_FILE:aerom> ${PROJECT_SOURCE_DIR})
+set_tests_properties(independent_physics PROPERTIES TIMEOUT 120)
