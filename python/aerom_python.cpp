@@ -617,19 +617,35 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "joint_torques",
       [](const PyRobot& r, std::optional<Eigen::MatrixXd> control_points, std::optional<double> T_arg,
-         const std::vector<double>& samples, std::optional<bool> fixed_arg, const py::object& trajectory) {
-        const Motion motion = motionFrom("joint_torques", control_points, T_arg, fixed_arg, std::nullopt, std::nullopt, trajectory);
+         const std::vector<double>& samples, std::optional<bool> fixed_arg, std::optional<Eigen::VectorXd> base_rpy_deg,
+         std::optional<Eigen::VectorXd> gravity_m_s2, const py::object& trajectory) {
+        const Motion motion =
+            motionFrom("joint_torques", control_points, T_arg, fixed_arg, std::nullopt, base_rpy_deg, trajectory);
+        Eigen::VectorXd gravity = Eigen::VectorXd::Zero(3);
+        if (!trajectory.is_none()) {
+          if (gravity_m_s2)
+            throw py::value_error("joint_torques: gravity_m_s2: the trajectory carries it (its 'gravity_m_s2')");
+          const py::dict t = trajectory.cast<py::dict>();
+          if (t.contains("gravity_m_s2")) gravity = t["gravity_m_s2"].cast<Eigen::VectorXd>();
+        } else if (gravity_m_s2) {
+          gravity = *gravity_m_s2;
+        }
+        if (gravity.size() != 3) throw py::value_error("joint_torques: gravity_m_s2: expected 3 numbers (m/s^2)");
         const BezierTrajectory<double> traj = trajectoryFor(r, motion.control_points, motion.T);
         const BaseMode mode = motion.fixed ? BaseMode::Fixed : BaseMode::Free;
+        const Vec3<double> gravity_base = poseFrom(motion.base_position_m, motion.base_rpy_deg)
+                                              .attitude.toRotationMatrix()
+                                              .transpose() *
+                                          Vec3<double>(gravity);
         const std::vector<double> times = sampleTimes("joint_torques", samples, motion.T);
         const int n = r.m().nq();
         Eigen::MatrixXd tau(times.size(), n);
         Eigen::VectorXd q(n), qd(n), qdd(n);
         for (size_t k = 0; k < times.size(); ++k) {
           traj.evaluate(times[k], &q, &qd, &qdd);
-          tau.row(static_cast<Eigen::Index>(k)) = jointTorques(r.m(), q, qd, qdd, mode).tau.transpose();
+          tau.row(static_cast<Eigen::Index>(k)) = jointTorques(r.m(), q, qd, qdd, mode, gravity_base).tau.transpose();
         }
-        const std::vector<TorquePeak> peaks = torquePeaks(r.m(), traj, mode);
+        const std::vector<TorquePeak> peaks = torquePeaks(r.m(), traj, mode, gravity_base);
         std::vector<double> peak(n), when(n);
         for (int i = 0; i < n; ++i) peak[i] = peaks[i].peak_abs, when[i] = peaks[i].time;
         py::dict out;
@@ -640,11 +656,13 @@ PYBIND11_MODULE(_core, m) {
         return out;
       },
       py::arg("robot"), py::arg("control_points") = py::none(), py::arg("T") = py::none(),
-      py::arg("samples") = std::vector<double>{}, py::arg("fixed") = py::none(), py::arg("trajectory") = py::none(),
+      py::arg("samples") = std::vector<double>{}, py::arg("fixed") = py::none(), py::arg("base_rpy_deg") = py::none(),
+      py::arg("gravity_m_s2") = py::none(), py::arg("trajectory") = py::none(),
       "The motors' torques of a Bezier motion (cost/dynamics.hpp: free-floating inverse dynamics, zero momentum, no "
-      "gravity; fixed=True: fixed base), at `samples` (s; default 201, uniform) or along `trajectory` (read_trajectory's "
-      "dict). Returns {t, tau (samples x n, N m), exact_peak_abs_Nm, exact_peak_time_s} (the peaks polished by Brent, "
-      "as summary.json's joint_torques)");
+      "gravity; fixed=True: fixed base, in the field gravity_m_s2 (inertial, m/s^2) with the base at base_rpy_deg), "
+      "at `samples` (s; default 201, uniform) or along `trajectory` (read_trajectory's dict, its mode, pose and "
+      "gravity). Returns {t, tau (samples x n, N m), exact_peak_abs_Nm, exact_peak_time_s} (the peaks polished by "
+      "Brent, as summary.json's joint_torques)");
 
   m.def(
       "sensitivity",
@@ -853,9 +871,10 @@ PYBIND11_MODULE(_core, m) {
         d["control_points"] = f.trajectory.controlPoints();
         d["base_initial"] = toPython(poseJson(f.base_initial));
         d["mode"] = f.mode ? py::object(py::str(*f.mode == BaseMode::Fixed ? "fixed" : "free")) : py::none();
+        d["gravity_m_s2"] = Eigen::VectorXd(f.gravity);
         return d;
       },
       py::arg("path"), py::arg("joints"),
-      "Read a TRAJ.json (what `aerom plan` writes as trajectory.json): dict(T, control_points, base_initial, mode); "
-      "simulate(robot, trajectory=...) uses all of it");
+      "Read a TRAJ.json (what `aerom plan` writes as trajectory.json): dict(T, control_points, base_initial, mode, "
+      "gravity_m_s2); simulate(robot, trajectory=...) and joint_torques(robot, trajectory=...) use all of it");
 }

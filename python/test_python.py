@@ -359,6 +359,45 @@ if aerom_exe:
             check(all(p >= np.abs(tau_csv[:, i]).max() for i, p in enumerate(jt["exact_peak_abs_Nm"])),
                   f"{name}: the exact peaks are not below any sample")
 
+# Gravity on a fixed base (docs/dynamics.md): the plan's trajectory.json carries it, and
+# joint_torques takes it from there or as gravity_m_s2 with the base's attitude; the weight is felt.
+gravity_case = aerom.parse_case(f"""robot: {ROBOT}
+mode: fixed
+gravity_m_s2: [0.5, 0, -9.80665]
+base: {{initial: {{rpy_deg: [10, -20, 30]}}}}
+q0_deg: [0, 30, 30, 20, 50, 30]
+qf_deg: [10, 0, 60, 10, 30, 20]
+T_s: 20
+limits: {{qdot_max_deg_s: 10, qddot_max_deg_s2: 5}}
+cost: {{gamma1: 0}}
+search: {{particles: 10, iterations: 20}}
+""", "py-gravity.yaml")
+with _tempfile.TemporaryDirectory() as tmp:
+    gout = os.path.join(tmp, "gravity")
+    gravity_report = gravity_case.plan()
+    gravity_report.write(gout)
+    gtraj = aerom.read_trajectory(os.path.join(gout, "trajectory.json"), robot.nq)
+    check(list(gtraj["gravity_m_s2"]) == [0.5, 0, -9.80665], f"trajectory.json carries the gravity ({gtraj['gravity_m_s2']})")
+    gcsv = np.genfromtxt(os.path.join(gout, "trajectory.csv"), delimiter=",", names=True)
+    gtau = np.column_stack([gcsv[f"tau{i + 1}"] for i in range(robot.nq)])
+    from_file = aerom.joint_torques(robot, trajectory=gtraj, samples=list(gcsv["t"]))
+    given = aerom.joint_torques(robot, gtraj["control_points"], gtraj["T"], samples=list(gcsv["t"]), fixed=True,
+                                base_rpy_deg=[10, -20, 30], gravity_m_s2=[0.5, 0, -9.80665])
+    weightless = aerom.joint_torques(robot, gtraj["control_points"], gtraj["T"], samples=list(gcsv["t"]), fixed=True)
+    check(np.abs(from_file["tau"] - gtau).max() <= 1e-15 * np.abs(gtau).max(), "joint_torques(trajectory=) in gravity = trajectory.csv")
+    check(np.array_equal(from_file["tau"], given["tau"]), "joint_torques: gravity_m_s2 and base_rpy_deg = the trajectory's")
+    check(np.abs(gtau - weightless["tau"]).max() > 1.0, "the arm's weight is in the torques (N m)")
+    check("gravity [0.5, 0, -9.80665]" in _json.load(open(os.path.join(gout, "summary.json")))["joint_torques"]["model"],
+          "summary.json names the torques' gravity")
+for call in (lambda: aerom.joint_torques(robot, gtraj["control_points"], gtraj["T"], gravity_m_s2=[0, 0, -9.81]),
+             lambda: aerom.joint_torques(robot, trajectory=gtraj, gravity_m_s2=[0, 0, -9.81]),
+             lambda: aerom.parse_case(case_text.replace("mode: free", "mode: free\ngravity_m_s2: [0, 0, -9.81]"), "g.yaml")):
+    try:
+        call()
+        check(False, "gravity refused with a free base, or given twice")
+    except ValueError as e:
+        check("gravity" in str(e), f"gravity refused: {e}")
+
 # A folder that is not an aerom output is refused, and left as it was.
 case1_report = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", "case1.yaml")).plan()
 with _tempfile.TemporaryDirectory() as tmp:

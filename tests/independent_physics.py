@@ -2,15 +2,15 @@
 """The written trajectory against physics computed without aerom's model.
 
 A plan of tests/data/odd6.urdf (turned inertial frames, a fixed battery and camera, axes that are
-not unit or not coordinate axes, a continuous joint), free and fixed base, from a turned and moved
-initial base pose, is simulated by `aerom simulate` (CVODE Adams, rtol 1e-12), and its
+not unit or not coordinate axes, a continuous joint), free base, fixed base, and fixed base in a
+gravity field off the vertical, from a turned and moved initial base pose, is simulated by `aerom simulate` (CVODE Adams, rtol 1e-12), and its
 trajectory.csv is checked by this file's own URDF reading and forward kinematics, which merge no
 link (every URDF link's <inertial> on its own):
   - the end-effector column is the tool frame's origin (floating point: 1e-12 m);
   - free base: the system CoM stays where it was (100 rtol x 1 m: 1e-10 m), and the angular
     momentum about it is zero;
-  - the joint torques are the virtual work of the bodies' momentum rates, the base held
-    (a free base takes no generalized force, so holding it changes nothing).
+  - the joint torques are the virtual work of the bodies' momentum rates less their weights, the
+    base held (a free base takes no generalized force, so holding it changes nothing).
 The momentum and the momentum rates come from central differences of the sampled poses, whose
 error is O(h^2): each is measured at h = 4 ms and h/2 and must shrink by at least 3x (4x for an
 exact model; a wrong one leaves a floor). The angular momentum must end below 1e-5 of its scale;
@@ -137,7 +137,7 @@ def quaternion_matrix(w, x, y, z):
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def measure(model, path):
+def measure(model, path, gravity):
     rows = list(csv.DictReader(open(path)))
     n = len(model.moving)
     col = lambda names: np.array([[float(r[k]) for k in names] for r in rows])  # noqa: E731
@@ -179,7 +179,9 @@ def measure(model, path):
             for i in range(len(B[k])):
                 dc = (bp[i][1] - bm[i][1]) / (2 * e)
                 dtheta = vee_log(bp[i][2] @ bm[i][2].T) / (2 * e)
-                tau[j] += (after[i][0] - before[i][0]) / (2 * h) @ dc + (after[i][1] - before[i][1]) / (2 * h) @ dtheta
+                weight = B[k][i][0] * gravity
+                tau[j] += ((after[i][0] - before[i][0]) / (2 * h) - weight) @ dc + \
+                    (after[i][1] - before[i][1]) / (2 * h) @ dtheta
         tau_fd.append(tau)
         tau_csv.append(TAU[k])
     tau_fd, tau_csv = np.array(tau_fd), np.array(tau_csv)
@@ -190,11 +192,13 @@ def measure(model, path):
 
 model = Urdf(urdf)
 with tempfile.TemporaryDirectory() as work:
-    for mode in ("free", "fixed"):
-        case = os.path.join(work, f"odd6-{mode}.yaml")
+    for mode, gravity in (("free", None), ("fixed", None), ("fixed", [0.4, -0.3, -9.80665])):
+        label = mode + (" in gravity" if gravity else "")
+        case = os.path.join(work, f"odd6-{mode}-{bool(gravity)}.yaml")
         with open(case, "w") as f:
             f.write(f"""robot: {urdf}
 mode: {mode}
+gravity_m_s2: {gravity if gravity else "null"}
 q0_deg: [10, -20, 30, 0, 15, -10]
 qf_deg: [-40, 35, -25, 120, -30, 45]
 T_s: 6
@@ -202,25 +206,25 @@ base: {{initial: {{position_m: [0.3, -0.2, 1.0], rpy_deg: [10, -5, 30]}}}}
 limits: {{q_deg: robot, qdot_max_deg_s: robot, qddot_max_deg_s2: 40}}
 trajectory: {{formulation: general, degree: 8}}
 """)
-        plan = os.path.join(work, f"plan-{mode}")
+        plan = os.path.join(work, f"plan-{mode}-{bool(gravity)}")
         subprocess.run([aerom, "plan", case, "--out", plan, "--quiet"], check=True, stdout=subprocess.DEVNULL)
         runs = []
         for samples in (1501, 3001):
-            out = os.path.join(work, f"sim-{mode}-{samples}")
+            out = os.path.join(work, f"sim-{mode}-{bool(gravity)}-{samples}")
             subprocess.run([aerom, "simulate", "--robot", urdf, "--trajectory", os.path.join(plan, "trajectory.json"),
                             "--samples", str(samples), "--rtol", "1e-12", "--atol", "1e-14", "--out", out],
                            check=True, stdout=subprocess.DEVNULL)
-            runs.append(measure(model, os.path.join(out, "trajectory.csv")))
+            runs.append(measure(model, os.path.join(out, "trajectory.csv"), np.array(gravity or [0.0, 0.0, 0.0])))
         coarse, fine = runs
         # Richardson: (4 D(h/2) - D(h)) / 3 cancels the h^2 term of both central differences.
         extrapolated = (4 * fine["tau_fd"] - coarse["tau_fd"]) / 3
         tau_error = np.max(np.abs(extrapolated - fine["tau"])) / np.max(np.abs(fine["tau"]))
-        print(f"{mode}: end effector {fine['ee']:.3e} m, CoM drift {fine['com']:.3e} m, |L| / scale "
+        print(f"{label}: end effector {fine['ee']:.3e} m, CoM drift {fine['com']:.3e} m, |L| / scale "
               f"{coarse['L']:.3e}, {fine['L']:.3e}; torques {coarse['tau_error']:.3e}, {fine['tau_error']:.3e}, "
               f"extrapolated {tau_error:.3e} of the peak")
-        check(fine["ee"] <= 1e-12, f"{mode}: end effector {fine['ee']:.3e} m from the tool frame's own FK")
+        check(fine["ee"] <= 1e-12, f"{label}: end effector {fine['ee']:.3e} m from the tool frame's own FK")
         check(coarse["tau_error"] >= 3 * fine["tau_error"] and tau_error <= 1e-6,
-              f"{mode}: torques against virtual work {coarse['tau_error']:.3e}, {fine['tau_error']:.3e} at h, h/2, "
+              f"{label}: torques against virtual work {coarse['tau_error']:.3e}, {fine['tau_error']:.3e} at h, h/2, "
               f"{tau_error:.3e} extrapolated")
         if mode == "free":
             check(fine["com"] <= 1e-10, f"free: system CoM moved {fine['com']:.3e} m")
@@ -228,5 +232,5 @@ trajectory: {{formulation: general, degree: 8}}
                   f"free: angular momentum {coarse['L']:.3e}, {fine['L']:.3e} of its scale at h, h/2")
             check(coarse["pose_moves"] > 1e-2, "free: the base moved (the motion disturbs it)")
         else:
-            check(fine["pose_moves"] == 0.0, f"fixed: the base pose moved by {fine['pose_moves']:.3e}")
+            check(fine["pose_moves"] == 0.0, f"{label}: the base pose moved by {fine['pose_moves']:.3e}")
 sys.exit(tally())

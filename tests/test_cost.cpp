@@ -378,6 +378,58 @@ TEST(JointTorques, OneJointOnAFixedBaseIsTheInertiaAboutItsAxis) {
   EXPECT_THROW(jointTorques(model, q.head(5), qd, qdd), std::invalid_argument);
 }
 
+TEST(JointTorques, AFixedBaseArmCarriesItsWeight) {
+  // Gravity on a fixed base. At rest each motor holds the weight beyond it, the moment about its
+  // axis: tau_j = -k_j . sum_{i >= j} (rho_i - p_j) x m_i g (from the body placements alone). In
+  // motion the motors' power is the rate of the kinetic plus the potential energy,
+  // V = -sum m_i g . rho_i, both from a dual number in time. And the Jets' partials carry the
+  // weight's dependence on q (central differences, as in the test below). A free base refuses a
+  // gravity: it would fall freely, and its torques are the paper's.
+  const RobotModel model = test::paperRobot();
+  const Vec3<double> g(0.3, -0.4, -9.80665);
+  const VecX<double> q = test::deg({5, -10, 10, 20, -10, -20}), zero = VecX<double>::Zero(6);
+  KinematicsData d(model);
+  forwardKinematics(model, d, q);
+  const JointTorques still = jointTorques(model, q, zero, zero, BaseMode::Fixed, g);
+  double largest = 0;
+  for (int j = 0; j < 6; ++j) {
+    Vec3<double> moment = Vec3<double>::Zero();
+    for (int i = j + 1; i <= 6; ++i)
+      moment += (d.com.col(i) - d.joint_origin.col(j)).cross(Vec3<double>(-model.links[i - 1].mass * g));
+    const double expected = d.axis.col(j).dot(moment);
+    largest = std::max(largest, std::abs(expected));
+    EXPECT_NEAR(still.tau[j], expected, 1e-13 * (std::abs(expected) + 1)) << "joint " << j + 1;
+  }
+  EXPECT_GT(largest, 1.0);  // the weight is felt (N m)
+  std::mt19937 rng(17);
+  for (int k = 0; k < 20; ++k) {
+    const VecX<double> qk = test::randomVector(rng, 6, -2, 2), qd = test::randomVector(rng, 6, -1, 1),
+                       qdd = test::randomVector(rng, 6, -1, 1);
+    const JointTorques t = jointTorques(model, qk, qd, qdd, BaseMode::Fixed, g);
+    const double scale = (t.tau.array() * qd.array()).abs().sum();
+    EXPECT_NEAR(t.power, t.kinetic_energy_rate + t.potential_energy_rate, 1e-12 * scale);
+    EXPECT_GT(std::abs(t.potential_energy_rate), 1e-3 * scale);  // the weight does work here
+  }
+  const VecX<double> qd = test::randomVector(rng, 6, -1, 1), qdd = test::randomVector(rng, 6, -1, 1);
+  const JointTorqueJacobians jac = jointTorqueJacobians(model, q, qd, qdd, BaseMode::Fixed, g);
+  const double h = 1e-5;
+  const double scale = jac.tau_q.cwiseAbs().maxCoeff();
+  for (int j = 0; j < 6; ++j) {
+    VecX<double> qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    const VecX<double> fd = (jointTorques(model, qp, qd, qdd, BaseMode::Fixed, g).tau -
+                             jointTorques(model, qm, qd, qdd, BaseMode::Fixed, g).tau) / (2 * h);
+    EXPECT_LT((jac.tau_q.col(j) - fd).cwiseAbs().maxCoeff(), 1e-8 * scale) << "column " << j;
+  }
+  EXPECT_THROW(jointTorques(model, q, zero, zero, BaseMode::Free, g), std::invalid_argument);
+  EXPECT_THROW(jointTorqueJacobians(model, q, zero, zero, BaseMode::Free, g), std::invalid_argument);
+  EXPECT_THROW(jointTorques(model, q, zero, zero, BaseMode::Fixed, Vec3<double>(0, 0, NAN)), std::invalid_argument);
+  // Without gravity nothing changes: the default is the paper's model.
+  EXPECT_EQ(jointTorques(model, q, qd, qdd, BaseMode::Fixed).tau,
+            jointTorques(model, q, qd, qdd, BaseMode::Fixed, Vec3<double>::Zero()).tau);
+}
+
 TEST(JointTorques, JacobiansAreTheDerivativesOfTheTorques) {
   // Forward-mode Jets through the closed-form rates against central differences of jointTorques
   // (h = 1e-5: truncation h^2 times the third derivative, rounding eps |tau| / h, both below 1e-8

@@ -41,6 +41,26 @@ TEST(Planning, CaseFromTextTakesTheStructDefaults) {
   EXPECT_NEAR(c.search_problem.limits.qdot_max[0], 10 * M_PI / 180, 1e-16);
 }
 
+// gravity_m_s2 (mode fixed): into both problems, echoed, and its absence warned about where a
+// fixed base has torque limits (they would leave the arm's weight out).
+TEST(Planning, GravityIsAFixedBaseFieldAndItsAbsenceIsWarnedWithTorqueLimits) {
+  const std::string fixed = replaced(smallCase(), "mode: free", "mode: fixed");
+  const std::string limited = replaced(fixed, "qdot_max_deg_s: 10", "qdot_max_deg_s: 10\n  torque_max_Nm: 50");
+  const PlanningCase without = parsePlanningCase(limited, "w.yaml", "/");
+  ASSERT_EQ(without.case_warnings.size(), 1u);
+  EXPECT_NE(without.case_warnings[0].find("w.yaml: limits.torque_max_Nm: mode fixed without gravity_m_s2"),
+            std::string::npos)
+      << without.case_warnings[0];
+  EXPECT_TRUE(without.echo["gravity_m_s2"].is_null());
+  const PlanningCase with =
+      parsePlanningCase(replaced(limited, "mode: fixed", "mode: fixed\ngravity_m_s2: [0, 0.5, -9.8]"), "g.yaml", "/");
+  EXPECT_TRUE(with.case_warnings.empty());
+  EXPECT_EQ(with.refine_problem.gravity, Vec3<double>(0, 0.5, -9.8));
+  EXPECT_EQ(with.search_problem.gravity, Vec3<double>(0, 0.5, -9.8));
+  EXPECT_EQ(with.echo["gravity_m_s2"], nlohmann::json({0, 0.5, -9.8}));
+  EXPECT_TRUE(parsePlanningCase(fixed, "f.yaml", "/").case_warnings.empty());  // no torque limits: no warning
+}
+
 // A case with only its required fields takes every default from the option structs, and its
 // echo (summary.json inputs) says so: each default lives in one place, which the case file, the
 // CLI (whose plan has no defaults of its own) and Python (the same parser) share.
@@ -740,13 +760,26 @@ TEST(Planning, PlanReportAndTrajectoryJsonRoundTrip) {
   // trajectory.json carries the plan bit for bit (17 significant digits).
   BasePose<double> start;
   start.position = Vec3<double>(0.1, -0.2, 0.3);
-  const std::string text = trajectoryFileJson(r.trajectory, start, BaseMode::Fixed);
+  const std::string text = trajectoryFileJson(r.trajectory, start, BaseMode::Fixed, Vec3<double>::Zero());
+  EXPECT_EQ(text.find("gravity_m_s2"), std::string::npos);  // written only when there is one
   const TrajectoryFile back = parseTrajectoryJson(text, "trajectory.json", 6);
   EXPECT_EQ(back.trajectory.controlPoints(), r.trajectory.controlPoints());
   EXPECT_EQ(back.trajectory.duration(), r.trajectory.duration());
   EXPECT_EQ(back.base_initial.position, start.position);
   ASSERT_TRUE(back.mode.has_value());  // the mode travels with the plan (case 1 is fixed-base)
   EXPECT_EQ(*back.mode, BaseMode::Fixed);
+  EXPECT_TRUE(back.gravity.isZero(0));
+  // So does the gravity a fixed base's torques hang in, and a free base refuses one.
+  const Vec3<double> g(0.5, -0.25, -9.80665);
+  const TrajectoryFile with_g =
+      parseTrajectoryJson(trajectoryFileJson(r.trajectory, start, BaseMode::Fixed, g), "trajectory.json", 6);
+  EXPECT_EQ(with_g.gravity, g);
+  try {
+    (void)parseTrajectoryJson(trajectoryFileJson(r.trajectory, start, BaseMode::Free, g), "t.json", 6);
+    ADD_FAILURE() << "a free trajectory with gravity was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.json: gravity_m_s2: needs \"mode\": \"fixed\""), std::string::npos) << e.what();
+  }
 }
 
 TEST(Planning, ContinuousJointsPlanWithoutPositionLimits) {

@@ -802,6 +802,73 @@ TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
   EXPECT_GE(active, 1);
 }
 
+TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
+  // A fixed, turned base in gravity (the motors carry the arm's weight): case 2's general motion,
+  // Gamma_2 the objective. Where the unconstrained plan's peak torque lies inside the motion above
+  // what the ends need, and the weight is most of it (joints 1 and 4 here), the limit is put 30 %
+  // of the way down to the ends' torque: the refined plan holds each at 1 ms sampling of the
+  // torques with gravity, a binding one within 1e-6 relative of its limit. With torque rows that
+  // leave the weight out (gravity zero in TorqueWindows) the plan stays the unconstrained one.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  p.mode = BaseMode::Fixed;
+  p.gamma1_weight = 0;
+  p.gamma2_weight = 1;
+  p.base_initial.attitude = Eigen::Quaterniond(rotationFromRpy<double>(Vec3<double>(10, -5, 30) * kRadPerDeg));
+  p.base_reference = p.base_initial;
+  p.gravity = Vec3<double>(0, 0, -9.80665);
+  const Vec3<double> g = p.gravityInBase();
+  RefineOptions o = fewStarts();
+  o.late_starts = 0;
+  o.random_starts = 0;
+  const RefineResult free_run = refineCandidates(p, FitnessSettings{}, {}, o);
+  ASSERT_TRUE(free_run.best.feasible);
+  const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
+  const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode, g);
+  VecX<double> q(6), qd(6), qdd(6);
+  std::vector<double> at_ends(6, 0.0);
+  for (double t : {0.0, p.T}) {
+    c0.evaluate(t, &q, &qd, &qdd);
+    const VecX<double> tau = jointTorques(m, q, qd, qdd, p.mode, g).tau;
+    for (int i = 0; i < 6; ++i) at_ends[i] = std::max(at_ends[i], std::abs(tau[i]));
+  }
+  p.limits.torque_max = VecX<double>::Constant(6, HUGE_VAL);
+  int limited = 0;
+  for (int i = 0; i < 6; ++i)
+    if (peaks0[i].peak_abs > at_ends[i] * (1 + 1e-3) && at_ends[i] > 0.5 * peaks0[i].peak_abs) {
+      p.limits.torque_max[i] = peaks0[i].peak_abs - 0.3 * (peaks0[i].peak_abs - at_ends[i]);
+      ++limited;
+    }
+  ASSERT_GE(limited, 1);
+  const RefineResult r = refineCandidates(p, FitnessSettings{}, {}, o);
+  ASSERT_TRUE(r.best.feasible) << r.best.status;
+  EXPECT_GT(r.best.gamma, free_run.best.gamma);
+  const BezierTrajectory<double> c(p.formulation.controlPoints(r.best.x.data()), p.T);
+  std::vector<double> dense_peak(6, 0.0);
+  for (int k = 0; k <= 20000; ++k) {
+    c.evaluate(std::min(k * 1e-3, p.T), &q, &qd, &qdd);
+    const VecX<double> tau = jointTorques(m, q, qd, qdd, p.mode, g).tau;
+    for (int i = 0; i < 6; ++i) dense_peak[i] = std::max(dense_peak[i], std::abs(tau[i]));
+  }
+  const std::vector<TorquePeak> peaks = torquePeaks(m, c, p.mode, g);
+  int active = 0;
+  for (int i = 0; i < 6; ++i) {
+    const double lim = p.limits.torque_max[i];
+    if (!std::isfinite(lim)) continue;
+    EXPECT_LE(dense_peak[i], lim) << "joint " << i + 1;
+    EXPECT_LE(peaks[i].peak_abs, lim) << "joint " << i + 1;
+    if (peaks[i].peak_abs > (1 - 1e-3) * lim) {
+      ++active;
+      EXPECT_GT(peaks[i].peak_abs, (1 - 1e-6) * lim) << "joint " << i + 1;
+    }
+  }
+  EXPECT_GE(active, 1);
+  // A free base refuses the gravity (validate).
+  PlanningProblem free_in_gravity = p;
+  free_in_gravity.mode = BaseMode::Free;
+  EXPECT_THROW(free_in_gravity.validate(), std::invalid_argument);
+}
+
 TEST(Refine, CycleWatchSeesTwoIteratesAlternatingAndNothingElse) {
   using detail::CycleWatch;
   // What SLSQP did on a 7-joint case with torque, collision and end-effector rows: two iterates

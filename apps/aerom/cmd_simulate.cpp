@@ -36,6 +36,9 @@ void simulate(const SimulateArgs& a) {
   // --mode, else the file's (a plan records it), else free.
   const BaseMode mode = !a.mode.empty() ? (a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free)
                                         : tf.mode.value_or(BaseMode::Free);
+  if (mode == BaseMode::Free && !tf.gravity.isZero(0))
+    throw InputError(a.trajectory + ": gravity_m_s2: needs mode fixed, and --mode free was given (" +
+                     kFreeBaseGravityReason + ")");
   const double T = tf.trajectory.duration();
   std::vector<double> samples(a.samples);
   for (int k = 0; k < a.samples; ++k) samples[k] = T * k / (a.samples - 1);
@@ -75,6 +78,7 @@ void simulate(const SimulateArgs& a) {
       {"lock_joints", a.lock},
       {"trajectory", a.trajectory},
       {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
+      {"gravity_m_s2", {tf.gravity.x(), tf.gravity.y(), tf.gravity.z()}},
       {"integrator", integratorName(s.kind)},
       {"settings", s.kind != IntegratorKind::CvodeAdams && s.kind != IntegratorKind::CvodeBdf
                        ? nlohmann::json{{"steps", s.steps}}
@@ -100,7 +104,7 @@ void simulate(const SimulateArgs& a) {
       {"samples", sol.time.size()},
       {"joint_limits", {{"respected", respected}, {"joints", joint_limits}}}};
   OutputDir out(a.out);
-  out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol, mode));
+  out.add("trajectory.csv", trajectoryCsv(model, tf.trajectory, sol, mode, tf.gravityInBase()));
   out.add("summary.json", summary.dump(2) + "\n");
   out.commit();
   const auto& f = summary["base_final"];

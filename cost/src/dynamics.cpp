@@ -24,7 +24,7 @@ struct TorqueTerms {
 // (the bias), then the base acceleration that keeps the momentum's rate zero, added back.
 template <typename S>
 TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, const VecX<S>& q, const VecX<S>& qdot,
-                           const VecX<S>& qddot, BaseMode mode) {
+                           const VecX<S>& qddot, BaseMode mode, const Vec3<double>& gravity) {
   const int n = m.nq();
   const BaseTwist<S> twist = baseTwist(m, d, q, qdot, mode);  // runs forwardKinematics
   const Vec3<S> v0 = twist.linear, w0 = twist.angular;
@@ -84,22 +84,30 @@ TorqueTerms<S> torqueTerms(const RobotModelTpl<S>& m, KinematicsDataTpl<S>& d, c
   TorqueTerms<S> out;
   out.tau.resize(n);
   for (int b = 0; b <= n; ++b) out.momentum_rate += mass_accel[b];
-  // Backward sweep: force and moment about the B origin of the bodies beyond joint j.
+  // Backward sweep: force and moment about the B origin of the bodies beyond joint j, each body's
+  // m a less its weight m g (zero g for a free base: checkGravity).
+  const Vec3<S> g = gravity.template cast<S>();
   Vec3<S> force = Vec3<S>::Zero(), moment = Vec3<S>::Zero();
   for (int j = n - 1; j >= 0; --j) {
     const int b = j + 1;
-    force += mass_accel[b];
-    moment += Vec3<S>(d.com.col(b)).cross(mass_accel[b]) + momentum_rate[b];
+    const Vec3<S> net = mass_accel[b] - m.links[j].mass * g;
+    force += net;
+    moment += Vec3<S>(d.com.col(b)).cross(net) + momentum_rate[b];
     const Vec3<S> p = d.joint_origin.col(j), k = d.axis.col(j);
     out.tau[j] = k.dot(Vec3<S>(moment - p.cross(force)));
   }
   return out;
 }
 
-// K(q, qdot) with a dual number in time (q -> q + eps qdot, qdot -> qdot + eps qddot): the energy
-// and its exact rate, independent of the closed-form rates in torqueTerms.
-std::pair<double, double> kineticEnergyAndRate(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                                               const VecX<double>& qddot, BaseMode mode) {
+struct EnergyRates {
+  double kinetic = 0, kinetic_rate = 0, potential_rate = 0;
+};
+
+// K(q, qdot) and V(q) = -sum m_i g . rho_i with a dual number in time (q -> q + eps qdot,
+// qdot -> qdot + eps qddot): the energies' exact rates, independent of the closed-form rates in
+// torqueTerms. (V's rate needs no rotation of B: with gravity the base is fixed.)
+EnergyRates energyRates(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
+                        const VecX<double>& qddot, BaseMode mode, const Vec3<double>& gravity) {
   using J = ceres::Jet<double, 1>;
   const int n = model.nq();
   const RobotModelTpl<J> m = model.cast<J>();
@@ -112,7 +120,8 @@ std::pair<double, double> kineticEnergyAndRate(const RobotModel& model, const Ve
   }
   KinematicsDataTpl<J> d(m);
   const BaseTwist<J> twist = baseTwist(m, d, qj, qdj, mode);
-  J K = J(0.0);
+  J K = J(0.0), potential = J(0.0);
+  const Vec3<J> g = gravity.cast<J>();
   Eigen::Matrix<J, 3, Eigen::Dynamic> JT(3, n), JR(3, n);
   for (int i = 0; i <= n; ++i) {
     Vec3<J> V = twist.linear, Omega = twist.angular;
@@ -123,8 +132,9 @@ std::pair<double, double> kineticEnergyAndRate(const RobotModel& model, const Ve
     }
     const J mass = i == 0 ? m.base.mass : m.links[i - 1].mass;
     K += 0.5 * (mass * V.squaredNorm() + Omega.dot(d.inertia[i] * Omega));
+    if (i > 0) potential -= mass * g.dot(Vec3<J>(d.com.col(i)));
   }
-  return {K.a, K.v[0]};
+  return {K.a, K.v[0], potential.v[0]};
 }
 
 void checkSizes(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot, const VecX<double>& qddot,
@@ -136,22 +146,33 @@ void checkSizes(const RobotModel& model, const VecX<double>& q, const VecX<doubl
 
 }  // namespace
 
+void checkGravity(BaseMode mode, const Vec3<double>& gravity, const char* who) {
+  if (!gravity.allFinite()) throw std::invalid_argument(std::string(who) + ": gravity must be finite");
+  if (mode == BaseMode::Free && !gravity.isZero(0))
+    throw std::invalid_argument(std::string(who) + ": gravity needs a fixed base (" + kFreeBaseGravityReason + ")");
+}
+
 JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                          const VecX<double>& qddot, BaseMode mode) {
+                          const VecX<double>& qddot, BaseMode mode, const Vec3<double>& gravity) {
   checkSizes(model, q, qdot, qddot, "jointTorques");
+  checkGravity(mode, gravity, "jointTorques");
   KinematicsData d(model);
-  const TorqueTerms<double> t = torqueTerms(model, d, q, qdot, qddot, mode);
+  const TorqueTerms<double> t = torqueTerms(model, d, q, qdot, qddot, mode, gravity);
   JointTorques out;
   out.tau = t.tau;
   out.power = out.tau.dot(qdot);
-  std::tie(out.kinetic_energy, out.kinetic_energy_rate) = kineticEnergyAndRate(model, q, qdot, qddot, mode);
+  const EnergyRates e = energyRates(model, q, qdot, qddot, mode, gravity);
+  out.kinetic_energy = e.kinetic;
+  out.kinetic_energy_rate = e.kinetic_rate;
+  out.potential_energy_rate = e.potential_rate;
   out.momentum_rate = t.momentum_rate;
   return out;
 }
 
 JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                                          const VecX<double>& qddot, BaseMode mode) {
+                                          const VecX<double>& qddot, BaseMode mode, const Vec3<double>& gravity) {
   checkSizes(model, q, qdot, qddot, "jointTorqueJacobians");
+  checkGravity(mode, gravity, "jointTorqueJacobians");
   using D = ceres::Jet<double, 3>;  // d/dq_j, d/dqdot_j, d/dqddot_j of one joint j at a time
   const int n = model.nq();
   const RobotModelTpl<D> md = model.cast<D>();
@@ -169,7 +190,7 @@ JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<do
   }
   for (int j = 0; j < n; ++j) {
     qd[j].v[0] = qdd[j].v[1] = qddd[j].v[2] = 1.0;
-    const TorqueTerms<D> t = torqueTerms(md, data, qd, qdd, qddd, mode);
+    const TorqueTerms<D> t = torqueTerms(md, data, qd, qdd, qddd, mode, gravity);
     qd[j].v[0] = qdd[j].v[1] = qddd[j].v[2] = 0.0;
     for (int i = 0; i < n; ++i) {
       out.tau[i] = t.tau[i].a;
@@ -182,8 +203,10 @@ JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<do
 }
 
 std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
-                                      double t0, double t1, int samples, const std::vector<double>& polish_above) {
+                                      double t0, double t1, int samples, const std::vector<double>& polish_above,
+                                      const Vec3<double>& gravity) {
   const int n = model.nq();
+  checkGravity(mode, gravity, "torqueRanges");
   if (!(t0 >= 0 && t0 < t1 && t1 <= traj.duration() * (1 + 1e-15)) || samples < 2)
     throw std::invalid_argument("torqueRanges: needs 0 <= t0 < t1 <= T and samples >= 2");
   if (!polish_above.empty() && static_cast<int>(polish_above.size()) != n)
@@ -192,7 +215,7 @@ std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTraje
   VecX<double> q(n), qd(n), qdd(n);
   const auto torquesAt = [&](double t) {
     traj.evaluate(t, &q, &qd, &qdd);
-    return torqueTerms(model, d, q, qd, qdd, mode).tau;
+    return torqueTerms(model, d, q, qd, qdd, mode, gravity).tau;
   };
   std::vector<TorqueRange> out(n);
   const double h = (t1 - t0) / samples;
@@ -228,8 +251,10 @@ std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTraje
   return out;
 }
 
-std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode) {
-  const std::vector<TorqueRange> r = torqueRanges(model, traj, mode, 0.0, traj.duration(), kTorquePeakSamples);
+std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
+                                    const Vec3<double>& gravity) {
+  const std::vector<TorqueRange> r =
+      torqueRanges(model, traj, mode, 0.0, traj.duration(), kTorquePeakSamples, {}, gravity);
   std::vector<TorquePeak> out(r.size());
   for (size_t i = 0; i < r.size(); ++i)
     out[i] = std::abs(r[i].hi) >= std::abs(r[i].lo) ? TorquePeak{std::abs(r[i].hi), r[i].t_hi}
@@ -238,9 +263,9 @@ std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTraject
 }
 
 double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
-                         const JointLimits& limits) {
+                         const JointLimits& limits, const Vec3<double>& gravity) {
   if (!limits.hasTorqueLimits()) return 0.0;
-  return torqueLimitExcess(torquePeaks(model, traj, mode), limits);
+  return torqueLimitExcess(torquePeaks(model, traj, mode, gravity), limits);
 }
 
 double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits& limits) {

@@ -18,22 +18,28 @@ IntegrationUsed integrationUsed(const PlanningProblem& p) {
 }
 
 // The joint torques over the report's samples (cost/dynamics.hpp): each joint's peak |tau| and
-// when, and the energy balance |tau . qdot - dK/dt| at its worst, relative to sum |tau_i qdot_i|.
+// when, and the energy balance |tau . qdot - dK/dt - dV/dt| at its worst, relative to
+// sum |tau_i qdot_i|.
 // The exact peaks (torquePeaks: samples polished by Brent) and, with torque limits, each joint's
 // limit and margin (limit - exact peak; none for a joint without a limit).
 JointTorqueReport jointTorqueReport(const RobotModel& model, const BezierTrajectory<double>& traj, BaseMode mode,
+                                    const Vec3<double>& gravity, const Vec3<double>& gravity_base,
                                     const std::vector<double>& samples, const std::vector<TorquePeak>& exact,
                                     const JointLimits& limits) {
   const int n = model.nq();
   JointTorqueReport out;
+  char field[160];
+  std::snprintf(field, sizeof field, "fixed-base inverse dynamics, gravity [%.10g, %.10g, %.10g] m/s^2 (inertial)",
+                gravity.x(), gravity.y(), gravity.z());
   out.model = mode == BaseMode::Free ? "free-floating inverse dynamics: zero momentum, no external force, no gravity"
-                                     : "fixed-base inverse dynamics, no gravity";
+              : gravity.isZero(0)    ? "fixed-base inverse dynamics, no gravity"
+                                     : field;
   out.peak_abs_Nm.assign(n, 0.0);
   out.peak_time_s.assign(n, 0.0);
   VecX<double> q(n), qd(n), qdd(n);
   for (double t : samples) {
     traj.evaluate(t, &q, &qd, &qdd);
-    const JointTorques jt = jointTorques(model, q, qd, qdd, mode);
+    const JointTorques jt = jointTorques(model, q, qd, qdd, mode, gravity_base);
     for (int i = 0; i < n; ++i)
       if (std::abs(jt.tau[i]) > out.peak_abs_Nm[i]) {
         out.peak_abs_Nm[i] = std::abs(jt.tau[i]);
@@ -42,7 +48,8 @@ JointTorqueReport jointTorqueReport(const RobotModel& model, const BezierTraject
     const double scale = (jt.tau.array() * qd.array()).abs().sum();
     if (scale > 0)
       out.energy_balance_max_relative =
-          std::max(out.energy_balance_max_relative, std::abs(jt.power - jt.kinetic_energy_rate) / scale);
+          std::max(out.energy_balance_max_relative,
+                   std::abs(jt.power - jt.kinetic_energy_rate - jt.potential_energy_rate) / scale);
   }
   for (int i = 0; i < n; ++i) {
     out.exact_peak_abs_Nm.push_back(exact[i].peak_abs);
@@ -174,7 +181,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   reference.integrator = fine;
   Eigen::VectorXd qT(model.nq()), qdT(model.nq()), qddT(model.nq());
   traj.evaluate(p.T, &qT, &qdT, &qddT);
-  const std::vector<TorquePeak> torque_peaks = torquePeaks(model, traj, p.mode);
+  const std::vector<TorquePeak> torque_peaks = torquePeaks(model, traj, p.mode, p.gravityInBase());
 
   PlanSummary s;
   s.case_name = c.name;
@@ -201,7 +208,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   s.report_integration = {"cvode-adams", fine.rtol, fine.atol,
                           p.mode == BaseMode::Free ? std::optional<double>(drift.com_drift) : std::nullopt,
                           drift.quaternion_norm_drift};
-  s.joint_torques = jointTorqueReport(model, traj, p.mode, samples, torque_peaks, p.limits);
+  s.joint_torques = jointTorqueReport(model, traj, p.mode, p.gravity, p.gravityInBase(), samples, torque_peaks, p.limits);
   s.robot_warnings = c.robot_warnings;
   s.case_warnings = c.case_warnings;
   s.robot_file = std::filesystem::absolute(c.robot_path).lexically_normal().string();

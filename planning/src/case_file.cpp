@@ -292,6 +292,16 @@ class CaseParser {
   void readEndpoints() {
     mode_ = top_.choice("mode", "", {"fixed", "free"});
     echo_["mode"] = mode_;
+    // gravity_m_s2: [gx, gy, gz] (inertial), the field a fixed base's arm hangs in, for the joint
+    // torques (cost/dynamics.hpp); null by default (the paper's model: none).
+    if (top_.has("gravity_m_s2")) {
+      gravity_ = top_.vector("gravity_m_s2", 3);
+      if (mode_ != "fixed" && !gravity_.isZero(0))
+        top_.fail("gravity_m_s2", std::string("needs mode: fixed (") + kFreeBaseGravityReason + ")");
+      echo_["gravity_m_s2"] = toStd(Eigen::VectorXd(gravity_));
+    } else {
+      echo_["gravity_m_s2"] = nullptr;
+    }
     q0_ = top_.vector("q0_deg", n_) * kRadPerDeg;
     if (!free_end_ && !top_.has("qf_deg")) top_.fail("qf_deg", "missing (required unless end_effector constrains a target)");
     qf_given_ = top_.has("qf_deg");
@@ -446,7 +456,12 @@ class CaseParser {
     }
     problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);
     problem_->mode = mode_ == "free" ? BaseMode::Free : BaseMode::Fixed;
+    problem_->gravity = gravity_;
     problem_->limits = limits_;
+    if (problem_->mode == BaseMode::Fixed && limits_.hasTorqueLimits() && gravity_.isZero(0))
+      case_warnings_.push_back(path_ + ": limits.torque_max_Nm: mode fixed without gravity_m_s2: the torques leave out "
+                               "the arm's weight, which the motors of an arm under a hovering UAV carry "
+                               "(docs/dynamics.md)");
   }
 
   void readBase() {
@@ -954,6 +969,7 @@ class CaseParser {
   Eigen::VectorXd q0_, qf_;
   std::optional<BezierFormulation> formulation_;
   JointLimits limits_;
+  Vec3<double> gravity_ = Vec3<double>::Zero();  // gravity_m_s2 (inertial)
   std::unique_ptr<PlanningProblem> problem_, refine_problem_;
   ScoreOrder order_;  // how the search ranks (objective, violation)
   SearchCommon common_;

@@ -31,7 +31,7 @@ std::string formatDouble(double v) {
 
 
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
-                          const BasePoseSolution& solution, BaseMode mode) {
+                          const BasePoseSolution& solution, BaseMode mode, const Vec3<double>& gravity_base) {
   const int n = model.nq();
   std::ostringstream o;
   o << "t";
@@ -66,7 +66,7 @@ std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double
     put(a.z());
     for (int i = 0; i < 3; ++i) put(rpy[i]);
     for (int i = 0; i < 3; ++i) put(ee[i]);
-    const JointTorques torques = jointTorques(model, q, qd, qdd, mode);
+    const JointTorques torques = jointTorques(model, q, qd, qdd, mode, gravity_base);
     for (int i = 0; i < n; ++i) put(torques.tau[i]);
     o << '\n';
   }
@@ -83,8 +83,9 @@ double finiteForCsv(double v, const char* file, const char* column) {
 void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std::string& dir) {
   OutputDir out(dir);
   out.add("summary.json", report.summary.toJson().dump(2) + "\n");
-  out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution, c.refine_problem.mode));
-  out.add("trajectory.json", trajectoryFileJson(report.trajectory, c.refine_problem.base_initial, c.refine_problem.mode));
+  const PlanningProblem& p = c.refine_problem;
+  out.add("trajectory.csv", trajectoryCsv(*c.robot, report.trajectory, report.solution, p.mode, p.gravityInBase()));
+  out.add("trajectory.json", trajectoryFileJson(report.trajectory, p.base_initial, p.mode, p.gravity));
   out.add("convergence.csv", convergenceCsv(report.convergence));
   out.add("refine_convergence.csv", refineConvergenceCsv(report.refine_convergence));
   out.commit();

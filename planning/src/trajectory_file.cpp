@@ -69,8 +69,10 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
   if (!duplicate.empty()) throw InputError(path + ": " + duplicate + ": duplicate key");
   if (!j.is_object()) throw InputError(path + ": expected a JSON object");
   for (const auto& [key, _] : j.items())
-    if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial" && key != "mode")
-      throw InputError(path + ": " + key + ": unknown field (expected T, degree, control_points, base_initial, mode)");
+    if (key != "T" && key != "degree" && key != "control_points" && key != "base_initial" && key != "mode" &&
+        key != "gravity_m_s2")
+      throw InputError(path + ": " + key +
+                       ": unknown field (expected T, degree, control_points, base_initial, mode, gravity_m_s2)");
   if (!j.contains("T")) throw InputError(path + ": T: missing (maneuver time, s)");
   const double T = number(j["T"], path, "T");
   if (!(T >= kMinManeuverTime && T <= kMaxManeuverTime))
@@ -118,16 +120,23 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
       throw InputError(path + ": mode: expected \"free\" or \"fixed\"");
     mode = mj.get<std::string>() == "fixed" ? BaseMode::Fixed : BaseMode::Free;
   }
-  return TrajectoryFile{BezierTrajectory<double>(P, T), base, mode};
+  Vec3<double> gravity = Vec3<double>::Zero();
+  if (j.contains("gravity_m_s2")) {
+    gravity = vec3(j["gravity_m_s2"], path, "gravity_m_s2");
+    if (mode != BaseMode::Fixed && !gravity.isZero(0))
+      throw InputError(path + ": gravity_m_s2: needs \"mode\": \"fixed\" (" + kFreeBaseGravityReason + ")");
+  }
+  return TrajectoryFile{BezierTrajectory<double>(P, T), base, mode, gravity};
 }
 
 const char* versionString() { return AEROM_VERSION; }
 
 std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial,
-                               BaseMode mode) {
+                               BaseMode mode, const Vec3<double>& gravity) {
   const Eigen::MatrixXd& P = trajectory.controlPoints();
-  if (!P.allFinite() || !base_initial.position.allFinite() || !base_initial.attitude.coeffs().allFinite())
-    throw std::runtime_error("trajectory.json: a control point or the initial pose is not finite");
+  if (!P.allFinite() || !base_initial.position.allFinite() || !base_initial.attitude.coeffs().allFinite() ||
+      !gravity.allFinite())
+    throw std::runtime_error("trajectory.json: a control point, the initial pose or gravity is not finite");
   json cp = json::array();
   for (int i = 0; i < P.rows(); ++i) {
     json row = json::array();
@@ -136,13 +145,14 @@ std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const
   }
   const Vec3<double> rpy =
       rpyFromRotation<double>(base_initial.attitude.normalized().toRotationMatrix()) * kDegPerRad;
-  const json j = {{"T", trajectory.duration()},
+  json j = {{"T", trajectory.duration()},
                   {"degree", trajectory.degree()},
                   {"control_points", cp},
                   {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
                   {"base_initial",
                    {{"position_m", {base_initial.position.x(), base_initial.position.y(), base_initial.position.z()}},
                     {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}}}};
+  if (!gravity.isZero(0)) j["gravity_m_s2"] = {gravity.x(), gravity.y(), gravity.z()};
   return j.dump(2) + "\n";
 }
 

@@ -443,7 +443,7 @@ class NlpSolver {
 // windowed minima (m; CollisionWindows without tightening). 0: all hold.
 double pathExcess(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
                   const Eigen::VectorXd& x) {
-  double excess = torqueLimitExcess(p.model(), traj, p.mode, p.limits);
+  double excess = torqueLimitExcess(p.model(), traj, p.mode, p.limits, p.gravityInBase());
   if (p.collision) excess += std::max(0.0, CollisionWindows(p, limitWindowCount(o, p.formulation), 0.0).maxExcess(x));
   return excess;
 }

@@ -25,7 +25,7 @@ class TorqueWindows final : public WindowRows {
   static constexpr double kPolishFraction = 0.5;
 
   TorqueWindows(const PlanningProblem& p, int windows, double tightening)
-      : WindowRows(p, windows, tightening) {
+      : WindowRows(p, windows, tightening), gravity_(p.gravityInBase()) {
     if (p.limits.hasTorqueLimits())
       for (int i = 0; i < p.model().nq(); ++i)
         if (std::isfinite(p.limits.torque_max[i])) joints_.push_back(i);
@@ -58,12 +58,13 @@ class TorqueWindows final : public WindowRows {
       for (const auto& [time, jt] : at_time)
         if (time == t) return jt;
       traj.evaluate(t, &q, &qd, &qdd);
-      at_time.emplace_back(t, jointTorqueJacobians(p_.model(), q, qd, qdd, p_.mode));
+      at_time.emplace_back(t, jointTorqueJacobians(p_.model(), q, qd, qdd, p_.mode, gravity_));
       return at_time.back().second;
     };
     for (int w = 0; w < windows_; ++w) {
       const double t0 = p_.T * w / windows_, t1 = w + 1 == windows_ ? p_.T : p_.T * (w + 1) / windows_;
-      const std::vector<TorqueRange> r = torqueRanges(p_.model(), traj, p_.mode, t0, t1, kSamplesPerWindow, polish_above_);
+      const std::vector<TorqueRange> r =
+          torqueRanges(p_.model(), traj, p_.mode, t0, t1, kSamplesPerWindow, polish_above_, gravity_);
       for (int li = 0; li < limited; ++li) {
         const int i = joints_[li];
         for (const double s : {1.0, -1.0}) {
@@ -86,6 +87,7 @@ class TorqueWindows final : public WindowRows {
 
   std::vector<int> joints_;
   std::vector<double> polish_above_;
+  Vec3<double> gravity_;  // m/s^2 in B (PlanningProblem::gravityInBase)
 };
 
 }  // namespace aerom::detail

@@ -97,6 +97,9 @@ struct PlanningProblem {
   BezierFormulation formulation;
   double T;                                   // s
   BaseMode mode = BaseMode::Free;
+  // The gravity field (m/s^2, inertial frame) a fixed base's arm hangs in, for the joint torques
+  // (dynamics.hpp); zero for a free base (validate).
+  Vec3<double> gravity = Vec3<double>::Zero();
   BasePose<double> base_initial;              // pose at t = 0
   BasePose<double> base_reference;            // Gamma_1 reference
   std::optional<BasePose<double>> base_desired;   // dchi_b target (null: no base end condition)
@@ -117,6 +120,9 @@ struct PlanningProblem {
   double collision_margin = 0.02;
 
   int decisionSize() const { return formulation.decisionSize(); }
+  /// `gravity` in the base frame B, in which the torques are computed (a fixed base keeps its
+  /// initial attitude).
+  Vec3<double> gravityInBase() const { return base_initial.attitude.normalized().toRotationMatrix().transpose() * gravity; }
   /// Checks sizes and values; throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -172,12 +178,13 @@ struct TorquePeak {
   double time = 0;      // s
 };
 constexpr int kTorquePeakSamples = 256;
-std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode);
+std::vector<TorquePeak> torquePeaks(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
+                                    const Vec3<double>& gravity = Vec3<double>::Zero());
 
 /// Sum over joints of max(0, peak |tau_i| - torque_max_i) (N m); 0 without torque limits. The
 /// second form takes peaks already computed (torquePeaks).
 double torqueLimitExcess(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
-                         const JointLimits& limits);
+                         const JointLimits& limits, const Vec3<double>& gravity = Vec3<double>::Zero());
 double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits& limits);
 
 /// The smallest signed distance of the problem's collision pairs over the given times, with the

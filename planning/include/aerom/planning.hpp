@@ -176,9 +176,9 @@ void writePlanFolder(const PlanningCase& c, const PlanReport& report, const std:
 /// (s, rad, rad/s, rad/s^2, m, unit quaternion, deg with R = Rz(yaw) Ry(pitch) Rx(roll), m),
 /// inertial frame, 17 significant digits. Every value is checked finite (std::runtime_error).
 /// Then the joint torques tau1..taun (N m, cost/dynamics.hpp: free-floating inverse dynamics for
-/// `mode` free, fixed-base for fixed; no gravity, no external force).
+/// `mode` free, fixed-base for fixed, in the field gravity_base (m/s^2, in B; zero for free)).
 std::string trajectoryCsv(const RobotModel& model, const BezierTrajectory<double>& trajectory,
-                          const BasePoseSolution& solution, BaseMode mode);
+                          const BasePoseSolution& solution, BaseMode mode, const Vec3<double>& gravity_base);
 
 /// convergence.csv: iteration,best,mean,diversity,evaluations (the search; search fitness).
 std::string convergenceCsv(const std::vector<IterationRecord>& history);
@@ -198,11 +198,18 @@ BasePose<double> basePoseFromRpyDeg(const Vec3<double>& position_m, const Vec3<d
 /// TRAJ.json: a Bezier joint trajectory and the initial base pose.
 ///   {"T": seconds > 0, "degree": m >= 1,
 ///    "control_points": [[P_10 .. P_1m], ..., [P_n0 .. P_nm]]   (one row per joint, rad),
-///    "base_initial": {"position_m": [x, y, z], "rpy_deg": [roll, pitch, yaw]}}   (optional)
+///    "base_initial": {"position_m": [x, y, z], "rpy_deg": [roll, pitch, yaw]},   (optional)
+///    "mode": "free" | "fixed",                                                  (optional)
+///    "gravity_m_s2": [gx, gy, gz]}   (optional, inertial; needs mode fixed: the torques' field)
 struct TrajectoryFile {
   BezierTrajectory<double> trajectory;
   BasePose<double> base_initial;
   std::optional<BaseMode> mode;  // the plan's base mode; absent in files written before aerom kept it
+  Vec3<double> gravity = Vec3<double>::Zero();  // m/s^2, inertial (zero: none, the paper's model)
+  /// gravity in the base frame B at t = 0, where a fixed base stays.
+  Vec3<double> gravityInBase() const {
+    return base_initial.attitude.normalized().toRotationMatrix().transpose() * gravity;
+  }
 };
 /// Parses and validates; every error names the file and the field. `joints` is the robot's count.
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints);
@@ -212,9 +219,10 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& s
 /// points (q0, and q^f with a fixed end) exactly. `aerom cost` and `refine.starts` take files so.
 Eigen::VectorXd caseDecisionOf(const BezierTrajectory<double>& trajectory, const BezierFormulation& f, double T,
                                const std::string& source);
-/// The TRAJ.json text of a trajectory and initial pose (what `plan` writes as trajectory.json).
+/// The TRAJ.json text of a trajectory and initial pose (what `plan` writes as trajectory.json);
+/// gravity_m_s2 only where `gravity` (inertial) is not zero.
 std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const BasePose<double>& base_initial,
-                               BaseMode mode);
+                               BaseMode mode, const Vec3<double>& gravity);
 
 /// `aerom simulate`'s and `aerom.simulate`'s CVODE output samples (uniform over [0, T]) by default.
 constexpr int kSimulateSamples = 201;

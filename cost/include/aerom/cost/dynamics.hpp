@@ -23,11 +23,18 @@
 // differencing and no nested dual numbers, so the same code runs on Jets over the motion
 // (jointTorqueJacobians). O(n) per time point.
 //
-// Check: the motors' power tau . qdot equals the rate of change of the system's kinetic energy
-// K = 1/2 sum_i (m_i |v_i|^2 + Omega_i . I_i Omega_i), base included (no other force does work:
-// zero external wrench, or a mount that does not move). Both are returned; dK/dt comes from a
-// dual number in time through K (q -> q + eps qdot, qdot -> qdot + eps qddot), independently of
-// the closed-form rates above, so the balance checks them.
+// Gravity (fixed base only): a base held by a hovering UAV's thrust leaves the arm's weight to its
+// motors. With the field g (m/s^2, written in B, which does not turn then) every body's m_i a_i
+// becomes m_i (a_i - g) in the sums above. A free base takes no gravity argument: a system falling
+// freely in a uniform field has the internal torques it has without one (every body accelerates
+// alike), so the paper's model is exact there, and a nonzero g with a free base is refused.
+//
+// Check: the motors' power tau . qdot equals the rate of change of the system's energy, kinetic
+// K = 1/2 sum_i (m_i |v_i|^2 + Omega_i . I_i Omega_i), base included, plus potential
+// V = -sum_i m_i g . rho_i (no other force does work: zero external wrench, or a mount that does
+// not move). Both are returned; dK/dt and dV/dt come from a dual number in time through K and V
+// (q -> q + eps qdot, qdot -> qdot + eps qddot), independently of the closed-form rates above, so
+// the balance checks them.
 //
 // Extrema over time (torqueRanges): tau_i(t) of a Bezier motion is smooth but not a polynomial, so
 // its extrema over [t0, t1] are found by sampling and then polishing the bracket of every sample
@@ -49,14 +56,23 @@ struct JointTorques {
   VecX<double> tau;             // N m, one per joint
   double power = 0;             // tau . qdot (W)
   double kinetic_energy = 0;    // K (J)
-  double kinetic_energy_rate = 0;  // dK/dt (W): equals power to rounding
+  double kinetic_energy_rate = 0;  // dK/dt (W)
+  double potential_energy_rate = 0;  // dV/dt (W; 0 without gravity): power = dK/dt + dV/dt to rounding
   Vec3<double> momentum_rate = Vec3<double>::Zero();  // d/dt of the total linear momentum, in B (0 for a free base)
 };
 
-/// The joint torques at (q, qdot, qddot) (rad, rad/s, rad/s^2). Throws std::invalid_argument on
-/// sizes that are not the model's nq.
+/// The joint torques at (q, qdot, qddot) (rad, rad/s, rad/s^2), in the gravity field `gravity`
+/// (m/s^2, in B; zero unless mode is Fixed). Throws std::invalid_argument on sizes that are not the
+/// model's nq, and on a gravity that is not finite or is nonzero with a free base (checkGravity).
 JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                          const VecX<double>& qddot, BaseMode mode = BaseMode::Free);
+                          const VecX<double>& qddot, BaseMode mode = BaseMode::Free,
+                          const Vec3<double>& gravity = Vec3<double>::Zero());
+
+/// Why a free base takes no gravity (the messages that refuse one say it).
+inline constexpr const char* kFreeBaseGravityReason =
+    "a free base falls freely, and a uniform field then changes no joint torque";
+/// The check every function here makes of its gravity argument (message names `who`).
+void checkGravity(BaseMode mode, const Vec3<double>& gravity, const char* who);
 
 /// tau and its partial derivatives (n x n each: row i is tau_i, column j the joint) at
 /// (q, qdot, qddot). tau is linear in qddot, so tau_qddot is the motion's reduced inertia matrix.
@@ -65,7 +81,8 @@ struct JointTorqueJacobians {
   Eigen::MatrixXd tau_q, tau_qdot, tau_qddot;  // N m / rad, N m s / rad, N m s^2 / rad
 };
 JointTorqueJacobians jointTorqueJacobians(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
-                                          const VecX<double>& qddot, BaseMode mode = BaseMode::Free);
+                                          const VecX<double>& qddot, BaseMode mode = BaseMode::Free,
+                                          const Vec3<double>& gravity = Vec3<double>::Zero());
 
 /// One joint's torque extrema over a time interval, with the times they occur (s).
 struct TorqueRange {
@@ -80,6 +97,7 @@ struct TorqueRange {
 /// the value is far from any limit it is compared with.
 std::vector<TorqueRange> torqueRanges(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                       BaseMode mode, double t0, double t1, int samples,
-                                      const std::vector<double>& polish_above = {});
+                                      const std::vector<double>& polish_above = {},
+                                      const Vec3<double>& gravity = Vec3<double>::Zero());
 
 }  // namespace aerom
