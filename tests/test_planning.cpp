@@ -45,7 +45,7 @@ TEST(Planning, CaseFromTextTakesTheStructDefaults) {
 // fixed base has torque limits (they would leave the arm's weight out).
 TEST(Planning, GravityIsAFixedBaseFieldAndItsAbsenceIsWarnedWithTorqueLimits) {
   const std::string fixed = replaced(smallCase(), "mode: free", "mode: fixed");
-  const std::string limited = replaced(fixed, "qdot_max_deg_s: 10", "qdot_max_deg_s: 10\n  torque_max_Nm: 50");
+  const std::string limited = replaced(fixed, "qdot_max_deg_s: 10", "qdot_max_deg_s: 10\n  torque_max_Nm: 500");
   const PlanningCase without = parsePlanningCase(limited, "w.yaml", "/");
   ASSERT_EQ(without.case_warnings.size(), 1u);
   EXPECT_NE(without.case_warnings[0].find("w.yaml: limits.torque_max_Nm: mode fixed without gravity_m_s2"),
@@ -59,6 +59,19 @@ TEST(Planning, GravityIsAFixedBaseFieldAndItsAbsenceIsWarnedWithTorqueLimits) {
   EXPECT_EQ(with.search_problem.gravity, Vec3<double>(0, 0.5, -9.8));
   EXPECT_EQ(with.echo["gravity_m_s2"], nlohmann::json({0, 0.5, -9.8}));
   EXPECT_TRUE(parsePlanningCase(fixed, "f.yaml", "/").case_warnings.empty());  // no torque limits: no warning
+  // At rest at q0 and q^f the torques are the weight's: a limit below them is named, per end.
+  const PlanningCase weak = parsePlanningCase(
+      replaced(replaced(limited, "mode: fixed", "mode: fixed\ngravity_m_s2: [0, 0, -9.8]"), "torque_max_Nm: 500",
+               "torque_max_Nm: [null, 5, null, null, null, null]"),
+      "weak.yaml", "/");
+  ASSERT_EQ(weak.case_warnings.size(), 2u);
+  EXPECT_NE(weak.case_warnings[0].find("weak.yaml: limits.torque_max_Nm: joint 2 needs "), std::string::npos)
+      << weak.case_warnings[0];
+  EXPECT_NE(weak.case_warnings[0].find(" N m at rest at q0_deg (the arm's weight, gravity_m_s2), above its limit 5: no "
+                                       "motion can respect it"),
+            std::string::npos)
+      << weak.case_warnings[0];
+  EXPECT_NE(weak.case_warnings[1].find("at rest at qf_deg"), std::string::npos) << weak.case_warnings[1];
 }
 
 // A case with only its required fields takes every default from the option structs, and its

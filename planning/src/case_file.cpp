@@ -945,11 +945,34 @@ class CaseParser {
     } catch (const std::invalid_argument& e) {
       throw InputError(path_ + ": " + e.what());
     }
+    warnTorqueLimitsAtRest();
     tr_->finish();
     eef_->finish();
     top_.finish();
     return PlanningCase{path_, name_, robot_path_, lock_joints_, robot_, robot_warnings_, case_warnings_, std::move(*problem_),
                         std::move(*refine_problem_), std::move(options_), std::move(echo_), std::move(ee_)};
+  }
+
+  // The motion starts (and, with a fixed end, ends) at rest at q0 (q^f), where the torques are the
+  // weight's alone (zero without gravity): a limit below them there is one no motion can respect.
+  void warnTorqueLimitsAtRest() {
+    const PlanningProblem& p = *refine_problem_;
+    if (!p.limits.hasTorqueLimits()) return;
+    const VecX<double> rest = VecX<double>::Zero(n_);
+    for (const bool end : {false, true}) {
+      if (end && free_end_) continue;
+      const VecX<double> tau = jointTorques(*robot_, end ? qf_ : q0_, rest, rest, p.mode, p.gravityInBase()).tau;
+      for (int i = 0; i < n_; ++i)
+        if (std::abs(tau[i]) > p.limits.torque_max[i]) {
+          char numbers[96];
+          std::snprintf(numbers, sizeof numbers, "%.6g N m at rest at %s", std::abs(tau[i]), end ? "qf_deg" : "q0_deg");
+          char limit[48];
+          std::snprintf(limit, sizeof limit, "%.6g", p.limits.torque_max[i]);
+          case_warnings_.push_back(path_ + ": limits.torque_max_Nm: joint " + std::to_string(i + 1) + " needs " + numbers +
+                                   " (the arm's weight, gravity_m_s2), above its limit " + limit +
+                                   ": no motion can respect it");
+        }
+    }
   }
 
   const std::string& path_;
