@@ -760,37 +760,33 @@ TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   EXPECT_GT(checked, 0);
 }
 
-TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
-  // Case 2's general problem with every torque limit at 70 % of the unconstrained plan's peak:
-  // the refined plan holds every limit at 1 ms sampling, and where a limit binds its exact peak
-  // is within 1e-6 relative of it; the disturbance it costs is positive.
-  const RobotModel m = test::paperRobot();
-  PlanningProblem p = case2General(m);
+// The torque-limit tests' refine (the straight line and the search's start, one thread) and the
+// checks of its result: every limit held at 1 ms sampling and by the exact peaks, which are never
+// below a sample, and each binding limit (peak within 1e-3) met within 1e-6 relative; returns how
+// many bind.
+RefineResult refineTorqueProblem(const PlanningProblem& p) {
   RefineOptions o = fewStarts();
   o.late_starts = 0;
   o.random_starts = 0;
-  const RefineResult free_run = refineCandidates(p, FitnessSettings{}, {}, o);
-  ASSERT_TRUE(free_run.best.feasible);
-  const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
-  const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode);
-  p.limits.torque_max.resize(6);
-  for (int i = 0; i < 6; ++i) p.limits.torque_max[i] = 0.7 * peaks0[i].peak_abs;
-  const RefineResult r = refineCandidates(p, FitnessSettings{}, {}, o);
-  ASSERT_TRUE(r.best.feasible) << r.best.status;
-  EXPECT_EQ(r.verdict, "within the limits");
-  EXPECT_GT(r.best.gamma, free_run.best.gamma);
-  const BezierTrajectory<double> c(p.formulation.controlPoints(r.best.x.data()), p.T);
+  return refineCandidates(p, FitnessSettings{}, {}, o);
+}
+
+int expectTorqueLimitsHeld(const PlanningProblem& p, const VecX<double>& x) {
+  const RobotModel& m = p.model();
+  const Vec3<double> g = p.gravityInBase();
+  const BezierTrajectory<double> c(p.formulation.controlPoints(x.data()), p.T);
   std::vector<double> dense_peak(6, 0.0);
   VecX<double> q(6), qd(6), qdd(6);
   for (int k = 0; k <= 20000; ++k) {
     c.evaluate(std::min(k * 1e-3, p.T), &q, &qd, &qdd);
-    const VecX<double> tau = jointTorques(m, q, qd, qdd).tau;
+    const VecX<double> tau = jointTorques(m, q, qd, qdd, p.mode, g).tau;
     for (int i = 0; i < 6; ++i) dense_peak[i] = std::max(dense_peak[i], std::abs(tau[i]));
   }
-  const std::vector<TorquePeak> peaks = torquePeaks(m, c, p.mode);
+  const std::vector<TorquePeak> peaks = torquePeaks(m, c, p.mode, g);
   int active = 0;
   for (int i = 0; i < 6; ++i) {
     const double lim = p.limits.torque_max[i];
+    if (!std::isfinite(lim)) continue;
     EXPECT_LE(dense_peak[i], lim) << "joint " << i + 1;
     EXPECT_LE(peaks[i].peak_abs, lim) << "joint " << i + 1;
     EXPECT_GE(peaks[i].peak_abs, dense_peak[i]) << "joint " << i + 1;
@@ -799,7 +795,26 @@ TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
       EXPECT_GT(peaks[i].peak_abs, (1 - 1e-6) * lim) << "joint " << i + 1;
     }
   }
-  EXPECT_GE(active, 1);
+  return active;
+}
+
+TEST(Refine, TorqueLimitsAreHeldAtTheirPeaks) {
+  // Case 2's general problem with every torque limit at 70 % of the unconstrained plan's peak:
+  // the refined plan holds every limit at 1 ms sampling, and where a limit binds its exact peak
+  // is within 1e-6 relative of it; the disturbance it costs is positive.
+  const RobotModel m = test::paperRobot();
+  PlanningProblem p = case2General(m);
+  const RefineResult free_run = refineTorqueProblem(p);
+  ASSERT_TRUE(free_run.best.feasible);
+  const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
+  const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode);
+  p.limits.torque_max.resize(6);
+  for (int i = 0; i < 6; ++i) p.limits.torque_max[i] = 0.7 * peaks0[i].peak_abs;
+  const RefineResult r = refineTorqueProblem(p);
+  ASSERT_TRUE(r.best.feasible) << r.best.status;
+  EXPECT_EQ(r.verdict, "within the limits");
+  EXPECT_GT(r.best.gamma, free_run.best.gamma);
+  EXPECT_GE(expectTorqueLimitsHeld(p, r.best.x), 1);
 }
 
 TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
@@ -818,10 +833,7 @@ TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
   p.base_reference = p.base_initial;
   p.gravity = Vec3<double>(0, 0, -9.80665);
   const Vec3<double> g = p.gravityInBase();
-  RefineOptions o = fewStarts();
-  o.late_starts = 0;
-  o.random_starts = 0;
-  const RefineResult free_run = refineCandidates(p, FitnessSettings{}, {}, o);
+  const RefineResult free_run = refineTorqueProblem(p);
   ASSERT_TRUE(free_run.best.feasible);
   const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
   const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode, g);
@@ -840,29 +852,10 @@ TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
       ++limited;
     }
   ASSERT_GE(limited, 1);
-  const RefineResult r = refineCandidates(p, FitnessSettings{}, {}, o);
+  const RefineResult r = refineTorqueProblem(p);
   ASSERT_TRUE(r.best.feasible) << r.best.status;
   EXPECT_GT(r.best.gamma, free_run.best.gamma);
-  const BezierTrajectory<double> c(p.formulation.controlPoints(r.best.x.data()), p.T);
-  std::vector<double> dense_peak(6, 0.0);
-  for (int k = 0; k <= 20000; ++k) {
-    c.evaluate(std::min(k * 1e-3, p.T), &q, &qd, &qdd);
-    const VecX<double> tau = jointTorques(m, q, qd, qdd, p.mode, g).tau;
-    for (int i = 0; i < 6; ++i) dense_peak[i] = std::max(dense_peak[i], std::abs(tau[i]));
-  }
-  const std::vector<TorquePeak> peaks = torquePeaks(m, c, p.mode, g);
-  int active = 0;
-  for (int i = 0; i < 6; ++i) {
-    const double lim = p.limits.torque_max[i];
-    if (!std::isfinite(lim)) continue;
-    EXPECT_LE(dense_peak[i], lim) << "joint " << i + 1;
-    EXPECT_LE(peaks[i].peak_abs, lim) << "joint " << i + 1;
-    if (peaks[i].peak_abs > (1 - 1e-3) * lim) {
-      ++active;
-      EXPECT_GT(peaks[i].peak_abs, (1 - 1e-6) * lim) << "joint " << i + 1;
-    }
-  }
-  EXPECT_GE(active, 1);
+  EXPECT_GE(expectTorqueLimitsHeld(p, r.best.x), 1);
   // A free base refuses the gravity (validate).
   PlanningProblem free_in_gravity = p;
   free_in_gravity.mode = BaseMode::Free;
