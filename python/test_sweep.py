@@ -109,6 +109,14 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
             lines = f.read().splitlines()
         check(len(lines) == 5, f"results.csv: a header and one line per row after a retry (got {len(lines)} lines)")
         check(len(sweep.read_results(os.path.join(work, "a"))) == 4, "the table keeps one row per study row")
+        # `python3 -m aerom.sweep` is the same command (it had run nothing and exited 0): a rerun of
+        # the done study "a" in a separate interpreter says so, without runpy's warning.
+        import subprocess
+        env = dict(os.environ)
+        r = subprocess.run([sys.executable, "-m", "aerom.sweep", spec, "--out", os.path.join(work, "a"), "--in-process",
+                            "--quiet"], capture_output=True, text=True, env=env)
+        check(r.returncode == 1 and "4 rows: 0 run (0 failed), 2 already done, 2 failed before" in r.stdout
+              and "RuntimeWarning" not in r.stderr, f"python3 -m aerom.sweep: {r.returncode} {r.stdout!r} {r.stderr!r}")
         # A folder holding another study is refused.
         other = write(os.path.join(work, "other.yaml"), f"case: {case}\naxes:\n  payload_kg: [1]\n")
         try:

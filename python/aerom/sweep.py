@@ -839,3 +839,14 @@ def main(argv=None):
           f"{s['seconds']:.2f} s -> {os.path.join(a.out, 'results.csv')}")
     # Non-zero while any row of the study is failed: the table is not the study's yet.
     return 1 if s["failed"] or s["failed_before"] else 0
+
+
+if __name__ == "__main__":
+    # `python3 -m aerom.sweep`, as scripts/sweep.py: the package's own module runs (imported under
+    # its name, so that what the workers get are aerom.sweep's functions, not this __main__
+    # copy's), and multiprocessing is kept from importing this copy again in each worker (by its
+    # name or path: with neither it does not, and runpy would warn that aerom.sweep is loaded).
+    import aerom.sweep
+    __spec__ = None
+    del __file__
+    sys.exit(aerom.sweep.main())
