@@ -760,14 +760,15 @@ TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   EXPECT_GT(checked, 0);
 }
 
-// The torque-limit tests' refine (the straight line and the search's start, one thread) and the
-// checks of its result: every limit held at 1 ms sampling and by the exact peaks, which are never
-// below a sample, and each binding limit (peak within 1e-3) met within 1e-6 relative; returns how
-// many bind.
-RefineResult refineTorqueProblem(const PlanningProblem& p) {
+// The torque-limit tests' refine (the straight line and the search's start, one thread; the
+// accuracy check optional, as it does not touch the limits) and the checks of its result: every
+// limit held at 1 ms sampling and by the exact peaks, which are never below a sample, and each
+// binding limit (peak within 1e-3) met within 1e-6 relative; returns how many bind.
+RefineResult refineTorqueProblem(const PlanningProblem& p, bool accuracy_check = true) {
   RefineOptions o = fewStarts();
   o.late_starts = 0;
   o.random_starts = 0;
+  o.accuracy_check = accuracy_check;
   return refineCandidates(p, FitnessSettings{}, {}, o);
 }
 
@@ -824,6 +825,8 @@ TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
   // of the way down to the ends' torque: the refined plan holds each at 1 ms sampling of the
   // torques with gravity, a binding one within 1e-6 relative of its limit. With torque rows that
   // leave the weight out (gravity zero in TorqueWindows) the plan stays the unconstrained one.
+  // No accuracy check: Gamma_2 on 5 panels would be doubled three times, which costs 30 s under
+  // the sanitizers and changes nothing here.
   const RobotModel m = test::paperRobot();
   PlanningProblem p = case2General(m);
   p.mode = BaseMode::Fixed;
@@ -833,7 +836,7 @@ TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
   p.base_reference = p.base_initial;
   p.gravity = Vec3<double>(0, 0, -9.80665);
   const Vec3<double> g = p.gravityInBase();
-  const RefineResult free_run = refineTorqueProblem(p);
+  const RefineResult free_run = refineTorqueProblem(p, false);
   ASSERT_TRUE(free_run.best.feasible);
   const BezierTrajectory<double> c0(p.formulation.controlPoints(free_run.best.x.data()), p.T);
   const std::vector<TorquePeak> peaks0 = torquePeaks(m, c0, p.mode, g);
@@ -852,7 +855,7 @@ TEST(Refine, TorqueLimitsOnAFixedBaseHoldTheArmsWeight) {
       ++limited;
     }
   ASSERT_GE(limited, 1);
-  const RefineResult r = refineTorqueProblem(p);
+  const RefineResult r = refineTorqueProblem(p, false);
   ASSERT_TRUE(r.best.feasible) << r.best.status;
   EXPECT_GT(r.best.gamma, free_run.best.gamma);
   EXPECT_GE(expectTorqueLimitsHeld(p, r.best.x), 1);
