@@ -406,7 +406,10 @@ PYBIND11_MODULE(_core, m) {
           "(0: none given)")
       .def_property_readonly("end_effector_placement",
                              [](const PyRobot& r) { return homogeneous(r.m().link_to_end_effector); },
-                             "The end-effector frame in the last link's frame (4x4)")
+                             "The end-effector frame in the frame of its body, end_effector_body (4x4)")
+      .def_property_readonly("end_effector_body", [](const PyRobot& r) { return r.m().endEffectorBody(); },
+                             "The body (1..n) the end-effector frame is fixed to: n unless the frame sits "
+                             "mid-arm (the joints after it do not move it)")
       .def_property_readonly(
           "visuals",
           [](const PyRobot& r) {

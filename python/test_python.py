@@ -41,6 +41,12 @@ for j, qi in zip(robot.joints, qr):
     T = T @ j["parent_to_joint"] @ R
 check(np.allclose(T @ robot.end_effector_placement, robot.forward_kinematics(qr)[1], atol=1e-14),
       "joints and end_effector_placement rebuild forward_kinematics")
+check(robot.end_effector_body == 6, "the tool is on the last link")
+# A camera mid-arm (tests/data/odd6.urdf, on link 3): its body's placement times its offset.
+camera = aerom.Robot(os.path.join(os.environ["AEROM_SOURCE_DIR"], "tests", "data", "odd6.urdf"), end_effector="camera")
+cam_bodies, cam_ee = camera.forward_kinematics(qr)
+check(camera.end_effector_body == 3 and np.allclose(cam_bodies[3] @ camera.end_effector_placement, cam_ee, atol=1e-15),
+      "a mid-arm end effector: end_effector_body and its placement rebuild forward_kinematics")
 try:
     robot.forward_kinematics(np.zeros(5))
     check(False, "forward_kinematics refuses a wrong size")

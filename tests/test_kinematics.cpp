@@ -462,6 +462,59 @@ TEST(Kinematics, EndEffectorJacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST(Kinematics, AnEndEffectorMidArmMovesWithItsBodyOnly) {
+  // A camera fixed to link 3 of tests/data/odd6.urdf as the end effector: its placement is body
+  // 3's times the fixed offset, its Jacobian against central differences has zero columns for
+  // joints 4..6, which move the rest of the arm but not it; payloads go to its body; and a frame
+  // on the base, or no frame of that name, is refused by name.
+  const std::string odd6 = std::string(AEROM_SOURCE_DIR) + "/tests/data/odd6.urdf";
+  RobotLoadOptions camera;
+  camera.end_effector = "camera";
+  const RobotModel m = loadRobotUrdfFile(odd6, camera).model;
+  const RobotModel tool = loadRobotUrdfFile(odd6).model;
+  EXPECT_EQ(m.endEffectorBody(), 3);
+  EXPECT_EQ(tool.endEffectorBody(), 6);
+  KinematicsData d(m), dp(m), dm(m);
+  std::mt19937 rng(23);
+  const VecX<double> q = randomVector(rng, 6, -1.5, 1.5);
+  forwardKinematics(m, d, q);
+  const Placement<double> expected = d.link[3] * m.link_to_end_effector;
+  EXPECT_LT((d.end_effector.t - expected.t).norm(), 1e-15);
+  EXPECT_LT((d.end_effector.R - expected.R).norm(), 1e-15);
+  computeEndEffectorJacobians(m, d);
+  for (int k = 0; k < 6; ++k) {
+    VecX<double> qp = q, qm = q;
+    qp[k] += kFdStep;
+    qm[k] -= kFdStep;
+    forwardKinematics(m, dp, qp);
+    forwardKinematics(m, dm, qm);
+    const Vec3<double> fd_v = (dp.end_effector.t - dm.end_effector.t) / (2 * kFdStep);
+    const Vec3<double> fd_w =
+        d.end_effector.R * logSO3<double>(dm.end_effector.R.transpose() * dp.end_effector.R) / (2 * kFdStep);
+    EXPECT_LT((d.Jm.block<3, 1>(0, k) - fd_v).norm(), kFdTol) << "joint " << k + 1;
+    EXPECT_LT((d.Jm.block<3, 1>(3, k) - fd_w).norm(), kFdTol) << "joint " << k + 1;
+    if (k >= 3) EXPECT_EQ(d.Jm.col(k).norm(), 0.0) << "joint " << k + 1;
+    else EXPECT_GT(d.Jm.col(k).norm(), 1e-3) << "joint " << k + 1;
+  }
+  const RobotModel loaded = withPayload(m, 0.2);
+  EXPECT_NEAR(loaded.links[2].mass, m.links[2].mass + 0.2, 1e-15);
+  EXPECT_EQ(loaded.links[5].mass, m.links[5].mass);
+  for (const char* bad : {"battery", "nothing"}) {
+    RobotLoadOptions o;
+    o.end_effector = bad;
+    try {
+      (void)loadRobotUrdfFile(odd6, o);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const RobotLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("end effector '") + bad + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(bad) == "battery" ? "fixed to the base: no joint moves it"
+                                                                        : "no link or frame of that name"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(Kinematics, MomentumMatricesMatchBruteForceMomentum) {
   // [P; L] = H_b xi + H_bm qd for arbitrary (not momentum-conserving) base twists xi.
   const RobotModel m = paperRobot();

@@ -295,6 +295,55 @@ TEST(Planning, EndEffectorTargetIsMetAndAgreesWithForwardKinematicsOnTheIntegrat
   }
 }
 
+TEST(Planning, APoseTargetForAFrameMidArmIsReached) {
+  // tests/data/odd6.urdf's camera (fixed to link 3) as the end effector, its target the pose the
+  // straight line from q0 to these angles leaves it in (the base's pose depends on the path, not
+  // its timing, so the rest-to-rest straight line within the limits reaches it too): the plan is
+  // reached, measured by CVODE on the written trajectory and the camera's own placement.
+  const std::string robot = std::string(AEROM_SOURCE_DIR) + "/tests/data/odd6.urdf";
+  const VecX<double> q0 = test::deg({10, -20, 30, 0, 15, -10}), qf = test::deg({-40, 35, -25, 120, -30, 45});
+  RobotLoadOptions camera;
+  camera.end_effector = "camera";
+  const RobotModel m = loadRobotUrdfFile(robot, camera).model;
+  IntegratorSettings cvode = referenceIntegratorSettings();
+  const double T = 6;
+  Eigen::MatrixXd P(6, 9);
+  for (int k = 0; k <= 8; ++k) P.col(k) = q0 + (qf - q0) * (k / 8.0);
+  const BasePoseSolution line = integrateBasePose(m, BezierTrajectory<double>(P, T), BaseMode::Free, BasePose<double>(),
+                                                  cvode, {0.0, T});
+  KinematicsData d(m);
+  forwardKinematics(m, d, qf);
+  const Mat3<double> Rb = line.pose.back().attitude.normalized().toRotationMatrix();
+  const Vec3<double> target_p = line.pose.back().position + Rb * d.end_effector.t;
+  const Vec3<double> target_rpy = rpyFromRotation<double>(Mat3<double>(Rb * d.end_effector.R)) * kDegPerRad;
+  char target[256];
+  std::snprintf(target, sizeof target, "{position_m: [%.17g, %.17g, %.17g], rpy_deg: [%.17g, %.17g, %.17g]}",
+                target_p.x(), target_p.y(), target_p.z(), target_rpy.x(), target_rpy.y(), target_rpy.z());
+  const std::string text = "robot: " + robot +
+                           "\nmode: free\nq0_deg: [10, -20, 30, 0, 15, -10]\nT_s: 6\n"
+                           "end_effector: {frame: camera, constrain: pose, naive_baseline: false, target: " +
+                           target +
+                           "}\nlimits: {q_deg: robot, qdot_max_deg_s: robot, qddot_max_deg_s2: 40}\n"
+                           "trajectory: {formulation: general, degree: 8}\nsearch: {threads: 2}\n";
+  const PlanningCase c = parsePlanningCase(text, "camera.yaml", "/");
+  EXPECT_EQ(c.robot->endEffectorBody(), 3);
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  const BasePoseSolution sol =
+      integrateBasePose(m, r.trajectory, BaseMode::Free, BasePose<double>(), cvode, {0.0, T});
+  Eigen::VectorXd qT(6);
+  r.trajectory.evaluate(T, &qT);
+  forwardKinematics(m, d, qT);
+  const Mat3<double> R = sol.pose.back().attitude.normalized().toRotationMatrix();
+  EXPECT_LT((sol.pose.back().position + R * d.end_effector.t - target_p).norm(), 1e-9);
+  EXPECT_LT(logSO3<double>(Mat3<double>(rotationFromRpy<double>(Vec3<double>(target_rpy * kRadPerDeg)).transpose() * R *
+                                        d.end_effector.R))
+                .norm(),
+            1e-8 * kRadPerDeg);
+  EXPECT_TRUE(r.summary.limits.respected);
+}
+
 TEST(Planning, InverseKinematicsReturnsTheAnglesNearestTheStart) {
   // bench/quad7's pose out of reach, within joint 6's +-720 deg: the least-squares solve, pulled
   // towards the unreachable pose, turns joint 6 more than a full turn from the start (-441.6 deg

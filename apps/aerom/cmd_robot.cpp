@@ -113,7 +113,8 @@ void printRobot(const std::string& file, bool strict, const std::string& ee, con
   printCollisionPairs(o, loaded);
   const auto& T = m.link_to_end_effector;
   o << "  end effector: '" << m.end_effector_frame << "' at (" << T.t.x() << ", " << T.t.y() << ", " << T.t.z()
-    << ") m in the last link frame\n";
+    << ") m in the frame of body " << m.endEffectorBody()
+    << (m.endEffectorBody() == m.nq() ? " (the last link)" : " (joints after it do not move it)") << "\n";
   KinematicsData data(m);
   forwardKinematics(m, data, VecX<double>::Zero(m.nq()));
   o << "  at q = 0: system CoM (" << data.system_com.x() << ", " << data.system_com.y() << ", "

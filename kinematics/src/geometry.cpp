@@ -85,7 +85,11 @@ std::vector<BodyShape> withStandIns(const RobotModel& model, std::vector<BodySha
   const double radius = 0.025 * reachBound(model);
   for (int i = 1; i <= n; ++i) {
     if (drawn[i]) continue;
-    const Vec3<double> to = i < n ? model.joints[i].parent_to_joint.t : model.link_to_end_effector.t;
+    // To the next joint, or for the last link to the end effector when it is fixed there (else its
+    // CoM, twice: a link's CoM lies inside it).
+    const Vec3<double> to = i < n                            ? model.joints[i].parent_to_joint.t
+                            : model.endEffectorBody() == n ? model.link_to_end_effector.t
+                                                           : Vec3<double>(2 * model.links[n - 1].com);
     shapes.push_back(capsule(i, Vec3<double>::Zero(), to, radius));
   }
   return shapes;

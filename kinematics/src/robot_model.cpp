@@ -44,7 +44,7 @@ RobotModel withPayload(const RobotModel& model, double mass) {
   if (!(mass >= 0) || !std::isfinite(mass)) throw std::invalid_argument("withPayload: mass must be finite and >= 0");
   if (model.links.empty()) throw std::invalid_argument("withPayload: the model has no links");
   RobotModel out = model;
-  BodyInertia<double>& b = out.links.back();
+  BodyInertia<double>& b = out.links[static_cast<size_t>(model.endEffectorBody() - 1)];
   const Vec3<double> pe = model.link_to_end_effector.t;
   const double total = b.mass + mass;
   const Vec3<double> com = (b.mass * b.com + mass * pe) / total;

@@ -261,6 +261,7 @@ class Builder {
     for (auto& c : out.collisions) c.placement.t -= c0;
 
     std::vector<std::pair<std::string, Placement<double>>> last_frames;
+    std::vector<std::vector<std::pair<std::string, Placement<double>>>> body_frames;  // [b - 1]: body b's
     while (next.joint) {
       const urdf::Joint& j = *next.joint;
       RevoluteJoint<double> rj;
@@ -313,6 +314,7 @@ class Builder {
       out.model.joints.push_back(rj);
       out.model.links.push_back(body);
       for (auto& f : last_frames) out.frames.push_back(f.first);
+      body_frames.push_back(last_frames);
     }
     if (out.model.joints.empty()) fail("robot", "no revolute joint: an AEROM needs at least one arm joint");
     // urdfdom finds the root among the links without a parent joint. Links that hang only from
@@ -326,7 +328,7 @@ class Builder {
                                           "' by the joints (it is in, or hangs from, a loop of links apart from the tree)");
     }
 
-    chooseEndEffector(out, last_frames);
+    chooseEndEffector(out, frames, body_frames);
     // Each origin is finite, but composing those of consecutive fixed joints can overflow.
     for (const auto& j : out.model.joints)
       if (!finitePlacement(j.parent_to_joint))
@@ -556,25 +558,30 @@ class Builder {
                                     "`lock_joints` in a case file, `--lock` on the command line)");
   }
 
-  void chooseEndEffector(LoadedRobot& out, const std::vector<std::pair<std::string, Placement<double>>>& last_frames) {
+  // The end effector: a moving link or a frame fixed to one (body b), T_B,e = T_B,b * offset.
+  void chooseEndEffector(LoadedRobot& out, const std::vector<std::pair<std::string, Placement<double>>>& base_frames,
+                         const std::vector<std::vector<std::pair<std::string, Placement<double>>>>& body_frames) {
     RobotModel& m = out.model;
+    const int n = m.nq();
     if (!opt_.end_effector.empty()) {
-      for (const auto& f : last_frames) {
-        if (f.first == opt_.end_effector) {
-          m.link_to_end_effector = f.second;
-          m.end_effector_frame = f.first;
-          return;
-        }
-      }
-      std::string names;
-      for (const auto& f : last_frames) names += (names.empty() ? "" : ", ") + f.first;
-      fail("end effector '" + opt_.end_effector + "'",
-           "not a frame fixed to the last moving link (choices: " + names + ")");
+      for (int b = 1; b <= n; ++b)
+        for (const auto& f : body_frames[static_cast<size_t>(b - 1)])
+          if (f.first == opt_.end_effector) {
+            m.link_to_end_effector = f.second;
+            m.end_effector_frame = f.first;
+            m.end_effector_body = b;
+            return;
+          }
+      for (const auto& f : base_frames)
+        if (f.first == opt_.end_effector)
+          fail("end effector '" + opt_.end_effector + "'", "fixed to the base: no joint moves it");
+      fail("end effector '" + opt_.end_effector + "'", "no link or frame of that name (a moving link or a frame fixed to one)");
     }
     // Default: the leaf of the fixed chain on the last link, i.e. the last frame recorded (collect
     // is depth-first, so the last entry is a leaf); the link itself when it has no fixed child.
-    m.link_to_end_effector = last_frames.back().second;
-    m.end_effector_frame = last_frames.back().first;
+    m.link_to_end_effector = body_frames.back().back().second;
+    m.end_effector_frame = body_frames.back().back().first;
+    m.end_effector_body = n;
   }
 
   std::string src_;

@@ -43,7 +43,7 @@ Spec::
       body.2.inertia_scale: [0.8, 1.2]   # inertia_scale (every principal moment), com_m ([x, y, z])
       cost.gamma2: [0, 1]        # any other name: a case field by its dotted path
 
-Axis kinds: ``payload_kg`` adds a point mass at the end-effector frame origin to the last link
+Axis kinds: ``payload_kg`` adds a point mass at the end-effector frame origin to the link it is fixed to
 (``Robot.with_payload``: combined mass, CoM and inertia by the parallel-axis theorem);
 ``body.I.*`` edit body I through ``Robot.with_body``; ``seed`` and ``algorithm`` are the case's
 overrides; any other name sets that field of the case file (checked by the case parser: a wrong

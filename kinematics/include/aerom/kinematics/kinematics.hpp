@@ -179,7 +179,7 @@ void placeBodies(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data, cons
   }
   data.total_mass = mass;
   data.system_com = first_moment / mass;
-  data.end_effector = data.link[n] * model.link_to_end_effector;
+  data.end_effector = data.link[model.endEffectorBody()] * model.link_to_end_effector;
 }
 }  // namespace detail
 
@@ -322,13 +322,16 @@ void computeBaseTwistDerivative(const RobotModelTpl<S>& model, KinematicsDataTpl
   }
 }
 
-/// J_b (6x6) and J_m (6xn) of the end effector, rows [v_e; w_e], in B. Requires forwardKinematics.
+/// J_b (6x6) and J_m (6xn) of the end effector, rows [v_e; w_e], in B (zero columns for the joints
+/// after the end effector's body). Requires forwardKinematics.
 template <typename S>
 void computeEndEffectorJacobians(const RobotModelTpl<S>& model, KinematicsDataTpl<S>& data) {
   const Vec3<S> pe = data.end_effector.t;
   data.Jb.setIdentity();
   data.Jb.template block<3, 3>(0, 3) = -skew<S>(pe);
-  for (int k = 0; k < model.nq(); ++k) {
+  const int moving = model.endEffectorBody();  // joints 1..b move body b
+  data.Jm.rightCols(model.nq() - moving).setZero();
+  for (int k = 0; k < moving; ++k) {
     data.Jm.template block<3, 1>(0, k) =
         data.axis.col(k).cross(Vec3<S>(pe - data.joint_origin.col(k)));
     data.Jm.template block<3, 1>(3, k) = data.axis.col(k);

@@ -14,7 +14,9 @@
 //  - Each body carries its mass (kg), its CoM in its own frame (m) and its inertia tensor about
 //    its CoM in its own axes (kg m^2; off-diagonal entries are tensor entries, -int x y dm, as in
 //    URDF).
-//  - The end effector is a frame fixed in the last link: T_B,e = T_B,n * link_to_end_effector.
+//  - The end effector is a frame fixed in a moving body b (the last link unless the robot file's
+//    chosen frame sits on another): T_B,e = T_B,b * link_to_end_effector, b = endEffectorBody().
+//    Joints after b move the rest of the arm, and so the base, but not the end effector.
 //
 // Templated on the scalar so that physical parameters themselves can be differentiated
 // (cast<ceres::Jet<...>>() then seed the parameters of interest).
@@ -65,10 +67,12 @@ struct RobotModelTpl {
   BodyInertia<S> base;                   // base.com is zero by construction (frame B at the CoM)
   std::vector<RevoluteJoint<S>> joints;  // joint i+1 moves links[i]
   std::vector<BodyInertia<S>> links;
-  Placement<S> link_to_end_effector;     // end-effector frame in the last link's frame
+  Placement<S> link_to_end_effector;     // end-effector frame in its body's frame
   std::string end_effector_frame;
+  int end_effector_body = 0;             // the body (1..n) it is fixed to; 0: the last link
 
   int nq() const { return static_cast<int>(joints.size()); }
+  int endEffectorBody() const { return end_effector_body > 0 ? end_effector_body : nq(); }
   S totalMass() const {
     S m = base.mass;
     for (const auto& l : links) m += l.mass;
@@ -85,6 +89,7 @@ struct RobotModelTpl {
     for (const auto& l : links) out.links.push_back(l.template cast<T>());
     out.link_to_end_effector = link_to_end_effector.template cast<T>();
     out.end_effector_frame = end_effector_frame;
+    out.end_effector_body = end_effector_body;
     return out;
   }
 };
@@ -110,7 +115,8 @@ double reachBound(const RobotModel& model);
 std::string scaleProblem(const RobotModel& model);
 
 /// A copy of `model` with a point payload of `mass` kg rigidly attached at the end-effector frame
-/// origin, merged into the last link: mass m + m_p, CoM (m c + m_p p_e) / (m + m_p) in the link's
+/// origin, merged into the end effector's body (the last link unless the frame sits on another):
+/// mass m + m_p, CoM (m c + m_p p_e) / (m + m_p) in the link's
 /// frame, inertia about the new CoM by the parallel-axis theorem. mass = 0 gives the model back.
 /// Throws std::invalid_argument for a mass that is negative or not finite, a model without links,
 /// or a result too large for doubles (scaleProblem).

@@ -12,9 +12,10 @@
 //    parent (mass, CoM and inertia combined by the parallel-axis theorem; their frames kept as named
 //    frames). Any other joint type, a mimic joint, or a link with two children that both lead to
 //    moving joints (a branching tree), is an error.
-//  - End effector: LoadOptions::end_effector names a moving link or a merged fixed frame on the
-//    last moving link. Default: the leaf of the fixed-joint chain hanging from the last moving
-//    link (its "tip" frame, e.g. `tool0`), or the last link's own frame if it has no fixed child.
+//  - End effector: LoadOptions::end_effector names a moving link or a merged fixed frame on any
+//    moving link (a camera mid-arm: RobotModel::end_effector_body). Default: the leaf of the
+//    fixed-joint chain hanging from the last moving link (its "tip" frame, e.g. `tool0`), or the
+//    last link's own frame if it has no fixed child. A frame on the base is refused.
 //
 //  - Drawing: every <visual> (box, cylinder, sphere, mesh; origin; material colour) goes to
 //    LoadedRobot::visuals, attached to the body its link is merged into; a body that has none is
