@@ -441,14 +441,12 @@ TEST(Kinematics, BodyJacobiansMatchFiniteDifferences) {
   }
 }
 
-TEST(Kinematics, EndEffectorJacobianMatchesFiniteDifferences) {
-  const RobotModel m = paperRobot();
+// J_m of the end effector at q against central differences of its placement; returns J_m.
+Mat6X<double> expectEndEffectorJacobianMatchesFiniteDifferences(const RobotModel& m, const VecX<double>& q) {
   KinematicsData d(m), dp(m), dm(m);
-  std::mt19937 rng(2);
-  const VecX<double> q = randomVector(rng, 6, -2, 2);
   forwardKinematics(m, d, q);
   computeEndEffectorJacobians(m, d);
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < m.nq(); ++k) {
     VecX<double> qp = q, qm = q;
     qp[k] += kFdStep;
     qm[k] -= kFdStep;
@@ -457,9 +455,15 @@ TEST(Kinematics, EndEffectorJacobianMatchesFiniteDifferences) {
     const Vec3<double> fd_v = (dp.end_effector.t - dm.end_effector.t) / (2 * kFdStep);
     const Vec3<double> fd_w =
         d.end_effector.R * logSO3<double>(dm.end_effector.R.transpose() * dp.end_effector.R) / (2 * kFdStep);
-    EXPECT_LT((d.Jm.block<3, 1>(0, k) - fd_v).norm(), kFdTol);
-    EXPECT_LT((d.Jm.block<3, 1>(3, k) - fd_w).norm(), kFdTol);
+    EXPECT_LT((d.Jm.block<3, 1>(0, k) - fd_v).norm(), kFdTol) << "joint " << k + 1;
+    EXPECT_LT((d.Jm.block<3, 1>(3, k) - fd_w).norm(), kFdTol) << "joint " << k + 1;
   }
+  return d.Jm;
+}
+
+TEST(Kinematics, EndEffectorJacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(2);
+  (void)expectEndEffectorJacobianMatchesFiniteDifferences(paperRobot(), randomVector(rng, 6, -2, 2));
 }
 
 TEST(Kinematics, AnEndEffectorMidArmMovesWithItsBodyOnly) {
@@ -474,27 +478,17 @@ TEST(Kinematics, AnEndEffectorMidArmMovesWithItsBodyOnly) {
   const RobotModel tool = loadRobotUrdfFile(odd6).model;
   EXPECT_EQ(m.endEffectorBody(), 3);
   EXPECT_EQ(tool.endEffectorBody(), 6);
-  KinematicsData d(m), dp(m), dm(m);
+  KinematicsData d(m);
   std::mt19937 rng(23);
   const VecX<double> q = randomVector(rng, 6, -1.5, 1.5);
   forwardKinematics(m, d, q);
   const Placement<double> expected = d.link[3] * m.link_to_end_effector;
   EXPECT_LT((d.end_effector.t - expected.t).norm(), 1e-15);
   EXPECT_LT((d.end_effector.R - expected.R).norm(), 1e-15);
-  computeEndEffectorJacobians(m, d);
+  const Mat6X<double> Jm = expectEndEffectorJacobianMatchesFiniteDifferences(m, q);
   for (int k = 0; k < 6; ++k) {
-    VecX<double> qp = q, qm = q;
-    qp[k] += kFdStep;
-    qm[k] -= kFdStep;
-    forwardKinematics(m, dp, qp);
-    forwardKinematics(m, dm, qm);
-    const Vec3<double> fd_v = (dp.end_effector.t - dm.end_effector.t) / (2 * kFdStep);
-    const Vec3<double> fd_w =
-        d.end_effector.R * logSO3<double>(dm.end_effector.R.transpose() * dp.end_effector.R) / (2 * kFdStep);
-    EXPECT_LT((d.Jm.block<3, 1>(0, k) - fd_v).norm(), kFdTol) << "joint " << k + 1;
-    EXPECT_LT((d.Jm.block<3, 1>(3, k) - fd_w).norm(), kFdTol) << "joint " << k + 1;
-    if (k >= 3) EXPECT_EQ(d.Jm.col(k).norm(), 0.0) << "joint " << k + 1;
-    else EXPECT_GT(d.Jm.col(k).norm(), 1e-3) << "joint " << k + 1;
+    if (k >= 3) EXPECT_EQ(Jm.col(k).norm(), 0.0) << "joint " << k + 1;
+    else EXPECT_GT(Jm.col(k).norm(), 1e-3) << "joint " << k + 1;
   }
   const RobotModel loaded = withPayload(m, 0.2);
   EXPECT_NEAR(loaded.links[2].mass, m.links[2].mass + 0.2, 1e-15);
