@@ -636,10 +636,8 @@ PYBIND11_MODULE(_core, m) {
         if (gravity.size() != 3) throw py::value_error("joint_torques: gravity_m_s2: expected 3 numbers (m/s^2)");
         const BezierTrajectory<double> traj = trajectoryFor(r, motion.control_points, motion.T);
         const BaseMode mode = motion.fixed ? BaseMode::Fixed : BaseMode::Free;
-        const Vec3<double> gravity_base = poseFrom(motion.base_position_m, motion.base_rpy_deg)
-                                              .attitude.toRotationMatrix()
-                                              .transpose() *
-                                          Vec3<double>(gravity);
+        const Vec3<double> gravity_base =
+            gravityInBase(poseFrom(motion.base_position_m, motion.base_rpy_deg), Vec3<double>(gravity));
         const std::vector<double> times = sampleTimes("joint_torques", samples, motion.T);
         const int n = r.m().nq();
         Eigen::MatrixXd tau(times.size(), n);

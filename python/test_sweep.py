@@ -112,9 +112,8 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
         # `python3 -m aerom.sweep` is the same command (it had run nothing and exited 0): a rerun of
         # the done study "a" in a separate interpreter says so, without runpy's warning.
         import subprocess
-        env = dict(os.environ)
         r = subprocess.run([sys.executable, "-m", "aerom.sweep", spec, "--out", os.path.join(work, "a"), "--in-process",
-                            "--quiet"], capture_output=True, text=True, env=env)
+                            "--quiet"], capture_output=True, text=True)
         check(r.returncode == 1 and "4 rows: 0 run (0 failed), 2 already done, 2 failed before" in r.stdout
               and "RuntimeWarning" not in r.stderr, f"python3 -m aerom.sweep: {r.returncode} {r.stdout!r} {r.stderr!r}")
         # A folder holding another study is refused.

@@ -493,6 +493,12 @@ TEST(Kinematics, AnEndEffectorMidArmMovesWithItsBodyOnly) {
   const RobotModel loaded = withPayload(m, 0.2);
   EXPECT_NEAR(loaded.links[2].mass, m.links[2].mass + 0.2, 1e-15);
   EXPECT_EQ(loaded.links[5].mass, m.links[5].mass);
+  // The last link's stand-in capsule reaches the tool when the end effector is there, else twice
+  // the link's CoM (not the camera's offset, a placement in another body).
+  const auto lastCapsule = [](const RobotModel& model) { return withStandIns(model, {}, false).back(); };
+  EXPECT_EQ(lastCapsule(m).body, 6);
+  EXPECT_NEAR(lastCapsule(m).length, 2 * m.links[5].com.norm(), 1e-15);
+  EXPECT_NEAR(lastCapsule(tool).length, tool.link_to_end_effector.t.norm(), 1e-15);
   for (const char* bad : {"battery", "nothing"}) {
     RobotLoadOptions o;
     o.end_effector = bad;

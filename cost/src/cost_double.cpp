@@ -108,9 +108,7 @@ void PlanningProblem::validate() const {
     need(limits.torque_max.size() == 0 || limits.torque_max[i] > 0, "limits.torque_max: must be > 0 (+inf: none)");
   }
   need(integrator.steps >= 1, "integrator.steps: must be >= 1");
-  need(gravity.allFinite(), "gravity: must be finite");
-  need(mode == BaseMode::Fixed || gravity.isZero(0),
-       std::string("gravity: needs a fixed base (") + kFreeBaseGravityReason + ")");
+  checkGravity(mode, gravity, "PlanningProblem");
 }
 
 namespace {

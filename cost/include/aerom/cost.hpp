@@ -122,7 +122,7 @@ struct PlanningProblem {
   int decisionSize() const { return formulation.decisionSize(); }
   /// `gravity` in the base frame B, in which the torques are computed (a fixed base keeps its
   /// initial attitude).
-  Vec3<double> gravityInBase() const { return base_initial.attitude.normalized().toRotationMatrix().transpose() * gravity; }
+  Vec3<double> gravityInBase() const { return aerom::gravityInBase(base_initial, gravity); }
   /// Checks sizes and values; throws std::invalid_argument naming the field.
   void validate() const;
 };

@@ -207,9 +207,7 @@ struct TrajectoryFile {
   std::optional<BaseMode> mode;  // the plan's base mode; absent in files written before aerom kept it
   Vec3<double> gravity = Vec3<double>::Zero();  // m/s^2, inertial (zero: none, the paper's model)
   /// gravity in the base frame B at t = 0, where a fixed base stays.
-  Vec3<double> gravityInBase() const {
-    return base_initial.attitude.normalized().toRotationMatrix().transpose() * gravity;
-  }
+  Vec3<double> gravityInBase() const { return aerom::gravityInBase(base_initial, gravity); }
 };
 /// Parses and validates; every error names the file and the field. `joints` is the robot's count.
 TrajectoryFile readTrajectoryFile(const std::string& path, int joints);

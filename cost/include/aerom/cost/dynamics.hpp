@@ -47,6 +47,7 @@
 
 #include <vector>
 
+#include "aerom/integrators/base_pose.hpp"
 #include "aerom/integrators/bezier.hpp"
 #include "aerom/kinematics.hpp"
 
@@ -67,6 +68,12 @@ struct JointTorques {
 JointTorques jointTorques(const RobotModel& model, const VecX<double>& q, const VecX<double>& qdot,
                           const VecX<double>& qddot, BaseMode mode = BaseMode::Free,
                           const Vec3<double>& gravity = Vec3<double>::Zero());
+
+/// The gravity field `gravity` (m/s^2, inertial) written in the base frame B of a fixed base at
+/// `base` (its attitude, which it keeps): R^T g, what the functions here take.
+inline Vec3<double> gravityInBase(const BasePose<double>& base, const Vec3<double>& gravity) {
+  return base.attitude.normalized().toRotationMatrix().transpose() * gravity;
+}
 
 /// Why a free base takes no gravity (the messages that refuse one say it).
 inline constexpr const char* kFreeBaseGravityReason =
