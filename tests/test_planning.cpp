@@ -39,6 +39,19 @@ TEST(Planning, CaseFromTextTakesTheStructDefaults) {
   EXPECT_EQ(c.options.refine.exchange_rounds, defaults.exchange_rounds);
   EXPECT_EQ(c.options.refine.constraint_tolerance, defaults.constraint_tolerance);
   EXPECT_NEAR(c.search_problem.limits.qdot_max[0], 10 * M_PI / 180, 1e-16);
+  // The inputs echo every field as used, the defaults of a section the case leaves out too
+  // (summary.json's inputs; plot_case.py read inputs.base and failed on a case without one).
+  const nlohmann::json level = {{"position_m", {0.0, 0.0, 0.0}}, {"rpy_deg", {0.0, 0.0, 0.0}}};
+  const nlohmann::json base = {{"initial", level},
+                               {"desired", nullptr},
+                               {"reference", "initial"},
+                               {"constrain_attitude", false},
+                               {"constrain_position", false}};
+  EXPECT_EQ(c.echo["base"], base);
+  const PlanningCase partial = parsePlanningCase(smallCase() + "base: {desired: {rpy_deg: [0, 0, 5]}}\n", "p.yaml", "/");
+  EXPECT_EQ(partial.echo["base"]["initial"], level);
+  EXPECT_EQ(partial.echo["base"]["desired"], nlohmann::json({{"position_m", {0.0, 0.0, 0.0}}, {"rpy_deg", {0.0, 0.0, 5.0}}}));
+  EXPECT_EQ(partial.echo["base"]["reference"], "initial");
 }
 
 // gravity_m_s2 (mode fixed): into both problems, echoed, and its absence warned about where a

@@ -464,14 +464,20 @@ class CaseParser {
                                "(docs/dynamics.md)");
   }
 
+  // Echoed as used, defaults too: the initial pose at the origin, level, and no desired pose when
+  // the case gives none (summary.json's inputs.base always has its five fields).
   void readBase() {
+    nlohmann::json be = {{"initial", {{"position_m", {0.0, 0.0, 0.0}}, {"rpy_deg", {0.0, 0.0, 0.0}}}},
+                         {"desired", nullptr},
+                         {"reference", "initial"},
+                         {"constrain_attitude", false},
+                         {"constrain_position", false}};
+    echo_["base"] = be;
     if (!top_.has("base")) return;
     Fields b = top_.sub("base");
-    nlohmann::json be;
     if (b.has("initial")) problem_->base_initial = readPose(b.sub("initial"), be["initial"]);
     if (b.has("desired")) problem_->base_desired = readPose(b.sub("desired"), be["desired"]);
     problem_->base_reference = problem_->base_initial;
-    be["reference"] = "initial";
     if (b.has("reference")) {
       if (b.isText("reference")) {
         const std::string r = b.choice("reference", "initial", {"initial", "desired"});
