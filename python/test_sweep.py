@@ -172,6 +172,10 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
             (f"case: {case}\naxes:\n  body.x.mass: [1]\n", "axes.body.x.mass: expected body.INDEX.FIELD"),
             (f"case: {case}\naxes:\n  payload_kg: []\n", "axes.payload_kg: expected a non-empty list"),
             (f"case: {case}\nsampling: random\naxes:\n  payload_kg: {{low: 0, high: 5}}\n", "draws: expected an integer"),
+            (f"case: {case}\naxes:\n  payload_kg: {{low: 0, high: 5}}\n", "axes.payload_kg: a range {low, high} needs sampling: random"),
+            (f"case: {case}\naxes:\n  T_s: {{values: [3, 5]}}\n",
+             "axes.T_s: expected a list of values, {linspace: [first, last, count]}, {range: [start, stop]} or "
+             "(sampling: random) {low, high}; got a mapping with values"),
             (f"case: nowhere.yaml\naxes:\n  payload_kg: [1]\n", "case: "),
             (f"case: {case}\naxes:\n  payload_kg: [heavy]\n", "axes.payload_kg[0]: 'heavy' is not a number >= 0"),
             (f"case: {case}\naxes:\n  seed: [1, 2.5]\n", "axes.seed[1]: 2.5 is not an integer"),

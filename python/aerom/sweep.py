@@ -211,7 +211,11 @@ def load_spec(path):
             a, b, n = float(ls[0]), float(ls[1]), ls[2]
             axes[name] = values = [a + (b - a) * k / (n - 1) if n > 1 else a for k in range(n)]
         if isinstance(values, dict):
-            if sampling != "random" or set(values) != {"low", "high"}:
+            if set(values) != {"low", "high"}:
+                raise StudyError(f"{field}: expected a list of values, {{linspace: [first, last, count]}}, "
+                                 f"{{range: [start, stop]}} or (sampling: random) {{low, high}}; "
+                                 f"got a mapping with {', '.join(map(str, values)) or 'no keys'}")
+            if sampling != "random":
                 raise StudyError(f"{field}: a range {{low, high}} needs sampling: random")
             lo, hi = values["low"], values["high"]
             if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in (lo, hi)) or lo > hi:
