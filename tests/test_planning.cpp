@@ -187,6 +187,38 @@ TEST(Planning, IntegersOutsideTheirRangeAreRefusedNotWrapped) {
   }
 }
 
+// An integer written with an exponent or a point is its value (1e3 is 1000 particles); one that no
+// double holds exactly, or outside the field's range, is refused as out of range, never rounded.
+TEST(Planning, IntegersWithAnExponentAreTheirValueAndRangeChecked) {
+  const auto particles = [](const std::string& text) {
+    return parsePlanningCase(replaced(smallCase(), "particles: 6", "particles: " + text), "i.yaml", "/")
+        .echo["search"]["particles"]
+        .get<long long>();
+  };
+  EXPECT_EQ(particles("1e3"), 1000);
+  EXPECT_EQ(particles("12.0"), 12);
+  const auto refused = [&](const std::string& text, const std::string& why) {
+    try {
+      particles(text);
+      ADD_FAILURE() << text << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("i.yaml: search.particles: " + why), std::string::npos) << e.what();
+    }
+  };
+  refused("1e6", "out of range (1 to 100000)");
+  refused("1e300", "out of range (1 to 100000)");
+  refused("-1e2", "out of range (1 to 100000)");
+  refused("1.25e1", "expected an integer");  // 12.5
+  const auto seed = [](const std::string& text) {
+    return parsePlanningCase(replaced(smallCase(), "particles: 6", "particles: 6\n  seed: " + text), "s.yaml", "/")
+        .echo["search"]["seed"]
+        .get<long long>();
+  };
+  EXPECT_EQ(seed("9007199254740993"), 9007199254740993LL);  // written out: exact beyond 2^53
+  EXPECT_EQ(seed("2e15"), 2000000000000000LL);
+  EXPECT_THROW(seed("1e19"), InputError);  // beyond 2^53 with an exponent: no exact integer
+}
+
 TEST(Planning, DuplicateKeysAreRefused) {
   // YAML: a repeated field and a repeated section (yaml-cpp keeps both; neither may win silently).
   for (const auto& [text, field] : std::vector<std::pair<std::string, std::string>>{
