@@ -340,6 +340,15 @@ TEST(UrdfLoader, BadInputsGiveClearErrors) {
   std::string nan = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
   nan.replace(nan.find(R"(ixx="0.01" ixy="0.001")"), 10, R"(ixx="nan" )");
   expectLoadError(nan, "l1");
+  std::string no_ixy = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  no_ixy.replace(no_ixy.find(R"( ixy="0.001")"), 12, "");
+  expectLoadError(no_ixy, "link 'l1': inertial: inertia: ixy missing");  // urdfdom needs all six too
+  std::string xacro = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="${len} 0 -0.5")");
+  expectLoadError(xacro, "origin: xyz '${len} 0 -0.5': '${len}' is not a finite number (an unexpanded xacro "
+                         "expression: run xacro on the file first)");
+  std::string xacro_mass = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  xacro_mass.replace(xacro_mass.find(R"(<mass value="1"/>)"), 17, R"x(<mass value="$(arg m)"/>)x");
+  expectLoadError(xacro_mass, "mass: value '$(arg m)' is not a finite number (an unexpanded xacro expression");
   std::string notpd = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
   notpd.replace(notpd.find(R"(ixx="0.01" ixy="0.001")"), 10, R"(ixx="-0.1")");
   expectLoadError(notpd, "not positive definite");

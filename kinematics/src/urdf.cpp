@@ -121,13 +121,20 @@ class UrdfPrescan {
       if (first && first->NextSiblingElement(t)) fail(where, std::string("<") + t + "> given twice");
     }
   }
+  // A number left as xacro wrote it (${...}, $(arg ...)) is named as such: the file is a template.
+  static std::string xacroHint(const std::string& text) {
+    return text.find("${") != std::string::npos || text.find("$(") != std::string::npos
+               ? " (an unexpanded xacro expression: run xacro on the file first)"
+               : "";
+  }
   // A whole-string finite number (strtod over all of it; an underflow is the rounded value).
   double number(const tinyxml2::XMLElement* e, const char* a, const std::string& where) const {
     const std::string text = attribute(e, a);
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
+    if (!e->Attribute(a)) fail(where, std::string(a) + " missing");
     if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
-      fail(where, std::string(a) + " '" + text + "' is not a finite number");
+      fail(where, std::string(a) + " '" + text + "' is not a finite number" + xacroHint(text));
     return v;
   }
   // <color rgba>: four numbers in [0, 1], when given (urdfdom drops a bad one without a word).
@@ -157,7 +164,8 @@ class UrdfPrescan {
         char* end = nullptr;
         const double v = std::strtod(item.c_str(), &end);
         if (end != item.c_str() + item.size() || !std::isfinite(v))
-          fail(where, std::string(a) + " '" + e->Attribute(a) + "': '" + item + "' is not a finite number");
+          fail(where, std::string(a) + " '" + e->Attribute(a) + "': '" + item + "' is not a finite number" +
+                          xacroHint(item));
         ++count;
       }
       if (count != 3) fail(where, std::string(a) + " '" + e->Attribute(a) + "': expected 3 numbers");
