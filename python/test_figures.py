@@ -5,6 +5,7 @@ draws) and of a one-joint arm (tests/data/case-one-joint.yaml), read at a glance
   - no legend box over a plotted point (of any axes of the figure);
   - every legend entry drawn in the figure with the same colour, line style and marker (limit
     lines were drawn in each joint's colour while the legend showed grey).
+And scripts/integrator_work_precision.py, whose figure the main job draws, names a failed aerom run.
 Usage (ctest): test_figures.py AEROM_EXECUTABLE, with AEROM_SOURCE_DIR set.
 """
 import os
@@ -101,6 +102,12 @@ def main():
                                   if len(line.get_ydata()) > 0 and len(set(map(float, line.get_ydata()))) == 1}
                         check({0.3, -0.3} <= levels, f"{case}: joint_torques panel '{ax.get_title()}' draws the limits ({levels})")
                 plt.close(fig)
+        # The integrator study with a robot aerom refuses: exit 1, the reason named, no traceback.
+        study = os.path.join(SRC, "scripts", "integrator_work_precision.py")
+        r = subprocess.run(["/usr/bin/python3", study, "--aerom", aerom, "--robot", os.path.join(work, "none.urdf"),
+                            "--out", os.path.join(work, "study")], capture_output=True, text=True)
+        check(r.returncode == 1 and "none.urdf" in r.stderr and "integrator_work_precision: error: aerom simulate"
+              in r.stderr and "Traceback" not in r.stderr, f"the study's failed simulate named ({r.stderr.strip()})")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return tally()

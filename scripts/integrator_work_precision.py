@@ -49,6 +49,10 @@ def rotation_angle(Ra, Rb):
     return math.atan2(s, c)
 
 
+class StudyFailed(Exception):
+    pass
+
+
 def run(aerom, robot, traj, integrator, workdir, rtol=None, steps=None, repeat=5):
     """Runs simulate `repeat` times (wall time: the minimum), returns the summary of the last run."""
     out = os.path.join(workdir, f"{integrator}_{rtol or steps}")
@@ -60,7 +64,8 @@ def run(aerom, robot, traj, integrator, workdir, rtol=None, steps=None, repeat=5
         cmd += ["--steps", str(steps)]
     best = math.inf
     for _ in range(repeat):
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        if subprocess.run(cmd, stdout=subprocess.DEVNULL).returncode != 0:  # aerom named the reason on stderr
+            raise StudyFailed(f"aerom simulate --integrator {integrator} failed: {' '.join(cmd)}")
         with open(os.path.join(out, "summary.json")) as f:
             s = json.load(f)
         best = min(best, s["wall_time_us"])
@@ -167,4 +172,8 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except StudyFailed as e:
+        print(f"integrator_work_precision: error: {e}", file=sys.stderr)
+        sys.exit(1)
