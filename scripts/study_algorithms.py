@@ -119,7 +119,11 @@ def main():
     for fn in ("rastrigin", "rosenbrock"):
         cmd = [a.aerom, "search-bench", "--function", fn, "--dim", "10", "--evals", "9030", "--seeds", str(a.seeds),
                "--json"] + sum((["--algorithm", x] for x in bench_algs), [])
-        out = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"study_algorithms: error: {' '.join(cmd)} failed: {r.stderr.strip()}", file=sys.stderr)
+            return 1
+        out = json.loads(r.stdout)
         for row in out["results"] if isinstance(out, dict) and "results" in out else out:
             errs = row.get("errors") or row.get("final_errors")
             med, q1, q3, best = quartiles(errs)
