@@ -188,6 +188,12 @@ def test_geometry(work):
     check(r.returncode == 2 and "summary.json" in r.stderr and "Traceback" not in r.stderr,
           f"a folder without a plan: exit 2 naming summary.json ({r.stderr.strip()})")
     check(os.listdir(empty) == [], "nothing written into a folder that is not a plan")
+    # The same command line as `python3 -m aerom.view` (it ran nothing and exited 0).
+    r = subprocess.run(["/usr/bin/python3", "-m", "aerom.view", empty], capture_output=True, text=True,
+                       env=dict(os.environ, PYTHONPATH=sys.path[0]))
+    check(r.returncode == 2 and "view_case: error:" in r.stderr and "summary.json" in r.stderr
+          and "Warning" not in r.stderr and "Traceback" not in r.stderr,
+          f"python3 -m aerom.view: exit 2 naming summary.json ({r.returncode}, {r.stderr.strip()})")
 
 
 def canvas_pixels(driver):

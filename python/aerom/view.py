@@ -4,6 +4,8 @@
     scene = aerom.view.load_plan("out/case3-general")       # robot, trajectory, targets
     aerom.view.write_views("out/case3-general")              # snapshots.png/.svg, motion.mp4, view.html
 
+From the command line, `python3 -m aerom.view DIR [DIR ...]` or scripts/view_case.py (main below).
+
 Frames and units, as everywhere in aerom: the inertial frame I, the base frame B at the base CoM
 (pose p_B, q_B from trajectory.csv, R = Rz(yaw) Ry(pitch) Rx(roll) for the rpy columns), link
 frames as in the C++ model; metres and radians inside, degrees on screen. Each body's pose is
@@ -28,7 +30,9 @@ import json
 import math
 import os
 import shutil
+import sys
 import tempfile
+import time
 
 import numpy as np
 
@@ -564,3 +568,46 @@ def write_views(directory, robot_file=None, instants=8, video=True, fps=12, max_
         written["video"] = write_video(scene, directory, fps=fps, max_video_s=max_video_s)
     written["page"] = write_page(scene, directory)
     return written
+
+
+def main(argv=None):
+    """The command line: `python3 -m aerom.view DIR [DIR ...] [--robot URDF] [--instants N]
+    [--no-video] [--fps F] [--max-video-s S]`. Exit 2 when a folder cannot be drawn (named on stderr;
+    the others are still drawn)."""
+    import argparse
+    ap = argparse.ArgumentParser(prog="view_case", description="The robot and its drifting base in 3D, from "
+                                 "`aerom plan` output folders: snapshots.png/.svg, motion.mp4 and view.html in each.")
+    ap.add_argument("dirs", nargs="+", metavar="DIR", help="a plan folder written by `aerom plan --out DIR`")
+    ap.add_argument("--robot", help="the URDF (default: the one recorded in DIR/summary.json)")
+    ap.add_argument("--instants", type=int, default=8, help="snapshots drawn (2..50, default 8)")
+    ap.add_argument("--no-video", action="store_true", help="skip motion.mp4")
+    ap.add_argument("--fps", type=int, default=12, help="video frames per second (1..60, default 12)")
+    ap.add_argument("--max-video-s", type=float, default=6.0,
+                    help="speed the video up so that it lasts at most this long (s, default 6)")
+    a = ap.parse_args(argv)
+    if not 1 <= a.fps <= 60:
+        ap.error("--fps: must be in [1, 60]")
+    if not (0.5 <= a.max_video_s <= 600):
+        ap.error("--max-video-s: must be in [0.5, 600]")
+    status = 0
+    for d in a.dirs:
+        if not os.path.isdir(d):
+            print(f"view_case: error: {d}: not a folder", file=sys.stderr)
+            status = 2
+            continue
+        start = time.perf_counter()
+        try:
+            w = write_views(d, robot_file=a.robot, instants=a.instants, video=not a.no_video,
+                            fps=a.fps, max_video_s=a.max_video_s)
+        except ViewError as e:
+            print(f"view_case: error: {e}", file=sys.stderr)
+            status = 2
+            continue
+        video = f", {os.path.basename(w['video'][0])} (x{w['video'][1]:.3g})" if "video" in w else ""
+        print(f"{d}: snapshots.png/.svg ({len(w['snapshots'])} instants){video}, view.html "
+              f"in {time.perf_counter() - start:.1f} s")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
