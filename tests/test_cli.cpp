@@ -279,7 +279,7 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   }
 }
 
-TEST_F(CliTest, SimulateTakesTheModeFromTheTrajectoryFile) {
+TEST_F(CliTest, SimulateAndSensitivityTakeTheModeFromTheTrajectoryFile) {
   // A plan records its base mode: a fixed-base trajectory simulates fixed without --mode (it used
   // to default to free, moving the base of case 1's plan); --mode still overrides; a bad mode is
   // refused naming the field.
@@ -292,6 +292,30 @@ TEST_F(CliTest, SimulateTakesTheModeFromTheTrajectoryFile) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto s = nlohmann::json::parse(read(out / "summary.json"));
     EXPECT_EQ(s["mode"], extra.empty() ? "fixed" : "free");
+    // So does sensitivity (it took every file as free): a held base's sensitivities are all zero.
+    const fs::path sens_out = dir_ / ("sens" + std::to_string(extra.size()));
+    const auto sens = runAerom("sensitivity --robot " + kRobot + " --trajectory " + traj + extra + " --out " +
+                               sens_out.string());
+    ASSERT_EQ(sens.exit_code, 0) << sens.output;
+    const auto ss = nlohmann::json::parse(read(sens_out / "summary.json"));
+    EXPECT_EQ(ss["mode"], extra.empty() ? "fixed" : "free");
+    std::istringstream m(read(sens_out / "sensitivity.csv"));
+    std::string row;
+    std::getline(m, row);  // header
+    double largest = 0;
+    while (std::getline(m, row)) {
+      std::istringstream cells(row);
+      std::string cell;
+      std::getline(cells, cell, ',');  // the output's name
+      while (std::getline(cells, cell, ',')) largest = std::max(largest, std::abs(std::stod(cell)));
+    }
+    if (extra.empty()) {
+      EXPECT_EQ(largest, 0.0);
+      EXPECT_NE(sens.output.find("base fixed); "), std::string::npos) << sens.output;
+      EXPECT_NE(sens.output.find("every entry 0, as the central differences"), std::string::npos) << sens.output;
+    } else {
+      EXPECT_GT(largest, 1e-3);  // the free base moves with the path
+    }
   }
   std::string bad = kTraj;
   bad.replace(bad.find(R"("base_initial")"), 14, R"("mode": "floating", "base_initial")");

@@ -18,7 +18,7 @@ namespace {
 // Defaults: SensitivityRequest's (cost/sensitivity.hpp), as in Python.
 struct SensArgs {
   std::string robot, trajectory, wrt = sensitivityWrtNames()[0], integrator = integratorName(SensitivityRequest{}.cvode.kind), out,
-              norm = "squared";
+              norm = "squared", mode;
   std::vector<std::string> lock;  // --lock
   double rtol = SensitivityRequest{}.cvode.rtol, atol = SensitivityRequest{}.cvode.atol, fd_step = 1e-3;
   double min_digits = 4;  // the check fails below this many significant digits
@@ -29,6 +29,9 @@ void sensitivity(const SensArgs& a) {
   const TrajectoryFile tf = readTrajectoryFile(a.trajectory, model.nq());
   SensitivityRequest r;
   r.wrt = wrtFromName(a.wrt);
+  // --mode, else the file's (a plan records it), else free, as `aerom simulate` takes it. A held
+  // base does not move: its outputs are constant and every sensitivity is zero.
+  r.mode = !a.mode.empty() ? (a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free) : tf.mode.value_or(BaseMode::Free);
   r.initial = r.reference = tf.base_initial;
   r.norm = normFromName(a.norm);
   const double k = paperAngleWeight();
@@ -103,7 +106,8 @@ void sensitivity(const SensArgs& a) {
     }
     mat << '\n';
   }
-  nlohmann::json summary = {{"robot", a.robot}, {"lock_joints", a.lock}, {"trajectory", a.trajectory}, {"wrt", a.wrt},
+  nlohmann::json summary = {{"robot", a.robot}, {"lock_joints", a.lock}, {"trajectory", a.trajectory},
+                            {"mode", r.mode == BaseMode::Fixed ? "fixed" : "free"}, {"wrt", a.wrt},
                             {"integrator", a.integrator}, {"gamma1_norm", a.norm}, {"rtol", a.rtol}, {"atol", a.atol},
                             {"fd_relative_step", a.fd_step}, {"outputs", s.outputs}, {"parameters", s.parameters},
                             {"values", std::vector<double>(s.values.data(), s.values.data() + 7)},
@@ -117,9 +121,16 @@ void sensitivity(const SensArgs& a) {
   out.add("fd_check.csv", cmp.str());
   out.add("summary.json", summary.dump(2) + "\n");
   out.commit();
-  std::printf("sensitivity: %d outputs x %d parameters (%s); CVODES solve %.2f ms, plain solve %.2f ms; "
-              "agreement with central differences: >= %.1f significant digits -> %s\n",
-              7, P, a.wrt.c_str(), sens_ms, plain_ms, worst_digits, a.out.c_str());
+  // Where both are zero (a held base) there are no digits to count.
+  char agreement[96];
+  if (scale == 0 && fd.cwiseAbs().maxCoeff() == 0)
+    std::snprintf(agreement, sizeof agreement, "every entry 0, as the central differences");
+  else
+    std::snprintf(agreement, sizeof agreement, "agreement with central differences: >= %.1f significant digits",
+                  worst_digits);
+  std::printf("sensitivity: %d outputs x %d parameters (%s, base %s); CVODES solve %.2f ms, plain solve %.2f ms; %s -> %s\n",
+              7, P, a.wrt.c_str(), r.mode == BaseMode::Fixed ? "fixed" : "free", sens_ms, plain_ms, agreement,
+              a.out.c_str());
   // A failed check is a result, not bad input: the files stay for inspection (summary.json says
   // check_passed: false), and the exit status is non-zero so that no script takes them as good.
   if (worst_digits < a.min_digits) {
@@ -142,6 +153,8 @@ void registerSensitivityCommand(CLI::App& app) {
   c->add_option("--trajectory", a.trajectory, "TRAJ.json")->required();
   c->add_option("--wrt", a.wrt, "control-points | inertia (each body's mass and principal moments)")
       ->check(CLI::IsMember(sensitivityWrtNames()));
+  c->add_option("--mode", a.mode, "free | fixed (default: the trajectory file's mode, else free)")
+      ->check(CLI::IsMember({"free", "fixed"}));
   c->add_option("--norm", a.norm, "Gamma_1 norm: squared (default) | smooth")->check(CLI::IsMember({"squared", "smooth"}));
   c->add_option("--integrator", a.integrator, "a CVODE method")->check(CLI::IsMember(integratorNames(true)));
   c->add_option("--rtol", a.rtol, "relative tolerance (state, quadrature, sensitivities)")->check(CLI::PositiveNumber);
