@@ -667,21 +667,25 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "sensitivity",
-      [](const PyRobot& r, const Eigen::MatrixXd& control_points, double T, const std::string& wrt, double rtol,
-         double atol, bool fixed, const Eigen::VectorXd& base_position_m, const Eigen::VectorXd& base_rpy_deg) {
+      [](const PyRobot& r, std::optional<Eigen::MatrixXd> control_points, std::optional<double> T_arg,
+         const std::string& wrt, double rtol, double atol, std::optional<bool> fixed_arg,
+         std::optional<Eigen::VectorXd> base_position_m, std::optional<Eigen::VectorXd> base_rpy_deg,
+         const py::object& trajectory) {
+        const Motion motion =
+            motionFrom("sensitivity", control_points, T_arg, fixed_arg, base_position_m, base_rpy_deg, trajectory);
         SensitivityRequest q;
         try {
           q.wrt = wrtFromName(wrt);
         } catch (const std::invalid_argument& e) {
           throw py::value_error(std::string("sensitivity: ") + e.what());
         }
-        q.mode = fixed ? BaseMode::Fixed : BaseMode::Free;
-        q.initial = q.reference = poseFrom(base_position_m, base_rpy_deg);
+        q.mode = motion.fixed ? BaseMode::Fixed : BaseMode::Free;
+        q.initial = q.reference = poseFrom(motion.base_position_m, motion.base_rpy_deg);
         needTolerances(rtol, atol, "sensitivity");
         q.cvode.kind = IntegratorKind::CvodeAdams;
         q.cvode.rtol = rtol;
         q.cvode.atol = atol;
-        const SensitivityResult s = cvodesSensitivities(r.m(), trajectoryFor(r, control_points, T), q);
+        const SensitivityResult s = cvodesSensitivities(r.m(), trajectoryFor(r, motion.control_points, motion.T), q);
         py::dict d;
         d["outputs"] = s.outputs;
         d["parameters"] = s.parameters;
@@ -690,12 +694,14 @@ PYBIND11_MODULE(_core, m) {
         return d;
       },
       // Defaults: SensitivityRequest's, as `aerom sensitivity`'s.
-      py::arg("robot"), py::arg("control_points"), py::arg("T"), py::arg("wrt") = sensitivityWrtNames()[0],
-      py::arg("rtol") = SensitivityRequest{}.cvode.rtol, py::arg("atol") = SensitivityRequest{}.cvode.atol,
-      py::arg("fixed") = false,
-      py::arg("base_position_m") = Eigen::VectorXd::Zero(3), py::arg("base_rpy_deg") = Eigen::VectorXd::Zero(3),
+      py::arg("robot"), py::arg("control_points") = py::none(), py::arg("T") = py::none(),
+      py::arg("wrt") = sensitivityWrtNames()[0], py::arg("rtol") = SensitivityRequest{}.cvode.rtol,
+      py::arg("atol") = SensitivityRequest{}.cvode.atol, py::arg("fixed") = py::none(),
+      py::arg("base_position_m") = py::none(), py::arg("base_rpy_deg") = py::none(), py::arg("trajectory") = py::none(),
       "CVODES forward sensitivities of (p(T) m, log R(T) rad, Gamma_1 squared norm) with respect to the control "
-      "points or each body's mass and principal moments: dict(outputs, parameters, values, jacobian)");
+      "points or each body's mass and principal moments, from the given initial pose (default at rest at the "
+      "origin, free base) or along `trajectory` (read_trajectory's dict: its pose and mode, as `aerom sensitivity` "
+      "takes them; a held base's entries are all zero): dict(outputs, parameters, values, jacobian)");
 
   python::bindPlanReport(m);
   py::class_<PlanningCase>(m, "Case", py::dynamic_attr())

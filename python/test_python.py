@@ -335,6 +335,17 @@ if aerom_exe:
                 check(False, "simulate refuses trajectory with control_points")
             except ValueError as e:
                 check("give it alone" in str(e), str(e))
+            # sensitivity takes the file's pose and mode too, as `aerom sensitivity` does.
+            sens = aerom.sensitivity(robot, trajectory=traj)
+            explicit = aerom.sensitivity(robot, traj["control_points"], traj["T"], fixed=traj["mode"] == "fixed",
+                                         base_position_m=traj["base_initial"]["position_m"],
+                                         base_rpy_deg=traj["base_initial"]["rpy_deg"])
+            check(np.array_equal(sens["jacobian"], explicit["jacobian"]) and np.array_equal(sens["values"], explicit["values"]),
+                  f"{name}: sensitivity(trajectory=) is the explicit call")
+            if traj["mode"] == "fixed":
+                check(not sens["jacobian"].any(), f"{name}: a held base's sensitivities are all zero")
+            else:
+                check(np.abs(sens["jacobian"]).max() > 1e-3, f"{name}: the free base's sensitivities are not zero")
             # PlanReport.write writes the folder aerom plan writes, file for file (the timings aside).
             pyout = os.path.join(tmp, name + "-python")
             aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "examples", name + ".yaml")).plan().write(pyout)
