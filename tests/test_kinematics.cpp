@@ -806,33 +806,43 @@ TEST(Kinematics, JetAndDoubleAgreeAndJetDerivativeIsTheTwistMap) {
 
 TEST(Kinematics, BaseTwistDerivativeInClosedFormMatchesJets) {
   // d[v_0; w_0]/dq at fixed qd from computeBaseTwistDerivative equals the Jet derivative of
-  // baseTwist seeded on q, at random configurations and rates.
+  // baseTwist seeded on q, at random configurations and rates: on the paper robot (coordinate
+  // axes), odd6 (turned joint origins and inertial frames, general axes, a fixed camera mid-arm)
+  // and hex3.
   using Jet = ceres::Jet<double, 6>;
-  const RobotModel m = paperRobot();
-  const RobotModelTpl<Jet> mj = m.cast<Jet>();
-  KinematicsData d(m);
-  KinematicsDataTpl<Jet> dj(mj);
-  std::mt19937 rng(11);
-  for (int trial = 0; trial < 5; ++trial) {
-    const VecX<double> q = randomVector(rng, 6, -2, 2), qd = randomVector(rng, 6, -1, 1);
-    VecX<Jet> qj(6), qdj(6);
-    for (int i = 0; i < 6; ++i) {
-      qj[i] = Jet(q[i], i);
-      qdj[i] = Jet(qd[i]);
-    }
-    const BaseTwist<Jet> twj = baseTwist(mj, dj, qj, qdj);
-    forwardKinematics(m, d, q);
-    computeMomentumMatrices(m, d);
-    computeBaseTwistDerivative(m, d, qd);
-    double scale = 0;
-    for (int r = 0; r < 3; ++r) scale = std::max({scale, twj.linear[r].v.cwiseAbs().maxCoeff(), twj.angular[r].v.cwiseAbs().maxCoeff()});
-    ASSERT_GT(scale, 1e-3);  // a non-trivial derivative
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 6; ++k) {
-        EXPECT_NEAR(d.dtwist_dq(r, k), twj.linear[r].v[k], 1e-13 * scale) << "v_0 row " << r << ", q_" << k;
-        EXPECT_NEAR(d.dtwist_dq(3 + r, k), twj.angular[r].v[k], 1e-13 * scale) << "w_0 row " << r << ", q_" << k;
+  for (const std::string& file : {test::paperRobotPath(), test::sourcePath("tests/data/odd6.urdf"),
+                                  test::sourcePath("tests/data/hex3.urdf")}) {
+    const RobotModel model = loadRobotUrdfFile(file).model;
+    const int n = model.nq();
+    ASSERT_LE(n, 6) << file;
+    const RobotModelTpl<Jet> mj = model.cast<Jet>();
+    KinematicsData d(model);
+    KinematicsDataTpl<Jet> dj(mj);
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 5; ++trial) {
+      const VecX<double> q = randomVector(rng, n, -2, 2), qd = randomVector(rng, n, -1, 1);
+      VecX<Jet> qj(n), qdj(n);
+      for (int i = 0; i < n; ++i) {
+        qj[i] = Jet(q[i], i);
+        qdj[i] = Jet(qd[i]);
       }
+      const BaseTwist<Jet> twj = baseTwist(mj, dj, qj, qdj);
+      forwardKinematics(model, d, q);
+      computeMomentumMatrices(model, d);
+      computeBaseTwistDerivative(model, d, qd);
+      double scale = 0;
+      for (int r = 0; r < 3; ++r)
+        scale = std::max({scale, twj.linear[r].v.head(n).cwiseAbs().maxCoeff(), twj.angular[r].v.head(n).cwiseAbs().maxCoeff()});
+      ASSERT_GT(scale, 1e-3) << file;  // a non-trivial derivative
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < n; ++k) {
+          EXPECT_NEAR(d.dtwist_dq(r, k), twj.linear[r].v[k], 1e-13 * scale) << file << ": v_0 row " << r << ", q_" << k;
+          EXPECT_NEAR(d.dtwist_dq(3 + r, k), twj.angular[r].v[k], 1e-13 * scale) << file << ": w_0 row " << r << ", q_" << k;
+        }
+    }
   }
+  const RobotModel m = paperRobot();
+  KinematicsData d(m);
   computeBaseTwistDerivative(m, d, VecX<double>::Ones(6), BaseMode::Fixed);
   EXPECT_EQ(d.dtwist_dq, Mat6X<double>::Zero(6, 6));
   EXPECT_THROW(computeBaseTwistDerivative(m, d, VecX<double>::Ones(5)), std::invalid_argument);
