@@ -972,6 +972,20 @@ TEST(Planning, PlanOutputFeedsSimulateAndCost) {
   const auto bad = test::runAerom("cost --trajectory " + traj + " --case " + case_file.string() + " --integration cvode");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--integration"), std::string::npos) << bad.output;
+  // The plan's own case: no note. A case with another base mode or start: the costs are that
+  // case's, and a note says the file recorded another.
+  EXPECT_EQ(k.output.find("note:"), std::string::npos) << k.output;
+  const fs::path other = dir / "other.yaml";
+  std::ofstream(other) << replaced(smallCase(), "mode: free", "mode: fixed\nbase: {initial: {rpy_deg: [0, 0, 3]}}");
+  const auto o = test::runAerom("cost --trajectory " + traj + " --case " + other.string());
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("aerom: note: " + traj + ": mode: free, the case's is fixed; the costs are the case's"),
+            std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("aerom: note: " + traj + ": base_initial differs from the case's base.initial"),
+            std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("Gamma_1     0\n"), std::string::npos) << o.output;  // a held base does not move
   fs::remove_all(dir);
 }
 
