@@ -410,6 +410,15 @@ TEST_F(CliTest, AnOutputSetIsReplacedWholeAndAForeignFolderIsRefused) {
   EXPECT_NE(r.output.find("not an aerom output folder"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(foreign / "thesis.tex"));
   EXPECT_FALSE(fs::exists(foreign / "summary.json"));
+  // The root and an empty path are refused at once (--out / used to loop forever).
+  for (const auto& [given, why] : std::vector<std::pair<std::string, std::string>>{
+           {"/", "/: not a usable output folder (the root"},
+           {"//", "//: not a usable output folder (the root"},
+           {"''", "the output folder is an empty path"}}) {
+    const auto bad = runAerom("simulate --robot " + kRobot + " --trajectory " + traj + " --out " + given, 60);
+    EXPECT_NE(bad.exit_code, 0) << given;
+    EXPECT_NE(bad.output.find(why), std::string::npos) << bad.output;
+  }
 }
 
 TEST_F(CliTest, ConcurrentRunsIntoOneFolderCommitOneAfterAnother) {

@@ -66,9 +66,11 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-/// Runs `aerom ARGS` through the shell, capturing both streams.
-inline CommandResult runAerom(const std::string& args) {
-  const std::string cmd = std::string(AEROM_EXECUTABLE) + " " + args + " 2>&1";
+/// Runs `aerom ARGS` through the shell, capturing both streams; killed after `timeout_s` seconds
+/// when that is > 0 (coreutils' timeout: exit 124), for a command that once did not end.
+inline CommandResult runAerom(const std::string& args, int timeout_s = 0) {
+  const std::string cmd = (timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : std::string()) +
+                          std::string(AEROM_EXECUTABLE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   CommandResult r{-1, ""};
   if (!p) return r;

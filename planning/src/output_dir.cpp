@@ -87,11 +87,15 @@ class FolderLock {
 
 }  // namespace
 
-// The output folder as a path without a trailing separator ("out/" -> "out").
+// The output folder as a path without a trailing separator ("out/" -> "out"). The root ("/", whose
+// parent is itself, which the loop took forever to strip) and an empty path are no folder aerom
+// can replace.
 static fs::path outputFolder(const std::string& given) {
+  if (given.empty()) throw InputError("the output folder is an empty path");
   fs::path dir(given);
-  while (!dir.empty() && dir.filename().empty()) dir = dir.parent_path();
-  if (dir.empty()) throw InputError(given + ": not a usable output folder");
+  while (!dir.empty() && dir.filename().empty() && dir.parent_path() != dir) dir = dir.parent_path();
+  if (dir.empty() || dir.filename().empty())
+    throw InputError(given + ": not a usable output folder (the root; give a folder's name)");
   return dir;
 }
 
