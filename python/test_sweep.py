@@ -155,7 +155,12 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
         a_file = write(os.path.join(work, "a-file"), "x")
         os.makedirs(os.path.join(work, "corrupt"))
         write(os.path.join(work, "corrupt", "study.json"), "{not json")
+        foreign = os.path.join(work, "notes")
+        os.makedirs(foreign)
+        write(os.path.join(foreign, "results.csv"), "a user's own table\n")
         for argv, want in [([latin1, "--out", os.path.join(work, "x1")], "not UTF-8"),
+                           ([spec, "--out", foreign], "not a study folder (1 entries, no study.json)"),
+                           ([spec, "--out", foreign, "--restart"], "not a study folder"),
                            ([spec, "--out", a_file], "names a file, not a folder"),
                            ([spec, "--out", os.path.join(work, "corrupt")], "not a study record")]:
             import contextlib
@@ -165,6 +170,8 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
                 code = sweep.main(argv + ["--in-process", "--quiet"])
             check(code == 2 and want in err.getvalue() and "Traceback" not in err.getvalue(),
                   f"{want}: exit 2 and one line ({code}, {err.getvalue().strip()})")
+        check(os.listdir(foreign) == ["results.csv"] and open(os.path.join(foreign, "results.csv")).read()
+              == "a user's own table\n", f"a folder aerom did not make is left as it was ({os.listdir(foreign)})")
         # Bad specs name the field.
         for text, want in [
             (f"case: {case}\naxes:\n  payload_kg: [1]\n  payload_kg: [2]\n", "duplicate key 'payload_kg'"),

@@ -13,8 +13,9 @@ tidy table, one row per run, written as each run finishes::
 A rerun into the same DIR skips the rows already done (``retry_failed`` runs the failed ones
 again, replacing their lines). A study is identified by its spec, the contents (SHA-256) of its
 base case and robot files and the aerom version: a DIR holding another study, or this study with
-any of those changed, is refused naming what changed (``restart`` starts it afresh). DIR is locked
-while a study runs in it. A row whose plan fails is recorded with its error (status ``error``); it
+any of those changed, is refused naming what changed (``restart`` starts it afresh). DIR must be
+new, empty or a study's (marked by ``.aerom-study``, or holding its study.json): a folder aerom did
+not make is refused, and nothing is written into it. DIR is locked while a study runs in it. A row whose plan fails is recorded with its error (status ``error``); it
 never aborts the study, but the study's exit status says so.
 
 On a scheduler (``scheduler=ADDRESS``), every worker is checked before any row runs: it must
@@ -525,6 +526,22 @@ _IDENTITY_NAMES = {"spec": "the spec's axes or settings", "spec_sha256": "the sp
                    "robot_path": "the robot's path", "robot_sha256": "the robot file", "aerom": "the aerom version"}
 
 
+STUDY_MARK = ".aerom-study"
+
+
+def _check_study_folder(out_dir):
+    """DIR must be new, empty, or a study's: marked by STUDY_MARK, or holding a study.json (which
+    _check_identity then reads). A study never writes into a folder aerom did not make, nor with
+    --restart deletes a results.csv from one."""
+    try:
+        entries = os.listdir(out_dir)
+    except OSError as e:
+        raise StudyError(f"{out_dir}: cannot read the output folder: {e.strerror}") from None
+    if entries and STUDY_MARK not in entries and "study.json" not in entries:
+        raise StudyError(f"{out_dir}: not a study folder ({len(entries)} entries, no study.json); "
+                         "give a new or empty --out")
+
+
 def _check_identity(out_dir, identity, rows):
     path = os.path.join(out_dir, "study.json")
     if not os.path.exists(path):
@@ -583,8 +600,10 @@ def run_study(spec_path, out_dir, scheduler=None, workers=None, in_process=False
         os.makedirs(out_dir, exist_ok=True)
     except OSError as e:
         raise StudyError(f"{out_dir}: cannot make the output folder: {e.strerror}") from None
+    _check_study_folder(out_dir)
     lock = _Lock(out_dir)
     try:
+        open(os.path.join(out_dir, STUDY_MARK), "a").close()
         identity = study_identity(spec)
         if restart:
             for name in ("results.csv", "study.json"):
