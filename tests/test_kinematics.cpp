@@ -364,6 +364,9 @@ TEST(UrdfLoader, BadInputsGiveClearErrors) {
   std::string limits = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
   limits.replace(limits.find(R"(lower="-3" upper="3")"), 20, R"(lower="3" upper="-3")");
   expectLoadError(limits, "limit");
+  std::string no_range = twoLinkUrdf(R"(xyz="0 0 0")", R"(xyz="0 0 -0.5")");
+  no_range.replace(no_range.find(R"(lower="-3" upper="3")"), 20, "");  // urdfdom: both 0
+  expectLoadError(no_range, "limit: lower (0) must be below upper (0): a joint that cannot move is a fixed one");
 }
 
 TEST(Kinematics, CoordinateAxisJointsMatchTheGeneralRotation) {

@@ -287,7 +287,11 @@ class Builder {
         if (!std::isfinite(rj.lower) || !std::isfinite(rj.upper)) fail("joint '" + j.name + "'", "limit: non-finite value");
         if (!(rj.lower < rj.upper))
           fail("joint '" + j.name + "'", "limit: lower (" + fmt(rj.lower) + ") must be below upper (" +
-                                              fmt(rj.upper) + ")");
+                                              fmt(rj.upper) + ")" +
+                                              (rj.lower == rj.upper
+                                                   ? ": a joint that cannot move is a fixed one (type fixed, or "
+                                                     "lock_joints); a <limit> without lower or upper has them 0"
+                                                   : ""));
       } else {  // continuous
         rj.lower = -std::numeric_limits<double>::infinity();
         rj.upper = std::numeric_limits<double>::infinity();
