@@ -253,6 +253,18 @@ TEST_F(CliTest, BaseTwistCsvContract) {
   EXPECT_NE(e2.exit_code, 0);
   EXPECT_NE(e2.output.find("column 'q3'"), std::string::npos) << e2.output;
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+  // --out naming a folder: refused before anything is written (it said "cannot move into place:
+  // Success", the clean-up's code in place of the rename's).
+  const fs::path folder = dir_ / "a-folder";
+  fs::create_directories(folder);
+  for (const std::string& given : {folder.string(), folder.string() + "/"}) {
+    const auto e3 = runAerom("base-twist --robot " + kRobot + " --states " + states + " --out " + given);
+    EXPECT_NE(e3.exit_code, 0) << given;
+    EXPECT_NE(e3.output.find(given + ": is a folder; give a file's name"), std::string::npos) << e3.output;
+  }
+  EXPECT_TRUE(fs::is_empty(folder));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left: " << e.path();
 }
 
 const std::string kTraj = R"({"T": 20, "degree": 5,

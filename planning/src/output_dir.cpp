@@ -17,6 +17,9 @@ namespace fs = std::filesystem;
 
 void writeFileAtomic(const std::string& path, const std::string& content) {
   const fs::path target(path);
+  std::error_code exists_ec;
+  if (target.filename().empty() || fs::is_directory(target, exists_ec))
+    throw InputError(path + ": is a folder; give a file's name");
   const fs::path tmp = target.parent_path() / (target.filename().string() + ".tmp." + std::to_string(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -32,8 +35,10 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path + ": cannot move into place: " + ec.message());
+    const std::string why = ec.message();  // before the clean-up, whose own code would replace it
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw InputError(path + ": cannot move into place: " + why);
   }
 }
 
