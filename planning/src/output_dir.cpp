@@ -132,8 +132,9 @@ void OutputDir::commit() {
     out << content;
     out.close();
     if (!out) {
+      const std::string why = std::strerror(errno);  // before the clean-up, which may set errno
       cleanup();
-      throw InputError((dir / name).string() + ": write failed: " + std::strerror(errno));
+      throw InputError((dir / name).string() + ": write failed: " + why);
     }
   }
   if (!fs::exists(dir, ec)) {
