@@ -877,7 +877,7 @@ PYBIND11_MODULE(_core, m) {
         d["T"] = f.trajectory.duration();
         d["control_points"] = f.trajectory.controlPoints();
         d["base_initial"] = toPython(poseJson(f.base_initial));
-        d["mode"] = f.mode ? py::object(py::str(*f.mode == BaseMode::Fixed ? "fixed" : "free")) : py::none();
+        d["mode"] = f.mode ? py::object(py::str(baseModeName(*f.mode))) : py::none();
         d["gravity_m_s2"] = Eigen::VectorXd(f.gravity);
         return d;
       },

@@ -72,10 +72,9 @@ void costOf(const std::string& robot, const std::string& traj_path, const std::s
   const Eigen::VectorXd x = caseDecisionOf(tf.trajectory, p.formulation, p.T, traj_path);
   // The case defines the problem; where the file records another base mode or start (a path
   // planned for another case), the costs are still the case's, and the user is told so.
-  const auto modeName = [](BaseMode m) { return m == BaseMode::Fixed ? "fixed" : "free"; };
   if (tf.mode && *tf.mode != p.mode)
     std::fprintf(stderr, "aerom: note: %s: mode: %s, the case's is %s; the costs are the case's\n", traj_path.c_str(),
-                 modeName(*tf.mode), modeName(p.mode));
+                 baseModeName(*tf.mode), baseModeName(p.mode));
   if ((tf.base_initial.position - p.base_initial.position).norm() > 1e-12 ||
       tf.base_initial.attitude.angularDistance(p.base_initial.attitude) > 1e-12)
     std::fprintf(stderr, "aerom: note: %s: base_initial differs from the case's base.initial; the costs are from the case's\n",

@@ -31,7 +31,7 @@ void sensitivity(const SensArgs& a) {
   r.wrt = wrtFromName(a.wrt);
   // --mode, else the file's (a plan records it), else free, as `aerom simulate` takes it. A held
   // base does not move: its outputs are constant and every sensitivity is zero.
-  r.mode = !a.mode.empty() ? (a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free) : tf.mode.value_or(BaseMode::Free);
+  r.mode = !a.mode.empty() ? baseModeFromName(a.mode) : tf.mode.value_or(BaseMode::Free);
   r.initial = r.reference = tf.base_initial;
   r.norm = normFromName(a.norm);
   const double k = paperAngleWeight();
@@ -107,7 +107,7 @@ void sensitivity(const SensArgs& a) {
     mat << '\n';
   }
   nlohmann::json summary = {{"robot", a.robot}, {"lock_joints", a.lock}, {"trajectory", a.trajectory},
-                            {"mode", r.mode == BaseMode::Fixed ? "fixed" : "free"}, {"wrt", a.wrt},
+                            {"mode", baseModeName(r.mode)}, {"wrt", a.wrt},
                             {"integrator", a.integrator}, {"gamma1_norm", a.norm}, {"rtol", a.rtol}, {"atol", a.atol},
                             {"fd_relative_step", a.fd_step}, {"outputs", s.outputs}, {"parameters", s.parameters},
                             {"values", std::vector<double>(s.values.data(), s.values.data() + 7)},
@@ -129,7 +129,7 @@ void sensitivity(const SensArgs& a) {
     std::snprintf(agreement, sizeof agreement, "agreement with central differences: >= %.1f significant digits",
                   worst_digits);
   std::printf("sensitivity: %d outputs x %d parameters (%s, base %s); CVODES solve %.2f ms, plain solve %.2f ms; %s -> %s\n",
-              7, P, a.wrt.c_str(), r.mode == BaseMode::Fixed ? "fixed" : "free", sens_ms, plain_ms, agreement,
+              7, P, a.wrt.c_str(), baseModeName(r.mode), sens_ms, plain_ms, agreement,
               a.out.c_str());
   // A failed check is a result, not bad input: the files stay for inspection (summary.json says
   // check_passed: false), and the exit status is non-zero so that no script takes them as good.

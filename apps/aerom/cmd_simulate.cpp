@@ -34,8 +34,7 @@ void simulate(const SimulateArgs& a) {
   s.max_steps = a.max_steps;
   s.cvode_fixed_point = a.fixed_point;
   // --mode, else the file's (a plan records it), else free.
-  const BaseMode mode = !a.mode.empty() ? (a.mode == "fixed" ? BaseMode::Fixed : BaseMode::Free)
-                                        : tf.mode.value_or(BaseMode::Free);
+  const BaseMode mode = !a.mode.empty() ? baseModeFromName(a.mode) : tf.mode.value_or(BaseMode::Free);
   if (mode == BaseMode::Free && !tf.gravity.isZero(0))
     throw InputError(a.trajectory + ": gravity_m_s2: needs mode fixed, and --mode free was given (" +
                      kFreeBaseGravityReason + ")");
@@ -77,7 +76,7 @@ void simulate(const SimulateArgs& a) {
       {"robot", a.robot},
       {"lock_joints", a.lock},
       {"trajectory", a.trajectory},
-      {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
+      {"mode", baseModeName(mode)},
       {"gravity_m_s2", {tf.gravity.x(), tf.gravity.y(), tf.gravity.z()}},
       {"integrator", integratorName(s.kind)},
       {"settings", s.kind != IntegratorKind::CvodeAdams && s.kind != IntegratorKind::CvodeBdf

@@ -102,9 +102,11 @@ class Fields {
       fail(key, "expected an integer");
     // Written with an exponent or a point (1e3, 1000.0) it is the double's value, where the double
     // holds every integer up to 2^53 exactly; beyond that, and beyond long long, it is out of range.
-    const bool exact = YAML::convert<long long>::decode(v, x);
-    if (!exact && std::fabs(d) <= 9007199254740992.0) x = static_cast<long long>(d);
-    if ((!exact && !(std::fabs(d) <= 9007199254740992.0)) || x < lo || x > hi)
+    constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+    const bool written_out = YAML::convert<long long>::decode(v, x);
+    const bool exact_double = std::fabs(d) <= kExactIntegers;
+    if (!written_out && exact_double) x = static_cast<long long>(d);
+    if ((!written_out && !exact_double) || x < lo || x > hi)
       fail(key, "out of range (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
     return x;
   }

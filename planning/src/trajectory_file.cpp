@@ -118,7 +118,7 @@ TrajectoryFile parseTrajectoryJson(const std::string& text, const std::string& p
     const json& mj = j["mode"];
     if (!mj.is_string() || (mj.get<std::string>() != "free" && mj.get<std::string>() != "fixed"))
       throw InputError(path + ": mode: expected \"free\" or \"fixed\"");
-    mode = mj.get<std::string>() == "fixed" ? BaseMode::Fixed : BaseMode::Free;
+    mode = baseModeFromName(mj.get<std::string>());
   }
   Vec3<double> gravity = Vec3<double>::Zero();
   if (j.contains("gravity_m_s2")) {
@@ -148,7 +148,7 @@ std::string trajectoryFileJson(const BezierTrajectory<double>& trajectory, const
   json j = {{"T", trajectory.duration()},
                   {"degree", trajectory.degree()},
                   {"control_points", cp},
-                  {"mode", mode == BaseMode::Fixed ? "fixed" : "free"},
+                  {"mode", baseModeName(mode)},
                   {"base_initial",
                    {{"position_m", {base_initial.position.x(), base_initial.position.y(), base_initial.position.z()}},
                     {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}}}};

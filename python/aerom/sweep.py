@@ -15,8 +15,9 @@ again, replacing their lines). A study is identified by its spec, the contents (
 base case and robot files and the aerom version: a DIR holding another study, or this study with
 any of those changed, is refused naming what changed (``restart`` starts it afresh). DIR must be
 new, empty or a study's (marked by ``.aerom-study``, or holding its study.json): a folder aerom did
-not make is refused, and nothing is written into it. DIR is locked while a study runs in it. A row whose plan fails is recorded with its error (status ``error``); it
-never aborts the study, but the study's exit status says so.
+not make is refused, and nothing is written into it. DIR is locked while a study runs in it. A row
+whose plan fails is recorded with its error (status ``error``); it never aborts the study, but the
+study's exit status says so.
 
 On a scheduler (``scheduler=ADDRESS``), every worker is checked before any row runs: it must
 import aerom at the study's version (a worker plugin checks those that join later). A worker

@@ -48,6 +48,14 @@ namespace aerom {
 
 /// Whether the base is free (momentum conserved, paper case 2/3) or held fixed (case 1).
 enum class BaseMode { Free, Fixed };
+/// The names case files, trajectory files and the command line give the modes: "free", "fixed".
+inline const char* baseModeName(BaseMode m) { return m == BaseMode::Fixed ? "fixed" : "free"; }
+/// The mode of a name baseModeName gives; std::invalid_argument for any other.
+inline BaseMode baseModeFromName(const std::string& name) {
+  if (name == "free") return BaseMode::Free;
+  if (name == "fixed") return BaseMode::Fixed;
+  throw std::invalid_argument("base mode: expected \"free\" or \"fixed\", got \"" + name + "\"");
+}
 
 /// Body twist of the base, both parts in the base frame B.
 template <typename S>
