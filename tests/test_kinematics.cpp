@@ -519,8 +519,10 @@ TEST(Kinematics, AnEndEffectorMidArmMovesWithItsBodyOnly) {
       ADD_FAILURE() << bad << " accepted";
     } catch (const RobotLoadError& e) {
       EXPECT_NE(std::string(e.what()).find(std::string("end effector '") + bad + "'"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(std::string(bad) == "battery" ? "fixed to the base: no joint moves it"
-                                                                        : "no link or frame of that name"),
+      EXPECT_NE(std::string(e.what()).find(std::string(bad) == "battery"
+                                               ? "fixed to the base: no joint moves it"
+                                               : "no link or frame of that name (a moving link or a frame fixed "
+                                                 "to one: l1, l2, l3, camera, l4, l5, l6, tool0)"),
                 std::string::npos)
           << e.what();
     }

@@ -587,7 +587,11 @@ class Builder {
       for (const auto& f : base_frames)
         if (f.first == opt_.end_effector)
           fail("end effector '" + opt_.end_effector + "'", "fixed to the base: no joint moves it");
-      fail("end effector '" + opt_.end_effector + "'", "no link or frame of that name (a moving link or a frame fixed to one)");
+      std::string names;  // the choices, in the chain's order (a mistyped name is one of them)
+      for (const auto& frames : body_frames)
+        for (const auto& f : frames) names += (names.empty() ? "" : ", ") + f.first;
+      fail("end effector '" + opt_.end_effector + "'",
+           "no link or frame of that name (a moving link or a frame fixed to one: " + names + ")");
     }
     // Default: the leaf of the fixed chain on the last link, i.e. the last frame recorded (collect
     // is depth-first, so the last entry is a leaf); the link itself when it has no fixed child.
