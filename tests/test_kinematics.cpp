@@ -740,7 +740,9 @@ TEST(UrdfLoader, LockedJointsAreFixedOnesAtZero) {
   };
   std::vector<std::string> typo = off_arm;
   typo[0] = "rotor0_joint";
-  refused(typo, "locked joint 'rotor0_joint': no joint of that name");
+  refused(typo, "locked joint 'rotor0_joint': no joint of that name in the robot (its moving joints: arm_1_joint, "
+                "arm_2_joint, finger_left_joint, finger_right_joint, rotor_0_joint, rotor_1_joint, rotor_2_joint, "
+                "rotor_3_joint)");
   std::vector<std::string> twice = off_arm;
   twice.push_back("rotor_1_joint");
   refused(twice, "locked joint 'rotor_1_joint': named twice");

@@ -229,7 +229,12 @@ class Builder {
   LoadedRobot build(const urdf::ModelInterface& urdf) {
     urdf_ = &urdf;
     for (const std::string& name : opt_.locked_joints) {
-      if (!urdf.getJoint(name)) fail("locked joint '" + name + "'", "no joint of that name in the robot");
+      if (!urdf.getJoint(name)) {
+        std::string movable;  // the joints a lock could mean (urdfdom keeps them by name)
+        for (const auto& [joint_name, joint] : urdf.joints_)
+          if (joint->type != urdf::Joint::FIXED) movable += (movable.empty() ? "" : ", ") + joint_name;
+        fail("locked joint '" + name + "'", "no joint of that name in the robot (its moving joints: " + movable + ")");
+      }
       if (!locked_.insert(name).second) fail("locked joint '" + name + "'", "named twice");
     }
     LoadedRobot out;
