@@ -58,6 +58,7 @@ void bindCostReport(py::module_& m) {
 void bindSections(py::module_& m) {
   py::class_<BaseDisturbance>(m, "BaseDisturbance", "The base's peak and final deviation from its initial pose")
       .def_readonly("peak_attitude_deg", &BaseDisturbance::peak_attitude_deg)
+      .def_readonly("angle_turned_deg", &BaseDisturbance::angle_turned_deg)
       .def_readonly("peak_position_m", &BaseDisturbance::peak_position_m)
       .def_readonly("final_attitude_deg", &BaseDisturbance::final_attitude_deg)
       .def_readonly("final_position_m", &BaseDisturbance::final_position_m);

@@ -78,6 +78,38 @@ TEST_P(CostGradients, EveryFunctorPassesTheGradientChecker) {
 }
 INSTANTIATE_TEST_SUITE_P(Formulations, CostGradients, ::testing::Values(5, 7));
 
+// baseAngleTurned against the planar closed form (the base turns at w0 = -k qdot about the fixed
+// z axis, k = (I1 + mu l^2) / (I0 + I1 + mu l^2)): k |q(T) - q(0)| for a motion that only goes
+// forward, through more than two turns of the base; k int |qdot| for one that turns back, against a
+// fine trapezoid of the same closed form; zero for a fixed base.
+TEST(Cost, TheAngleTheBaseTurnsCountsEveryTurn) {
+  const RobotModel m = loadRobotUrdfString(test::kPlanarTwoBodyUrdf, "planar.urdf").model;
+  const double mu = 5.0 * 2.0 / 7.0, l = 0.7, k = (0.05 + mu * l * l) / (0.8 + 0.05 + mu * l * l);
+  const double T = 4.0;
+  Eigen::MatrixXd forward(1, 6);
+  forward << 0, 0, 0, 20, 20, 20;  // the quintic: qdot >= 0, 20 rad (the base turns 1.5 turns)
+  const BezierTrajectory<double> f(forward, T);
+  EXPECT_NEAR(baseAngleTurned(m, f, BaseMode::Free), k * 20.0, 1e-12 * k * 20.0);
+  EXPECT_EQ(baseAngleTurned(m, f, BaseMode::Fixed), 0.0);
+  Eigen::MatrixXd back_and_forth(1, 8);
+  back_and_forth << 0, 0, 0, 9, -6, 4, 4, 4;  // qdot changes sign twice
+  const BezierTrajectory<double> b(back_and_forth, T);
+  const int samples = 2000000;
+  double reference = 0, previous = 0;
+  Eigen::VectorXd q(1), qd(1);
+  for (int i = 0; i <= samples; ++i) {
+    b.evaluate(T * i / samples, &q, &qd);
+    const double speed = k * std::abs(qd[0]);
+    if (i > 0) reference += 0.5 * (speed + previous) * T / samples;  // error ~ (T / samples)^2
+    previous = speed;
+  }
+  const double turned = baseAngleTurned(m, b, BaseMode::Free);
+  EXPECT_GT(turned, k * 4.0 + 0.1);  // more than the net turn k (q(T) - q(0)): it turns back
+  // At each kink of |w0| (qdot = 0) the 3-point rule on 400 panels errs by about |w0'| h^2 / 8.
+  EXPECT_NEAR(turned, reference, 1e-4 * reference);
+  EXPECT_NEAR(baseAngleTurned(m, b, BaseMode::Free, 4000), reference, 1e-6 * reference);  // h^2
+}
+
 TEST(Cost, GeneralFormulationPinsTheEndExactly) {
   const auto f = BezierFormulation::general(deg({1, 2, 3, 4, 5, 6}), deg({6, 5, 4, 3, 2, 1}), 8);
   const PlanningProblem p = case3Problem(f, NormKind::Smooth);

@@ -70,6 +70,9 @@ TEST_F(PlanCli, SmallCaseEndToEnd) {
   EXPECT_EQ(s["search"]["evaluations"].get<long>(), 6L * 16);
   // The base really moved (free-floating), and the reported integration kept the CoM fixed.
   EXPECT_GT(s["base_disturbance"]["peak_attitude_deg"].get<double>(), 0.1);
+  // The path is at least as long as the farthest it gets from the start (on SO(3)).
+  EXPECT_GE(s["base_disturbance"]["angle_turned_deg"].get<double>(),
+            s["base_disturbance"]["peak_attitude_deg"].get<double>() * (1 - 1e-9));
   EXPECT_LT(s["report_integration"]["system_com_drift_m"].get<double>(), 1e-9);
 }
 

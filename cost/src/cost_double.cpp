@@ -24,6 +24,18 @@ std::string normName(NormKind k) {
   return "?";
 }
 
+double baseAngleTurned(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
+                       int panels) {
+  if (panels < 1) throw std::invalid_argument("baseAngleTurned: panels must be >= 1");
+  if (mode == BaseMode::Fixed) return 0.0;
+  std::vector<double> nodes, weights;
+  gaussLegendreNodes(trajectory.duration(), QuadratureSettings{panels, 3}, nodes, weights);
+  BaseTwistSignal<double> twist(model, trajectory, mode);
+  double turned = 0;
+  for (size_t k = 0; k < nodes.size(); ++k) turned += weights[k] * twist(nodes[k]).angular.norm();
+  return turned;
+}
+
 void gaussLegendreNodes(double T, const QuadratureSettings& q, std::vector<double>& nodes,
                         std::vector<double>& weights) {
   // Nodes and weights on [-1, 1] (Abramowitz & Stegun 25.4.29).

@@ -195,6 +195,7 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   s.qddot_final_deg_s2 = degrees(qddT);
   s.base_final = sol.pose.back();
   s.base_disturbance = baseDisturbance(sol, p.base_initial);
+  s.base_disturbance.angle_turned_deg = baseAngleTurned(model, traj, p.mode) * kDegPerRad;
   if (p.base_desired) s.base_final_to_desired = baseToDesired(s.base_final, *p.base_desired);
   s.cost = costReport(evaluateCostTerms(reference, r.x.data()), p, integrationUsed(reference));
   s.cost_refine_discretization = costReport(terms, p, integrationUsed(p));

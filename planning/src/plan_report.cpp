@@ -175,7 +175,8 @@ nlohmann::json CostReport::toJson() const {
 
 nlohmann::json BaseDisturbance::toJson() const {
   return {{"peak_attitude_deg", peak_attitude_deg}, {"peak_position_m", peak_position_m},
-          {"final_attitude_deg", final_attitude_deg}, {"final_position_m", final_position_m}};
+          {"final_attitude_deg", final_attitude_deg}, {"final_position_m", final_position_m},
+          {"angle_turned_deg", angle_turned_deg}};
 }
 
 nlohmann::json BaseToDesired::toJson() const {

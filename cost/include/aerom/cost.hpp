@@ -74,6 +74,15 @@ struct QuadratureSettings {
 void gaussLegendreNodes(double T, const QuadratureSettings& q, std::vector<double>& nodes,
                         std::vector<double>& weights);
 
+/// The angle the base turns through over [0, T], int_0^T |w_0(t)| dt (rad): the length of its
+/// attitude path. The attitude change, the angle of R0^T R(t), is the distance from the start on
+/// SO(3), at most pi; this counts every turn (a base that spins 2.5 turns ends 180 deg away and has
+/// turned 900 deg). w_0 is a function of q(t) and qdot(t) (zero momentum, Eq. 10), so it needs no
+/// integration: composite Gauss-Legendre, 3 points on `panels` panels. |w_0| has a kink where the
+/// base stops and turns back, where the rule is of second order. Zero for a fixed base.
+double baseAngleTurned(const RobotModel& model, const BezierTrajectory<double>& trajectory, BaseMode mode,
+                       int panels = 400);
+
 struct JointLimits {
   Eigen::VectorXd q_min, q_max;  // rad
   Eigen::VectorXd qdot_max;      // rad/s (> 0)

@@ -58,9 +58,11 @@ CostReport costReport(const CostTerms<double>& terms, const PlanningProblem& pro
                       std::optional<IntegrationUsed> integrator = std::nullopt);
 
 /// `base_disturbance`: the base's peak and final deviation from its initial pose over the
-/// reported samples (attitude: the angle of R0^T R).
+/// reported samples (attitude: the angle of R0^T R, at most 180 deg), and the angle it turned
+/// through on the way (baseAngleTurned, cost.hpp: every turn counted).
 struct BaseDisturbance {
   double peak_attitude_deg = 0, peak_position_m = 0, final_attitude_deg = 0, final_position_m = 0;
+  double angle_turned_deg = 0;
   nlohmann::json toJson() const;
 };
 
