@@ -232,7 +232,8 @@ sj = summary.to_json()
 check(sj["cost"]["total"] == summary.cost.total and sj["search"]["evaluations"] == summary.search.evaluations and
       sj["limits"]["joints"][0]["margin_qdot_deg_s"] == summary.limits.joints[0].margin_qdot_deg_s and
       sj["refine"]["best"]["start"] == summary.refine.best.label and sj["inputs"] == summary.inputs and
-      sj["base_final"] == summary.base_final and sj["wall_time_s"]["total"] == summary.wall_time_s.total,
+      sj["base_final"] == summary.base_final and sj["wall_time_s"]["total"] == summary.wall_time_s.total and
+      sj["base_disturbance"]["angle_turned_deg"] == summary.base_disturbance.angle_turned_deg > 0,
       "PlanSummary.to_json() is its fields")
 check(summary.brief().startswith("py-small: Gamma = "), "PlanSummary.brief: " + summary.brief())
 acc = summary.refine.accuracy
