@@ -56,7 +56,9 @@ void bindCostReport(py::module_& m) {
 }
 
 void bindSections(py::module_& m) {
-  py::class_<BaseDisturbance>(m, "BaseDisturbance", "The base's peak and final deviation from its initial pose")
+  py::class_<BaseDisturbance>(m, "BaseDisturbance",
+                              "The base's peak and final deviation from its initial pose (attitude: the distance on "
+                              "SO(3), at most 180 deg), and angle_turned_deg, the angle it turned through (every turn)")
       .def_readonly("peak_attitude_deg", &BaseDisturbance::peak_attitude_deg)
       .def_readonly("angle_turned_deg", &BaseDisturbance::angle_turned_deg)
       .def_readonly("peak_position_m", &BaseDisturbance::peak_position_m)
