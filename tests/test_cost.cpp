@@ -95,19 +95,27 @@ TEST(Cost, TheAngleTheBaseTurnsCountsEveryTurn) {
   back_and_forth << 0, 0, 0, 9, -6, 4, 4, 4;  // qdot changes sign twice
   const BezierTrajectory<double> b(back_and_forth, T);
   const int samples = 2000000;
-  double reference = 0, previous = 0;
-  Eigen::VectorXd q(1), qd(1);
+  double reference = 0, previous = 0, kink_slopes = 0;  // kink_slopes: sum of |w0'| where qdot = 0
+  Eigen::VectorXd q(1), qd(1), qdd(1), qd_before(1);
   for (int i = 0; i <= samples; ++i) {
-    b.evaluate(T * i / samples, &q, &qd);
+    b.evaluate(T * i / samples, &q, &qd, &qdd);
     const double speed = k * std::abs(qd[0]);
     if (i > 0) reference += 0.5 * (speed + previous) * T / samples;  // error ~ (T / samples)^2
+    if (i > 0 && qd[0] * qd_before[0] < 0) kink_slopes += k * std::abs(qdd[0]);
     previous = speed;
+    qd_before = qd;
   }
+  ASSERT_GT(kink_slopes, 0);
   const double turned = baseAngleTurned(m, b, BaseMode::Free);
   EXPECT_GT(turned, k * 4.0 + 0.1);  // more than the net turn k (q(T) - q(0)): it turns back
-  // At each kink of |w0| (qdot = 0) the 3-point rule on 400 panels errs by about |w0'| h^2 / 8.
-  EXPECT_NEAR(turned, reference, 1e-4 * reference);
-  EXPECT_NEAR(baseAngleTurned(m, b, BaseMode::Free, 4000), reference, 1e-6 * reference);  // h^2
+  // The rule is exact but for the kinks of |w0|: on the panel holding one, |w0| is its smooth
+  // extension plus a wedge 2 |w0'| (t* - t)+, whose integral and whose quadrature both lie in
+  // [0, 2 |w0'| h^2]. So the error is at most 2 h^2 sum |w0'| (h the panel), which the reference's
+  // own error, ~(T / samples)^2, does not approach.
+  for (int panels : {400, 4000}) {
+    const double h = T / panels;
+    EXPECT_NEAR(baseAngleTurned(m, b, BaseMode::Free, panels), reference, 2 * h * h * kink_slopes) << panels;
+  }
 }
 
 TEST(Cost, GeneralFormulationPinsTheEndExactly) {
