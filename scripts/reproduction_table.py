@@ -76,14 +76,17 @@ def main():
             rows.append(("base", "controlled (fixed)", "fixed: pose unchanged"))
         ee = s.get("end_effector")
         if ee:
+            def miss(f):  # "0.1 m, 2 deg", or "0.1 m" for a target given as a position
+                a = f["attitude_error_deg"]
+                return f"{f['position_error_m']:.3g} m" + ("" if a is None else f", {a:.3g} deg")
             f = ee["final"]
             rows.append((f"end effector to the target at t_f ({ee['constrain']} constrained; CVODE rtol 1e-12)",
                          "- (the paper gives q^f instead)",
-                         f"{f['position_error_m']:.3g} m, {f['attitude_error_deg']:.3g} deg"))
+                         miss(f)))
             nv = ee.get("naive")
             if nv:
                 rows.append(("naive baseline: fixed-base IK of the target as q^f, same planner", "-",
-                             f"misses by {nv['final']['position_error_m']:.3g} m, {nv['final']['attitude_error_deg']:.3g} deg; "
+                             f"misses by {miss(nv['final'])}; "
                              f"base {nv['base_disturbance']['final_attitude_deg']:.3g} deg; "
                              f"Gamma_1 {nv['cost']['gamma1']:.4g}; {nv['wall_time_s']:.3f} s"))
         margin = min(min(j["margin_qdot_deg_s"] / l, j["margin_qddot_deg_s2"] / a)

@@ -838,6 +838,51 @@ TEST(Planning, EndEffectorTargetOutOfReachIsReportedWithTheClosestApproach) {
   EXPECT_GT(r.summary.end_effector->final.position_error_m, 1.0);
 }
 
+TEST(Planning, AnEndEffectorTargetGivenAsAPositionHasNoAttitudeMiss) {
+  // Without target.rpy_deg there is no target attitude: none is echoed, reported or weighed, and
+  // the naive baseline's inverse kinematics is on the position alone (it had been reported against
+  // the identity, a 100-odd degree "miss" of an attitude nobody asked for).
+  std::string text = replaced(endEffectorCase("paper", "{position_m: [1.05, 0.20, -0.90]}"), "constrain: pose", "constrain: position");
+  const PlanningCase c = parsePlanningCase(text, "ee.yaml", "/");
+  ASSERT_TRUE(c.end_effector);
+  EXPECT_FALSE(c.end_effector->has_attitude);
+  EXPECT_TRUE(c.echo["end_effector"]["target"]["rpy_deg"].is_null()) << c.echo["end_effector"].dump();
+  EXPECT_EQ(c.options.fitness.w_ee_angle, 0.0);
+  EXPECT_LT(c.end_effector->naive_ik_residual, 1e-6);  // a position only, which this arm reaches
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  const EndEffectorReport& e = *r.summary.end_effector;
+  EXPECT_FALSE(e.final.attitude_error_deg);
+  EXPECT_FALSE(e.ee_error_attitude_deg);
+  EXPECT_LT(e.final.position_error_m, 1e-9);
+  ASSERT_TRUE(e.naive);
+  EXPECT_FALSE(e.naive->final.attitude_error_deg);
+  const nlohmann::json j = r.summary.toJson()["end_effector"];
+  EXPECT_TRUE(j["final"]["attitude_error_deg"].is_null()) << j.dump();
+  EXPECT_TRUE(j["ee_error_refine_discretization"]["attitude_deg"].is_null()) << j.dump();
+  EXPECT_TRUE(j["naive"]["final"]["attitude_error_deg"].is_null()) << j.dump();
+  const std::string brief = r.summary.brief();
+  EXPECT_NE(brief.find(" m from the target"), std::string::npos) << brief;
+  EXPECT_EQ(brief.find("deg from the target"), std::string::npos) << brief;
+  // With the attitude given, the pose target's miss is there as before.
+  const PlanningCase pose = parsePlanningCase(endEffectorCase(), "ee.yaml", "/");
+  EXPECT_TRUE(pose.end_effector->has_attitude);
+  EXPECT_EQ(pose.echo["end_effector"]["target"]["rpy_deg"].size(), 3u);
+  // An attitude weight where there is no attitude to weigh is refused, naming the field.
+  for (const auto& [bad, fragment] : std::vector<std::pair<std::string, std::string>>{
+           {text + "constraints: {w_ee_angle: 10}\n", "ee.yaml: constraints.w_ee_angle: the end-effector target has no rpy_deg"},
+           {smallCase() + "constraints: {w_ee_angle: 1}\n", "constraints.w_ee_angle: the case has no end_effector target"},
+           {smallCase() + "constraints: {w_ee_position: 1}\n", "constraints.w_ee_position: the case has no end_effector target"}}) {
+    try {
+      parsePlanningCase(bad, "ee.yaml", "/");
+      ADD_FAILURE() << fragment << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Planning, BadEndEffectorFieldsNameTheField) {
   const std::string good = endEffectorCase();
   for (const auto& [text, field] : std::vector<std::pair<std::string, std::string>>{

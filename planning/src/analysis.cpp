@@ -218,7 +218,9 @@ PlanReport analyzePlan(const PlanningCase& c, const PlanResult& r, double wall_s
   if (p.collision) s.collision = collisionReport(p, r.x);
   if (c.end_effector)
     s.end_effector = EndEffectorReport{c.echo["end_effector"], endEffectorFinal(model, *c.end_effector, qT, s.base_final),
-                                       terms.ee_error.head<3>().norm(), terms.ee_error.tail<3>().norm() * kDegPerRad,
+                                       terms.ee_error.head<3>().norm(),
+                                       c.end_effector->has_attitude ? std::optional<double>(terms.ee_error.tail<3>().norm() * kDegPerRad)
+                                                                    : std::nullopt,
                                        std::nullopt};
   s.toJson();  // checks every figure finite before anything reads the report
   std::vector<RefineProgress> refine_log;  // the winner's, when it was refined

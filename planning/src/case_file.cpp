@@ -180,10 +180,12 @@ BasePose<double> readPose(Fields f, nlohmann::json& echo) {
 }
 
 // An end-effector target: position_m required, rpy_deg required when the attitude is constrained.
-BasePose<double> readTarget(Fields f, bool need_attitude) {
+// `has_attitude`: whether rpy_deg was given (without it the identity stands in, unused).
+BasePose<double> readTarget(Fields f, bool need_attitude, bool* has_attitude) {
   const Eigen::VectorXd pos = f.vector("position_m", 3);
   if (need_attitude && !f.has("rpy_deg")) f.fail("rpy_deg", "missing (constrain: pose needs the target attitude)");
-  const Eigen::VectorXd rpy = f.has("rpy_deg") ? f.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
+  *has_attitude = f.has("rpy_deg");
+  const Eigen::VectorXd rpy = *has_attitude ? f.vector("rpy_deg", 3) : Eigen::VectorXd::Zero(3);
   return basePoseFromRpyDeg(pos, rpy);
 }
 
@@ -265,7 +267,8 @@ class CaseParser {
       ee_->constrain = k == "none" ? EndEffectorTarget::Constrain::None
                        : k == "position" ? EndEffectorTarget::Constrain::Position
                                          : EndEffectorTarget::Constrain::Pose;
-      const BasePose<double> pose = readTarget(eef_->sub("target"), ee_->constrain == EndEffectorTarget::Constrain::Pose);
+      const BasePose<double> pose =
+          readTarget(eef_->sub("target"), ee_->constrain == EndEffectorTarget::Constrain::Pose, &ee_->has_attitude);
       ee_->target = basePlacement(pose);
       ee_->naive_baseline = eef_->boolean("naive_baseline", true);
       if (ee_->naive_baseline && ee_->constrain == EndEffectorTarget::Constrain::None && eef_->has("naive_baseline"))
@@ -519,7 +522,7 @@ class CaseParser {
                     "robot's reach bound", distance, factor, R);
       eef_->sub("target").fail("position_m", why);
     }
-    const bool pose = ee_->constrain != EndEffectorTarget::Constrain::Position;
+    const bool pose = ee_->has_attitude && ee_->constrain != EndEffectorTarget::Constrain::Position;
     ee_->naive_qf = fixedBaseInverseKinematics(*robot_, problem_->base_initial, ee_->target, pose, limits_, q0_,
                                                &ee_->naive_ik_residual);
     if (!qf_given_) {
@@ -530,7 +533,7 @@ class CaseParser {
     const Vec3<double> rpy = rpyFromRotation<double>(ee_->target.R) * kDegPerRad;
     echo_["end_effector"] = {{"frame", ee_->frame},
                              {"target", {{"position_m", {ee_->target.t[0], ee_->target.t[1], ee_->target.t[2]}},
-                                         {"rpy_deg", {rpy[0], rpy[1], rpy[2]}}}},
+                                         {"rpy_deg", ee_->has_attitude ? nlohmann::json{rpy[0], rpy[1], rpy[2]} : nlohmann::json()}}},
                              {"constrain", constrainName(ee_->constrain)},
                              {"naive_baseline", ee_->naive_baseline && ee_->constrain != EndEffectorTarget::Constrain::None},
                              {"qf_guess", qf_given_ ? "qf_deg" : "fixed-base inverse kinematics"},
@@ -576,6 +579,10 @@ class CaseParser {
       for (double w : {fs.w_dq, fs.w_base_angle, fs.w_base_position, fs.w_limits, fs.w_ee_angle, fs.w_ee_position,
                        fs.w_collision})
         if (w < 0) k.fail("", "weights must be >= 0");
+      if (fs.w_ee_angle > 0 && !(ee_ && ee_->has_attitude))
+        k.fail("w_ee_angle", ee_ ? "the end-effector target has no rpy_deg, so there is no attitude miss to weigh"
+                                 : "the case has no end_effector target to weigh");
+      if (fs.w_ee_position > 0 && !ee_) k.fail("w_ee_position", "the case has no end_effector target to weigh");
       if (k.has("collision")) collision_.emplace(k.sub("collision"));
     }
     echo_["constraints"] = {{"scheme", order_.handling == ConstraintHandling::Penalty ? "penalty" : "feasibility"},

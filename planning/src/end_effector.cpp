@@ -117,11 +117,6 @@ Eigen::VectorXd fixedBaseInverseKinematics(const RobotModel& model, const BasePo
   return best;
 }
 
-nlohmann::json EndEffectorFinal::toJson() const {
-  return {{"position_m", {position_m[0], position_m[1], position_m[2]}}, {"rpy_deg", {rpy_deg[0], rpy_deg[1], rpy_deg[2]}},
-          {"position_error_m", position_error_m}, {"attitude_error_deg", attitude_error_deg}};
-}
-
 EndEffectorFinal endEffectorFinal(const RobotModel& model, const EndEffectorTarget& ee, const Eigen::VectorXd& q_final,
                                   const BasePose<double>& base_final) {
   KinematicsData data(model);
@@ -133,7 +128,7 @@ EndEffectorFinal endEffectorFinal(const RobotModel& model, const EndEffectorTarg
   const double att = logSO3<double>(Mat3<double>(ee.target.R.transpose() * Re)).norm() * kDegPerRad;
   const double pos = (pe - ee.target.t).norm();
   if (!pe.allFinite() || !std::isfinite(att)) throw std::runtime_error("end effector: the final pose is not finite");
-  return EndEffectorFinal{pe, rpy, pos, att};
+  return EndEffectorFinal{pe, rpy, pos, ee.has_attitude ? std::optional<double>(att) : std::nullopt};
 }
 
 PlanningCase naiveBaselineCase(const PlanningCase& c) {

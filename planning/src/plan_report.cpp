@@ -109,11 +109,20 @@ nlohmann::json collisionJson(const CollisionReport& c) {
           {"respected", c.respected}};
 }
 
+}  // namespace
+
+nlohmann::json EndEffectorFinal::toJson() const {
+  return {{"position_m", json3(position_m)}, {"rpy_deg", json3(rpy_deg)},
+          {"position_error_m", position_error_m}, {"attitude_error_deg", orNull(attitude_error_deg)}};
+}
+
+namespace {
+
 nlohmann::json endEffectorJson(const EndEffectorReport& e) {
   nlohmann::json out = e.target;  // the target as read, then where the plan ends
   out["final"] = e.final.toJson();
   out["ee_error_refine_discretization"] = {{"position_m", e.ee_error_position_m},
-                                           {"attitude_deg", e.ee_error_attitude_deg}};
+                                           {"attitude_deg", orNull(e.ee_error_attitude_deg)}};
   if (e.naive) {
     const NaiveBaselineReport& n = *e.naive;
     out["naive"] = {{"what", "fixed-base inverse kinematics of the target as q^f, then the same planner"},
@@ -258,15 +267,17 @@ std::string PlanSummary::brief() const {
     out += clearance;
   }
   if (end_effector) {
-    char ee[160];
-    std::snprintf(ee, sizeof ee, ", end effector %.3g m / %.3g deg from the target", end_effector->final.position_error_m,
-                  end_effector->final.attitude_error_deg);
-    out += ee;
-    if (end_effector->naive) {
-      std::snprintf(ee, sizeof ee, " (naive baseline: %.3g m / %.3g deg)", end_effector->naive->final.position_error_m,
-                    end_effector->naive->final.attitude_error_deg);
-      out += ee;
-    }
+    // "0.59 m / 1.2 deg", or "0.59 m" for a target given as a position.
+    const auto miss = [](const EndEffectorFinal& f) {
+      char text[96];
+      if (f.attitude_error_deg)
+        std::snprintf(text, sizeof text, "%.3g m / %.3g deg", f.position_error_m, *f.attitude_error_deg);
+      else
+        std::snprintf(text, sizeof text, "%.3g m", f.position_error_m);
+      return std::string(text);
+    };
+    out += ", end effector " + miss(end_effector->final) + " from the target";
+    if (end_effector->naive) out += " (naive baseline: " + miss(end_effector->naive->final) + ")";
   }
   char tail[32];
   std::snprintf(tail, sizeof tail, ", %.3f s", wall_time_s.total);

@@ -57,7 +57,7 @@ the reference integration, CVODE), gamma_refine_discretization (the same plan's 
 refine's own discretization), final_attitude_deg,
 peak_attitude_deg, final_position_m, peak_position_m (base disturbance from the initial pose),
 attitude_error_to_desired_deg (empty without a desired pose), ee_position_error_m and
-ee_attitude_error_deg (empty without an end-effector target), limits_respected,
+ee_attitude_error_deg (empty without an end-effector target, or for one given as a position), limits_respected,
 peak_torque_Nm (each joint's exact peak |tau|, N m, JSON), torque_respected (empty without
 ``limits.torque_max_Nm``), clearance_m, clearance_pair and collision_respected (the smallest
 distance of the 1 ms check, the pair, and whether it keeps the margin; empty without

@@ -69,6 +69,10 @@ struct EndEffectorTarget {
   enum class Constrain { None, Position, Pose };
   std::string frame;                  // the robot's end-effector frame (a link or fixed frame)
   Placement<double> target;           // inertial: R (attitude), t (position, m)
+  // The case gave the target's attitude (target.rpy_deg). Without it the target is a position:
+  // R is the identity only as a placeholder, no attitude miss is reported or weighed, and the
+  // naive baseline's inverse kinematics is on the position alone.
+  bool has_attitude = true;
   Constrain constrain = Constrain::Pose;
   // Plan the naive baseline too (planCase; summary.end_effector.naive): a second plan of the case
   // to naive_qf, which a parameter study may not need (case file: end_effector.naive_baseline).

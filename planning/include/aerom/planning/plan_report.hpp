@@ -23,10 +23,11 @@
 namespace aerom {
 
 /// `end_effector.final`: the end effector at the end of a plan, inertial, and its errors to the
-/// target.
+/// target; no attitude error (null) for a target given as a position (no target.rpy_deg).
 struct EndEffectorFinal {
   Vec3<double> position_m = Vec3<double>::Zero(), rpy_deg = Vec3<double>::Zero();
-  double position_error_m = 0, attitude_error_deg = 0;
+  double position_error_m = 0;
+  std::optional<double> attitude_error_deg;
   /// {"position_m", "rpy_deg", "position_error_m", "attitude_error_deg"}
   nlohmann::json toJson() const;
 };
@@ -162,7 +163,8 @@ struct NaiveBaselineReport {
 struct EndEffectorReport {
   nlohmann::json target;            // the case's end_effector section as used (its echo)
   EndEffectorFinal final;
-  double ee_error_position_m = 0, ee_error_attitude_deg = 0;  // ee_error_refine_discretization
+  double ee_error_position_m = 0;                 // ee_error_refine_discretization.position_m
+  std::optional<double> ee_error_attitude_deg;    // its attitude_deg (none for a position target)
   std::optional<NaiveBaselineReport> naive;
 };
 
