@@ -69,6 +69,10 @@ axes:
         heavy = ok[ok.payload_kg == 3].final_attitude_deg.iloc[0]
         light = ok[ok.payload_kg == 0].final_attitude_deg.iloc[0]
         check(heavy > light, f"a 3 kg payload turns the base more: {heavy} vs {light}")
+        # The angle turned through bounds every attitude change on the way (a geodesic is no longer
+        # than the path): to the quadrature's and CVODE's rounding.
+        check(all(ok.angle_turned_deg >= ok.peak_attitude_deg * (1 - 1e-6)) and all(ok.angle_turned_deg > 0),
+              f"angle turned >= peak attitude change: {ok[['angle_turned_deg', 'peak_attitude_deg']]}")
         # Without collision constraints or torque limits those columns are empty; the torque peaks are there.
         check(ok.clearance_m.isna().all() and ok.collision_respected.isna().all() and ok.torque_respected.isna().all(),
               f"no clearance or torque verdict without their constraints: {ok[['clearance_m', 'torque_respected']]}")
@@ -109,6 +113,20 @@ refine: {{candidates: 0, late_starts: 0, random_starts: 0}}
             lines = f.read().splitlines()
         check(len(lines) == 5, f"results.csv: a header and one line per row after a retry (got {len(lines)} lines)")
         check(len(sweep.read_results(os.path.join(work, "a"))) == 4, "the table keeps one row per study row")
+        # A study folder from an earlier aerom, whose table lacks a column added since, is named as such.
+        old = os.path.join(work, "a-old")
+        shutil.copytree(os.path.join(work, "a"), old)
+        import csv
+        with open(os.path.join(old, "results.csv"), newline="") as f:
+            rows = list(csv.reader(f))
+        drop = rows[0].index("angle_turned_deg")
+        with open(os.path.join(old, "results.csv"), "w", newline="") as f:
+            csv.writer(f).writerows([r[:drop] + r[drop + 1:] for r in rows])
+        try:
+            sweep.run_study(spec, old, in_process=True, progress=False)
+            check(False, "a table without angle_turned_deg was resumed")
+        except sweep.StudyError as e:
+            check("written by an earlier aerom, without the column(s) angle_turned_deg" in str(e) and "--restart" in str(e), str(e))
         # `python3 -m aerom.sweep` is the same command (it had run nothing and exited 0): a rerun of
         # the done study "a" in a separate interpreter says so, without runpy's warning.
         import subprocess

@@ -56,6 +56,7 @@ search_evaluations (the search's best, on the search's discretization), gamma, g
 the reference integration, CVODE), gamma_refine_discretization (the same plan's Gamma on the
 refine's own discretization), final_attitude_deg,
 peak_attitude_deg, final_position_m, peak_position_m (base disturbance from the initial pose),
+angle_turned_deg (the angle the base turned through, every turn counted),
 attitude_error_to_desired_deg (empty without a desired pose), ee_position_error_m and
 ee_attitude_error_deg (empty without an end-effector target, or for one given as a position), limits_respected,
 peak_torque_Nm (each joint's exact peak |tau|, N m, JSON), torque_respected (empty without
@@ -82,7 +83,7 @@ from . import _core
 
 OUTPUTS = ["search_objective", "search_violation", "search_evaluations", "gamma", "gamma1", "gamma2",
            "gamma_refine_discretization", "final_attitude_deg", "peak_attitude_deg", "final_position_m",
-           "peak_position_m", "attitude_error_to_desired_deg", "ee_position_error_m", "ee_attitude_error_deg",
+           "peak_position_m", "angle_turned_deg", "attitude_error_to_desired_deg", "ee_position_error_m", "ee_attitude_error_deg",
            "limits_respected", "peak_torque_Nm", "torque_respected", "clearance_m", "clearance_pair",
            "collision_respected", "verdict", "x", "search_s", "refine_s", "wall_s", "worker"]
 # Columns that depend on the machine and the moment, not on the inputs.
@@ -352,6 +353,7 @@ def _outputs(report):
         "gamma_refine_discretization": s.cost_refine_discretization.total,
         "final_attitude_deg": b.final_attitude_deg, "peak_attitude_deg": b.peak_attitude_deg,
         "final_position_m": b.final_position_m, "peak_position_m": b.peak_position_m,
+        "angle_turned_deg": b.angle_turned_deg,
         "attitude_error_to_desired_deg": d.attitude_error_deg if d else None,
         "ee_position_error_m": ee.final.position_error_m if ee else None,
         "ee_attitude_error_deg": ee.final.attitude_error_deg if ee else None,
@@ -420,6 +422,11 @@ class _Table:
                 with open(path, newline="", encoding="utf-8") as f:
                     reader = csv.DictReader(f)
                     if reader.fieldnames != self.columns:
+                        old = reader.fieldnames or []
+                        added = [c for c in self.columns if c not in old]
+                        if added and [c for c in self.columns if c in old] == old:
+                            raise StudyError(f"{path}: written by an earlier aerom, without the column(s) "
+                                             f"{', '.join(added)}; give a new --out or --restart")
                         raise StudyError(f"{path}: its columns are not this study's; give a new --out or --restart")
                     for r in reader:
                         self._rewrite |= r["params"] in self.lines
