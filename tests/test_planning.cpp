@@ -549,7 +549,7 @@ TEST(Planning, ABasePositionTargetIsReachedOnItsSphereOnlyAndElseApproachedExact
   // base position can be reached only on the sphere of radius |rho_g(q^f)| about r_g, by turning
   // R(T) (docs/model.md). Off it, the closest approach is the distance to the sphere.
   const std::string robot = test::sourcePath("tests/data/hex3.urdf");
-  const auto caseWith = [&](const Vec3<double>& p) {
+  const auto caseWith = [&](const Vec3<double>& p, const std::string& attitude = "rpy_deg: [0, 0, 0]}") {
     std::ostringstream t;
     t.precision(17);
     t << "robot: " << robot << R"(
@@ -558,7 +558,7 @@ q0_deg: [0, 10, 0]
 qf_deg: [40, -20, 30]
 T_s: 4
 base:
-  desired: {position_m: [)" << p.x() << ", " << p.y() << ", " << p.z() << R"(], rpy_deg: [0, 0, 0]}
+  desired: {position_m: [)" << p.x() << ", " << p.y() << ", " << p.z() << "], " << attitude << R"(
   constrain_position: true
 limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
 trajectory: {formulation: general, degree: 9}
@@ -580,7 +580,15 @@ cost: {gamma1: 1, gamma2: 0}
   const Vec3<double> off(0.003, 0, 0);  // 5.6 mm from the sphere
   const double gap = std::abs((rg - off).norm() - radius);
   ASSERT_GT(gap, 1e-3);
-  const PlanReport far = planCase(caseWith(off));
+  // The case says so before planning, with the sphere (and the point, with the attitude given).
+  const PlanningCase far_case = caseWith(off);
+  ASSERT_EQ(far_case.case_warnings.size(), 1u);
+  EXPECT_NE(far_case.case_warnings[0].find("base.desired.position_m: with q^f given, a free base ends on the sphere of radius"),
+            std::string::npos) << far_case.case_warnings[0];
+  char gap_text[32];
+  std::snprintf(gap_text, sizeof gap_text, "%.3g m from it", gap);
+  EXPECT_NE(far_case.case_warnings[0].find(gap_text), std::string::npos) << far_case.case_warnings[0];
+  const PlanReport far = planCase(far_case);
   ASSERT_TRUE(far.summary.refine);
   EXPECT_EQ(far.summary.refine->verdict, "not reached within the limits");
   EXPECT_TRUE(far.summary.refine->best.closest_approach);
@@ -588,10 +596,22 @@ cost: {gamma1: 1, gamma2: 0}
 
   // On the sphere, where the base ends turned by 5 deg about its x axis (the motion can turn it so).
   const Vec3<double> on = rg - rotationFromRpy<double>(Vec3<double>(5, 0, 0) * kRadPerDeg) * rho_f;
-  const PlanReport near = planCase(caseWith(on));
+  const PlanningCase near_case = caseWith(on);
+  EXPECT_TRUE(near_case.case_warnings.empty()) << near_case.case_warnings[0];
+  const PlanReport near = planCase(near_case);
   ASSERT_TRUE(near.summary.refine);
   EXPECT_EQ(near.summary.refine->verdict, "reached");
   EXPECT_LE(near.summary.refine->accuracy.constraint_norm_reference, 1e-10);
+  // With the final attitude constrained as well the position is one point: there, no warning; 1 mm
+  // beside it, one that names the point.
+  const std::string turned = "rpy_deg: [5, 0, 0]}\n  constrain_attitude: true";
+  EXPECT_TRUE(caseWith(on, turned).case_warnings.empty());
+  const std::vector<std::string> beside = caseWith(on + Vec3<double>(0, 0.001, 0), turned).case_warnings;
+  ASSERT_EQ(beside.size(), 1u);
+  char point[96];
+  std::snprintf(point, sizeof point, "ends at [%.6g, %.6g, %.6g] m", on.x(), on.y(), on.z());
+  EXPECT_NE(beside[0].find(point), std::string::npos) << beside[0];
+  EXPECT_NE(beside[0].find("0.001 m from it: no motion reaches it"), std::string::npos) << beside[0];
 }
 
 TEST(Planning, LockJointsLoadsARobotWithRotorsAndFingers) {

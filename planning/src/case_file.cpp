@@ -965,6 +965,7 @@ class CaseParser {
       throw InputError(path_ + ": " + e.what());
     }
     warnTorqueLimitsAtRest();
+    warnBasePositionOutOfReach();
     tr_->finish();
     eef_->finish();
     top_.finish();
@@ -992,6 +993,45 @@ class CaseParser {
                                    ": no motion can respect it");
         }
     }
+  }
+
+  // A free base keeps the system CoM r_g still, so with q^f given its final position is
+  // p(T) = r_g - R(T) rho_g(q^f) (docs/model.md): on the sphere of radius |rho_g(q^f)| about r_g,
+  // and, with the final attitude constrained too, at one point. A desired position off that set is
+  // one no motion reaches; the plan would only end in its closest approach.
+  void warnBasePositionOutOfReach() {
+    const PlanningProblem& p = *refine_problem_;
+    if (p.mode != BaseMode::Free || !constrain_pos_ || free_end_ || !p.base_desired) return;
+    const auto comInBase = [&](const VecX<double>& q) {
+      KinematicsData data(*robot_);
+      forwardKinematics(*robot_, data, q);
+      computeMomentumMatrices(*robot_, data);
+      return Vec3<double>(data.system_com);
+    };
+    const BasePose<double>& start = p.base_initial;
+    const Vec3<double> rg = start.position + start.attitude.normalized().toRotationMatrix() * comInBase(q0_);
+    const Vec3<double> rho_f = comInBase(qf_);
+    const Vec3<double> desired = p.base_desired->position;
+    char text[320];
+    if (constrain_att_) {
+      const Vec3<double> at = rg - p.base_desired->attitude.normalized().toRotationMatrix() * rho_f;
+      const double off = (desired - at).norm();
+      if (!(off > options_.refine.accuracy_tolerance)) return;
+      std::snprintf(text, sizeof text,
+                    "%s: base.desired.position_m: with q^f given and the final attitude constrained, a free base "
+                    "ends at [%.6g, %.6g, %.6g] m (the system CoM stays put: docs/model.md), %.3g m from it: no "
+                    "motion reaches it",
+                    path_.c_str(), at.x(), at.y(), at.z(), off);
+    } else {
+      const double off = std::abs((desired - rg).norm() - rho_f.norm());
+      if (!(off > options_.refine.accuracy_tolerance)) return;
+      std::snprintf(text, sizeof text,
+                    "%s: base.desired.position_m: with q^f given, a free base ends on the sphere of radius %.6g m "
+                    "about the system CoM [%.6g, %.6g, %.6g] m (which stays put: docs/model.md), %.3g m from it: "
+                    "no motion reaches it",
+                    path_.c_str(), rho_f.norm(), rg.x(), rg.y(), rg.z(), off);
+    }
+    case_warnings_.push_back(text);
   }
 
   const std::string& path_;
