@@ -112,6 +112,17 @@ TEST_F(CliTest, SymlinkedOutIsRefusedAndItsTargetKept) {
   EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
 }
 
+TEST_F(CliTest, QuietPlansStillPrintTheirWarnings) {
+  // --quiet had dropped the warnings with the progress lines: a torque limit no motion can respect
+  // at rest, say, left no trace on the terminal. The paper's URDF warns of three inertias.
+  const std::string c = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case1.yaml").string();
+  const auto r = runAerom("plan " + c + " --out " + (dir_ / "out").string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("link 'link2': inertia breaks the triangle inequality"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("search iteration"), std::string::npos) << r.output;  // and no progress
+}
+
 TEST_F(CliTest, PenaltyWeightNearTheLargestDoubleStillPlans) {
   // w_ee_position 1e308: each fitness is finite, their sum in the convergence log's mean was not.
   const std::string c = (fs::path(AEROM_SOURCE_DIR) / "tests" / "data" / "case-ee-penalty-near-max.yaml").string();

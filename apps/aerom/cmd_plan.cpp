@@ -31,9 +31,9 @@ void planCommand(const PlanArgs& a) {
   ov.algorithm = a.algorithm;  // an empty name is refused by the case parser, like any unknown one
   OutputDir(a.out).check();  // a refused --out is said before the plan, not after it
   PlanningCase c = loadPlanningCase(a.case_path, ov);
-  if (!a.quiet)
-    for (const auto& ws : {&c.robot_warnings, &c.case_warnings})
-      for (const auto& w : *ws) std::cerr << "warning: " << w << "\n";
+  // Warnings whatever --quiet says: a case no motion can respect is worth a line in any log.
+  for (const auto& ws : {&c.robot_warnings, &c.case_warnings})
+    for (const auto& w : *ws) std::cerr << "warning: " << w << "\n";
   const auto t0 = std::chrono::steady_clock::now();
   // Progress on stderr: one rewritten line on a terminal, plain newline-terminated lines otherwise
   // (a log file gets a line every 25 search iterations and every 25 refine evaluations).
@@ -138,7 +138,7 @@ void registerPlanCommands(CLI::App& app) {
   auto* c = app.add_subcommand("plan", "Plan a case: search (HPSO by default), then the constrained refine (NLopt SLSQP); writes DIR atomically");
   c->add_option("case", a.case_path, "case file (YAML, docs/case-files.md)")->required();
   c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv, refine_convergence.csv)")->required();
-  c->add_flag("--quiet", a.quiet, "no progress line");
+  c->add_flag("--quiet", a.quiet, "no progress lines (warnings are still printed)");
   c->add_option("--threads", a.threads, "override search.threads (default: the case's)")
       ->check(CLI::Range(1, kMaxSearchThreads));
   c->add_option("--seed", a.seed, "override search.seed (default: the case's)")->check(CLI::NonNegativeNumber);
