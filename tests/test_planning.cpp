@@ -78,7 +78,7 @@ TEST(Planning, GravityIsAFixedBaseFieldAndItsAbsenceIsWarnedWithTorqueLimits) {
                "torque_max_Nm: [null, 5, null, null, null, null]"),
       "weak.yaml", "/");
   ASSERT_EQ(weak.case_warnings.size(), 2u);
-  EXPECT_NE(weak.case_warnings[0].find("weak.yaml: limits.torque_max_Nm: joint 2 needs "), std::string::npos)
+  EXPECT_NE(weak.case_warnings[0].find("weak.yaml: limits.torque_max_Nm: joint 'joint2' (joint 2) needs "), std::string::npos)
       << weak.case_warnings[0];
   EXPECT_NE(weak.case_warnings[0].find(" N m at rest at q0_deg (the arm's weight, gravity_m_s2), above its limit 5: no "
                                        "motion can respect it"),
@@ -728,6 +728,7 @@ refine: {candidates: 1, late_starts: 0, random_starts: 0}
   ASSERT_EQ(short_case.case_warnings.size(), 1u);
   EXPECT_NE(short_case.case_warnings[0].find("short.yaml: T_s: 0.5 s is shorter than the 1.83333"), std::string::npos)
       << short_case.case_warnings[0];
+  EXPECT_NE(short_case.case_warnings[0].find("needs (joint '"), std::string::npos) << short_case.case_warnings[0];
   const PlanReport r = planCase(short_case);
   EXPECT_FALSE(r.summary.limits.respected);  // as it must be: no plan of 0.5 s can
   EXPECT_EQ(r.summary.toJson()["case_warnings"].size(), 1u);

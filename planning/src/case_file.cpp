@@ -460,8 +460,8 @@ class CaseParser {
       if (T < least * (1 - 1e-12))
         case_warnings_.push_back(path_ + ": T_s: " + formatDouble(T) + " s is shorter than the " + formatDouble(least) +
                                  " s any motion from q0_deg to qf_deg within limits.qdot_max_deg_s and "
-                                 "qddot_max_deg_s2 needs (joint " + std::to_string(joint + 1) +
-                                 ", at rest at both ends): the plan cannot respect the limits");
+                                 "qddot_max_deg_s2 needs (joint '" + robot_->joints[joint].name + "', joint " +
+                                 std::to_string(joint + 1) + ", at rest at both ends): the plan cannot respect the limits");
     }
     problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);
     problem_->mode = mode_ == "free" ? BaseMode::Free : BaseMode::Fixed;
@@ -988,7 +988,8 @@ class CaseParser {
           std::snprintf(numbers, sizeof numbers, "%.6g N m at rest at %s", std::abs(tau[i]), end ? "qf_deg" : "q0_deg");
           char limit[48];
           std::snprintf(limit, sizeof limit, "%.6g", p.limits.torque_max[i]);
-          case_warnings_.push_back(path_ + ": limits.torque_max_Nm: joint " + std::to_string(i + 1) + " needs " + numbers +
+          case_warnings_.push_back(path_ + ": limits.torque_max_Nm: joint '" + robot_->joints[i].name + "' (joint " +
+                                   std::to_string(i + 1) + ") needs " + numbers +
                                    " (the arm's weight, gravity_m_s2), above its limit " + limit +
                                    ": no motion can respect it");
         }
