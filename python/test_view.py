@@ -180,6 +180,14 @@ def test_geometry(work):
         check(False, "a missing mesh file is refused")
     except view.ViewError as e:
         check("tet.stl" in str(e) and "not found" in str(e), f"missing mesh named ({e})")
+    # A package:// mesh the loader found in no ROS_PACKAGE_PATH folder stays its URI (a load warning):
+    # the view names the variable.
+    try:
+        view.shape_mesh(dict(mesh_shape[0], mesh="package://uav_description/meshes/tet.stl"))
+        check(False, "an unresolved package mesh is refused")
+    except view.ViewError as e:
+        check("package://uav_description/meshes/tet.stl: mesh file not found" in str(e) and "ROS_PACKAGE_PATH" in str(e),
+              f"unresolved package named with the variable ({e})")
     # A folder that is not a plan: exit 2, the file named, nothing written.
     empty = os.path.join(work, "empty")
     os.makedirs(empty)

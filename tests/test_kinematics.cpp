@@ -285,7 +285,25 @@ TEST(UrdfLoader, BadVisualsAreRefused) {
   const char* saved = std::getenv("ROS_PACKAGE_PATH");
   const std::string saved_value = saved ? saved : "";
   unsetenv("ROS_PACKAGE_PATH");
-  expectRefused(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH (unset)");
+  // A package found nowhere does not stop the robot loading (planning needs no mesh): a warning names
+  // the variable, the mesh stays its URI for what reads it to refuse, and --strict refuses it here.
+  const auto expectWarned = [&](const std::string& visual, const std::string& fragment) {
+    const LoadedRobot r = loadRobotUrdfString(with_visual(visual), "uav.urdf");
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_NE(r.warnings[0].find("uav.urdf: link 'base': visual: mesh filename 'package://uav_description/meshes/body.stl'"),
+              std::string::npos) << r.warnings[0];
+    EXPECT_NE(r.warnings[0].find(fragment), std::string::npos) << r.warnings[0];
+    EXPECT_EQ(r.visuals[0].mesh, "package://uav_description/meshes/body.stl");
+    RobotLoadOptions strict;
+    strict.strict = true;
+    try {
+      loadRobotUrdfString(with_visual(visual), "uav.urdf", strict);
+      ADD_FAILURE() << "accepted with strict: " << visual;
+    } catch (const RobotLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expectWarned(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH (unset)");
   const std::filesystem::path ws = std::filesystem::temp_directory_path() / ("aerom_pkg_" + std::to_string(::getpid()));
   std::filesystem::create_directories(ws / "src" / "uav_description" / "meshes");
   setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (ws / "src").string()).c_str(), 1);
@@ -295,7 +313,7 @@ TEST(UrdfLoader, BadVisualsAreRefused) {
   EXPECT_EQ(loadRobotUrdfString(with_visual(package_mesh), "uav.urdf").visuals[0].mesh,
             (ws / "src" / "uav_description" / "meshes" / "body.stl").string());
   setenv("ROS_PACKAGE_PATH", (ws / "elsewhere").string().c_str(), 1);
-  expectRefused(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH ('");
+  expectWarned(package_mesh, "package 'uav_description' is in no folder of ROS_PACKAGE_PATH ('");
   expectRefused(R"(<visual><geometry><mesh filename="package://uav_description"/></geometry></visual>)",
                 "expected package://PACKAGE/PATH");
   std::filesystem::remove_all(ws);

@@ -614,6 +614,46 @@ cost: {gamma1: 1, gamma2: 0}
   EXPECT_NE(beside[0].find("0.001 m from it: no motion reaches it"), std::string::npos) << beside[0];
 }
 
+TEST(Planning, AMeshInAnUnresolvedPackageStopsOnlyWhatNeedsIt) {
+  // A URDF from a ROS package, its meshes not on ROS_PACKAGE_PATH, had been refused when it loaded,
+  // though a plan needs masses and joints only. Now it loads with a warning; a case with collision
+  // constraints, which needs the mesh, is refused naming it and the variable.
+  const fs::path dir = fs::temp_directory_path() / ("aerom_planning_package_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(test::sourcePath("tests/data/hex3.urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  urdf = replaced(urdf, "<link name=\"l3\">",
+                  "<link name=\"l3\"><collision><geometry><mesh filename=\"package://hex3_description/l3.stl\"/>"
+                  "</geometry></collision>");
+  std::ofstream(dir / "hex3-pkg.urdf") << urdf;
+  const char* saved = std::getenv("ROS_PACKAGE_PATH");
+  const std::string saved_value = saved ? saved : "";
+  unsetenv("ROS_PACKAGE_PATH");
+  const std::string plain = "robot: " + (dir / "hex3-pkg.urdf").string() + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 4
+limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200}
+trajectory: {formulation: general, degree: 8}
+)";
+  const PlanningCase c = parsePlanningCase(plain, "pkg.yaml", "/");
+  ASSERT_EQ(c.robot_warnings.size(), 1u);
+  EXPECT_NE(c.robot_warnings[0].find("package 'hex3_description' is in no folder of ROS_PACKAGE_PATH (unset)"),
+            std::string::npos) << c.robot_warnings[0];
+  try {
+    parsePlanningCase(plain + "constraints: {collision: {margin_m: 0.01}}\n", "pkg.yaml", "/");
+    ADD_FAILURE() << "a collision case without its mesh was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("pkg.yaml: robot: collision geometry: collision shape 'l3:mesh#0': mesh "
+                        "'package://hex3_description/l3.stl'"), std::string::npos) << what;
+    EXPECT_NE(what.find("is in no folder of ROS_PACKAGE_PATH (unset)"), std::string::npos) << what;
+  }
+  if (saved) setenv("ROS_PACKAGE_PATH", saved_value.c_str(), 1); else unsetenv("ROS_PACKAGE_PATH");
+  fs::remove_all(dir);
+}
+
 TEST(Planning, LockJointsLoadsARobotWithRotorsAndFingers) {
   const std::string text = "robot: " + test::sourcePath("tests/data/quad_rotors_gripper.urdf") + R"(
 lock_joints: [rotor_0_joint, rotor_1_joint, rotor_2_joint, rotor_3_joint, finger_left_joint, finger_right_joint]

@@ -356,6 +356,7 @@ class Builder {
     checkScale(out.model);
     out.visuals = withStandIns(out.model, withCollisionShapesDrawn(out.model, std::move(out.visuals), out.collisions));
     out.collisions = withStandIns(out.model, std::move(out.collisions), /*base_box=*/false);
+    out.warnings.insert(out.warnings.end(), unresolved_meshes_.begin(), unresolved_meshes_.end());
     return out;
   }
 
@@ -561,9 +562,16 @@ class Builder {
       std::error_code ec;
       if (std::filesystem::is_directory(folder, ec)) return (folder / inside).lexically_normal().string();
     }
-    fail(where, "mesh filename '" + uri + "': package '" + package + "' is in no folder of ROS_PACKAGE_PATH (" +
-                    (env ? "'" + search + "'" : std::string("unset")) +
-                    "): set it to the folder holding the package, or give the mesh as a file path");
+    // Not an error: the model (masses, joints) does not need the mesh. It is kept as the URI, which
+    // no reader opens, so what does need it says so when it reads it (the distance checks of a case
+    // with constraints.collision, the 3D views); until then this warning says why.
+    const std::string msg = where + ": mesh filename '" + uri + "': package '" + package +
+                            "' is in no folder of ROS_PACKAGE_PATH (" + (env ? "'" + search + "'" : std::string("unset")) +
+                            "): set it to the folder holding the package, or give the mesh as a file path; "
+                            "the mesh is not read (a plan with collision constraints or a 3D view needs it)";
+    if (opt_.strict) throw RobotLoadError(src_ + ": " + msg + " (--strict)");
+    unresolved_meshes_.push_back(src_ + ": " + msg);
+    return uri;
   }
 
   bool locked(const std::string& joint) const { return locked_.count(joint) > 0; }
@@ -607,6 +615,7 @@ class Builder {
 
   std::string src_;
   RobotLoadOptions opt_;
+  mutable std::vector<std::string> unresolved_meshes_;  // warnings: package:// meshes found in no package folder
   std::set<std::string> locked_;  // opt_.locked_joints, checked
 };
 

@@ -607,7 +607,20 @@ class CaseParser {
     try {
       model = std::make_unique<CollisionModel>(*robot_, collision_shapes_, obstacles);
     } catch (const std::invalid_argument& e) {
-      top_.fail("robot", std::string("collision geometry: ") + e.what());
+      // The loader's warning about a package:// mesh it could not resolve says why the file is
+      // not there; the case's error is the first the user sees of it.
+      const std::string what = e.what();
+      std::string why;
+      for (const std::string& w : robot_warnings_) {
+        const std::string key = "mesh filename '";
+        const size_t at = w.find(key), end = at == std::string::npos ? at : w.find('\'', at + key.size());
+        if (end == std::string::npos || w.find("ROS_PACKAGE_PATH") == std::string::npos) continue;
+        if (what.find("'" + w.substr(at + key.size(), end - at - key.size()) + "'") != std::string::npos) {
+          why = " (" + w + ")";
+          break;
+        }
+      }
+      top_.fail("robot", "collision geometry: " + what + why);
     }
     nlohmann::json ignore_echo = nlohmann::json::array();
     const std::set<std::pair<int, int>> ignored_bodies = readIgnoredBodies(c, ignore_echo);

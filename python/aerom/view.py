@@ -95,7 +95,10 @@ def _read_mesh(path, scale):
     # The C++ reader (collision.hpp readMeshTriangles, Assimp): what the distance checks hull, any
     # format Assimp reads (STL, OBJ, COLLADA with its unit and without its up-axis turn, as ROS).
     if not os.path.isfile(path):
-        raise ViewError(f"{path}: mesh file not found (a mesh of the robot)")
+        # A package:// URI is what the loader kept of a package it found in no ROS_PACKAGE_PATH folder.
+        why = ("; its package is in no folder of ROS_PACKAGE_PATH: set it to the folder holding the package"
+               if path.startswith("package://") else "")
+        raise ViewError(f"{path}: mesh file not found (a mesh of the robot{why})")
     try:
         triangles = _core.mesh_triangles(path, [float(s) for s in scale])
     except ValueError as e:

@@ -36,10 +36,12 @@
 //    not positive definite, a zero joint axis, a joint's velocity or effort limit negative or not
 //    finite (both are kept: RevoluteJoint::velocity_limit, effort_limit), a visual size that is not finite and > 0, a colour
 //    outside [0, 1], a mesh given by a URI other than file:// or package:// (resolved through
-//    ROS_PACKAGE_PATH: each entry the package's folder or one holding it), or a package found in none;
+//    ROS_PACKAGE_PATH: each entry the package's folder or one holding it);
 //  - warnings (errors with LoadOptions::strict): principal moments that break the triangle
 //    inequality (I1 + I2 >= I3), which no rigid body has (the paper's links 2, 4 and 5 do); a
-//    massless moving link; a floating joint from a bare root, dropped.
+//    massless moving link; a floating joint from a bare root, dropped; a package:// mesh whose
+//    package is in no folder of ROS_PACKAGE_PATH (kept as its URI: the model does not need it, and
+//    what reads it, the distance checks or the 3D views, fails there naming it, as for a missing file).
 #pragma once
 
 #include <stdexcept>
