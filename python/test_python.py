@@ -342,7 +342,9 @@ if aerom_exe:
                                          base_position_m=traj["base_initial"]["position_m"],
                                          base_rpy_deg=traj["base_initial"]["rpy_deg"])
             check(np.array_equal(sens["jacobian"], explicit["jacobian"]) and np.array_equal(sens["values"], explicit["values"]),
-                  f"{name}: sensitivity(trajectory=) is the explicit call")
+                  f"{name}: sensitivity(trajectory=) is the explicit call "
+                  f"({np.abs(sens['jacobian'] - explicit['jacobian']).max():.3g}, {np.abs(sens['values'] - explicit['values']).max():.3g}; "
+                  f"{traj['base_initial']}, {traj['mode']})")
             if traj["mode"] == "fixed":
                 check(not sens["jacobian"].any(), f"{name}: a held base's sensitivities are all zero")
             else:

@@ -515,6 +515,28 @@ TEST_F(CliTest, SensitivityWritesLabelledMatrixAndFiniteDifferenceCheck) {
   EXPECT_TRUE(s["check_passed"].get<bool>());
 }
 
+TEST_F(CliTest, SensitivitiesDoNotDependOnWhatTheHeapHeld) {
+  // CVODES' quadrature sensitivities under Adams (SUNDIALS 6.4) took a history column that was never
+  // set after an order change: dGamma_1/dp was whatever the heap held, and with glibc filling each
+  // allocation with a byte pattern (MALLOC_PERTURB_) every solve failed its error test at t ~ 0.01 s.
+  // Gamma_1 is now a state of the ODE; the results must be the same bytes whatever the fill.
+  const std::string traj = test::sourcePath("examples/trajectories/case2_quintic.json");
+  for (const std::string wrt : {"control-points", "inertia"}) {
+    const auto run = [&](const std::string& name, const char* perturb) {
+      if (perturb) setenv("MALLOC_PERTURB_", perturb, 1);
+      const auto r = runAerom("sensitivity --robot " + kRobot + " --trajectory " + traj + " --wrt " + wrt + " --out " +
+                              (dir_ / name).string());
+      unsetenv("MALLOC_PERTURB_");
+      EXPECT_EQ(r.exit_code, 0) << wrt << " " << (perturb ? perturb : "-") << ": " << r.output;
+      return read(dir_ / name / "sensitivity.csv");
+    };
+    const std::string plain = run(wrt + "-plain", nullptr);
+    ASSERT_FALSE(plain.empty());
+    EXPECT_EQ(run(wrt + "-165", "165"), plain) << wrt;
+    EXPECT_EQ(run(wrt + "-1", "1"), plain) << wrt;
+  }
+}
+
 TEST_F(CliTest, SensitivityCheckBelowMinDigitsFailsLoudly) {
   // Mass ratios of 1e22 (tests/data/extreme_mass_ratio.urdf): CVODES and the differences part
   // ways. The check says so with a non-zero exit, naming the worst entry; the files stay for

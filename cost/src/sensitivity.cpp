@@ -4,6 +4,7 @@
 #include "aerom/integrators/cvode_support.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "aerom/cost.hpp"
@@ -27,6 +28,13 @@ S gamma1Integrand(const S* y, const SensitivityRequest& r) {
   const Eigen::Matrix<S, 6, 1> e =
       detail::poseError(x, r.reference.position, r.reference.attitude.normalized().toRotationMatrix());
   return weightedNorm(e.data(), r.M1.data(), 6, r.norm == NormKind::Paper ? NormKind::Smooth : r.norm, r.smooth_eps);
+}
+
+// dg/d(pose) at the pose y.
+Eigen::Matrix<double, 7, 1> gamma1Gradient(const double* y, const SensitivityRequest& r) {
+  StateJet yj[7];
+  for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
+  return gamma1Integrand(yj, r).v;
 }
 
 struct Principal {
@@ -137,6 +145,23 @@ class SensitivityProblem {
     detail::poseRhs<double, TwistInJet>(y, wj, vj, gj);
     for (int r = 0; r < 7; ++r) Jw.row(r) = gj[r].v.transpose();
   }
+  // The Jacobians and dg/d(pose) at (t, y), kept for the next call at the same point: CVODES asks
+  // for each parameter's sensitivity right-hand side in turn at one (t, y).
+  struct Linearization {
+    Eigen::Matrix<double, 7, 7> Jy;
+    Eigen::Matrix<double, 7, 6> Jw;
+    Eigen::Matrix<double, 7, 1> dg;
+  };
+  const Linearization& linearizationAt(double t, const double* y) {
+    if (!(lin_valid_ && t == lin_t_ && std::equal(y, y + 7, lin_y_))) {
+      jacobians(t, y, lin_.Jy, lin_.Jw);
+      lin_.dg = gamma1Gradient(y, req_);
+      lin_t_ = t;
+      std::copy(y, y + 7, lin_y_);
+      lin_valid_ = true;
+    }
+    return lin_;
+  }
   const Eigen::MatrixXd& dtwist() const { return dtwist_; }
   const SensitivityRequest& request() const { return req_; }
 
@@ -155,48 +180,43 @@ class SensitivityProblem {
   double cached_t_ = std::nan("");
   BaseTwist<double> twist_;
   Eigen::MatrixXd dtwist_;
+  Linearization lin_;
+  double lin_t_ = 0, lin_y_[7] = {};
+  bool lin_valid_ = false;
 };
 
+// The CVODES state: the pose (7) and Gamma_1's running integral (the 8th entry, kGamma1), whose
+// derivative g(pose) depends on the pose alone. Gamma_1 is a state, not a CVODES quadrature, so
+// that its sensitivities are the state's: CVODES' quadrature sensitivities are wrong under Adams
+// in SUNDIALS 6.4 (cvode_support.hpp, CvodeSolver::sensitivities).
+constexpr int kGamma1 = 7, kStates = 8;
+
 int cvF(sunrealtype t, N_Vector y, N_Vector ydot, void* u) {
-  static_cast<SensitivityProblem*>(u)->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  auto* p = static_cast<SensitivityProblem*>(u);
+  const double* yv = N_VGetArrayPointer(y);
+  double* f = N_VGetArrayPointer(ydot);
+  p->f(t, yv, f);
+  f[kGamma1] = gamma1Integrand(yv, p->request());
   return 0;
 }
 
+// d(ydot)/dy: the pose block, and Gamma_1's row dg/d(pose); nothing depends on Gamma_1 itself.
 int cvJ(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* u, N_Vector, N_Vector, N_Vector) {
-  Eigen::Matrix<double, 7, 7> Jy;
-  Eigen::Matrix<double, 7, 6> Jw;
-  static_cast<SensitivityProblem*>(u)->jacobians(t, N_VGetArrayPointer(y), Jy, Jw);
-  for (int r = 0; r < 7; ++r)
-    for (int c = 0; c < 7; ++c) SM_ELEMENT_D(J, r, c) = Jy(r, c);
+  const auto& L = static_cast<SensitivityProblem*>(u)->linearizationAt(t, N_VGetArrayPointer(y));
+  for (int r = 0; r < kStates; ++r)
+    for (int c = 0; c < kStates; ++c)
+      SM_ELEMENT_D(J, r, c) = c == kGamma1 ? 0.0 : r == kGamma1 ? L.dg[c] : L.Jy(r, c);
   return 0;
 }
 
 int cvFS(int, sunrealtype t, N_Vector y, N_Vector, int is, N_Vector yS, N_Vector ySdot, void* u, N_Vector, N_Vector) {
   auto* p = static_cast<SensitivityProblem*>(u);
-  Eigen::Matrix<double, 7, 7> Jy;
-  Eigen::Matrix<double, 7, 6> Jw;
-  p->jacobians(t, N_VGetArrayPointer(y), Jy, Jw);
-  const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(yS));
-  Eigen::Map<Eigen::Matrix<double, 7, 1>> sd(N_VGetArrayPointer(ySdot));
-  sd = Jy * s + Jw * p->dtwist().col(is);
-  return 0;
-}
-
-int cvQ(sunrealtype, N_Vector y, N_Vector q, void* u) {
-  N_VGetArrayPointer(q)[0] = gamma1Integrand(N_VGetArrayPointer(y), static_cast<SensitivityProblem*>(u)->request());
-  return 0;
-}
-
-int cvQS(int Ns, sunrealtype, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQS, void* u, N_Vector, N_Vector) {
-  auto* p = static_cast<SensitivityProblem*>(u);
-  const double* yv = N_VGetArrayPointer(y);
-  StateJet yj[7];
-  for (int i = 0; i < 7; ++i) yj[i] = StateJet(yv[i], i);
-  const StateJet g = gamma1Integrand(yj, p->request());
-  for (int k = 0; k < Ns; ++k) {
-    const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(yS[k]));
-    N_VGetArrayPointer(yQS[k])[0] = g.v.dot(s);
-  }
+  const auto& L = p->linearizationAt(t, N_VGetArrayPointer(y));
+  const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(yS));  // the pose's part
+  double* sd = N_VGetArrayPointer(ySdot);
+  Eigen::Map<Eigen::Matrix<double, 7, 1>> pose_rate(sd);
+  pose_rate = L.Jy * s + L.Jw * p->dtwist().col(is);
+  sd[kGamma1] = L.dg.dot(s);
   return 0;
 }
 
@@ -207,17 +227,15 @@ SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>&
   if (r.cvode.kind != IntegratorKind::CvodeAdams && r.cvode.kind != IntegratorKind::CvodeBdf)
     throw IntegrationError("sensitivities: need cvode-adams or cvode-bdf");
   SensitivityProblem prob(model, traj, r, sensitivities);
-  detail::CvodeSolver cv(r.initial, "CVODES");
+  detail::CvodeSolver cv(r.initial, "CVODES", kStates - 7);
   const double T = traj.duration();
   cv.create(r.cvode.kind, cvF, &prob, r.cvode.rtol, r.cvode.atol, r.cvode.max_steps, T);
   cv.denseNewton(cvJ);
-  cv.quadratures(cvQ, 1, r.cvode.rtol, r.cvode.atol);
   const int Ns = prob.parameters();
-  if (sensitivities) cv.sensitivities(Ns, cvFS, cvQS);
+  if (sensitivities) cv.sensitivities(Ns, cvFS);
   auto check = [&](int flag, const char* what) { cv.check(flag, what); };
   double t = 0;
   check(CVode(cv.mem(), T, cv.y(), &t, CV_NORMAL), "solve");
-  check(CVodeGetQuad(cv.mem(), &t, cv.quadratureVector()), "GetQuad");
   const double* y = N_VGetArrayPointer(cv.y());
 
   SensitivityResult out;
@@ -231,18 +249,18 @@ SensitivityResult solve(const RobotModel& model, const BezierTrajectory<double>&
     out.values[i] = y[4 + i];
     out.values[3 + i] = rv[i].a;
   }
-  out.values[6] = N_VGetArrayPointer(cv.quadratureVector())[0];
+  out.values[6] = y[kGamma1];
   if (sensitivities) {
     check(CVodeGetSens(cv.mem(), &t, cv.sensitivityVectors()), "GetSens");
-    check(CVodeGetQuadSens(cv.mem(), &t, cv.quadratureSensitivityVectors()), "GetQuadSens");
     out.jacobian.resize(7, Ns);
     for (int k = 0; k < Ns; ++k) {
-      const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(N_VGetArrayPointer(cv.sensitivityVectors()[k]));
+      const double* sk = N_VGetArrayPointer(cv.sensitivityVectors()[k]);
+      const Eigen::Map<const Eigen::Matrix<double, 7, 1>> s(sk);
       for (int i = 0; i < 3; ++i) {
         out.jacobian(i, k) = s[4 + i];
         out.jacobian(3 + i, k) = rv[i].v.dot(s);
       }
-      out.jacobian(6, k) = N_VGetArrayPointer(cv.quadratureSensitivityVectors()[k])[0];
+      out.jacobian(6, k) = sk[kGamma1];
     }
   }
   const int n = model.nq();

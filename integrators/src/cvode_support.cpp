@@ -45,9 +45,12 @@ void CvodeSolver::check(int flag, const char* what) const {
     throw IntegrationError(label_ + " " + what + " failed: " + (error_.empty() ? flagName(flag) : error_));
 }
 
-CvodeSolver::CvodeSolver(const BasePose<double>& initial, std::string label) : label_(std::move(label)) {
+CvodeSolver::CvodeSolver(const BasePose<double>& initial, std::string label, int extra_states)
+    : label_(std::move(label)), size_(7 + extra_states) {
+  if (extra_states < 0) throw IntegrationError(label_ + ": extra_states must be >= 0");
   if (SUNContext_Create(nullptr, &ctx_) != 0) throw IntegrationError(label_ + " SUNContext_Create failed");
-  y_ = checked(N_VNew_Serial(7, ctx_), "N_VNew_Serial");
+  y_ = checked(N_VNew_Serial(size_, ctx_), "N_VNew_Serial");
+  N_VConst(0.0, y_);
   packPose(initial, N_VGetArrayPointer(y_));
 }
 
@@ -57,7 +60,6 @@ CvodeSolver::~CvodeSolver() {
   if (LS_) SUNLinSolFree(LS_);
   if (A_) SUNMatDestroy(A_);
   if (yS_) N_VDestroyVectorArray(yS_, ns_);
-  if (yQS_) N_VDestroyVectorArray(yQS_, ns_);
   if (work_) N_VDestroy(work_);
   if (yQ_) N_VDestroy(yQ_);
   if (y_) N_VDestroy(y_);
@@ -80,7 +82,7 @@ void CvodeSolver::create(IntegratorKind kind, CVRhsFn rhs, void* user_data, doub
 }
 
 void CvodeSolver::denseNewton(CVLsJacFn jacobian) {
-  A_ = checked(SUNDenseMatrix(7, 7, ctx_), "SUNDenseMatrix");
+  A_ = checked(SUNDenseMatrix(size_, size_, ctx_), "SUNDenseMatrix");
   LS_ = checked(SUNLinSol_Dense(y_, A_, ctx_), "SUNLinSol_Dense");
   check(CVodeSetLinearSolver(mem_, LS_, A_), "SetLinearSolver");
   check(CVodeSetJacFn(mem_, jacobian), "SetJacFn");
@@ -99,19 +101,13 @@ void CvodeSolver::quadratures(CVQuadRhsFn rhs, int count, double rtol, double at
   check(CVodeSetQuadErrCon(mem_, SUNTRUE), "SetQuadErrCon");
 }
 
-void CvodeSolver::sensitivities(int count, CVSensRhs1Fn rhs, CVQuadSensRhsFn quad_rhs) {
-  if (!yQ_) throw IntegrationError(label_ + ": sensitivities of quadratures need quadratures() first");
+void CvodeSolver::sensitivities(int count, CVSensRhs1Fn rhs) {
   ns_ = count;
   yS_ = checked(N_VCloneVectorArray(count, y_), "N_VCloneVectorArray");
   for (int k = 0; k < count; ++k) N_VConst(0.0, yS_[k]);
   check(CVodeSensInit1(mem_, count, CV_STAGGERED, rhs, yS_), "SensInit1");
   check(CVodeSensEEtolerances(mem_), "SensEEtolerances");
   check(CVodeSetSensErrCon(mem_, SUNTRUE), "SetSensErrCon");
-  yQS_ = checked(N_VCloneVectorArray(count, yQ_), "N_VCloneVectorArray (quadratures)");
-  for (int k = 0; k < count; ++k) N_VConst(0.0, yQS_[k]);
-  check(CVodeQuadSensInit(mem_, quad_rhs, yQS_), "QuadSensInit");
-  check(CVodeQuadSensEEtolerances(mem_), "QuadSensEEtolerances");
-  check(CVodeSetQuadSensErrCon(mem_, SUNTRUE), "SetQuadSensErrCon");
 }
 
 N_Vector CvodeSolver::workVector(int size) {

@@ -1,10 +1,12 @@
 // aerom/cost/sensitivity.hpp: CVODES forward sensitivities of the base-pose ODE and of Gamma_1.
 //
 // For parameters p (the Bezier control points P_ij, or each body's mass and principal moments of
-// inertia), CVODES integrates with the state y = (quaternion, position) of base_pose.hpp
+// inertia), CVODES integrates the state y = (quaternion, position) of base_pose.hpp with Gamma_1
+// appended, Gamma_1' = g(y), and
 //     s_k' = (df/dy) s_k + df/dp_k,        s_k(0) = 0            (CVodeSensInit1, staggered)
-//     d/dt dGamma_1/dp_k = (dg/dy) s_k                             (CVodeQuadSensInit)
-// with g the Gamma_1 integrand in a differentiable norm (the paper norm has no derivative at zero
+//     d/dt dGamma_1/dp_k = (dg/dy) s_k                             (the appended state's row)
+// (Gamma_1 is a state, not a CVODES quadrature: SUNDIALS 6.4's quadrature sensitivities are wrong
+// under Adams, aerom/integrators/cvode_support.hpp) with g the Gamma_1 integrand in a differentiable norm (the paper norm has no derivative at zero
 // deviation): squared ||M1 e||^2 (default; polynomial in e, the refine step's form) or smooth
 // sqrt(||M1 e||^2 + eps^2) (whose derivative turns over within |M1 e| ~ eps, near t = 0). df/dy and dg/dy come from automatic differentiation of the
 // right-hand side (ceres::Jet); df/dp = (df/dtwist)(dtwist/dp), with dtwist/dp from Jets through
@@ -56,8 +58,8 @@ struct SensitivityResult {
 SensitivityResult cvodesSensitivities(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                       const SensitivityRequest& request);
 
-/// The same outputs without sensitivities (a plain CVODE solve with the Gamma_1 quadrature), for
-/// finite differences and timing.
+/// The same outputs without sensitivities (a plain CVODE solve of the same state, Gamma_1
+/// appended), for finite differences and timing.
 Eigen::VectorXd sensitivityOutputs(const RobotModel& model, const BezierTrajectory<double>& trajectory,
                                    const SensitivityRequest& request);
 
