@@ -7,7 +7,11 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
 build="${AEROM_BUILD_DIR:-$root/build}"
-(cd "$build" && ctest --output-on-failure -j "${AEROM_JOBS:-$(nproc)}")
+# MALLOC_PERTURB_: glibc fills every allocation with a byte pattern (and freed memory with another),
+# so a result that reads memory nobody wrote fails here rather than now and then. AddressSanitizer,
+# below, does not look for such reads; this found SUNDIALS 6.4's unset quadrature-sensitivity history
+# under Adams (integrators/include/aerom/integrators/cvode_support.hpp).
+(cd "$build" && MALLOC_PERTURB_=165 ctest --output-on-failure -j "${AEROM_JOBS:-$(nproc)}")
 if [ "${AEROM_SANITIZERS:-1}" != "0" ]; then
   "$root/scripts/test-sanitizers.sh"
 fi
