@@ -1026,26 +1026,24 @@ class CaseParser {
     const Vec3<double> rg = start.position + start.attitude.normalized().toRotationMatrix() * comInBase(q0_);
     const Vec3<double> rho_f = comInBase(qf_);
     const Vec3<double> desired = p.base_desired->position;
-    char text[320];
+    char numbers[192];  // the numbers alone: the path, of any length, is joined as a string
+    std::string what;
     if (constrain_att_) {
       const Vec3<double> at = rg - p.base_desired->attitude.normalized().toRotationMatrix() * rho_f;
       const double off = (desired - at).norm();
       if (!(off > options_.refine.accuracy_tolerance)) return;
-      std::snprintf(text, sizeof text,
-                    "%s: base.desired.position_m: with q^f given and the final attitude constrained, a free base "
-                    "ends at [%.6g, %.6g, %.6g] m (the system CoM stays put: docs/model.md), %.3g m from it: no "
-                    "motion reaches it",
-                    path_.c_str(), at.x(), at.y(), at.z(), off);
+      std::snprintf(numbers, sizeof numbers, "[%.6g, %.6g, %.6g] m (the system CoM stays put: docs/model.md), %.3g m",
+                    at.x(), at.y(), at.z(), off);
+      what = "with q^f given and the final attitude constrained, a free base ends at " + std::string(numbers);
     } else {
       const double off = std::abs((desired - rg).norm() - rho_f.norm());
       if (!(off > options_.refine.accuracy_tolerance)) return;
-      std::snprintf(text, sizeof text,
-                    "%s: base.desired.position_m: with q^f given, a free base ends on the sphere of radius %.6g m "
-                    "about the system CoM [%.6g, %.6g, %.6g] m (which stays put: docs/model.md), %.3g m from it: "
-                    "no motion reaches it",
-                    path_.c_str(), rho_f.norm(), rg.x(), rg.y(), rg.z(), off);
+      std::snprintf(numbers, sizeof numbers,
+                    "%.6g m about the system CoM [%.6g, %.6g, %.6g] m (which stays put: docs/model.md), %.3g m",
+                    rho_f.norm(), rg.x(), rg.y(), rg.z(), off);
+      what = "with q^f given, a free base ends on the sphere of radius " + std::string(numbers);
     }
-    case_warnings_.push_back(text);
+    case_warnings_.push_back(path_ + ": base.desired.position_m: " + what + " from it: no motion reaches it");
   }
 
   const std::string& path_;
