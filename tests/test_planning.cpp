@@ -654,6 +654,39 @@ trajectory: {formulation: general, degree: 8}
   fs::remove_all(dir);
 }
 
+TEST(Planning, ALostContinuationFallsBackToAProjection) {
+  // The accuracy check continues the best plan at doubled steps. Here (a 10 deg re-orientation of
+  // tests/data/hexa_arm4.urdf at degree 16, the straight line alone) SLSQP's continuation at 96
+  // steps ended off h = 0, and the plan stayed at 48 steps, 1.5e-10 rad from the target by CVODE
+  // against the 1e-10 of "reached": "not reached by the reference integration". The plan the
+  // continuation started from misses h = 0 at 96 steps by the discretizations' difference alone; a
+  // Gauss-Newton projection there meets it within the limits, and the check goes on from it.
+  const std::string text = "robot: " + test::sourcePath("tests/data/hexa_arm4.urdf") + R"(
+mode: free
+q0_deg: [0, 20, -30, 10]
+qf_deg: [60, -40, 60, -90]
+T_s: 100000
+base:
+  desired: {rpy_deg: [0, 0, 10]}
+  reference: desired
+  constrain_attitude: true
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
+trajectory: {formulation: general, degree: 16}
+refine: {candidates: 0, late_starts: 0, random_starts: 0}
+)";
+  const PlanningCase c = parsePlanningCase(text, "arm4.yaml", "/");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  const RefineReport& refine = *r.summary.refine;
+  EXPECT_NE(refine.best.status.find("(infeasible), then the plan before it PROJECTED at"), std::string::npos)
+      << refine.best.status;
+  EXPECT_EQ(refine.verdict, "reached") << refine.best.status;
+  EXPECT_TRUE(refine.accuracy.passed);
+  EXPECT_LE(refine.accuracy.constraint_norm_reference, c.options.refine.accuracy_tolerance);
+  EXPECT_LE(r.summary.base_final_to_desired->attitude_error_deg, 1e-8);
+  EXPECT_TRUE(r.summary.limits.respected);
+}
+
 TEST(Planning, LockJointsLoadsARobotWithRotorsAndFingers) {
   const std::string text = "robot: " + test::sourcePath("tests/data/quad_rotors_gripper.urdf") + R"(
 lock_joints: [rotor_0_joint, rotor_1_joint, rotor_2_joint, rotor_3_joint, finger_left_joint, finger_right_joint]

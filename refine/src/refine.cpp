@@ -767,9 +767,22 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     c.status = status + ", then " + c.status + " at " + std::to_string(next_steps) + " steps";
     if (refine_windows) c.status += ", " + std::to_string(next_windows) + " windows";
     measure(current, fitness, current_options, c);
-    // A continuation that lost feasibility (SLSQP stalled on the finer rows) keeps the plan it
-    // started from, measured as it is.
-    if (best.feasible && !c.feasible) return a;
+    if (best.feasible && !c.feasible) {
+      // The continuation lost feasibility (SLSQP stalled on the finer discretization or rows). The
+      // plan it started from misses h = 0 there by the discretizations' difference alone: a
+      // Gauss-Newton projection (x moves by O(|h|)) is kept where it meets h = 0 within the exact
+      // limits and path rows; else that plan stays, measured as it is.
+      RefinedCandidate projected = best;
+      projected.history = c.history;  // the continuation's evaluations happened
+      projected.evaluations = 0;
+      projectOntoConstraints(current, current_options, box, projected);
+      const int projection_evaluations = projected.evaluations;
+      measure(current, fitness, current_options, projected);
+      if (!projected.feasible) return a;
+      projected.evaluations = c.evaluations + projection_evaluations;
+      projected.status = c.status + " (infeasible), then the plan before it PROJECTED at " + std::to_string(next_steps) + " steps";
+      c = std::move(projected);
+    }
     best = std::move(c);
   }
 }
