@@ -9,7 +9,10 @@
 # the collision accuracy check's plan, twice as long as the example's (4.6 s against 2.3 s without
 # sanitizers), goes with it: its rows are those tests', its continuation the other accuracy-check
 # tests'), and independent_physics (39 s: three plans and six simulations by the CLI, whose code the
-# others run; what it checks, the physics of the written files, does not depend on the build).
+# others run; what it checks, the physics of the written files, does not depend on the build), and
+# CliTest.SensitivitiesDoNotDependOnWhatTheHeapHeld (240 s: six sensitivity runs; what it varies,
+# glibc's MALLOC_PERTURB_ fill, ASan's own allocator ignores, so there it repeats one solve six
+# times; the sensitivity code runs under the sanitizers in the other CliTest.Sensitivity... tests).
 #   scripts/test-sanitizers.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -21,7 +24,7 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|Planning.Collision(ExampleKeepsItsMarginAtDenseSampling|AccuracyCheckRefinesTheWindowsUntilTheDenseCheckHolds)|plot_case|independent_physics"
+slow="Planning.EndEffectorTarget(IsMet|OutOfReach)|Planning.Collision(ExampleKeepsItsMarginAtDenseSampling|AccuracyCheckRefinesTheWindowsUntilTheDenseCheckHolds)|plot_case|independent_physics|CliTest.SensitivitiesDoNotDependOnWhatTheHeapHeld"
 ctest --output-on-failure -j "$jobs" -E "python_|install_consumer|$slow"
 # The Python module is instrumented, the interpreter is not: the ASan runtime is preloaded (it has
 # to come first), Python's own allocator is set aside so ASan sees every allocation, and leak
