@@ -129,22 +129,6 @@ class SensitivityProblem {
     twistAt(t);
     detail::poseRhs<double, double>(y, twist_.angular, twist_.linear, ydot);
   }
-  // Jacobians at (t, y): J_y (7x7) and J_twist (7x6).
-  void jacobians(double t, const double* y, Eigen::Matrix<double, 7, 7>& Jy, Eigen::Matrix<double, 7, 6>& Jw) {
-    twistAt(t);
-    StateJet yj[7], fj[7];
-    for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
-    detail::poseRhs<StateJet, double>(yj, twist_.angular, twist_.linear, fj);
-    for (int r = 0; r < 7; ++r) Jy.row(r) = fj[r].v.transpose();
-    Vec3<TwistInJet> wj, vj;
-    for (int i = 0; i < 3; ++i) {
-      wj[i] = TwistInJet(twist_.angular[i], i);
-      vj[i] = TwistInJet(twist_.linear[i], 3 + i);
-    }
-    TwistInJet gj[7];
-    detail::poseRhs<double, TwistInJet>(y, wj, vj, gj);
-    for (int r = 0; r < 7; ++r) Jw.row(r) = gj[r].v.transpose();
-  }
   // The Jacobians and dg/d(pose) at (t, y), kept for the next call at the same point: CVODES asks
   // for each parameter's sensitivity right-hand side in turn at one (t, y).
   struct Linearization {
@@ -166,6 +150,23 @@ class SensitivityProblem {
   const SensitivityRequest& request() const { return req_; }
 
  private:
+  // Jacobians at (t, y): J_y (7x7) and J_twist (7x6).
+  void jacobians(double t, const double* y, Eigen::Matrix<double, 7, 7>& Jy, Eigen::Matrix<double, 7, 6>& Jw) {
+    twistAt(t);
+    StateJet yj[7], fj[7];
+    for (int i = 0; i < 7; ++i) yj[i] = StateJet(y[i], i);
+    detail::poseRhs<StateJet, double>(yj, twist_.angular, twist_.linear, fj);
+    for (int r = 0; r < 7; ++r) Jy.row(r) = fj[r].v.transpose();
+    Vec3<TwistInJet> wj, vj;
+    for (int i = 0; i < 3; ++i) {
+      wj[i] = TwistInJet(twist_.angular[i], i);
+      vj[i] = TwistInJet(twist_.linear[i], 3 + i);
+    }
+    TwistInJet gj[7];
+    detail::poseRhs<double, TwistInJet>(y, wj, vj, gj);
+    for (int r = 0; r < 7; ++r) Jw.row(r) = gj[r].v.transpose();
+  }
+
   const RobotModel& model_;
   const BezierTrajectory<double>& traj_;
   const SensitivityRequest& req_;

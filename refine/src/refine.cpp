@@ -771,7 +771,9 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
       // The continuation lost feasibility (SLSQP stalled on the finer discretization or rows). The
       // plan it started from misses h = 0 there by the discretizations' difference alone: a
       // Gauss-Newton projection (x moves by O(|h|)) is kept where it meets h = 0 within the exact
-      // limits and path rows; else that plan stays, measured as it is.
+      // limits and path rows; else that plan stays, measured as it is. Without equalities there is
+      // nothing to project (the limits are exact at any discretization): the plan stays.
+      if (refineConstraintCount(current, current_options) == 0) return a;
       RefinedCandidate projected = best;
       projected.history = c.history;  // the continuation's evaluations happened
       projected.evaluations = 0;
