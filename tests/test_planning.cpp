@@ -504,6 +504,65 @@ refine: {candidates: 0, late_starts: 0, random_starts: 2}
   EXPECT_LE(r.summary.limits.joints[1].q_range_deg[1], 60.0);  // the exact peak, within the true limit
 }
 
+TEST(Planning, APoseTargetWithMoreEqualitiesThanDecisionsIsReachedWhereTheArmReachesIt) {
+  // The paper formulation decides q(T) alone: 3 values on hex3 (a 2 kg body, a 3-joint arm) for a
+  // pose target's 6 equalities. NLopt's SLSQP takes no more equalities than variables (the plan
+  // ended "refine: nlopt_add_equality_mconstraint failed: INVALID_ARGS"); the closest approach is
+  // the solve. A target made by the arm's own motion (the quintic to q^f, integrated by CVODE) is
+  // met: at the refine's discretization (2 steps here, coarse on purpose) only to its error,
+  // which no decision absorbs, so the accuracy check continues the near miss at finer steps
+  // (before, "not reached within the limits").
+  const std::string robot = test::sourcePath("tests/data/hex3.urdf");
+  const double T = 2;
+  const PlanningCase made = parsePlanningCase("robot: " + robot + R"(
+mode: free
+q0_deg: [10, -20, 30]
+qf_deg: [130, 80, -100]
+T_s: 2
+limits: {q_deg: robot, qdot_max_deg_s: 200, qddot_max_deg_s2: 400}
+trajectory: {formulation: paper}
+)",
+                                              "hex3-made.yaml", "/");
+  const RobotModel& m = *made.robot;
+  const BezierFormulation& f = made.refine_problem.formulation;
+  const BezierTrajectory<double> motion(f.controlPoints(f.straightLineDecision().data()), T);
+  const BasePoseSolution sol = integrateBasePose(m, motion, BaseMode::Free, BasePose<double>(),
+                                                 referenceIntegratorSettings(), {0.0, T});
+  KinematicsData data(m);
+  forwardKinematics(m, data, f.qf());
+  const Mat3<double> Rb = sol.pose.back().attitude.normalized().toRotationMatrix();
+  const Vec3<double> pe = sol.pose.back().position + Rb * data.end_effector.t;
+  const Vec3<double> rpy = rpyFromRotation<double>(Mat3<double>(Rb * data.end_effector.R)) * kDegPerRad;
+  std::ostringstream t;
+  t.precision(17);
+  t << "robot: " << robot << R"(
+mode: free
+q0_deg: [10, -20, 30]
+T_s: 2
+end_effector:
+  target: {position_m: [)" << pe.x() << ", " << pe.y() << ", " << pe.z() << "], rpy_deg: [" << rpy.x() << ", "
+    << rpy.y() << ", " << rpy.z() << R"(]}
+  constrain: pose
+  naive_baseline: false
+limits: {q_deg: robot, qdot_max_deg_s: 200, qddot_max_deg_s2: 400}
+trajectory: {formulation: paper}
+refine: {steps: 2, quadrature_panels: 2}
+)";
+  const PlanningCase c = parsePlanningCase(t.str(), "hex3-own-pose.yaml", "/");
+  ASSERT_EQ(c.case_warnings.size(), 1u);
+  EXPECT_NE(c.case_warnings[0].find("6 equalities at T (6 of the end-effector pose) and 3 decision values"),
+            std::string::npos)
+      << c.case_warnings[0];
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  EXPECT_GE(r.summary.refine->accuracy.rounds, 1);  // the near miss at 2 steps, continued
+  EXPECT_LE(r.summary.refine->accuracy.constraint_norm_reference, c.options.refine.accuracy_tolerance);
+  EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);        // the issue's "reached", m
+  EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);     // and deg
+  EXPECT_TRUE(r.summary.limits.respected);
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

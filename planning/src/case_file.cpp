@@ -979,6 +979,7 @@ class CaseParser {
     }
     warnTorqueLimitsAtRest();
     warnBasePositionOutOfReach();
+    warnMoreEqualitiesThanDecisions();
     tr_->finish();
     eef_->finish();
     top_.finish();
@@ -1007,6 +1008,33 @@ class CaseParser {
                                    ": no motion can respect it");
         }
     }
+  }
+
+  // The refine meets its equalities at T (the end-effector target, the final base pose) by moving
+  // the decision values: with fewer of them than equalities (a pose target in the paper
+  // formulation, whose decision is q(T) alone, on an arm of fewer than six joints; a low degree on
+  // a short arm) h = 0 is generically out of reach, and the plan is the closest approach (the
+  // refine solves it so: SLSQP takes no more equalities than variables).
+  void warnMoreEqualitiesThanDecisions() {
+    const PlanningProblem& p = *refine_problem_;
+    if (p.formulation.kind() == BezierFormulation::Kind::Paper && !free_end_) return;  // q^f fixes the curve
+    const int equalities = refineConstraintCount(p, options_.refine);
+    const int decisions = p.decisionSize();
+    if (equalities <= decisions) return;
+    std::string what;
+    if (ee_ && ee_->constrain != EndEffectorTarget::Constrain::None)
+      what += std::string(ee_->constrain == EndEffectorTarget::Constrain::Pose ? "6" : "3") + " of the end-effector " +
+              constrainName(ee_->constrain);
+    if (constrain_att_) what += std::string(what.empty() ? "" : ", ") + "3 of the final base attitude";
+    if (constrain_pos_) what += std::string(what.empty() ? "" : ", ") + "3 of the final base position";
+    const bool paper = p.formulation.kind() == BezierFormulation::Kind::Paper;
+    case_warnings_.push_back(
+        path_ + ": trajectory." + (paper ? "formulation" : "degree") + ": " + std::to_string(equalities) +
+        " equalities at T (" + what + ") and " + std::to_string(decisions) + " decision values (" +
+        (paper ? "q(T) in the paper formulation" : "the control points of degree " + std::to_string(p.formulation.degree())) +
+        "): only a target those values reach (one the arm's own motion made) is met, else the plan is the closest "
+        "approach; " +
+        (paper ? "the general formulation decides the path too" : "a higher degree decides more of the path"));
   }
 
   // A free base keeps the system CoM r_g still, so with q^f given its final position is

@@ -537,11 +537,10 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     appendHistory(c, solver.history());
   };
   int extra_evaluations = 0;
-  run(NlpSolver::Mode::Objective);
-  if (solver.cancelled()) return;  // the caller drops c
-  const double h_solved = h_norm();
-  if (h_solved > o.constraint_tolerance && h_solved < kNearFeasible) {
-    // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
+  // Near h = 0: a Gauss-Newton projection moves x by O(|h|); kept only if the limits still hold.
+  const auto polish = [&] {
+    const double h_solved = h_norm();
+    if (!(h_solved > o.constraint_tolerance && h_solved < kNearFeasible)) return;
     RefinedCandidate projected = c;
     projected.evaluations = 0;
     projectOntoConstraints(p, o, box, projected);
@@ -553,7 +552,26 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       c.x = projected.x;
       c.status += " + PROJECTED";
     }
+  };
+  if (m > p.decisionSize()) {
+    // More equalities than decision values (a pose target in the paper formulation, whose decision
+    // is q(T) alone, on an arm of fewer than six joints): SLSQP takes at most as many equalities as
+    // variables, and h = 0 is generically out of reach. The closest approach is the solve; where it
+    // meets h = 0 all the same (a target the arm can reach, such as one its own motion made), the
+    // projection polishes it, and no freedom is left for the objective.
+    run(NlpSolver::Mode::ClosestApproach);
+    if (solver.cancelled()) return;
+    c.status += " (closest approach: " + std::to_string(m) + " equalities, " + std::to_string(p.decisionSize()) +
+                " decision values)";
+    polish();
+    c.closest_approach = h_norm() > o.constraint_tolerance;
+    c.evaluations = solver.evaluations() + extra_evaluations;
+    c.limit_rows = limits.size();
+    return;
   }
+  run(NlpSolver::Mode::Objective);
+  if (solver.cancelled()) return;  // the caller drops c
+  polish();
   if (h_norm() > o.constraint_tolerance) {
     run(NlpSolver::Mode::ClosestApproach);
     c.status += " (closest approach)";
@@ -731,6 +749,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
   a.checked = true;
   PlanningProblem current = p;
   RefineOptions current_options = o;
+  double near_miss_before = HUGE_VAL;
   for (;;) {
     if (cancel && cancel->load(std::memory_order_relaxed)) return a;  // the caller drops a and best
     a.steps = current.integrator.steps;
@@ -740,7 +759,14 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     const auto [objective, h] = referenceMeasure(current, current_options, best.x);
     a.objective_reference = objective;
     a.constraint_norm_reference = h;
-    const bool h_ok = !best.feasible || h <= o.accuracy_tolerance;
+    // A closest approach within the limits that misses h = 0 by little may miss it by the
+    // discretization alone: with more equalities than decision values (a target made by the arm's
+    // own motion, in the paper formulation) no decision absorbs the discretization's error. It is
+    // continued too, while each round at least halves its miss by the reference integration.
+    const bool near_miss = !best.feasible && best.closest_approach && best.limit_violation == 0 &&
+                           best.constraint_norm < kNearFeasible && h < 0.5 * near_miss_before;
+    near_miss_before = h;
+    const bool h_ok = best.feasible ? h <= o.accuracy_tolerance : !near_miss;
     const bool gamma_ok = std::abs(a.objective_discrete - objective) <=
                           o.accuracy_gamma_rtol * std::max(std::abs(objective), objectiveFloor(p, o));
     a.clearance_reference = referenceClearance(current, best.x).distance;
@@ -785,6 +811,8 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
       projected.status = c.status + " (infeasible), then the plan before it PROJECTED at " + std::to_string(next_steps) + " steps";
       c = std::move(projected);
     }
+    // A near miss continued is kept only where it came closer.
+    if (near_miss && !c.feasible && !(referenceMeasure(current, current_options, c.x).second < h)) return a;
     best = std::move(c);
   }
 }
