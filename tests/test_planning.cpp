@@ -136,6 +136,8 @@ TEST(Planning, MinimalCaseTakesAndEchoesEveryStructDefault) {
                                {"late_starts", r.late_starts},
                                {"random_starts", r.random_starts},
                                {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
+                               {"reach_starts", r.reach_starts},
+                               {"reach_start_scale_deg", r.reach_start_scale * kDegPerRad},
                                {"max_evaluations", r.max_evaluations},
                                {"exchange_rounds", r.exchange_rounds},
                                {"limit_windows", r.limit_windows},
@@ -560,6 +562,48 @@ refine: {steps: 2, quadrature_panels: 2}
   EXPECT_LE(r.summary.refine->accuracy.constraint_norm_reference, c.options.refine.accuracy_tolerance);
   EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);        // the issue's "reached", m
   EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);     // and deg
+  EXPECT_TRUE(r.summary.limits.respected);
+}
+
+TEST(Planning, AFreeEndOnAnotherBranchIsReachedFromAReachStart) {
+  // tests/data/rand7.urdf (a generated 7-joint arm on an 8 kg body) with a pose target its own
+  // quintic motion made, within the limits: the paper formulation's starts (the search's and the
+  // straight line, all to q(T) near the fixed-base inverse kinematics of the target) all end in one
+  // closest approach, 4.3 mm off against joint 4's acceleration limit, and the plan was "not
+  // reached within the limits". The reach starts, straight lines to seeded q(T), meet it.
+  const std::string text = "robot: " + test::sourcePath("tests/data/rand7.urdf") + R"(
+mode: free
+q0_deg: [24.165, -16.461, -12.895, 37.77, -15.86, -16.178, -24.784]
+T_s: 12
+end_effector:
+  frame: tool
+  target: {position_m: [0.22876588871371223, 0.13917336896286536, -1.1337518650163991], rpy_deg: [-21.472674452580062, 2.0111756750221437, 95.49722295684718]}
+  constrain: pose
+  naive_baseline: false
+limits: {q_deg: robot, qdot_max_deg_s: 20, qddot_max_deg_s2: 2}
+trajectory: {formulation: paper}
+search: {seed: 236, threads: 2}
+)";
+  const PlanningCase c = parsePlanningCase(text, "rand7-pose.yaml", "/");
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  const RefineReport& refine = *r.summary.refine;
+  EXPECT_EQ(refine.verdict, "reached");
+  EXPECT_EQ(refine.best.label.rfind("reach #", 0), 0u) << refine.best.label;
+  int first_batch = 0, reach = 0;
+  for (const RefinedCandidate& k : refine.candidates) {
+    if (!k.refined) continue;
+    if (k.label.rfind("reach #", 0) == 0) {
+      ++reach;
+    } else {
+      ++first_batch;
+      EXPECT_FALSE(k.feasible) << k.label;  // why the reach starts ran
+    }
+  }
+  EXPECT_EQ(reach, c.options.refine.reach_starts);
+  EXPECT_GT(first_batch, 0);
+  EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);     // the issue's "reached", m
+  EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);  // and deg
   EXPECT_TRUE(r.summary.limits.respected);
 }
 

@@ -876,6 +876,7 @@ class CaseParser {
   void checkRefineWorkCap(Fields& f, const RefineOptions& r) const {
     // The accuracy check continues one start at 2, 4, ... 2^rounds times the segments.
     const double starts = r.candidates + (r.straight_line ? 1.0 : 0.0) + r.late_starts + r.random_starts +
+                          (free_end_ ? r.reach_starts : 0) +
                           static_cast<double>(r.given_starts.size()) +
                           (r.accuracy_check ? std::ldexp(1.0, r.accuracy_rounds + 1) - 2 : 0.0);
     // A limit row costs about half a segment per evaluation (its window maximum and its share of
@@ -909,6 +910,8 @@ class CaseParser {
     r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
     r.random_starts = static_cast<int>(f.integer("random_starts", r.random_starts));
     r.random_start_scale = f.number("random_start_scale_deg", r.random_start_scale * kDegPerRad) / kDegPerRad;
+    r.reach_starts = static_cast<int>(f.integer("reach_starts", r.reach_starts));
+    r.reach_start_scale = f.number("reach_start_scale_deg", r.reach_start_scale * kDegPerRad) / kDegPerRad;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
     r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows));  // range: IsValid
@@ -933,6 +936,7 @@ class CaseParser {
     echo_["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
                        {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
                        {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
+                       {"reach_starts", r.reach_starts}, {"reach_start_scale_deg", r.reach_start_scale * kDegPerRad},
                        {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
                        {"limit_windows", r.limit_windows},
                        {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},

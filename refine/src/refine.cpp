@@ -700,6 +700,29 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
   return starts;
 }
 
+// Reach starts (RefineOptions::reach_starts), where no start met a free end's target: the starts'
+// q(T) lie near one guess (the fixed-base inverse kinematics of the target), and a target the free
+// base's drift moves can need another branch of the arm's inverse kinematics, which none of them
+// reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
+// per joint, within the joint range, on its own random stream (after the random starts').
+std::vector<Start> reachStarts(const PlanningProblem& p, const RefineOptions& o) {
+  std::vector<Start> out;
+  const BezierFormulation& f = p.formulation;
+  if (!f.freeEnd() || o.reach_starts == 0 || refineConstraintCount(p, o) == 0) return out;
+  constexpr std::uint64_t kReachStreams = std::uint64_t{1} << 32;
+  for (int k = 1; k <= o.reach_starts; ++k) {
+    std::mt19937_64 rng = makeStream(o.seed, kReachStreams + static_cast<std::uint64_t>(k));
+    Eigen::VectorXd q_end = f.qf();
+    for (int i = 0; i < q_end.size(); ++i)
+      q_end[i] = std::clamp(q_end[i] + o.reach_start_scale * standardNormal(rng), p.limits.q_min[i], p.limits.q_max[i]);
+    const BezierFormulation line = f.kind() == BezierFormulation::Kind::Paper
+                                       ? BezierFormulation::paper(f.q0(), q_end, true)
+                                       : BezierFormulation::general(f.q0(), q_end, f.degree(), true);
+    out.push_back({"reach #" + std::to_string(k), line.straightLineDecision()});
+  }
+  return out;
+}
+
 // The refine objective and |h| of x by the reference integration (CVODE, the plan report's):
 // Gamma by its error-controlled quadrature; the peak attitude (PeakAttitude, deg) over samples
 // every kReferenceClearanceStep (1 ms: referenceClearanceTimes), where the refine's own is over
@@ -833,6 +856,9 @@ bool RefineOptions::IsValid(std::string* error) const {
   if (candidates < 0) return fail("refine.candidates: must be >= 0");
   if (late_starts < 0) return fail("refine.late_starts: must be >= 0");
   if (random_starts < 0) return fail("refine.random_starts: must be >= 0");
+  if (reach_starts < 0) return fail("refine.reach_starts: must be >= 0");
+  if (!(reach_start_scale >= 0) || !std::isfinite(reach_start_scale))
+    return fail("refine.reach_start_scale: must be finite and >= 0");
   if (!(random_start_scale >= 0) || !std::isfinite(random_start_scale))
     return fail("refine.random_start_scale: must be finite and >= 0");
   if (max_evaluations < 1) return fail("refine.max_evaluations: must be >= 1");
@@ -930,48 +956,32 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
   return b;
 }
 
-RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSettings& fitness,
-                              const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& o) {
-  std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  problem.validate();
-  if (!isFixedStep(problem.integrator.kind))
-    throw std::invalid_argument("refine: needs a fixed-step integrator (gradients by automatic differentiation)");
-  for (const auto& s : search_starts)
-    if (s.size() != problem.decisionSize())
-      throw std::invalid_argument("refine: a start has " + std::to_string(s.size()) + " entries, expected " +
-                                  std::to_string(problem.decisionSize()));
-  if ((o.constrain_end_effector_position || o.constrain_end_effector_attitude) && !problem.ee_desired)
-    throw std::invalid_argument("refine: an end-effector constraint needs problem.ee_desired");
-  if ((o.constrain_base_position || o.constrain_base_attitude) && !problem.base_desired)
-    throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
-  const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
-  if (starts.empty()) throw std::invalid_argument("refine: no start point");
-  // The solver's box. General formulation: none. The limits are constraints on the curve's exact
-  // extrema, control points may leave the joint range while the curve stays inside it, and a box
-  // on them (the joint range widened by its span each side, before) clipped SLSQP's first,
-  // identity-Hessian steps and steered it to worse optima (case2-general: 14.3256 against
-  // 14.2829 without). Paper formulation: x = q(T) within the joint range.
-  const int nx = problem.decisionSize();
-  const SearchBounds box = paperFormulation(problem)
-                               ? decisionBounds(problem, std::numeric_limits<double>::infinity())
-                               : SearchBounds{Eigen::VectorXd::Constant(nx, -HUGE_VAL), Eigen::VectorXd::Constant(nx, HUGE_VAL)};
-  RefineResult res;
-  res.equality_constraints = refineConstraintCount(problem, o);
-  const int count = static_cast<int>(starts.size());
-  std::vector<RefinedCandidate> refined(count), unrefined;
-  for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {
-    RefinedCandidate c;
-    c.label = "search #" + std::to_string(k + 1) + " (unrefined)";
-    c.start = c.x = search_starts[k];
-    c.status = "UNREFINED";
-    measure(problem, fitness, o, c);
-    unrefined.push_back(c);
+// The order of candidates: feasible first, then within the limits, then by the objective (feasible)
+// or |h| (not), then the objective. The winner is the least, the first of equals.
+std::tuple<bool, bool, double, double> candidateKey(const RefinedCandidate& c) {
+  return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm, c.objective);
+}
+
+// One batch of starts refined, ranked with the unrefined search points, its winner continued by
+// the accuracy check (o.accuracy_check). The starts are numbered first_index.. of total (for the
+// progress records).
+struct Batch {
+  std::vector<RefinedCandidate> refined;    // the batch's starts, in their order
+  std::vector<RefinedCandidate> unrefined;  // the unrefined search points it was ranked with
+  int w = -1;                               // the winner: refined[w], else unrefined[w - refined.size()]
+  AccuracyCheck accuracy;                   // the winner's
+  const RefinedCandidate& winner() const {
+    const int n = static_cast<int>(refined.size());
+    return w < n ? refined[w] : unrefined[w - n];
   }
-  auto key = [&](const RefinedCandidate& c) {
-    return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
-                           c.objective);
-  };
+};
+
+Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness, const RefineOptions& o,
+                  const SearchBounds& box, const std::vector<Start>& starts, int first_index, int total,
+                  const std::vector<RefinedCandidate>& unrefined) {
+  const int count = static_cast<int>(starts.size());
+  std::vector<RefinedCandidate> refined(count);
+  const auto key = candidateKey;
   // The winner: the least key, the first of equals, over the refined starts, then the unrefined.
   const auto candidateAt = [&](int k) -> const RefinedCandidate& { return k < count ? refined[k] : unrefined[k - count]; };
   const auto winnerIndex = [&] {
@@ -1014,7 +1024,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
         if (fixedByEndPoint(problem))
           projectOntoConstraints(problem, o, box, c);
         else
-          refineGeneral(problem, o, box, i, count, c);
+          refineGeneral(problem, o, box, first_index + i, total, c);
         measure(problem, fitness, o, c);
         c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         refined[i] = std::move(c);
@@ -1054,7 +1064,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
       cont.candidate = refined[pick];
       lock.unlock();
       try {
-        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, pick, count, &cont.cancel);
+        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, first_index + pick, total, &cont.cancel);
       } catch (...) {
         cont.error = std::current_exception();
       }
@@ -1063,20 +1073,79 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   });
   for (const std::exception_ptr& e : failed)
     if (e) std::rethrow_exception(e);  // the lowest failing start's, as ThreadPool does
-  const int w = winnerIndex();
-  res.all = std::move(refined);
-  res.all.insert(res.all.end(), unrefined.begin(), unrefined.end());
-  const auto winner = res.all.begin() + w;
+  Batch b;
+  b.w = winnerIndex();
+  b.refined = std::move(refined);
+  b.unrefined = unrefined;
   if (o.accuracy_check) {
-    if (w < count && continuation[w]) {
-      if (continuation[w]->error) std::rethrow_exception(continuation[w]->error);
-      res.accuracy = continuation[w]->check;
-      *winner = std::move(continuation[w]->candidate);
+    RefinedCandidate& winner = b.w < count ? b.refined[b.w] : b.unrefined[b.w - count];
+    if (b.w < count && continuation[b.w]) {
+      if (continuation[b.w]->error) std::rethrow_exception(continuation[b.w]->error);
+      b.accuracy = continuation[b.w]->check;
+      winner = std::move(continuation[b.w]->candidate);
     } else {
       // continues the winner in place (an unrefined search point is measured only)
-      res.accuracy = ensureAccuracy(problem, fitness, o, box, *winner, std::min(w, count - 1), count);
+      b.accuracy = ensureAccuracy(problem, fitness, o, box, winner, first_index + std::min(b.w, count - 1), total);
     }
   }
+  return b;
+}
+
+RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSettings& fitness,
+                              const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  problem.validate();
+  if (!isFixedStep(problem.integrator.kind))
+    throw std::invalid_argument("refine: needs a fixed-step integrator (gradients by automatic differentiation)");
+  for (const auto& s : search_starts)
+    if (s.size() != problem.decisionSize())
+      throw std::invalid_argument("refine: a start has " + std::to_string(s.size()) + " entries, expected " +
+                                  std::to_string(problem.decisionSize()));
+  if ((o.constrain_end_effector_position || o.constrain_end_effector_attitude) && !problem.ee_desired)
+    throw std::invalid_argument("refine: an end-effector constraint needs problem.ee_desired");
+  if ((o.constrain_base_position || o.constrain_base_attitude) && !problem.base_desired)
+    throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
+  const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
+  if (starts.empty()) throw std::invalid_argument("refine: no start point");
+  // The solver's box. General formulation: none. The limits are constraints on the curve's exact
+  // extrema, control points may leave the joint range while the curve stays inside it, and a box
+  // on them (the joint range widened by its span each side, before) clipped SLSQP's first,
+  // identity-Hessian steps and steered it to worse optima (case2-general: 14.3256 against
+  // 14.2829 without). Paper formulation: x = q(T) within the joint range.
+  const int nx = problem.decisionSize();
+  const SearchBounds box = paperFormulation(problem)
+                               ? decisionBounds(problem, std::numeric_limits<double>::infinity())
+                               : SearchBounds{Eigen::VectorXd::Constant(nx, -HUGE_VAL), Eigen::VectorXd::Constant(nx, HUGE_VAL)};
+  RefineResult res;
+  res.equality_constraints = refineConstraintCount(problem, o);
+  std::vector<RefinedCandidate> unrefined;
+  for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {
+    RefinedCandidate c;
+    c.label = "search #" + std::to_string(k + 1) + " (unrefined)";
+    c.start = c.x = search_starts[k];
+    c.status = "UNREFINED";
+    measure(problem, fitness, o, c);
+    unrefined.push_back(c);
+  }
+  const int first_count = static_cast<int>(starts.size());
+  Batch first = refineBatch(problem, fitness, o, box, starts, 0, first_count, unrefined);
+  // Where no start met a free end's target: the reach starts (reachStarts), so that "not reached"
+  // stands on them too. The first batch's winner stays the plan unless one of them beats it.
+  const std::vector<Start> reach = first.winner().feasible ? std::vector<Start>{} : reachStarts(problem, o);
+  Batch second;
+  if (!reach.empty())
+    second = refineBatch(problem, fitness, o, box, reach, first_count, first_count + static_cast<int>(reach.size()), {});
+  const bool second_wins = !second.refined.empty() && candidateKey(second.winner()) < candidateKey(first.winner());
+  const int count = first_count + static_cast<int>(second.refined.size());  // refined starts in res.all
+  // res.all: the first batch's starts, the reach starts, then the unrefined search points.
+  int w = second_wins ? first_count + second.w : (first.w < first_count ? first.w : count + first.w - first_count);
+  res.accuracy = second_wins ? second.accuracy : first.accuracy;
+  res.all = std::move(first.refined);
+  res.all.insert(res.all.end(), std::make_move_iterator(second.refined.begin()),
+                 std::make_move_iterator(second.refined.end()));
+  res.all.insert(res.all.end(), first.unrefined.begin(), first.unrefined.end());
+  const auto winner = res.all.begin() + w;
   res.best = *winner;
   const RefinedCandidate& b = res.best;
   // Reached: h = 0 in the refine's discretization and, when checked, by the reference integration.
