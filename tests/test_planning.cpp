@@ -607,6 +607,65 @@ search: {seed: 236, threads: 2}
   EXPECT_TRUE(r.summary.limits.respected);
 }
 
+TEST(Planning, AQuinticTooFastForTheLimitsIsMetNotReachedAndWarnedOf) {
+  // The paper formulation's one motion to a given q^f is the quintic. Joint 1 of hex3 turns 40 deg
+  // in T = 10 s within 2 deg/s^2: a rest-to-rest motion can (8.94 s at least), the quintic cannot
+  // (Eq. 20: sqrt(5.7735 x 40 / 2) = 10.75 s). The case warns of it, and the plan meets q^f with
+  // the limits exceeded: its verdict said "not reached".
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, 10, 0]
+T_s: 10
+limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2}
+trajectory: {formulation: paper}
+search: {iterations: 20}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-quintic.yaml", "/");
+  ASSERT_EQ(c.case_warnings.size(), 1u);
+  EXPECT_NE(c.case_warnings[0].find("T_s: 10 s is shorter than the 10.74"), std::string::npos) << c.case_warnings[0];
+  EXPECT_NE(c.case_warnings[0].find("(Eq. 20, T_s: eq20)"), std::string::npos) << c.case_warnings[0];
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "met, limits not respected");
+  EXPECT_FALSE(r.summary.limits.respected);
+  EXPECT_LE(r.summary.refine->best.constraint_norm, c.options.refine.constraint_tolerance);
+  // Above Eq. 20's time the quintic respects them, and there is no warning.
+  const PlanningCase slower = parsePlanningCase(text.substr(0, text.find("T_s: 10")) + "T_s: 11" +
+                                                    text.substr(text.find("T_s: 10") + 7),
+                                                "hex3-quintic-11s.yaml", "/");
+  EXPECT_TRUE(slower.case_warnings.empty());
+  EXPECT_EQ(planCase(slower).summary.refine->verdict, "reached");
+}
+
+TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
+  // Joint 1 of hex3 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2: a rest-to-rest motion
+  // can (4.5 s at least), a degree-8 curve cannot, and every start ends over the limits. The plan
+  // is the start nearest to respecting them; it was the one with the lowest objective (random #1,
+  // 13 times over the least exceeding start's).
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 4.6
+limits: {q_deg: robot, qdot_max_deg_s: 10, qddot_max_deg_s2: 20}
+trajectory: {formulation: general, degree: 8}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-too-fast.yaml", "/");
+  EXPECT_TRUE(c.case_warnings.empty());  // no motion is ruled out by its duration alone
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  const RefineReport& refine = *r.summary.refine;
+  EXPECT_EQ(refine.verdict, "limits not respected");
+  EXPECT_FALSE(r.summary.limits.respected);
+  double least = HUGE_VAL;
+  for (const RefinedCandidate& k : refine.candidates) {
+    EXPECT_GT(k.limit_violation, 0) << k.label;
+    least = std::min(least, k.limit_violation);
+  }
+  EXPECT_EQ(refine.best.limit_violation, least);
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

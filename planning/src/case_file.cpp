@@ -462,6 +462,19 @@ class CaseParser {
                                  " s any motion from q0_deg to qf_deg within limits.qdot_max_deg_s and "
                                  "qddot_max_deg_s2 needs (joint '" + robot_->joints[joint].name + "', joint " +
                                  std::to_string(joint + 1) + ", at rest at both ends): the plan cannot respect the limits");
+      else if (form_ == "paper" && !free_end_) {
+        // The paper formulation's one motion to a given q^f is the quintic: Eq. 20 gives its least T.
+        const Eigen::VectorXd x = formulation_->straightLineDecision();
+        const double quintic = minimumDuration(BezierTrajectory<double>(formulation_->controlPoints(x.data()), 1.0),
+                                               limits_.qdot_max, limits_.qddot_max);
+        if (T < quintic * (1 - 1e-12))
+          case_warnings_.push_back(path_ + ": T_s: " + formatDouble(T) + " s is shorter than the " + formatDouble(quintic) +
+                                   " s (Eq. 20, T_s: eq20) the paper formulation's one motion to qf_deg, the quintic, "
+                                   "needs within limits.qdot_max_deg_s and qddot_max_deg_s2: the plan cannot respect "
+                                   "the limits (the general formulation's curves are not bound to the quintic; no "
+                                   "motion is faster than " +
+                                   formatDouble(least) + " s)");
+      }
     }
     problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);
     problem_->mode = mode_ == "free" ? BaseMode::Free : BaseMode::Fixed;

@@ -957,9 +957,13 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
 }
 
 // The order of candidates: feasible first, then within the limits, then by the objective (feasible)
-// or |h| (not), then the objective. The winner is the least, the first of equals.
-std::tuple<bool, bool, double, double> candidateKey(const RefinedCandidate& c) {
-  return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm, c.objective);
+// or |h| (not), then by how far the limits and path rows are exceeded, then the objective. The
+// winner is the least, the first of equals. Where every candidate exceeds a limit and none has
+// equalities, the plan is so the one nearest to respecting them (before, the lowest objective:
+// a start 46 times over the limits of the least exceeding one, on a random case).
+std::tuple<bool, bool, double, double, double> candidateKey(const RefinedCandidate& c) {
+  return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
+                         c.limit_violation, c.objective);
 }
 
 // One batch of starts refined, ranked with the unrefined search points, its winner continued by
@@ -1163,7 +1167,9 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   else
     res.verdict = res.reached ? "reached"
                   : b.feasible  ? "not reached by the reference integration (met in the refine's discretization only)"
-                  : (b.limit_violation == 0 ? "not reached within the limits" : "not reached");
+                  : b.limit_violation == 0                     ? "not reached within the limits"
+                  : b.constraint_norm <= o.constraint_tolerance ? "met, limits not respected"
+                                                                : "not reached";
   return res;
 }
 

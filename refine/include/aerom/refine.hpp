@@ -211,7 +211,8 @@ struct RefineResult {
   // feasible where the search's is not, or equally feasible with a lower objective (feasible)
   // or a smaller |h| (infeasible).
   bool improved_on_search = false;
-  // "reached" | "not reached within the limits" | "not reached" (with equalities), or
+  // "reached" | "not reached within the limits" | "met, limits not respected" (h = 0 in the
+  // refine's discretization, a limit or path row exceeded) | "not reached" (with equalities), or
   // "within the limits" | "limits not respected" (without).
   std::string verdict;
 };
