@@ -666,6 +666,42 @@ trajectory: {formulation: general, degree: 8}
   EXPECT_EQ(refine.best.limit_violation, least);
 }
 
+TEST(Planning, ALimitNoMotionCanRespectEndsTheRoundsAfterTheFirstSolve) {
+  // hex3 under a hovering UAV (fixed base, gravity) with 0.2 N m torque limits: joint 2 needs
+  // 0.39 N m at rest at q0, where every motion starts at rest. The re-solve rounds, which exist to
+  // remove an excess, could only spend evaluations (3, 5 and 3 solves of the three starts; 90 s
+  // on a random 8-joint case): each start now ends after its first solve.
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: fixed
+gravity_m_s2: [0, 0, -9.80665]
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 5
+limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200, torque_max_Nm: 0.2}
+trajectory: {formulation: general, degree: 8}
+refine: {candidates: 1, late_starts: 0, random_starts: 1, accuracy_check: false}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-weight.yaml", "/");
+  ASSERT_FALSE(c.case_warnings.empty());
+  EXPECT_NE(c.case_warnings[0].find("at rest at q0_deg"), std::string::npos) << c.case_warnings[0];
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "limits not respected");
+  const PlanningProblem& p = c.refine_problem;
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(3);
+  const Eigen::VectorXd tau = jointTorques(*c.robot, p.formulation.q0(), rest, rest, p.mode, p.gravityInBase()).tau;
+  const double at_rest = tau.cwiseAbs().maxCoeff() - 0.2;  // N m over the limit, whatever the motion
+  EXPECT_GT(at_rest, 0.18);
+  int refined = 0;
+  for (const RefinedCandidate& k : r.summary.refine->candidates) {
+    if (!k.refined) continue;
+    ++refined;
+    EXPECT_EQ(k.solves, 1) << k.label;
+    EXPECT_GE(k.limit_violation, at_rest * (1 - 1e-12)) << k.label;
+  }
+  EXPECT_EQ(refined, 3);
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

@@ -448,6 +448,26 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
   return excess;
 }
 
+// Whether no motion of the problem can respect its limits, whatever a solve does: a torque limit
+// below the torque at rest at q0, or at a given q^f (every motion is at rest there: the Bezier
+// formulations pin qdot and qddot to 0 at both ends), or, with q^f given, a T shorter than the least
+// rest-to-rest time (minimumRestToRestTime). The case warns of both (case_file.cpp).
+bool limitsUnattainable(const PlanningProblem& p) {
+  const BezierFormulation& f = p.formulation;
+  if (!f.freeEnd() &&
+      p.T < minimumRestToRestTime(f.q0(), f.qf(), p.limits.qdot_max, p.limits.qddot_max) * (1 - 1e-12))
+    return true;
+  if (!p.limits.hasTorqueLimits()) return false;
+  const VecX<double> rest = VecX<double>::Zero(f.joints());
+  for (const bool end : {false, true}) {
+    if (end && f.freeEnd()) continue;
+    const VecX<double> tau = jointTorques(p.model(), end ? f.qf() : f.q0(), rest, rest, p.mode, p.gravityInBase()).tau;
+    for (int i = 0; i < tau.size(); ++i)
+      if (std::abs(tau[i]) > p.limits.torque_max[i]) return true;
+  }
+  return false;
+}
+
 // Objective, |h|, exact limits and the search violation of a candidate.
 void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
   const Fitness f = evaluateFitness(p, fitness, c.x.data());
@@ -490,6 +510,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   const CollisionWindows collisions(p, windows, o.limit_tightening);
   const int m = refineConstraintCount(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
+  const bool unattainable = limitsUnattainable(p);
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
   // tightening). Rounds after the first: a position limit the start was far from and the solve
   // crossed gets its curve; a solve that stopped with a constraint still violated (SLSQP 2.7 may
@@ -517,6 +538,10 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       const LimitMargins lm = exactLimitMargins(traj, p.limits);
       const double path_excess = pathExcess(p, o, traj, c.x);
       if (lm.respected() && path_excess == 0) break;
+      // The rounds exist to remove an excess: one that no motion avoids ends them at once (a
+      // torque limit below the arm's weight at rest: eight starts of 3000 evaluations each, 90 s,
+      // on a random 8-joint case, every one ending 68.3 over).
+      if (unattainable) break;
       // What this round left: the exact limits' and path rows' excess, and the solve's objective.
       const double excess = lm.violation + path_excess;
       const double objective = mode == NlpSolver::Mode::Objective ? refineObjective(p, o, c.x) : h_norm();
