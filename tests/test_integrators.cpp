@@ -2,6 +2,7 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "aerom/integrators.hpp"
@@ -122,6 +123,19 @@ TEST(Bezier, StraightLineIsTheSameCurveInEveryDegree) {
     EXPECT_LT((a - b).norm(), 1e-15);
     EXPECT_LT((ad - bd).norm(), 1e-16);
   }
+}
+
+TEST(Bezier, BernsteinMaxOfCoefficientsThatAreNotFiniteIsNaNAtOnce) {
+  // A NaN hull never prunes, so the branch and bound split every half down to its depth limit
+  // (2^50 halves): a refine step of SLSQP's to NaN control points hung the plan there.
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const double bad : {nan, inf, -inf}) {
+    const double c[] = {0.0, 1.0, bad, 0.5, -0.25, 0.0};
+    EXPECT_TRUE(std::isnan(bernsteinMax(c, 5).value)) << bad;
+    EXPECT_TRUE(std::isnan(bernsteinMax(c, 5, 0.0).value)) << bad;
+  }
+  const double finite[] = {0.0, 1.0, 2.0, 0.5, -0.25, 0.0};
+  EXPECT_TRUE(std::isfinite(bernsteinMax(finite, 5).value));
 }
 
 TEST(Bezier, BoundsContainSampledValuesAndExactBoundsAreAttained) {

@@ -702,6 +702,32 @@ refine: {candidates: 1, late_starts: 0, random_starts: 1, accuracy_check: false}
   EXPECT_EQ(refined, 3);
 }
 
+TEST(Planning, AnObjectiveThatIsZeroForEveryPathEndsItsSolves) {
+  // Gamma_1 alone of a fixed base, which does not move: the objective is 0 whatever x, and SLSQP,
+  // over limits a degree-6 curve cannot meet, stepped to NaN control points, where the objective
+  // was still finite and the limit windows' branch and bound then never ended (the plan hung:
+  // bernsteinMax of NaN coefficients, Bezier.BernsteinMaxOfCoefficientsThatAreNotFiniteIsNaNAtOnce).
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: fixed
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 9
+limits: {q_deg: robot, qdot_max_deg_s: 5, qddot_max_deg_s2: 20}
+trajectory: {formulation: general, degree: 6}
+cost: {gamma1: 1, gamma2: 0}
+)";
+  const PlanningCase c = parsePlanningCase(text, "hex3-zero-objective.yaml", "/");
+  ASSERT_EQ(c.case_warnings.size(), 1u);  // and the case says so
+  EXPECT_NE(c.case_warnings[0].find("cost.gamma2: 0 with mode fixed: the base does not move, so the objective is 0"),
+            std::string::npos)
+      << c.case_warnings[0];
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "limits not respected");
+  EXPECT_EQ(r.summary.cost.total, 0.0);
+  for (const RefinedCandidate& k : r.summary.refine->candidates) EXPECT_TRUE(k.x.allFinite()) << k.label;
+}
+
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {
   // A re-orientation (8 deg of yaw, q^f = q0) on a robot aerom was not tuned on, refined through
   // RK4 and forward-mode Jets: SLSQP's first identity-Hessian steps land where RK4's Jacobian is

@@ -29,7 +29,10 @@ BernsteinMax bernsteinMax(const double* c, int deg, double floor) {
     double a, w;  // [a, a + w]
   };
   double scale = 0;
-  for (int j = 0; j <= deg; ++j) scale = std::max(scale, std::abs(c[j]));
+  for (int j = 0; j <= deg; ++j) {
+    if (!std::isfinite(c[j])) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
+    scale = std::max(scale, std::abs(c[j]));
+  }
   const double tol = 4 * std::numeric_limits<double>::epsilon() * scale;
   BernsteinMax best{c[0], 0.0};
   if (c[deg] > best.value) best = {c[deg], 1.0};

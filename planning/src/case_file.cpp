@@ -997,6 +997,7 @@ class CaseParser {
     warnTorqueLimitsAtRest();
     warnBasePositionOutOfReach();
     warnMoreEqualitiesThanDecisions();
+    warnObjectiveZeroForEveryMotion();
     tr_->finish();
     eef_->finish();
     top_.finish();
@@ -1052,6 +1053,19 @@ class CaseParser {
         "): only a target those values reach (one the arm's own motion made) is met, else the plan is the closest "
         "approach; " +
         (paper ? "the general formulation decides the path too" : "a higher degree decides more of the path"));
+  }
+
+  // A fixed base does not move: Gamma_1 (and the peak attitude) are 0 for every motion, so without
+  // Gamma_2 the refine's objective is 0 wherever it looks, and the plan is any motion within the
+  // limits (meeting the target, if any), not a chosen one.
+  void warnObjectiveZeroForEveryMotion() {
+    const PlanningProblem& p = *refine_problem_;
+    if (p.mode != BaseMode::Fixed) return;
+    const bool peak = options_.refine.objective == RefineOptions::Objective::PeakAttitude;
+    if (!peak && p.gamma2_weight != 0) return;
+    case_warnings_.push_back(path_ + ": " + (peak ? "refine.objective: peak_attitude" : "cost.gamma2: 0") +
+                             " with mode fixed: the base does not move, so the objective is 0 for every "
+                             "motion, and the plan is any motion within the limits, not a chosen one");
   }
 
   // A free base keeps the system CoM r_g still, so with q^f given its final position is

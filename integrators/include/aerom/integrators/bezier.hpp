@@ -58,7 +58,9 @@ struct Interval {
 /// upper bound) do not exceed max(best value found, `floor`) is dropped; the end coefficients of
 /// every half are values of the curve. Stops when the hull of every live half is within
 /// 4 eps max|c| of the best value. Returns the maximum and its location u (or, when the maximum
-/// is at most `floor`, some value <= floor: the hull certificate is enough then).
+/// is at most `floor`, some value <= floor: the hull certificate is enough then). A coefficient
+/// that is not finite gives value NaN (a NaN hull never prunes: every half would be split to the
+/// depth limit, 2^50 of them).
 struct BernsteinMax {
   double value, u;
 };
