@@ -2,6 +2,8 @@
 // pair list, and the URDF's <collision> shapes.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -139,6 +141,37 @@ TEST(Collision, ParallelFacesAreMeasuredExactly) {
     ++checked;
   }
   EXPECT_GT(checked, 200);
+}
+
+TEST(Collision, JointsOrABasePoseThatAreNotFiniteGiveNaNDistancesWithoutFcl) {
+  // FCL's GJK (libccd) asserts on non-finite placements, which aborted a plan whose refine had
+  // stepped to NaN control points: the distances are NaN instead.
+  const RobotModel m = loadRobotUrdfString(kThreeBodyUrdf, "three").model;
+  BodyShape box;
+  box.kind = BodyShape::Kind::Box;
+  box.size = Vec3<double>(0.2, 0.1, 0.3);
+  BodyShape on_base = box, on_l2 = box;
+  on_base.body = 0;
+  on_l2.body = 2;
+  on_l2.placement.t = Vec3<double>(1, 0, 0);
+  CollisionModel cm(m, {on_base, on_l2}, {obstacle("crate", [&] {
+                      BodyShape b = box;
+                      b.placement.t = Vec3<double>(3, 0.2, 0);
+                      return b;
+                    }())});
+  ASSERT_EQ(cm.pairs().size(), 3u);
+  CollisionData data(m, cm);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  computeDistances(m, cm, data, VecX<double>::Zero(m.nq()), Placement<double>::Identity());
+  for (const PairDistance& d : data.pairs) EXPECT_TRUE(std::isfinite(d.distance));
+  VecX<double> q = VecX<double>::Zero(m.nq());
+  q[0] = nan;
+  computeDistances(m, cm, data, q, Placement<double>::Identity());
+  for (const PairDistance& d : data.pairs) EXPECT_TRUE(std::isnan(d.distance));
+  Placement<double> base = Placement<double>::Identity();
+  base.t.x() = nan;
+  computeDistances(m, cm, data, VecX<double>::Zero(m.nq()), base);
+  for (const PairDistance& d : data.pairs) EXPECT_TRUE(std::isnan(d.distance));
 }
 
 TEST(Collision, PairsSkipAdjacentBodiesAndCoverObstacles) {

@@ -726,6 +726,13 @@ cost: {gamma1: 1, gamma2: 0}
   EXPECT_EQ(r.summary.refine->verdict, "limits not respected");
   EXPECT_EQ(r.summary.cost.total, 0.0);
   for (const RefinedCandidate& k : r.summary.refine->candidates) EXPECT_TRUE(k.x.allFinite()) << k.label;
+  // With a collision constraint the rows at such a step were FCL's, which aborted the process
+  // (libccd's GJK asserts on NaN placements): a NaN step is refused before any row is evaluated.
+  const PlanningCase with_rows =
+      parsePlanningCase(text + "constraints: {collision: {margin_m: 0.01}}\n", "hex3-zero-objective-rows.yaml", "/");
+  const PlanReport rr = planCase(with_rows);
+  ASSERT_TRUE(rr.summary.refine);
+  EXPECT_EQ(rr.summary.refine->verdict, "limits not respected");
 }
 
 TEST(Planning, AStepWhereTheFunctionsAreNotFiniteIsRefusedNotFatal) {

@@ -398,6 +398,19 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
                       const std::vector<int>* only) {
   if (data.shape_in_base.size() != collision.shapes().size() || data.pairs.size() != collision.pairs().size())
     throw std::invalid_argument("computeDistances: the data was not built for this collision model");
+  if (!q.allFinite() || !base_pose.R.allFinite() || !base_pose.t.allFinite()) {
+    // FCL's GJK asserts (aborts) on non-finite placements: the distances are NaN instead.
+    PairDistance unknown;
+    unknown.distance = std::numeric_limits<double>::quiet_NaN();
+    unknown.bound_only = true;
+    const size_t count = only ? only->size() : collision.pairs().size();
+    for (size_t i = 0; i < count; ++i) {
+      const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
+      if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
+      data.pairs[k] = unknown;
+    }
+    return;
+  }
   forwardKinematics(model, data.kinematics, q);
   const auto& shapes = collision.shapes();
   for (size_t i = 0; i < shapes.size(); ++i)

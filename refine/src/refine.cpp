@@ -330,7 +330,10 @@ class NlpSolver {
     if (cancelled()) nlopt_force_stop(opt_);
     const RefineFunctions& v = atZ(z, grad != nullptr);
     if (grad) std::fill(grad, grad + n, 0.0);
-    if (!v.values.allFinite() || !v.jacobian.allFinite()) {
+    // z itself too: an objective that does not depend on x (Gamma_1 alone of a fixed base, which
+    // does not move) stays finite at a NaN step of SLSQP's, whose rows would then be evaluated
+    // there (NLopt evaluates the constraints only where the objective is finite).
+    if (!v.values.allFinite() || !v.jacobian.allFinite() || !Eigen::Map<const Eigen::VectorXd>(z, n).allFinite()) {
       // A point where the functions or their Jacobian are not finite: a step far out (the general
       // formulation has no box), where log(R_des^T R(T)) reaches pi and its derivative is
       // singular, or products overflow. The start point itself is an error (checkFinite); any
