@@ -45,6 +45,11 @@ if(AEROM_BUILD_TESTS)
   add_test(NAME python_view COMMAND /usr/bin/python3 -P ${CMAKE_CURRENT_SOURCE_DIR}/test_view.py $<TARGET_FILE:aerom>)
   set_tests_properties(python_view PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};AEROM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # bench/random_cases.py on one case of each kind (random robots, made targets reached, no crash).
+  add_test(NAME python_random_cases COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/random_cases.py
+           --count 7 --timeout 120 --aerom $<TARGET_FILE:aerom>)
+  set_tests_properties(python_random_cases PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "AEROM_PYTHON_DIR=${CMAKE_CURRENT_BINARY_DIR}")
 endif()
 # Installed into the interpreter's dist-packages under the prefix (Debian's /usr/bin/python3 puts
 # /usr/local/lib/python3.X/dist-packages on sys.path), so `import aerom` works after
