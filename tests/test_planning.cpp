@@ -506,6 +506,17 @@ refine: {candidates: 0, late_starts: 0, random_starts: 2}
   EXPECT_LE(r.summary.limits.joints[1].q_range_deg[1], 60.0);  // the exact peak, within the true limit
 }
 
+// The issue's "reached" for an end-effector pose target: the verdict, the CVODE-measured miss of the
+// written trajectory within 1e-9 m and 1e-8 deg, and the exact limits respected.
+void expectPoseTargetReached(const PlanReport& r) {
+  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);
+  ASSERT_TRUE(r.summary.end_effector->final.attitude_error_deg);
+  EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);
+  EXPECT_TRUE(r.summary.limits.respected);
+}
+
 TEST(Planning, APoseTargetWithMoreEqualitiesThanDecisionsIsReachedWhereTheArmReachesIt) {
   // The paper formulation decides q(T) alone: 3 values on hex3 (a 2 kg body, a 3-joint arm) for a
   // pose target's 6 equalities. NLopt's SLSQP takes no more equalities than variables (the plan
@@ -556,13 +567,10 @@ refine: {steps: 2, quadrature_panels: 2}
             std::string::npos)
       << c.case_warnings[0];
   const PlanReport r = planCase(c);
-  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
-  EXPECT_EQ(r.summary.refine->verdict, "reached");
+  expectPoseTargetReached(r);
+  ASSERT_TRUE(r.summary.refine);
   EXPECT_GE(r.summary.refine->accuracy.rounds, 1);  // the near miss at 2 steps, continued
   EXPECT_LE(r.summary.refine->accuracy.constraint_norm_reference, c.options.refine.accuracy_tolerance);
-  EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);        // the issue's "reached", m
-  EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);     // and deg
-  EXPECT_TRUE(r.summary.limits.respected);
 }
 
 TEST(Planning, AFreeEndOnAnotherBranchIsReachedFromAReachStart) {
@@ -586,9 +594,9 @@ search: {seed: 236, threads: 2}
 )";
   const PlanningCase c = parsePlanningCase(text, "rand7-pose.yaml", "/");
   const PlanReport r = planCase(c);
-  ASSERT_TRUE(r.summary.refine && r.summary.end_effector);
+  expectPoseTargetReached(r);
+  ASSERT_TRUE(r.summary.refine);
   const RefineReport& refine = *r.summary.refine;
-  EXPECT_EQ(refine.verdict, "reached");
   EXPECT_EQ(refine.best.label.rfind("reach #", 0), 0u) << refine.best.label;
   int first_batch = 0, reach = 0;
   for (const RefinedCandidate& k : refine.candidates) {
@@ -602,9 +610,6 @@ search: {seed: 236, threads: 2}
   }
   EXPECT_EQ(reach, c.options.refine.reach_starts);
   EXPECT_GT(first_batch, 0);
-  EXPECT_LE(r.summary.end_effector->final.position_error_m, 1e-9);     // the issue's "reached", m
-  EXPECT_LE(*r.summary.end_effector->final.attitude_error_deg, 1e-8);  // and deg
-  EXPECT_TRUE(r.summary.limits.respected);
 }
 
 TEST(Planning, AQuinticTooFastForTheLimitsIsMetNotReachedAndWarnedOf) {
