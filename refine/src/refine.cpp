@@ -984,6 +984,8 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
   return b;
 }
 
+namespace {
+
 // The order of candidates: feasible first, then within the limits, then by the objective (feasible)
 // or |h| (not), then by how far the limits and path rows are exceeded, then the objective. The
 // winner is the least, the first of equals. Where every candidate exceeds a limit and none has
@@ -1122,6 +1124,8 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
   }
   return b;
 }
+
+}  // namespace
 
 RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSettings& fitness,
                               const std::vector<Eigen::VectorXd>& search_starts, const RefineOptions& o) {
