@@ -150,13 +150,13 @@ def random_case(rng, k, urdf_path, kinds, kind):
     T = rng.choice([4, 8, 12, 20, 30])
     vmax, amax = rng.choice([5, 10, 20, 40]), rng.choice([2, 5, 10, 20])
     paper = kind in ("plain", "ee") and rng.random() < 0.35
-    free = kind not in ("gravity",) and (kind in MADE or rng.random() < 0.75)
+    free = kind != "gravity" and (kind in MADE or rng.random() < 0.75)
     lines = [f"name: random{k}", f"robot: {os.path.basename(urdf_path)}", f"mode: {'free' if free else 'fixed'}",
              f"q0_deg: {json.dumps(q0)}"]
     extra = []
     if kind in MADE:
         q0r, qfr = np.radians(q0), np.radians(qf)
-        P = making_path(rng, q0r, qfr, paper and kind == "ee")
+        P = making_path(rng, q0r, qfr, paper)  # paper: an "ee" case only
         v, a = peaks_deg(P, T)
         vmax, amax = max(vmax, 1.2 * v), max(amax, 1.2 * a)
         Rb, pe, Re = end_pose(robot, P, T)

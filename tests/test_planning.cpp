@@ -617,16 +617,19 @@ TEST(Planning, AQuinticTooFastForTheLimitsIsMetNotReachedAndWarnedOf) {
   // in T = 10 s within 2 deg/s^2: a rest-to-rest motion can (8.94 s at least), the quintic cannot
   // (Eq. 20: sqrt(5.7735 x 40 / 2) = 10.75 s). The case warns of it, and the plan meets q^f with
   // the limits exceeded: its verdict said "not reached".
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+  const auto caseOf = [](const std::string& T_s) {
+    return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
 mode: free
 q0_deg: [0, 10, 0]
 qf_deg: [40, 10, 0]
-T_s: 10
+T_s: )" + T_s + R"(
 limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2}
 trajectory: {formulation: paper}
 search: {iterations: 20}
-)";
-  const PlanningCase c = parsePlanningCase(text, "hex3-quintic.yaml", "/");
+)",
+                             "hex3-quintic.yaml", "/");
+  };
+  const PlanningCase c = caseOf("10");
   ASSERT_EQ(c.case_warnings.size(), 1u);
   EXPECT_NE(c.case_warnings[0].find("T_s: 10 s is shorter than the 10.74"), std::string::npos) << c.case_warnings[0];
   EXPECT_NE(c.case_warnings[0].find("(Eq. 20, T_s: eq20)"), std::string::npos) << c.case_warnings[0];
@@ -636,9 +639,7 @@ search: {iterations: 20}
   EXPECT_FALSE(r.summary.limits.respected);
   EXPECT_LE(r.summary.refine->best.constraint_norm, c.options.refine.constraint_tolerance);
   // Above Eq. 20's time the quintic respects them, and there is no warning.
-  const PlanningCase slower = parsePlanningCase(text.substr(0, text.find("T_s: 10")) + "T_s: 11" +
-                                                    text.substr(text.find("T_s: 10") + 7),
-                                                "hex3-quintic-11s.yaml", "/");
+  const PlanningCase slower = caseOf("11");
   EXPECT_TRUE(slower.case_warnings.empty());
   EXPECT_EQ(planCase(slower).summary.refine->verdict, "reached");
 }

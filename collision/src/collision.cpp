@@ -398,29 +398,26 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
                       const std::vector<int>* only) {
   if (data.shape_in_base.size() != collision.shapes().size() || data.pairs.size() != collision.pairs().size())
     throw std::invalid_argument("computeDistances: the data was not built for this collision model");
-  if (!q.allFinite() || !base_pose.R.allFinite() || !base_pose.t.allFinite()) {
-    // FCL's GJK asserts (aborts) on non-finite placements: the distances are NaN instead.
-    PairDistance unknown;
-    unknown.distance = std::numeric_limits<double>::quiet_NaN();
-    unknown.bound_only = true;
-    const size_t count = only ? only->size() : collision.pairs().size();
-    for (size_t i = 0; i < count; ++i) {
-      const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
-      if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
-      data.pairs[k] = unknown;
-    }
-    return;
-  }
-  forwardKinematics(model, data.kinematics, q);
+  // FCL's GJK asserts (aborts) on non-finite placements: the distances are NaN instead.
+  const bool finite = q.allFinite() && base_pose.R.allFinite() && base_pose.t.allFinite();
   const auto& shapes = collision.shapes();
-  for (size_t i = 0; i < shapes.size(); ++i)
-    data.shape_in_base[i] = data.kinematics.link[shapes[i].body] * shapes[i].placement;
+  if (finite) {
+    forwardKinematics(model, data.kinematics, q);
+    for (size_t i = 0; i < shapes.size(); ++i)
+      data.shape_in_base[i] = data.kinematics.link[shapes[i].body] * shapes[i].placement;
+  }
   const auto& geometry = collision.geometries();
   const size_t robot_shapes = shapes.size();
   const size_t count = only ? only->size() : collision.pairs().size();
   for (size_t i = 0; i < count; ++i) {
     const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
     if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
+    if (!finite) {
+      data.pairs[k] = PairDistance{};
+      data.pairs[k].distance = std::numeric_limits<double>::quiet_NaN();
+      data.pairs[k].bound_only = true;
+      continue;
+    }
     const CollisionPair& p = collision.pairs()[k];
     const CollisionModel::Geometry& ga = *geometry[p.shape_a];
     const CollisionModel::Geometry& gb = *geometry[p.obstacle ? robot_shapes + p.shape_b : p.shape_b];

@@ -542,7 +542,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       const double path_excess = pathExcess(p, o, traj, c.x);
       if (lm.respected() && path_excess == 0) break;
       // The rounds exist to remove an excess: one that no motion avoids ends them at once (a
-      // torque limit below the arm's weight at rest: eight starts of 3000 evaluations each, 90 s,
+      // torque limit below the arm's weight at rest: eight starts of 1100-3300 evaluations, 90 s,
       // on a random 8-joint case, every one ending 68.3 over).
       if (unattainable) break;
       // What this round left: the exact limits' and path rows' excess, and the solve's objective.
@@ -728,7 +728,8 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
   return starts;
 }
 
-// Reach starts (RefineOptions::reach_starts), where no start met a free end's target: the starts'
+// Reach starts (RefineOptions::reach_starts), where no start met a free end's target within the
+// limits: the starts'
 // q(T) lie near one guess (the fixed-base inverse kinematics of the target), and a target the free
 // base's drift moves can need another branch of the arm's inverse kinematics, which none of them
 // reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
@@ -1015,13 +1016,12 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
                   const std::vector<RefinedCandidate>& unrefined) {
   const int count = static_cast<int>(starts.size());
   std::vector<RefinedCandidate> refined(count);
-  const auto key = candidateKey;
   // The winner: the least key, the first of equals, over the refined starts, then the unrefined.
   const auto candidateAt = [&](int k) -> const RefinedCandidate& { return k < count ? refined[k] : unrefined[k - count]; };
   const auto winnerIndex = [&] {
     int w = 0;
     for (int k = 1; k < count + static_cast<int>(unrefined.size()); ++k)
-      if (key(candidateAt(k)) < key(candidateAt(w))) w = k;
+      if (candidateKey(candidateAt(k)) < candidateKey(candidateAt(w))) w = k;
     return w;
   };
   // The starts run in parallel. A thread with no start left, while others still run, continues
@@ -1087,7 +1087,7 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
         if (pick >= count || continuation[pick]) break;
       } else {
         for (int k = 0; k < count; ++k)
-          if (finished[k] && (pick < 0 || key(refined[k]) < key(refined[pick]))) pick = k;
+          if (finished[k] && (pick < 0 || candidateKey(refined[k]) < candidateKey(refined[pick]))) pick = k;
         if (pick < 0 || continuation[pick]) {
           changed.wait(lock);
           continue;
@@ -1166,7 +1166,8 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   }
   const int first_count = static_cast<int>(starts.size());
   Batch first = refineBatch(problem, fitness, o, box, starts, 0, first_count, unrefined);
-  // Where no start met a free end's target: the reach starts (reachStarts), so that "not reached"
+  // Where no start met a free end's target within the limits (no winner is feasible): the reach
+  // starts (reachStarts), so that "not reached"
   // stands on them too. The first batch's winner stays the plan unless one of them beats it.
   const std::vector<Start> reach = first.winner().feasible ? std::vector<Start>{} : reachStarts(problem, o);
   Batch second;
@@ -1175,7 +1176,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   const bool second_wins = !second.refined.empty() && candidateKey(second.winner()) < candidateKey(first.winner());
   const int count = first_count + static_cast<int>(second.refined.size());  // refined starts in res.all
   // res.all: the first batch's starts, the reach starts, then the unrefined search points.
-  int w = second_wins ? first_count + second.w : (first.w < first_count ? first.w : count + first.w - first_count);
+  const int w = second_wins ? first_count + second.w : (first.w < first_count ? first.w : count + first.w - first_count);
   res.accuracy = second_wins ? second.accuracy : first.accuracy;
   res.all = std::move(first.refined);
   res.all.insert(res.all.end(), std::make_move_iterator(second.refined.begin()),

@@ -134,7 +134,7 @@ struct CollisionData {
 /// Distances of every pair at joint angles q (rad) and base pose T_I,B (R, p_B) (used by obstacle
 /// pairs only). `exact_below` (m): see Culling above. `only` (optional): the pair indices to
 /// compute; the other entries of data.pairs are left as they were. Runs forwardKinematics(q). A q
-/// or base pose that is not finite gives NaN distances (bound_only), without FCL.
+/// or base pose that is not finite gives NaN distances (bound_only), without FCL or the kinematics.
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
                       const VecX<double>& q, const Placement<double>& base_pose,
                       double exact_below = std::numeric_limits<double>::infinity(),

@@ -95,9 +95,10 @@ struct RefineOptions {
   int late_starts = 2;                 // postponed straight lines: motion starts at u = k/(late+1)
   int random_starts = 2;               // straight line + N(0, random_start_scale^2) on each interior point
   double random_start_scale = 0.2;     // rad
-  // Where no start meets the target of a free end (q(T) decided: an end-effector target), this many
-  // more: straight lines to q(T) = its guess + N(0, reach_start_scale^2) per joint, within the joint
-  // range, seeded by `seed`; "not reached" then stands on them too (docs/refine.md, "Multi-start").
+  // Where no start meets the target of a free end (q(T) decided: an end-effector target) within the
+  // limits, this many more: straight lines to q(T) = its guess + N(0, reach_start_scale^2) per
+  // joint, within the joint range, seeded by `seed`; "not reached" then stands on them too
+  // (docs/refine.md, "Multi-start").
   int reach_starts = 8;
   double reach_start_scale = 0.5;      // rad
   // Starts the caller gives (an earlier plan's trajectory, another planner's), each a decision
