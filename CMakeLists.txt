@@ -23,6 +23,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(GLPK 4.60 REQUIRED)  # the joint limits' linear programs (refine/limit_scale.hpp); cmake/FindGLPK.cmake
 find_package(Boost 1.74 REQUIRED)  # Boost.Math brent_find_minima (header-only): torque extrema (cost/dynamics.hpp)
 find_package(fcl 0.7 REQUIRED)  # signed distances of the collision checks (collision/)
 find_package(assimp REQUIRED)   # collision meshes read for their convex hull (collision/)
@@ -76,7 +78,7 @@ configure_package_config_file(cmake/aeromConfig.cmake.in ${CMAKE_CURRENT_BINARY_
 # 0.x: a minor version may break the API, so only the same minor version is compatible.
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aeromConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aeromConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aeromConfigVersion.cmake
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aeromConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aeromConfigVersion.cmake cmake/FindGLPK.cmake
   DESTINATION ${AEROM_CMAKE_DIR})
 
 if(AEROM_BUILD_TESTS)

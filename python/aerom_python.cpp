@@ -24,6 +24,7 @@
 
 
 #include "aerom/collision.hpp"
+#include "aerom/refine/limit_scale.hpp"
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
@@ -764,6 +765,31 @@ PYBIND11_MODULE(_core, m) {
           "Signed distances (m) of the case's collision pairs along the motion of decision vector x, at `samples` (s; "
           "default 201, uniform), the base pose from the reference integration (CVODE Adams, rtol 1e-12): "
           "{t, pairs, distance (samples x pairs), margin_m}")
+      .def_readonly("case_warnings", &PlanningCase::case_warnings,
+                    "Findings about the case, each naming the file and field (as summary.json's case_warnings)")
+      .def_readonly("robot_warnings", &PlanningCase::robot_warnings)
+      .def(
+          "least_limit_scales",
+          [](const PlanningCase& c, int samples, bool tight) {
+            py::list out;
+            for (const JointLimitScale& s :
+                 leastLimitScales(c.refine_problem.formulation, c.refine_problem.T, c.refine_problem.limits, samples, tight)) {
+              py::dict d;
+              d["joint"] = s.joint;
+              d["lower"] = s.lower;
+              d["upper"] = s.upper;
+              d["peak_qdot"] = s.peak_qdot;
+              d["peak_qddot"] = s.peak_qddot;
+              d["unattainable"] = s.unattainable();
+              out.append(d);
+            }
+            return out;
+          },
+          py::arg("samples") = kLimitScaleSamples, py::arg("tight") = false,
+          "leastLimitScales (refine/limit_scale.hpp): per joint with a velocity or acceleration limit, in the "
+          "general formulation with qf given, the least factor by which its two limits would have to be raised "
+          "for a curve of the case's degree to keep them: {joint (0-based), lower, upper, peak_qdot (rad/s), "
+          "peak_qddot (rad/s^2) of the LP's curve, unattainable (lower > 1 + 1e-6)}")
       .def_property_readonly("T", [](const PlanningCase& c) { return c.refine_problem.T; })
       .def_property_readonly("decision_size", [](const PlanningCase& c) { return c.refine_problem.decisionSize(); })
       .def("straight_line", [](const PlanningCase& c) { return c.refine_problem.formulation.straightLineDecision(); },

@@ -455,4 +455,23 @@ try:
 except ValueError as e:
     check("constraints.collision" in str(e), "the refusal names constraints.collision")
 
+# leastLimitScales: hex3's joint 1 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2, which a
+# rest-to-rest motion can (4.5 s at least) and no degree-8 curve can; the case says so too.
+hex3 = os.path.join(os.environ["AEROM_SOURCE_DIR"], "tests", "data", "hex3.urdf")
+fast = aerom.parse_case("robot: " + hex3 + """
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 4.6
+limits: {q_deg: robot, qdot_max_deg_s: 10, qddot_max_deg_s2: 20}
+trajectory: {formulation: general, degree: 8}
+""", "hex3-too-fast.yaml")
+scales = fast.least_limit_scales(tight=True)
+check([s["joint"] for s in scales] == [0, 1, 2], "least_limit_scales: one entry per limited joint")
+check(scales[0]["unattainable"] and not scales[1]["unattainable"], "joint 1 alone is out of reach at degree 8")
+check(1 < scales[0]["lower"] <= scales[0]["upper"] <= scales[0]["lower"] * (1 + 1e-5), "its bounds bracket the factor")
+check(len(fast.case_warnings) == 1 and "no curve of trajectory.degree 8" in fast.case_warnings[0],
+      "case_warnings: the case says it")
+check(base_case.case_warnings == [] and base_case.least_limit_scales() == [], "the paper formulation: nothing to certify")
+
 sys.exit(tally())

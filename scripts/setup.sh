@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libceres-dev libsundials-dev
   liburdfdom-dev libconsole-bridge-dev libtinyxml2-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev libboost-dev libfcl-dev libassimp-dev libqhull-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libpagmo-dev libnlopt-dev libglpk-dev libboost-dev libfcl-dev libassimp-dev libqhull-dev
   python3-numpy python3-matplotlib python3-pybind11 python3-dev
   python3-yaml python3-dask python3-distributed python3-pandas
   libjs-three ffmpeg chromium chromium-driver python3-selenium

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "aerom/planning.hpp"
+#include "aerom/refine/limit_scale.hpp"
 #include "test_support.hpp"
 
 namespace aerom {
@@ -646,9 +647,9 @@ search: {iterations: 20}
 
 TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   // Joint 1 of hex3 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2: a rest-to-rest motion
-  // can (4.5 s at least), a degree-8 curve cannot, and every start ends over the limits. The plan
-  // is the start nearest to respecting them; it was the one with the lowest objective (random #1,
-  // 13 times over the least exceeding start's).
+  // can (4.5 s at least), a degree-8 curve cannot (the case says so: leastLimitScales), and every
+  // start ends over the limits. The plan is the start nearest to respecting them; it was the one
+  // with the lowest objective (random #1, 13 times over the least exceeding start's).
   const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
 mode: free
 q0_deg: [0, 10, 0]
@@ -658,8 +659,22 @@ limits: {q_deg: robot, qdot_max_deg_s: 10, qddot_max_deg_s2: 20}
 trajectory: {formulation: general, degree: 8}
 )";
   const PlanningCase c = parsePlanningCase(text, "hex3-too-fast.yaml", "/");
-  EXPECT_TRUE(c.case_warnings.empty());  // no motion is ruled out by its duration alone
+  // Not its duration alone (a rest-to-rest motion can), but its degree rules out every motion.
+  ASSERT_EQ(c.case_warnings.size(), 1u);
+  EXPECT_NE(c.case_warnings[0].find("joint 'j1' (joint 1): no curve of trajectory.degree 8 from q0_deg to qf_deg in "
+                                    "T_s = 4.5999999999999996 s"),
+            std::string::npos)
+      << c.case_warnings[0];
+  const std::vector<JointLimitScale> scales = leastLimitScales(c.refine_problem.formulation, 4.6, c.refine_problem.limits);
+  ASSERT_EQ(scales.size(), 3u);
+  EXPECT_TRUE(scales[0].unattainable());
+  EXPECT_FALSE(scales[1].unattainable());
+  EXPECT_FALSE(scales[2].unattainable());
   const PlanReport r = planCase(c);
+  // No plan beats the certificate: the plan's joint 1 peaks over the limits by at least its factor.
+  const nlohmann::json joint1 = r.summary.toJson()["limits"]["joints"][0];
+  EXPECT_GE(std::max(joint1["peak_qdot_over_limit"].get<double>(), joint1["peak_qddot_over_limit"].get<double>()),
+            scales[0].lower * (1 - 1e-12));
   ASSERT_TRUE(r.summary.refine);
   const RefineReport& refine = *r.summary.refine;
   EXPECT_EQ(refine.verdict, "limits not respected");
@@ -713,6 +728,10 @@ TEST(Planning, AnObjectiveThatIsZeroForEveryPathEndsItsSolves) {
   // over limits a degree-6 curve cannot meet, stepped to NaN control points, where the objective
   // was still finite and the limit windows' branch and bound then never ended (the plan hung:
   // bernsteinMax of NaN coefficients, Bezier.BernsteinMaxOfCoefficientsThatAreNotFiniteIsNaNAtOnce).
+  // Since the case certifies those limits out of reach (leastLimitScales), each start ends after
+  // its first solve, before such a step: with bernsteinMax's guard taken out this plan no longer
+  // hangs, so the guard's own test is the Bezier one; this one keeps the plan's verdict and the
+  // case's warnings.
   const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
 mode: fixed
 q0_deg: [0, 10, 0]
@@ -723,10 +742,15 @@ trajectory: {formulation: general, degree: 6}
 cost: {gamma1: 1, gamma2: 0}
 )";
   const PlanningCase c = parsePlanningCase(text, "hex3-zero-objective.yaml", "/");
-  ASSERT_EQ(c.case_warnings.size(), 1u);  // and the case says so
-  EXPECT_NE(c.case_warnings[0].find("cost.gamma2: 0 with mode fixed: the base does not move, so the objective is 0"),
+  // The case says so, and that no degree-6 curve keeps any joint's limits.
+  ASSERT_EQ(c.case_warnings.size(), 4u);
+  for (int j = 0; j < 3; ++j)
+    EXPECT_NE(c.case_warnings[j].find("(joint " + std::to_string(j + 1) + "): no curve of trajectory.degree 6"),
+              std::string::npos)
+        << c.case_warnings[j];
+  EXPECT_NE(c.case_warnings[3].find("cost.gamma2: 0 with mode fixed: the base does not move, so the objective is 0"),
             std::string::npos)
-      << c.case_warnings[0];
+      << c.case_warnings[3];
   const PlanReport r = planCase(c);
   ASSERT_TRUE(r.summary.refine);
   EXPECT_EQ(r.summary.refine->verdict, "limits not respected");
@@ -1042,7 +1066,13 @@ refine: {candidates: 1, late_starts: 0, random_starts: 0}
   const PlanReport r = planCase(short_case);
   EXPECT_FALSE(r.summary.limits.respected);  // as it must be: no plan of 0.5 s can
   EXPECT_EQ(r.summary.toJson()["case_warnings"].size(), 1u);
-  EXPECT_TRUE(caseWith(least * 1.001).case_warnings.empty());
+  // Just above the least time, only a bang-coast-bang profile can: a degree-8 curve cannot, and the
+  // case says that instead (leastLimitScales); at twice the least time nothing is said.
+  const PlanningCase just_above = caseWith(least * 1.001);
+  ASSERT_EQ(just_above.case_warnings.size(), 1u);
+  EXPECT_NE(just_above.case_warnings[0].find("joint 1): no curve of trajectory.degree 8"), std::string::npos)
+      << just_above.case_warnings[0];
+  EXPECT_TRUE(caseWith(least * 2).case_warnings.empty());
   EXPECT_TRUE(parsePlanningCase(smallCase(), "small.yaml", "/").case_warnings.empty());
 }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "aerom/refine.hpp"
+#include "aerom/refine/limit_scale.hpp"
 #include "../refine/src/limit_windows.hpp"
 #include "../refine/src/collision_windows.hpp"
 #include "../refine/src/cycle_watch.hpp"
@@ -913,6 +914,95 @@ TEST(Refine, OptionsValidateThemselves) {
   o.constraint_tolerance = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("constraint_tolerance"), std::string::npos);
+}
+
+// ---- leastLimitScales: whether any curve of the degree keeps a joint's limits ----
+
+// One joint turning 28.444 deg in 8 s within 2 deg/s^2 (and 20 deg/s): a rest-to-rest motion of
+// any shape can (bang-bang, 7.54 s at least), but not a curve of low degree at rest at both ends.
+JointLimits oneJointLimits(double qdot_deg_s, double qddot_deg_s2) {
+  JointLimits L;
+  L.qdot_max = Eigen::VectorXd::Constant(1, qdot_deg_s * M_PI / 180);
+  L.qddot_max = Eigen::VectorXd::Constant(1, qddot_deg_s2 * M_PI / 180);
+  return L;
+}
+
+// At degree 6 the curve has one free control point P3, so the least factor is a 1-D minimum over
+// it of the exact peaks (bernsteinMax): a golden-section search, independent of the LP. The LP's
+// lower bound sits below it, its curve's exact peaks above, both within 1e-9 relative.
+TEST(LimitScale, TheLinearProgramBracketsTheOneDimensionalMinimumAtDegreeSix) {
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(1), qf = Eigen::VectorXd::Constant(1, 28.444 * M_PI / 180);
+  const BezierFormulation f = BezierFormulation::general(q0, qf, 6);
+  const double T = 8;
+  const JointLimits L = oneJointLimits(20, 2);
+  auto factor = [&](double p3) {
+    const BezierTrajectory<double> c(f.controlPoints(&p3), T);
+    const auto b = c.exactBounds(0);
+    return std::max(b.qdot.absMax() / L.qdot_max[0], b.qddot.absMax() / L.qddot_max[0]);
+  };
+  double a = -1, b = 2;  // rad: the factor is convex in P3 (a max of convex functions of it)
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < 200; ++it) {
+    const double c = b - g * (b - a), d = a + g * (b - a);
+    if (factor(c) < factor(d))
+      b = d;
+    else
+      a = c;
+  }
+  const double least = factor(0.5 * (a + b));
+  const std::vector<JointLimitScale> s = leastLimitScales(f, T, L, kLimitScaleSamples, true);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_LE(s[0].lower, least * (1 + 1e-12));
+  EXPECT_GE(s[0].upper, least * (1 - 1e-12));
+  EXPECT_LT(s[0].upper - s[0].lower, 1e-9 * least);  // per = 1: the LP is exact there
+  EXPECT_GT(least, 1.0);  // degree 6 cannot: the certificate says so
+  EXPECT_TRUE(s[0].unattainable());
+}
+
+// On every degree the curves take, the exchange rounds close the two bounds to 1e-5 relative or
+// better (they stall at the double LP's accuracy) from the default start and from a 512-sample
+// one, which agree; with the limits raised to the LP curve's own peaks (1e-9 above) the joint is
+// attainable.
+TEST(LimitScale, TheExchangeRoundsCloseTheBoundsOnEveryDegree) {
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(1, 0.3), qf = Eigen::VectorXd::Constant(1, 0.3 + 28.444 * M_PI / 180);
+  for (int degree : {6, 8, 10, 12, 16, 20, 24}) {
+    const BezierFormulation f = BezierFormulation::general(q0, qf, degree);
+    const JointLimits L = oneJointLimits(5, 2);
+    const JointLimitScale coarse = leastLimitScales(f, 8, L, kLimitScaleSamples, true).at(0);
+    const JointLimitScale fine = leastLimitScales(f, 8, L, 512, true).at(0);
+    for (const JointLimitScale& s : {coarse, fine}) {
+      EXPECT_LE(s.lower, s.upper * (1 + 1e-12)) << degree;
+      EXPECT_LE(s.upper - s.lower, 1e-5 * s.upper) << degree;
+    }
+    EXPECT_NEAR(coarse.lower, fine.lower, 1e-5 * fine.lower) << degree;
+    const JointLimits raised = oneJointLimits(5 * coarse.upper * (1 + 1e-9), 2 * coarse.upper * (1 + 1e-9));
+    EXPECT_FALSE(leastLimitScales(f, 8, raised).at(0).unattainable()) << degree;
+  }
+}
+
+// Only the joints with a velocity or acceleration limit are solved, and neither the paper
+// formulation nor a free end has a fixed curve to certify.
+TEST(LimitScale, JointsWithoutLimitsAreLeftOutAndOnlyTheGeneralFixedEndIsCertified) {
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(2), qf = (Eigen::VectorXd(2) << 60 * M_PI / 180, 0.5).finished();
+  JointLimits L;
+  L.qdot_max = (Eigen::VectorXd(2) << 20 * M_PI / 180, HUGE_VAL).finished();
+  L.qddot_max = (Eigen::VectorXd(2) << HUGE_VAL, HUGE_VAL).finished();
+  const BezierFormulation f = BezierFormulation::general(q0, qf, 12);
+  const std::vector<JointLimitScale> s = leastLimitScales(f, 4, L);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].joint, 0);
+  EXPECT_EQ(s[0].peak_qddot, 0);
+  // 60 deg in 4 s: a mean of 15 deg/s, which the peak exceeds.
+  EXPECT_GT(s[0].lower * 20, 15);
+  EXPECT_LE(s[0].lower, s[0].upper);
+  EXPECT_NEAR(s[0].upper, s[0].peak_qdot / L.qdot_max[0], 1e-15);
+  EXPECT_TRUE(leastLimitScales(BezierFormulation::paper(q0, qf), 4, L).empty());
+  EXPECT_TRUE(leastLimitScales(BezierFormulation::general(q0, qf, 12, true), 4, L).empty());
+  EXPECT_THROW(leastLimitScales(f, 4, L, 1), std::invalid_argument);
+  EXPECT_THROW(leastLimitScales(f, 4, L, 100001), std::invalid_argument);
+  EXPECT_THROW(leastLimitScales(f, 0, L), std::invalid_argument);
+  L.qdot_max.resize(3);
+  EXPECT_THROW(leastLimitScales(f, 4, L), std::invalid_argument);
 }
 
 }  // namespace

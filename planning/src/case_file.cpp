@@ -10,6 +10,7 @@
 #include <set>
 
 #include "aerom/kinematics.hpp"
+#include "aerom/refine/limit_scale.hpp"
 
 namespace aerom {
 namespace {
@@ -474,6 +475,25 @@ class CaseParser {
                                    "the limits (the general formulation's curves are not bound to the quintic; no "
                                    "motion is faster than " +
                                    formatDouble(least) + " s)");
+      } else if (form_ == "general" && !free_end_) {
+        // A T any motion could make can still be too short for every curve of this degree.
+        for (const JointLimitScale& s : leastLimitScales(*formulation_, T, limits_)) {
+          if (!s.unattainable()) continue;
+          std::string peaks;
+          if (s.peak_qdot > 0)
+            peaks += formatDouble(s.peak_qdot * kDegPerRad) + " deg/s against " +
+                     formatDouble(limits_.qdot_max[s.joint] * kDegPerRad);
+          if (s.peak_qddot > 0)
+            peaks += std::string(peaks.empty() ? "" : ", ") + formatDouble(s.peak_qddot * kDegPerRad) +
+                     " deg/s^2 against " + formatDouble(limits_.qddot_max[s.joint] * kDegPerRad);
+          case_warnings_.push_back(
+              path_ + ": limits: joint '" + robot_->joints[s.joint].name + "' (joint " + std::to_string(s.joint + 1) +
+              "): no curve of trajectory.degree " + std::to_string(formulation_->degree()) + " from q0_deg to qf_deg in T_s = " +
+              formatDouble(T) + " s, at rest at both ends, keeps limits.qdot_max_deg_s and qddot_max_deg_s2: "
+              "they would have to be " + formatDouble(s.lower) + " times higher at least (a linear program per joint, "
+              "refine/limit_scale.hpp; its curve peaks at " + peaks +
+              "): the plan cannot respect the limits; a higher degree or a longer T_s can (docs/refine.md)");
+        }
       }
     }
     problem_ = std::make_unique<PlanningProblem>(robot_, *formulation_, T);

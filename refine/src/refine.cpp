@@ -1,4 +1,5 @@
 #include "aerom/refine.hpp"
+#include "aerom/refine/limit_scale.hpp"
 
 #include "aerom/search/parallel.hpp"
 #include "limit_windows.hpp"
@@ -454,12 +455,15 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
 // Whether no motion of the problem can respect its limits, whatever a solve does: a torque limit
 // below the torque at rest at q0, or at a given q^f (every motion is at rest there: the Bezier
 // formulations pin qdot and qddot to 0 at both ends), or, with q^f given, a T shorter than the least
-// rest-to-rest time (minimumRestToRestTime). The case warns of both (case_file.cpp).
+// rest-to-rest time (minimumRestToRestTime), or a joint whose velocity and acceleration limits no
+// curve of the formulation's degree keeps (leastLimitScales). The case warns of each (case_file.cpp).
 bool limitsUnattainable(const PlanningProblem& p) {
   const BezierFormulation& f = p.formulation;
   if (!f.freeEnd() &&
       p.T < minimumRestToRestTime(f.q0(), f.qf(), p.limits.qdot_max, p.limits.qddot_max) * (1 - 1e-12))
     return true;
+  for (const JointLimitScale& s : leastLimitScales(f, p.T, p.limits))
+    if (s.unattainable()) return true;
   if (!p.limits.hasTorqueLimits()) return false;
   const VecX<double> rest = VecX<double>::Zero(f.joints());
   for (const bool end : {false, true}) {
