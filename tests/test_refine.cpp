@@ -998,6 +998,9 @@ TEST(LimitScale, JointsWithoutLimitsAreLeftOutAndOnlyTheGeneralFixedEndIsCertifi
   EXPECT_NEAR(s[0].upper, s[0].peak_qdot / L.qdot_max[0], 1e-15);
   EXPECT_TRUE(leastLimitScales(BezierFormulation::paper(q0, qf), 4, L).empty());
   EXPECT_TRUE(leastLimitScales(BezierFormulation::general(q0, qf, 12, true), 4, L).empty());
+  // Fewer samples than free control points: the first round takes as many as there are.
+  EXPECT_NEAR(leastLimitScales(f, 4, L, 2, true).at(0).lower, leastLimitScales(f, 4, L, 64, true).at(0).lower,
+              1e-5 * s[0].lower);
   EXPECT_THROW(leastLimitScales(f, 4, L, 1), std::invalid_argument);
   EXPECT_THROW(leastLimitScales(f, 4, L, 100001), std::invalid_argument);
   EXPECT_THROW(leastLimitScales(f, 0, L), std::invalid_argument);

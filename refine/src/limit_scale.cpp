@@ -96,23 +96,31 @@ JointLimitScale solveJoint(const BezierFormulation& f, double T, const JointLimi
   const int per = f.pointsPerJoint();
   const double limit[3] = {HUGE_VAL, L.qdot_max.size() ? L.qdot_max[i] : HUGE_VAL,
                            L.qddot_max.size() ? L.qddot_max[i] : HUGE_VAL};
+  // At least 2 per samples, so that the first rows have full rank (each free control point moves
+  // the curve's derivatives: their Bernstein weights at per distinct u are independent), and more
+  // than interpolation can zero.
+  const int first = std::max(samples, 2 * per);
   std::vector<LpRow> rows;
-  for (int k = 1; k <= samples; ++k)
+  for (int k = 1; k <= first; ++k)
     for (int d = 1; d <= 2; ++d)
-      if (std::isfinite(limit[d])) rows.push_back(jointRow(f, T, i, limit, static_cast<double>(k) / (samples + 1), d));
+      if (std::isfinite(limit[d])) rows.push_back(jointRow(f, T, i, limit, static_cast<double>(k) / (first + 1), d));
   Eigen::MatrixXd A(rows.size(), per);
   for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r].a.transpose();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(per).triangularView<Eigen::Upper>();
+  JointLimitScale out;
+  out.joint = i;
+  out.upper = HUGE_VAL;
+  // Not expected (full rank above), but a singular R would make z meaningless: no bound then.
+  const double diagonal = R.diagonal().cwiseAbs().maxCoeff();
+  const bool full_rank = R.diagonal().cwiseAbs().minCoeff() > 1e-12 * diagonal;
   // a . x = (R^-T a) . z
   auto toZ = [&](LpRow r) {
     r.a = R.transpose().triangularView<Eigen::Lower>().solve(r.a);
     return r;
   };
-  for (LpRow& r : rows) r = toZ(r);
-  JointLimitScale out;
-  out.joint = i;
-  out.upper = HUGE_VAL;
+  if (full_rank)
+    for (LpRow& r : rows) r = toZ(r);
   Eigen::VectorXd x = f.straightLineDecision();
   // A curve's exact peaks |qdot|, |qddot| (index d) and where they are; the lowest factor so far
   // and its curve's peaks kept in `out` (the straight line is a curve too).
@@ -140,16 +148,17 @@ JointLimitScale solveJoint(const BezierFormulation& f, double T, const JointLimi
   };
   measure(f.straightLineDecision().segment(i * per, per));
   auto decided = [&] { return !tight && (out.upper <= 1 || out.unattainable()); };
-  if (decided()) return out;
+  if (decided() || !full_rank) return out;
   Eigen::VectorXd z;
   for (int round = 0; round < kLimitScaleExchangeRounds; ++round) {
     double value = 0;
     if (!solveLp(rows, value, z)) break;
-    const double lower_before = out.lower;
+    const double lower_before = out.lower, upper_before = out.upper;
     out.lower = std::max(out.lower, value);
     const Peaks p = measure(R.triangularView<Eigen::Upper>().solve(z));
     if (decided() || out.upper - out.lower <= kLimitScaleExchangeRtol * out.upper) break;
-    if (round > 0 && out.lower <= lower_before) break;  // stalled at the LP's accuracy
+    // Stalled at the LP's accuracy: neither bound moved.
+    if (round > 0 && out.lower <= lower_before && out.upper >= upper_before) break;
     for (int d = 1; d <= 2; ++d)
       if (std::isfinite(limit[d]) && p.abs[d] / limit[d] > value) rows.push_back(toZ(jointRow(f, T, i, limit, p.u[d], d)));
   }

@@ -58,7 +58,7 @@ constexpr int kLimitScaleSamples = 32;
 /// s_i for every joint with a finite velocity or acceleration limit, in the general formulation
 /// with q^f given (fixed end); empty otherwise (the paper formulation's one curve to q^f is the
 /// quintic, whose peaks Eq. 20 gives; a free end can stay at q0). `samples`: K, in [2, 100000]
-/// (the bound holds for any K; K sets where the rounds start). `tight`: false (default), the rounds
+/// (the bound holds for any K; K, at least 2 (m - 5), sets where the rounds start). `tight`: false (default), the rounds
 /// stop once the question is decided, a curve keeping the limits (upper <= 1; lower then 0 where
 /// the straight line already does) or a lower bound above 1 + kLimitScaleTolerance; true, they go
 /// on until the bounds agree to kLimitScaleExchangeRtol or stall at the LP's accuracy (1e-5 relative
