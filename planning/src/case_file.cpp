@@ -492,7 +492,7 @@ class CaseParser {
               formatDouble(T) + " s, at rest at both ends, keeps limits.qdot_max_deg_s and qddot_max_deg_s2: "
               "they would have to be " + formatDouble(s.lower) + " times higher at least (a linear program per joint, "
               "refine/limit_scale.hpp; its curve peaks at " + peaks +
-              "): the plan cannot respect the limits; a higher degree or a longer T_s can (docs/refine.md)");
+              "): the plan cannot respect the limits; a longer T_s can, and a higher degree may (docs/refine.md)");
         }
       }
     }

@@ -96,31 +96,10 @@ JointLimitScale solveJoint(const BezierFormulation& f, double T, const JointLimi
   const int per = f.pointsPerJoint();
   const double limit[3] = {HUGE_VAL, L.qdot_max.size() ? L.qdot_max[i] : HUGE_VAL,
                            L.qddot_max.size() ? L.qddot_max[i] : HUGE_VAL};
-  // At least 2 per samples, so that the first rows have full rank (each free control point moves
-  // the curve's derivatives: their Bernstein weights at per distinct u are independent), and more
-  // than interpolation can zero.
-  const int first = std::max(samples, 2 * per);
-  std::vector<LpRow> rows;
-  for (int k = 1; k <= first; ++k)
-    for (int d = 1; d <= 2; ++d)
-      if (std::isfinite(limit[d])) rows.push_back(jointRow(f, T, i, limit, static_cast<double>(k) / (first + 1), d));
-  Eigen::MatrixXd A(rows.size(), per);
-  for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r].a.transpose();
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(per).triangularView<Eigen::Upper>();
   JointLimitScale out;
   out.joint = i;
   out.upper = HUGE_VAL;
-  // Not expected (full rank above), but a singular R would make z meaningless: no bound then.
-  const double diagonal = R.diagonal().cwiseAbs().maxCoeff();
-  const bool full_rank = R.diagonal().cwiseAbs().minCoeff() > 1e-12 * diagonal;
-  // a . x = (R^-T a) . z
-  auto toZ = [&](LpRow r) {
-    r.a = R.transpose().triangularView<Eigen::Lower>().solve(r.a);
-    return r;
-  };
-  if (full_rank)
-    for (LpRow& r : rows) r = toZ(r);
+  // The curve of the joint's entries xi, the other joints' left at the straight line (irrelevant).
   Eigen::VectorXd x = f.straightLineDecision();
   // A curve's exact peaks |qdot|, |qddot| (index d) and where they are; the lowest factor so far
   // and its curve's peaks kept in `out` (the straight line is a curve too).
@@ -146,9 +125,31 @@ JointLimitScale solveJoint(const BezierFormulation& f, double T, const JointLimi
     }
     return p;
   };
-  measure(f.straightLineDecision().segment(i * per, per));
+  measure(f.straightLineDecision().segment(i * per, per));  // where it keeps the limits, no LP
   auto decided = [&] { return !tight && (out.upper <= 1 || out.unattainable()); };
-  if (decided() || !full_rank) return out;
+  if (decided()) return out;
+  // At least 2 per samples, so that the first rows have full rank (each free control point moves
+  // the curve's derivatives: their Bernstein weights at per distinct u are independent), and more
+  // than interpolation can zero.
+  const int first = std::max(samples, 2 * per);
+  std::vector<LpRow> rows;
+  for (int k = 1; k <= first; ++k)
+    for (int d = 1; d <= 2; ++d)
+      if (std::isfinite(limit[d])) rows.push_back(jointRow(f, T, i, limit, static_cast<double>(k) / (first + 1), d));
+  Eigen::MatrixXd A(rows.size(), per);
+  for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r].a.transpose();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(per).triangularView<Eigen::Upper>();
+  // Not expected (full rank above), but a singular R would make z meaningless: no bound then.
+  const double diagonal = R.diagonal().cwiseAbs().maxCoeff();
+  const bool full_rank = R.diagonal().cwiseAbs().minCoeff() > 1e-12 * diagonal;
+  // a . x = (R^-T a) . z
+  auto toZ = [&](LpRow r) {
+    r.a = R.transpose().triangularView<Eigen::Lower>().solve(r.a);
+    return r;
+  };
+  if (!full_rank) return out;
+  for (LpRow& r : rows) r = toZ(r);
   Eigen::VectorXd z;
   for (int round = 0; round < kLimitScaleExchangeRounds; ++round) {
     double value = 0;
