@@ -20,8 +20,9 @@ motion can be written), so any verdict but "reached" is a failure. The targets a
 with all 17 digits (a target rounded to 1e-5 is one no motion reaches exactly). Every case is
 planned once by `aerom plan CASE --out DIR --quiet` under a timeout. A case refused with an error
 naming its file (an obstacle the start configuration touches) is counted as refused; any other
-error (the solver's), a crash, a timeout or a made target not reached is a failure, and the script
-exits 1 if there is any.
+error (the solver's), a crash, a timeout, a made target not reached, or a plan within the limits of
+a case the parser said no motion keeps within them (its certificates: docs/case-files.md) is a
+failure, and the script exits 1 if there is any.
 
 Usage: /usr/bin/python3 bench/random_cases.py [--count 60] [--start 0] [--kinds plain,ee,...]
        [--big] [--timeout 300] [--work DIR] [--aerom build/apps/aerom]
@@ -199,7 +200,8 @@ def random_case(rng, k, urdf_path, kinds, kind):
 
 def outcome(rc, elapsed, timeout, case, out_dir, stderr):
     """(class, verdict): ok | refused (the case, with an error naming its file: an obstacle at q0)
-    | error (any other error, such as the solver's) | crash | timeout, and the refine's verdict."""
+    | error (any other error, such as the solver's) | crash | timeout | contradicted (a plan within
+    limits the case said no motion keeps), and the refine's verdict."""
     last = (stderr.strip().splitlines() or [""])[-1]
     if elapsed >= timeout:
         return "timeout", ""
@@ -210,7 +212,15 @@ def outcome(rc, elapsed, timeout, case, out_dir, stderr):
     if rc != 0:
         return "crash", f"exit {rc}: {last}"
     summary = json.load(open(os.path.join(out_dir, "summary.json")))
-    return "ok", summary["refine"]["verdict"] if summary.get("refine") else "unrefined"
+    verdict = summary["refine"]["verdict"] if summary.get("refine") else "unrefined"
+    # A case the parser says no motion can keep within its limits (a certificate: T against the
+    # rest-to-rest time, Eq. 20's quintic, the degree's linear programs, torques at rest), whose
+    # plan keeps them all the same, contradicts it.
+    certified = [w for w in summary["case_warnings"]
+                 if "the plan cannot respect the limits" in w or "no motion can respect it" in w]
+    if certified and summary["limits"]["respected"]:
+        return "contradicted", certified[0]
+    return "ok", verdict
 
 
 def main():
@@ -256,12 +266,12 @@ def main():
             f.write(stderr)
         cls, verdict = outcome(rc, elapsed, args.timeout, case, out_dir, stderr)
         made_missed = cls == "ok" and kind in MADE and verdict != "reached"
-        if cls in ("error", "crash", "timeout") or made_missed:
+        if cls in ("error", "crash", "timeout", "contradicted") or made_missed:
             failures.append((k, kind, cls, verdict))
         rows.append((k, kind, len(joint_kinds), cls, verdict, elapsed))
         print(f"case {k}: {kind}, {len(joint_kinds)} joints: {cls} {verdict} ({elapsed:.2f} s)", flush=True)
     print(f"\n{len(rows)} cases in {work}; by kind (plans: verdict counts; wall s of `aerom plan`, median / max):")
-    print("| kind | cases | joints | verdicts | refused | error, crash or timeout | wall s |")
+    print("| kind | cases | joints | verdicts | refused | error, crash, timeout or contradiction | wall s |")
     print("|---|---|---|---|---|---|---|")
     for kind in kinds:
         mine = [r for r in rows if r[1] == kind]
@@ -274,14 +284,15 @@ def main():
         wall = [r[5] for r in mine if r[3] == "ok"]
         print(f"| {kind} | {len(mine)} | {min(r[2] for r in mine)}-{max(r[2] for r in mine)} | "
               + "; ".join(f"{v}: {c}" for v, c in sorted(verdicts.items()))
-              + f" | {sum(r[3] == 'refused' for r in mine)} | {sum(r[3] in ('error', 'crash', 'timeout') for r in mine)} | "
+              + f" | {sum(r[3] == 'refused' for r in mine)} | {sum(r[3] in ('error', 'crash', 'timeout', 'contradicted') for r in mine)} | "
               + (f"{statistics.median(wall):.2f} / {max(wall):.2f}" if wall else "-") + " |")
     if failures:
         print("\nfailures:")
         for k, kind, cls, verdict in failures:
             print(f"  case {k} ({kind}): {cls} {verdict}")
         sys.exit(1)
-    print("\nno failures: no error, crash or timeout, and every made target reached")
+    print("\nno failures: no error, crash or timeout, every made target reached, and no plan within limits"
+          " the case said no motion keeps")
 
 
 if __name__ == "__main__":
