@@ -6,7 +6,6 @@
 #include <Eigen/QR>
 
 #include <cmath>
-#include <memory>
 #include <stdexcept>
 #include <string>
 

@@ -57,15 +57,17 @@ constexpr int kLimitScaleSamples = 32;
 
 /// s_i for every joint with a finite velocity or acceleration limit, in the general formulation
 /// with q^f given (fixed end); empty otherwise (the paper formulation's one curve to q^f is the
-/// quintic, whose peaks Eq. 20 gives; a free end can stay at q0). `samples`: K, in [2, 100000]
-/// (the bound holds for any K; K, at least 2 (m - 5), sets where the rounds start). `tight`: false (default), the rounds
-/// stop once the question is decided, a curve keeping the limits (upper <= 1; lower then 0 where
-/// the straight line already does) or a lower bound above 1 + kLimitScaleTolerance; true, they go
-/// on until the bounds agree to kLimitScaleExchangeRtol or stall at the LP's accuracy (1e-5 relative
-/// or closer on degrees up to 24: tests/test_refine.cpp, LimitScale).
-/// (std::invalid_argument otherwise, on a T that is not > 0, and on limits whose sizes are not the
-/// joints').
-/// std::runtime_error where GLPK fails.
+/// quintic, whose peaks Eq. 20 gives; a free end can stay at q0).
+///  - `samples`: K, in [2, 100000]; the bound holds for any K, and K (at least 2 (m - 5)) sets
+///    where the rounds start.
+///  - `tight`: false (default), the rounds stop once the question is decided: a curve keeps the
+///    limits (upper <= 1; lower is then 0 where the straight line already does, no LP set up) or
+///    the lower bound is above 1 + kLimitScaleTolerance. True: they go on until the bounds agree
+///    to kLimitScaleExchangeRtol or stall at the LP's accuracy (1e-5 relative or closer on degrees
+///    up to 24: tests/test_refine.cpp, LimitScale).
+/// A round GLPK fails to solve ends the rounds, the bounds as found so far (both still valid).
+/// std::invalid_argument on `samples` out of range, a T that is not > 0 and finite, and limits
+/// whose sizes are not the joints'.
 std::vector<JointLimitScale> leastLimitScales(const BezierFormulation& formulation, double T, const JointLimits& limits,
                                               int samples = kLimitScaleSamples, bool tight = false);
 
