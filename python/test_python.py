@@ -457,15 +457,7 @@ except ValueError as e:
 
 # leastLimitScales: hex3's joint 1 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2, which a
 # rest-to-rest motion can (4.5 s at least) and no degree-8 curve can; the case says so too.
-hex3 = os.path.join(os.environ["AEROM_SOURCE_DIR"], "tests", "data", "hex3.urdf")
-fast = aerom.parse_case("robot: " + hex3 + """
-mode: free
-q0_deg: [0, 10, 0]
-qf_deg: [40, -20, 30]
-T_s: 4.6
-limits: {q_deg: robot, qdot_max_deg_s: 10, qddot_max_deg_s2: 20}
-trajectory: {formulation: general, degree: 8}
-""", "hex3-too-fast.yaml")
+fast = aerom.load_case(os.path.join(os.environ["AEROM_SOURCE_DIR"], "tests", "data", "hex3-too-fast.yaml"))
 scales = fast.least_limit_scales(tight=True)
 check([s["joint"] for s in scales] == [0, 1, 2], "least_limit_scales: one entry per limited joint")
 check(scales[0]["unattainable"] and not scales[1]["unattainable"], "joint 1 alone is out of reach at degree 8")

@@ -650,15 +650,7 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   // can (4.5 s at least), a degree-8 curve cannot (the case says so: leastLimitScales), and every
   // start ends over the limits. The plan is the start nearest to respecting them; it was the one
   // with the lowest objective (random #1, 13 times over the least exceeding start's).
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [0, 10, 0]
-qf_deg: [40, -20, 30]
-T_s: 4.6
-limits: {q_deg: robot, qdot_max_deg_s: 10, qddot_max_deg_s2: 20}
-trajectory: {formulation: general, degree: 8}
-)";
-  const PlanningCase c = parsePlanningCase(text, "hex3-too-fast.yaml", "/");
+  const PlanningCase c = loadPlanningCase(test::sourcePath("tests/data/hex3-too-fast.yaml"));
   // Not its duration alone (a rest-to-rest motion can), but its degree rules out every motion.
   ASSERT_EQ(c.case_warnings.size(), 1u);
   EXPECT_NE(c.case_warnings[0].find("joint 'j1' (joint 1): no curve of trajectory.degree 8 from q0_deg to qf_deg in "
