@@ -24,10 +24,10 @@
 
 
 #include "aerom/collision.hpp"
-#include "aerom/refine/limit_scale.hpp"
 #include "aerom/cost/sensitivity.hpp"
 #include "aerom/kinematics.hpp"
 #include "aerom/planning.hpp"
+#include "aerom/refine/limit_scale.hpp"
 #include "bindings.hpp"
 
 namespace py = pybind11;

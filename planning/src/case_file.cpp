@@ -475,8 +475,9 @@ class CaseParser {
                                    "the limits (the general formulation's curves are not bound to the quintic; no "
                                    "motion is faster than " +
                                    formatDouble(least) + " s)");
-      } else if (form_ == "general" && !free_end_) {
-        // A T any motion could make can still be too short for every curve of this degree.
+      } else {
+        // A T any motion could make can still be too short for every curve of this degree
+        // (leastLimitScales certifies the general formulation with q^f given; none otherwise).
         for (const JointLimitScale& s : leastLimitScales(*formulation_, T, limits_)) {
           if (!s.unattainable()) continue;
           std::string peaks;

@@ -124,7 +124,7 @@ JointLimitScale solveJoint(const BezierFormulation& f, double T, const JointLimi
     }
     return p;
   };
-  measure(f.straightLineDecision().segment(i * per, per));  // where it keeps the limits, no LP
+  measure(Eigen::VectorXd(x.segment(i * per, per)));  // the straight line: where it keeps the limits, no LP
   auto decided = [&] { return !tight && (out.upper <= 1 || out.unattainable()); };
   if (decided()) return out;
   // At least 2 per samples, so that the first rows have full rank (each free control point moves

@@ -733,8 +733,7 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
 }
 
 // Reach starts (RefineOptions::reach_starts), where no start met a free end's target within the
-// limits: the starts'
-// q(T) lie near one guess (the fixed-base inverse kinematics of the target), and a target the free
+// limits: the starts' q(T) lie near one guess (the fixed-base inverse kinematics of the target), and a target the free
 // base's drift moves can need another branch of the arm's inverse kinematics, which none of them
 // reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
 // per joint, within the joint range, on its own random stream (after the random starts').
@@ -1171,8 +1170,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   const int first_count = static_cast<int>(starts.size());
   Batch first = refineBatch(problem, fitness, o, box, starts, 0, first_count, unrefined);
   // Where no start met a free end's target within the limits (no winner is feasible): the reach
-  // starts (reachStarts), so that "not reached"
-  // stands on them too. The first batch's winner stays the plan unless one of them beats it.
+  // starts (reachStarts), so that "not reached" stands on them too. The first batch's winner stays the plan unless one of them beats it.
   const std::vector<Start> reach = first.winner().feasible ? std::vector<Start>{} : reachStarts(problem, o);
   Batch second;
   if (!reach.empty())
