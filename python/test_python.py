@@ -465,5 +465,12 @@ check(1 < scales[0]["lower"] <= scales[0]["upper"] <= scales[0]["lower"] * (1 + 
 check(len(fast.case_warnings) == 1 and "no curve of trajectory.degree 8" in fast.case_warnings[0],
       "case_warnings: the case says it")
 check(base_case.case_warnings == [] and base_case.least_limit_scales() == [], "the paper formulation: nothing to certify")
+# Its plan is over the limits by the least factor, found by the refine's least-excess solve
+# (docs/refine.md): within the LP's bracket, to that solve's tolerance (1e-6 relative in e).
+fast_best = fast.plan().summary.refine.best
+e = fast_best.limit_excess_factor
+check(scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["upper"] + 1e-6 * e,
+      "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]" %
+      (e, scales[0]["lower"] - 1, scales[0]["upper"] - 1))
 
 sys.exit(tally())

@@ -141,6 +141,7 @@ TEST(Planning, MinimalCaseTakesAndEchoesEveryStructDefault) {
                                {"reach_start_scale_deg", r.reach_start_scale * kDegPerRad},
                                {"max_evaluations", r.max_evaluations},
                                {"exchange_rounds", r.exchange_rounds},
+                               {"least_excess", r.least_excess},
                                {"limit_windows", r.limit_windows},
                                {"constraint_tolerance", r.constraint_tolerance},
                                {"accuracy_check", r.accuracy_check},
@@ -649,7 +650,10 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   // Joint 1 of hex3 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2: a rest-to-rest motion
   // can (4.5 s at least), a degree-8 curve cannot (the case says so: leastLimitScales), and every
   // start ends over the limits. The plan is the start nearest to respecting them; it was the one
-  // with the lowest objective (random #1, 13 times over the least exceeding start's).
+  // with the lowest objective (random #1, 13 times over the least exceeding start's). Each start
+  // is solved for its least excess (refine.least_excess), and the least factor the plan exceeds
+  // the limits by is the linear program's, found by another method (an LP per joint against
+  // SLSQP on every joint's window maxima at once).
   const PlanningCase c = loadPlanningCase(test::sourcePath("tests/data/hex3-too-fast.yaml"));
   // Not its duration alone (a rest-to-rest motion can), but its degree rules out every motion.
   ASSERT_EQ(c.case_warnings.size(), 1u);
@@ -674,9 +678,25 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   double least = HUGE_VAL;
   for (const RefinedCandidate& k : refine.candidates) {
     EXPECT_GT(k.limit_violation, 0) << k.label;
-    least = std::min(least, k.limit_violation);
+    EXPECT_GT(k.limit_excess_factor, 0) << k.label;
+    least = std::min(least, k.limit_excess_factor);
   }
-  EXPECT_EQ(refine.best.limit_violation, least);
+  EXPECT_EQ(refine.best.limit_excess_factor, least);
+  // The plan exceeds them by the certified least factor: within the LP's two bounds (they meet to
+  // 1e-5 relative, limit_scale.hpp), to the least-excess solve's tolerance (1e-6 relative in e).
+  const std::vector<JointLimitScale> tight =
+      leastLimitScales(c.refine_problem.formulation, 4.6, c.refine_problem.limits, kLimitScaleSamples, true);
+  const double factor = 1 + refine.best.limit_excess_factor;
+  EXPECT_GE(factor, tight[0].lower * (1 - 1e-12));
+  EXPECT_LE(factor, tight[0].upper + 1e-6 * refine.best.limit_excess_factor) << tight[0].lower;
+  // Without that solve the plan was the least over among starts minimizing Gamma.
+  std::ifstream in(test::sourcePath("tests/data/hex3-too-fast.yaml"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const PlanningCase without = parsePlanningCase(text + "refine: {least_excess: false}\n",
+                                                 "hex3-too-fast.yaml", test::sourcePath("tests/data"));
+  const PlanReport rw = planCase(without);
+  ASSERT_TRUE(rw.summary.refine);
+  EXPECT_GT(1 + rw.summary.refine->best.limit_excess_factor, tight[0].upper * 1.01);
 }
 
 TEST(Planning, ALimitNoMotionCanRespectEndsTheRoundsAfterTheFirstSolve) {
@@ -692,9 +712,10 @@ qf_deg: [40, -20, 30]
 T_s: 5
 limits: {q_deg: robot, qdot_max_deg_s: 120, qddot_max_deg_s2: 200, torque_max_Nm: 0.2}
 trajectory: {formulation: general, degree: 8}
-refine: {candidates: 1, late_starts: 0, random_starts: 1, accuracy_check: false}
 )";
-  const PlanningCase c = parsePlanningCase(text, "hex3-weight.yaml", "/");
+  // The objective's rounds alone (least_excess: below).
+  const std::string starts = "refine: {candidates: 1, late_starts: 0, random_starts: 1, accuracy_check: false";
+  const PlanningCase c = parsePlanningCase(text + starts + ", least_excess: false}\n", "hex3-weight.yaml", "/");
   ASSERT_FALSE(c.case_warnings.empty());
   EXPECT_NE(c.case_warnings[0].find("at rest at q0_deg"), std::string::npos) << c.case_warnings[0];
   const PlanReport r = planCase(c);
@@ -713,6 +734,62 @@ refine: {candidates: 1, late_starts: 0, random_starts: 1, accuracy_check: false}
     EXPECT_GE(k.limit_violation, at_rest * (1 - 1e-12)) << k.label;
   }
   EXPECT_EQ(refined, 3);
+  // Each start ends at the factor the torque at rest gives, which no motion is below. Where that
+  // is all, the least-excess solve is not run (it ran 828 and 1002 evaluations for nothing); the
+  // straight line had also left a position excess (0.0073 of joint 2's range), which it removes.
+  const PlanReport le = planCase(parsePlanningCase(text + starts + "}\n", "hex3-weight.yaml", "/"));
+  ASSERT_TRUE(le.summary.refine);
+  EXPECT_EQ(le.summary.refine->verdict, "limits not respected");
+  const double at_rest_factor = tau.cwiseAbs().maxCoeff() / 0.2 - 1;
+  const auto& before = r.summary.refine->candidates;
+  const auto& after = le.summary.refine->candidates;
+  ASSERT_EQ(before.size(), after.size());
+  int within_range = 0;
+  for (size_t i = 0; i < after.size(); ++i) {
+    if (!after[i].refined) continue;
+    EXPECT_NEAR(before[i].limit_excess_factor, at_rest_factor, 1e-6 * at_rest_factor) << before[i].label;
+    EXPECT_NEAR(after[i].limit_excess_factor, at_rest_factor, 1e-6 * at_rest_factor) << after[i].label;
+    EXPECT_EQ(after[i].geometric_excess, 0.0) << after[i].label;
+    if (before[i].geometric_excess == 0) {
+      EXPECT_EQ(after[i].solves, 1) << after[i].label << ": " << after[i].status;
+      ++within_range;
+    } else {
+      EXPECT_NE(after[i].status.find("(least excess)"), std::string::npos) << after[i].label;
+    }
+  }
+  EXPECT_GE(within_range, 1);
+}
+
+TEST(Planning, AStartThatStopsOverTheLimitsIsSolvedForItsLeastExcessAndThenWithinThem) {
+  // Gamma_1 alone of a fixed base is 0 for every motion, so SLSQP's ftol holds at once, wherever
+  // the torque rows stand: two of hex3's eight starts stopped over its 1.2 mN m torque limits
+  // (found with refine.least_excess off). Their least-excess solves reach motions within the
+  // limits, from which the objective is minimized again: every start ends within them.
+  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: fixed
+q0_deg: [0, 10, 0]
+qf_deg: [40, -20, 30]
+T_s: 6
+limits: {q_deg: robot, qdot_max_deg_s: 30, qddot_max_deg_s2: 60, torque_max_Nm: 0.0012}
+trajectory: {formulation: general, degree: 8}
+cost: {gamma1: 1, gamma2: 0}
+)";
+  const auto over = [](const PlanReport& r) {
+    int n = 0;
+    for (const RefinedCandidate& k : r.summary.refine->candidates) n += k.refined && k.limit_violation > 0;
+    return n;
+  };
+  const PlanReport without = planCase(parsePlanningCase(text + "refine: {least_excess: false}\n", "hex3-mNm.yaml", "/"));
+  ASSERT_TRUE(without.summary.refine);
+  EXPECT_GE(over(without), 1);
+  const PlanReport with = planCase(parsePlanningCase(text, "hex3-mNm.yaml", "/"));
+  ASSERT_TRUE(with.summary.refine);
+  EXPECT_EQ(over(with), 0);
+  int continued = 0;
+  for (const RefinedCandidate& k : with.summary.refine->candidates)
+    continued += k.status.find("(least excess), then ") != std::string::npos;
+  EXPECT_GE(continued, 1);
+  EXPECT_EQ(with.summary.refine->verdict, "within the limits");
 }
 
 TEST(Planning, AnObjectiveThatIsZeroForEveryPathEndsItsSolves) {

@@ -948,6 +948,7 @@ class CaseParser {
     r.reach_start_scale = f.number("reach_start_scale_deg", r.reach_start_scale * kDegPerRad) / kDegPerRad;
     r.max_evaluations = static_cast<int>(f.integer("max_evaluations", r.max_evaluations));
     r.exchange_rounds = static_cast<int>(f.integer("exchange_rounds", r.exchange_rounds));
+    r.least_excess = f.boolean("least_excess", r.least_excess);
     r.limit_windows = static_cast<int>(f.integer("limit_windows", r.limit_windows));  // range: IsValid
     r.constraint_tolerance = f.number("constraint_tolerance", r.constraint_tolerance);
     r.accuracy_check = f.boolean("accuracy_check", r.accuracy_check);
@@ -972,7 +973,7 @@ class CaseParser {
                        {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
                        {"reach_starts", r.reach_starts}, {"reach_start_scale_deg", r.reach_start_scale * kDegPerRad},
                        {"max_evaluations", r.max_evaluations}, {"exchange_rounds", r.exchange_rounds},
-                       {"limit_windows", r.limit_windows},
+                       {"least_excess", r.least_excess}, {"limit_windows", r.limit_windows},
                        {"constraint_tolerance", r.constraint_tolerance}, {"accuracy_check", r.accuracy_check},
                        {"accuracy_tolerance", r.accuracy_tolerance}, {"accuracy_gamma_rtol", r.accuracy_gamma_rtol},
                        {"accuracy_rounds", r.accuracy_rounds}, {"threads", r.threads},

@@ -211,7 +211,7 @@ nlohmann::json refinedCandidateJson(const RefinedCandidate& rc) {
   return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
                         {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
                         {"steps", rc.steps}, {"quadrature_panels", rc.panels},
-                        {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
+                        {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation}, {"geometric_excess", rc.geometric_excess}, {"limit_excess_factor", rc.limit_excess_factor},
                         {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
                         {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
                         {"seconds", rc.seconds}};

@@ -54,6 +54,7 @@ class CollisionWindows final : public WindowRows {
   std::vector<double> tolerances() const override {
     return std::vector<double>(size(), 0.5 * tightening_ * p_.collision_margin);
   }
+  std::vector<double> relaxations() const override { return std::vector<double>(size(), 0.0); }  // kept
 
  private:
   struct Group {

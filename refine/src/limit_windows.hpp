@@ -98,6 +98,14 @@ class LimitWindows final : public WindowRows {
     return tol;
   }
 
+  // Per row (the order of tolerances()): the velocity or acceleration limit, 0 for a position row.
+  std::vector<double> relaxations() const override {
+    std::vector<double> r;
+    for (const LimitCurve& c : curves_)
+      r.insert(r.end(), 2 * windows_, c.kind == LimitKind::Q ? 0.0 : bounds(c).scale);
+    return r;
+  }
+
  private:
   // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position
   // limit, the velocity or acceleration limit).

@@ -42,6 +42,8 @@ constexpr double kRoundObjectiveRtol = 1e-9;
 // used kRunEvaluationsFactor times max_evaluations: SLSQP then crawls, each round a little further
 // (docs/refine.md).
 constexpr int kRunEvaluationsFactor = 3;
+// The least-excess solve's relative tolerance on its objective, the excess factor e.
+constexpr double kLeastExcessFtolRel = 1e-6;
 
 using Clock = std::chrono::steady_clock;
 
@@ -201,7 +203,12 @@ class NlpSolver {
         nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
         candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {}
 
-  enum class Mode { Objective, ClosestApproach };
+  // Objective: min f s.t. h = 0 and the rows. ClosestApproach: min |h|_deg^2 s.t. the rows.
+  // LeastExcess: min e over (x, e), e >= 0, s.t. every row relaxed by e (g(x) - e r <= 0,
+  // WindowRows::relaxations): the velocity, acceleration and torque limits raised to (1 + e) times
+  // themselves, the joint ranges and the collision margin kept; no equalities. e = 0 is a motion
+  // within the limits; a positive optimum, the least factor by which the actuators' are exceeded.
+  enum class Mode { Objective, ClosestApproach, LeastExcess };
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
   // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
@@ -212,9 +219,13 @@ class NlpSolver {
     limits_ = &limits;
     path_rows_.clear();
     for (const WindowRows* rows : path_rows)
-      if (rows->size() > 0) path_rows_.push_back({this, rows});
+      if (rows->size() > 0) path_rows_.push_back({this, rows, rows->relaxations(), rows->tolerances()});
+    limit_relaxations_ = limits.relaxations();
+    limit_tolerances_ = limits.tolerances();
+    least_factor_ = HUGE_VAL;
     const bool epigraph = mode == Mode::Objective && nodes_ > 0;
-    const int nz = nx_ + (epigraph ? 1 : 0);
+    const bool excess = mode == Mode::LeastExcess;
+    const int nz = nx_ + (epigraph || excess ? 1 : 0);
     std::unique_ptr<std::remove_pointer_t<nlopt_opt>, decltype(&nlopt_destroy)> opt(
         nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(nz)), &nlopt_destroy);
     if (!opt) throw std::runtime_error("refine: nlopt_create(SLSQP) failed");
@@ -231,6 +242,22 @@ class NlpSolver {
     if (epigraph) {
       const RefineFunctions& v = checkFinite(at(x, false));
       z[nx_] = 1.05 * v.values.tail(nodes_).maxCoeff() + 1e-12;
+      lb[nx_] = 0;
+      ub[nx_] = HUGE_VAL;
+    }
+    if (excess) {
+      // e from the start: the least that relaxes every row with room to move (5 %), 0 where they
+      // hold. Rows without a relaxation (position limits) stay as they are.
+      double e = 0;
+      const auto widen = [&](const WindowRows& rows, const std::vector<double>& relax) {
+        std::vector<double> g(rows.size());
+        rows.evaluate(x.data(), g.data(), nullptr, 0);
+        for (int k = 0; k < rows.size(); ++k)
+          if (relax[k] > 0) e = std::max(e, g[k] / relax[k]);
+      };
+      widen(limits, limit_relaxations_);
+      for (const PathRows& rows : path_rows_) widen(*rows.rows, rows.relax);
+      z[nx_] = 1.05 * e;
       lb[nx_] = 0;
       ub[nx_] = HUGE_VAL;
     }
@@ -262,7 +289,9 @@ class NlpSolver {
             "add_inequality_mconstraint (peak)");
     }
     check(nlopt_set_xtol_rel(opt.get(), o_.xtol_rel), "set_xtol_rel");
-    check(nlopt_set_ftol_rel(opt.get(), o_.ftol_rel), "set_ftol_rel");
+    // The least excess is wanted to a few digits (it ranks motions over the limits, or reaches 0,
+    // its bound, and stops there): at ftol_rel 1e-12 it crawled for thousands of evaluations.
+    check(nlopt_set_ftol_rel(opt.get(), excess ? std::max(o_.ftol_rel, kLeastExcessFtolRel) : o_.ftol_rel), "set_ftol_rel");
     check(nlopt_set_maxeval(opt.get(), o_.max_evaluations), "set_maxeval");
     double f = 0;
     const nlopt_result r = nlopt_optimize(opt.get(), z.data(), &f);
@@ -270,6 +299,10 @@ class NlpSolver {
     // NLopt returns the best point it saw; on failure codes z is the last iterate: both are
     // re-measured by the caller.
     for (int d = 0; d < nx_; ++d) x[d] = z[d];
+    // The least-excess solve's answer is the x of least rowFactor it evaluated. NLopt's is the
+    // least e among the points whose rows held at their own e, often the start itself where SLSQP
+    // stopped on ftol at an iterate its nonlinear (torque) rows had left infeasible.
+    if (excess && least_factor_ < rowFactor(x.data())) x = least_x_;
     evaluations_ += evals_in_solve_;
     evals_in_solve_ = 0;
     return r;
@@ -347,7 +380,15 @@ class NlpSolver {
     }
     ++evals_in_solve_;
     double f;
-    if (mode_ == Mode::ClosestApproach) {
+    if (mode_ == Mode::LeastExcess) {
+      f = z[nx_];
+      if (grad) grad[nx_] = 1.0;
+      const double e = rowFactor(z);
+      if (e < least_factor_) {
+        least_factor_ = e;
+        least_x_ = Eigen::Map<const Eigen::VectorXd>(z, nx_);
+      }
+    } else if (mode_ == Mode::ClosestApproach) {
       const Eigen::VectorXd h = v.values.segment(1, m_) * kDegPerRad;
       f = h.squaredNorm();
       if (grad) {
@@ -367,7 +408,7 @@ class NlpSolver {
     RefineProgress pr;
     pr.candidate = candidate_;
     pr.candidates = candidates_;
-    pr.phase = mode_ == Mode::Objective ? "solve" : "closest approach";
+    pr.phase = mode_ == Mode::Objective ? "solve" : mode_ == Mode::ClosestApproach ? "closest approach" : "least excess";
     pr.evaluation = evaluations_ + evals_in_solve_;
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
@@ -392,17 +433,43 @@ class NlpSolver {
         for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? v.jacobian(1 + i, d) : 0.0;
     }
   }
-  void limitsImpl(unsigned, double* result, unsigned n, const double* z, double* grad) {
+  void limitsImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
+    relax(limit_relaxations_, m, result, n, z, grad);
+  }
+  // The least e at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with a
+  // relaxation (HUGE_VAL where a row without one, a position limit, exceeds its NLopt tolerance).
+  // The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs nothing more.
+  double rowFactor(const double* z) const {
+    double e = 0;
+    const auto scan = [&](const WindowRows& rows, const std::vector<double>& relax, const std::vector<double>& tol) {
+      std::vector<double> g(rows.size());
+      rows.evaluate(z, g.data(), nullptr, 0);
+      for (int k = 0; k < rows.size(); ++k)
+        e = relax[k] > 0 ? std::max(e, g[k] / relax[k]) : g[k] > tol[k] ? HUGE_VAL : e;
+    };
+    scan(*limits_, limit_relaxations_, limit_tolerances_);
+    for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.tol);
+    return e;
+  }
+  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r.
+  void relax(const std::vector<double>& r, unsigned m, double* result, unsigned n, const double* z, double* grad) const {
+    if (mode_ != Mode::LeastExcess) return;
+    for (unsigned k = 0; k < m; ++k) {
+      result[k] -= z[nx_] * r[k];
+      if (grad) grad[k * n + nx_] = -r[k];
+    }
   }
   struct PathRows {
     NlpSolver* solver;
     const WindowRows* rows;
+    std::vector<double> relax, tol;  // rows->relaxations(), rows->tolerances()
   };
   static void pathConstraint(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
     const auto* self = static_cast<PathRows*>(data);
     try {
       self->rows->evaluate(z, result, grad, static_cast<int>(n));
+      self->solver->relax(self->relax, m, result, n, z, grad);
     } catch (...) {
       std::fill(result, result + m, 0.0);
       self->solver->fail();
@@ -428,7 +495,10 @@ class NlpSolver {
   const std::atomic<bool>* cancel_;
   Mode mode_ = Mode::Objective;
   const LimitWindows* limits_ = nullptr;
+  std::vector<double> limit_relaxations_, limit_tolerances_;
   std::vector<PathRows> path_rows_;
+  double least_factor_ = HUGE_VAL;  // the least-excess solve's least rowFactor so far, at least_x_
+  Eigen::VectorXd least_x_;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
@@ -452,6 +522,51 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
   return excess;
 }
 
+// How far a motion is from its limits, as two relative excesses (RefinedCandidate): the
+// geometric one, the largest position excess relative to the joint's range and collision
+// shortfall relative to the margin (at the windowed minima, as pathExcess); and the actuators',
+// the least e by which the velocity, acceleration and torque limits would have to be raised, to
+// (1 + e) times themselves, for the motion to keep them. Both 0 exactly where the exact limits and
+// pathExcess are.
+struct ExcessFactors {
+  double geometric = 0, actuator = 0;
+};
+ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
+                            const Eigen::VectorXd& x) {
+  const JointLimits& L = p.limits;
+  ExcessFactors e;
+  const auto over = [](double& to, double margin, double scale) {
+    if (margin < 0 && scale > 0 && std::isfinite(scale)) to = std::max(to, -margin / scale);
+  };
+  for (const JointLimitMargins& j : exactLimitMargins(traj, L).joints) {
+    const int i = j.joint;
+    over(e.geometric, j.margin_q_low, L.q_max[i] - L.q_min[i]);
+    over(e.geometric, j.margin_q_high, L.q_max[i] - L.q_min[i]);
+    over(e.actuator, j.margin_qdot, L.qdot_max[i]);
+    over(e.actuator, j.margin_qddot, L.qddot_max[i]);
+  }
+  if (L.hasTorqueLimits()) {
+    const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
+    for (size_t i = 0; i < peaks.size(); ++i) over(e.actuator, L.torque_max[i] - peaks[i].peak_abs, L.torque_max[i]);
+  }
+  if (p.collision)
+    over(e.geometric, -CollisionWindows(p, limitWindowCount(o, p.formulation), 0.0).maxExcess(x), p.collision_margin);
+  return e;
+}
+
+// The joint torques at rest at q0 and at a given q^f, where every motion is at rest (the Bezier
+// formulations pin qdot and qddot to 0 at both ends); none without torque limits.
+std::vector<VecX<double>> restTorques(const PlanningProblem& p) {
+  std::vector<VecX<double>> out;
+  if (!p.limits.hasTorqueLimits()) return out;
+  const BezierFormulation& f = p.formulation;
+  const VecX<double> rest = VecX<double>::Zero(f.joints());
+  for (const bool end : {false, true})
+    if (!(end && f.freeEnd()))
+      out.push_back(jointTorques(p.model(), end ? f.qf() : f.q0(), rest, rest, p.mode, p.gravityInBase()).tau);
+  return out;
+}
+
 // Whether no motion of the problem can respect its limits, whatever a solve does: a torque limit
 // below the torque at rest at q0, or at a given q^f (every motion is at rest there: the Bezier
 // formulations pin qdot and qddot to 0 at both ends), or, with q^f given, a T shorter than the least
@@ -464,15 +579,21 @@ bool limitsUnattainable(const PlanningProblem& p) {
     return true;
   for (const JointLimitScale& s : leastLimitScales(f, p.T, p.limits))
     if (s.unattainable()) return true;
-  if (!p.limits.hasTorqueLimits()) return false;
-  const VecX<double> rest = VecX<double>::Zero(f.joints());
-  for (const bool end : {false, true}) {
-    if (end && f.freeEnd()) continue;
-    const VecX<double> tau = jointTorques(p.model(), end ? f.qf() : f.q0(), rest, rest, p.mode, p.gravityInBase()).tau;
+  for (const VecX<double>& tau : restTorques(p))
     for (int i = 0; i < tau.size(); ++i)
       if (std::abs(tau[i]) > p.limits.torque_max[i]) return true;
-  }
   return false;
+}
+
+// The least factor any motion of the problem exceeds its actuator limits by (ExcessFactors), as far
+// as limitsUnattainable's certificates tell: the degree check's lower bounds less 1, and the torques
+// at rest at the pinned ends over their limits. 0 where they certify nothing.
+double certifiedExcessFactor(const PlanningProblem& p) {
+  double e = 0;
+  for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits)) e = std::max(e, s.lower - 1);
+  for (const VecX<double>& tau : restTorques(p))
+    for (int i = 0; i < tau.size(); ++i) e = std::max(e, std::abs(tau[i]) / p.limits.torque_max[i] - 1);
+  return e;
 }
 
 // Objective, |h|, exact limits and the search violation of a candidate.
@@ -484,6 +605,13 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
   c.panels = p.quadrature.panels;
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
   c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
+  if (c.limit_violation > 0) {
+    const ExcessFactors e = excessFactors(p, o, traj, c.x);
+    c.geometric_excess = e.geometric;
+    c.limit_excess_factor = e.actuator;
+  } else {
+    c.geometric_excess = c.limit_excess_factor = 0;
+  }
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -547,11 +675,16 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       if (lm.respected() && path_excess == 0) break;
       // The rounds exist to remove an excess: one that no motion avoids ends them at once (a
       // torque limit below the arm's weight at rest: eight starts of 1100-3300 evaluations, 90 s,
-      // on a random 8-joint case, every one ending 68.3 over).
-      if (unattainable) break;
-      // What this round left: the exact limits' and path rows' excess, and the solve's objective.
-      const double excess = lm.violation + path_excess;
-      const double objective = mode == NlpSolver::Mode::Objective ? refineObjective(p, o, c.x) : h_norm();
+      // on a random 8-joint case, every one ending 68.3 over). The least-excess solve's rounds
+      // go on while they lower it (by kRoundExcessFactor).
+      const bool least = mode == NlpSolver::Mode::LeastExcess;
+      if (unattainable && !least) break;
+      // What this round left: the exact limits' and path rows' excess (the least-excess solve's:
+      // its factor), and the solve's objective.
+      const double excess = least ? excessFactors(p, o, traj, c.x).actuator : lm.violation + path_excess;
+      const double objective = mode == NlpSolver::Mode::Objective         ? refineObjective(p, o, c.x)
+                               : mode == NlpSolver::Mode::ClosestApproach ? h_norm()
+                                                                          : excess;
       const bool stalled = round > 0 && excess > kRoundExcessFactor * excess_before &&
                            objective >= objective_before - kRoundObjectiveRtol * std::abs(objective_before);
       excess_before = excess;
@@ -601,20 +734,76 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     c.limit_rows = limits.size();
     return;
   }
-  run(NlpSolver::Mode::Objective);
-  if (solver.cancelled()) return;  // the caller drops c
-  polish();
-  if (h_norm() > o.constraint_tolerance) {
-    run(NlpSolver::Mode::ClosestApproach);
-    c.status += " (closest approach)";
-    c.closest_approach = true;
-    if (h_norm() <= kNearFeasible) {
-      // The equalities were within reach after all (the first solve stopped early): minimize the
-      // objective again from the feasible point.
-      const std::string approach = c.status;
-      run(NlpSolver::Mode::Objective);
-      c.closest_approach = h_norm() > o.constraint_tolerance;
-      c.status = approach + ", then " + c.status;
+  const auto optimize = [&] {
+    run(NlpSolver::Mode::Objective);
+    if (solver.cancelled()) return;  // the caller drops c
+    polish();
+    if (h_norm() > o.constraint_tolerance) {
+      run(NlpSolver::Mode::ClosestApproach);
+      c.status += " (closest approach)";
+      c.closest_approach = true;
+      if (h_norm() <= kNearFeasible) {
+        // The equalities were within reach after all (the first solve stopped early): minimize the
+        // objective again from the feasible point.
+        const std::string approach = c.status;
+        run(NlpSolver::Mode::Objective);
+        c.closest_approach = h_norm() > o.constraint_tolerance;
+        c.status = approach + ", then " + c.status;
+      }
+    }
+  };
+  // The exact limits' and path rows' excess at x (as candidateKey ranks it), and the order of
+  // candidateKey on this start's points.
+  const auto excessAt = [&](const Eigen::VectorXd& x) {
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+    return exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, x);
+  };
+  const auto key = [&](const Eigen::VectorXd& x) {
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+    const double excess = excessAt(x), h = m > 0 ? refineConstraints(p, o, x).norm() : 0.0;
+    const bool feasible = h <= o.constraint_tolerance && excess == 0;
+    const ExcessFactors e = excess > 0 ? excessFactors(p, o, traj, x) : ExcessFactors{};
+    return std::make_tuple(!feasible, excess > 0, feasible ? refineObjective(p, o, x) : h, e.geometric, e.actuator,
+                           excess);
+  };
+  optimize();
+  if (solver.cancelled()) return;
+  // Still over the limits or path rows, where a motion within them may exist: the rounds above
+  // minimize the objective, and where it hardly changes while a row is exceeded (an objective
+  // that is 0 for every motion, Gamma_1 of a fixed base, stopped SLSQP on ftol at every start of
+  // a random 8-joint case, 17-78 evaluations each, 0.1-0.6 N m over its torque limit) they stop
+  // at the excess. The least-excess solve minimizes the excess itself; from a motion within the
+  // limits the objective is minimized again. Kept only where it ranks better than what the
+  // rounds left (candidateKey's order).
+  // A start already at the factor the certificates give (a torque at rest over its limit) is left
+  // as it is: no motion is over by less.
+  const auto aboveCertified = [&] {
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+    const ExcessFactors e = excessFactors(p, o, traj, c.x);
+    return e.geometric > 0 || e.actuator > certifiedExcessFactor(p) * (1 + kLeastExcessFtolRel);
+  };
+  if (o.least_excess && excessAt(c.x) > 0 && aboveCertified()) {
+    const auto first_key = key(c.x);
+    const Eigen::VectorXd first_x = c.x;
+    const std::string first_status = c.status;
+    const bool first_approach = c.closest_approach;
+    run(NlpSolver::Mode::LeastExcess);
+    if (solver.cancelled()) return;
+    std::string status = first_status + ", then " + c.status + " (least excess)";
+    if (excessAt(c.x) == 0) {
+      c.closest_approach = false;
+      optimize();
+      if (solver.cancelled()) return;
+      status += ", then " + c.status;
+    } else {
+      c.closest_approach = m > 0 && h_norm() > o.constraint_tolerance;
+    }
+    if (key(c.x) < first_key) {
+      c.status = status;
+    } else {
+      c.x = first_x;
+      c.status = first_status + " (a least-excess solve ranked no better)";
+      c.closest_approach = first_approach;
     }
   }
   c.evaluations = solver.evaluations() + extra_evaluations;
@@ -995,9 +1184,9 @@ namespace {
 // winner is the least, the first of equals. Where every candidate exceeds a limit and none has
 // equalities, the plan is so the one nearest to respecting them (before, the lowest objective:
 // a start 46 times over the limits of the least exceeding one, on a random case).
-std::tuple<bool, bool, double, double, double> candidateKey(const RefinedCandidate& c) {
+std::tuple<bool, bool, double, double, double, double, double> candidateKey(const RefinedCandidate& c) {
   return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
-                         c.limit_violation, c.objective);
+                         c.geometric_excess, c.limit_excess_factor, c.limit_violation, c.objective);
 }
 
 // One batch of starts refined, ranked with the unrefined search points, its winner continued by

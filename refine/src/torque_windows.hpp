@@ -40,6 +40,11 @@ class TorqueWindows final : public WindowRows {
     for (int i : joints_) tol.insert(tol.end(), 2 * windows_, 0.5 * tightening_ * p_.limits.torque_max[i]);
     return tol;
   }
+  std::vector<double> relaxations() const override {
+    std::vector<double> r;
+    for (int i : joints_) r.insert(r.end(), 2 * windows_, p_.limits.torque_max[i]);
+    return r;
+  }
 
 
  private:

@@ -17,6 +17,11 @@ class WindowRows {
   virtual int size() const = 0;
   // NLopt's tolerance per row (a row may exceed its tightened bound by up to this).
   virtual std::vector<double> tolerances() const = 0;
+  // Per row, how far its bound moves, in the row's units, when the actuator limits are raised by
+  // the fraction e (the least-excess solve, refine.cpp: g(x) - e r <= 0): the velocity,
+  // acceleration or torque limit (raised to (1 + e) times itself); 0 for a geometric row, which is
+  // kept (a position limit, the joint's range; the collision margin).
+  virtual std::vector<double> relaxations() const = 0;
   int windows() const { return windows_; }
 
   // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the

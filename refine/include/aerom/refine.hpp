@@ -36,6 +36,10 @@
 // (minimum-norm steps) then lands on h = 0 if that keeps the exact limits.
 // Unreachable equalities: when |h| > constraint_tolerance after that, a second solve
 // minimizes |h|_deg^2 within the exact limits; the candidate then carries the closest approach.
+// Limits not met: a start that ends over the limits or path rows is solved for its least excess,
+// min e with the velocity, acceleration and torque limits raised to (1 + e) times themselves (the
+// joint ranges and the collision margin kept), and from a motion within them (e = 0) for its
+// objective again (RefineOptions::least_excess).
 // Paper formulation (x = P_{i,5}) with q^f: dq = 0 fixes every variable, so refine is a
 // Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian): a least-squares polish. With a
 // free end (an end-effector target instead of q^f) x = q(T) is free and SLSQP solves the NLP
@@ -50,7 +54,8 @@
 // in parallel. Each start is independent and its result is stored by start index, so any thread
 // count gives bit-identical results. The unrefined search candidates compete as well. The best:
 // equalities met and exact limits respected first, then the lowest objective; among the others,
-// within the limits first, then the smallest |h|.
+// within the limits first, then the smallest |h|, then the least geometric_excess and
+// limit_excess_factor.
 //
 // Ownership: the problem is read by const reference for the duration of the call (it shares its
 // model, std::shared_ptr<const RobotModel>).
@@ -112,6 +117,12 @@ struct RefineOptions {
   int max_evaluations = 1000;          // SLSQP evaluations per solve (a cap: solves end on ftol/xtol)
   int exchange_rounds = 8;             // re-solves after the first (a position limit crossed, a stop
                                        // at an infeasible iterate)
+  // A start that ends over the limits or path rows is solved again for its least excess: min e
+  // with the velocity, acceleration and torque limits raised to (1 + e) times themselves (the
+  // joint ranges and the collision margin kept); from a motion within them (e = 0) the objective
+  // is minimized again. Over them, the plan is then the least over (RefinedCandidate::
+  // limit_excess_factor; docs/refine.md).
+  bool least_excess = true;
   // Windows of u per limited curve (the exact maximum over each is one constraint per side);
   // 0: max(4, degree / 2), about one local maximum of qdot per window (docs/refine.md).
   int limit_windows = 0;
@@ -177,6 +188,12 @@ struct RefinedCandidate {
   double violation = 0;                // the search fitness' violation of x
   double limit_violation = 0;          // exact extrema over the true limits, summed, plus the torque
                                        // peaks over torque_max (N m) (0 = respected)
+  // Candidates over the limits rank by these (limit_violation adds rad, rad/s, rad/s^2, N m, m):
+  double geometric_excess = 0;         // the largest position excess relative to the joint's range
+                                       // and collision shortfall relative to the margin; 0: they hold
+  double limit_excess_factor = 0;      // the least e by which the velocity, acceleration and torque
+                                       // limits would have to be raised, to (1 + e) times
+                                       // themselves, for x to keep them; 0: they hold
   bool feasible = false;               // |h| <= constraint_tolerance and limit_violation == 0
   double seconds = 0;
   std::vector<RefineProgress> history; // one record per objective evaluation, in order (the
