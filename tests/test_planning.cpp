@@ -689,6 +689,10 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   const double factor = 1 + refine.best.limit_excess_factor;
   EXPECT_GE(factor, tight[0].lower * (1 - 1e-12));
   EXPECT_LE(factor, tight[0].upper + 1e-6 * refine.best.limit_excess_factor) << tight[0].lower;
+  EXPECT_NE(r.summary.brief().find("limits not respected (winner: " + refine.winner +
+                                   "), its velocity, acceleration or torque peaks up to 1.198 times their limits"),
+            std::string::npos)
+      << r.summary.brief();
   // Without that solve the plan was the least over among starts minimizing Gamma.
   std::ifstream in(test::sourcePath("tests/data/hex3-too-fast.yaml"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

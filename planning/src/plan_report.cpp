@@ -260,6 +260,13 @@ std::string PlanSummary::brief() const {
   std::string out = case_name + head + search.stop_reason + dq + json3(rpy).dump() + " deg, limits " +
                     (limits.respected ? "respected" : "VIOLATED");
   if (refine) out += ", " + refine->verdict + " (winner: " + refine->winner + ")";
+  if (refine && refine->best.limit_excess_factor > 0) {
+    // How far over: the factor the actuator limits would have to be raised by (docs/refine.md).
+    char over[96];
+    std::snprintf(over, sizeof over, ", its velocity, acceleration or torque peaks up to %.4g times their limits",
+                  1 + refine->best.limit_excess_factor);
+    out += over;
+  }
   if (collision) {
     char clearance[96];
     std::snprintf(clearance, sizeof clearance, ", clearance %.4g m%s", collision->minimum.distance_m,
