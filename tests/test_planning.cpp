@@ -764,20 +764,21 @@ trajectory: {formulation: general, degree: 8}
   EXPECT_GE(within_range, 1);
 }
 
+// hex3 (tests/data) moving from [0, 10, 0] to [40, -20, 30] deg on a fixed base, with Gamma_1
+// alone, which is 0 for every motion of a fixed base.
+std::string hex3ZeroObjectiveCase(const std::string& T_s, const std::string& limits, int degree) {
+  return "robot: " + test::sourcePath("tests/data/hex3.urdf") + "\nmode: fixed\nq0_deg: [0, 10, 0]\n" +
+         "qf_deg: [40, -20, 30]\nT_s: " + T_s + "\nlimits: " + limits +
+         "\ntrajectory: {formulation: general, degree: " + std::to_string(degree) + "}\ncost: {gamma1: 1, gamma2: 0}\n";
+}
+
 TEST(Planning, AStartThatStopsOverTheLimitsIsSolvedForItsLeastExcessAndThenWithinThem) {
   // Gamma_1 alone of a fixed base is 0 for every motion, so SLSQP's ftol holds at once, wherever
   // the torque rows stand: two of hex3's eight starts stopped over its 1.2 mN m torque limits
   // (found with refine.least_excess off). Their least-excess solves reach motions within the
   // limits, from which the objective is minimized again: every start ends within them.
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: fixed
-q0_deg: [0, 10, 0]
-qf_deg: [40, -20, 30]
-T_s: 6
-limits: {q_deg: robot, qdot_max_deg_s: 30, qddot_max_deg_s2: 60, torque_max_Nm: 0.0012}
-trajectory: {formulation: general, degree: 8}
-cost: {gamma1: 1, gamma2: 0}
-)";
+  const std::string text = hex3ZeroObjectiveCase(
+      "6", "{q_deg: robot, qdot_max_deg_s: 30, qddot_max_deg_s2: 60, torque_max_Nm: 0.0012}", 8);
   const auto over = [](const PlanReport& r) {
     int n = 0;
     for (const RefinedCandidate& k : r.summary.refine->candidates) n += k.refined && k.limit_violation > 0;
@@ -805,15 +806,7 @@ TEST(Planning, AnObjectiveThatIsZeroForEveryPathEndsItsSolves) {
   // its first solve, before such a step: with bernsteinMax's guard taken out this plan no longer
   // hangs, so the guard's own test is the Bezier one; this one keeps the plan's verdict and the
   // case's warnings.
-  const std::string text = "robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: fixed
-q0_deg: [0, 10, 0]
-qf_deg: [40, -20, 30]
-T_s: 9
-limits: {q_deg: robot, qdot_max_deg_s: 5, qddot_max_deg_s2: 20}
-trajectory: {formulation: general, degree: 6}
-cost: {gamma1: 1, gamma2: 0}
-)";
+  const std::string text = hex3ZeroObjectiveCase("9", "{q_deg: robot, qdot_max_deg_s: 5, qddot_max_deg_s2: 20}", 6);
   const PlanningCase c = parsePlanningCase(text, "hex3-zero-objective.yaml", "/");
   // The case says so, and that no degree-6 curve keeps any joint's limits.
   ASSERT_EQ(c.case_warnings.size(), 4u);
