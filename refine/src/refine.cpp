@@ -247,7 +247,7 @@ class NlpSolver {
     }
     if (excess) {
       // e from the start: the least that relaxes every row with room to move (5 %), 0 where they
-      // hold. Rows without a relaxation (position limits) stay as they are.
+      // hold. The geometric rows (positions, collisions), without a relaxation, stay as they are.
       double e = 0;
       const auto widen = [&](const WindowRows& rows, const std::vector<double>& relax) {
         std::vector<double> g(rows.size());
@@ -438,7 +438,7 @@ class NlpSolver {
     relax(limit_relaxations_, m, result, n, z, grad);
   }
   // The least e at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with a
-  // relaxation (HUGE_VAL where a row without one, a position limit, exceeds its NLopt tolerance).
+  // relaxation (HUGE_VAL where a geometric row, which has none, exceeds its NLopt tolerance).
   // The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs nothing more.
   double rowFactor(const double* z) const {
     double e = 0;
@@ -752,8 +752,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       }
     }
   };
-  // The exact limits' and path rows' excess at x (as candidateKey ranks it), and the order of
-  // candidateKey on this start's points.
+  // The exact limits' and path rows' excess at x, and candidateKey's order on this start's points
+  // (as measure() would fill the candidate).
   const auto excessAt = [&](const Eigen::VectorXd& x) {
     const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
     return exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, x);
@@ -763,8 +763,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     const double excess = excessAt(x), h = m > 0 ? refineConstraints(p, o, x).norm() : 0.0;
     const bool feasible = h <= o.constraint_tolerance && excess == 0;
     const ExcessFactors e = excess > 0 ? excessFactors(p, o, traj, x) : ExcessFactors{};
-    return std::make_tuple(!feasible, excess > 0, feasible ? refineObjective(p, o, x) : h, e.geometric, e.actuator,
-                           excess);
+    const double objective = refineObjective(p, o, x);
+    return std::make_tuple(!feasible, excess > 0, feasible ? objective : h, e.geometric, e.actuator, excess, objective);
   };
   optimize();
   if (solver.cancelled()) return;
