@@ -223,7 +223,9 @@ void bindSummary(py::module_& m) {
       .def_readonly("collision", &PlanSummary::collision)
       .def_readonly("end_effector", &PlanSummary::end_effector)
       .def("to_json", &asDict<PlanSummary>, "summary.json's content, as a dict")
-      .def("brief", &PlanSummary::brief, "The one line `aerom plan` prints");
+      .def("brief", &PlanSummary::brief, "The one line `aerom plan` prints")
+      .def("infeasibility", &PlanSummary::infeasibility,
+           "Why the plan is not feasible, '' where it is (`aerom plan --require-feasible`)");
 }
 
 }  // namespace

@@ -467,7 +467,10 @@ check(len(fast.case_warnings) == 1 and "no curve of trajectory.degree 8" in fast
 check(base_case.case_warnings == [] and base_case.least_limit_scales() == [], "the paper formulation: nothing to certify")
 # Its plan is over the limits by the least factor, found by the refine's least-excess solve
 # (docs/refine.md): within the LP's bracket, to that solve's tolerance (1e-6 relative in e).
-fast_best = fast.plan().summary.refine.best
+fast_summary = fast.plan().summary
+fast_best = fast_summary.refine.best
+check(fast_summary.infeasibility() == "its verdict is 'limits not respected'" and summary.infeasibility() == "",
+      "PlanSummary.infeasibility: " + fast_summary.infeasibility())
 e = fast_best.limit_excess_factor
 check(scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["upper"] + 1e-6 * e,
       "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]" %

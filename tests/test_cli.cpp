@@ -123,6 +123,24 @@ TEST_F(CliTest, QuietPlansStillPrintTheirWarnings) {
   EXPECT_EQ(r.output.find("search iteration"), std::string::npos) << r.output;  // and no progress
 }
 
+TEST_F(CliTest, RequireFeasibleExitsThreeOnAPlanOverTheLimitsWithItsFolderWritten) {
+  // `plan` exits 0 whatever the verdict; --require-feasible makes a plan over the limits (no
+  // degree-8 curve keeps hex3-too-fast's) exit 3, its folder still written, and a feasible one 0.
+  const std::string over = (fs::path(AEROM_SOURCE_DIR) / "tests" / "data" / "hex3-too-fast.yaml").string();
+  const fs::path out = dir_ / "over";
+  const auto r = runAerom("plan " + over + " --out " + out.string() + " --quiet --require-feasible");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find(out.string() + ": --require-feasible: the plan is not feasible: its verdict is 'limits not "
+                                         "respected' (the folder is written for inspection)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["refine"]["verdict"], "limits not respected");
+  EXPECT_EQ(runAerom("plan " + over + " --out " + (dir_ / "again").string() + " --quiet").exit_code, 0);
+  const std::string ok = (fs::path(AEROM_SOURCE_DIR) / "examples" / "case1.yaml").string();
+  const auto f = runAerom("plan " + ok + " --out " + (dir_ / "ok").string() + " --quiet --require-feasible");
+  EXPECT_EQ(f.exit_code, 0) << f.output;
+}
+
 TEST_F(CliTest, PenaltyWeightNearTheLargestDoubleStillPlans) {
   // w_ee_position 1e308: each fitness is finite, their sum in the convergence log's mean was not.
   const std::string c = (fs::path(AEROM_SOURCE_DIR) / "tests" / "data" / "case-ee-penalty-near-max.yaml").string();

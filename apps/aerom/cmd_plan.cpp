@@ -20,6 +20,7 @@ struct PlanArgs {
   std::string case_path, out;
   std::optional<std::string> algorithm;  // given (even empty) or not
   bool quiet = false;
+  bool require_feasible = false;
   std::optional<int> threads;       // given or not: the case's search.threads otherwise
   std::optional<long long> seed;    // the case's search.seed otherwise
 };
@@ -60,6 +61,10 @@ void planCommand(const PlanArgs& a) {
 
   writePlanFolder(c, report, a.out);
   std::printf("%s -> %s\n", report.summary.brief().c_str(), a.out.c_str());
+  const std::string why = report.summary.infeasibility();
+  if (a.require_feasible && !why.empty())
+    throw NotFeasibleError(a.out + ": --require-feasible: the plan is not feasible: " + why +
+                           " (the folder is written for inspection)");
 }
 
 void costOf(const std::string& robot, const std::string& traj_path, const std::string& case_path,
@@ -139,6 +144,9 @@ void registerPlanCommands(CLI::App& app) {
   c->add_option("case", a.case_path, "case file (YAML, docs/case-files.md)")->required();
   c->add_option("--out", a.out, "output folder (summary.json, trajectory.csv, trajectory.json, convergence.csv, refine_convergence.csv)")->required();
   c->add_flag("--quiet", a.quiet, "no progress lines (warnings are still printed)");
+  c->add_flag("--require-feasible", a.require_feasible,
+              "exit 3 unless the plan is feasible (verdict reached or within the limits, clearance at or above the "
+              "margin); the folder is written either way");
   c->add_option("--threads", a.threads, "override search.threads (default: the case's)")
       ->check(CLI::Range(1, kMaxSearchThreads));
   c->add_option("--seed", a.seed, "override search.seed (default: the case's)")->check(CLI::NonNegativeNumber);

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const aerom::app::NotFeasibleError& e) {
+    std::cerr << "aerom: " << e.what() << "\n";
+    return aerom::app::kExitNotFeasible;
   } catch (const std::exception& e) {
     std::cerr << "aerom: error: " << e.what() << "\n";
     return 1;

@@ -291,4 +291,12 @@ std::string PlanSummary::brief() const {
   return out + tail;
 }
 
+std::string PlanSummary::infeasibility() const {
+  if (refine && refine->verdict != "reached" && refine->verdict != "within the limits")
+    return "its verdict is '" + refine->verdict + "'";
+  if (!refine && !limits.respected) return "its limits are not respected";
+  if (collision && collision->minimum.distance_m < collision->margin_m) return "its clearance is below the collision margin";
+  return "";
+}
+
 }  // namespace aerom

@@ -206,6 +206,11 @@ struct PlanSummary {
   /// One line: Gamma, the search, dq, the final base attitude, limits, verdict, clearance, the end
   /// effector's miss, wall time.
   std::string brief() const;
+  /// Why the plan is not feasible, "" where it is: feasible is the refine's verdict "reached" or
+  /// "within the limits" (every equality met by the reference integration, every limit and path
+  /// row at its exact extrema) with the clearance at 1 ms at or above the collision margin; without
+  /// a refine, the limits respected at the exact extrema. (`aerom plan --require-feasible`.)
+  std::string infeasibility() const;
 };
 
 /// A refine candidate as summary.json lists it (refine.best, refine.candidates[]).
