@@ -469,7 +469,8 @@ check(base_case.case_warnings == [] and base_case.least_limit_scales() == [], "t
 # (docs/refine.md): within the LP's bracket, to that solve's tolerance (1e-6 relative in e).
 fast_summary = fast.plan().summary
 fast_best = fast_summary.refine.best
-check(fast_summary.infeasibility() == "its verdict is 'limits not respected'" and case1_report.summary.infeasibility() == "",
+check(fast_summary.infeasibility() == "its verdict is 'limits not respected'" and
+      case1_report.summary.infeasibility() == "",
       "PlanSummary.infeasibility: " + fast_summary.infeasibility())
 e = fast_best.limit_excess_factor
 check(scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["upper"] + 1e-6 * e,

@@ -211,7 +211,8 @@ nlohmann::json refinedCandidateJson(const RefinedCandidate& rc) {
   return nlohmann::json{{"start", rc.label}, {"refined", rc.refined}, {"status", rc.status},
                         {"feasible", rc.feasible}, {"objective", rc.objective}, {"gamma", rc.gamma},
                         {"steps", rc.steps}, {"quadrature_panels", rc.panels},
-                        {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation}, {"geometric_excess", rc.geometric_excess}, {"limit_excess_factor", rc.limit_excess_factor},
+                        {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
+                        {"geometric_excess", rc.geometric_excess}, {"limit_excess_factor", rc.limit_excess_factor},
                         {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
                         {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
                         {"seconds", rc.seconds}};
@@ -295,7 +296,8 @@ std::string PlanSummary::infeasibility() const {
   if (refine && refine->verdict != "reached" && refine->verdict != "within the limits")
     return "its verdict is '" + refine->verdict + "'";
   if (!refine && !limits.respected) return "its limits are not respected";
-  if (collision && collision->minimum.distance_m < collision->margin_m) return "its clearance is below the collision margin";
+  if (collision && collision->minimum.distance_m < collision->margin_m)
+    return "its clearance is below the collision margin";
   return "";
 }
 

@@ -291,7 +291,8 @@ class NlpSolver {
     check(nlopt_set_xtol_rel(opt.get(), o_.xtol_rel), "set_xtol_rel");
     // The least excess is wanted to a few digits (it ranks motions over the limits, or reaches 0,
     // its bound, and stops there): at ftol_rel 1e-12 it crawled for thousands of evaluations.
-    check(nlopt_set_ftol_rel(opt.get(), excess ? std::max(o_.ftol_rel, kLeastExcessFtolRel) : o_.ftol_rel), "set_ftol_rel");
+    const double ftol_rel = excess ? std::max(o_.ftol_rel, kLeastExcessFtolRel) : o_.ftol_rel;
+    check(nlopt_set_ftol_rel(opt.get(), ftol_rel), "set_ftol_rel");
     check(nlopt_set_maxeval(opt.get(), o_.max_evaluations), "set_maxeval");
     double f = 0;
     const nlopt_result r = nlopt_optimize(opt.get(), z.data(), &f);
