@@ -248,16 +248,7 @@ class NlpSolver {
     if (excess) {
       // e from the start: the least that relaxes every row with room to move (5 %), 0 where they
       // hold. The geometric rows (positions, collisions), without a relaxation, stay as they are.
-      double e = 0;
-      const auto widen = [&](const WindowRows& rows, const std::vector<double>& relax) {
-        std::vector<double> g(rows.size());
-        rows.evaluate(x.data(), g.data(), nullptr, 0);
-        for (int k = 0; k < rows.size(); ++k)
-          if (relax[k] > 0) e = std::max(e, g[k] / relax[k]);
-      };
-      widen(limits, limit_relaxations_);
-      for (const PathRows& rows : path_rows_) widen(*rows.rows, rows.relax);
-      z[nx_] = 1.05 * e;
+      z[nx_] = 1.05 * rowFactor(x.data(), false);
       lb[nx_] = 0;
       ub[nx_] = HUGE_VAL;
     }
@@ -438,16 +429,17 @@ class NlpSolver {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
     relax(limit_relaxations_, m, result, n, z, grad);
   }
-  // The least e at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with a
-  // relaxation (HUGE_VAL where a geometric row, which has none, exceeds its NLopt tolerance).
-  // The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs nothing more.
-  double rowFactor(const double* z) const {
+  // The least e >= 0 at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with
+  // a relaxation; with `geometric`, HUGE_VAL where a geometric row, which has none, exceeds its
+  // NLopt tolerance. The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs
+  // nothing more.
+  double rowFactor(const double* z, bool geometric = true) const {
     double e = 0;
     const auto scan = [&](const WindowRows& rows, const std::vector<double>& relax, const std::vector<double>& tol) {
       std::vector<double> g(rows.size());
       rows.evaluate(z, g.data(), nullptr, 0);
       for (int k = 0; k < rows.size(); ++k)
-        e = relax[k] > 0 ? std::max(e, g[k] / relax[k]) : g[k] > tol[k] ? HUGE_VAL : e;
+        e = relax[k] > 0 ? std::max(e, g[k] / relax[k]) : geometric && g[k] > tol[k] ? HUGE_VAL : e;
     };
     scan(*limits_, limit_relaxations_, limit_tolerances_);
     for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.tol);
@@ -597,6 +589,30 @@ double certifiedExcessFactor(const PlanningProblem& p) {
   return e;
 }
 
+// What candidateKey ranks a candidate by: the exact limits' and path rows' excess and its relative
+// factors, |h|, the refine objective, and whether it is feasible.
+void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, RefinedCandidate& c) {
+  const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
+  c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
+  const ExcessFactors e = c.limit_violation > 0 ? excessFactors(p, o, traj, c.x) : ExcessFactors{};
+  c.geometric_excess = e.geometric;
+  c.limit_excess_factor = e.actuator;
+  c.constraint_norm = refineConstraints(p, o, c.x).norm();
+  c.objective = refineObjective(p, o, c.x);
+  c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
+}
+
+// The order of candidates: feasible first, then within the limits, then by the objective (feasible)
+// or |h| (not), then by how far the geometry (ranges, collision margin) and then the actuator
+// limits are exceeded, relative to themselves, then the summed excess, then the objective. The
+// winner is the least, the first of equals. Where every candidate exceeds a limit and none has
+// equalities, the plan is so the one nearest to respecting them (before, the lowest objective:
+// a start 46 times over the limits of the least exceeding one, on a random case).
+std::tuple<bool, bool, double, double, double, double, double> candidateKey(const RefinedCandidate& c) {
+  return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
+                         c.geometric_excess, c.limit_excess_factor, c.limit_violation, c.objective);
+}
+
 // Objective, |h|, exact limits and the search violation of a candidate.
 void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
   const Fitness f = evaluateFitness(p, fitness, c.x.data());
@@ -604,18 +620,7 @@ void measure(const PlanningProblem& p, const FitnessSettings& fitness, const Ref
   c.violation = f.violation;
   c.steps = p.integrator.steps;
   c.panels = p.quadrature.panels;
-  const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
-  c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
-  if (c.limit_violation > 0) {
-    const ExcessFactors e = excessFactors(p, o, traj, c.x);
-    c.geometric_excess = e.geometric;
-    c.limit_excess_factor = e.actuator;
-  } else {
-    c.geometric_excess = c.limit_excess_factor = 0;
-  }
-  c.constraint_norm = refineConstraints(p, o, c.x).norm();
-  c.objective = refineObjective(p, o, c.x);
-  c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
+  measureRefineTerms(p, o, c);
   if (!std::isfinite(c.gamma) || !std::isfinite(c.constraint_norm) || !std::isfinite(c.objective)) {
     char values[160];
     std::snprintf(values, sizeof values, "cost %.6g, refine objective %.6g, constraint norm %.6g", c.gamma,
@@ -753,19 +758,12 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
       }
     }
   };
-  // The exact limits' and path rows' excess at x, and candidateKey's order on this start's points
-  // (as measure() would fill the candidate).
-  const auto excessAt = [&](const Eigen::VectorXd& x) {
-    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
-    return exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, x);
-  };
-  const auto key = [&](const Eigen::VectorXd& x) {
-    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
-    const double excess = excessAt(x), h = m > 0 ? refineConstraints(p, o, x).norm() : 0.0;
-    const bool feasible = h <= o.constraint_tolerance && excess == 0;
-    const ExcessFactors e = excess > 0 ? excessFactors(p, o, traj, x) : ExcessFactors{};
-    const double objective = refineObjective(p, o, x);
-    return std::make_tuple(!feasible, excess > 0, feasible ? objective : h, e.geometric, e.actuator, excess, objective);
+  // This start's point x as the batch will rank it (candidateKey).
+  const auto measured = [&](const Eigen::VectorXd& x) {
+    RefinedCandidate k;
+    k.x = x;
+    measureRefineTerms(p, o, k);
+    return k;
   };
   optimize();
   if (solver.cancelled()) return;
@@ -778,20 +776,16 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   // rounds left (candidateKey's order).
   // A start already at the factor the certificates give (a torque at rest over its limit) is left
   // as it is: no motion is over by less.
-  const auto aboveCertified = [&] {
-    const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
-    const ExcessFactors e = excessFactors(p, o, traj, c.x);
-    return e.geometric > 0 || e.actuator > certifiedExcessFactor(p) * (1 + kLeastExcessFtolRel);
-  };
-  if (o.least_excess && excessAt(c.x) > 0 && aboveCertified()) {
-    const auto first_key = key(c.x);
-    const Eigen::VectorXd first_x = c.x;
+  const RefinedCandidate first = measured(c.x);
+  if (o.least_excess && first.limit_violation > 0 &&
+      (first.geometric_excess > 0 ||
+       first.limit_excess_factor > certifiedExcessFactor(p) * (1 + kLeastExcessFtolRel))) {
     const std::string first_status = c.status;
     const bool first_approach = c.closest_approach;
     run(NlpSolver::Mode::LeastExcess);
     if (solver.cancelled()) return;
     std::string status = first_status + ", then " + c.status + " (least excess)";
-    if (excessAt(c.x) == 0) {
+    if (measured(c.x).limit_violation == 0) {
       c.closest_approach = false;
       optimize();
       if (solver.cancelled()) return;
@@ -799,10 +793,10 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
     } else {
       c.closest_approach = m > 0 && h_norm() > o.constraint_tolerance;
     }
-    if (key(c.x) < first_key) {
+    if (candidateKey(measured(c.x)) < candidateKey(first)) {
       c.status = status;
     } else {
-      c.x = first_x;
+      c.x = first.x;
       c.status = first_status + " (a least-excess solve ranked no better)";
       c.closest_approach = first_approach;
     }
@@ -923,9 +917,9 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
 }
 
 // Reach starts (RefineOptions::reach_starts), where no start met a free end's target within the
-// limits: the starts' q(T) lie near one guess (the fixed-base inverse kinematics of the target), and a target the free
-// base's drift moves can need another branch of the arm's inverse kinematics, which none of them
-// reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
+// limits: the starts' q(T) lie near one guess (the fixed-base inverse kinematics of the target),
+// and a target the free base's drift moves can need another branch of the arm's inverse
+// kinematics, which none of them reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
 // per joint, within the joint range, on its own random stream (after the random starts').
 std::vector<Start> reachStarts(const PlanningProblem& p, const RefineOptions& o) {
   std::vector<Start> out;
@@ -1179,16 +1173,6 @@ SearchBounds decisionBounds(const PlanningProblem& p, double half_width) {
 }
 
 namespace {
-
-// The order of candidates: feasible first, then within the limits, then by the objective (feasible)
-// or |h| (not), then by how far the limits and path rows are exceeded, then the objective. The
-// winner is the least, the first of equals. Where every candidate exceeds a limit and none has
-// equalities, the plan is so the one nearest to respecting them (before, the lowest objective:
-// a start 46 times over the limits of the least exceeding one, on a random case).
-std::tuple<bool, bool, double, double, double, double, double> candidateKey(const RefinedCandidate& c) {
-  return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
-                         c.geometric_excess, c.limit_excess_factor, c.limit_violation, c.objective);
-}
 
 // One batch of starts refined, ranked with the unrefined search points, its winner continued by
 // the accuracy check (o.accuracy_check). The starts are numbered first_index.. of total (for the
