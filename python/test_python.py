@@ -466,15 +466,16 @@ check(len(fast.case_warnings) == 1 and "no curve of trajectory.degree 8" in fast
       "case_warnings: the case says it")
 check(base_case.case_warnings == [] and base_case.least_limit_scales() == [], "the paper formulation: nothing to certify")
 # Its plan is over the limits by the least factor, found by the refine's least-excess solve
-# (docs/refine.md): within the LP's bracket, to that solve's tolerance (1e-6 relative in e).
+# (docs/refine.md): at the LP's lower bound, to the 1e-6 relative (kCertifiedExcessRtol) within
+# which the objective is minimized again.
 fast_summary = fast.plan().summary
 fast_best = fast_summary.refine.best
 check(fast_summary.infeasibility() == "its verdict is 'limits not respected'" and
       case1_report.summary.infeasibility() == "",
       "PlanSummary.infeasibility: " + fast_summary.infeasibility())
 e = fast_best.limit_excess_factor
-check(scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["upper"] + 1e-6 * e,
-      "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]" %
-      (e, scales[0]["lower"] - 1, scales[0]["upper"] - 1))
+check(fast_best.least_possible_excess and scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["lower"] * (1 + 1e-6),
+      "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]; least_possible_excess %s" %
+      (e, scales[0]["lower"] - 1, scales[0]["upper"] - 1, fast_best.least_possible_excess))
 
 sys.exit(tally())

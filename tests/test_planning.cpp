@@ -653,7 +653,8 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   // with the lowest objective (random #1, 13 times over the least exceeding start's). Each start
   // is solved for its least excess (refine.least_excess), and the least factor the plan exceeds
   // the limits by is the linear program's, found by another method (an LP per joint against
-  // SLSQP on every joint's window maxima at once).
+  // SLSQP on every joint's window maxima at once). Among the starts at that factor, the plan is
+  // the one of least objective.
   const PlanningCase c = loadPlanningCase(test::sourcePath("tests/data/hex3-too-fast.yaml"));
   // Not its duration alone (a rest-to-rest motion can), but its degree rules out every motion.
   ASSERT_EQ(c.case_warnings.size(), 1u);
@@ -675,22 +676,25 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   const RefineReport& refine = *r.summary.refine;
   EXPECT_EQ(refine.verdict, "limits not respected");
   EXPECT_FALSE(r.summary.limits.respected);
-  double least = HUGE_VAL;
+  double least_objective = HUGE_VAL;
   for (const RefinedCandidate& k : refine.candidates) {
     EXPECT_GT(k.limit_violation, 0) << k.label;
     EXPECT_GT(k.limit_excess_factor, 0) << k.label;
-    least = std::min(least, k.limit_excess_factor);
+    if (k.least_possible_excess) least_objective = std::min(least_objective, k.objective);
   }
-  EXPECT_EQ(refine.best.limit_excess_factor, least);
-  // The plan exceeds them by the certified least factor: within the LP's two bounds (they meet to
-  // 1e-5 relative, limit_scale.hpp), to the least-excess solve's tolerance (1e-6 relative in e).
+  EXPECT_TRUE(refine.best.least_possible_excess);
+  EXPECT_EQ(refine.best.objective, least_objective);
+  // The plan exceeds them by the certified least factor: the LP's lower bound (its two bounds
+  // meet to 1e-5 relative, limit_scale.hpp), to kCertifiedExcessRtol (1e-6 relative), within
+  // which the objective is minimized again.
   const std::vector<JointLimitScale> tight =
       leastLimitScales(c.refine_problem.formulation, 4.6, c.refine_problem.limits, kLimitScaleSamples, true);
   const double factor = 1 + refine.best.limit_excess_factor;
   EXPECT_GE(factor, tight[0].lower * (1 - 1e-12));
-  EXPECT_LE(factor, tight[0].upper + 1e-6 * refine.best.limit_excess_factor) << tight[0].lower;
+  EXPECT_LE(factor, tight[0].lower * (1 + kCertifiedExcessRtol)) << tight[0].upper;
   EXPECT_NE(r.summary.brief().find("limits not respected (winner: " + refine.winner +
-                                   "), its velocity, acceleration or torque peaks up to 1.198 times their limits"),
+                                   "), its velocity, acceleration or torque peaks up to 1.198 times their limits, "
+                                   "and no motion is less over (certified)"),
             std::string::npos)
       << r.summary.brief();
   // Without that solve the plan was the least over among starts minimizing Gamma.
@@ -738,9 +742,11 @@ trajectory: {formulation: general, degree: 8}
     EXPECT_GE(k.limit_violation, at_rest * (1 - 1e-12)) << k.label;
   }
   EXPECT_EQ(refined, 3);
-  // Each start ends at the factor the torque at rest gives, which no motion is below. Where that
-  // is all, the least-excess solve is not run (it ran 828 and 1002 evaluations for nothing); the
-  // straight line had also left a position excess (0.0073 of joint 2's range), which it removes.
+  // Each start ends at the factor the torque at rest gives, which no motion is below. With
+  // least_excess, each solves the problem with the limits raised to that factor: one solve, at it
+  // (the straight line had also left a position excess, 0.0073 of joint 2's range, which is gone),
+  // and of a lower objective than the rounds under the limits themselves, which no iterate keeps,
+  // left (142.3 against 219.2, in 61 evaluations against 826).
   const PlanReport le = planCase(parsePlanningCase(text + starts + "}\n", "hex3-weight.yaml", "/"));
   ASSERT_TRUE(le.summary.refine);
   EXPECT_EQ(le.summary.refine->verdict, "limits not respected");
@@ -748,20 +754,18 @@ trajectory: {formulation: general, degree: 8}
   const auto& before = r.summary.refine->candidates;
   const auto& after = le.summary.refine->candidates;
   ASSERT_EQ(before.size(), after.size());
-  int within_range = 0;
   for (size_t i = 0; i < after.size(); ++i) {
     if (!after[i].refined) continue;
     EXPECT_NEAR(before[i].limit_excess_factor, at_rest_factor, 1e-6 * at_rest_factor) << before[i].label;
-    EXPECT_NEAR(after[i].limit_excess_factor, at_rest_factor, 1e-6 * at_rest_factor) << after[i].label;
+    EXPECT_GE(after[i].limit_excess_factor, at_rest_factor * (1 - 1e-12)) << after[i].label;
+    EXPECT_LE(after[i].limit_excess_factor, at_rest_factor + kCertifiedExcessRtol * (1 + at_rest_factor))
+        << after[i].label;
+    EXPECT_TRUE(after[i].least_possible_excess) << after[i].label;
     EXPECT_EQ(after[i].geometric_excess, 0.0) << after[i].label;
-    if (before[i].geometric_excess == 0) {
-      EXPECT_EQ(after[i].solves, 1) << after[i].label << ": " << after[i].status;
-      ++within_range;
-    } else {
-      EXPECT_NE(after[i].status.find("(least excess)"), std::string::npos) << after[i].label;
-    }
+    EXPECT_EQ(after[i].solves, 1) << after[i].label << ": " << after[i].status;
+    EXPECT_NE(after[i].status.find("(at the least excess)"), std::string::npos) << after[i].label;
   }
-  EXPECT_GE(within_range, 1);
+  EXPECT_LT(le.summary.refine->best.objective, r.summary.refine->best.objective);
 }
 
 // hex3 (tests/data) moving from [0, 10, 0] to [40, -20, 30] deg on a fixed base, with Gamma_1

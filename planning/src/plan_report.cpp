@@ -213,6 +213,7 @@ nlohmann::json refinedCandidateJson(const RefinedCandidate& rc) {
                         {"steps", rc.steps}, {"quadrature_panels", rc.panels},
                         {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
                         {"geometric_excess", rc.geometric_excess}, {"limit_excess_factor", rc.limit_excess_factor},
+                        {"least_possible_excess", rc.least_possible_excess},
                         {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
                         {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},
                         {"seconds", rc.seconds}};
@@ -263,9 +264,10 @@ std::string PlanSummary::brief() const {
   if (refine) out += ", " + refine->verdict + " (winner: " + refine->winner + ")";
   if (refine && refine->best.limit_excess_factor > 0) {
     // How far over: the factor the actuator limits would have to be raised by (docs/refine.md).
-    char over[96];
-    std::snprintf(over, sizeof over, ", its velocity, acceleration or torque peaks up to %.4g times their limits",
-                  1 + refine->best.limit_excess_factor);
+    char over[160];
+    std::snprintf(over, sizeof over, ", its velocity, acceleration or torque peaks up to %.4g times their limits%s",
+                  1 + refine->best.limit_excess_factor,
+                  refine->best.least_possible_excess ? ", and no motion is less over (certified)" : "");
     out += over;
   }
   if (collision) {

@@ -210,6 +210,11 @@ class NlpSolver {
   // within the limits; a positive optimum, the least factor by which the actuators' are exceeded.
   enum class Mode { Objective, ClosestApproach, LeastExcess };
 
+  // The objective and closest-approach solves with every relaxed row raised by e (g(x) - e r <= 0,
+  // as the least-excess solve's at a fixed e): the same problem with the velocity, acceleration
+  // and torque limits (1 + e) times themselves. 0 (default): the limits themselves.
+  void setFixedExcess(double e) { fixed_excess_ = e; }
+
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
   // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
   nlopt_result solve(Eigen::VectorXd& x, Mode mode, const LimitWindows& limits,
@@ -445,9 +450,14 @@ class NlpSolver {
     for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.tol);
     return e;
   }
-  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r.
+  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r; the other solves' at
+  // the fixed e (setFixedExcess), a constant shift.
   void relax(const std::vector<double>& r, unsigned m, double* result, unsigned n, const double* z, double* grad) const {
-    if (mode_ != Mode::LeastExcess) return;
+    if (mode_ != Mode::LeastExcess) {
+      if (fixed_excess_ > 0)
+        for (unsigned k = 0; k < m; ++k) result[k] -= fixed_excess_ * r[k];
+      return;
+    }
     for (unsigned k = 0; k < m; ++k) {
       result[k] -= z[nx_] * r[k];
       if (grad) grad[k * n + nx_] = -r[k];
@@ -491,6 +501,7 @@ class NlpSolver {
   std::vector<double> limit_relaxations_, limit_tolerances_;
   std::vector<PathRows> path_rows_;
   double least_factor_ = HUGE_VAL;  // the least-excess solve's least rowFactor so far, at least_x_
+  double fixed_excess_ = 0;         // setFixedExcess
   Eigen::VectorXd least_x_;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
@@ -579,24 +590,59 @@ bool limitsUnattainable(const PlanningProblem& p) {
 }
 
 // The least factor any motion of the problem exceeds its actuator limits by (ExcessFactors), as far
-// as limitsUnattainable's certificates tell: the degree check's lower bounds less 1, and the torques
-// at rest at the pinned ends over their limits. 0 where they certify nothing.
+// as limitsUnattainable's certificates tell: the degree check's lower bounds less 1 where above 1
+// (its linear programs run until their bounds meet: the factor is then the least to their
+// accuracy, not merely above 0), and the torques at rest at the pinned ends over their limits. 0
+// where they certify nothing.
 double certifiedExcessFactor(const PlanningProblem& p) {
   double e = 0;
-  for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits)) e = std::max(e, s.lower - 1);
+  for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits, kLimitScaleSamples, true))
+    if (s.unattainable()) e = std::max(e, s.lower - 1);
   for (const VecX<double>& tau : restTorques(p))
     for (int i = 0; i < tau.size(); ++i) e = std::max(e, std::abs(tau[i]) / p.limits.torque_max[i] - 1);
   return e;
 }
 
+// What the certificates say of one refine's problem, limitsUnattainable and certifiedExcessFactor
+// (the discretizations the accuracy check doubles leave both as they are), each computed once, by
+// the first of the starts' threads to need it: the least factor's linear programs run only where a
+// candidate exceeds the actuator limits and the limits are unattainable.
+class LimitCertificates {
+ public:
+  explicit LimitCertificates(const PlanningProblem& p) : p_(p) {}
+  bool unattainable() const {
+    std::call_once(unattainable_once_, [this] { unattainable_ = limitsUnattainable(p_); });
+    return unattainable_;
+  }
+  double leastExcess() const {
+    std::call_once(least_once_, [this] { least_ = unattainable() ? certifiedExcessFactor(p_) : 0.0; });
+    return least_;
+  }
+  // Whether an actuator excess factor e > 0 is the certified least (kCertifiedExcessRtol).
+  bool atLeastExcess(double e) const {
+    if (!(e > 0)) return false;
+    const double f = leastExcess();
+    return f > 0 && e <= f + kCertifiedExcessRtol * (1 + f);
+  }
+
+ private:
+  const PlanningProblem& p_;
+  mutable std::once_flag unattainable_once_, least_once_;
+  mutable bool unattainable_ = false;
+  mutable double least_ = 0;
+};
+
 // What candidateKey ranks a candidate by: the exact limits' and path rows' excess and its relative
-// factors, |h|, the refine objective, and whether it is feasible.
-void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, RefinedCandidate& c) {
+// factors (and whether that is the certified least), |h|, the refine objective, and whether it is
+// feasible.
+void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, const LimitCertificates& certificates,
+                        RefinedCandidate& c) {
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
   c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
   const ExcessFactors e = c.limit_violation > 0 ? excessFactors(p, o, traj, c.x) : ExcessFactors{};
   c.geometric_excess = e.geometric;
   c.limit_excess_factor = e.actuator;
+  c.least_possible_excess = e.geometric == 0 && certificates.atLeastExcess(e.actuator);
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -604,23 +650,29 @@ void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, Refine
 
 // The order of candidates: feasible first, then within the limits, then by the objective (feasible)
 // or |h| (not), then by how far the geometry (ranges, collision margin) and then the actuator
-// limits are exceeded, relative to themselves, then the summed excess, then the objective. The
-// winner is the least, the first of equals. Where every candidate exceeds a limit and none has
-// equalities, the plan is so the one nearest to respecting them (before, the lowest objective:
-// a start 46 times over the limits of the least exceeding one, on a random case).
-std::tuple<bool, bool, double, double, double, double, double> candidateKey(const RefinedCandidate& c) {
+// limits are exceeded, relative to themselves (the certified least factor first, as one: within
+// kCertifiedExcessRtol the factors differ by the solves' tolerances and rounding alone), then the
+// objective, then the summed excess. The winner is the least, the first of equals. Where every
+// candidate exceeds a limit and none has equalities, the plan is so the one nearest to respecting
+// them (before, the lowest objective: a start 46 times over the limits of the least exceeding
+// one, on a random case), and among those as little over as any motion can be, the lowest
+// objective (before, an unrefined search point, Gamma 477.8 against a refined start's 302.8,
+// whose factor was 1e-15 lower, on a random case).
+std::tuple<bool, bool, double, double, bool, double, double, double> candidateKey(const RefinedCandidate& c) {
   return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
-                         c.geometric_excess, c.limit_excess_factor, c.limit_violation, c.objective);
+                         c.geometric_excess, !c.least_possible_excess,
+                         c.least_possible_excess ? 0.0 : c.limit_excess_factor, c.objective, c.limit_violation);
 }
 
 // Objective, |h|, exact limits and the search violation of a candidate.
-void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o, RefinedCandidate& c) {
+void measure(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
+             const LimitCertificates& certificates, RefinedCandidate& c) {
   const Fitness f = evaluateFitness(p, fitness, c.x.data());
   c.gamma = f.objective;
   c.violation = f.violation;
   c.steps = p.integrator.steps;
   c.panels = p.quadrature.panels;
-  measureRefineTerms(p, o, c);
+  measureRefineTerms(p, o, certificates, c);
   if (!std::isfinite(c.gamma) || !std::isfinite(c.constraint_norm) || !std::isfinite(c.objective)) {
     char values[160];
     std::snprintf(values, sizeof values, "cost %.6g, refine objective %.6g, constraint norm %.6g", c.gamma,
@@ -642,8 +694,9 @@ void appendHistory(RefinedCandidate& c, std::vector<RefineProgress>& records) {
 }
 
 // The general formulation: SLSQP with exchange steps; closest approach when h cannot be met.
-void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const SearchBounds& box, int index, int count,
-                   RefinedCandidate& c, const std::atomic<bool>* cancel = nullptr) {
+void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const LimitCertificates& certificates,
+                   const SearchBounds& box, int index, int count, RefinedCandidate& c,
+                   const std::atomic<bool>* cancel = nullptr) {
   NlpSolver solver(p, o, index, count, cancel);
   const int windows = limitWindowCount(o, p.formulation);
   LimitWindows limits(p, c.x, windows, o.limit_tightening);
@@ -651,7 +704,7 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   const CollisionWindows collisions(p, windows, o.limit_tightening);
   const int m = refineConstraintCount(p, o);
   auto h_norm = [&] { return m > 0 ? refineConstraints(p, o, c.x).norm() : 0.0; };
-  const bool unattainable = limitsUnattainable(p);
+  const bool unattainable = certificates.unattainable();
   // A solve meets the exact extrema of the curves it constrains (to SLSQP's tolerance, inside the
   // tightening). Rounds after the first: a position limit the start was far from and the solve
   // crossed gets its curve; a solve that stopped with a constraint still violated (SLSQP 2.7 may
@@ -762,32 +815,51 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Searc
   const auto measured = [&](const Eigen::VectorXd& x) {
     RefinedCandidate k;
     k.x = x;
-    measureRefineTerms(p, o, k);
+    measureRefineTerms(p, o, certificates, k);
     return k;
   };
-  optimize();
+  // Where the certificates give a least factor of excess (the degree's linear programs, a torque
+  // at rest over its limit), every motion exceeds the actuator limits by it at least: the objective
+  // is minimized with the limits raised to that factor (with room for the rows' tightening: half
+  // of kCertifiedExcessRtol), among the motions least over them. Under the limits themselves no
+  // iterate keeps them, and SLSQP crawls or stops where the excess does: hex3 under its own weight
+  // took 826-1000 evaluations to Gamma 219.2-243.0 there, and 43-57 to 142.3 at the raised
+  // limits (docs/refine.md).
+  const double least_excess = o.least_excess && unattainable ? certificates.leastExcess() : 0.0;
+  const double raised = least_excess > 0 ? least_excess + 0.5 * kCertifiedExcessRtol * (1 + least_excess) : 0.0;
+  const auto optimizeRaised = [&] {
+    solver.setFixedExcess(raised);
+    optimize();
+    solver.setFixedExcess(0);
+    c.status += " (at the least excess)";
+  };
+  if (raised > 0)
+    optimizeRaised();
+  else
+    optimize();
   if (solver.cancelled()) return;
   // Still over the limits or path rows, where a motion within them may exist: the rounds above
   // minimize the objective, and where it hardly changes while a row is exceeded (an objective
   // that is 0 for every motion, Gamma_1 of a fixed base, stopped SLSQP on ftol at every start of
   // a random 8-joint case, 17-78 evaluations each, 0.1-0.6 N m over its torque limit) they stop
   // at the excess. The least-excess solve minimizes the excess itself; from a motion within the
-  // limits the objective is minimized again. Kept only where it ranks better than what the
-  // rounds left (candidateKey's order).
-  // A start already at the factor the certificates give (a torque at rest over its limit) is left
-  // as it is: no motion is over by less.
+  // limits, or at the certified least excess, the objective is minimized again. Kept only where
+  // it ranks better than what the rounds left (candidateKey's order). A start already at the
+  // certified least excess is not solved for it: no motion is over by less.
   const RefinedCandidate first = measured(c.x);
-  if (o.least_excess && first.limit_violation > 0 &&
-      (first.geometric_excess > 0 ||
-       first.limit_excess_factor > certifiedExcessFactor(p) * (1 + kLeastExcessFtolRel))) {
+  if (o.least_excess && first.limit_violation > 0 && !first.least_possible_excess) {
     const std::string first_status = c.status;
     const bool first_approach = c.closest_approach;
     run(NlpSolver::Mode::LeastExcess);
     if (solver.cancelled()) return;
     std::string status = first_status + ", then " + c.status + " (least excess)";
-    if (measured(c.x).limit_violation == 0) {
+    const RefinedCandidate least = measured(c.x);
+    if (least.limit_violation == 0 || least.least_possible_excess) {
       c.closest_approach = false;
-      optimize();
+      if (least.limit_violation == 0)
+        optimize();
+      else
+        optimizeRaised();
       if (solver.cancelled()) return;
       status += ", then " + c.status;
     } else {
@@ -982,8 +1054,8 @@ double objectiveFloor(const PlanningProblem& p, const RefineOptions& o) {
 // likewise. The paper formulation's projection (x fixed by dq = 0) is measured only: there is
 // nothing to continue.
 AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fitness, const RefineOptions& o,
-                             const SearchBounds& box, RefinedCandidate& best, int index, int count,
-                             const std::atomic<bool>* cancel = nullptr) {
+                             const LimitCertificates& certificates, const SearchBounds& box, RefinedCandidate& best,
+                             int index, int count, const std::atomic<bool>* cancel = nullptr) {
   AccuracyCheck a;
   a.checked = true;
   PlanningProblem current = p;
@@ -1027,11 +1099,11 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
     RefinedCandidate c = best;
     const int evaluations = c.evaluations;
     const std::string status = c.status;
-    refineGeneral(current, current_options, box, index, count, c, cancel);
+    refineGeneral(current, current_options, certificates, box, index, count, c, cancel);
     c.evaluations += evaluations;
     c.status = status + ", then " + c.status + " at " + std::to_string(next_steps) + " steps";
     if (refine_windows) c.status += ", " + std::to_string(next_windows) + " windows";
-    measure(current, fitness, current_options, c);
+    measure(current, fitness, current_options, certificates, c);
     if (best.feasible && !c.feasible) {
       // The continuation lost feasibility (SLSQP stalled on the finer discretization or rows). The
       // plan it started from misses h = 0 there by the discretizations' difference alone: a
@@ -1044,7 +1116,7 @@ AccuracyCheck ensureAccuracy(const PlanningProblem& p, const FitnessSettings& fi
       projected.evaluations = 0;
       projectOntoConstraints(current, current_options, box, projected);
       const int projection_evaluations = projected.evaluations;
-      measure(current, fitness, current_options, projected);
+      measure(current, fitness, current_options, certificates, projected);
       if (!projected.feasible) return a;
       projected.evaluations = c.evaluations + projection_evaluations;
       projected.status = c.status + " (infeasible), then the plan before it PROJECTED at " + std::to_string(next_steps) + " steps";
@@ -1189,8 +1261,8 @@ struct Batch {
 };
 
 Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness, const RefineOptions& o,
-                  const SearchBounds& box, const std::vector<Start>& starts, int first_index, int total,
-                  const std::vector<RefinedCandidate>& unrefined) {
+                  const LimitCertificates& certificates, const SearchBounds& box, const std::vector<Start>& starts,
+                  int first_index, int total, const std::vector<RefinedCandidate>& unrefined) {
   const int count = static_cast<int>(starts.size());
   std::vector<RefinedCandidate> refined(count);
   // The winner: the least key, the first of equals, over the refined starts, then the unrefined.
@@ -1235,8 +1307,8 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
         if (fixedByEndPoint(problem))
           projectOntoConstraints(problem, o, box, c);
         else
-          refineGeneral(problem, o, box, first_index + i, total, c);
-        measure(problem, fitness, o, c);
+          refineGeneral(problem, o, certificates, box, first_index + i, total, c);
+        measure(problem, fitness, o, certificates, c);
         c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         refined[i] = std::move(c);
       } catch (...) {
@@ -1275,7 +1347,8 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
       cont.candidate = refined[pick];
       lock.unlock();
       try {
-        cont.check = ensureAccuracy(problem, fitness, o, box, cont.candidate, first_index + pick, total, &cont.cancel);
+        cont.check = ensureAccuracy(problem, fitness, o, certificates, box, cont.candidate, first_index + pick, total,
+                                    &cont.cancel);
       } catch (...) {
         cont.error = std::current_exception();
       }
@@ -1296,7 +1369,8 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
       winner = std::move(continuation[b.w]->candidate);
     } else {
       // continues the winner in place (an unrefined search point is measured only)
-      b.accuracy = ensureAccuracy(problem, fitness, o, box, winner, first_index + std::min(b.w, count - 1), total);
+      b.accuracy =
+          ensureAccuracy(problem, fitness, o, certificates, box, winner, first_index + std::min(b.w, count - 1), total);
     }
   }
   return b;
@@ -1332,23 +1406,25 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
                                : SearchBounds{Eigen::VectorXd::Constant(nx, -HUGE_VAL), Eigen::VectorXd::Constant(nx, HUGE_VAL)};
   RefineResult res;
   res.equality_constraints = refineConstraintCount(problem, o);
+  const LimitCertificates certificates(problem);
   std::vector<RefinedCandidate> unrefined;
   for (size_t k = 0; k < search_starts.size() && static_cast<int>(k) < std::max(o.candidates, 1); ++k) {
     RefinedCandidate c;
     c.label = "search #" + std::to_string(k + 1) + " (unrefined)";
     c.start = c.x = search_starts[k];
     c.status = "UNREFINED";
-    measure(problem, fitness, o, c);
+    measure(problem, fitness, o, certificates, c);
     unrefined.push_back(c);
   }
   const int first_count = static_cast<int>(starts.size());
-  Batch first = refineBatch(problem, fitness, o, box, starts, 0, first_count, unrefined);
+  Batch first = refineBatch(problem, fitness, o, certificates, box, starts, 0, first_count, unrefined);
   // Where no start met a free end's target within the limits (no winner is feasible): the reach
   // starts (reachStarts), so that "not reached" stands on them too. The first batch's winner stays the plan unless one of them beats it.
   const std::vector<Start> reach = first.winner().feasible ? std::vector<Start>{} : reachStarts(problem, o);
   Batch second;
   if (!reach.empty())
-    second = refineBatch(problem, fitness, o, box, reach, first_count, first_count + static_cast<int>(reach.size()), {});
+    second = refineBatch(problem, fitness, o, certificates, box, reach, first_count,
+                         first_count + static_cast<int>(reach.size()), {});
   const bool second_wins = !second.refined.empty() && candidateKey(second.winner()) < candidateKey(first.winner());
   const int count = first_count + static_cast<int>(second.refined.size());  // refined starts in res.all
   // res.all: the first batch's starts, the reach starts, then the unrefined search points.
