@@ -105,6 +105,15 @@ class LimitWindows final : public WindowRows {
       r.insert(r.end(), 2 * windows_, c.kind == LimitKind::Q ? 0.0 : bounds(c).scale);
     return r;
   }
+  std::vector<double> certifiedRelaxations(const CertifiedExcess& e) const override {
+    std::vector<double> r;
+    for (const LimitCurve& c : curves_)
+      r.insert(r.end(), 2 * windows_,
+               c.kind == LimitKind::Q || !(e.velocity_acceleration[c.joint] > 0)
+                   ? 0.0
+                   : bounds(c).scale * e.velocity_acceleration[c.joint]);  // 0, not inf * 0, without a limit
+    return r;
+  }
 
  private:
   // A curve's bounds, shrunk by the tightening (relative to `scale`: the range of a position

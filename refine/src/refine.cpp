@@ -210,10 +210,10 @@ class NlpSolver {
   // within the limits; a positive optimum, the least factor by which the actuators' are exceeded.
   enum class Mode { Objective, ClosestApproach, LeastExcess };
 
-  // The objective and closest-approach solves with every relaxed row raised by e (g(x) - e r <= 0,
-  // as the least-excess solve's at a fixed e): the same problem with the velocity, acceleration
-  // and torque limits (1 + e) times themselves. 0 (default): the limits themselves.
-  void setFixedExcess(double e) { fixed_excess_ = e; }
+  // The objective and closest-approach solves with each actuator limit raised to (1 + e_i) times
+  // itself, e_i its own factor in `raise` (WindowRows::certifiedRelaxations: a constant shift of
+  // each row); null (default): the limits themselves. Borrowed: it must outlive the solves.
+  void setRaisedLimits(const detail::CertifiedExcess* raise) { raise_ = raise; }
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
   // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
@@ -224,8 +224,11 @@ class NlpSolver {
     limits_ = &limits;
     path_rows_.clear();
     for (const WindowRows* rows : path_rows)
-      if (rows->size() > 0) path_rows_.push_back({this, rows, rows->relaxations(), rows->tolerances()});
+      if (rows->size() > 0)
+        path_rows_.push_back({this, rows, rows->relaxations(), rows->tolerances(),
+                              raise_ ? rows->certifiedRelaxations(*raise_) : std::vector<double>{}});
     limit_relaxations_ = limits.relaxations();
+    limit_shifts_ = raise_ ? limits.certifiedRelaxations(*raise_) : std::vector<double>{};
     limit_tolerances_ = limits.tolerances();
     least_factor_ = HUGE_VAL;
     const bool epigraph = mode == Mode::Objective && nodes_ > 0;
@@ -432,7 +435,7 @@ class NlpSolver {
   }
   void limitsImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
-    relax(limit_relaxations_, m, result, n, z, grad);
+    relax(limit_relaxations_, limit_shifts_, m, result, n, z, grad);
   }
   // The least e >= 0 at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with
   // a relaxation; with `geometric`, HUGE_VAL where a geometric row, which has none, exceeds its
@@ -450,12 +453,13 @@ class NlpSolver {
     for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.tol);
     return e;
   }
-  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r; the other solves' at
-  // the fixed e (setFixedExcess), a constant shift.
-  void relax(const std::vector<double>& r, unsigned m, double* result, unsigned n, const double* z, double* grad) const {
+  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r; the other solves' with
+  // raised limits (setRaisedLimits), g(x) - shift, a constant.
+  void relax(const std::vector<double>& r, const std::vector<double>& shift, unsigned m, double* result, unsigned n,
+             const double* z, double* grad) const {
     if (mode_ != Mode::LeastExcess) {
-      if (fixed_excess_ > 0)
-        for (unsigned k = 0; k < m; ++k) result[k] -= fixed_excess_ * r[k];
+      if (!shift.empty())
+        for (unsigned k = 0; k < m; ++k) result[k] -= shift[k];
       return;
     }
     for (unsigned k = 0; k < m; ++k) {
@@ -467,12 +471,13 @@ class NlpSolver {
     NlpSolver* solver;
     const WindowRows* rows;
     std::vector<double> relax, tol;  // rows->relaxations(), rows->tolerances()
+    std::vector<double> shift;       // rows->certifiedRelaxations(raise_), empty without raised limits
   };
   static void pathConstraint(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
     const auto* self = static_cast<PathRows*>(data);
     try {
       self->rows->evaluate(z, result, grad, static_cast<int>(n));
-      self->solver->relax(self->relax, m, result, n, z, grad);
+      self->solver->relax(self->relax, self->shift, m, result, n, z, grad);
     } catch (...) {
       std::fill(result, result + m, 0.0);
       self->solver->fail();
@@ -498,10 +503,10 @@ class NlpSolver {
   const std::atomic<bool>* cancel_;
   Mode mode_ = Mode::Objective;
   const LimitWindows* limits_ = nullptr;
-  std::vector<double> limit_relaxations_, limit_tolerances_;
+  std::vector<double> limit_relaxations_, limit_tolerances_, limit_shifts_;
   std::vector<PathRows> path_rows_;
   double least_factor_ = HUGE_VAL;  // the least-excess solve's least rowFactor so far, at least_x_
-  double fixed_excess_ = 0;         // setFixedExcess
+  const detail::CertifiedExcess* raise_ = nullptr;  // setRaisedLimits
   Eigen::VectorXd least_x_;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
@@ -531,27 +536,38 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
 // shortfall relative to the margin (at the windowed minima, as pathExcess); and the actuators',
 // the least e by which the velocity, acceleration and torque limits would have to be raised, to
 // (1 + e) times themselves, for the motion to keep them. Both 0 exactly where the exact limits and
-// pathExcess are.
+// pathExcess are. With `certified` (CertifiedExcess), also whether each actuator limit is kept
+// raised to its own certified factor e_i (to kCertifiedExcessRtol: (1 + e_i) (1 + that)).
 struct ExcessFactors {
   double geometric = 0, actuator = 0;
+  bool within_certified = true;
 };
 ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
-                            const Eigen::VectorXd& x) {
+                            const Eigen::VectorXd& x, const detail::CertifiedExcess* certified = nullptr) {
   const JointLimits& L = p.limits;
   ExcessFactors e;
   const auto over = [](double& to, double margin, double scale) {
     if (margin < 0 && scale > 0 && std::isfinite(scale)) to = std::max(to, -margin / scale);
   };
+  // An actuator limit's excess, and whether it stays within its certified factor c.
+  const auto actuator = [&](double margin, double scale, double c) {
+    over(e.actuator, margin, scale);
+    if (margin < 0 && -margin / scale > c + kCertifiedExcessRtol * (1 + c)) e.within_certified = false;
+  };
+  const auto factor = [&](const std::vector<double>* per_joint, int i) { return per_joint ? (*per_joint)[i] : 0.0; };
   for (const JointLimitMargins& j : exactLimitMargins(traj, L).joints) {
     const int i = j.joint;
     over(e.geometric, j.margin_q_low, L.q_max[i] - L.q_min[i]);
     over(e.geometric, j.margin_q_high, L.q_max[i] - L.q_min[i]);
-    over(e.actuator, j.margin_qdot, L.qdot_max[i]);
-    over(e.actuator, j.margin_qddot, L.qddot_max[i]);
+    const double c = factor(certified ? &certified->velocity_acceleration : nullptr, i);
+    actuator(j.margin_qdot, L.qdot_max[i], c);
+    actuator(j.margin_qddot, L.qddot_max[i], c);
   }
   if (L.hasTorqueLimits()) {
     const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
-    for (size_t i = 0; i < peaks.size(); ++i) over(e.actuator, L.torque_max[i] - peaks[i].peak_abs, L.torque_max[i]);
+    for (size_t i = 0; i < peaks.size(); ++i)
+      actuator(L.torque_max[i] - peaks[i].peak_abs, L.torque_max[i],
+               factor(certified ? &certified->torque : nullptr, static_cast<int>(i)));
   }
   if (p.collision)
     over(e.geometric, -CollisionWindows(p, limitWindowCount(o, p.formulation), 0.0).maxExcess(x), p.collision_margin);
@@ -589,23 +605,25 @@ bool limitsUnattainable(const PlanningProblem& p) {
   return false;
 }
 
-// The least factor any motion of the problem exceeds its actuator limits by (ExcessFactors), as far
-// as limitsUnattainable's certificates tell: the degree check's lower bounds less 1 where above 1
-// (its linear programs run until their bounds meet: the factor is then the least to their
-// accuracy, not merely above 0), and the torques at rest at the pinned ends over their limits. 0
-// where they certify nothing.
-double certifiedExcessFactor(const PlanningProblem& p) {
-  double e = 0;
+// Per joint, the least factor every motion of the problem exceeds each actuator limit by, as far as
+// limitsUnattainable's certificates tell: the degree check's lower bound less 1 where above 1, for
+// the joint's velocity and acceleration limits together (its linear programs run until their
+// bounds meet: the factor is then the least to their accuracy, not merely above 0), and the
+// torques at rest at the pinned ends over their limits.
+detail::CertifiedExcess certifiedExcess(const PlanningProblem& p) {
+  const int n = p.formulation.joints();
+  detail::CertifiedExcess e{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits, kLimitScaleSamples, true))
-    if (s.unattainable()) e = std::max(e, s.lower - 1);
+    if (s.unattainable()) e.velocity_acceleration[s.joint] = s.lower - 1;
   for (const VecX<double>& tau : restTorques(p))
-    for (int i = 0; i < tau.size(); ++i) e = std::max(e, std::abs(tau[i]) / p.limits.torque_max[i] - 1);
+    for (int i = 0; i < tau.size(); ++i)
+      e.torque[i] = std::max(e.torque[i], std::abs(tau[i]) / p.limits.torque_max[i] - 1);
   return e;
 }
 
-// What the certificates say of one refine's problem, limitsUnattainable and certifiedExcessFactor
-// (the discretizations the accuracy check doubles leave both as they are), each computed once, by
-// the first of the starts' threads to need it: the least factor's linear programs run only where a
+// What the certificates say of one refine's problem, limitsUnattainable and certifiedExcess (the
+// discretizations the accuracy check doubles leave both as they are), each computed once, by the
+// first of the starts' threads to need it: the linear programs of certifiedExcess run only where a
 // candidate exceeds the actuator limits and the limits are unattainable.
 class LimitCertificates {
  public:
@@ -614,11 +632,23 @@ class LimitCertificates {
     std::call_once(unattainable_once_, [this] { unattainable_ = limitsUnattainable(p_); });
     return unattainable_;
   }
+  // certifiedExcess; zeros where the limits are not unattainable.
+  const detail::CertifiedExcess& excess() const {
+    std::call_once(excess_once_, [this] {
+      const int n = p_.formulation.joints();
+      excess_ = unattainable() ? certifiedExcess(p_)
+                               : detail::CertifiedExcess{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+      for (const std::vector<double>* v : {&excess_.velocity_acceleration, &excess_.torque})
+        for (double e : *v) least_ = std::max(least_, e);
+    });
+    return excess_;
+  }
+  // The largest of excess(): the least factor every motion exceeds its actuator limits by.
   double leastExcess() const {
-    std::call_once(least_once_, [this] { least_ = unattainable() ? certifiedExcessFactor(p_) : 0.0; });
+    excess();
     return least_;
   }
-  // Whether an actuator excess factor e > 0 is the certified least (kCertifiedExcessRtol).
+  // Whether an actuator excess factor e > 0 is leastExcess() (to kCertifiedExcessRtol).
   bool atLeastExcess(double e) const {
     if (!(e > 0)) return false;
     const double f = leastExcess();
@@ -627,8 +657,9 @@ class LimitCertificates {
 
  private:
   const PlanningProblem& p_;
-  mutable std::once_flag unattainable_once_, least_once_;
+  mutable std::once_flag unattainable_once_, excess_once_;
   mutable bool unattainable_ = false;
+  mutable detail::CertifiedExcess excess_;
   mutable double least_ = 0;
 };
 
@@ -639,10 +670,12 @@ void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, const 
                         RefinedCandidate& c) {
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
   c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
-  const ExcessFactors e = c.limit_violation > 0 ? excessFactors(p, o, traj, c.x) : ExcessFactors{};
+  const detail::CertifiedExcess* certified =
+      c.limit_violation > 0 && certificates.leastExcess() > 0 ? &certificates.excess() : nullptr;
+  const ExcessFactors e = c.limit_violation > 0 ? excessFactors(p, o, traj, c.x, certified) : ExcessFactors{};
   c.geometric_excess = e.geometric;
   c.limit_excess_factor = e.actuator;
-  c.least_possible_excess = e.geometric == 0 && certificates.atLeastExcess(e.actuator);
+  c.least_possible_excess = certified && e.geometric == 0 && e.actuator > 0 && e.within_certified;
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -819,21 +852,27 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
     return k;
   };
   // Where the certificates give a least factor of excess (the degree's linear programs, a torque
-  // at rest over its limit), every motion exceeds the actuator limits by it at least: the objective
-  // is minimized with the limits raised to that factor (with room for the rows' tightening: half
-  // of kCertifiedExcessRtol), among the motions least over them. Under the limits themselves no
-  // iterate keeps them, and SLSQP crawls or stops where the excess does: hex3 under its own weight
-  // took 826-1000 evaluations to Gamma 219.2-243.0 there, and 43-57 to 142.3 at the raised
-  // limits (docs/refine.md).
-  const double least_excess = o.least_excess && unattainable ? certificates.leastExcess() : 0.0;
-  const double raised = least_excess > 0 ? least_excess + 0.5 * kCertifiedExcessRtol * (1 + least_excess) : 0.0;
+  // at rest over its limit), every motion exceeds those limits by their factors at least: the
+  // objective is minimized with each limit raised to its own certified factor (with room for the
+  // rows' tightening: half of kCertifiedExcessRtol), the others kept, among the motions least over
+  // them. Under the limits themselves no iterate keeps them, and SLSQP crawls or stops where the
+  // excess does: hex3 under its own weight took 826-1000 evaluations per start to Gamma
+  // 219.2-243.0 there, and takes 56-77 to 142.3-204.8 at the raised limits (docs/refine.md).
+  const bool raise = o.least_excess && unattainable && certificates.leastExcess() > 0;
+  detail::CertifiedExcess raised;
+  if (raise) {
+    raised = certificates.excess();
+    for (std::vector<double>* v : {&raised.velocity_acceleration, &raised.torque})
+      for (double& e : *v)
+        if (e > 0) e += 0.5 * kCertifiedExcessRtol * (1 + e);
+  }
   const auto optimizeRaised = [&] {
-    solver.setFixedExcess(raised);
+    solver.setRaisedLimits(&raised);
     optimize();
-    solver.setFixedExcess(0);
+    solver.setRaisedLimits(nullptr);
     c.status += " (at the least excess)";
   };
-  if (raised > 0)
+  if (raise)
     optimizeRaised();
   else
     optimize();
@@ -853,8 +892,11 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
     run(NlpSolver::Mode::LeastExcess);
     if (solver.cancelled()) return;
     std::string status = first_status + ", then " + c.status + " (least excess)";
+    // A motion at the certified least factor, by the largest excess (not yet each limit at its own):
+    // the objective at the raised limits from there.
     const RefinedCandidate least = measured(c.x);
-    if (least.limit_violation == 0 || least.least_possible_excess) {
+    if (least.limit_violation == 0 || (raise && least.geometric_excess == 0 &&
+                                       certificates.atLeastExcess(least.limit_excess_factor))) {
       c.closest_approach = false;
       if (least.limit_violation == 0)
         optimize();

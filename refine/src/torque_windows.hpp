@@ -45,6 +45,11 @@ class TorqueWindows final : public WindowRows {
     for (int i : joints_) r.insert(r.end(), 2 * windows_, p_.limits.torque_max[i]);
     return r;
   }
+  std::vector<double> certifiedRelaxations(const CertifiedExcess& e) const override {
+    std::vector<double> r;
+    for (int i : joints_) r.insert(r.end(), 2 * windows_, e.torque[i] > 0 ? p_.limits.torque_max[i] * e.torque[i] : 0.0);
+    return r;
+  }
 
 
  private:

@@ -11,6 +11,14 @@
 
 namespace aerom::detail {
 
+// Per joint, the factor e by which each actuator limit is exceeded by every motion, as far as the
+// certificates tell (refine.cpp, certifiedExcess): the velocity and acceleration limits together
+// (the degree check's linear program of the joint), and the torque limit (the torque at rest at a
+// pinned end); 0 where nothing is certified.
+struct CertifiedExcess {
+  std::vector<double> velocity_acceleration, torque;
+};
+
 class WindowRows {
  public:
   virtual ~WindowRows() = default;
@@ -22,6 +30,10 @@ class WindowRows {
   // acceleration or torque limit (raised to (1 + e) times itself); 0 for a geometric row, which is
   // kept (a position limit, the joint's range; the collision margin).
   virtual std::vector<double> relaxations() const = 0;
+  // Per row, how far its bound moves, in the row's units, when each actuator limit is raised by its
+  // own certified factor e_i (relaxations() times the factor of the row's joint and limit; 0 for a
+  // geometric row).
+  virtual std::vector<double> certifiedRelaxations(const CertifiedExcess& c) const = 0;
   int windows() const { return windows_; }
 
   // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the

@@ -121,8 +121,9 @@ struct RefineOptions {
   // with the velocity, acceleration and torque limits raised to (1 + e) times themselves (the
   // joint ranges and the collision margin kept); from a motion within them (e = 0) the objective
   // is minimized again. Over them, the plan is then the least over (RefinedCandidate::
-  // limit_excess_factor; docs/refine.md); at the least factor any motion can have (RefinedCandidate::
-  // least_possible_excess), the objective is minimized again with the limits raised to it.
+  // limit_excess_factor; docs/refine.md). Where the case certifies that every motion exceeds some
+  // limits, the objective is minimized with each of them raised to its certified factor, the
+  // others kept (RefinedCandidate::least_possible_excess).
   bool least_excess = true;
   // Windows of u per limited curve (the exact maximum over each is one constraint per side);
   // 0: max(4, degree / 2), about one local maximum of qdot per window (docs/refine.md).
@@ -170,10 +171,10 @@ int limitWindowCount(const RefineOptions& options, const BezierFormulation& form
 std::string objectiveName(RefineOptions::Objective o);  // "cost" | "peak_attitude"
 RefineOptions::Objective objectiveFromName(const std::string& name);
 
-/// An actuator excess factor e within this of the certified least one F (relative to the limits
-/// raised by it: e <= F + this (1 + F)) is F itself (RefinedCandidate::least_possible_excess): no
-/// motion is over by less, and the objective decides among such candidates. Above the least-excess
-/// solve's tolerance on e (1e-6 relative), so that its starts ending there count as there.
+/// An actuator limit's excess factor e within this of its certified least one F (relative to the
+/// limit raised by it: e <= F + this (1 + F)) is F itself (RefinedCandidate::least_possible_excess):
+/// no motion is over by less, and the objective decides among such candidates. Above the
+/// least-excess solve's tolerance on e (1e-6 relative), so that its starts ending there count.
 constexpr double kCertifiedExcessRtol = 1e-6;
 
 struct RefinedCandidate {
@@ -201,10 +202,10 @@ struct RefinedCandidate {
   double limit_excess_factor = 0;      // the least e by which the velocity, acceleration and torque
                                        // limits would have to be raised, to (1 + e) times
                                        // themselves, for x to keep them; 0: they hold
-  bool least_possible_excess = false;  // over the actuator limits (not the geometry) by the least
-                                       // factor any motion can be: limit_excess_factor within
-                                       // kCertifiedExcessRtol of what the certificates give (the
-                                       // degree's linear programs, a torque at rest over its limit)
+  bool least_possible_excess = false;  // over the actuator limits (not the geometry) only where
+                                       // every motion is, by no more: each limit within its own
+                                       // certified factor (the joint's degree check, its torque at
+                                       // rest over the limit; 0 where none), to kCertifiedExcessRtol
   bool feasible = false;               // |h| <= constraint_tolerance and limit_violation == 0
   double seconds = 0;
   std::vector<RefineProgress> history; // one record per objective evaluation, in order (the
