@@ -106,6 +106,7 @@ void bindSections(py::module_& m) {
       .def_readonly("limit_violation", &RefinedCandidate::limit_violation)
       .def_readonly("geometric_excess", &RefinedCandidate::geometric_excess)
       .def_readonly("limit_excess_factor", &RefinedCandidate::limit_excess_factor)
+      .def_readonly("excess_beyond_certified", &RefinedCandidate::excess_beyond_certified)
       .def_readonly("least_possible_excess", &RefinedCandidate::least_possible_excess)
       .def_readonly("feasible", &RefinedCandidate::feasible)
       .def_readonly("seconds", &RefinedCandidate::seconds)

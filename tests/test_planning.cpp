@@ -684,6 +684,15 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   }
   EXPECT_TRUE(refine.best.least_possible_excess);
   EXPECT_EQ(refine.best.objective, least_objective);
+  // Only joint 1 is certified: joints 2 and 3 keep their own limits, to kCertifiedExcessRtol (the
+  // least-excess solve alone let them go to 1.14 and 1.19 times theirs, every limit raised by
+  // joint 1's factor).
+  for (int j : {1, 2}) {
+    const nlohmann::json joint = r.summary.toJson()["limits"]["joints"][j];
+    EXPECT_LE(joint["peak_qdot_over_limit"].get<double>(), 1 + kCertifiedExcessRtol) << joint.dump();
+    EXPECT_LE(joint["peak_qddot_over_limit"].get<double>(), 1 + kCertifiedExcessRtol) << joint.dump();
+  }
+  EXPECT_LE(refine.best.excess_beyond_certified, kCertifiedExcessRtol * (1 + refine.best.limit_excess_factor));
   // The plan exceeds them by the certified least factor: the LP's lower bound (its two bounds
   // meet to 1e-5 relative, limit_scale.hpp), to kCertifiedExcessRtol (1e-6 relative), within
   // which the objective is minimized again.
@@ -746,7 +755,7 @@ trajectory: {formulation: general, degree: 8}
   // least_excess, each solves the problem with the limits raised to that factor: one solve, at it
   // (the straight line had also left a position excess, 0.0073 of joint 2's range, which is gone),
   // and of a lower objective than the rounds under the limits themselves, which no iterate keeps,
-  // left (142.3 against 219.2, in 61 evaluations against 826).
+  // left (142.3 against 219.2, in 56 evaluations against 826).
   const PlanReport le = planCase(parsePlanningCase(text + starts + "}\n", "hex3-weight.yaml", "/"));
   ASSERT_TRUE(le.summary.refine);
   EXPECT_EQ(le.summary.refine->verdict, "limits not respected");

@@ -213,6 +213,7 @@ nlohmann::json refinedCandidateJson(const RefinedCandidate& rc) {
                         {"steps", rc.steps}, {"quadrature_panels", rc.panels},
                         {"constraint_norm", rc.constraint_norm}, {"limit_violation_exact", rc.limit_violation},
                         {"geometric_excess", rc.geometric_excess}, {"limit_excess_factor", rc.limit_excess_factor},
+                        {"excess_beyond_certified", rc.excess_beyond_certified},
                         {"least_possible_excess", rc.least_possible_excess},
                         {"violation", rc.violation}, {"evaluations", rc.evaluations}, {"solves", rc.solves},
                         {"limit_rows", rc.limit_rows}, {"closest_approach", rc.closest_approach},

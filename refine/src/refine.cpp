@@ -536,23 +536,28 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
 // shortfall relative to the margin (at the windowed minima, as pathExcess); and the actuators',
 // the least e by which the velocity, acceleration and torque limits would have to be raised, to
 // (1 + e) times themselves, for the motion to keep them. Both 0 exactly where the exact limits and
-// pathExcess are. With `certified` (CertifiedExcess), also whether each actuator limit is kept
-// raised to its own certified factor e_i (to kCertifiedExcessRtol: (1 + e_i) (1 + that)).
+// pathExcess are. With `certified` (CertifiedExcess), also how far the actuator limits are
+// exceeded beyond their own certified factors e_i (the largest e - e_i, relative to the limit), and
+// whether each is kept raised to its factor, to `rtol` (e <= e_i + rtol (1 + e_i)).
 struct ExcessFactors {
   double geometric = 0, actuator = 0;
+  double beyond_certified = 0;
   bool within_certified = true;
 };
 ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
-                            const Eigen::VectorXd& x, const detail::CertifiedExcess* certified = nullptr) {
+                            const Eigen::VectorXd& x, const detail::CertifiedExcess* certified = nullptr,
+                            double rtol = kCertifiedExcessRtol) {
   const JointLimits& L = p.limits;
   ExcessFactors e;
   const auto over = [](double& to, double margin, double scale) {
     if (margin < 0 && scale > 0 && std::isfinite(scale)) to = std::max(to, -margin / scale);
   };
-  // An actuator limit's excess, and whether it stays within its certified factor c.
+  // An actuator limit's excess, and how far beyond its certified factor c.
   const auto actuator = [&](double margin, double scale, double c) {
     over(e.actuator, margin, scale);
-    if (margin < 0 && -margin / scale > c + kCertifiedExcessRtol * (1 + c)) e.within_certified = false;
+    if (!(margin < 0 && scale > 0 && std::isfinite(scale))) return;
+    e.beyond_certified = std::max(e.beyond_certified, -margin / scale - c);
+    if (-margin / scale > c + rtol * (1 + c)) e.within_certified = false;
   };
   const auto factor = [&](const std::vector<double>* per_joint, int i) { return per_joint ? (*per_joint)[i] : 0.0; };
   for (const JointLimitMargins& j : exactLimitMargins(traj, L).joints) {
@@ -676,6 +681,7 @@ void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, const 
   c.geometric_excess = e.geometric;
   c.limit_excess_factor = e.actuator;
   c.least_possible_excess = certified && e.geometric == 0 && e.actuator > 0 && e.within_certified;
+  c.excess_beyond_certified = certified ? e.beyond_certified : e.actuator;
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -683,18 +689,19 @@ void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, const 
 
 // The order of candidates: feasible first, then within the limits, then by the objective (feasible)
 // or |h| (not), then by how far the geometry (ranges, collision margin) and then the actuator
-// limits are exceeded, relative to themselves (the certified least factor first, as one: within
-// kCertifiedExcessRtol the factors differ by the solves' tolerances and rounding alone), then the
-// objective, then the summed excess. The winner is the least, the first of equals. Where every
-// candidate exceeds a limit and none has equalities, the plan is so the one nearest to respecting
-// them (before, the lowest objective: a start 46 times over the limits of the least exceeding
-// one, on a random case), and among those as little over as any motion can be, the lowest
-// objective (before, an unrefined search point, Gamma 477.8 against a refined start's 302.8,
-// whose factor was 1e-15 lower, on a random case).
+// limits are exceeded, relative to themselves, beyond what the certificates say every motion
+// exceeds them by (excess_beyond_certified; the candidates at the certified least excess first,
+// as one: within kCertifiedExcessRtol the factors differ by the solves' tolerances and rounding
+// alone), then the objective, then the summed excess. The winner is the least, the first of
+// equals. Where every candidate exceeds a limit and none has equalities, the plan is so the one
+// nearest to respecting them (before, the lowest objective: a start 46 times over the limits of
+// the least exceeding one, on a random case), and among those as little over as any motion can
+// be, the lowest objective (before, an unrefined search point, Gamma 477.8 against a refined
+// start's 302.8, whose factor was 1e-15 lower, on a random case).
 std::tuple<bool, bool, double, double, bool, double, double, double> candidateKey(const RefinedCandidate& c) {
   return std::make_tuple(!c.feasible, c.limit_violation > 0, c.feasible ? c.objective : c.constraint_norm,
                          c.geometric_excess, !c.least_possible_excess,
-                         c.least_possible_excess ? 0.0 : c.limit_excess_factor, c.objective, c.limit_violation);
+                         c.least_possible_excess ? 0.0 : c.excess_beyond_certified, c.objective, c.limit_violation);
 }
 
 // Objective, |h|, exact limits and the search violation of a candidate.
@@ -768,7 +775,10 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
       // The rounds exist to remove an excess: one that no motion avoids ends them at once (a
       // torque limit below the arm's weight at rest: eight starts of 1100-3300 evaluations, 90 s,
       // on a random 8-joint case, every one ending 68.3 over). The least-excess solve's rounds
-      // go on while they lower it (by kRoundExcessFactor).
+      // go on while they lower it (by kRoundExcessFactor). With the certified limits raised
+      // (setRaisedLimits) the rounds end likewise: on seed 13060 of bench/random_cases.py, going on
+      // while a motion exceeded the raised limits (by 4e-6 to 1e-3 relative) took 8-18 solves per
+      // start, 18 s, and none came within them.
       const bool least = mode == NlpSolver::Mode::LeastExcess;
       if (unattainable && !least) break;
       // What this round left: the exact limits' and path rows' excess (the least-excess solve's:

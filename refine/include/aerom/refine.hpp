@@ -202,6 +202,10 @@ struct RefinedCandidate {
   double limit_excess_factor = 0;      // the least e by which the velocity, acceleration and torque
                                        // limits would have to be raised, to (1 + e) times
                                        // themselves, for x to keep them; 0: they hold
+  double excess_beyond_certified = 0;  // the largest actuator excess factor beyond the limit's
+                                       // certified one (e - e_i, relative to the limit): how far
+                                       // the motion is over where some motion is not;
+                                       // limit_excess_factor where nothing is certified
   bool least_possible_excess = false;  // over the actuator limits (not the geometry) only where
                                        // every motion is, by no more: each limit within its own
                                        // certified factor (the joint's degree check, its torque at
