@@ -474,7 +474,8 @@ check(fast_summary.infeasibility() == "its verdict is 'limits not respected'" an
       case1_report.summary.infeasibility() == "",
       "PlanSummary.infeasibility: " + fast_summary.infeasibility())
 e = fast_best.limit_excess_factor
-check(fast_best.least_possible_excess and scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["lower"] * (1 + 1e-6),
+check(fast_best.least_possible_excess and fast_best.excess_beyond_certified <= 1e-6 * (1 + e) and
+      scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["lower"] * (1 + 1e-6),
       "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]; least_possible_excess %s" %
       (e, scales[0]["lower"] - 1, scales[0]["upper"] - 1, fast_best.least_possible_excess))
 
