@@ -213,13 +213,12 @@ def outcome(rc, elapsed, timeout, case, out_dir, stderr):
         return "crash", f"exit {rc}: {last}"
     summary = json.load(open(os.path.join(out_dir, "summary.json")))
     verdict = summary["refine"]["verdict"] if summary.get("refine") else "unrefined"
-    # A case the parser says no motion can keep within its limits (a certificate: T against the
-    # rest-to-rest time, Eq. 20's quintic, the degree's linear programs, torques at rest), whose
-    # plan keeps them all the same, contradicts it.
-    certified = [w for w in summary["case_warnings"]
-                 if "the plan cannot respect the limits" in w or "no motion can respect it" in w]
-    if certified and summary["limits"]["respected"]:
-        return "contradicted", certified[0]
+    # A case whose certificates say no motion keeps its limits (T against the rest-to-rest time or
+    # Eq. 20's quintic, the degree's linear programs, torques at rest: refine.limits_certificate,
+    # and a warning of the case for each), whose plan keeps them all the same, contradicts them.
+    certificate = summary["refine"]["limits_certificate"] if summary.get("refine") else {"unattainable": False}
+    if certificate["unattainable"] and summary["limits"]["respected"]:
+        return "contradicted", " / ".join(summary["case_warnings"]) or "refine.limits_certificate: unattainable"
     return "ok", verdict
 
 

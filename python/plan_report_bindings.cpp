@@ -123,6 +123,11 @@ void bindSections(py::module_& m) {
       .def_readonly("windows", &AccuracyCheck::windows)
       .def_readonly("clearance_reference", &AccuracyCheck::clearance_reference,
                     "m, at 1 ms with the reference base pose; inf without a collision constraint");
+  py::class_<LimitCertificate>(m, "LimitCertificate",
+                               "Whether no motion keeps the limits, and per joint the factors every motion exceeds them by")
+      .def_readonly("unattainable", &LimitCertificate::unattainable)
+      .def_readonly("velocity_acceleration_excess", &LimitCertificate::velocity_acceleration_excess)
+      .def_readonly("torque_excess", &LimitCertificate::torque_excess);
   py::class_<RefineReport>(m, "RefineReport", "The refine stage: verdict, winner, every candidate")
       .def_readonly("solver", &RefineReport::solver)
       .def_readonly("objective", &RefineReport::objective)
@@ -132,7 +137,8 @@ void bindSections(py::module_& m) {
       .def_readonly("improved_on_search", &RefineReport::improved_on_search)
       .def_readonly("best", &RefineReport::best)
       .def_readonly("candidates", &RefineReport::candidates)
-      .def_readonly("accuracy", &RefineReport::accuracy);
+      .def_readonly("accuracy", &RefineReport::accuracy)
+      .def_readonly("certificate", &RefineReport::certificate);
 }
 
 void bindMoreSections(py::module_& m) {

@@ -478,5 +478,9 @@ check(fast_best.least_possible_excess and fast_best.excess_beyond_certified <= 1
       scales[0]["lower"] * (1 - 1e-12) <= 1 + e <= scales[0]["lower"] * (1 + 1e-6),
       "RefinedCandidate.limit_excess_factor: %.10f over, the LP's bracket [%.10f, %.10f]; least_possible_excess %s" %
       (e, scales[0]["lower"] - 1, scales[0]["upper"] - 1, fast_best.least_possible_excess))
+cert = fast_summary.refine.certificate
+check(cert.unattainable and cert.velocity_acceleration_excess == [scales[0]["lower"] - 1, 0.0, 0.0] and
+      case1_report.summary.refine.certificate.unattainable is False,
+      "RefineReport.certificate: %s %s" % (cert.unattainable, cert.velocity_acceleration_excess))
 
 sys.exit(tally())

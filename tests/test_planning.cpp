@@ -640,10 +640,17 @@ search: {iterations: 20}
   EXPECT_EQ(r.summary.refine->verdict, "met, limits not respected");
   EXPECT_FALSE(r.summary.limits.respected);
   EXPECT_LE(r.summary.refine->best.constraint_norm, c.options.refine.constraint_tolerance);
+  // The plan's typed certificate says what the warning says (summary.json
+  // refine.limits_certificate), and names no factor: Eq. 20 ties none to one limit.
+  EXPECT_TRUE(r.summary.refine->certificate.unattainable);
+  EXPECT_EQ(r.summary.refine->certificate.velocity_acceleration_excess, std::vector<double>(3, 0.0));
   // Above Eq. 20's time the quintic respects them, and there is no warning.
   const PlanningCase slower = caseOf("11");
   EXPECT_TRUE(slower.case_warnings.empty());
-  EXPECT_EQ(planCase(slower).summary.refine->verdict, "reached");
+  const PlanReport rs = planCase(slower);
+  EXPECT_EQ(rs.summary.refine->verdict, "reached");
+  EXPECT_FALSE(rs.summary.refine->certificate.unattainable);
+  EXPECT_TRUE(rs.summary.refine->certificate.velocity_acceleration_excess.empty());
 }
 
 TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
@@ -701,6 +708,10 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   const double factor = 1 + refine.best.limit_excess_factor;
   EXPECT_GE(factor, tight[0].lower * (1 - 1e-12));
   EXPECT_LE(factor, tight[0].lower * (1 + kCertifiedExcessRtol)) << tight[0].upper;
+  // The typed certificate (summary.json refine.limits_certificate): joint 1's factor, the others 0.
+  EXPECT_TRUE(refine.certificate.unattainable);
+  EXPECT_EQ(refine.certificate.velocity_acceleration_excess, (std::vector<double>{tight[0].lower - 1, 0.0, 0.0}));
+  EXPECT_EQ(refine.certificate.torque_excess, std::vector<double>(3, 0.0));
   EXPECT_NE(r.summary.brief().find("limits not respected (winner: " + refine.winner +
                                    "), its velocity, acceleration or torque peaks up to 1.198 times their limits, "
                                    "and no motion is less over (certified)"),
@@ -775,6 +786,12 @@ trajectory: {formulation: general, degree: 8}
     EXPECT_NE(after[i].status.find("(at the least excess)"), std::string::npos) << after[i].label;
   }
   EXPECT_LT(le.summary.refine->best.objective, r.summary.refine->best.objective);
+  // The typed certificate: joint 2's torque at rest, no velocity or acceleration factor.
+  const LimitCertificate& certificate = le.summary.refine->certificate;
+  EXPECT_TRUE(certificate.unattainable);
+  ASSERT_EQ(certificate.torque_excess.size(), 3u);
+  EXPECT_DOUBLE_EQ(certificate.torque_excess[1], at_rest_factor);
+  EXPECT_EQ(certificate.velocity_acceleration_excess, std::vector<double>(3, 0.0));
 }
 
 // hex3 (tests/data) moving from [0, 10, 0] to [40, -20, 30] deg on a fixed base, with Gamma_1

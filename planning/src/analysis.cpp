@@ -126,6 +126,7 @@ RefineReport refineReport(const PlanningCase& c, const RefineResult& refine, con
   out.best = refine.best;
   out.candidates = refine.all;
   out.accuracy = refine.accuracy;
+  out.certificate = refine.certificate;
   return out;
 }
 

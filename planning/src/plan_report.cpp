@@ -63,7 +63,11 @@ nlohmann::json refineJson(const RefineReport& r) {
                         {"winner", r.winner},
                         {"improved_on_search", r.improved_on_search},
                         {"best", refinedCandidateJson(r.best)},
-                        {"candidates", all}};
+                        {"candidates", all},
+                        {"limits_certificate",
+                         {{"unattainable", r.certificate.unattainable},
+                          {"velocity_acceleration_excess", r.certificate.velocity_acceleration_excess},
+                          {"torque_excess", r.certificate.torque_excess}}}};
   const AccuracyCheck& a = r.accuracy;
   if (a.checked)
     out["accuracy_check"] = {{"passed", a.passed}, {"rounds", a.rounds}, {"steps", a.steps},

@@ -595,12 +595,19 @@ std::vector<VecX<double>> restTorques(const PlanningProblem& p) {
 // Whether no motion of the problem can respect its limits, whatever a solve does: a torque limit
 // below the torque at rest at q0, or at a given q^f (every motion is at rest there: the Bezier
 // formulations pin qdot and qddot to 0 at both ends), or, with q^f given, a T shorter than the least
-// rest-to-rest time (minimumRestToRestTime), or a joint whose velocity and acceleration limits no
-// curve of the formulation's degree keeps (leastLimitScales). The case warns of each (case_file.cpp).
+// rest-to-rest time (minimumRestToRestTime) or, in the paper formulation, than the quintic's
+// (minimumDuration), or a joint whose velocity and acceleration limits no curve of the
+// formulation's degree keeps (leastLimitScales). The case warns of each (case_file.cpp).
 bool limitsUnattainable(const PlanningProblem& p) {
   const BezierFormulation& f = p.formulation;
   if (!f.freeEnd() &&
       p.T < minimumRestToRestTime(f.q0(), f.qf(), p.limits.qdot_max, p.limits.qddot_max) * (1 - 1e-12))
+    return true;
+  // The paper formulation's one motion to a given q^f, the quintic (Eq. 20 gives its least T).
+  if (fixedByEndPoint(p) &&
+      p.T < minimumDuration(BezierTrajectory<double>(f.controlPoints(f.straightLineDecision().data()), 1.0),
+                            p.limits.qdot_max, p.limits.qddot_max) *
+                (1 - 1e-12))
     return true;
   for (const JointLimitScale& s : leastLimitScales(f, p.T, p.limits))
     if (s.unattainable()) return true;
@@ -1488,6 +1495,11 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   res.all.insert(res.all.end(), first.unrefined.begin(), first.unrefined.end());
   const auto winner = res.all.begin() + w;
   res.best = *winner;
+  res.certificate.unattainable = certificates.unattainable();
+  if (res.certificate.unattainable) {
+    res.certificate.velocity_acceleration_excess = certificates.excess().velocity_acceleration;
+    res.certificate.torque_excess = certificates.excess().torque;
+  }
   const RefinedCandidate& b = res.best;
   // Reached: h = 0 in the refine's discretization and, when checked, by the reference integration.
   const bool reference_ok = !o.accuracy_check || res.accuracy.constraint_norm_reference <= o.accuracy_tolerance;

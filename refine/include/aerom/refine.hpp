@@ -235,9 +235,22 @@ struct AccuracyCheck {
   double clearance_reference = std::numeric_limits<double>::infinity();
 };
 
+/// What the certificates say of a problem's limits (docs/refine.md): whether no motion of the
+/// formulation keeps them (a T shorter than any rest-to-rest motion needs, or than the paper
+/// formulation's one motion to q^f, the quintic, needs; a joint whose velocity and acceleration
+/// limits no curve of the degree keeps, by a linear program; a torque at rest at a pinned end over
+/// its limit: the case warns of each), and per joint the least factor e every motion exceeds its
+/// velocity and acceleration limits (together) and its torque limit by, to (1 + e) times them (0
+/// where nothing is certified; empty where the limits are not unattainable).
+struct LimitCertificate {
+  bool unattainable = false;
+  std::vector<double> velocity_acceleration_excess, torque_excess;
+};
+
 struct RefineResult {
   RefinedCandidate best;
   AccuracyCheck accuracy;
+  LimitCertificate certificate;
   std::vector<RefinedCandidate> all;   // refined starts, then the unrefined ones
   bool reached = false;                // best.feasible
   int equality_constraints = 0;

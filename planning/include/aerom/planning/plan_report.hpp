@@ -111,6 +111,7 @@ struct RefineReport {
   RefinedCandidate best;
   std::vector<RefinedCandidate> candidates;
   AccuracyCheck accuracy;         // accuracy_check (absent unless accuracy.checked)
+  LimitCertificate certificate;   // limits_certificate
 };
 
 /// `report_integration`: the reported trajectory's integration and its invariants' drift.
