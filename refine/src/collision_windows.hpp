@@ -55,7 +55,7 @@ class CollisionWindows final : public WindowRows {
     return std::vector<double>(size(), 0.5 * tightening_ * p_.collision_margin);
   }
   std::vector<double> relaxations() const override { return std::vector<double>(size(), 0.0); }  // kept
-  std::vector<double> certifiedRelaxations(const CertifiedExcess&) const override { return relaxations(); }
+  std::vector<double> certifiedRelaxations(const LimitCertificate&) const override { return relaxations(); }
 
  private:
   struct Group {

@@ -105,13 +105,12 @@ class LimitWindows final : public WindowRows {
       r.insert(r.end(), 2 * windows_, c.kind == LimitKind::Q ? 0.0 : bounds(c).scale);
     return r;
   }
-  std::vector<double> certifiedRelaxations(const CertifiedExcess& e) const override {
+  std::vector<double> certifiedRelaxations(const LimitCertificate& e) const override {
     std::vector<double> r;
-    for (const LimitCurve& c : curves_)
-      r.insert(r.end(), 2 * windows_,
-               c.kind == LimitKind::Q || !(e.velocity_acceleration[c.joint] > 0)
-                   ? 0.0
-                   : bounds(c).scale * e.velocity_acceleration[c.joint]);  // 0, not inf * 0, without a limit
+    for (const LimitCurve& c : curves_) {
+      const double f = e.velocity_acceleration_excess[c.joint];
+      r.insert(r.end(), 2 * windows_, c.kind == LimitKind::Q || !(f > 0) ? 0.0 : bounds(c).scale * f);  // not inf * 0
+    }
     return r;
   }
 

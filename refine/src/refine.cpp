@@ -213,7 +213,7 @@ class NlpSolver {
   // The objective and closest-approach solves with each actuator limit raised to (1 + e_i) times
   // itself, e_i its own factor in `raise` (WindowRows::certifiedRelaxations: a constant shift of
   // each row); null (default): the limits themselves. Borrowed: it must outlive the solves.
-  void setRaisedLimits(const detail::CertifiedExcess* raise) { raise_ = raise; }
+  void setRaisedLimits(const LimitCertificate* raise) { raise_ = raise; }
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
   // `path_rows`: the constraints along the path other than the joint limits (torques, collisions).
@@ -506,7 +506,7 @@ class NlpSolver {
   std::vector<double> limit_relaxations_, limit_tolerances_, limit_shifts_;
   std::vector<PathRows> path_rows_;
   double least_factor_ = HUGE_VAL;  // the least-excess solve's least rowFactor so far, at least_x_
-  const detail::CertifiedExcess* raise_ = nullptr;  // setRaisedLimits
+  const LimitCertificate* raise_ = nullptr;  // setRaisedLimits
   Eigen::VectorXd least_x_;
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
@@ -536,17 +536,16 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
 // shortfall relative to the margin (at the windowed minima, as pathExcess); and the actuators',
 // the least e by which the velocity, acceleration and torque limits would have to be raised, to
 // (1 + e) times themselves, for the motion to keep them. Both 0 exactly where the exact limits and
-// pathExcess are. With `certified` (CertifiedExcess), also how far the actuator limits are
-// exceeded beyond their own certified factors e_i (the largest e - e_i, relative to the limit), and
-// whether each is kept raised to its factor, to `rtol` (e <= e_i + rtol (1 + e_i)).
+// pathExcess are. Also how far the actuator limits are exceeded beyond their own certified factors
+// e_i in `certified` (the largest e - e_i, relative to the limit; the largest e without it), and
+// whether each is kept raised to its factor, to kCertifiedExcessRtol (e <= e_i + that (1 + e_i)).
 struct ExcessFactors {
   double geometric = 0, actuator = 0;
   double beyond_certified = 0;
   bool within_certified = true;
 };
 ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, const BezierTrajectory<double>& traj,
-                            const Eigen::VectorXd& x, const detail::CertifiedExcess* certified = nullptr,
-                            double rtol = kCertifiedExcessRtol) {
+                            const Eigen::VectorXd& x, const LimitCertificate* certified = nullptr) {
   const JointLimits& L = p.limits;
   ExcessFactors e;
   const auto over = [](double& to, double margin, double scale) {
@@ -557,22 +556,20 @@ ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, co
     over(e.actuator, margin, scale);
     if (!(margin < 0 && scale > 0 && std::isfinite(scale))) return;
     e.beyond_certified = std::max(e.beyond_certified, -margin / scale - c);
-    if (-margin / scale > c + rtol * (1 + c)) e.within_certified = false;
+    if (-margin / scale > c + kCertifiedExcessRtol * (1 + c)) e.within_certified = false;
   };
-  const auto factor = [&](const std::vector<double>* per_joint, int i) { return per_joint ? (*per_joint)[i] : 0.0; };
   for (const JointLimitMargins& j : exactLimitMargins(traj, L).joints) {
     const int i = j.joint;
     over(e.geometric, j.margin_q_low, L.q_max[i] - L.q_min[i]);
     over(e.geometric, j.margin_q_high, L.q_max[i] - L.q_min[i]);
-    const double c = factor(certified ? &certified->velocity_acceleration : nullptr, i);
+    const double c = certified ? certified->velocity_acceleration_excess[i] : 0.0;
     actuator(j.margin_qdot, L.qdot_max[i], c);
     actuator(j.margin_qddot, L.qddot_max[i], c);
   }
   if (L.hasTorqueLimits()) {
     const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
     for (size_t i = 0; i < peaks.size(); ++i)
-      actuator(L.torque_max[i] - peaks[i].peak_abs, L.torque_max[i],
-               factor(certified ? &certified->torque : nullptr, static_cast<int>(i)));
+      actuator(L.torque_max[i] - peaks[i].peak_abs, L.torque_max[i], certified ? certified->torque_excess[i] : 0.0);
   }
   if (p.collision)
     over(e.geometric, -CollisionWindows(p, limitWindowCount(o, p.formulation), 0.0).maxExcess(x), p.collision_margin);
@@ -617,26 +614,30 @@ bool limitsUnattainable(const PlanningProblem& p) {
   return false;
 }
 
-// Per joint, the least factor every motion of the problem exceeds each actuator limit by, as far as
-// limitsUnattainable's certificates tell: the degree check's lower bound less 1 where above 1, for
-// the joint's velocity and acceleration limits together (its linear programs run until their
-// bounds meet: the factor is then the least to their accuracy, not merely above 0), and the
-// torques at rest at the pinned ends over their limits.
-detail::CertifiedExcess certifiedExcess(const PlanningProblem& p) {
+// The problem's LimitCertificate: limitsUnattainable and, where it holds, per joint the least
+// factor every motion exceeds each actuator limit by: the degree check's lower bound less 1 where
+// above 1, for the joint's velocity and acceleration limits together (its linear programs run
+// until their bounds meet: the factor is then the least to their accuracy, not merely above 0),
+// and the torques at rest at the pinned ends over their limits.
+LimitCertificate limitCertificate(const PlanningProblem& p, bool unattainable) {
+  LimitCertificate e;
+  e.unattainable = unattainable;
+  if (!unattainable) return e;
   const int n = p.formulation.joints();
-  detail::CertifiedExcess e{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+  e.velocity_acceleration_excess.assign(n, 0.0);
+  e.torque_excess.assign(n, 0.0);
   for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits, kLimitScaleSamples, true))
-    if (s.unattainable()) e.velocity_acceleration[s.joint] = s.lower - 1;
+    if (s.unattainable()) e.velocity_acceleration_excess[s.joint] = s.lower - 1;
   for (const VecX<double>& tau : restTorques(p))
     for (int i = 0; i < tau.size(); ++i)
-      e.torque[i] = std::max(e.torque[i], std::abs(tau[i]) / p.limits.torque_max[i] - 1);
+      e.torque_excess[i] = std::max(e.torque_excess[i], std::abs(tau[i]) / p.limits.torque_max[i] - 1);
   return e;
 }
 
-// What the certificates say of one refine's problem, limitsUnattainable and certifiedExcess (the
+// What the certificates say of one refine's problem, limitsUnattainable and limitCertificate (the
 // discretizations the accuracy check doubles leave both as they are), each computed once, by the
-// first of the starts' threads to need it: the linear programs of certifiedExcess run only where a
-// candidate exceeds the actuator limits and the limits are unattainable.
+// first of the starts' threads to need it: the linear programs of the factors run only where the
+// limits are unattainable and a candidate exceeds them, or the refine reports them.
 class LimitCertificates {
  public:
   explicit LimitCertificates(const PlanningProblem& p) : p_(p) {}
@@ -644,20 +645,18 @@ class LimitCertificates {
     std::call_once(unattainable_once_, [this] { unattainable_ = limitsUnattainable(p_); });
     return unattainable_;
   }
-  // certifiedExcess; zeros where the limits are not unattainable.
-  const detail::CertifiedExcess& excess() const {
-    std::call_once(excess_once_, [this] {
-      const int n = p_.formulation.joints();
-      excess_ = unattainable() ? certifiedExcess(p_)
-                               : detail::CertifiedExcess{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
-      for (const std::vector<double>* v : {&excess_.velocity_acceleration, &excess_.torque})
+  // limitCertificate: its factors filled where unattainable().
+  const LimitCertificate& certificate() const {
+    std::call_once(certificate_once_, [this] {
+      certificate_ = limitCertificate(p_, unattainable());
+      for (const std::vector<double>* v : {&certificate_.velocity_acceleration_excess, &certificate_.torque_excess})
         for (double e : *v) least_ = std::max(least_, e);
     });
-    return excess_;
+    return certificate_;
   }
-  // The largest of excess(): the least factor every motion exceeds its actuator limits by.
+  // The largest of the factors: the least factor every motion exceeds its actuator limits by.
   double leastExcess() const {
-    excess();
+    certificate();
     return least_;
   }
   // Whether an actuator excess factor e > 0 is leastExcess() (to kCertifiedExcessRtol).
@@ -669,9 +668,9 @@ class LimitCertificates {
 
  private:
   const PlanningProblem& p_;
-  mutable std::once_flag unattainable_once_, excess_once_;
+  mutable std::once_flag unattainable_once_, certificate_once_;
   mutable bool unattainable_ = false;
-  mutable detail::CertifiedExcess excess_;
+  mutable LimitCertificate certificate_;
   mutable double least_ = 0;
 };
 
@@ -682,13 +681,13 @@ void measureRefineTerms(const PlanningProblem& p, const RefineOptions& o, const 
                         RefinedCandidate& c) {
   const BezierTrajectory<double> traj(p.formulation.controlPoints(c.x.data()), p.T);
   c.limit_violation = exactLimitViolation(traj, p.limits) + pathExcess(p, o, traj, c.x);
-  const detail::CertifiedExcess* certified =
-      c.limit_violation > 0 && certificates.leastExcess() > 0 ? &certificates.excess() : nullptr;
+  const LimitCertificate* certified =
+      c.limit_violation > 0 && certificates.leastExcess() > 0 ? &certificates.certificate() : nullptr;
   const ExcessFactors e = c.limit_violation > 0 ? excessFactors(p, o, traj, c.x, certified) : ExcessFactors{};
   c.geometric_excess = e.geometric;
   c.limit_excess_factor = e.actuator;
   c.least_possible_excess = certified && e.geometric == 0 && e.actuator > 0 && e.within_certified;
-  c.excess_beyond_certified = certified ? e.beyond_certified : e.actuator;
+  c.excess_beyond_certified = e.beyond_certified;
   c.constraint_norm = refineConstraints(p, o, c.x).norm();
   c.objective = refineObjective(p, o, c.x);
   c.feasible = c.constraint_norm <= o.constraint_tolerance && c.limit_violation == 0;
@@ -876,10 +875,10 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
   // excess does: hex3 under its own weight took 826-1000 evaluations per start to Gamma
   // 219.2-243.0 there, and takes 56-77 to 142.3-204.8 at the raised limits (docs/refine.md).
   const bool raise = o.least_excess && unattainable && certificates.leastExcess() > 0;
-  detail::CertifiedExcess raised;
+  LimitCertificate raised;
   if (raise) {
-    raised = certificates.excess();
-    for (std::vector<double>* v : {&raised.velocity_acceleration, &raised.torque})
+    raised = certificates.certificate();
+    for (std::vector<double>* v : {&raised.velocity_acceleration_excess, &raised.torque_excess})
       for (double& e : *v)
         if (e > 0) e += 0.5 * kCertifiedExcessRtol * (1 + e);
   }
@@ -1050,8 +1049,9 @@ std::vector<Start> structuredStarts(const PlanningProblem& p, const RefineOption
 // Reach starts (RefineOptions::reach_starts), where no start met a free end's target within the
 // limits: the starts' q(T) lie near one guess (the fixed-base inverse kinematics of the target),
 // and a target the free base's drift moves can need another branch of the arm's inverse
-// kinematics, which none of them reaches within the limits. Each is the straight line to q(T) = guess + N(0, reach_start_scale^2)
-// per joint, within the joint range, on its own random stream (after the random starts').
+// kinematics, which none of them reaches within the limits. Each is the straight line to
+// q(T) = guess + N(0, reach_start_scale^2) per joint, within the joint range, on its own random
+// stream (after the random starts').
 std::vector<Start> reachStarts(const PlanningProblem& p, const RefineOptions& o) {
   std::vector<Start> out;
   const BezierFormulation& f = p.formulation;
@@ -1495,11 +1495,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
   res.all.insert(res.all.end(), first.unrefined.begin(), first.unrefined.end());
   const auto winner = res.all.begin() + w;
   res.best = *winner;
-  res.certificate.unattainable = certificates.unattainable();
-  if (res.certificate.unattainable) {
-    res.certificate.velocity_acceleration_excess = certificates.excess().velocity_acceleration;
-    res.certificate.torque_excess = certificates.excess().torque;
-  }
+  res.certificate = certificates.certificate();
   const RefinedCandidate& b = res.best;
   // Reached: h = 0 in the refine's discretization and, when checked, by the reference integration.
   const bool reference_ok = !o.accuracy_check || res.accuracy.constraint_norm_reference <= o.accuracy_tolerance;

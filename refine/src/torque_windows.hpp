@@ -45,9 +45,10 @@ class TorqueWindows final : public WindowRows {
     for (int i : joints_) r.insert(r.end(), 2 * windows_, p_.limits.torque_max[i]);
     return r;
   }
-  std::vector<double> certifiedRelaxations(const CertifiedExcess& e) const override {
+  std::vector<double> certifiedRelaxations(const LimitCertificate& e) const override {
     std::vector<double> r;
-    for (int i : joints_) r.insert(r.end(), 2 * windows_, e.torque[i] > 0 ? p_.limits.torque_max[i] * e.torque[i] : 0.0);
+    for (int i : joints_)
+      r.insert(r.end(), 2 * windows_, e.torque_excess[i] > 0 ? p_.limits.torque_max[i] * e.torque_excess[i] : 0.0);
     return r;
   }
 

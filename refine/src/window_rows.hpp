@@ -5,19 +5,12 @@
 // values and the rows at the same point and the progress record for the values again. Private to
 // aerom::refine. The PlanningProblem is borrowed: it must outlive the rows.
 #include "aerom/cost.hpp"
+#include "aerom/refine.hpp"
 
 #include <algorithm>
 #include <vector>
 
 namespace aerom::detail {
-
-// Per joint, the factor e by which each actuator limit is exceeded by every motion, as far as the
-// certificates tell (refine.cpp, certifiedExcess): the velocity and acceleration limits together
-// (the degree check's linear program of the joint), and the torque limit (the torque at rest at a
-// pinned end); 0 where nothing is certified.
-struct CertifiedExcess {
-  std::vector<double> velocity_acceleration, torque;
-};
 
 class WindowRows {
  public:
@@ -31,9 +24,9 @@ class WindowRows {
   // kept (a position limit, the joint's range; the collision margin).
   virtual std::vector<double> relaxations() const = 0;
   // Per row, how far its bound moves, in the row's units, when each actuator limit is raised by its
-  // own certified factor e_i (relaxations() times the factor of the row's joint and limit; 0 for a
-  // geometric row).
-  virtual std::vector<double> certifiedRelaxations(const CertifiedExcess& c) const = 0;
+  // own factor e_i in `c` (relaxations() times the factor of the row's joint and limit; 0 for a
+  // geometric row). `c`'s per-joint factors must be filled (an unattainable certificate's).
+  virtual std::vector<double> certifiedRelaxations(const LimitCertificate& c) const = 0;
   int windows() const { return windows_; }
 
   // g (size()) and, when jac is not null, its rows (size() x n, row-major; columns past the
