@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "aerom/planning.hpp"
 #include "aerom/refine/limit_scale.hpp"
@@ -641,9 +642,17 @@ search: {iterations: 20}
   EXPECT_FALSE(r.summary.limits.respected);
   EXPECT_LE(r.summary.refine->best.constraint_norm, c.options.refine.constraint_tolerance);
   // The plan's typed certificate says what the warning says (summary.json
-  // refine.limits_certificate), and names no factor: Eq. 20 ties none to one limit.
-  EXPECT_TRUE(r.summary.refine->certificate.unattainable);
-  EXPECT_EQ(r.summary.refine->certificate.velocity_acceleration_excess, std::vector<double>(3, 0.0));
+  // refine.limits_certificate), and, the quintic being the one motion, what it exceeds each limit
+  // by: joint 1's peak acceleration (10 / sqrt(3)) 40 deg / T^2 = 2.3094 deg/s^2 against 2, the
+  // others not moving. The plan is that motion, so none is less over.
+  const LimitCertificate& cert = r.summary.refine->certificate;
+  EXPECT_TRUE(cert.unattainable);
+  ASSERT_EQ(cert.velocity_acceleration_excess.size(), 3u);
+  EXPECT_NEAR(cert.velocity_acceleration_excess[0], 10 / std::sqrt(3.0) * 0.4 / 2 - 1, 1e-12);
+  EXPECT_EQ(cert.velocity_acceleration_excess[1], 0.0);
+  EXPECT_EQ(cert.velocity_acceleration_excess[2], 0.0);
+  EXPECT_TRUE(r.summary.refine->best.least_possible_excess);
+  EXPECT_NE(r.summary.brief().find("and no motion is less over (certified)"), std::string::npos) << r.summary.brief();
   // Above Eq. 20's time the quintic respects them, and there is no warning.
   const PlanningCase slower = caseOf("11");
   EXPECT_TRUE(slower.case_warnings.empty());
@@ -651,6 +660,52 @@ search: {iterations: 20}
   EXPECT_EQ(rs.summary.refine->verdict, "reached");
   EXPECT_FALSE(rs.summary.refine->certificate.unattainable);
   EXPECT_TRUE(rs.summary.refine->certificate.velocity_acceleration_excess.empty());
+}
+
+TEST(Planning, AQuinticOverItsTorqueLimitIsWarnedOfAndCertified) {
+  // The same quintic within its velocity and acceleration limits (T = 11 s), with joint 1's torque
+  // limit between the torque at rest (0: a free base, no gravity) and the quintic's peak: no motion
+  // of the paper formulation, which has that one, keeps it. The case says so, the certificate gives
+  // the quintic's own factor, and the plan, that motion, is the least over.
+  const auto caseOf = [](const std::string& torque) {
+    return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, 10, 0]
+T_s: 11
+limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2, torque_max_Nm: )" + torque + R"(}
+trajectory: {formulation: paper}
+search: {iterations: 20}
+)",
+                             "hex3-quintic-torque.yaml", "/");
+  };
+  const PlanReport loose = planCase(caseOf("[100, 100, 100]"));
+  ASSERT_TRUE(loose.summary.refine);
+  EXPECT_EQ(loose.summary.refine->verdict, "reached");
+  const double peak = loose.summary.joint_torques.exact_peak_abs_Nm.at(0);
+  ASSERT_GT(peak, 0.0);
+  // Below the peak: 0.9 of it.
+  std::ostringstream limit;
+  limit.precision(17);
+  limit << 0.9 * peak;
+  const PlanningCase c = caseOf("[" + limit.str() + ", 100, 100]");
+  ASSERT_EQ(c.case_warnings.size(), 1u);
+  EXPECT_NE(c.case_warnings[0].find("joint 'j1' (joint 1): the paper formulation's one motion to qf_deg, the quintic, "
+                                    "peaks at"),
+            std::string::npos)
+      << c.case_warnings[0];
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  EXPECT_EQ(r.summary.refine->verdict, "met, limits not respected");
+  const LimitCertificate& cert = r.summary.refine->certificate;
+  EXPECT_TRUE(cert.unattainable);
+  ASSERT_EQ(cert.torque_excess.size(), 3u);
+  EXPECT_NEAR(cert.torque_excess[0], 1 / 0.9 - 1, 1e-9);
+  EXPECT_EQ(cert.torque_excess[1], 0.0);
+  EXPECT_EQ(cert.velocity_acceleration_excess, std::vector<double>(3, 0.0));
+  EXPECT_TRUE(r.summary.refine->best.least_possible_excess);
+  // The plan is the same motion as the one within its torque limits.
+  EXPECT_NEAR(r.summary.joint_torques.exact_peak_abs_Nm.at(0), peak, 1e-12 * peak);
 }
 
 TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {

@@ -1029,15 +1029,20 @@ class CaseParser {
 
   // The motion starts (and, with a fixed end, ends) at rest at q0 (q^f), where the torques are the
   // weight's alone (zero without gravity): a limit below them there is one no motion can respect.
+  // The paper formulation's one motion to a given q^f, the quintic, has its torque peaks too: a
+  // limit below one of them (and above the torques at rest, warned of already) is one the plan
+  // cannot respect, although a motion of the general formulation may.
   void warnTorqueLimitsAtRest() {
     const PlanningProblem& p = *refine_problem_;
     if (!p.limits.hasTorqueLimits()) return;
     const VecX<double> rest = VecX<double>::Zero(n_);
+    std::vector<bool> warned(n_, false);
     for (const bool end : {false, true}) {
       if (end && free_end_) continue;
       const VecX<double> tau = jointTorques(*robot_, end ? qf_ : q0_, rest, rest, p.mode, p.gravityInBase()).tau;
       for (int i = 0; i < n_; ++i)
         if (std::abs(tau[i]) > p.limits.torque_max[i]) {
+          warned[i] = true;
           char numbers[96];
           std::snprintf(numbers, sizeof numbers, "%.6g N m at rest at %s", std::abs(tau[i]), end ? "qf_deg" : "q0_deg");
           char limit[48];
@@ -1048,6 +1053,19 @@ class CaseParser {
                                    ": no motion can respect it");
         }
     }
+    if (p.formulation.kind() != BezierFormulation::Kind::Paper || free_end_) return;
+    const BezierTrajectory<double> quintic(p.formulation.controlPoints(p.formulation.straightLineDecision().data()), p.T);
+    const std::vector<TorquePeak> peaks = torquePeaks(*robot_, quintic, p.mode, p.gravityInBase());
+    for (int i = 0; i < n_; ++i)
+      if (!warned[i] && peaks[i].peak_abs > p.limits.torque_max[i] * (1 + 1e-12)) {
+        char numbers[128];
+        std::snprintf(numbers, sizeof numbers, "peaks at %.6g N m (t = %.6g s), above its limit %.6g",
+                      peaks[i].peak_abs, peaks[i].time, p.limits.torque_max[i]);
+        case_warnings_.push_back(path_ + ": limits.torque_max_Nm: joint '" + robot_->joints[i].name + "' (joint " +
+                                 std::to_string(i + 1) + "): the paper formulation's one motion to qf_deg, the quintic, " +
+                                 numbers + ": the plan cannot respect it (the general formulation's curves are not " +
+                                 "bound to the quintic)");
+      }
   }
 
   // The refine meets its equalities at T (the end-effector target, the final base pose) by moving

@@ -589,22 +589,41 @@ std::vector<VecX<double>> restTorques(const PlanningProblem& p) {
   return out;
 }
 
+// The paper formulation's one motion to a given q^f (fixedByEndPoint): the quintic, P0 = P1 = P2 =
+// q0 and P3 = P4 = P5 = q^f.
+BezierTrajectory<double> quintic(const PlanningProblem& p) {
+  return BezierTrajectory<double>(p.formulation.controlPoints(p.formulation.straightLineDecision().data()), p.T);
+}
+
+// Whether the quintic's exact torque peak is over some joint's limit (by more than 1e-12 of it, the
+// relative margin of the T checks below). The case warns of each such joint (case_file.cpp).
+bool quinticTorquesOverLimits(const PlanningProblem& p) {
+  if (!fixedByEndPoint(p) || !p.limits.hasTorqueLimits()) return false;
+  const std::vector<TorquePeak> peaks = torquePeaks(p.model(), quintic(p), p.mode, p.gravityInBase());
+  for (size_t i = 0; i < peaks.size(); ++i)
+    if (peaks[i].peak_abs > p.limits.torque_max[i] * (1 + 1e-12)) return true;
+  return false;
+}
+
 // Whether no motion of the problem can respect its limits, whatever a solve does: a torque limit
 // below the torque at rest at q0, or at a given q^f (every motion is at rest there: the Bezier
 // formulations pin qdot and qddot to 0 at both ends), or, with q^f given, a T shorter than the least
 // rest-to-rest time (minimumRestToRestTime) or, in the paper formulation, than the quintic's
-// (minimumDuration), or a joint whose velocity and acceleration limits no curve of the
-// formulation's degree keeps (leastLimitScales). The case warns of each (case_file.cpp).
+// (minimumDuration), or there a torque peak of the quintic over its limit, or a joint whose
+// velocity and acceleration limits no curve of the formulation's degree keeps (leastLimitScales).
+// The case warns of each (case_file.cpp).
 bool limitsUnattainable(const PlanningProblem& p) {
   const BezierFormulation& f = p.formulation;
   if (!f.freeEnd() &&
       p.T < minimumRestToRestTime(f.q0(), f.qf(), p.limits.qdot_max, p.limits.qddot_max) * (1 - 1e-12))
     return true;
-  // The paper formulation's one motion to a given q^f, the quintic (Eq. 20 gives its least T).
+  // The paper formulation's one motion to a given q^f, the quintic (Eq. 20 gives its least T), and
+  // its torque peaks.
   if (fixedByEndPoint(p) &&
-      p.T < minimumDuration(BezierTrajectory<double>(f.controlPoints(f.straightLineDecision().data()), 1.0),
-                            p.limits.qdot_max, p.limits.qddot_max) *
-                (1 - 1e-12))
+      (p.T < minimumDuration(BezierTrajectory<double>(f.controlPoints(f.straightLineDecision().data()), 1.0),
+                             p.limits.qdot_max, p.limits.qddot_max) *
+                 (1 - 1e-12) ||
+       quinticTorquesOverLimits(p)))
     return true;
   for (const JointLimitScale& s : leastLimitScales(f, p.T, p.limits))
     if (s.unattainable()) return true;
@@ -618,7 +637,8 @@ bool limitsUnattainable(const PlanningProblem& p) {
 // factor every motion exceeds each actuator limit by: the degree check's lower bound less 1 where
 // above 1, for the joint's velocity and acceleration limits together (its linear programs run
 // until their bounds meet: the factor is then the least to their accuracy, not merely above 0),
-// and the torques at rest at the pinned ends over their limits.
+// and the torques at rest at the pinned ends over their limits; in the paper formulation with q^f
+// given, the quintic's own excess over each limit.
 LimitCertificate limitCertificate(const PlanningProblem& p, bool unattainable) {
   LimitCertificate e;
   e.unattainable = unattainable;
@@ -626,6 +646,22 @@ LimitCertificate limitCertificate(const PlanningProblem& p, bool unattainable) {
   const int n = p.formulation.joints();
   e.velocity_acceleration_excess.assign(n, 0.0);
   e.torque_excess.assign(n, 0.0);
+  if (fixedByEndPoint(p)) {
+    // One motion, the quintic: what it exceeds each limit by is what every motion does.
+    const BezierTrajectory<double> traj = quintic(p);
+    const auto over = [](double& to, double margin, double limit) {
+      if (margin < 0 && limit > 0 && std::isfinite(limit)) to = std::max(to, -margin / limit);
+    };
+    for (const JointLimitMargins& j : exactLimitMargins(traj, p.limits).joints) {
+      over(e.velocity_acceleration_excess[j.joint], j.margin_qdot, p.limits.qdot_max[j.joint]);
+      over(e.velocity_acceleration_excess[j.joint], j.margin_qddot, p.limits.qddot_max[j.joint]);
+    }
+    if (p.limits.hasTorqueLimits()) {
+      const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
+      for (int i = 0; i < n; ++i) over(e.torque_excess[i], p.limits.torque_max[i] - peaks[i].peak_abs, p.limits.torque_max[i]);
+    }
+    return e;
+  }
   for (const JointLimitScale& s : leastLimitScales(p.formulation, p.T, p.limits, kLimitScaleSamples, true))
     if (s.unattainable()) e.velocity_acceleration_excess[s.joint] = s.lower - 1;
   for (const VecX<double>& tau : restTorques(p))

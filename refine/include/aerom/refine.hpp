@@ -237,11 +237,12 @@ struct AccuracyCheck {
 
 /// What the certificates say of a problem's limits (docs/refine.md): whether no motion of the
 /// formulation keeps them (a T shorter than any rest-to-rest motion needs, or than the paper
-/// formulation's one motion to q^f, the quintic, needs; a joint whose velocity and acceleration
-/// limits no curve of the degree keeps, by a linear program; a torque at rest at a pinned end over
-/// its limit: the case warns of each), and per joint the least factor e every motion exceeds its
-/// velocity and acceleration limits (together) and its torque limit by, to (1 + e) times them (0
-/// where nothing is certified; empty where the limits are not unattainable).
+/// formulation's one motion to q^f, the quintic, needs; a torque peak of that quintic over its
+/// limit; a joint whose velocity and acceleration limits no curve of the degree keeps, by a linear
+/// program; a torque at rest at a pinned end over its limit: the case warns of each), and per joint
+/// the least factor e every motion exceeds its velocity and acceleration limits (together) and its
+/// torque limit by, to (1 + e) times them (0 where nothing is certified; empty where the limits are
+/// not unattainable). With the quintic the problem's one motion, its own factors.
 struct LimitCertificate {
   bool unattainable = false;
   std::vector<double> velocity_acceleration_excess, torque_excess;
