@@ -708,6 +708,34 @@ search: {iterations: 20}
   EXPECT_NEAR(r.summary.joint_torques.exact_peak_abs_Nm.at(0), peak, 1e-12 * peak);
 }
 
+TEST(Planning, AStartJustOverItsCertifiedLimitsIsBroughtWithinThem) {
+  // A generated arm (tests/data/random17057.yaml) whose joints 2 and 4 no curve of the degree keeps
+  // within their limits, on a fixed base whose objective is 0 for every motion. Each start's solve
+  // at the raised limits stops on ftol at once, a little over them: 1.1e-4 beyond the certified
+  // factor, and the plan was not at the least excess. The least-excess solve, relaxed from the
+  // raised limits, brings it within every certified factor.
+  const PlanningCase c = loadPlanningCase(test::sourcePath("tests/data/random17057.yaml"));
+  const PlanReport r = planCase(c);
+  ASSERT_TRUE(r.summary.refine);
+  const RefineReport& refine = *r.summary.refine;
+  const LimitCertificate& cert = refine.certificate;
+  ASSERT_TRUE(cert.unattainable);
+  ASSERT_EQ(cert.velocity_acceleration_excess.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(cert.velocity_acceleration_excess[i] > 0, i == 1 || i == 3) << i;
+  EXPECT_TRUE(refine.best.least_possible_excess);
+  EXPECT_NE(r.summary.brief().find("and no motion is less over (certified)"), std::string::npos) << r.summary.brief();
+  // Every joint within its certified factor (kCertifiedExcessRtol), and the two certified ones at
+  // it: the linear program's bound is a lower bound (to its own accuracy, 1e-7).
+  for (const JointLimitReport& j : r.summary.limits.joints) {
+    const double e = cert.velocity_acceleration_excess[j.joint - 1];
+    const double factor = std::max(j.peak_qdot_over_limit, j.peak_qddot_over_limit);
+    EXPECT_LE(factor, 1 + e + kCertifiedExcessRtol * (1 + e)) << j.joint;
+    if (e > 0) {
+      EXPECT_GE(factor, 1 + e - 1e-6) << j.joint;
+    }
+  }
+}
+
 TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   // Joint 1 of hex3 turns 40 deg in 4.6 s within 10 deg/s and 20 deg/s^2: a rest-to-rest motion
   // can (4.5 s at least), a degree-8 curve cannot (the case says so: leastLimitScales), and every

@@ -208,11 +208,13 @@ class NlpSolver {
   // WindowRows::relaxations): the velocity, acceleration and torque limits raised to (1 + e) times
   // themselves, the joint ranges and the collision margin kept; no equalities. e = 0 is a motion
   // within the limits; a positive optimum, the least factor by which the actuators' are exceeded.
+  // With raised limits (setRaisedLimits) the rows are relaxed from the raised levels: e = 0 is a
+  // motion within each limit's certified factor, a positive e the least excess beyond them.
   enum class Mode { Objective, ClosestApproach, LeastExcess };
 
-  // The objective and closest-approach solves with each actuator limit raised to (1 + e_i) times
-  // itself, e_i its own factor in `raise` (WindowRows::certifiedRelaxations: a constant shift of
-  // each row); null (default): the limits themselves. Borrowed: it must outlive the solves.
+  // The solves with each actuator limit raised to (1 + e_i) times itself, e_i its own factor in
+  // `raise` (WindowRows::certifiedRelaxations: a constant shift of each row); null (default): the
+  // limits themselves. Borrowed: it must outlive the solves.
   void setRaisedLimits(const LimitCertificate* raise) { raise_ = raise; }
 
   // One SLSQP solve from x (updated in place) with the current limit rows. Returns NLopt's status.
@@ -437,31 +439,32 @@ class NlpSolver {
     limits_->evaluate(z, result, grad, static_cast<int>(n));
     relax(limit_relaxations_, limit_shifts_, m, result, n, z, grad);
   }
-  // The least e >= 0 at which x itself keeps every relaxed row, max_k g_k(x) / r_k over the rows with
-  // a relaxation; with `geometric`, HUGE_VAL where a geometric row, which has none, exceeds its
+  // The least e >= 0 at which x itself keeps every relaxed row, max_k (g_k(x) - shift_k) / r_k over
+  // the rows with a relaxation (shift: the raised limits', setRaisedLimits); with `geometric`, HUGE_VAL where a geometric row, which has none, exceeds its
   // NLopt tolerance. The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs
   // nothing more.
   double rowFactor(const double* z, bool geometric = true) const {
     double e = 0;
-    const auto scan = [&](const WindowRows& rows, const std::vector<double>& relax, const std::vector<double>& tol) {
+    const auto scan = [&](const WindowRows& rows, const std::vector<double>& relax, const std::vector<double>& shift,
+                          const std::vector<double>& tol) {
       std::vector<double> g(rows.size());
       rows.evaluate(z, g.data(), nullptr, 0);
+      if (!shift.empty())
+        for (int k = 0; k < rows.size(); ++k) g[k] -= shift[k];
       for (int k = 0; k < rows.size(); ++k)
         e = relax[k] > 0 ? std::max(e, g[k] / relax[k]) : geometric && g[k] > tol[k] ? HUGE_VAL : e;
     };
-    scan(*limits_, limit_relaxations_, limit_tolerances_);
-    for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.tol);
+    scan(*limits_, limit_relaxations_, limit_shifts_, limit_tolerances_);
+    for (const PathRows& rows : path_rows_) scan(*rows.rows, rows.relax, rows.shift, rows.tol);
     return e;
   }
-  // The least-excess solve's rows: g(x) - e r, whose derivative in e is -r; the other solves' with
-  // raised limits (setRaisedLimits), g(x) - shift, a constant.
+  // With raised limits (setRaisedLimits) every row is g(x) - shift, a constant shift; the
+  // least-excess solve's rows are then relaxed by e r, whose derivative in e is -r.
   void relax(const std::vector<double>& r, const std::vector<double>& shift, unsigned m, double* result, unsigned n,
              const double* z, double* grad) const {
-    if (mode_ != Mode::LeastExcess) {
-      if (!shift.empty())
-        for (unsigned k = 0; k < m; ++k) result[k] -= shift[k];
-      return;
-    }
+    if (!shift.empty())
+      for (unsigned k = 0; k < m; ++k) result[k] -= shift[k];
+    if (mode_ != Mode::LeastExcess) return;
     for (unsigned k = 0; k < m; ++k) {
       result[k] -= z[nx_] * r[k];
       if (grad) grad[k * n + nx_] = -r[k];
@@ -694,12 +697,6 @@ class LimitCertificates {
   double leastExcess() const {
     certificate();
     return least_;
-  }
-  // Whether an actuator excess factor e > 0 is leastExcess() (to kCertifiedExcessRtol).
-  bool atLeastExcess(double e) const {
-    if (!(e > 0)) return false;
-    const double f = leastExcess();
-    return f > 0 && e <= f + kCertifiedExcessRtol * (1 + f);
   }
 
  private:
@@ -937,18 +934,22 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
   // limits, or at the certified least excess, the objective is minimized again. Kept only where
   // it ranks better than what the rounds left (candidateKey's order). A start already at the
   // certified least excess is not solved for it: no motion is over by less.
+  // With certified factors the least-excess solve is relaxed from the raised limits: it minimizes
+  // the excess beyond them (excess_beyond_certified, by which candidateKey ranks), and 0 is a motion
+  // at the certified least excess. A raised solve that ended a little over its raised rows (SLSQP
+  // stopped on ftol outside the thin set a limit at its least factor leaves) is so brought within
+  // them; from there the objective at the raised limits again.
   const RefinedCandidate first = measured(c.x);
   if (o.least_excess && first.limit_violation > 0 && !first.least_possible_excess) {
     const std::string first_status = c.status;
     const bool first_approach = c.closest_approach;
+    if (raise) solver.setRaisedLimits(&raised);
     run(NlpSolver::Mode::LeastExcess);
+    solver.setRaisedLimits(nullptr);
     if (solver.cancelled()) return;
-    std::string status = first_status + ", then " + c.status + " (least excess)";
-    // A motion at the certified least factor, by the largest excess (not yet each limit at its own):
-    // the objective at the raised limits from there.
+    std::string status = first_status + ", then " + c.status + (raise ? " (least excess beyond the certified)" : " (least excess)");
     const RefinedCandidate least = measured(c.x);
-    if (least.limit_violation == 0 || (raise && least.geometric_excess == 0 &&
-                                       certificates.atLeastExcess(least.limit_excess_factor))) {
+    if (least.limit_violation == 0 || (raise && least.geometric_excess == 0 && least.least_possible_excess)) {
       c.closest_approach = false;
       if (least.limit_violation == 0)
         optimize();

@@ -39,7 +39,8 @@
 // Limits not met: a start that ends over the limits or path rows is solved for its least excess,
 // min e with the velocity, acceleration and torque limits raised to (1 + e) times themselves (the
 // joint ranges and the collision margin kept), and from a motion within them (e = 0) for its
-// objective again (RefineOptions::least_excess).
+// objective again (RefineOptions::least_excess). Where the certificates give each limit a least
+// factor, both solves start from those raised limits: e is then the excess beyond them.
 // Paper formulation (x = P_{i,5}) with q^f: dq = 0 fixes every variable, so refine is a
 // Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian): a least-squares polish. With a
 // free end (an end-effector target instead of q^f) x = q(T) is free and SLSQP solves the NLP
@@ -123,7 +124,8 @@ struct RefineOptions {
   // is minimized again. Over them, the plan is then the least over (RefinedCandidate::
   // limit_excess_factor; docs/refine.md). Where the case certifies that every motion exceeds some
   // limits, the objective is minimized with each of them raised to its certified factor, the
-  // others kept (RefinedCandidate::least_possible_excess).
+  // others kept, and the least-excess solve minimizes the excess beyond those factors
+  // (RefinedCandidate::least_possible_excess, excess_beyond_certified).
   bool least_excess = true;
   // Windows of u per limited curve (the exact maximum over each is one constraint per side);
   // 0: max(4, degree / 2), about one local maximum of qdot per window (docs/refine.md).
