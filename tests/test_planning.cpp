@@ -615,23 +615,28 @@ search: {seed: 236, threads: 2}
   EXPECT_GT(first_batch, 0);
 }
 
+// hex3 in the paper formulation, joint 1 turning 40 deg in T_s within 100 deg/s and 2 deg/s^2, and
+// the torque limits `torque_max_Nm` (none if empty): one motion, the quintic.
+PlanningCase hex3QuinticCase(const std::string& T_s, const std::string& torque_max_Nm = "") {
+  const std::string torque = torque_max_Nm.empty() ? "" : ", torque_max_Nm: " + torque_max_Nm;
+  return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
+mode: free
+q0_deg: [0, 10, 0]
+qf_deg: [40, 10, 0]
+T_s: )" + T_s + R"(
+limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2)" + torque + R"(}
+trajectory: {formulation: paper}
+search: {iterations: 20}
+)",
+                           "hex3-quintic.yaml", "/");
+}
+
 TEST(Planning, AQuinticTooFastForTheLimitsIsMetNotReachedAndWarnedOf) {
   // The paper formulation's one motion to a given q^f is the quintic. Joint 1 of hex3 turns 40 deg
   // in T = 10 s within 2 deg/s^2: a rest-to-rest motion can (8.94 s at least), the quintic cannot
   // (Eq. 20: sqrt(5.7735 x 40 / 2) = 10.75 s). The case warns of it, and the plan meets q^f with
   // the limits exceeded: its verdict said "not reached".
-  const auto caseOf = [](const std::string& T_s) {
-    return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [0, 10, 0]
-qf_deg: [40, 10, 0]
-T_s: )" + T_s + R"(
-limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2}
-trajectory: {formulation: paper}
-search: {iterations: 20}
-)",
-                             "hex3-quintic.yaml", "/");
-  };
+  const auto caseOf = [](const std::string& T_s) { return hex3QuinticCase(T_s); };
   const PlanningCase c = caseOf("10");
   ASSERT_EQ(c.case_warnings.size(), 1u);
   EXPECT_NE(c.case_warnings[0].find("T_s: 10 s is shorter than the 10.74"), std::string::npos) << c.case_warnings[0];
@@ -667,18 +672,7 @@ TEST(Planning, AQuinticOverItsTorqueLimitIsWarnedOfAndCertified) {
   // limit between the torque at rest (0: a free base, no gravity) and the quintic's peak: no motion
   // of the paper formulation, which has that one, keeps it. The case says so, the certificate gives
   // the quintic's own factor, and the plan, that motion, is the least over.
-  const auto caseOf = [](const std::string& torque) {
-    return parsePlanningCase("robot: " + test::sourcePath("tests/data/hex3.urdf") + R"(
-mode: free
-q0_deg: [0, 10, 0]
-qf_deg: [40, 10, 0]
-T_s: 11
-limits: {q_deg: robot, qdot_max_deg_s: 100, qddot_max_deg_s2: 2, torque_max_Nm: )" + torque + R"(}
-trajectory: {formulation: paper}
-search: {iterations: 20}
-)",
-                             "hex3-quintic-torque.yaml", "/");
-  };
+  const auto caseOf = [](const std::string& torque) { return hex3QuinticCase("11", torque); };
   const PlanReport loose = planCase(caseOf("[100, 100, 100]"));
   ASSERT_TRUE(loose.summary.refine);
   EXPECT_EQ(loose.summary.refine->verdict, "reached");
