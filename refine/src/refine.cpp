@@ -440,9 +440,9 @@ class NlpSolver {
     relax(limit_relaxations_, limit_shifts_, m, result, n, z, grad);
   }
   // The least e >= 0 at which x itself keeps every relaxed row, max_k (g_k(x) - shift_k) / r_k over
-  // the rows with a relaxation (shift: the raised limits', setRaisedLimits); with `geometric`, HUGE_VAL where a geometric row, which has none, exceeds its
-  // NLopt tolerance. The rows are cached (WindowRows::evaluate): NLopt's call for them at z costs
-  // nothing more.
+  // the rows with a relaxation (shift: the raised limits', setRaisedLimits); with `geometric`,
+  // HUGE_VAL where a geometric row, which has none, exceeds its NLopt tolerance. The rows are
+  // cached (WindowRows::evaluate): NLopt's call for them at z costs nothing more.
   double rowFactor(const double* z, bool geometric = true) const {
     double e = 0;
     const auto scan = [&](const WindowRows& rows, const std::vector<double>& relax, const std::vector<double>& shift,
@@ -661,7 +661,8 @@ LimitCertificate limitCertificate(const PlanningProblem& p, bool unattainable) {
     }
     if (p.limits.hasTorqueLimits()) {
       const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
-      for (int i = 0; i < n; ++i) over(e.torque_excess[i], p.limits.torque_max[i] - peaks[i].peak_abs, p.limits.torque_max[i]);
+      for (int i = 0; i < n; ++i)
+        over(e.torque_excess[i], p.limits.torque_max[i] - peaks[i].peak_abs, p.limits.torque_max[i]);
     }
     return e;
   }
@@ -947,7 +948,8 @@ void refineGeneral(const PlanningProblem& p, const RefineOptions& o, const Limit
     run(NlpSolver::Mode::LeastExcess);
     solver.setRaisedLimits(nullptr);
     if (solver.cancelled()) return;
-    std::string status = first_status + ", then " + c.status + (raise ? " (least excess beyond the certified)" : " (least excess)");
+    std::string status =
+        first_status + ", then " + c.status + (raise ? " (least excess beyond the certified)" : " (least excess)");
     const RefinedCandidate least = measured(c.x);
     if (least.limit_violation == 0 || (raise && least.geometric_excess == 0 && least.least_possible_excess)) {
       c.closest_approach = false;
