@@ -542,6 +542,11 @@ double pathExcess(const PlanningProblem& p, const RefineOptions& o, const Bezier
 // pathExcess are. Also how far the actuator limits are exceeded beyond their own certified factors
 // e_i in `certified` (the largest e - e_i, relative to the limit; the largest e without it), and
 // whether each is kept raised to its factor, to kCertifiedExcessRtol (e <= e_i + that (1 + e_i)).
+// How far over one limit a peak is, relative to the limit: -margin / limit where margin = limit -
+// peak < 0 and the limit is finite and positive, else 0.
+double excessOver(double margin, double limit) {
+  return margin < 0 && limit > 0 && std::isfinite(limit) ? -margin / limit : 0.0;
+}
 struct ExcessFactors {
   double geometric = 0, actuator = 0;
   double beyond_certified = 0;
@@ -551,15 +556,14 @@ ExcessFactors excessFactors(const PlanningProblem& p, const RefineOptions& o, co
                             const Eigen::VectorXd& x, const LimitCertificate* certified = nullptr) {
   const JointLimits& L = p.limits;
   ExcessFactors e;
-  const auto over = [](double& to, double margin, double scale) {
-    if (margin < 0 && scale > 0 && std::isfinite(scale)) to = std::max(to, -margin / scale);
-  };
+  const auto over = [](double& to, double margin, double scale) { to = std::max(to, excessOver(margin, scale)); };
   // An actuator limit's excess, and how far beyond its certified factor c.
   const auto actuator = [&](double margin, double scale, double c) {
-    over(e.actuator, margin, scale);
-    if (!(margin < 0 && scale > 0 && std::isfinite(scale))) return;
-    e.beyond_certified = std::max(e.beyond_certified, -margin / scale - c);
-    if (-margin / scale > c + kCertifiedExcessRtol * (1 + c)) e.within_certified = false;
+    const double f = excessOver(margin, scale);
+    if (!(f > 0)) return;
+    e.actuator = std::max(e.actuator, f);
+    e.beyond_certified = std::max(e.beyond_certified, f - c);
+    if (f > c + kCertifiedExcessRtol * (1 + c)) e.within_certified = false;
   };
   for (const JointLimitMargins& j : exactLimitMargins(traj, L).joints) {
     const int i = j.joint;
@@ -623,9 +627,7 @@ bool limitsUnattainable(const PlanningProblem& p) {
   // The paper formulation's one motion to a given q^f, the quintic (Eq. 20 gives its least T), and
   // its torque peaks.
   if (fixedByEndPoint(p) &&
-      (p.T < minimumDuration(BezierTrajectory<double>(f.controlPoints(f.straightLineDecision().data()), 1.0),
-                             p.limits.qdot_max, p.limits.qddot_max) *
-                 (1 - 1e-12) ||
+      (p.T < minimumDuration(quintic(p), p.limits.qdot_max, p.limits.qddot_max) * (1 - 1e-12) ||
        quinticTorquesOverLimits(p)))
     return true;
   for (const JointLimitScale& s : leastLimitScales(f, p.T, p.limits))
@@ -652,17 +654,13 @@ LimitCertificate limitCertificate(const PlanningProblem& p, bool unattainable) {
   if (fixedByEndPoint(p)) {
     // One motion, the quintic: what it exceeds each limit by is what every motion does.
     const BezierTrajectory<double> traj = quintic(p);
-    const auto over = [](double& to, double margin, double limit) {
-      if (margin < 0 && limit > 0 && std::isfinite(limit)) to = std::max(to, -margin / limit);
-    };
-    for (const JointLimitMargins& j : exactLimitMargins(traj, p.limits).joints) {
-      over(e.velocity_acceleration_excess[j.joint], j.margin_qdot, p.limits.qdot_max[j.joint]);
-      over(e.velocity_acceleration_excess[j.joint], j.margin_qddot, p.limits.qddot_max[j.joint]);
-    }
+    for (const JointLimitMargins& j : exactLimitMargins(traj, p.limits).joints)
+      e.velocity_acceleration_excess[j.joint] = std::max(excessOver(j.margin_qdot, p.limits.qdot_max[j.joint]),
+                                                         excessOver(j.margin_qddot, p.limits.qddot_max[j.joint]));
     if (p.limits.hasTorqueLimits()) {
       const std::vector<TorquePeak> peaks = torquePeaks(p.model(), traj, p.mode, p.gravityInBase());
       for (int i = 0; i < n; ++i)
-        over(e.torque_excess[i], p.limits.torque_max[i] - peaks[i].peak_abs, p.limits.torque_max[i]);
+        e.torque_excess[i] = excessOver(p.limits.torque_max[i] - peaks[i].peak_abs, p.limits.torque_max[i]);
     }
     return e;
   }
