@@ -704,10 +704,10 @@ TEST(Planning, AQuinticOverItsTorqueLimitIsWarnedOfAndCertified) {
 
 TEST(Planning, AStartJustOverItsCertifiedLimitsIsBroughtWithinThem) {
   // A generated arm (tests/data/random17057.yaml) whose joints 2 and 4 no curve of the degree keeps
-  // within their limits, on a fixed base whose objective is 0 for every motion. Each start's solve
-  // at the raised limits stops on ftol at once, a little over them: 1.1e-4 beyond the certified
-  // factor, and the plan was not at the least excess. The least-excess solve, relaxed from the
-  // raised limits, brings it within every certified factor.
+  // within their limits, on a fixed base whose objective is 0 for every motion. Before the
+  // least-excess solve was relaxed from the raised limits, every start stopped on ftol (24-33
+  // evaluations) 1.1e-4 to 1.1e-3 beyond the certified factors, and the plan was not at the least
+  // excess. The relaxed solve brings it within every certified factor.
   const PlanningCase c = loadPlanningCase(test::sourcePath("tests/data/random17057.yaml"));
   const PlanReport r = planCase(c);
   ASSERT_TRUE(r.summary.refine);
