@@ -89,6 +89,43 @@ TEST(Planning, GravityIsAFixedBaseFieldAndItsAbsenceIsWarnedWithTorqueLimits) {
   EXPECT_NE(weak.case_warnings[1].find("at rest at qf_deg"), std::string::npos) << weak.case_warnings[1];
 }
 
+// limits.q_deg: left out or `robot`, the URDF's ranges (+-170 deg on the paper robot); null, as
+// torque_max_Nm's null, no position limits; a null in min or max opens that side of one joint.
+// Before, null was taken as left out: the URDF's ranges, and q^f beyond them refused.
+TEST(Planning, NullPositionLimitsOpenTheJointRanges) {
+  const std::string beyond = replaced(smallCase(), "qf_deg: [-10, -20, 0, 0, 0, -40]", "qf_deg: [200, -20, 0, 0, 0, -40]");
+  try {
+    parsePlanningCase(beyond, "robot.yaml", "/");
+    ADD_FAILURE() << "q^f beyond the URDF's range was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.yaml: qf_deg: joint 1: 200 deg outside the limits"), std::string::npos) << e.what();
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  const PlanningCase open = parsePlanningCase(replaced(beyond, "limits:\n", "limits:\n  q_deg: null\n"), "open.yaml", "/");
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(open.refine_problem.limits.q_min[i], -inf) << i;
+    EXPECT_EQ(open.refine_problem.limits.q_max[i], inf) << i;
+    EXPECT_EQ(open.search_problem.limits.q_max[i], inf) << i;
+  }
+  EXPECT_EQ(open.echo["limits"]["q_max_deg"], nlohmann::json::array({nullptr, nullptr, nullptr, nullptr, nullptr, nullptr}));
+  const PlanningCase one = parsePlanningCase(
+      replaced(beyond, "limits:\n",
+               "limits:\n  q_deg: {min: [-170, -170, -170, -170, -170, -170], max: [null, 170, 170, 170, 170, 170]}\n"),
+      "one.yaml", "/");
+  EXPECT_EQ(one.refine_problem.limits.q_max[0], inf);
+  EXPECT_NEAR(one.refine_problem.limits.q_min[0], -170 * M_PI / 180, 1e-15);
+  EXPECT_NEAR(one.refine_problem.limits.q_max[1], 170 * M_PI / 180, 1e-15);
+  EXPECT_EQ(one.echo["limits"]["q_max_deg"][0], nullptr);
+  try {
+    parsePlanningCase(replaced(smallCase(), "limits:\n", "limits:\n  q_deg: {min: [-170, x, -170, -170, -170, -170], max: [170, 170, 170, 170, 170, 170]}\n"),
+                      "bad.yaml", "/");
+    ADD_FAILURE() << "a text item in q_deg.min was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml: limits.q_deg.min: item 1: expected a number or null"), std::string::npos)
+        << e.what();
+  }
+}
+
 // A case with only its required fields takes every default from the option structs, and its
 // echo (summary.json inputs) says so: each default lives in one place, which the case file, the
 // CLI (whose plan has no defaults of its own) and Python (the same parser) share.

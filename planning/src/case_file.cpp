@@ -147,6 +147,23 @@ class Fields {
     }
     return x;
   }
+  /// A list of `size` numbers, each of which may be null (then `null_value`, a bound left open).
+  Eigen::VectorXd vectorOrNulls(const std::string& key, int size, double null_value) {
+    const YAML::Node v = node(key);
+    if (!v.IsSequence() || static_cast<int>(v.size()) != size)
+      fail(key, "expected a list of " + std::to_string(size) + " numbers or nulls");
+    Eigen::VectorXd x(size);
+    for (int i = 0; i < size; ++i) {
+      const std::string item = "item " + std::to_string(i) + ": ";
+      if (v[i].IsNull()) {
+        x[i] = null_value;
+        continue;
+      }
+      if (!v[i].IsScalar() || !YAML::convert<double>::decode(v[i], x[i])) fail(key, item + "expected a number or null");
+      if (!std::isfinite(x[i])) fail(key, item + "not finite (null: no limit)");
+    }
+    return x;
+  }
   /// A number (the same for every joint) or a list of `size` numbers.
   Eigen::VectorXd numberOrVector(const std::string& key, int size) {
     const YAML::Node v = node(key);
@@ -160,6 +177,11 @@ class Fields {
     return sub(key);
   }
   bool isText(const std::string& key) { return has(key) && n_[key].IsScalar() && !isNumber(n_[key]); }
+  /// Whether the key is given, as null (`key:` or `key: null`), which has() counts as left out.
+  bool isNull(const std::string& key) {
+    used_.insert(key);
+    return n_[key] && n_[key].IsNull();
+  }
   const std::string& file() const { return file_; }
 
  private:
@@ -350,10 +372,16 @@ class CaseParser {
       limits_.q_max[i] = robot_->joints[i].upper;
     }
     Fields lim = top_.sub("limits");
-    if (lim.has("q_deg") && !lim.isText("q_deg")) {
+    // Left out or `robot`: the URDF's ranges. null, as torque_max_Nm's: no position limits, every
+    // range open like a continuous joint's; a null in min or max opens that side of that joint.
+    constexpr double kOpen = std::numeric_limits<double>::infinity();
+    if (lim.isNull("q_deg")) {
+      limits_.q_min.setConstant(-kOpen);
+      limits_.q_max.setConstant(kOpen);
+    } else if (lim.has("q_deg") && !lim.isText("q_deg")) {
       Fields q = lim.sub("q_deg");
-      limits_.q_min = q.vector("min", n_) * kRadPerDeg;
-      limits_.q_max = q.vector("max", n_) * kRadPerDeg;
+      limits_.q_min = q.vectorOrNulls("min", n_, -kOpen) * kRadPerDeg;
+      limits_.q_max = q.vectorOrNulls("max", n_, kOpen) * kRadPerDeg;
     } else if (lim.has("q_deg") && lim.text("q_deg") != "robot") {
       lim.fail("q_deg", "expected 'robot' or {min: [...], max: [...]}");
     }
