@@ -5,7 +5,8 @@
 // and the motor torques (cost/dynamics.hpp) on the paper robot: one inverse dynamics, its Jacobians,
 // and the refine's torque rows of case2-general at 0.3 N m (case6-torque) with their gradients;
 // the collision distances (FCL) of one configuration and the refine's collision rows of
-// case5-collision (margin 2 cm, the post) with their gradients, without and with the post.
+// case5-collision (margin 2 cm, the post) with their gradients, without and with the post, and the
+// 1 ms check of a plan's clearance.
 //   build/bench/bench_refine [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -140,7 +141,15 @@ void BM_CollisionRows(benchmark::State& state) {
   s.problem.collision = case5Collision(state.range(0) == 1);
   timeRows<detail::CollisionWindows>(state, s);
 }
+// The 1 ms check of a plan (referenceClearance: 20001 samples of every pair over T = 20 s, the base
+// pose from CVODE), without and with the post, on case2-general's set-up.
+void BM_ReferenceClearance(benchmark::State& state) {
+  Setup s = makeCase(false);
+  s.problem.collision = case5Collision(state.range(0) == 1);
+  for (auto _ : state) benchmark::DoNotOptimize(referenceClearance(s.problem, s.x));
+}
 BENCHMARK(BM_CollisionDistances)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ReferenceClearance)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CollisionRows)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TorqueSamples)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointTorques)->Unit(benchmark::kMicrosecond);

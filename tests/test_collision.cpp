@@ -359,6 +359,45 @@ TEST(Collision, CullingGivesALowerBound) {
   EXPECT_GT(bounded, 0);
 }
 
+// DistanceAnchors along a motion (the paper robot's shapes and a ball, the base drifting): a pair
+// bounded through its anchor is still bounded from below (never above FCL's distance, computed at
+// every sample alongside) and beyond exact_below; a pair computed is FCL's distance; and the
+// anchors bound more pairs than the bounding spheres and capsules alone.
+TEST(Collision, AnchorsBoundTheDistanceFromBelowAlongAMotion) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  const RobotModel& m = robot.model;
+  CollisionModel cm(m, robot.collisions, {obstacle("ball", sphereAt(-1, {0.9, -0.05, -1.05}, 0.08))});
+  CollisionData exact(m, cm), culled(m, cm), anchored(m, cm);
+  DistanceAnchors anchors;
+  const VecX<double> q0 = (VecX<double>(6) << 5, -10, 10, 20, -10, -20).finished() * M_PI / 180;
+  const VecX<double> q1 = (VecX<double>(6) << -10, -20, 0, 0, 0, -40).finished() * M_PI / 180;
+  constexpr double kBelow = 0.1;  // m
+  int by_anchor = 0, computed = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double s = k / 2000.0, u = s * s * (3 - 2 * s);
+    const VecX<double> q = q0 + u * (q1 - q0) + 0.3 * std::sin(M_PI * s) * VecX<double>::Ones(6);
+    Placement<double> base;
+    base.t = Vec3<double>(0.02 * s, -0.01 * s, 0.015 * s * s);
+    base.R = Eigen::AngleAxisd(0.05 * s, Vec3<double>(0.6, 0, 0.8)).toRotationMatrix();
+    computeDistances(m, cm, exact, q, base);
+    computeDistances(m, cm, culled, q, base, kBelow);
+    computeDistances(m, cm, anchored, q, base, kBelow, nullptr, &anchors);
+    for (size_t j = 0; j < cm.pairs().size(); ++j) {
+      ASSERT_FALSE(exact.pairs[j].bound_only);
+      if (anchored.pairs[j].bound_only) {
+        EXPECT_GT(anchored.pairs[j].distance, kBelow) << cm.pairs()[j].name << " at sample " << k;
+        EXPECT_LE(anchored.pairs[j].distance, exact.pairs[j].distance + kFclTol) << cm.pairs()[j].name << " at " << k;
+        by_anchor += !culled.pairs[j].bound_only;
+      } else {
+        ++computed;
+        EXPECT_EQ(anchored.pairs[j].distance, exact.pairs[j].distance) << cm.pairs()[j].name << " at sample " << k;
+      }
+    }
+  }
+  EXPECT_GT(by_anchor, 1000);  // pairs within the spheres' and capsules' reach, left out by their anchors
+  EXPECT_GT(computed, 1000);
+}
+
 // d(q, base) along each joint, each attitude direction and each position direction by central
 // differences, on separated pairs (an overlap's depth is an estimate: collision.hpp). Step 1e-6:
 // the distances converge to ~1e-10 m, so a difference quotient is good to ~1e-4 per rad or m.

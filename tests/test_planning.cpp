@@ -1637,6 +1637,35 @@ double denseMinimumDistance(const PlanningProblem& p, const BezierTrajectory<dou
   return best;
 }
 
+// referenceClearance's two passes and anchors (cost.hpp) find what one pass over every sample with
+// every pair computed by FCL finds: the same distance, pair and time, on case5-collision's straight
+// line (into the post) and on a motion the search box allows.
+TEST(Planning, ReferenceClearanceIsTheLeastDistanceOverEverySampleAndPair) {
+  const PlanningCase c = loadPlanningCase(test::sourcePath("examples/case5-collision.yaml"));
+  const PlanningProblem& p = c.refine_problem;
+  ASSERT_TRUE(p.collision);
+  Eigen::VectorXd line = p.formulation.straightLineDecision(), other = line;
+  for (int d = 0; d < other.size(); ++d) other[d] += 0.2 * std::sin(1.7 * d + 0.3);
+  for (const Eigen::VectorXd& x : {line, other}) {
+    const Clearance fast = referenceClearance(p, x);
+    const std::vector<double> times = referenceClearanceTimes(p.T);
+    const BezierTrajectory<double> traj(p.formulation.controlPoints(x.data()), p.T);
+    const BasePoseSolution sol = integrateBasePose(p.model(), traj, p.mode, p.base_initial, referenceIntegratorSettings(), times);
+    CollisionData data(p.model(), *p.collision);
+    Eigen::VectorXd q(p.model().nq());
+    Clearance all;
+    for (size_t k = 0; k < times.size(); ++k) {
+      traj.evaluate(times[k], &q);
+      computeDistances(p.model(), *p.collision, data, q, basePlacement(sol.pose[k]));
+      const auto [d, pair] = minimumDistance(data);
+      if (d < all.distance) all = Clearance{d, pair, times[k]};
+    }
+    EXPECT_EQ(fast.distance, all.distance);
+    EXPECT_EQ(fast.pair, all.pair) << p.collision->pairs()[fast.pair].name << " / " << p.collision->pairs()[all.pair].name;
+    EXPECT_EQ(fast.time, all.time);
+  }
+}
+
 TEST(Planning, CollisionExampleKeepsItsMarginAtDenseSampling) {
   const PlanningCase c = loadPlanningCase(test::sourcePath("examples/case5-collision.yaml"));
   ASSERT_TRUE(c.refine_problem.collision);

@@ -395,20 +395,25 @@ CollisionData::CollisionData(const RobotModel& model, const CollisionModel& coll
 
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
                       const VecX<double>& q, const Placement<double>& base_pose, double exact_below,
-                      const std::vector<int>* only) {
+                      const std::vector<int>* only, DistanceAnchors* anchors) {
   if (data.shape_in_base.size() != collision.shapes().size() || data.pairs.size() != collision.pairs().size())
     throw std::invalid_argument("computeDistances: the data was not built for this collision model");
   // FCL's GJK asserts (aborts) on non-finite placements: the distances are NaN instead.
   const bool finite = q.allFinite() && base_pose.R.allFinite() && base_pose.t.allFinite();
   const auto& shapes = collision.shapes();
   if (finite) {
-    forwardKinematics(model, data.kinematics, q);
+    bodyPlacements(model, data.kinematics, q);
     for (size_t i = 0; i < shapes.size(); ++i)
       data.shape_in_base[i] = data.kinematics.link[shapes[i].body] * shapes[i].placement;
   }
   const auto& geometry = collision.geometries();
   const size_t robot_shapes = shapes.size();
   const size_t count = only ? only->size() : collision.pairs().size();
+  if (anchors && anchors->pairs.size() != collision.pairs().size()) anchors->pairs.assign(collision.pairs().size(), {});
+  // How far any point of a shape within radius r of its placement origin moves from `from` to `to`.
+  const auto moved = [](const Placement<double>& from, const Placement<double>& to, double r) {
+    return (to.t - from.t).norm() + r * (to.R - from.R).norm();
+  };
   for (size_t i = 0; i < count; ++i) {
     const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
     if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
@@ -425,8 +430,17 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
     const Placement<double>& Tb =
         p.obstacle ? collision.obstacles()[p.shape_b].shape.placement : data.shape_in_base[p.shape_b];
     double bound = (Ta.t - Tb.t).norm() - ga.bounding_radius - gb.bounding_radius;
-    if (bound <= exact_below && std::isfinite(exact_below) && (ga.capsule || gb.capsule))
-      bound = std::max(bound, capsuleBound(ga, Ta, gb, Tb));
+    if (anchors && anchors->pairs[k].set && bound <= exact_below && std::isfinite(exact_below)) {
+      const DistanceAnchors::Anchor& a = anchors->pairs[k];
+      bound = std::max(bound, a.distance - kDistanceCertificate - moved(a.a, Ta, ga.bounding_radius) -
+                                  moved(a.b, Tb, gb.bounding_radius));
+    }
+    if (bound <= exact_below && std::isfinite(exact_below) && (ga.capsule || gb.capsule)) {
+      const double capsules = capsuleBound(ga, Ta, gb, Tb);
+      // The capsules' distance bounds the shapes' from below, so it anchors as a distance does.
+      if (anchors && capsules > bound && capsules > 0) anchors->pairs[k] = {true, capsules, Ta, Tb};
+      bound = std::max(bound, capsules);
+    }
     if (bound > exact_below) {
       data.pairs[k] = PairDistance{};
       data.pairs[k].distance = bound;
@@ -434,6 +448,7 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
       continue;
     }
     data.pairs[k] = fclDistance(ga, Ta, gb, Tb);
+    if (anchors && data.pairs[k].distance > 0) anchors->pairs[k] = {true, data.pairs[k].distance, Ta, Tb};
   }
 }
 

@@ -246,13 +246,28 @@ Clearance minimumClearance(const PlanningProblem& p, const BezierTrajectory<doub
   if (poses.size() != times.size()) throw std::invalid_argument("minimumClearance: one base pose per time");
   CollisionData data(p.model(), *p.collision);  // small beside the distance queries
   VecX<double> q(p.model().nq());
-  for (size_t k = 0; k < times.size(); ++k) {
+  // The least distance over the samples, the earliest sample of it and its least pair index there
+  // (what one pass in order finds). A pair whose bound exceeds the least distance found so far
+  // cannot be it, and is not computed: a first pass over every kStride-th sample finds a small
+  // distance to compare with, and the pass over every sample bounds each pair also by its bound or
+  // distance at an earlier sample less how far its shapes have moved since (DistanceAnchors):
+  // between close samples, most pairs need no FCL query.
+  constexpr size_t kStride = 32;
+  size_t best_sample = 0;
+  const auto scan = [&](size_t k, DistanceAnchors* anchors) {
     traj.evaluate(times[k], &q);
-    // A pair whose bound exceeds the best distance so far cannot be the minimum.
-    computeDistances(p.model(), *p.collision, data, q, basePlacement(poses[k]), std::min(exact_below, best.distance));
+    computeDistances(p.model(), *p.collision, data, q, basePlacement(poses[k]), std::min(exact_below, best.distance),
+                     nullptr, anchors);
     const auto [d, pair] = minimumDistance(data);
-    if (d < best.distance) best = Clearance{d, pair, times[k]};
-  }
+    if (d < best.distance || (d == best.distance && k < best_sample)) {
+      best = Clearance{d, pair, times[k]};
+      best_sample = k;
+    }
+  };
+  if (times.size() > 2 * kStride)
+    for (size_t k = 0; k < times.size(); k += kStride) scan(k, nullptr);
+  DistanceAnchors anchors;
+  for (size_t k = 0; k < times.size(); ++k) scan(k, &anchors);
   return best;
 }
 

@@ -131,14 +131,36 @@ struct CollisionData {
   std::vector<PairDistance> pairs;               // one per CollisionModel::pairs()
 };
 
+/// A bound of each pair's distance from an earlier configuration of a scan along one motion: the
+/// distance then (where it was computed apart, > 0), or the enclosing capsules' distance then
+/// (Culling), less how far each of the two shapes can have moved since. A shape's points lie within its bounding radius r of its placement origin, so none
+/// moves by more than |t' - t| + r |R' - R|_F between placements (R, t) and (R', t'); and a
+/// distance changes by no more than its two shapes' points move (the signed distance of two convex
+/// shapes is the largest gap between their support planes over all directions, and each gap
+/// changes by at most that). The distance then is FCL's, at most kDistanceCertificate (1e-8 m)
+/// above the true one, which the bound subtracts. Given to computeDistances, it is one more
+/// lower bound of Culling, tight where consecutive configurations are close (a dense check:
+/// minimumClearance, cost.hpp); each pair computed apart, or bounded by its capsules more tightly
+/// than by its anchor, is anchored anew.
+struct DistanceAnchors {
+  struct Anchor {
+    bool set = false;
+    double distance = 0;   // FCL's distance at the anchor (m, > 0)
+    Placement<double> a, b;  // the two shapes' placements then, in the pair's frame (B or I)
+  };
+  std::vector<Anchor> pairs;  // one per CollisionModel::pairs() (computeDistances sizes it)
+};
+
 /// Distances of every pair at joint angles q (rad) and base pose T_I,B (R, p_B) (used by obstacle
 /// pairs only). `exact_below` (m): see Culling above. `only` (optional): the pair indices to
-/// compute; the other entries of data.pairs are left as they were. Runs forwardKinematics(q). A q
-/// or base pose that is not finite gives NaN distances (bound_only), without FCL or the kinematics.
+/// compute; the other entries of data.pairs are left as they were. `anchors` (optional): the
+/// bounds of DistanceAnchors, taken and updated. Runs bodyPlacements(q) (the inertias are not
+/// needed). A q or base pose that is not finite gives NaN distances (bound_only), without FCL or
+/// the kinematics.
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
                       const VecX<double>& q, const Placement<double>& base_pose,
                       double exact_below = std::numeric_limits<double>::infinity(),
-                      const std::vector<int>* only = nullptr);
+                      const std::vector<int>* only = nullptr, DistanceAnchors* anchors = nullptr);
 
 /// The smallest distance in data.pairs (inf without pairs) and its pair index (-1 without pairs).
 std::pair<double, int> minimumDistance(const CollisionData& data);

@@ -201,7 +201,11 @@ double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits
 /// whenever it is below `exact_below` (m); beyond it, it may be a pair's bounding-sphere bound
 /// (collision.hpp), which still decides every comparison with a margin <= exact_below. Pairs
 /// whose bound exceeds the smallest exact distance found so far are not computed (they cannot be
-/// the minimum). Without a collision model: distance +inf, pair -1.
+/// the minimum): a first pass over every 32nd time finds a small one, and the pass over every
+/// time bounds each pair also by its distance at the last time it was computed less how far its
+/// shapes have moved since (DistanceAnchors, collision.hpp). Where the minimum is below
+/// exact_below it is the least FCL distance over the times and pairs, at the earliest time and the
+/// least pair index there. Without a collision model: distance +inf, pair -1.
 struct Clearance {
   double distance = std::numeric_limits<double>::infinity();  // m
   int pair = -1;                                               // index into collision->pairs()
