@@ -20,7 +20,9 @@
 // landing on every sample, and between samples from one step of it from the sample before.
 // A group whose samples all stay beyond kFarFactor * bound is far from binding: it is not polished,
 // its row is bound - (that bounding distance), negative, with a zero gradient (inactive in SLSQP's
-// QP), which keeps an evaluation's cost to the groups that matter.
+// QP), which keeps an evaluation's cost to the groups that matter. A pair's bound at a sample may
+// come from its distance at that sample in an evaluation before (DistanceAnchors, collision.hpp),
+// which moves only such a far row's negative value: every distance within reach is FCL's.
 // The PlanningProblem is borrowed: it must outlive the CollisionWindows.
 #include "aerom/cost/sampled_minimum.hpp"
 
@@ -67,11 +69,11 @@ class CollisionWindows final : public WindowRows {
 
   // Distances of every pair at t (or of one group's), with the base pose (R, p_B).
   void distancesAt(const BezierTrajectory<double>& traj, double t, const BasePose<double>& pose, CollisionData& data,
-                   const Group* group = nullptr) const {
+                   const Group* group = nullptr, DistanceAnchors* anchors = nullptr) const {
     VecX<double> q(p_.model().nq());
     traj.evaluate(t, &q);
     computeDistances(p_.model(), *p_.collision, data, q, basePlacement(pose), kFarFactor * bound(),
-                     group ? &group->pairs : nullptr);
+                     group ? &group->pairs : nullptr, anchors);
   }
   static double groupDistance(const Group& g, const CollisionData& data, int* which = nullptr) {
     double best = HUGE_VAL;
@@ -109,8 +111,12 @@ class CollisionWindows final : public WindowRows {
     CollisionData data(p_.model(), *p_.collision);
     const int groups = static_cast<int>(groups_.size());
     std::vector<double> sampled(static_cast<size_t>(groups) * (samples + 1));  // group-major
+    // Each sample's pairs are bounded also by their distances at the same sample of the iterates
+    // before (DistanceAnchors; x moves little from one to the next): a pair that stays beyond the
+    // reach kFarFactor * bound needs no FCL query, and one within it is computed as before.
+    anchors_.resize(samples + 1);
     for (int k = 0; k <= samples; ++k) {
-      distancesAt(traj, times[k], poses[k], data);
+      distancesAt(traj, times[k], poses[k], data, nullptr, &anchors_[k]);
       for (int gi = 0; gi < groups; ++gi) sampled[static_cast<size_t>(gi) * (samples + 1) + k] = groupDistance(groups_[gi], data);
     }
     struct Minimum {
@@ -129,19 +135,38 @@ class CollisionWindows final : public WindowRows {
         if (sampled_min > kFarFactor * bound()) continue;  // far from binding: no gradient
         double best = HUGE_VAL, best_t = 0;
         int best_pair = -1;
+        // Brent's probes, so that the minimum it returns (one of them) is not computed again.
+        struct Probe {
+          double t, value;
+          int pair;
+          bool bound_only;
+        };
+        std::vector<Probe> probes;
         polishSampledMinima(
             times.data(), d, k0, k1, 60,
             [&](double t) {
               distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-              return groupDistance(groups_[gi], data);
+              int pair = -1;
+              const double value = groupDistance(groups_[gi], data, &pair);
+              probes.push_back({t, value, pair, pair >= 0 && data.pairs[pair].bound_only});
+              return value;
             },
             [&](int k) { return d[k] <= kFarFactor * bound(); },
             [&](double t, double) {
               // The pair at t, and its exact distance (a bound-only pair cannot hold the row).
-              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
-              int pair = -1;
-              const double value = groupDistance(groups_[gi], data, &pair);
-              if (value < best && pair >= 0 && !data.pairs[pair].bound_only) {
+              const auto probe = std::find_if(probes.rbegin(), probes.rend(), [&](const Probe& p) { return p.t == t; });
+              Probe at;
+              if (probe != probes.rend()) {
+                at = *probe;
+              } else {
+                distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+                at.pair = -1;
+                at.value = groupDistance(groups_[gi], data, &at.pair);
+                at.bound_only = at.pair >= 0 && data.pairs[at.pair].bound_only;
+              }
+              const int pair = at.pair;
+              const double value = at.value;
+              if (value < best && pair >= 0 && !at.bound_only) {
                 best = value;
                 best_t = t;
                 best_pair = pair;
@@ -192,6 +217,7 @@ class CollisionWindows final : public WindowRows {
 
   std::vector<Group> groups_;
   bool obstacles_ = false;
+  mutable std::vector<DistanceAnchors> anchors_;  // per sample, from the evaluations before
 };
 
 }  // namespace aerom::detail
