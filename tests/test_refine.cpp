@@ -764,6 +764,58 @@ TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   EXPECT_GT(checked, 0);
 }
 
+// The collision rows of a solve keep each sample's pair distances as bounds for the next
+// evaluation (DistanceAnchors). After evaluations at other iterates, a row within reach of the
+// margin (3 x) is the same as a fresh evaluation's, bit for bit, value and gradient; a far row may
+// take another bound, negative and without a gradient as before. (That an anchor's bound is one,
+// which this rests on, is Collision.AnchorsBoundTheDistanceFromBelowAlongAMotion's check.)
+TEST(Refine, CollisionRowsAfterOtherIteratesAreAFreshEvaluations) {
+  const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
+  PlanningProblem p = case2General(robot.model);
+  p.T = 10.0;
+  Obstacle ball{"ball", {}};
+  ball.shape.kind = BodyShape::Kind::Sphere;
+  ball.shape.body = -1;
+  ball.shape.radius = 0.06;
+  ball.shape.placement.t = Vec3<double>(0.97, -0.044, -1.06);
+  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ball});
+  p.collision_margin = 0.05;
+  const int windows = 6, nx = p.decisionSize();
+  const detail::CollisionWindows kept(p, windows, 0.0);
+  const int rows = kept.size();
+  std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx), g_fresh(rows), J_fresh(static_cast<size_t>(rows) * nx);
+  // From a motion that keeps the gripper away from the ball to one that passes it close by (the
+  // rows' test above), in 24 iterates: pairs come within reach that were beyond it.
+  Eigen::VectorXd near = p.formulation.straightLineDecision(), away = near;
+  for (int d = 0; d < near.size(); ++d) {
+    near[d] += 0.05 * std::sin(1.3 * d + 0.4);
+    away[d] += 0.4 * std::sin(0.7 * d + 2.0);
+  }
+  int within = 0, far = 0;
+  for (int step = 0; step <= 24; ++step) {
+    const Eigen::VectorXd x = near + (1.0 - step / 24.0) * (away - near);
+    kept.evaluate(x.data(), g.data(), J.data(), nx);
+    const detail::CollisionWindows fresh(p, windows, 0.0);
+    fresh.evaluate(x.data(), g_fresh.data(), J_fresh.data(), nx);
+    for (int r = 0; r < rows; ++r) {
+      const auto gradient = [&](const std::vector<double>& jac) {
+        return Eigen::Map<const Eigen::VectorXd>(jac.data() + static_cast<size_t>(r) * nx, nx);
+      };
+      if (p.collision_margin - g_fresh[r] <= detail::CollisionWindows::kFarFactor * p.collision_margin) {
+        ++within;
+        EXPECT_EQ(g[r], g_fresh[r]) << "row " << r << " after " << step << " steps";
+        EXPECT_EQ(gradient(J), gradient(J_fresh)) << "row " << r;
+      } else {
+        ++far;
+        EXPECT_LT(g[r], -(detail::CollisionWindows::kFarFactor - 1) * p.collision_margin) << "row " << r;
+        EXPECT_TRUE(gradient(J).isZero(0)) << "row " << r;
+      }
+    }
+  }
+  EXPECT_GT(within, 6);
+  EXPECT_GT(far, 6);
+}
+
 // The torque-limit tests' refine (the straight line and the search's start, one thread; the
 // accuracy check optional, as it does not touch the limits) and the checks of its result: every
 // limit held at 1 ms sampling and by the exact peaks, which are never below a sample, and each
