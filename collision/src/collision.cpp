@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <functional>
+#include <map>
 #include <stdexcept>
 
 #include <assimp/Importer.hpp>
@@ -17,7 +18,6 @@
 #include <libqhullcpp/QhullError.h>
 #include <libqhullcpp/QhullFacetList.h>
 #include <libqhullcpp/QhullVertexSet.h>
-#include <map>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -372,6 +372,59 @@ CollisionModel::CollisionModel(const RobotModel& model, std::vector<BodyShape> s
     for (size_t k = 0; k < obstacles_.size(); ++k)
       pairs_.push_back({static_cast<int>(i), static_cast<int>(k), true, shapes_[i].body, -1,
                         label[i] + " / obstacle '" + obstacles_[k].name + "'"});
+  groupPairs();
+}
+
+void CollisionModel::groupPairs() {
+  // A sphere about the bounding spheres of the given shapes: centered on their bounding box.
+  const auto enclose = [&](const std::vector<int>& geometry_indices, const std::vector<Vec3<double>>& centers,
+                           Vec3<double>& center, double& radius) {
+    Vec3<double> lo = Vec3<double>::Constant(HUGE_VAL), hi = Vec3<double>::Constant(-HUGE_VAL);
+    for (size_t i = 0; i < centers.size(); ++i) {
+      const double r = geometries_[geometry_indices[i]]->bounding_radius;
+      lo = lo.cwiseMin(centers[i] - Vec3<double>::Constant(r));
+      hi = hi.cwiseMax(centers[i] + Vec3<double>::Constant(r));
+    }
+    center = 0.5 * (lo + hi);
+    radius = 0;
+    for (size_t i = 0; i < centers.size(); ++i)
+      radius = std::max(radius, (centers[i] - center).norm() + geometries_[geometry_indices[i]]->bounding_radius);
+  };
+  groups_.clear();
+  std::map<std::pair<int, int>, size_t> index;  // (body a, body b or -1 - obstacle) -> group
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const CollisionPair& p = pairs_[k];
+    const std::pair<int, int> key{p.body_a, p.obstacle ? -1 - p.shape_b : p.body_b};
+    const auto [it, added] = index.emplace(key, groups_.size());
+    if (added) {
+      PairGroup g;
+      g.body_a = p.body_a;
+      g.body_b = p.obstacle ? -1 : p.body_b;
+      groups_.push_back(g);
+    }
+    groups_[it->second].pairs.push_back(static_cast<int>(k));
+  }
+  for (PairGroup& g : groups_) {
+    std::vector<int> a_geometry, b_geometry;
+    std::vector<Vec3<double>> a_centers, b_centers;
+    for (size_t i = 0; i < shapes_.size(); ++i) {
+      if (shapes_[i].body == g.body_a) {
+        a_geometry.push_back(static_cast<int>(i));
+        a_centers.push_back(shapes_[i].placement.t);
+      }
+      if (g.body_b >= 0 && shapes_[i].body == g.body_b) {
+        b_geometry.push_back(static_cast<int>(i));
+        b_centers.push_back(shapes_[i].placement.t);
+      }
+    }
+    if (g.body_b < 0) {  // one obstacle: its own sphere, in the inertial frame
+      const int k = pairs_[g.pairs.front()].shape_b;
+      b_geometry.push_back(static_cast<int>(shapes_.size()) + k);
+      b_centers.push_back(obstacles_[k].shape.placement.t);
+    }
+    enclose(a_geometry, a_centers, g.center_a, g.radius_a);
+    enclose(b_geometry, b_centers, g.center_b, g.radius_b);
+  }
 }
 
 bool CollisionModel::hasObstaclePairs() const {
@@ -387,11 +440,13 @@ CollisionModel CollisionModel::restricted(const std::vector<bool>& keep) const {
   out.pairs_.clear();
   for (size_t i = 0; i < pairs_.size(); ++i)
     if (keep[i]) out.pairs_.push_back(pairs_[i]);
+  out.groupPairs();
   return out;
 }
 
 CollisionData::CollisionData(const RobotModel& model, const CollisionModel& collision)
-    : kinematics(model), shape_in_base(collision.shapes().size()), pairs(collision.pairs().size()) {}
+    : kinematics(model), shape_in_base(collision.shapes().size()), pairs(collision.pairs().size()),
+      culled(collision.pairs().size(), 0) {}
 
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
                       const VecX<double>& q, const Placement<double>& base_pose, double exact_below,
@@ -409,18 +464,43 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
   const auto& geometry = collision.geometries();
   const size_t robot_shapes = shapes.size();
   const size_t count = only ? only->size() : collision.pairs().size();
-  if (anchors && anchors->pairs.size() != collision.pairs().size()) anchors->pairs.assign(collision.pairs().size(), {});
+  if (anchors && only) throw std::invalid_argument("computeDistances: anchors need every pair (no `only`)");
+  const double kNone = -std::numeric_limits<double>::infinity();
+  const bool anchored = anchors && finite && anchors->lower.size() == collision.pairs().size() &&
+                        anchors->shapes.size() == shapes.size() && std::isfinite(exact_below);
+  if (anchors && anchors->lower.size() != collision.pairs().size()) anchors->lower.assign(collision.pairs().size(), kNone);
   // How far any point of a shape within radius r of its placement origin moves from `from` to `to`.
   const auto moved = [](const Placement<double>& from, const Placement<double>& to, double r) {
     return (to.t - from.t).norm() + r * (to.R - from.R).norm();
   };
+  // Every pair: the two bodies' pairs together first, by the spheres about each body's shapes.
+  const bool by_group = !only && finite && std::isfinite(exact_below);
+  if (by_group) {
+    data.culled.assign(collision.pairs().size(), 0);
+    const Placement<double> inertial_to_base = base_pose.inverse();
+    for (const CollisionModel::PairGroup& g : collision.pairGroups()) {
+      const Vec3<double> a = data.kinematics.link[g.body_a].act(g.center_a);  // in B
+      const Vec3<double> b = g.body_b < 0 ? inertial_to_base.act(g.center_b) : data.kinematics.link[g.body_b].act(g.center_b);
+      const double bound = (a - b).norm() - g.radius_a - g.radius_b;
+      if (!(bound > exact_below)) continue;
+      for (int k : g.pairs) {
+        data.pairs[k] = PairDistance{};
+        data.pairs[k].distance = bound;
+        data.pairs[k].bound_only = true;
+        data.culled[k] = 1;
+        if (anchors) anchors->lower[k] = bound;
+      }
+    }
+  }
   for (size_t i = 0; i < count; ++i) {
     const size_t k = only ? static_cast<size_t>((*only)[i]) : i;
     if (k >= collision.pairs().size()) throw std::invalid_argument("computeDistances: no pair " + std::to_string(k));
+    if (by_group && data.culled[k]) continue;
     if (!finite) {
       data.pairs[k] = PairDistance{};
       data.pairs[k].distance = std::numeric_limits<double>::quiet_NaN();
       data.pairs[k].bound_only = true;
+      if (anchors) anchors->lower[k] = kNone;
       continue;
     }
     const CollisionPair& p = collision.pairs()[k];
@@ -430,25 +510,34 @@ void computeDistances(const RobotModel& model, const CollisionModel& collision, 
     const Placement<double>& Tb =
         p.obstacle ? collision.obstacles()[p.shape_b].shape.placement : data.shape_in_base[p.shape_b];
     double bound = (Ta.t - Tb.t).norm() - ga.bounding_radius - gb.bounding_radius;
-    if (anchors && anchors->pairs[k].set && bound <= exact_below && std::isfinite(exact_below)) {
-      const DistanceAnchors::Anchor& a = anchors->pairs[k];
-      bound = std::max(bound, a.distance - kDistanceCertificate - moved(a.a, Ta, ga.bounding_radius) -
-                                  moved(a.b, Tb, gb.bounding_radius));
+    if (anchored && anchors->lower[k] > kNone && bound <= exact_below) {
+      const Placement<double>& a_then = anchors->shapes[p.shape_a];
+      const Placement<double> Ta_then = p.obstacle ? anchors->base * a_then : a_then;
+      const Placement<double>& Tb_then = p.obstacle ? Tb : anchors->shapes[p.shape_b];
+      bound = std::max(bound, anchors->lower[k] - moved(Ta_then, Ta, ga.bounding_radius) -
+                                  moved(Tb_then, Tb, gb.bounding_radius));
     }
+    // A lower bound of the true distance, for the next call (the capsules' by FCL may exceed theirs
+    // by up to kDistanceCertificate).
+    double lower = bound;
     if (bound <= exact_below && std::isfinite(exact_below) && (ga.capsule || gb.capsule)) {
       const double capsules = capsuleBound(ga, Ta, gb, Tb);
-      // The capsules' distance bounds the shapes' from below, so it anchors as a distance does.
-      if (anchors && capsules > bound && capsules > 0) anchors->pairs[k] = {true, capsules, Ta, Tb};
+      lower = std::max(lower, capsules - kDistanceCertificate);
       bound = std::max(bound, capsules);
     }
     if (bound > exact_below) {
       data.pairs[k] = PairDistance{};
       data.pairs[k].distance = bound;
       data.pairs[k].bound_only = true;
+      if (anchors) anchors->lower[k] = lower;
       continue;
     }
     data.pairs[k] = fclDistance(ga, Ta, gb, Tb);
-    if (anchors && data.pairs[k].distance > 0) anchors->pairs[k] = {true, data.pairs[k].distance, Ta, Tb};
+    if (anchors) anchors->lower[k] = data.pairs[k].distance > 0 ? data.pairs[k].distance - kDistanceCertificate : kNone;
+  }
+  if (anchors && finite) {
+    anchors->shapes = data.shape_in_base;
+    anchors->base = base_pose;
   }
 }
 

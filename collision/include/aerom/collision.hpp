@@ -42,7 +42,9 @@
 // apart than `exact_below`, the lower bound |c_a - c_b| - r_a - r_b is reported instead of FCL's
 // distance; else where the capsules are (their distance by FCL's closed form), that distance
 // (PairDistance::bound_only; d >= the bound). It decides every question "is d >= margin" with
-// margin <= exact_below exactly, and saves the GJK call.
+// margin <= exact_below exactly, and saves the GJK call. Computing every pair, the pairs of two
+// bodies (or a body and an obstacle) are first culled together, by a sphere about all of each
+// body's shapes: where those are farther apart than exact_below, each pair reports that bound.
 //
 // Shapes: box, cylinder, capsule, sphere (BodyShape, kinematics/geometry.hpp), and a mesh through
 // its convex hull: the file read by Assimp (STL, OBJ, COLLADA, ...; node transforms applied, a
@@ -107,12 +109,25 @@ class CollisionModel {
   // Internal: FCL geometries and bounding radii, one per shape then one per obstacle.
   struct Geometry;
   const std::vector<std::shared_ptr<const Geometry>>& geometries() const { return geometries_; }
+  // Internal: the pairs of each two bodies (or a body and an obstacle), with a sphere about all of
+  // the shapes of each side (center in the body's frame, or the inertial one for an obstacle),
+  // which culls them together (Culling).
+  struct PairGroup {
+    int body_a = 0;
+    int body_b = 0;  // -1: an obstacle
+    Vec3<double> center_a = Vec3<double>::Zero(), center_b = Vec3<double>::Zero();
+    double radius_a = 0, radius_b = 0;
+    std::vector<int> pairs;
+  };
+  const std::vector<PairGroup>& pairGroups() const { return groups_; }
 
  private:
+  void groupPairs();
   std::vector<BodyShape> shapes_;
   std::vector<Obstacle> obstacles_;
   std::vector<CollisionPair> pairs_;
   std::vector<std::shared_ptr<const Geometry>> geometries_;
+  std::vector<PairGroup> groups_;
 };
 
 /// One pair's distance (m) and witness points, in B for a self pair and in I for an obstacle pair.
@@ -129,32 +144,31 @@ struct CollisionData {
   KinematicsData kinematics;
   std::vector<Placement<double>> shape_in_base;  // T_B,shape for every robot shape
   std::vector<PairDistance> pairs;               // one per CollisionModel::pairs()
+  std::vector<char> culled;                      // computeDistances' workspace, one per pair
 };
 
-/// A bound of each pair's distance from an earlier configuration of a scan along one motion: the
-/// distance then (where it was computed apart, > 0), or the enclosing capsules' distance then
-/// (Culling), less how far each of the two shapes can have moved since. A shape's points lie within its bounding radius r of its placement origin, so none
-/// moves by more than |t' - t| + r |R' - R|_F between placements (R, t) and (R', t'); and a
-/// distance changes by no more than its two shapes' points move (the signed distance of two convex
-/// shapes is the largest gap between their support planes over all directions, and each gap
-/// changes by at most that). The distance then is FCL's, at most kDistanceCertificate (1e-8 m)
-/// above the true one, which the bound subtracts. Given to computeDistances, it is one more
-/// lower bound of Culling, tight where consecutive configurations are close (a dense check:
-/// minimumClearance, cost.hpp); each pair computed apart, or bounded by its capsules more tightly
-/// than by its anchor, is anchored anew.
+/// Bounds of each pair's distance from the configuration of the call before, in a scan along one
+/// motion or over the iterates of a solve: a lower bound of the distance then (FCL's, less
+/// kDistanceCertificate, 1e-8 m, by which it may exceed the true one; or the bound that stood in
+/// for it) less how far each of the two shapes can have moved since. A shape's points lie within
+/// its bounding radius r of its placement origin, so none moves by more than |t' - t| +
+/// r |R' - R|_F between placements (R, t) and (R', t'); and a distance changes by no more than its
+/// two shapes' points move (the signed distance of two convex shapes is the largest gap between
+/// their support planes over all directions, and each gap changes by at most that). Given to
+/// computeDistances (every pair: no `only`), it is one more lower bound of Culling, tight where
+/// the configurations come close, and each call leaves its own: the shapes' placements and every
+/// pair's lower bound (-inf after an overlap, whose depth is an estimate). Its size is the shapes'
+/// placements and one number per pair.
 struct DistanceAnchors {
-  struct Anchor {
-    bool set = false;
-    double distance = 0;   // FCL's distance at the anchor (m, > 0)
-    Placement<double> a, b;  // the two shapes' placements then, in the pair's frame (B or I)
-  };
-  std::vector<Anchor> pairs;  // one per CollisionModel::pairs() (computeDistances sizes it)
+  std::vector<Placement<double>> shapes;  // every robot shape's T_B,shape at the call before
+  Placement<double> base;                 // T_I,B then (obstacle pairs are in I)
+  std::vector<double> lower;              // per pair, a lower bound of its distance then (m)
 };
 
 /// Distances of every pair at joint angles q (rad) and base pose T_I,B (R, p_B) (used by obstacle
 /// pairs only). `exact_below` (m): see Culling above. `only` (optional): the pair indices to
-/// compute; the other entries of data.pairs are left as they were. `anchors` (optional): the
-/// bounds of DistanceAnchors, taken and updated. Runs bodyPlacements(q) (the inertias are not
+/// compute; the other entries of data.pairs are left as they were. `anchors` (optional, not with
+/// `only`): the bounds of DistanceAnchors, taken and left. Runs bodyPlacements(q) (the inertias are not
 /// needed). A q or base pose that is not finite gives NaN distances (bound_only), without FCL or
 /// the kinematics.
 void computeDistances(const RobotModel& model, const CollisionModel& collision, CollisionData& data,
