@@ -685,6 +685,16 @@ TEST(Refine, TorqueWindowRowsAreTheWindowExtremaWithTheirGradients) {
   });
 }
 
+// A ball of 6 cm where case2-general's straight line, perturbed, passes the gripper close by.
+Obstacle ballByTheGripper() {
+  Obstacle ball{"ball", {}};
+  ball.shape.kind = BodyShape::Kind::Sphere;
+  ball.shape.body = -1;
+  ball.shape.radius = 0.06;
+  ball.shape.placement.t = Vec3<double>(0.97, -0.044, -1.06);
+  return ball;
+}
+
 TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   // case2-general's problem, the example robot's shapes and a ball where the perturbed straight
   // line passes the gripper close by; no tightening: g = margin - the window's smallest distance.
@@ -693,12 +703,7 @@ TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   p.T = 10.0;
   Eigen::VectorXd x = p.formulation.straightLineDecision();
   for (int d = 0; d < x.size(); ++d) x[d] += 0.05 * std::sin(1.3 * d + 0.4);
-  Obstacle ball{"ball", {}};
-  ball.shape.kind = BodyShape::Kind::Sphere;
-  ball.shape.body = -1;
-  ball.shape.radius = 0.06;
-  ball.shape.placement.t = Vec3<double>(0.97, -0.044, -1.06);
-  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ball});
+  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ballByTheGripper()});
   p.collision_margin = 0.15;  // wide, so that many rows are polished
   const int windows = 4;
   const detail::CollisionWindows cw(p, windows, 0.0);
@@ -773,12 +778,7 @@ TEST(Refine, CollisionRowsAfterOtherIteratesAreAFreshEvaluations) {
   const LoadedRobot robot = loadRobotUrdfFile(test::paperRobotPath());
   PlanningProblem p = case2General(robot.model);
   p.T = 10.0;
-  Obstacle ball{"ball", {}};
-  ball.shape.kind = BodyShape::Kind::Sphere;
-  ball.shape.body = -1;
-  ball.shape.radius = 0.06;
-  ball.shape.placement.t = Vec3<double>(0.97, -0.044, -1.06);
-  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ball});
+  p.collision = std::make_shared<const CollisionModel>(robot.model, robot.collisions, std::vector<Obstacle>{ballByTheGripper()});
   p.collision_margin = 0.05;
   const int windows = 6, nx = p.decisionSize();
   const detail::CollisionWindows kept(p, windows, 0.0);
