@@ -769,8 +769,8 @@ TEST(Refine, CollisionWindowRowsAreTheWindowMinimaWithTheirGradients) {
   EXPECT_GT(checked, 0);
 }
 
-// The collision rows of a solve keep each sample's pair distances as bounds for the next
-// evaluation (DistanceAnchors). After evaluations at other iterates, a row within reach of the
+// The collision rows of a solve keep each sample's pair lower bounds for the next evaluation
+// (DistanceAnchors). After evaluations at other iterates, a row within reach of the
 // margin (3 x) is the same as a fresh evaluation's, bit for bit, value and gradient; a far row may
 // take another bound, negative and without a gradient as before. (That an anchor's bound is one,
 // which this rests on, is Collision.AnchorsBoundTheDistanceFromBelowAlongAMotion's check.)
@@ -785,7 +785,7 @@ TEST(Refine, CollisionRowsAfterOtherIteratesAreAFreshEvaluations) {
   const int rows = kept.size();
   std::vector<double> g(rows), J(static_cast<size_t>(rows) * nx), g_fresh(rows), J_fresh(static_cast<size_t>(rows) * nx);
   // From a motion that keeps the gripper away from the ball to one that passes it close by (the
-  // rows' test above), in 24 iterates: pairs come within reach that were beyond it.
+  // rows' test above), in 25 iterates: pairs come within reach that were beyond it.
   Eigen::VectorXd near = p.formulation.straightLineDecision(), away = near;
   for (int d = 0; d < near.size(); ++d) {
     near[d] += 0.05 * std::sin(1.3 * d + 0.4);

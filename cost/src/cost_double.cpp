@@ -249,8 +249,8 @@ Clearance minimumClearance(const PlanningProblem& p, const BezierTrajectory<doub
   // The least distance over the samples, the earliest sample of it and its least pair index there
   // (what one pass in order finds). A pair whose bound exceeds the least distance found so far
   // cannot be it, and is not computed: a first pass over every kStride-th sample finds a small
-  // distance to compare with, and the pass over every sample bounds each pair also by its bound or
-  // distance at an earlier sample less how far its shapes have moved since (DistanceAnchors):
+  // distance to compare with, and the pass over every sample bounds each pair also by its lower
+  // bound at the sample before less how far its shapes have moved since (DistanceAnchors):
   // between close samples, most pairs need no FCL query.
   constexpr size_t kStride = 32;
   size_t best_sample = 0;

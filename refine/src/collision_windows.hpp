@@ -21,12 +21,11 @@
 // A group whose samples all stay beyond kFarFactor * bound is far from binding: it is not polished,
 // its row is bound - (that bounding distance), negative, with a zero gradient (inactive in SLSQP's
 // QP), which keeps an evaluation's cost to the groups that matter. A pair's bound at a sample may
-// come from its distance at that sample in an evaluation before (DistanceAnchors, collision.hpp),
-// which moves only such a far row's negative value: every distance within reach is FCL's.
+// come from its lower bound at that sample in the evaluation before, less how far its shapes have
+// moved since (DistanceAnchors, collision.hpp), which moves only such a far row's negative value:
+// every distance within reach is FCL's.
 // The PlanningProblem is borrowed: it must outlive the CollisionWindows.
 #include "aerom/cost/sampled_minimum.hpp"
-
-#include <map>
 
 #include "window_rows.hpp"
 
@@ -37,22 +36,16 @@ class CollisionWindows final : public WindowRows {
   static constexpr int kSamplesPerWindow = 8;
   static constexpr double kFarFactor = 3.0;
 
-  CollisionWindows(const PlanningProblem& p, int windows, double tightening) : WindowRows(p, windows, tightening) {
-    if (!p.collision) return;
-    std::map<std::pair<int, int>, int> index;  // (body a, body b or -1 - obstacle) -> group
-    const auto& pairs = p.collision->pairs();
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const std::pair<int, int> key{pairs[k].body_a, pairs[k].obstacle ? -1 - pairs[k].shape_b : pairs[k].body_b};
-      const auto [it, added] = index.emplace(key, static_cast<int>(groups_.size()));
-      if (added) groups_.push_back({});
-      groups_[it->second].pairs.push_back(static_cast<int>(k));
-      groups_[it->second].obstacle = pairs[k].obstacle;
-      obstacles_ = obstacles_ || pairs[k].obstacle;
-    }
+  // The groups are the collision model's (CollisionModel::pairGroups): a pair of bodies, or a body
+  // and an obstacle, each with its pairs of shapes.
+  CollisionWindows(const PlanningProblem& p, int windows, double tightening)
+      : WindowRows(p, windows, tightening), groups_(p.collision ? &p.collision->pairGroups() : nullptr) {
+    if (groups_)
+      for (const Group& g : *groups_) obstacles_ = obstacles_ || g.body_b < 0;
   }
 
   // Rows: per group (in the order of their first pair), per window.
-  int size() const override { return windows_ * static_cast<int>(groups_.size()); }
+  int size() const override { return groups_ ? windows_ * static_cast<int>(groups_->size()) : 0; }
   std::vector<double> tolerances() const override {
     return std::vector<double>(size(), 0.5 * tightening_ * p_.collision_margin);
   }
@@ -60,10 +53,7 @@ class CollisionWindows final : public WindowRows {
   std::vector<double> certifiedRelaxations(const LimitCertificate&) const override { return relaxations(); }
 
  private:
-  struct Group {
-    std::vector<int> pairs;
-    bool obstacle = false;
-  };
+  using Group = CollisionModel::PairGroup;
 
   double bound() const { return p_.collision_margin * (1 + tightening_); }
 
@@ -86,6 +76,7 @@ class CollisionWindows final : public WindowRows {
   }
 
   void compute(const double* x, double* g, double* J) const override {
+    if (!groups_) return;  // no collision model: no rows
     const int nx = p_.decisionSize(), per = p_.formulation.pointsPerJoint(), n = p_.model().nq();
     const BezierTrajectory<double> traj(p_.formulation.controlPoints(x), p_.T);
     const int samples = windows_ * kSamplesPerWindow;
@@ -107,17 +98,19 @@ class CollisionWindows final : public WindowRows {
       return pose;
     };
     // Self pairs do not depend on the base pose: only obstacle groups integrate to their times.
-    const auto poseOf = [&](const Group& g, double t) { return g.obstacle ? poseAt(t) : p_.base_initial; };
+    const auto poseOf = [&](const Group& g, double t) { return g.body_b < 0 ? poseAt(t) : p_.base_initial; };
     CollisionData data(p_.model(), *p_.collision);
-    const int groups = static_cast<int>(groups_.size());
+    const std::vector<Group>& groups_of = *groups_;
+    const int groups = static_cast<int>(groups_of.size());
     std::vector<double> sampled(static_cast<size_t>(groups) * (samples + 1));  // group-major
-    // Each sample's pairs are bounded also by their distances at the same sample of the iterates
-    // before (DistanceAnchors; x moves little from one to the next): a pair that stays beyond the
-    // reach kFarFactor * bound needs no FCL query, and one within it is computed as before.
+    // Each sample's pairs are bounded also by their lower bounds at the same sample in the
+    // evaluation before (DistanceAnchors; x moves little from one iterate to the next): a pair that
+    // stays beyond the reach kFarFactor * bound needs no FCL query, and one within it is computed
+    // as before.
     anchors_.resize(samples + 1);
     for (int k = 0; k <= samples; ++k) {
       distancesAt(traj, times[k], poses[k], data, nullptr, &anchors_[k]);
-      for (int gi = 0; gi < groups; ++gi) sampled[static_cast<size_t>(gi) * (samples + 1) + k] = groupDistance(groups_[gi], data);
+      for (int gi = 0; gi < groups; ++gi) sampled[static_cast<size_t>(gi) * (samples + 1) + k] = groupDistance(groups_of[gi], data);
     }
     struct Minimum {
       int row, pair;
@@ -145,9 +138,9 @@ class CollisionWindows final : public WindowRows {
         polishSampledMinima(
             times.data(), d, k0, k1, 60,
             [&](double t) {
-              distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+              distancesAt(traj, t, poseOf(groups_of[gi], t), data, &groups_of[gi]);
               int pair = -1;
-              const double value = groupDistance(groups_[gi], data, &pair);
+              const double value = groupDistance(groups_of[gi], data, &pair);
               probes.push_back({t, value, pair, pair >= 0 && data.pairs[pair].bound_only});
               return value;
             },
@@ -159,9 +152,9 @@ class CollisionWindows final : public WindowRows {
               if (probe != probes.rend()) {
                 at = *probe;
               } else {
-                distancesAt(traj, t, poseOf(groups_[gi], t), data, &groups_[gi]);
+                distancesAt(traj, t, poseOf(groups_of[gi], t), data, &groups_of[gi]);
                 at.pair = -1;
-                at.value = groupDistance(groups_[gi], data, &at.pair);
+                at.value = groupDistance(groups_of[gi], data, &at.pair);
                 at.bound_only = at.pair >= 0 && data.pairs[at.pair].bound_only;
               }
               const int pair = at.pair;
@@ -215,7 +208,7 @@ class CollisionWindows final : public WindowRows {
     }
   }
 
-  std::vector<Group> groups_;
+  const std::vector<Group>* groups_;  // the collision model's; null without one
   bool obstacles_ = false;
   mutable std::vector<DistanceAnchors> anchors_;  // per sample, from the evaluations before
 };

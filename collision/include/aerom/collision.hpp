@@ -109,9 +109,10 @@ class CollisionModel {
   // Internal: FCL geometries and bounding radii, one per shape then one per obstacle.
   struct Geometry;
   const std::vector<std::shared_ptr<const Geometry>>& geometries() const { return geometries_; }
-  // Internal: the pairs of each two bodies (or a body and an obstacle), with a sphere about all of
-  // the shapes of each side (center in the body's frame, or the inertial one for an obstacle),
-  // which culls them together (Culling).
+  // The pairs of each two bodies (or a body and an obstacle), in the order of their first pair,
+  // with a sphere about all of the shapes of each side (center in the body's frame, or the
+  // inertial one for an obstacle), which culls them together (Culling); the refine's collision
+  // rows are one per group and window.
   struct PairGroup {
     int body_a = 0;
     int body_b = 0;  // -1: an obstacle

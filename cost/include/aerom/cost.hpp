@@ -202,8 +202,8 @@ double torqueLimitExcess(const std::vector<TorquePeak>& peaks, const JointLimits
 /// (collision.hpp), which still decides every comparison with a margin <= exact_below. Pairs
 /// whose bound exceeds the smallest exact distance found so far are not computed (they cannot be
 /// the minimum): a first pass over every 32nd time finds a small one, and the pass over every
-/// time bounds each pair also by its distance at the last time it was computed less how far its
-/// shapes have moved since (DistanceAnchors, collision.hpp). Where the minimum is below
+/// time bounds each pair also by its lower bound at the time before less how far its shapes have
+/// moved since (DistanceAnchors, collision.hpp). Where the minimum is below
 /// exact_below it is the least FCL distance over the times and pairs, at the earliest time and the
 /// least pair index there. Without a collision model: distance +inf, pair -1.
 struct Clearance {
