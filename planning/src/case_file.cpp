@@ -438,24 +438,14 @@ class CaseParser {
   // joint without a limit.
   Eigen::VectorXd readTorqueLimits(Fields& lim) {
     if (lim.isText("torque_max_Nm")) return urdfRatings(lim, "torque_max_Nm", "effort");
-    const YAML::Node v = lim.node("torque_max_Nm");
-    if (v.IsScalar()) {
+    if (lim.node("torque_max_Nm").IsScalar()) {
       const double t = lim.number("torque_max_Nm");
       if (!(t > 0)) lim.fail("torque_max_Nm", "must be > 0");
       return Eigen::VectorXd::Constant(n_, t);
     }
-    if (!v.IsSequence() || static_cast<int>(v.size()) != n_)
-      lim.fail("torque_max_Nm", "expected a number or a list of " + std::to_string(n_) + " numbers or nulls");
-    Eigen::VectorXd t(n_);
-    for (int i = 0; i < n_; ++i) {
-      const std::string item = "item " + std::to_string(i) + ": ";
-      if (v[i].IsNull()) {
-        t[i] = std::numeric_limits<double>::infinity();
-        continue;
-      }
-      if (!v[i].IsScalar() || !YAML::convert<double>::decode(v[i], t[i])) lim.fail("torque_max_Nm", item + "expected a number or null");
-      if (!std::isfinite(t[i]) || !(t[i] > 0)) lim.fail("torque_max_Nm", item + "must be a finite number > 0 (null: no limit)");
-    }
+    const Eigen::VectorXd t = lim.vectorOrNulls("torque_max_Nm", n_, std::numeric_limits<double>::infinity());
+    for (int i = 0; i < n_; ++i)
+      if (!(t[i] > 0)) lim.fail("torque_max_Nm", "item " + std::to_string(i) + ": must be > 0 (null: no limit)");
     return t;
   }
 
