@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One command for the tests: set-up, build, run every test (ctest); then the same tests in the
-# ASan + UBSan build (scripts/test-sanitizers.sh; AEROM_SANITIZERS=0 skips it), then the fuzzers
-# in that build for AEROM_FUZZ_SECONDS each (default 60; 0 skips them; scripts/fuzz.sh).
+# ASan + UBSan build (scripts/test-sanitizers.sh; AEROM_SANITIZERS=0 skips it), the parallel plans
+# under ThreadSanitizer (scripts/test-threads.sh; AEROM_THREADS_CHECK=0 skips it), then the fuzzers
+# in the ASan build for AEROM_FUZZ_SECONDS each (default 60; 0 skips them; scripts/fuzz.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
@@ -14,6 +15,9 @@ build="${AEROM_BUILD_DIR:-$root/build}"
 (cd "$build" && MALLOC_PERTURB_=165 ctest --output-on-failure -j "${AEROM_JOBS:-$(nproc)}")
 if [ "${AEROM_SANITIZERS:-1}" != "0" ]; then
   "$root/scripts/test-sanitizers.sh"
+fi
+if [ "${AEROM_THREADS_CHECK:-1}" != "0" ]; then
+  "$root/scripts/test-threads.sh"
 fi
 fuzz_seconds="${AEROM_FUZZ_SECONDS:-60}"
 if [ "$fuzz_seconds" != "0" ]; then
