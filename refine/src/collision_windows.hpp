@@ -128,41 +128,36 @@ class CollisionWindows final : public WindowRows {
         if (sampled_min > kFarFactor * bound()) continue;  // far from binding: no gradient
         double best = HUGE_VAL, best_t = 0;
         int best_pair = -1;
-        // Brent's probes, so that the minimum it returns (one of them) is not computed again.
+        // The group's distance at t and its pair. Brent's probes are kept, so that the minimum it
+        // returns (one of them) is not computed again.
         struct Probe {
           double t, value;
           int pair;
           bool bound_only;
         };
+        const auto probeAt = [&](double t) {
+          distancesAt(traj, t, poseOf(groups_of[gi], t), data, &groups_of[gi]);
+          Probe at{t, 0.0, -1, false};
+          at.value = groupDistance(groups_of[gi], data, &at.pair);
+          at.bound_only = at.pair >= 0 && data.pairs[at.pair].bound_only;
+          return at;
+        };
         std::vector<Probe> probes;
         polishSampledMinima(
             times.data(), d, k0, k1, 60,
             [&](double t) {
-              distancesAt(traj, t, poseOf(groups_of[gi], t), data, &groups_of[gi]);
-              int pair = -1;
-              const double value = groupDistance(groups_of[gi], data, &pair);
-              probes.push_back({t, value, pair, pair >= 0 && data.pairs[pair].bound_only});
-              return value;
+              probes.push_back(probeAt(t));
+              return probes.back().value;
             },
             [&](int k) { return d[k] <= kFarFactor * bound(); },
             [&](double t, double) {
               // The pair at t, and its exact distance (a bound-only pair cannot hold the row).
               const auto probe = std::find_if(probes.rbegin(), probes.rend(), [&](const Probe& p) { return p.t == t; });
-              Probe at;
-              if (probe != probes.rend()) {
-                at = *probe;
-              } else {
-                distancesAt(traj, t, poseOf(groups_of[gi], t), data, &groups_of[gi]);
-                at.pair = -1;
-                at.value = groupDistance(groups_of[gi], data, &at.pair);
-                at.bound_only = at.pair >= 0 && data.pairs[at.pair].bound_only;
-              }
-              const int pair = at.pair;
-              const double value = at.value;
-              if (value < best && pair >= 0 && !at.bound_only) {
-                best = value;
+              const Probe at = probe != probes.rend() ? *probe : probeAt(t);
+              if (at.value < best && at.pair >= 0 && !at.bound_only) {
+                best = at.value;
                 best_t = t;
-                best_pair = pair;
+                best_pair = at.pair;
               }
             });
         if (best_pair < 0) continue;  // every minimum a bound only: the sampled row, no gradient
