@@ -710,14 +710,23 @@ class CaseParser {
                     std::to_string(at_start.size()) + " overlapping at the start, and no obstacles; "
                     "remove constraints.collision, or add obstacles");
     }
+    // At a fixed end the arm's shape at T is given, and with the base held (mode fixed) so is its
+    // place: an obstacle within the margin there is as certain as one at the start. A free base
+    // ends where the motion takes it, so its obstacle pairs at T are left to the plan.
     if (!free_end_) {
       CollisionData end(*robot_, kept);
       computeDistances(*robot_, kept, end, qf_, basePlacement(problem_->base_initial));
-      for (size_t k = 0; k < kept.pairs().size(); ++k)
-        if (!kept.pairs()[k].obstacle && end.pairs[k].distance < margin)
-          top_.fail("qf_deg", "the end puts " + kept.pairs()[k].name + " at " + metres(end.pairs[k].distance) +
-                                  ", within constraints.collision.margin_m (and not at the start: add the bodies to "
-                                  "constraints.collision.ignore if they may touch)");
+      const bool base_held = problem_->mode == BaseMode::Fixed;
+      for (size_t k = 0; k < kept.pairs().size(); ++k) {
+        const CollisionPair& pr = kept.pairs()[k];
+        if (end.pairs[k].distance >= margin || (pr.obstacle && !base_held)) continue;
+        top_.fail("qf_deg", "the end puts " + pr.name + " at " + metres(end.pairs[k].distance) +
+                                ", within constraints.collision.margin_m" +
+                                (pr.obstacle ? std::string(", with the base held (mode fixed): lower the margin or "
+                                                           "move the obstacle")
+                                             : " (and not at the start: add the bodies to "
+                                               "constraints.collision.ignore if they may touch)"));
+      }
     }
     nlohmann::json pair_names = nlohmann::json::array();
     for (const auto& pr : kept.pairs()) pair_names.push_back(pr.name);
