@@ -841,6 +841,64 @@ TEST(Planning, WithEveryStartOverTheLimitsThePlanIsTheLeastOver) {
   EXPECT_GT(1 + rw.summary.refine->best.limit_excess_factor, tight[0].upper * 1.01);
 }
 
+TEST(Planning, TheBriefSaysWhetherACertificateExplainsAPlanOverItsLimitsOrMargin) {
+  // Over the limits by the least factor any motion needs, over limits no motion keeps, or over
+  // them with neither known: then it is the starts that failed, and the brief says what to try.
+  PlanSummary s;
+  s.case_name = "c";
+  s.refine.emplace();
+  s.refine->verdict = "limits not respected";
+  s.refine->best.limit_excess_factor = 0.5;
+  const std::string uncertified = "1.5 times their limits; no start kept them, and no check of the case says that "
+                                  "no motion can: more starts (refine.random_starts) may find one that does";
+  EXPECT_NE(s.brief().find(uncertified), std::string::npos) << s.brief();
+  s.refine->certificate.unattainable = true;
+  EXPECT_NE(s.brief().find("1.5 times their limits, and no motion keeps them (certified: the case's warnings)"),
+            std::string::npos)
+      << s.brief();
+  s.refine->best.least_possible_excess = true;
+  EXPECT_NE(s.brief().find("1.5 times their limits, and no motion is less over (certified)"), std::string::npos)
+      << s.brief();
+  EXPECT_EQ(s.brief().find("no start kept"), std::string::npos) << s.brief();
+  // A clearance below the margin is never certified (a start or held end within it is refused).
+  s.collision.emplace();
+  s.collision->margin_m = 0.02;
+  s.collision->minimum.distance_m = 0.01;
+  EXPECT_NE(s.brief().find("clearance 0.01 m (below the collision margin; no start kept it, and no check of the case "
+                           "says that no motion can: more starts (refine.random_starts) may find one that does)"),
+            std::string::npos)
+      << s.brief();
+  s.collision->minimum.distance_m = 0.02;
+  EXPECT_NE(s.brief().find("clearance 0.02 m, "), std::string::npos) << s.brief();
+  s.refine.reset();  // no refine: nothing was started
+  s.collision->minimum.distance_m = 0.01;
+  EXPECT_NE(s.brief().find("clearance 0.01 m (below the collision margin), "), std::string::npos) << s.brief();
+
+  // A plan that says so, and that the hint is honest for: its one start, cut to one evaluation,
+  // ends over the limits no certificate explains (the quintic straight line peaks at 1.875 x 20 /
+  // 3 = 12.5 deg/s against 10), and the refine left to converge keeps them.
+  const std::string text = R"(robot: robots/zhao2022_aerom.urdf
+mode: free
+q0_deg: [0, 0, 0, 0, 0, 0]
+qf_deg: [20, 0, 0, 0, 0, 0]
+T_s: 3
+limits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 100}
+trajectory: {formulation: general, degree: 12}
+search: {iterations: 1, threads: 2}
+)";
+  const PlanReport cut = planCase(parsePlanningCase(
+      text + "refine: {candidates: 0, late_starts: 0, random_starts: 0, max_evaluations: 1, accuracy_check: false}\n",
+      "one-joint-fast.yaml", test::sourcePath("examples")));
+  ASSERT_TRUE(cut.summary.refine);
+  EXPECT_EQ(cut.summary.refine->verdict, "limits not respected");
+  EXPECT_FALSE(cut.summary.refine->certificate.unattainable);
+  EXPECT_NE(cut.summary.brief().find(uncertified.substr(uncertified.find(';'))), std::string::npos)
+      << cut.summary.brief();
+  const PlanReport whole = planCase(parsePlanningCase(text, "one-joint-fast.yaml", test::sourcePath("examples")));
+  ASSERT_TRUE(whole.summary.refine);
+  EXPECT_EQ(whole.summary.refine->verdict, "within the limits");
+}
+
 TEST(Planning, ALimitNoMotionCanRespectEndsTheRoundsAfterTheFirstSolve) {
   // hex3 under a hovering UAV (fixed base, gravity) with 0.2 N m torque limits: joint 2 needs
   // 0.39 N m at rest at q0, where every motion starts at rest. The re-solve rounds, which exist to

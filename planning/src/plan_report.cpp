@@ -258,6 +258,15 @@ nlohmann::json PlanSummary::toJson() const {
   return out;
 }
 
+namespace {
+// A plan over its limits or its margin that no certificate explains: no start found a motion that
+// keeps `what`, which is not to say that none exists.
+std::string noStartKept(const char* what) {
+  return std::string("; no start kept ") + what +
+         ", and no check of the case says that no motion can: more starts (refine.random_starts) may find one that does";
+}
+}  // namespace
+
 std::string PlanSummary::brief() const {
   char head[160];
   std::snprintf(head, sizeof head, ": Gamma = %.6g, search %d iterations (", cost.total, search.iterations);
@@ -268,18 +277,24 @@ std::string PlanSummary::brief() const {
                     (limits.respected ? "respected" : "VIOLATED");
   if (refine) out += ", " + refine->verdict + " (winner: " + refine->winner + ")";
   if (refine && refine->best.limit_excess_factor > 0) {
-    // How far over: the factor the actuator limits would have to be raised by (docs/refine.md).
-    char over[160];
-    std::snprintf(over, sizeof over, ", its velocity, acceleration or torque peaks up to %.4g times their limits%s",
-                  1 + refine->best.limit_excess_factor,
-                  refine->best.least_possible_excess ? ", and no motion is less over (certified)" : "");
-    out += over;
+    // How far over: the factor the actuator limits would have to be raised by (docs/refine.md),
+    // and whether that is the least any motion needs, no motion keeps them, or neither is known:
+    // then the starts are what failed, and more of them may not (docs/refine.md, "Multi-start").
+    const char* why = refine->best.least_possible_excess ? ", and no motion is less over (certified)"
+                      : refine->certificate.unattainable ? ", and no motion keeps them (certified: the case's warnings)"
+                                                         : nullptr;
+    char over[96];
+    std::snprintf(over, sizeof over, ", its velocity, acceleration or torque peaks up to %.4g times their limits",
+                  1 + refine->best.limit_excess_factor);
+    out += over + (why ? std::string(why) : noStartKept("them"));
   }
   if (collision) {
+    // Below the margin is never certified: a case whose start or (held) end breaks it is refused.
     char clearance[96];
-    std::snprintf(clearance, sizeof clearance, ", clearance %.4g m%s", collision->minimum.distance_m,
-                  collision->minimum.distance_m >= collision->margin_m ? "" : " (below the collision margin)");
+    std::snprintf(clearance, sizeof clearance, ", clearance %.4g m", collision->minimum.distance_m);
     out += clearance;
+    if (collision->minimum.distance_m < collision->margin_m)
+      out += std::string(" (below the collision margin") + (refine ? noStartKept("it") : "") + ")";
   }
   if (end_effector) {
     // "0.59 m / 1.2 deg", or "0.59 m" for a target given as a position.
