@@ -516,6 +516,52 @@ refine: {candidates: 0, late_starts: 0, random_starts: 0}
   EXPECT_EQ(a.steps, c.refine_problem.integrator.steps);
 }
 
+TEST(Planning, AStartAtTheObjectivesLowerBoundEndsTheBatchUnsolved) {
+  // A still plan (q^f = q0, no target) with the default starts: the straight line keeps the base
+  // still, within every limit, at Gamma within the accuracy check's floor of 0, which no motion
+  // goes below. It is the optimum, and no start is solved, that one included: before, SLSQP's
+  // steps off the paper norm's kink crawled to the evaluation cap (both starts of case2-general's
+  // set-up with q^f = q0: 1000 evaluations each, 0.6 s).
+  const std::string still = R"(q0_deg: [10, 20, -30]
+qf_deg: [10, 20, -30]
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
+)";
+  const auto [c, r] = planHex3(still);
+  ASSERT_TRUE(r.summary.refine);
+  const RefineReport& refine = *r.summary.refine;
+  EXPECT_EQ(refine.verdict, "within the limits");
+  EXPECT_EQ(refine.winner, "straight line");
+  EXPECT_EQ(refine.best.status, "AT_LOWER_BOUND");
+  EXPECT_TRUE(refine.accuracy.passed);
+  EXPECT_LT(refine.accuracy.objective_reference, 1e-10);
+  int not_solved = 0;
+  for (const RefinedCandidate& k : refine.candidates) {
+    if (k.status == "UNREFINED" || k.label == "straight line") continue;
+    EXPECT_EQ(k.status, "NOT_SOLVED (straight line is at the lower bound)") << k.label;
+    EXPECT_FALSE(k.refined) << k.label;
+    EXPECT_EQ(k.evaluations, 0) << k.label;
+    ++not_solved;
+  }
+  EXPECT_GE(not_solved, 2);  // the search's start, the late and the random ones
+  // Where no start is there, every start is solved as before: a motion of 1 deg (Gamma far above
+  // the floor), and the smooth norm, whose least value is eps, not 0.
+  for (const std::string& fields :
+       {std::string(R"(q0_deg: [10, 20, -30]
+qf_deg: [11, 20, -30]
+limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
+)"),
+        still + "cost: {norm: smooth}\n"}) {
+    const auto [cm, rm] = planHex3(fields);
+    ASSERT_TRUE(rm.summary.refine);
+    for (const RefinedCandidate& k : rm.summary.refine->candidates) {
+      if (k.status == "UNREFINED") continue;
+      EXPECT_TRUE(k.refined) << k.label;
+      EXPECT_GT(k.evaluations, 0) << k.label << ": " << k.status;
+      EXPECT_EQ(k.status.find("LOWER_BOUND"), std::string::npos) << k.label << ": " << k.status;
+    }
+  }
+}
+
 TEST(Planning, AStartOnAPositionLimitIsRefinedWithinIt) {
   // q0 on joint 2's upper position limit: the refine's bound, tightened by limit_tightening, lay
   // past q0, where every x pins the curve, so no start could meet the first window's row: here

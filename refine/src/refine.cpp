@@ -1356,11 +1356,39 @@ struct Batch {
   }
 };
 
+// Whether x keeps every limit and path row, meets the equalities, and has an objective within
+// objectiveFloor of 0, below which no motion goes (Gamma's norms are >= 0, and so is the peak
+// attitude; the smooth norm's floor is eps, not 0): a global minimum to the accuracy the check
+// compares. The objective first: it is one plain evaluation, and almost every start is far above.
+bool atLowerBound(const PlanningProblem& p, const RefineOptions& o, const LimitCertificates& certificates,
+                  const Eigen::VectorXd& x) {
+  if (!peakObjective(o) && p.norm == NormKind::Smooth) return false;
+  if (!(refineObjective(p, o, x) <= objectiveFloor(p, o))) return false;
+  RefinedCandidate k;
+  k.x = x;
+  measureRefineTerms(p, o, certificates, k);
+  return k.feasible;
+}
+
 Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness, const RefineOptions& o,
                   const LimitCertificates& certificates, const SearchBounds& box, const std::vector<Start>& starts,
                   int first_index, int total, const std::vector<RefinedCandidate>& unrefined) {
   const int count = static_cast<int>(starts.size());
   std::vector<RefinedCandidate> refined(count);
+  const auto clamped = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd out = x;
+    for (int d = 0; d < out.size(); ++d) out[d] = std::clamp(out[d], box.lower[d], box.upper[d]);
+    return out;
+  };
+  // A start at the objective's lower bound (atLowerBound) is the batch's optimum: no start can
+  // end below it by more than the accuracy check tells apart, so none is solved, that one
+  // included. A plan that keeps the base still (q^f = q0, no target) has one, the straight line,
+  // and SLSQP's steps off the paper norm's kink at 0 crawled: both starts of case2-general's
+  // set-up with q^f = q0 ran into the 1000-evaluation cap, at Gamma 4e-15 and 2e-10, in 0.6 s.
+  int at_bound = -1;
+  if (!fixedByEndPoint(problem))
+    for (int i = 0; i < count && at_bound < 0; ++i)
+      if (atLowerBound(problem, o, certificates, clamped(starts[i].x))) at_bound = i;
   // The winner: the least key, the first of equals, over the refined starts, then the unrefined.
   const auto candidateAt = [&](int k) -> const RefinedCandidate& { return k < count ? refined[k] : unrefined[k - count]; };
   const auto winnerIndex = [&] {
@@ -1398,9 +1426,11 @@ Batch refineBatch(const PlanningProblem& problem, const FitnessSettings& fitness
         RefinedCandidate c;
         c.label = starts[i].label;
         c.start = c.x = starts[i].x;
-        c.refined = true;
-        for (int d = 0; d < c.x.size(); ++d) c.x[d] = std::clamp(c.x[d], box.lower[d], box.upper[d]);
-        if (fixedByEndPoint(problem))
+        c.x = clamped(c.x);
+        c.refined = at_bound < 0 || i == at_bound;
+        if (at_bound >= 0)
+          c.status = i == at_bound ? "AT_LOWER_BOUND" : "NOT_SOLVED (" + starts[at_bound].label + " is at the lower bound)";
+        else if (fixedByEndPoint(problem))
           projectOntoConstraints(problem, o, box, c);
         else
           refineGeneral(problem, o, certificates, box, first_index + i, total, c);
