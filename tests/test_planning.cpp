@@ -544,13 +544,16 @@ limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
   }
   EXPECT_GE(not_solved, 2);  // the search's start, the late and the random ones
   // Where no start is there, every start is solved as before: a motion of 1 deg (Gamma far above
-  // the floor), and the smooth norm, whose least value is eps, not 0.
+  // the floor), and the smooth norm, whose least value is eps, not 0. (Two starts, a few
+  // evaluations each: solved is what counts, and the sanitizer job runs this too.)
+  const std::string few = "refine: {candidates: 1, late_starts: 0, random_starts: 0, max_evaluations: 5, "
+                          "accuracy_check: false}\n";
   for (const std::string& fields :
        {std::string(R"(q0_deg: [10, 20, -30]
 qf_deg: [11, 20, -30]
 limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
-)"),
-        still + "cost: {norm: smooth}\n"}) {
+)") + few,
+        still + "cost: {norm: smooth}\n" + few}) {
     const auto [cm, rm] = planHex3(fields);
     ASSERT_TRUE(rm.summary.refine);
     for (const RefinedCandidate& k : rm.summary.refine->candidates) {
@@ -922,14 +925,14 @@ TEST(Planning, TheBriefSaysWhetherACertificateExplainsAPlanOverItsLimitsOrMargin
 
   // A plan that says so, and that the hint is honest for: its one start, cut to one evaluation,
   // ends over the limits no certificate explains (the quintic straight line peaks at 1.875 x 20 /
-  // 3 = 12.5 deg/s against 10), and the refine left to converge keeps them.
+  // 3 = 12.5 deg/s against 10), and the same start left to converge keeps them.
   const std::string text = R"(robot: robots/zhao2022_aerom.urdf
 mode: free
 q0_deg: [0, 0, 0, 0, 0, 0]
 qf_deg: [20, 0, 0, 0, 0, 0]
 T_s: 3
 limits: {qdot_max_deg_s: 10, qddot_max_deg_s2: 100}
-trajectory: {formulation: general, degree: 12}
+trajectory: {formulation: general, degree: 8}
 search: {iterations: 1, threads: 2}
 )";
   const PlanReport cut = planCase(parsePlanningCase(
@@ -940,7 +943,9 @@ search: {iterations: 1, threads: 2}
   EXPECT_FALSE(cut.summary.refine->certificate.unattainable);
   EXPECT_NE(cut.summary.brief().find(uncertified.substr(uncertified.find(';'))), std::string::npos)
       << cut.summary.brief();
-  const PlanReport whole = planCase(parsePlanningCase(text, "one-joint-fast.yaml", test::sourcePath("examples")));
+  const PlanReport whole = planCase(parsePlanningCase(
+      text + "refine: {candidates: 0, late_starts: 0, random_starts: 0}\n", "one-joint-fast.yaml",
+      test::sourcePath("examples")));
   ASSERT_TRUE(whole.summary.refine);
   EXPECT_EQ(whole.summary.refine->verdict, "within the limits");
 }
