@@ -411,7 +411,10 @@ TEST(Planning, APoseTargetForAFrameMidArmIsReached) {
                            "end_effector: {frame: camera, constrain: pose, naive_baseline: false, target: " +
                            target +
                            "}\nlimits: {q_deg: robot, qdot_max_deg_s: robot, qddot_max_deg_s2: 40}\n"
-                           "trajectory: {formulation: general, degree: 8}\nsearch: {threads: 2}\n";
+                           "trajectory: {formulation: general, degree: 8}\nsearch: {threads: 2}\n"
+                           // The straight line alone (it starts on the target's path): the other
+                           // starts made this plan 1.4 s, and 102 s under the sanitizers.
+                           "refine: {candidates: 0, late_starts: 0, random_starts: 0}\n";
   const PlanningCase c = parsePlanningCase(text, "camera.yaml", "/");
   EXPECT_EQ(c.robot->endEffectorBody(), 3);
   const PlanReport r = planCase(c);
