@@ -547,7 +547,8 @@ limits: {q_deg: robot, qdot_max_deg_s: 60, qddot_max_deg_s2: 60}
   }
   EXPECT_GE(not_solved, 2);  // the search's start, the late and the random ones
   // Where no start is there, every start is solved as before: a motion of 1 deg (Gamma far above
-  // the floor), and the smooth norm, whose least value is eps, not 0. (Two starts, a few
+  // the floor), and the smooth norm, whose still motion has Gamma = T eps (gamma_1 + gamma_2) =
+  // 1e-5 against the floor's 1.1e-7: not at the bound, though no motion is lower. (Two starts, a few
   // evaluations each: solved is what counts, and the sanitizer job runs this too.)
   const std::string few = "refine: {candidates: 1, late_starts: 0, random_starts: 0, max_evaluations: 5, "
                           "accuracy_check: false}\n";

@@ -279,7 +279,7 @@ std::string PlanSummary::brief() const {
   if (refine && refine->best.limit_excess_factor > 0) {
     // How far over: the factor the actuator limits would have to be raised by (docs/refine.md),
     // and whether that is the least any motion needs, no motion keeps them, or neither is known:
-    // then the starts are what failed, and more of them may not (docs/refine.md, "Multi-start").
+    // then it is the starts that did not find a motion within them (docs/refine.md, "Multi-start").
     const char* why = refine->best.least_possible_excess ? ", and no motion is less over (certified)"
                       : refine->certificate.unattainable ? ", and no motion keeps them (certified: the case's warnings)"
                                                          : nullptr;

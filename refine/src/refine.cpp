@@ -1357,12 +1357,11 @@ struct Batch {
 };
 
 // Whether x keeps every limit and path row, meets the equalities, and has an objective within
-// objectiveFloor of 0, below which no motion goes (Gamma's norms are >= 0, and so is the peak
-// attitude; the smooth norm's floor is eps, not 0): a global minimum to the accuracy the check
-// compares. The objective first: it is one plain evaluation, and almost every start is far above.
+// objectiveFloor of 0. Every objective is >= 0 (Gamma's norms, the peak attitude), so no motion is
+// lower by more than the floor: a global minimum to the accuracy the check compares. The objective
+// first: it is one plain evaluation, and almost every start is far above.
 bool atLowerBound(const PlanningProblem& p, const RefineOptions& o, const LimitCertificates& certificates,
                   const Eigen::VectorXd& x) {
-  if (!peakObjective(o) && p.norm == NormKind::Smooth) return false;
   if (!(refineObjective(p, o, x) <= objectiveFloor(p, o))) return false;
   RefinedCandidate k;
   k.x = x;
