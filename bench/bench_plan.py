@@ -16,6 +16,7 @@ of the winner and of all starts, converged (every refined start ended on NLopt's
 at max_evaluations or stopped as cycling), the objective (Gamma by the reference integration, CVODE
 rtol 1e-12; the peak attitude for peak_attitude cases) and the verdict.
 Usage: bench/bench_plan.py [--only chains|degrees|threads|examples|others] [--joints 3 6 12] [--starts]
+       [--variables control_points|smooth]   (refine.variables of every general-formulation case)
 (--starts: after each row, every refined start's evaluations, wall time and NLopt status; the
 winner's time excludes the accuracy check's continuation, which runs after its start, alongside
 the starts still running or after them: docs/refine.md)
@@ -27,6 +28,8 @@ import os
 import sys
 import tempfile
 import time
+
+import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.environ.get("AEROM_PYTHON_DIR", os.path.join(ROOT, "build", "python")))
@@ -75,17 +78,34 @@ def header(title):
     print("|---|---|---|---|---|---|---|---|---|")
 
 
+# --variables: refine.variables for every general-formulation case (None: each case's own).
+VARIABLES = None
+
+
+def parse(text, name, base_dir, **overrides):
+    if VARIABLES is not None:
+        doc = yaml.safe_load(text)
+        if (doc.get("trajectory") or {}).get("formulation") == "general":
+            doc.setdefault("refine", {})["variables"] = VARIABLES
+            text = yaml.safe_dump(doc, sort_keys=False)
+    return aerom.parse_case(text, name, base_dir, **overrides)
+
+
+def load(path, **overrides):
+    return parse(open(path).read(), os.path.basename(path), os.path.dirname(path), **overrides)
+
+
 def chain_case(n, degree=12, threads=2, tmp=None):
     urdf = os.path.join(tmp, f"chain{n}.urdf")
     if not os.path.exists(urdf):
         with open(urdf, "w") as f:
             f.write(chain_robot.chain_urdf(n))
-    return aerom.parse_case(chain_robot.chain_case(n, urdf, degree, threads), f"chain{n}.yaml", tmp)
+    return parse(chain_robot.chain_case(n, urdf, degree, threads), f"chain{n}.yaml", tmp)
 
 
 def with_degree(path, degree):
     text = open(path).read().replace("degree: 12", f"degree: {degree}")
-    return aerom.parse_case(text, os.path.basename(path), os.path.dirname(path))
+    return parse(text, os.path.basename(path), os.path.dirname(path))
 
 
 def main():
@@ -94,9 +114,13 @@ def main():
     ap.add_argument("--joints", type=int, nargs="+", default=[3, 6, 12, 24, 48])
     ap.add_argument("--degrees", type=int, nargs="+", default=[8, 10, 12, 16, 20, 24])
     ap.add_argument("--starts", action="store_true", help="print every refined start after its row")
+    ap.add_argument("--variables", choices=["control_points", "smooth"],
+                    help="refine.variables for every general-formulation case (default: each case's own)")
     args = ap.parse_args()
+    global VARIABLES
+    VARIABLES = args.variables
     only = set(args.only or ["chains", "degrees", "threads", "examples", "others"])
-    print(f"aerom module: {aerom.__file__}")
+    print(f"aerom module: {aerom.__file__}" + (f"; refine.variables: {VARIABLES}" if VARIABLES else ""))
     case2g = os.path.join(ROOT, "examples", "case2-general.yaml")
     with tempfile.TemporaryDirectory() as tmp:
         if "chains" in only:
@@ -110,19 +134,19 @@ def main():
         if "threads" in only:
             header("Threads")
             for t in (1, 2):
-                run(f"case2-general, {t} thread(s)", aerom.load_case(case2g, threads=t), args.starts)
+                run(f"case2-general, {t} thread(s)", load(case2g, threads=t), args.starts)
             for t in (1, 2):
                 run(f"chain n=12, {t} thread(s)", chain_case(12, threads=t, tmp=tmp), args.starts)
         if "examples" in only:
             header("Example cases (as shipped)")
             for name in sorted(os.listdir(os.path.join(ROOT, "examples"))):
                 if name.endswith(".yaml") and not name.startswith("_"):
-                    run(name[:-5], aerom.load_case(os.path.join(ROOT, "examples", name)), args.starts)
+                    run(name[:-5], load(os.path.join(ROOT, "examples", name)), args.starts)
         if "others" in only:
             header("A robot the planner was not tuned on (bench/quad7, as shipped)")
             quad7 = os.path.join(ROOT, "bench", "quad7")
             for name in ("quad7-ee", "quad7-far"):  # quad7-torque takes 35 s: its own command
-                run(name, aerom.load_case(os.path.join(quad7, name + ".yaml")), args.starts)
+                run(name, load(os.path.join(quad7, name + ".yaml")), args.starts)
 
 
 if __name__ == "__main__":

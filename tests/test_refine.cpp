@@ -10,11 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 #include "aerom/refine.hpp"
 #include "aerom/refine/limit_scale.hpp"
 #include "../refine/src/limit_windows.hpp"
 #include "../refine/src/collision_windows.hpp"
 #include "../refine/src/cycle_watch.hpp"
+#include "../refine/src/smooth_variables.hpp"
 #include "../refine/src/torque_windows.hpp"
 #include "test_support.hpp"
 
@@ -556,6 +559,97 @@ TEST(Refine, UnreachableTargetIsReportedWithTheClosestApproach) {
   // The closest approach is no worse than the straight line's error.
   const Eigen::VectorXd line = p.formulation.straightLineDecision();
   EXPECT_LE(r.best.constraint_norm, refineConstraints(p, o, line).norm());
+}
+
+// Gauss-Legendre nodes and weights on [0, 1] (Golub-Welsch), exact for polynomials of degree
+// < 2 count: an integration of the acceleration norm independent of SmoothVariables' closed form.
+void gaussLegendre01(int count, std::vector<double>& u, std::vector<double>& w) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(count, count);
+  for (int k = 1; k < count; ++k) J(k - 1, k) = J(k, k - 1) = k / std::sqrt(4.0 * k * k - 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(J);
+  u.resize(count);
+  w.resize(count);
+  for (int k = 0; k < count; ++k) {
+    u[k] = 0.5 * (es.eigenvalues()[k] + 1);
+    w[k] = es.eigenvectors()(0, k) * es.eigenvectors()(0, k);  // 2 v0^2 on [-1, 1], halved
+  }
+}
+
+TEST(Refine, SmoothVariablesAreOrthonormalInTheAccelerationNorm) {
+  // x = T z with T^T G T = c^2 I, G the acceleration norm of a joint's decision slots
+  // (int_0^1 (d^2 dq / du^2)^2 du = x^T G x) and det T = 1; checked against a Gauss-Legendre
+  // integration of the formulation's own second-derivative weights, on every degree from the
+  // least to the most and with a given and a free end.
+  std::vector<double> nodes, weights;
+  gaussLegendre01(30, nodes, weights);  // exact to degree 59 >= 2 (24 - 2)
+  const Eigen::VectorXd q0 = Eigen::Vector2d(0.1, -0.3), qf = Eigen::Vector2d(0.7, 0.2);
+  std::mt19937 rng(3);
+  for (int m = 6; m <= kMaxBezierDegree; ++m)
+    for (const bool free_end : {false, true}) {
+      const BezierFormulation f = BezierFormulation::general(q0, qf, m, free_end);
+      const detail::SmoothVariables sv(f);
+      const int per = f.pointsPerJoint(), nx = f.decisionSize();
+      const std::string at = "degree " + std::to_string(m) + (free_end ? ", free end" : "");
+      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(per, per);
+      std::vector<double> b(per);
+      for (size_t k = 0; k < nodes.size(); ++k) {
+        f.basisWeights(1.0, 2, nodes[k], b.data());
+        const Eigen::Map<const Eigen::VectorXd> v(b.data(), per);
+        G += weights[k] * v * v.transpose();
+      }
+      // Sums of O(m) products of weights up to max|G|: rounding, 1e-13 of the largest entry.
+      EXPECT_LE((sv.gram() - G).cwiseAbs().maxCoeff(), 1e-13 * G.cwiseAbs().maxCoeff()) << at;
+      const Eigen::MatrixXd& T = sv.basis();
+      const double c2 = sv.scale() * sv.scale();
+      // T^T G T = c^2 I to the rounding of T = c L^-T, which grows with cond(G).
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(G);
+      const double cond = svd.singularValues()(0) / svd.singularValues()(per - 1);
+      EXPECT_LE((T.transpose() * sv.gram() * T / c2 - Eigen::MatrixXd::Identity(per, per)).cwiseAbs().maxCoeff(),
+                64 * std::numeric_limits<double>::epsilon() * cond)
+          << at << ", cond(G) " << cond;
+      EXPECT_NEAR(T.determinant(), 1.0, 1e-12 * std::sqrt(cond)) << at;
+      // The maps invert each other, and rowsToZ is the derivative of x -> a . x through toX: its
+      // entry i is a . toX(e_i) (a linear map, so exactly its image of the unit vector).
+      const Eigen::VectorXd z = test::randomVector(rng, nx, -1, 1), a = test::randomVector(rng, nx, -1, 1);
+      const Eigen::VectorXd back = sv.toZ(sv.toX(z.data()).data());
+      EXPECT_LE((back - z).cwiseAbs().maxCoeff(), 64 * std::numeric_limits<double>::epsilon() * std::sqrt(cond)) << at;
+      Eigen::VectorXd row = a;
+      sv.rowsToZ(row.data(), 1, nx);
+      for (int i = 0; i < nx; ++i) {
+        const Eigen::VectorXd unit = Eigen::VectorXd::Unit(nx, i);
+        EXPECT_NEAR(row[i], a.dot(sv.toX(unit.data())), 1e-14 * a.cwiseAbs().sum() * T.cwiseAbs().maxCoeff()) << at;
+      }
+    }
+  const BezierFormulation paper = BezierFormulation::paper(q0, qf);
+  EXPECT_THROW(detail::SmoothVariables{paper}, std::invalid_argument);
+}
+
+TEST(Refine, SmoothVariablesEndAtTheSameMinimumAsTheControlPoints) {
+  // The same NLP in other variables: from the straight line, a solve within the limits (case 2's
+  // motion) and one with the base attitude as equalities (case 3's re-orientation) end at the same
+  // minimum either way, on their tolerances (ftol_rel 1e-12), and within the exact limits.
+  const RobotModel m = test::paperRobot();
+  for (const bool reorient : {false, true}) {
+    const PlanningProblem p = reorient ? case3General(m, 30, 20) : case2General(m);
+    RefineOptions o = fewStarts();
+    o.late_starts = o.random_starts = 0;
+    o.straight_line = false;
+    o.constrain_base_attitude = reorient;
+    o.accuracy_check = false;
+    const std::vector<Eigen::VectorXd> starts = {p.formulation.straightLineDecision()};
+    const RefineResult cp = refineCandidates(p, FitnessSettings{}, starts, o);
+    o.variables = RefineOptions::Variables::Smooth;
+    const RefineResult smooth = refineCandidates(p, FitnessSettings{}, starts, o);
+    for (const RefineResult* r : {&cp, &smooth}) {
+      EXPECT_TRUE(r->best.refined && r->best.feasible) << reorient << " " << r->best.status;
+      EXPECT_EQ(r->best.limit_violation, 0.0) << reorient;
+      EXPECT_EQ(r->best.status.find("MAXEVAL"), std::string::npos) << r->best.status;
+    }
+    // Each ends on SLSQP's tolerances (xtol_rel 1e-10, ftol_rel 1e-12): 6e-12 and 2e-13 apart
+    // relative, measured; xtol_rel is the bound asserted.
+    EXPECT_NEAR(smooth.best.objective, cp.best.objective, o.xtol_rel * cp.best.objective) << "reorient " << reorient;
+    EXPECT_NE(smooth.best.evaluations, cp.best.evaluations);  // another path to it
+  }
 }
 
 TEST(Refine, OneAndTwoThreadsGiveTheSameBits) {

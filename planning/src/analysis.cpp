@@ -117,7 +117,10 @@ RefineReport refineReport(const PlanningCase& c, const RefineResult& refine, con
   RefineReport out;
   out.solver = p.formulation.kind() == BezierFormulation::Kind::Paper
                    ? "Gauss-Newton projection onto dq = 0 (Ceres autodiff Jacobian)"
-                   : "NLopt SLSQP, exact gradients, exact limits (window maxima)";
+                   : std::string("NLopt SLSQP, exact gradients, exact limits (window maxima)") +
+                         (c.options.refine.variables == RefineOptions::Variables::Smooth
+                              ? ", smooth variables (unit acceleration energy)"
+                              : "");
   out.objective = objectiveName(c.options.refine.objective);
   out.equality_constraints = refine.equality_constraints;
   out.verdict = refine.verdict;

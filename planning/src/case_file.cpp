@@ -966,6 +966,10 @@ class CaseParser {
     Fields f = top_.optionalSub("refine");
     r.enabled = f.boolean("enabled", r.enabled);
     r.objective = objectiveFromName(f.choice("objective", objectiveName(r.objective), {"cost", "peak_attitude"}));
+    r.variables = variablesFromName(f.choice("variables", variablesName(r.variables), {"control_points", "smooth"}));
+    if (r.variables == RefineOptions::Variables::Smooth && problem_->formulation.kind() != BezierFormulation::Kind::General)
+      throw InputError(path_ + ": refine.variables: smooth needs the general formulation (trajectory.formulation: "
+                       "general); the paper formulation's one control point per joint is its variable");
     r.candidates = static_cast<int>(f.integer("candidates", r.candidates));
     r.straight_line = f.boolean("straight_line", r.straight_line);
     r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
@@ -995,7 +999,8 @@ class CaseParser {
     std::string why;
     if (!r.IsValid(&why)) throw InputError(path_ + ": " + why);
     checkRefineWorkCap(f, r);
-    echo_["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)}, {"candidates", r.candidates},
+    echo_["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)},
+                       {"variables", variablesName(r.variables)}, {"candidates", r.candidates},
                        {"straight_line", r.straight_line}, {"late_starts", r.late_starts},
                        {"random_starts", r.random_starts}, {"random_start_scale_deg", r.random_start_scale * kDegPerRad},
                        {"reach_starts", r.reach_starts}, {"reach_start_scale_deg", r.reach_start_scale * kDegPerRad},

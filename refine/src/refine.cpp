@@ -6,6 +6,7 @@
 #include "collision_windows.hpp"
 #include "torque_windows.hpp"
 #include "cycle_watch.hpp"
+#include "smooth_variables.hpp"
 
 #include <ceres/ceres.h>
 #include <nlopt.h>
@@ -201,7 +202,10 @@ class NlpSolver {
             const std::atomic<bool>* cancel = nullptr)
       : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(refineConstraintCount(p, o)),
         nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
-        candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {}
+        candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {
+    if (o.variables == RefineOptions::Variables::Smooth && p.formulation.kind() == BezierFormulation::Kind::General)
+      smooth_.emplace(p.formulation);
+  }
 
   // Objective: min f s.t. h = 0 and the rows. ClosestApproach: min |h|_deg^2 s.t. the rows.
   // LeastExcess: min e over (x, e), e >= 0, s.t. every row relaxed by e (g(x) - e r <= 0,
@@ -248,6 +252,10 @@ class NlpSolver {
       z[d] = std::clamp(x[d], box.lower[d], box.upper[d]);
       lb[d] = box.lower[d];
       ub[d] = box.upper[d];
+    }
+    if (smooth_) {  // the general formulation has no box
+      const Eigen::VectorXd zx = smooth_->toZ(x.data());
+      for (int d = 0; d < nx_; ++d) z[d] = zx[d];
     }
     if (epigraph) {
       const RefineFunctions& v = checkFinite(at(x, false));
@@ -300,7 +308,7 @@ class NlpSolver {
     if (error_) std::rethrow_exception(error_);
     // NLopt returns the best point it saw; on failure codes z is the last iterate: both are
     // re-measured by the caller.
-    for (int d = 0; d < nx_; ++d) x[d] = z[d];
+    x = xOf(z.data());
     // The least-excess solve's answer is the x of least rowFactor it evaluated. NLopt's is the
     // least e among the points whose rows held at their own e, often the start itself where SLSQP
     // stopped on ftol at an iterate its nonlinear (torque) rows had left infeasible.
@@ -333,8 +341,15 @@ class NlpSolver {
     if (r < 0) throw std::runtime_error(std::string("refine: nlopt_") + what + " failed: " + nlopt_result_to_string(r));
   }
   const RefineFunctions& atZ(const double* z, bool jacobian) {
-    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(z, nx_);
-    return at(x, jacobian);
+    return at(xOf(z), jacobian);
+  }
+  // The decision x at NLopt's variables z (the first nx_; an epigraph or excess variable follows).
+  Eigen::VectorXd xOf(const double* z) const {
+    return smooth_ ? smooth_->toX(z) : Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(z, nx_));
+  }
+  // Rows of derivatives in x (count, stride n), in place to NLopt's variables.
+  void rowsToZ(double* rows, int count, int n) const {
+    if (smooth_) smooth_->rowsToZ(rows, count, n);
   }
   // NLopt callbacks: an exception must not cross NLopt's C frames. It is stored, NLopt is told to
   // stop (nlopt_force_stop), and solve() rethrows it.
@@ -385,10 +400,11 @@ class NlpSolver {
     if (mode_ == Mode::LeastExcess) {
       f = z[nx_];
       if (grad) grad[nx_] = 1.0;
-      const double e = rowFactor(z);
+      const Eigen::VectorXd xz = xOf(z);
+      const double e = rowFactor(xz.data());
       if (e < least_factor_) {
         least_factor_ = e;
-        least_x_ = Eigen::Map<const Eigen::VectorXd>(z, nx_);
+        least_x_ = xz;
       }
     } else if (mode_ == Mode::ClosestApproach) {
       const Eigen::VectorXd h = v.values.segment(1, m_) * kDegPerRad;
@@ -405,6 +421,7 @@ class NlpSolver {
       if (grad)
         for (int d = 0; d < nx_; ++d) grad[d] = v.jacobian(0, d);
     }
+    if (grad) rowsToZ(grad, 1, static_cast<int>(n));
     // The record of this evaluation: the refine objective at x (not the epigraph variable, not
     // the closest approach's |h|^2) and the largest violation of the equalities and sampled rows.
     RefineProgress pr;
@@ -414,9 +431,9 @@ class NlpSolver {
     pr.evaluation = evaluations_ + evals_in_solve_;
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
-    viol = std::max(viol, limits_->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
-    for (const PathRows& rows : path_rows_)
-      viol = std::max(viol, rows.rows->maxExcess(Eigen::Map<const Eigen::VectorXd>(z, nx_)));
+    const Eigen::VectorXd xv = xOf(z);
+    viol = std::max(viol, limits_->maxExcess(xv));
+    for (const PathRows& rows : path_rows_) viol = std::max(viol, rows.rows->maxExcess(xv));
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
@@ -434,9 +451,12 @@ class NlpSolver {
       if (grad)
         for (unsigned d = 0; d < n; ++d) grad[i * n + d] = static_cast<int>(d) < nx_ ? v.jacobian(1 + i, d) : 0.0;
     }
+    rowsToZ(grad, static_cast<int>(m), static_cast<int>(n));
   }
   void limitsImpl(unsigned m, double* result, unsigned n, const double* z, double* grad) {
-    limits_->evaluate(z, result, grad, static_cast<int>(n));
+    const Eigen::VectorXd x = xOf(z);
+    limits_->evaluate(x.data(), result, grad, static_cast<int>(n));
+    rowsToZ(grad, static_cast<int>(m), static_cast<int>(n));
     relax(limit_relaxations_, limit_shifts_, m, result, n, z, grad);
   }
   // The least e >= 0 at which x itself keeps every relaxed row, max_k (g_k(x) - shift_k) / r_k over
@@ -479,7 +499,9 @@ class NlpSolver {
   static void pathConstraint(unsigned m, double* result, unsigned n, const double* z, double* grad, void* data) {
     const auto* self = static_cast<PathRows*>(data);
     try {
-      self->rows->evaluate(z, result, grad, static_cast<int>(n));
+      const Eigen::VectorXd x = self->solver->xOf(z);
+      self->rows->evaluate(x.data(), result, grad, static_cast<int>(n));
+      self->solver->rowsToZ(grad, static_cast<int>(m), static_cast<int>(n));
       self->solver->relax(self->relax, self->shift, m, result, n, z, grad);
     } catch (...) {
       std::fill(result, result + m, 0.0);
@@ -496,6 +518,7 @@ class NlpSolver {
         grad[k * n + nx_] = -1.0;
       }
     }
+    rowsToZ(grad, static_cast<int>(m), static_cast<int>(n));
   }
 
   const PlanningProblem& p_;
@@ -511,6 +534,7 @@ class NlpSolver {
   double least_factor_ = HUGE_VAL;  // the least-excess solve's least rowFactor so far, at least_x_
   const LimitCertificate* raise_ = nullptr;  // setRaisedLimits
   Eigen::VectorXd least_x_;
+  std::optional<detail::SmoothVariables> smooth_;  // RefineOptions::Variables::Smooth: x = T z
   bool cached_ = false, has_jacobian_ = false;
   Eigen::VectorXd cached_x_;
   RefineFunctions cached_f_;
@@ -1275,6 +1299,14 @@ RefineOptions::Objective objectiveFromName(const std::string& name) {
   if (name == "cost") return RefineOptions::Objective::Cost;
   if (name == "peak_attitude") return RefineOptions::Objective::PeakAttitude;
   throw std::invalid_argument("unknown refine objective '" + name + "' (cost, peak_attitude)");
+}
+std::string variablesName(RefineOptions::Variables v) {
+  return v == RefineOptions::Variables::ControlPoints ? "control_points" : "smooth";
+}
+RefineOptions::Variables variablesFromName(const std::string& name) {
+  if (name == "control_points") return RefineOptions::Variables::ControlPoints;
+  if (name == "smooth") return RefineOptions::Variables::Smooth;
+  throw std::invalid_argument("unknown refine variables '" + name + "' (control_points, smooth)");
 }
 
 Eigen::VectorXd refineConstraints(const PlanningProblem& p, const RefineOptions& o, const Eigen::VectorXd& x) {

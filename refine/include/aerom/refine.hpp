@@ -94,8 +94,16 @@ struct RefineProgress {
 
 struct RefineOptions {
   enum class Objective { Cost, PeakAttitude };
+  // The variables SLSQP is given for the general formulation's decision (docs/refine.md, "Smooth
+  // variables"): the control points themselves (ControlPoints), or coordinates in which a unit
+  // step is a unit of acceleration energy, per joint, x = T z (Smooth: refine/src/
+  // smooth_variables.hpp). The same NLP and the same minima; SLSQP's first quasi-Newton model, the
+  // identity in its variables, and so its path and the minimum it ends in, differ. The paper
+  // formulation (one variable per joint, in a box) always uses its control points.
+  enum class Variables { ControlPoints, Smooth };
   bool enabled = true;
   Objective objective = Objective::Cost;
+  Variables variables = Variables::ControlPoints;
   int candidates = 3;                  // search candidates refined (best first)
   bool straight_line = true;           // refine the straight line too
   int late_starts = 2;                 // postponed straight lines: motion starts at u = k/(late+1)
@@ -172,6 +180,8 @@ int limitWindowCount(const RefineOptions& options, const BezierFormulation& form
 
 std::string objectiveName(RefineOptions::Objective o);  // "cost" | "peak_attitude"
 RefineOptions::Objective objectiveFromName(const std::string& name);
+std::string variablesName(RefineOptions::Variables v);  // "control_points" | "smooth"
+RefineOptions::Variables variablesFromName(const std::string& name);
 
 /// An actuator limit's excess factor e within this of its certified least one F (relative to the
 /// limit raised by it: e <= F + this (1 + F)) is F itself (RefinedCandidate::least_possible_excess):

@@ -229,6 +229,9 @@ class BezierFormulation {
   /// Decision entries per joint (the decision is joint-major).
   int pointsPerJoint() const { return kind_ == Kind::Paper ? 1 : degree_ - 5 + (free_end_ ? 1 : 0); }
   int decisionSize() const { return joints() * pointsPerJoint(); }
+  /// Control point P_j's slot in a joint's decision block (0 .. pointsPerJoint() - 1), or -1 where
+  /// P_j is pinned (to q0, or to q^f with a given end).
+  int decisionSlot(int j) const;
   const Eigen::VectorXd& q0() const { return q0_; }
   const Eigen::VectorXd& qf() const { return qf_; }  // the end, or with a free end its guess
 
@@ -261,7 +264,6 @@ class BezierFormulation {
   Eigen::VectorXd straightLineDecision() const;
 
  private:
-  int decisionSlot(int j) const;                       // P_j's slot in a joint's block, -1: pinned
   void slotWeights(const double* w, double* out) const;  // control-point weights -> DecisionBasis::w
   BezierFormulation(Kind k, Eigen::VectorXd q0, Eigen::VectorXd qf, int degree);
   Kind kind_;
