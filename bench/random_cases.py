@@ -231,6 +231,9 @@ def main():
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--work", default=None, help="folder for the robots, cases and plans (default: a temporary one)")
     ap.add_argument("--aerom", default=os.path.join(ROOT, "build", "apps", "aerom"))
+    ap.add_argument("--variables", choices=["control_points", "smooth"],
+                    help="refine.variables of the general-formulation cases (default: aerom's); the same "
+                         "robots and cases either way, to compare the two")
     args = ap.parse_args()
     kinds = args.kinds.split(",")
     for kind in kinds:
@@ -250,8 +253,11 @@ def main():
         with open(urdf, "w") as f:
             f.write(urdf_text)
         case = os.path.join(folder, "case.yaml")
+        text = random_case(rng, k, urdf, joint_kinds, kind)
+        if args.variables and "formulation: general" in text:
+            text += f"refine: {{variables: {args.variables}}}\n"
         with open(case, "w") as f:
-            f.write(random_case(rng, k, urdf, joint_kinds, kind))
+            f.write(text)
         out_dir = os.path.join(folder, "plan")
         t0 = time.monotonic()
         try:
