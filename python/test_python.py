@@ -483,4 +483,20 @@ check(cert.unattainable and cert.velocity_acceleration_excess == [scales[0]["low
       case1_report.summary.refine.certificate.unattainable is False,
       "RefineReport.certificate: %s %s" % (cert.unattainable, cert.velocity_acceleration_excess))
 
+# refine.variables (docs/refine.md, "Smooth variables"): the paper formulation refuses smooth, and
+# a general case plans in them and says so.
+try:
+    aerom.parse_case(case_text.replace("refine: {candidates: 1,", "refine: {variables: smooth, candidates: 1,"), "s.yaml")
+    check(False, "refine.variables: smooth is refused with the paper formulation")
+except ValueError as e:
+    check("refine.variables: smooth needs the general formulation" in str(e), "the refusal names the field: " + str(e))
+smooth_case = aerom.parse_case(case_text.replace(
+    "refine: {candidates: 1,", "trajectory: {formulation: general, degree: 7}\n"
+    "refine: {variables: smooth, candidates: 0, late_starts: 0, random_starts: 0, accuracy_check: false,"), "s.yaml")
+smooth_summary = smooth_case.plan().summary
+check(smooth_summary.refine.solver.endswith("smooth variables (unit acceleration energy)") and
+      smooth_summary.refine.best.refined and smooth_summary.limits.respected and
+      smooth_summary.to_json()["inputs"]["refine"]["variables"] == "smooth",
+      "a plan in smooth variables: " + smooth_summary.refine.solver)
+
 sys.exit(tally())
