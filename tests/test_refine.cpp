@@ -624,6 +624,19 @@ TEST(Refine, SmoothVariablesAreOrthonormalInTheAccelerationNorm) {
   EXPECT_THROW(detail::SmoothVariables{paper}, std::invalid_argument);
 }
 
+TEST(Refine, SmoothVariablesAreRefusedWithThePaperFormulation) {
+  const RobotModel m = test::paperRobot();
+  const PlanningProblem p(m, BezierFormulation::paper(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Constant(6, 0.2)), 20.0);
+  RefineOptions o = fewStarts();
+  o.variables = RefineOptions::Variables::Smooth;
+  try {
+    refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("variables Smooth needs the general formulation"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Refine, SmoothVariablesEndAtTheSameMinimumAsTheControlPoints) {
   // The same NLP in other variables: from the straight line, a solve within the limits (case 2's
   // motion) and one with the base attitude as equalities (case 3's re-orientation) end at the same

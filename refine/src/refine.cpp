@@ -203,8 +203,7 @@ class NlpSolver {
       : p_(p), o_(o), cf_(nlpCostFunction(p, o)), m_(refineConstraintCount(p, o)),
         nodes_(peakObjective(o) ? nodeCount(p) : 0), nx_(p.decisionSize()), candidate_(candidate),
         candidates_(candidates), tangent_(costJacobiansAvailable(p)), cancel_(cancel) {
-    if (o.variables == RefineOptions::Variables::Smooth && p.formulation.kind() == BezierFormulation::Kind::General)
-      smooth_.emplace(p.formulation);
+    if (o.variables == RefineOptions::Variables::Smooth) smooth_.emplace(p.formulation);  // general (refineCandidates)
   }
 
   // Objective: min f s.t. h = 0 and the rows. ClosestApproach: min |h|_deg^2 s.t. the rows.
@@ -1550,6 +1549,9 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     throw std::invalid_argument("refine: an end-effector constraint needs problem.ee_desired");
   if ((o.constrain_base_position || o.constrain_base_attitude) && !problem.base_desired)
     throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
+  if (o.variables == RefineOptions::Variables::Smooth && paperFormulation(problem))
+    throw std::invalid_argument("refine: variables Smooth needs the general formulation (the paper formulation's one "
+                                "control point per joint is its variable)");
   const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
   if (starts.empty()) throw std::invalid_argument("refine: no start point");
   // The solver's box. General formulation: none. The limits are constraints on the curve's exact

@@ -98,8 +98,8 @@ struct RefineOptions {
   // variables"): the control points themselves (ControlPoints), or coordinates in which a unit
   // step is a unit of acceleration energy, per joint, x = T z (Smooth: refine/src/
   // smooth_variables.hpp). The same NLP and the same minima; SLSQP's first quasi-Newton model, the
-  // identity in its variables, and so its path and the minimum it ends in, differ. The paper
-  // formulation (one variable per joint, in a box) always uses its control points.
+  // identity in its variables, and so its path and the minimum it ends in, differ. Smooth with the
+  // paper formulation (one variable per joint, in a box) is refused (refineCandidates throws).
   enum class Variables { ControlPoints, Smooth };
   bool enabled = true;
   Objective objective = Objective::Cost;
