@@ -633,7 +633,7 @@ TEST(Refine, SmoothVariablesAreRefusedWithThePaperFormulation) {
     refineCandidates(p, FitnessSettings{}, {p.formulation.straightLineDecision()}, o);
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("variables Smooth needs the general formulation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("refine.variables: smooth needs the general formulation"), std::string::npos) << e.what();
   }
 }
 

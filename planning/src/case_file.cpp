@@ -967,9 +967,6 @@ class CaseParser {
     r.enabled = f.boolean("enabled", r.enabled);
     r.objective = objectiveFromName(f.choice("objective", objectiveName(r.objective), {"cost", "peak_attitude"}));
     r.variables = variablesFromName(f.choice("variables", variablesName(r.variables), {"control_points", "smooth"}));
-    if (r.variables == RefineOptions::Variables::Smooth && problem_->formulation.kind() != BezierFormulation::Kind::General)
-      throw InputError(path_ + ": refine.variables: smooth needs the general formulation (trajectory.formulation: "
-                       "general); the paper formulation's one control point per joint is its variable");
     r.candidates = static_cast<int>(f.integer("candidates", r.candidates));
     r.straight_line = f.boolean("straight_line", r.straight_line);
     r.late_starts = static_cast<int>(f.integer("late_starts", r.late_starts));
@@ -997,7 +994,7 @@ class CaseParser {
     r.constrain_end_effector_position = free_end_;
     r.constrain_end_effector_attitude = free_end_ && ee_->constrain == EndEffectorTarget::Constrain::Pose;
     std::string why;
-    if (!r.IsValid(&why)) throw InputError(path_ + ": " + why);
+    if (!r.IsValid(&why) || !variablesSuit(r, problem_->formulation, &why)) throw InputError(path_ + ": " + why);
     checkRefineWorkCap(f, r);
     echo_["refine"] = {{"enabled", r.enabled}, {"objective", objectiveName(r.objective)},
                        {"variables", variablesName(r.variables)}, {"candidates", r.candidates},

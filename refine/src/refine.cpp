@@ -378,7 +378,8 @@ class NlpSolver {
   }
   double objectiveImpl(unsigned n, const double* z, double* grad) {
     if (cancelled()) nlopt_force_stop(opt_);
-    const RefineFunctions& v = atZ(z, grad != nullptr);
+    const Eigen::VectorXd x = xOf(z);  // once: the functions, the least excess and the record use it
+    const RefineFunctions& v = at(x, grad != nullptr);
     if (grad) std::fill(grad, grad + n, 0.0);
     // z itself too: an objective that does not depend on x (Gamma_1 alone of a fixed base, which
     // does not move) stays finite at a NaN step of SLSQP's, whose rows would then be evaluated
@@ -399,11 +400,10 @@ class NlpSolver {
     if (mode_ == Mode::LeastExcess) {
       f = z[nx_];
       if (grad) grad[nx_] = 1.0;
-      const Eigen::VectorXd xz = xOf(z);
-      const double e = rowFactor(xz.data());
+      const double e = rowFactor(x.data());
       if (e < least_factor_) {
         least_factor_ = e;
-        least_x_ = xz;
+        least_x_ = x;
       }
     } else if (mode_ == Mode::ClosestApproach) {
       const Eigen::VectorXd h = v.values.segment(1, m_) * kDegPerRad;
@@ -430,9 +430,8 @@ class NlpSolver {
     pr.evaluation = evaluations_ + evals_in_solve_;
     pr.objective = nodes_ > 0 ? std::sqrt(std::max(0.0, v.values.tail(nodes_).maxCoeff())) : v.values[0];
     double viol = m_ > 0 ? v.values.segment(1, m_).norm() : 0.0;
-    const Eigen::VectorXd xv = xOf(z);
-    viol = std::max(viol, limits_->maxExcess(xv));
-    for (const PathRows& rows : path_rows_) viol = std::max(viol, rows.rows->maxExcess(xv));
+    viol = std::max(viol, limits_->maxExcess(x));
+    for (const PathRows& rows : path_rows_) viol = std::max(viol, rows.rows->maxExcess(x));
     pr.constraint_violation = viol;
     if (o_.progress) o_.progress(pr);
     history_.push_back(std::move(pr));
@@ -1255,6 +1254,16 @@ int refineConstraintCount(const PlanningProblem& p, const RefineOptions& o) {
          (o.constrain_end_effector_attitude ? 3 : 0);
 }
 
+bool variablesSuit(const RefineOptions& o, const BezierFormulation& f, std::string* error) {
+  if (o.variables == RefineOptions::Variables::Smooth && f.kind() != BezierFormulation::Kind::General) {
+    if (error)
+      *error = "refine.variables: smooth needs the general formulation (trajectory.formulation: general); the paper "
+               "formulation's one control point per joint is its variable";
+    return false;
+  }
+  return true;
+}
+
 bool RefineOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error) *error = why;
@@ -1549,9 +1558,7 @@ RefineResult refineCandidates(const PlanningProblem& problem, const FitnessSetti
     throw std::invalid_argument("refine: an end-effector constraint needs problem.ee_desired");
   if ((o.constrain_base_position || o.constrain_base_attitude) && !problem.base_desired)
     throw std::invalid_argument("refine: a base-pose constraint needs problem.base_desired");
-  if (o.variables == RefineOptions::Variables::Smooth && paperFormulation(problem))
-    throw std::invalid_argument("refine: variables Smooth needs the general formulation (the paper formulation's one "
-                                "control point per joint is its variable)");
+  if (!variablesSuit(o, problem.formulation, &why)) throw std::invalid_argument(why);
   const std::vector<Start> starts = structuredStarts(problem, o, search_starts);
   if (starts.empty()) throw std::invalid_argument("refine: no start point");
   // The solver's box. General formulation: none. The limits are constraints on the curve's exact

@@ -99,7 +99,7 @@ struct RefineOptions {
   // step is a unit of acceleration energy, per joint, x = T z (Smooth: refine/src/
   // smooth_variables.hpp). The same NLP and the same minima; SLSQP's first quasi-Newton model, the
   // identity in its variables, and so its path and the minimum it ends in, differ. Smooth with the
-  // paper formulation (one variable per joint, in a box) is refused (refineCandidates throws).
+  // paper formulation (one variable per joint, in a box) is refused (variablesSuit).
   enum class Variables { ControlPoints, Smooth };
   bool enabled = true;
   Objective objective = Objective::Cost;
@@ -182,6 +182,10 @@ std::string objectiveName(RefineOptions::Objective o);  // "cost" | "peak_attitu
 RefineOptions::Objective objectiveFromName(const std::string& name);
 std::string variablesName(RefineOptions::Variables v);  // "control_points" | "smooth"
 RefineOptions::Variables variablesFromName(const std::string& name);
+/// What RefineOptions::IsValid cannot see: whether the options suit the formulation (Smooth needs
+/// the general one). False with a reason naming the case-file field; refineCandidates throws it,
+/// and the case parser reports it.
+bool variablesSuit(const RefineOptions& options, const BezierFormulation& formulation, std::string* error);
 
 /// An actuator limit's excess factor e within this of its certified least one F (relative to the
 /// limit raised by it: e <= F + this (1 + F)) is F itself (RefinedCandidate::least_possible_excess):
